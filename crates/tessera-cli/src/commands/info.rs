@@ -1,0 +1,169 @@
+//! `tessera info FILE... [--json]`: the topology report of each mesh.
+
+use crate::input;
+use anyhow::{Context, Result};
+use clap::Args;
+use serde_json::{json, Value};
+use tessera_mesh::topology::TopologyReport;
+
+/// Arguments of `tessera info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Mesh files (STL, OBJ, PLY, OFF, 3MF) or demo:NAME.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<String>,
+    /// Print a JSON array, one object per file.
+    #[arg(long)]
+    pub json: bool,
+    /// Weld vertices within this distance (mm) instead of exactly.
+    #[arg(long, value_name = "MM")]
+    pub weld_tolerance: Option<f64>,
+}
+
+/// The JSON object for one file (the keys documented in README).
+pub fn report_json(
+    file: &str,
+    format: &str,
+    input_triangles: usize,
+    r: &TopologyReport,
+    notes: &[String],
+) -> Value {
+    json!({
+        "file": file,
+        "format": format,
+        "triangles": input_triangles,
+        "vertices": r.vertices - r.unreferenced_vertices,
+        "vertex_positions": r.vertices,
+        "unreferenced_vertices": r.unreferenced_vertices,
+        "shells": r.shells,
+        "closed": r.closed,
+        "boundary_edges": r.boundary_edges,
+        "boundary_loops": r.boundary_loops,
+        "nonmanifold_edges": r.nonmanifold_edges,
+        "nonmanifold_vertices": r.nonmanifold_vertices,
+        "extra_fans": r.extra_fans,
+        "inconsistent_edges": r.inconsistent_edges,
+        "degenerate_triangles": r.degenerate_triangles,
+        "zero_area_triangles": r.zero_area_triangles,
+        "duplicate_triangles": r.duplicate_triangles,
+        "inside_out_shells": r.inside_out_shells,
+        "volume": r.volume,
+        "area": r.area,
+        "bbox": { "min": r.bbox.min, "max": r.bbox.max },
+        "notes": notes,
+    })
+}
+
+/// Runs `tessera info`.
+pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
+    if let Some(t) = args.weld_tolerance {
+        anyhow::ensure!(
+            t.is_finite() && t >= 0.0,
+            "--weld-tolerance {t}: expected a distance in mm, 0 or more"
+        );
+    }
+    let mut out = Vec::new();
+    let mut failed = 0;
+    for f in &args.files {
+        match one(f, args.weld_tolerance) {
+            Ok(v) => {
+                if !args.json {
+                    print_table(&v);
+                }
+                out.push(v);
+            }
+            Err(e) => {
+                failed += 1;
+                eprintln!("tessera: error: {e:#}");
+            }
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of {} file(s) could not be read", args.files.len());
+    }
+    Ok(())
+}
+
+fn one(file: &str, tol: Option<f64>) -> Result<Value> {
+    let mut inp = input::load(file).with_context(|| format!("cannot read {file}"))?;
+    tessera_mesh::weld::weld(&mut inp.mesh, tol);
+    let r = TopologyReport::of(&inp.mesh);
+    Ok(report_json(
+        file,
+        &inp.format,
+        inp.input_triangles,
+        &r,
+        &inp.notes,
+    ))
+}
+
+fn print_table(v: &Value) {
+    let g = |k: &str| v[k].to_string();
+    println!(
+        "{}  ({})",
+        v["file"].as_str().unwrap_or(""),
+        v["format"].as_str().unwrap_or("")
+    );
+    let closed = if v["closed"] == true { "yes" } else { "no" };
+    let rows: [(&str, String); 15] = [
+        ("closed", closed.to_string()),
+        ("triangles", g("triangles")),
+        ("vertices (welded)", g("vertices")),
+        ("shells", g("shells")),
+        (
+            "boundary edges",
+            format!("{} in {} loop(s)", g("boundary_edges"), g("boundary_loops")),
+        ),
+        ("non-manifold edges", g("nonmanifold_edges")),
+        (
+            "pinched vertices",
+            format!(
+                "{} ({} extra fans)",
+                g("nonmanifold_vertices"),
+                g("extra_fans")
+            ),
+        ),
+        ("inconsistent edges", g("inconsistent_edges")),
+        ("degenerate triangles", g("degenerate_triangles")),
+        ("zero-area triangles", g("zero_area_triangles")),
+        ("duplicate triangles", g("duplicate_triangles")),
+        ("unreferenced vertices", g("unreferenced_vertices")),
+        ("inside-out shells", g("inside_out_shells")),
+        (
+            "volume",
+            format!("{:.3} mm³", v["volume"].as_f64().unwrap_or(0.0)),
+        ),
+        (
+            "area",
+            format!("{:.3} mm²", v["area"].as_f64().unwrap_or(0.0)),
+        ),
+    ];
+    for (k, val) in rows {
+        println!("  {k:<22} {val}");
+    }
+    let b = &v["bbox"];
+    let fmt = |p: &Value| {
+        p.as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|x| format!("{:.3}", x.as_f64().unwrap_or(0.0)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            })
+            .unwrap_or_default()
+    };
+    println!(
+        "  {:<22} [{}] .. [{}]",
+        "bounding box",
+        fmt(&b["min"]),
+        fmt(&b["max"])
+    );
+    if let Some(notes) = v["notes"].as_array() {
+        for n in notes {
+            println!("  note: {}", n.as_str().unwrap_or(""));
+        }
+    }
+}

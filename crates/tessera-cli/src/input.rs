@@ -1,0 +1,49 @@
+//! Resolving a mesh argument: a file path or `demo:NAME?params`.
+
+use anyhow::{Context, Result};
+use std::path::Path;
+use tessera_mesh::Mesh;
+
+/// A loaded input mesh.
+pub struct Input {
+    /// The mesh as read (not welded, not repaired).
+    pub mesh: Mesh,
+    /// Format name.
+    pub format: String,
+    /// Triangles in the input after polygon triangulation, before repair.
+    pub input_triangles: usize,
+    /// Quirks noticed while reading.
+    pub notes: Vec<String>,
+}
+
+/// Loads `spec`: `demo:NAME[?k=v&...]` or a path.
+pub fn load(spec: &str) -> Result<Input> {
+    if let Some(demo) = spec.strip_prefix("demo:") {
+        let mesh = tessera_mesh::demo::build(demo).with_context(|| {
+            format!("{spec}: cannot build the demo model (see `tessera demo list`)")
+        })?;
+        return Ok(Input {
+            input_triangles: mesh.triangles.len(),
+            mesh,
+            format: "demo".into(),
+            notes: Vec::new(),
+        });
+    }
+    let path = Path::new(spec);
+    let loaded = tessera_io::read_path(path)?;
+    Ok(Input {
+        mesh: loaded.mesh,
+        format: loaded.format,
+        input_triangles: loaded.input_triangles,
+        notes: loaded.notes,
+    })
+}
+
+/// The input paths that are real files (for "never overwrite an input" checks).
+pub fn file_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<&'a Path> {
+    specs
+        .into_iter()
+        .filter(|s| !s.starts_with("demo:"))
+        .map(Path::new)
+        .collect()
+}

@@ -1,0 +1,77 @@
+//! `tessera`: turn a product mesh into a personalized, multi-colour 3D print.
+//!
+//! A thin layer over the library crates: argument parsing (clap), progress, error reporting
+//! and exit codes (0 success, 1 failure on valid usage, 2 usage error).
+
+mod commands;
+mod input;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Turn a product mesh into a personalized, multi-colour 3D print.
+///
+/// Meshes are read from STL (ASCII and binary), OBJ, PLY, OFF and 3MF files, or generated with
+/// `demo:NAME` (see `tessera demo list`), e.g. `demo:vase?segments=512`.
+#[derive(Parser, Debug)]
+#[command(name = "tessera", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// No progress or informational output (errors are still printed).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Report the topology of meshes: shells, holes, non-manifold edges, volume, ...
+    Info(commands::info::InfoArgs),
+    /// Repair a mesh (weld, drop degenerate and duplicate triangles, orient, fill holes) and
+    /// write it.
+    Repair(commands::repair::RepairArgs),
+    /// Built-in demo models.
+    #[command(subcommand)]
+    Demo(commands::demo::DemoCommand),
+}
+
+fn main() -> ExitCode {
+    // No backtraces for users: a panic is a bug, reported in one line.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("tessera: internal error (a bug, please report it): {info}");
+    }));
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let quiet = cli.quiet;
+    let result = match cli.command {
+        Command::Info(a) => commands::info::run(&a, quiet),
+        Command::Repair(a) => commands::repair::run(&a, quiet),
+        Command::Demo(c) => commands::demo::run(&c, quiet),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if is_broken_pipe(&e) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("tessera: error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}

@@ -1,0 +1,63 @@
+//! # tessera-mesh
+//!
+//! The triangle mesh at the bottom of Tessera's pipeline (**load → repair → segment → paint →
+//! arrange → export**). Everything above works on [`Mesh`].
+//!
+//! - [`mesh`]: the [`Mesh`] type, bounding boxes, volume, area, transforms.
+//! - [`weld`]: merging vertices — exact (bit-identical, `-0.0 == +0.0`) or within a tolerance.
+//! - [`topology`]: the [`TopologyReport`] — shells, boundary loops, non-manifold edges and
+//!   vertices, orientation, degenerate and duplicate triangles, and `closed`.
+//! - [`repair`]: the switchable repair steps run before any processing, with a report.
+//! - [`components`]: connected components (shells) of a mesh.
+//! - [`demo`]: procedurally generated closed demo models (`demo:vase?segments=512`).
+
+pub mod components;
+pub mod demo;
+pub mod mesh;
+pub mod repair;
+pub mod topology;
+pub mod weld;
+
+pub use mesh::{Aabb, Mesh};
+pub use repair::{repair, RepairOptions, RepairReport};
+pub use topology::TopologyReport;
+
+/// Errors of the mesh crate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// A coordinate is NaN or infinite. How to fix: the file is corrupt or was written by a
+    /// broken exporter; re-export it.
+    #[error("vertex {vertex} has a non-finite coordinate {position:?}")]
+    NonFinite {
+        /// Vertex index.
+        vertex: usize,
+        /// Its position.
+        position: [f64; 3],
+    },
+    /// A triangle refers to a vertex that does not exist.
+    #[error(
+        "triangle {triangle} refers to vertex {index}, but there are only {vertices} vertices"
+    )]
+    IndexOutOfRange {
+        /// Triangle index.
+        triangle: usize,
+        /// The bad index.
+        index: u32,
+        /// Number of vertices.
+        vertices: usize,
+    },
+    /// Face tags do not match the triangles.
+    #[error("{tags} face tags for {triangles} triangles")]
+    TagCount {
+        /// Number of tags.
+        tags: usize,
+        /// Number of triangles.
+        triangles: usize,
+    },
+    /// The mesh has more vertices than a `u32` index can address.
+    #[error("mesh too large: {0} vertices exceed the u32 index range")]
+    TooLarge(usize),
+    /// A demo model name or parameter is wrong.
+    #[error("{0}")]
+    Demo(String),
+}

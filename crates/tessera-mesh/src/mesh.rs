@@ -1,0 +1,315 @@
+//! The [`Mesh`] type: f64 positions in millimetres, `u32` triangles, optional per-face tags.
+//!
+//! Triangles are counter-clockwise seen from outside (right-hand rule gives the outward normal).
+//! Measures here are O(n) single passes.
+
+use crate::MeshError;
+
+/// A triangle mesh.
+///
+/// ```
+/// use tessera_mesh::Mesh;
+/// let m = Mesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+///     vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+/// );
+/// assert!((m.volume() - 1.0 / 6.0).abs() < 1e-12);
+/// ```
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions in millimetres.
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles as indices into `positions`, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// Optional per-face tag (same length as `triangles` when present), e.g. an OBJ group or a
+    /// 3MF object index. Carried through welding, repair and cutting.
+    pub face_tags: Option<Vec<u32>>,
+}
+
+/// An axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Aabb {
+    /// Smallest corner.
+    pub min: [f64; 3],
+    /// Largest corner.
+    pub max: [f64; 3],
+}
+
+impl Aabb {
+    /// The empty box (min = +inf, max = -inf).
+    pub const EMPTY: Aabb = Aabb {
+        min: [f64::INFINITY; 3],
+        max: [f64::NEG_INFINITY; 3],
+    };
+
+    /// Grows the box to contain `p`.
+    pub fn include(&mut self, p: [f64; 3]) {
+        for (k, c) in p.iter().enumerate() {
+            self.min[k] = self.min[k].min(*c);
+            self.max[k] = self.max[k].max(*c);
+        }
+    }
+
+    /// Box containing both.
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        let mut b = *self;
+        for k in 0..3 {
+            b.min[k] = b.min[k].min(o.min[k]);
+            b.max[k] = b.max[k].max(o.max[k]);
+        }
+        b
+    }
+
+    /// True when nothing was included.
+    pub fn is_empty(&self) -> bool {
+        (0..3).any(|k| self.min[k] > self.max[k])
+    }
+
+    /// Edge lengths (0 for an empty box).
+    pub fn size(&self) -> [f64; 3] {
+        if self.is_empty() {
+            return [0.0; 3];
+        }
+        [
+            self.max[0] - self.min[0],
+            self.max[1] - self.min[1],
+            self.max[2] - self.min[2],
+        ]
+    }
+
+    /// Centre point.
+    pub fn center(&self) -> [f64; 3] {
+        [
+            0.5 * (self.min[0] + self.max[0]),
+            0.5 * (self.min[1] + self.max[1]),
+            0.5 * (self.min[2] + self.max[2]),
+        ]
+    }
+
+    /// Length of the diagonal.
+    pub fn diagonal(&self) -> f64 {
+        let s = self.size();
+        (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt()
+    }
+}
+
+impl Mesh {
+    /// A mesh from positions and triangles, without tags.
+    pub fn new(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Self {
+        Mesh {
+            positions,
+            triangles,
+            face_tags: None,
+        }
+    }
+
+    /// Checks that every index is in range, every coordinate finite and the tags have the
+    /// right length. Readers call this; algorithms may assume it.
+    pub fn validate(&self) -> Result<(), MeshError> {
+        if let Some((i, p)) = self
+            .positions
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !p.iter().all(|c| c.is_finite()))
+        {
+            return Err(MeshError::NonFinite {
+                vertex: i,
+                position: *p,
+            });
+        }
+        let n = self.positions.len() as u64;
+        for (t, tri) in self.triangles.iter().enumerate() {
+            for &v in tri {
+                if v as u64 >= n {
+                    return Err(MeshError::IndexOutOfRange {
+                        triangle: t,
+                        index: v,
+                        vertices: self.positions.len(),
+                    });
+                }
+            }
+        }
+        if let Some(tags) = &self.face_tags {
+            if tags.len() != self.triangles.len() {
+                return Err(MeshError::TagCount {
+                    tags: tags.len(),
+                    triangles: self.triangles.len(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The three corner positions of triangle `t`.
+    #[inline]
+    pub fn corners(&self, t: usize) -> [[f64; 3]; 3] {
+        let [a, b, c] = self.triangles[t];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+
+    /// Signed volume (positive for outward-facing closed shells), by the divergence theorem.
+    /// Exact for a closed mesh up to rounding; translation-invariant because it is taken about
+    /// the bounding-box centre.
+    pub fn volume(&self) -> f64 {
+        let c = self.bbox().center();
+        let c = if c.iter().all(|x| x.is_finite()) {
+            c
+        } else {
+            [0.0; 3]
+        };
+        let mut v = 0.0;
+        for t in 0..self.triangles.len() {
+            let [a, b, d] = self.corners(t);
+            let a = sub(a, c);
+            let b = sub(b, c);
+            let d = sub(d, c);
+            v += dot(a, cross(b, d));
+        }
+        v / 6.0
+    }
+
+    /// Total surface area.
+    pub fn area(&self) -> f64 {
+        (0..self.triangles.len())
+            .map(|t| self.triangle_area(t))
+            .sum()
+    }
+
+    /// Area of triangle `t`.
+    pub fn triangle_area(&self, t: usize) -> f64 {
+        let [a, b, c] = self.corners(t);
+        0.5 * norm(cross(sub(b, a), sub(c, a)))
+    }
+
+    /// Unnormalised normal (twice the area, outward for CCW triangles).
+    pub fn triangle_normal(&self, t: usize) -> [f64; 3] {
+        let [a, b, c] = self.corners(t);
+        cross(sub(b, a), sub(c, a))
+    }
+
+    /// Bounding box of the referenced and unreferenced vertices alike.
+    pub fn bbox(&self) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for p in &self.positions {
+            b.include(*p);
+        }
+        b
+    }
+
+    /// Appends another mesh (indices shifted). Tags are kept when either side has them
+    /// (missing ones become 0).
+    pub fn append(&mut self, other: &Mesh) {
+        let off = self.positions.len() as u32;
+        let had = self.face_tags.is_some() || other.face_tags.is_some();
+        if had {
+            let n = self.triangles.len();
+            let tags = self.face_tags.get_or_insert_with(|| vec![0; n]);
+            match &other.face_tags {
+                Some(o) => tags.extend_from_slice(o),
+                None => tags.extend(std::iter::repeat_n(0, other.triangles.len())),
+            }
+        }
+        self.positions.extend_from_slice(&other.positions);
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + off, t[1] + off, t[2] + off]),
+        );
+    }
+
+    /// Applies an affine map `p -> m * p + t` to every vertex; flips triangle order when the
+    /// determinant is negative so the mesh stays outward-facing.
+    pub fn transform(&mut self, m: [[f64; 3]; 3], t: [f64; 3]) {
+        for p in &mut self.positions {
+            let q = *p;
+            for (r, row) in m.iter().enumerate() {
+                p[r] = row[0] * q[0] + row[1] * q[1] + row[2] * q[2] + t[r];
+            }
+        }
+        let det = dot(m[0], cross(m[1], m[2]));
+        if det < 0.0 {
+            for tri in &mut self.triangles {
+                tri.swap(1, 2);
+            }
+        }
+    }
+
+    /// Moves every vertex by `t`.
+    pub fn translate(&mut self, t: [f64; 3]) {
+        for p in &mut self.positions {
+            p[0] += t[0];
+            p[1] += t[1];
+            p[2] += t[2];
+        }
+    }
+
+    /// Reverses the orientation of every triangle.
+    pub fn flip(&mut self) {
+        for tri in &mut self.triangles {
+            tri.swap(1, 2);
+        }
+    }
+
+    /// Drops unreferenced vertices, renumbering in first-use order. Returns the number removed.
+    pub fn compact(&mut self) -> usize {
+        let mut map = vec![u32::MAX; self.positions.len()];
+        let mut out = Vec::with_capacity(self.positions.len());
+        for tri in &mut self.triangles {
+            for v in tri.iter_mut() {
+                let m = &mut map[*v as usize];
+                if *m == u32::MAX {
+                    *m = out.len() as u32;
+                    out.push(self.positions[*v as usize]);
+                }
+                *v = *m;
+            }
+        }
+        let removed = self.positions.len() - out.len();
+        self.positions = out;
+        removed
+    }
+
+    /// The sub-mesh made of the given triangles (vertices compacted, tags carried).
+    pub fn submesh(&self, tris: &[usize]) -> Mesh {
+        let mut m = Mesh {
+            positions: self.positions.clone(),
+            triangles: tris.iter().map(|&t| self.triangles[t]).collect(),
+            face_tags: self
+                .face_tags
+                .as_ref()
+                .map(|tags| tris.iter().map(|&t| tags[t]).collect()),
+        };
+        m.compact();
+        m
+    }
+}
+
+/// `a - b`.
+#[inline]
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+/// Dot product.
+#[inline]
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+/// Cross product.
+#[inline]
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+/// Euclidean length.
+#[inline]
+pub fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}

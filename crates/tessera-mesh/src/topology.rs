@@ -1,0 +1,591 @@
+//! Topology report: what is wrong (or right) with a mesh, counted precisely.
+//!
+//! Edges are gathered once into a compressed table keyed by their smaller vertex
+//! ([`EdgeTable`]); every count below is read off that table, a union-find over triangles
+//! (shells) and one over triangle corners (fans around each vertex, for pinched vertices).
+//!
+//! Definitions (they match `../shared/corpus/README.md`):
+//! - *degenerate* triangle: a vertex index repeated. Degenerate triangles are left out of all
+//!   edge counts; *zero-area*: three distinct vertices that are exactly collinear (exact
+//!   orientation predicates on the three coordinate planes).
+//! - *boundary* edge: used by one triangle; *non-manifold* edge: used by more than two;
+//!   *inconsistent* edge: used by two triangles in the same direction.
+//! - *pinched* (non-manifold) vertex: its triangles form more than one edge-connected fan;
+//!   `extra_fans` sums (fans − 1) over vertices.
+//! - *duplicate* triangles: extra copies of a triangle with the same three vertices (any order).
+//! - `closed`: at least one triangle, every edge used by exactly two triangles in opposite
+//!   directions, no degenerate triangle.
+//!
+//! Complexity: O(n) expected for n triangles (plus a hash over the few suspicious triangles).
+
+use crate::mesh::{cross, dot, sub};
+use crate::{Aabb, Mesh};
+use rustc_hash::FxHashMap;
+
+/// The full report. All counts refer to the mesh as given (no repair).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TopologyReport {
+    /// Number of vertex positions.
+    pub vertices: usize,
+    /// Vertices used by no triangle.
+    pub unreferenced_vertices: usize,
+    /// Number of triangles.
+    pub triangles: usize,
+    /// Edge-connected components.
+    pub shells: usize,
+    /// Edges used by exactly one triangle.
+    pub boundary_edges: usize,
+    /// Closed chains of boundary edges.
+    pub boundary_loops: usize,
+    /// Edges used by more than two triangles.
+    pub nonmanifold_edges: usize,
+    /// Vertices whose triangles form more than one fan.
+    pub nonmanifold_vertices: usize,
+    /// Sum over vertices of (fans − 1).
+    pub extra_fans: usize,
+    /// Edges used twice in the same direction.
+    pub inconsistent_edges: usize,
+    /// Triangles with a repeated vertex index.
+    pub degenerate_triangles: usize,
+    /// Triangles with three distinct but exactly collinear corners.
+    pub zero_area_triangles: usize,
+    /// Extra copies of triangles with the same three vertices.
+    pub duplicate_triangles: usize,
+    /// Shells with negative signed volume.
+    pub inside_out_shells: usize,
+    /// Signed volume (mm³).
+    pub volume: f64,
+    /// Surface area (mm²).
+    pub area: f64,
+    /// Bounding box.
+    pub bbox: Aabb,
+    /// Every edge used by exactly two triangles in opposite directions, no degenerate triangle.
+    pub closed: bool,
+    /// Up to 5 boundary edges (endpoint positions), to say where the holes are.
+    pub sample_boundary_edges: Vec<[[f64; 3]; 2]>,
+    /// Up to 5 non-manifold edges (endpoint positions).
+    pub sample_nonmanifold_edges: Vec<[[f64; 3]; 2]>,
+}
+
+/// All undirected edges of the non-degenerate triangles, grouped.
+///
+/// `entries[offsets[v]..offsets[v+1]]` are the half-edges whose smaller vertex is `v`, sorted
+/// by the larger vertex; each entry is `(hi, tri << 1 | reversed)` where `reversed` is 1 when
+/// the triangle runs hi → lo.
+pub struct EdgeTable {
+    /// CSR offsets, one per vertex plus one.
+    pub offsets: Vec<u32>,
+    /// `(hi, tri << 1 | reversed)`.
+    pub entries: Vec<(u32, u32)>,
+}
+
+impl EdgeTable {
+    /// Builds the table over the non-degenerate triangles of `mesh`.
+    pub fn new(mesh: &Mesh) -> Self {
+        let n = mesh.positions.len();
+        let mut offsets = vec![0u32; n + 1];
+        for t in &mesh.triangles {
+            if is_degenerate(t) {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                offsets[a.min(b) as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut entries = vec![(0u32, 0u32); offsets[n] as usize];
+        for (ti, t) in mesh.triangles.iter().enumerate() {
+            if is_degenerate(t) {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let lo = a.min(b) as usize;
+                let slot = &mut fill[lo];
+                entries[*slot as usize] = (a.max(b), ((ti as u32) << 1) | (a > b) as u32);
+                *slot += 1;
+            }
+        }
+        for v in 0..n {
+            let s = &mut entries[offsets[v] as usize..offsets[v + 1] as usize];
+            if s.len() > 1 {
+                s.sort_unstable_by_key(|e| e.0);
+            }
+        }
+        EdgeTable { offsets, entries }
+    }
+
+    /// Calls `f(lo, hi, uses)` for every undirected edge, `uses` being its entries.
+    pub fn for_each_edge(&self, mut f: impl FnMut(u32, u32, &[(u32, u32)])) {
+        for v in 0..self.offsets.len().saturating_sub(1) {
+            let s = &self.entries[self.offsets[v] as usize..self.offsets[v + 1] as usize];
+            let mut i = 0;
+            while i < s.len() {
+                let mut j = i + 1;
+                while j < s.len() && s[j].0 == s[i].0 {
+                    j += 1;
+                }
+                f(v as u32, s[i].0, &s[i..j]);
+                i = j;
+            }
+        }
+    }
+}
+
+/// True when a vertex index repeats.
+#[inline]
+pub fn is_degenerate(t: &[u32; 3]) -> bool {
+    t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
+}
+
+/// Exact test: three distinct points on one line.
+pub fn is_collinear(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
+    // Quick reject: a clearly non-zero cross product.
+    let n = cross(sub(b, a), sub(c, a));
+    let scale = dot(sub(b, a), sub(b, a)).max(dot(sub(c, a), sub(c, a)));
+    if dot(n, n) > 1e-20 * scale * scale {
+        return false;
+    }
+    let o = |i: usize, j: usize| {
+        robust::orient2d(
+            robust::Coord { x: a[i], y: a[j] },
+            robust::Coord { x: b[i], y: b[j] },
+            robust::Coord { x: c[i], y: c[j] },
+        ) == 0.0
+    };
+    o(0, 1) && o(1, 2) && o(2, 0)
+}
+
+/// A union-find with path halving.
+pub struct UnionFind {
+    parent: Vec<u32>,
+}
+
+impl UnionFind {
+    /// `n` singletons.
+    pub fn new(n: usize) -> Self {
+        UnionFind {
+            parent: (0..n as u32).collect(),
+        }
+    }
+    /// Representative of `x`.
+    pub fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let g = self.parent[self.parent[x as usize] as usize];
+            self.parent[x as usize] = g;
+            x = g;
+        }
+        x
+    }
+    /// Joins the sets of `a` and `b` (the smaller root wins, so results are deterministic).
+    pub fn union(&mut self, a: u32, b: u32) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+            self.parent[hi as usize] = lo;
+        }
+    }
+}
+
+/// Shell labels for triangles: edge-connected components over the non-degenerate triangles
+/// (degenerate triangles join the shell of a neighbour through a shared vertex when there is
+/// one). Returns `(label per triangle, number of shells)`, labels numbered by first triangle.
+pub fn shell_labels(mesh: &Mesh, edges: &EdgeTable) -> (Vec<u32>, usize) {
+    let nt = mesh.triangles.len();
+    let mut uf = UnionFind::new(nt);
+    edges.for_each_edge(|_, _, uses| {
+        for w in uses.windows(2) {
+            uf.union(w[0].1 >> 1, w[1].1 >> 1);
+        }
+    });
+    // Degenerate triangles: attach through any vertex to a non-degenerate triangle.
+    if mesh.triangles.iter().any(is_degenerate) {
+        let mut owner = vec![u32::MAX; mesh.positions.len()];
+        for (ti, t) in mesh.triangles.iter().enumerate() {
+            if !is_degenerate(t) {
+                for &v in t {
+                    owner[v as usize] = ti as u32;
+                }
+            }
+        }
+        for (ti, t) in mesh.triangles.iter().enumerate() {
+            if is_degenerate(t) {
+                if let Some(&o) = t
+                    .iter()
+                    .map(|&v| &owner[v as usize])
+                    .find(|&&o| o != u32::MAX)
+                {
+                    uf.union(ti as u32, o);
+                }
+            }
+        }
+    }
+    let mut label = vec![u32::MAX; nt];
+    let mut root_label: FxHashMap<u32, u32> = FxHashMap::default();
+    for (t, l) in label.iter_mut().enumerate() {
+        let r = uf.find(t as u32);
+        let next = root_label.len() as u32;
+        *l = *root_label.entry(r).or_insert(next);
+    }
+    let n = root_label.len();
+    (label, n)
+}
+
+impl TopologyReport {
+    /// Computes the report.
+    ///
+    /// ```
+    /// use tessera_mesh::{demo, topology::TopologyReport};
+    /// let r = TopologyReport::of(&demo::cube(10.0));
+    /// assert!(r.closed);
+    /// assert_eq!(r.shells, 1);
+    /// assert!((r.volume - 1000.0).abs() < 1e-9);
+    /// ```
+    pub fn of(mesh: &Mesh) -> TopologyReport {
+        let nv = mesh.positions.len();
+        let nt = mesh.triangles.len();
+        let edges = EdgeTable::new(mesh);
+
+        let mut referenced = vec![false; nv];
+        for t in &mesh.triangles {
+            for &v in t {
+                if (v as usize) < nv {
+                    referenced[v as usize] = true;
+                }
+            }
+        }
+        let unreferenced = referenced.iter().filter(|r| !**r).count();
+        let degenerate = mesh.triangles.iter().filter(|t| is_degenerate(t)).count();
+        let zero_area = mesh
+            .triangles
+            .iter()
+            .filter(|t| !is_degenerate(t))
+            .filter(|t| {
+                let p = |i: usize| mesh.positions[t[i] as usize];
+                is_collinear(p(0), p(1), p(2))
+            })
+            .count();
+
+        let mut boundary = Vec::new();
+        let mut nonmanifold = 0usize;
+        let mut inconsistent = 0usize;
+        let mut samples_nm = Vec::new();
+        let mut suspicious: Vec<u32> = Vec::new();
+        let third = |t: u32, lo: u32, hi: u32| -> u32 {
+            let tri = mesh.triangles[t as usize];
+            (tri[0] as u64 + tri[1] as u64 + tri[2] as u64 - lo as u64 - hi as u64) as u32
+        };
+        // Corner union-find for fans: corner index = 3 * tri + slot.
+        let mut corners = UnionFind::new(3 * nt);
+        let slot = |t: u32, v: u32| -> u32 {
+            let tri = mesh.triangles[t as usize];
+            3 * t
+                + if tri[0] == v {
+                    0
+                } else if tri[1] == v {
+                    1
+                } else {
+                    2
+                }
+        };
+        edges.for_each_edge(|lo, hi, uses| {
+            match uses.len() {
+                1 => boundary.push((lo, hi)),
+                2 => {
+                    let (t0, t1) = (uses[0].1 >> 1, uses[1].1 >> 1);
+                    if (uses[0].1 & 1) == (uses[1].1 & 1) {
+                        inconsistent += 1;
+                        suspicious.extend([t0, t1]);
+                    } else if third(t0, lo, hi) == third(t1, lo, hi) {
+                        suspicious.extend([t0, t1]);
+                    }
+                }
+                _ => {
+                    nonmanifold += 1;
+                    if samples_nm.len() < 5 {
+                        samples_nm.push([mesh.positions[lo as usize], mesh.positions[hi as usize]]);
+                    }
+                    suspicious.extend(uses.iter().map(|u| u.1 >> 1));
+                }
+            }
+            for w in uses.windows(2) {
+                let (a, b) = (w[0].1 >> 1, w[1].1 >> 1);
+                corners.union(slot(a, lo), slot(b, lo));
+                corners.union(slot(a, hi), slot(b, hi));
+            }
+        });
+
+        // Fans.
+        let mut fans = vec![0u32; nv];
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            if is_degenerate(tri) {
+                continue;
+            }
+            for (k, &v) in tri.iter().enumerate() {
+                let c = 3 * t as u32 + k as u32;
+                if corners.find(c) == c {
+                    fans[v as usize] += 1;
+                }
+            }
+        }
+        let nonmanifold_vertices = fans.iter().filter(|&&f| f > 1).count();
+        let extra_fans: usize = fans.iter().map(|&f| f.saturating_sub(1) as usize).sum();
+
+        // Duplicates among suspicious triangles.
+        suspicious.sort_unstable();
+        suspicious.dedup();
+        let mut seen: FxHashMap<[u32; 3], u32> = FxHashMap::default();
+        let mut duplicates = 0usize;
+        for &t in &suspicious {
+            let mut k = mesh.triangles[t as usize];
+            k.sort_unstable();
+            let c = seen.entry(k).or_insert(0);
+            if *c > 0 {
+                duplicates += 1;
+            }
+            *c += 1;
+        }
+
+        let boundary_loops = count_loops(&boundary);
+        let (labels, shells) = shell_labels(mesh, &edges);
+        let mut shell_volume = vec![0.0f64; shells];
+        let c = mesh.bbox().center();
+        let c = if c.iter().all(|x| x.is_finite()) {
+            c
+        } else {
+            [0.0; 3]
+        };
+        for (t, &l) in labels.iter().enumerate() {
+            let [a, b, d] = mesh.corners(t);
+            shell_volume[l as usize] += dot(sub(a, c), cross(sub(b, c), sub(d, c))) / 6.0;
+        }
+        let inside_out = shell_volume.iter().filter(|&&v| v < 0.0).count();
+
+        TopologyReport {
+            vertices: nv,
+            unreferenced_vertices: unreferenced,
+            triangles: nt,
+            shells,
+            boundary_edges: boundary.len(),
+            boundary_loops,
+            nonmanifold_edges: nonmanifold,
+            nonmanifold_vertices,
+            extra_fans,
+            inconsistent_edges: inconsistent,
+            degenerate_triangles: degenerate,
+            zero_area_triangles: zero_area,
+            duplicate_triangles: duplicates,
+            inside_out_shells: inside_out,
+            volume: shell_volume.iter().sum(),
+            area: mesh.area(),
+            bbox: mesh.bbox(),
+            closed: nt > 0
+                && boundary.is_empty()
+                && nonmanifold == 0
+                && inconsistent == 0
+                && degenerate == 0,
+            sample_boundary_edges: boundary
+                .iter()
+                .take(5)
+                .map(|&(a, b)| [mesh.positions[a as usize], mesh.positions[b as usize]])
+                .collect(),
+            sample_nonmanifold_edges: samples_nm,
+        }
+    }
+
+    /// A one-line list of what keeps the mesh from being closed ("" when closed).
+    pub fn defects(&self) -> String {
+        let mut d = Vec::new();
+        if self.triangles == 0 {
+            d.push("no triangles".to_string());
+        }
+        if self.boundary_edges > 0 {
+            d.push(format!(
+                "{} boundary edges in {} open loop(s)",
+                self.boundary_edges, self.boundary_loops
+            ));
+        }
+        if self.nonmanifold_edges > 0 {
+            d.push(format!(
+                "{} non-manifold edges (used by more than two triangles)",
+                self.nonmanifold_edges
+            ));
+        }
+        if self.inconsistent_edges > 0 {
+            d.push(format!(
+                "{} inconsistently oriented edges",
+                self.inconsistent_edges
+            ));
+        }
+        if self.degenerate_triangles > 0 {
+            d.push(format!(
+                "{} degenerate triangles",
+                self.degenerate_triangles
+            ));
+        }
+        d.join("; ")
+    }
+}
+
+/// Counts boundary loops: connected components of the boundary-edge graph (two holes that
+/// touch at a pinched vertex count as one loop, as in the corpus manifest).
+pub fn count_loops(edges: &[(u32, u32)]) -> usize {
+    let mut ids: FxHashMap<u32, u32> = FxHashMap::default();
+    for &(a, b) in edges {
+        for v in [a, b] {
+            let n = ids.len() as u32;
+            ids.entry(v).or_insert(n);
+        }
+    }
+    let mut uf = UnionFind::new(ids.len());
+    for &(a, b) in edges {
+        uf.union(ids[&a], ids[&b]);
+    }
+    (0..ids.len() as u32).filter(|&i| uf.find(i) == i).count()
+}
+
+/// Splits undirected edges into chains (each a vertex list, closed when first == last is
+/// implied by the walk returning to its start). Greedy at vertices of degree > 2.
+pub fn boundary_chains(edges: &[(u32, u32)]) -> Vec<Vec<u32>> {
+    let mut adj: FxHashMap<u32, Vec<usize>> = FxHashMap::default();
+    for (i, &(a, b)) in edges.iter().enumerate() {
+        adj.entry(a).or_default().push(i);
+        adj.entry(b).or_default().push(i);
+    }
+    let mut used = vec![false; edges.len()];
+    let mut chains = Vec::new();
+    for start in 0..edges.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let (s, mut cur) = edges[start];
+        let mut chain = vec![s, cur];
+        while cur != s {
+            let next = adj
+                .get(&cur)
+                .and_then(|l| l.iter().copied().find(|&e| !used[e]));
+            match next {
+                Some(e) => {
+                    used[e] = true;
+                    let (a, b) = edges[e];
+                    cur = if a == cur { b } else { a };
+                    chain.push(cur);
+                }
+                None => break,
+            }
+        }
+        if chain.last() == Some(&s) {
+            chain.pop();
+        }
+        chains.push(chain);
+    }
+    chains
+}
+
+/// `Ok` when the mesh is closed and consistently oriented (see module docs); otherwise the
+/// defects in words.
+pub fn check_closed(mesh: &Mesh) -> Result<(), String> {
+    let r = TopologyReport::of(mesh);
+    if r.closed {
+        Ok(())
+    } else {
+        Err(r.defects())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo;
+
+    fn tetra() -> Mesh {
+        Mesh::new(
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
+            vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+        )
+    }
+
+    #[test]
+    fn tetra_is_closed() {
+        let r = TopologyReport::of(&tetra());
+        assert!(r.closed, "{r:?}");
+        assert_eq!(r.shells, 1);
+        assert!((r.volume - 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn open_tetra_has_one_loop() {
+        let mut m = tetra();
+        m.triangles.pop();
+        let r = TopologyReport::of(&m);
+        assert!(!r.closed);
+        assert_eq!(r.boundary_edges, 3);
+        assert_eq!(r.boundary_loops, 1);
+    }
+
+    #[test]
+    fn flipped_face_is_inconsistent() {
+        let mut m = tetra();
+        m.triangles[0].swap(1, 2);
+        let r = TopologyReport::of(&m);
+        assert_eq!(r.inconsistent_edges, 3);
+        assert!(!r.closed);
+    }
+
+    #[test]
+    fn duplicate_and_degenerate_and_pinched() {
+        let mut m = tetra();
+        m.triangles.push([0, 2, 1]);
+        m.triangles.push([1, 1, 2]);
+        let r = TopologyReport::of(&m);
+        assert_eq!(r.duplicate_triangles, 1);
+        assert_eq!(r.degenerate_triangles, 1);
+        assert_eq!(r.nonmanifold_edges, 3);
+        // Two tetrahedra sharing one vertex: a pinched vertex.
+        let mut a = tetra();
+        let mut b = tetra();
+        b.transform(
+            [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
+            [0.0; 3],
+        );
+        a.append(&b);
+        crate::weld::weld(&mut a, None);
+        let r = TopologyReport::of(&a);
+        assert!(r.closed);
+        assert_eq!(r.shells, 2);
+        assert_eq!(r.nonmanifold_vertices, 1);
+        assert_eq!(r.extra_fans, 1);
+    }
+
+    #[test]
+    fn zero_area_is_exact() {
+        assert!(is_collinear([0.0; 3], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]));
+        assert!(!is_collinear(
+            [0.0; 3],
+            [1.0, 1.0, 1.0],
+            [3.0, 3.0, 3.0 + 1e-12]
+        ));
+    }
+
+    #[test]
+    fn demo_models_are_closed() {
+        for name in demo::NAMES {
+            let m = demo::build(name.0).unwrap();
+            let r = TopologyReport::of(&m);
+            assert!(r.closed, "{}: {}", name.0, r.defects());
+            assert!(r.volume > 0.0, "{}", name.0);
+            assert_eq!(r.nonmanifold_vertices, 0, "{}", name.0);
+            assert_eq!(r.zero_area_triangles, 0, "{}", name.0);
+        }
+    }
+}
