@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use clap::Subcommand;
+use std::io::Write;
 
 /// Demo model commands.
 #[derive(Subcommand, Debug)]
@@ -14,14 +15,16 @@ pub enum DemoCommand {
 pub fn run(cmd: &DemoCommand, _quiet: bool) -> Result<()> {
     match cmd {
         DemoCommand::List => {
+            let w = &mut std::io::stdout().lock();
             for (name, what) in tessera_mesh::demo::NAMES {
-                println!("demo:{name:<8} {what}");
+                writeln!(w, "demo:{name:<8} {what}")?;
             }
-            println!();
-            println!(
+            writeln!(w)?;
+            writeln!(
+                w,
                 "Parameters: ?segments=N (resolution), ?triangles=N (approximate count), ?scale=F"
-            );
-            println!("Example:    tessera info 'demo:vase?segments=512'");
+            )?;
+            writeln!(w, "Example:    tessera info 'demo:vase?segments=512'")?;
             Ok(())
         }
     }

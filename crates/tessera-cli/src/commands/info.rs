@@ -4,6 +4,7 @@ use crate::input;
 use anyhow::{Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
+use std::io::Write;
 use tessera_mesh::topology::TopologyReport;
 
 /// Arguments of `tessera info`.
@@ -68,7 +69,7 @@ pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
         match one(f, args.weld_tolerance) {
             Ok(v) => {
                 if !args.json {
-                    print_table(&v);
+                    print_table(&mut std::io::stdout().lock(), &v)?;
                 }
                 out.push(v);
             }
@@ -79,7 +80,11 @@ pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        writeln!(
+            std::io::stdout().lock(),
+            "{}",
+            serde_json::to_string_pretty(&out)?
+        )?;
     }
     if failed > 0 {
         anyhow::bail!("{failed} of {} file(s) could not be read", args.files.len());
@@ -100,13 +105,14 @@ fn one(file: &str, tol: Option<f64>) -> Result<Value> {
     ))
 }
 
-fn print_table(v: &Value) {
+fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
     let g = |k: &str| v[k].to_string();
-    println!(
+    writeln!(
+        w,
         "{}  ({})",
         v["file"].as_str().unwrap_or(""),
         v["format"].as_str().unwrap_or("")
-    );
+    )?;
     let closed = if v["closed"] == true { "yes" } else { "no" };
     let rows: [(&str, String); 15] = [
         ("closed", closed.to_string()),
@@ -142,7 +148,7 @@ fn print_table(v: &Value) {
         ),
     ];
     for (k, val) in rows {
-        println!("  {k:<22} {val}");
+        writeln!(w, "  {k:<22} {val}")?;
     }
     let b = &v["bbox"];
     let fmt = |p: &Value| {
@@ -155,15 +161,17 @@ fn print_table(v: &Value) {
             })
             .unwrap_or_default()
     };
-    println!(
+    writeln!(
+        w,
         "  {:<22} [{}] .. [{}]",
         "bounding box",
         fmt(&b["min"]),
         fmt(&b["max"])
-    );
+    )?;
     if let Some(notes) = v["notes"].as_array() {
         for n in notes {
-            println!("  note: {}", n.as_str().unwrap_or(""));
+            writeln!(w, "  note: {}", n.as_str().unwrap_or(""))?;
         }
     }
+    Ok(())
 }

@@ -1,0 +1,3 @@
+mod common;
+mod corpus;
+mod errors;
