@@ -5,8 +5,9 @@
 
 mod commands;
 mod input;
+mod pipeline;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Turn a product mesh into a personalized, multi-colour 3D print.
@@ -30,6 +31,12 @@ enum Command {
     /// Repair a mesh (weld, drop degenerate and duplicate triangles, orient, fill holes) and
     /// write it.
     Repair(commands::repair::RepairArgs),
+    /// Cut a mesh into closed pieces with rebuilt cut faces, paint and export them.
+    Cut(commands::cut::CutArgs),
+    /// Run a recipe (TOML): cut, paint, lay out and export a product.
+    Run(commands::run::RunArgs),
+    /// Draw a PNG preview of a mesh or a recipe's product.
+    Render(commands::render::RenderArgs),
     /// Built-in demo models.
     #[command(subcommand)]
     Demo(commands::demo::DemoCommand),
@@ -40,7 +47,10 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("tessera: internal error (a bug, please report it): {info}");
     }));
-    let cli = match Cli::try_parse() {
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|c| (c, m)));
+    let (cli, matches) = match parsed {
         Ok(c) => c,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
@@ -48,10 +58,19 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    let sub = |name: &str| {
+        matches
+            .subcommand_matches(name)
+            .cloned()
+            .unwrap_or_default()
+    };
     let quiet = cli.quiet;
     let result = match cli.command {
         Command::Info(a) => commands::info::run(&a, quiet),
         Command::Repair(a) => commands::repair::run(&a, quiet),
+        Command::Cut(a) => commands::cut::run(&a, &sub("cut"), quiet),
+        Command::Run(a) => commands::run::run(&a, quiet),
+        Command::Render(a) => commands::render::run(&a, quiet),
         Command::Demo(c) => commands::demo::run(&c, quiet),
     };
     match result {

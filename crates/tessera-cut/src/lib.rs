@@ -1,14 +1,687 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
+//! # tessera-cut
+//!
+//! Cuts a closed mesh with planes into closed pieces whose cut faces (caps) are constrained
+//! Delaunay triangulations of the cross-section loops — the *segment* step of Tessera's
+//! pipeline (**load → repair → segment → paint → arrange → export**).
+//!
+//! ## Catalogue
+//! - [`spec`]: cutting sets ([`CutSet`]: one plane, parallel families by offsets / count /
+//!   spacing, radial wedges, grids, fit-to-bed), their CLI/recipe spellings
+//!   ([`CutSet::parse`]) and resolution against a mesh ([`CutSet::resolve`]).
+//! - [`surface`]: the [`Surface`] / [`Family`] plug-in interface (exact side, crossing point,
+//!   2D chart for caps, side of in-surface faces) and its planar implementation
+//!   ([`Plane`], [`PlaneFamily`]). Curved surfaces (cylinders, spheres, waves) plug in here.
+//! - [`predicates`]: the exact sign of `n·p − d` and 2D orientation; the only place a sign
+//!   decides topology (no epsilon anywhere else).
+//! - [`engine`]: the one-pass cut of a mesh by a whole family.
+//! - [`cap`]: loops from boundary half-edges, triangulated by
+//!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
+//! - [`origin`]: per-face provenance ([`FaceOrigin`], packed as [`OriginCode`]).
+//! - [`check`]: the fast closed/manifold input check.
+//!
+//! ## Conventions
+//! - A plane `n·p = d` has a **negative side** `n·p < d` and a **positive side** `n·p > d`.
+//!   Cells of a family are numbered from the most negative: cell `j` lies between plane
+//!   `j − 1` and plane `j` (offsets increasing).
+//! - A vertex exactly on a plane is **shared** by both sides (it is itself the cut vertex).
+//!   A triangle goes to the negative side when all its corners off the plane are negative,
+//!   to the positive side when they are all positive, and is split only when it has strictly
+//!   negative and strictly positive corners. A triangle lying IN the plane goes to the side
+//!   its material is on (opposite to its normal). So a cube cut exactly at its top face is not
+//!   cut (the set *misses*), and a stepped part cut at the step keeps the step face and caps
+//!   only the real cross-section.
+//! - Several sets combine: a later set cuts every cell of the earlier ones.
+//! - Radial sets: the plane at the start angle splits space into two half-spaces; each half is
+//!   then cut by the planes of the wedge boundaries inside it, one at a time. This requires an
+//!   even wedge count (odd counts are reported as unsupported).
+//! - Pieces are the connected components (through shared vertices) of each final cell, with
+//!   caps. They are ordered by cell (lexicographic over sets), then by bounding-box minimum
+//!   (x, then y, then z), then bounding-box maximum.
+//!
+//! ```
+//! use tessera_cut::{cut, CutOptions, CutSet};
+//! let cube = tessera_mesh::demo::cube(20.0);
+//! let sets = [CutSet::parse("slabs", "z:4").unwrap()];
+//! let r = cut(&cube, &sets, &CutOptions::default()).unwrap();
+//! assert_eq!(r.pieces.len(), 4);
+//! let total: f64 = r.pieces.iter().map(|p| p.mesh.volume()).sum();
+//! assert!((total - 8000.0).abs() < 1e-9);
+//! assert!(r.pieces.iter().all(|p| tessera_mesh::topology::check_closed(&p.mesh).is_ok()));
+//! assert_eq!(r.pieces[0].neighbors, vec![1]);
+//! ```
+
+pub mod cap;
+pub mod check;
+pub mod engine;
+mod error;
+pub mod origin;
+pub mod predicates;
+pub mod spec;
+pub mod surface;
+
+pub use error::CutError;
+pub use origin::{FaceOrigin, OriginCode};
+pub use spec::{CutSet, Offsets, ResolvedFamily};
+pub use surface::{Family, Plane, PlaneFamily, Side, Surface};
+
+use engine::{compact, cut_family, CapNames, Work};
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use serde::Serialize;
+use tessera_mesh::Mesh;
+
+/// Options of [`cut`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CutOptions {
+    /// Cut an open or non-manifold mesh anyway: loops that do not close are reported (not
+    /// capped) and the pieces may be open.
+    pub allow_open: bool,
+    /// A set (or a plane of it) that meets no cross-section is a warning instead of an error.
+    pub allow_miss: bool,
+    /// Check that the input is closed and manifold first (O(n); on by default).
+    pub check_input: bool,
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
+impl Default for CutOptions {
+    fn default() -> Self {
+        CutOptions {
+            allow_open: false,
+            allow_miss: false,
+            check_input: true,
+        }
     }
+}
+
+/// One cap: the cross-section of one plane through one input cell.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CapInfo {
+    /// Cutting set index.
+    pub set: usize,
+    /// Plane index within the set.
+    pub plane: u32,
+    /// The cell indices (per family cut before) of the region this plane cut.
+    pub cell: Vec<u32>,
+    /// Unit normal of the cutting surface (toward its positive side) at the cap.
+    pub normal: [f64; 3],
+    /// Cap area (mm²), the sum of its triangles' areas.
+    pub area: f64,
+    /// Number of cap triangles (on each side).
+    pub triangles: usize,
+    /// The cross-section loops (positions), oriented as the boundary of the negative side's
+    /// surface: seen from the positive side, they run clockwise around material.
+    pub loops: Vec<Vec<[f64; 3]>>,
+}
+
+/// Something the user should know that did not stop the cut.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum CutWarning {
+    /// Planes of a set met no cross-section (with `allow_miss`).
+    Miss {
+        /// Set index.
+        set: usize,
+        /// Which planes.
+        message: String,
+    },
+    /// The input is open or non-manifold (with `allow_open`).
+    OpenInput {
+        /// The defects.
+        message: String,
+    },
+    /// Cross-section chains that do not close and were not capped (with `allow_open`).
+    OpenLoops {
+        /// Set index.
+        set: usize,
+        /// Plane index.
+        plane: u32,
+        /// Number of open chains.
+        chains: usize,
+        /// Where the first starts.
+        at: [f64; 3],
+    },
+    /// Pieces made only of zero-area triangles (from zero-area input slivers) were dropped.
+    DroppedFlat {
+        /// How many.
+        count: usize,
+    },
+    /// A fit-to-bed set needed no cut along any axis.
+    NoCutNeeded {
+        /// Set index.
+        set: usize,
+    },
+}
+
+impl std::fmt::Display for CutWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CutWarning::Miss { set, message } => write!(f, "cutting set {set}: {message}"),
+            CutWarning::OpenInput { message } => write!(f, "open input: {message}"),
+            CutWarning::OpenLoops {
+                set,
+                plane,
+                chains,
+                at,
+            } => write!(
+                f,
+                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {at:?}"
+            ),
+            CutWarning::DroppedFlat { count } => {
+                write!(f, "{count} piece(s) of zero-area triangles only were dropped")
+            }
+            CutWarning::NoCutNeeded { set } => {
+                write!(f, "cutting set {set}: the model already fits, no cut needed")
+            }
+        }
+    }
+}
+
+/// One output piece: a closed mesh with provenance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    /// The piece's mesh (closed, consistently oriented, positive volume for closed input).
+    /// Face tags are carried from the input when it has them (caps get [`engine::CAP_TAG`]).
+    pub mesh: Mesh,
+    /// Per face provenance ([`Piece::origin`] decodes it).
+    pub origins: Vec<OriginCode>,
+    /// Cell index per cutting set (slab, wedge or combined grid cell).
+    pub cell: Vec<u32>,
+    /// Indices (into [`CutResult::pieces`]) of the pieces sharing a cap with this one.
+    pub neighbors: Vec<u32>,
+}
+
+impl Piece {
+    /// Provenance of face `f`.
+    pub fn origin(&self, f: usize) -> FaceOrigin {
+        self.origins[f].unpack()
+    }
+
+    /// Number of cap faces.
+    pub fn cap_faces(&self) -> usize {
+        self.origins.iter().filter(|o| o.is_cap()).count()
+    }
+}
+
+/// Everything a cut produces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CutResult {
+    /// The pieces in their stable order.
+    pub pieces: Vec<Piece>,
+    /// Every cap made (one per plane per cut cell).
+    pub caps: Vec<CapInfo>,
+    /// Warnings (misses and open loops when allowed).
+    pub warnings: Vec<CutWarning>,
+}
+
+/// The outcome of one step on one cell: new cells, caps, warnings.
+type StepOut = (Vec<Work>, Vec<CapInfo>, Vec<CutWarning>);
+/// A cell as input to a step: mesh, provenance (`None` = identity), cell indices.
+type CellRef<'a> = (&'a Mesh, Option<&'a [OriginCode]>, Vec<u32>);
+/// Faces, provenance and tags of one component.
+type Component = (Vec<[u32; 3]>, Vec<OriginCode>, Option<Vec<u32>>);
+
+struct Step<'a> {
+    set: usize,
+    family: &'a ResolvedFamily,
+    plane_base: u32,
+}
+
+/// Cuts `mesh` by the cutting sets in order (a later set cuts the pieces of the earlier ones).
+///
+/// Errors: invalid mesh; open or non-manifold input (unless `allow_open`); a set that cannot
+/// be resolved; a plane that meets no cross-section (unless `allow_miss`); a cap whose loops
+/// cannot be triangulated (crossing loops from self-intersecting input).
+pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
+    mesh.validate()
+        .map_err(|e| CutError::InvalidMesh(e.to_string()))?;
+    if mesh.triangles.is_empty() {
+        return Err(CutError::InvalidMesh("the mesh has no triangles".into()));
+    }
+    if sets.len() > 0x7fff {
+        return Err(CutError::TooLarge(format!("{} cutting sets", sets.len())));
+    }
+    let mut warnings = Vec::new();
+    if opts.check_input {
+        let d = check::input_defects(mesh);
+        if !d.is_clean() {
+            let where_ = if d.examples.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " (e.g. edges {})",
+                    d.examples
+                        .iter()
+                        .map(|e| format!("{:?}-{:?}", e[0], e[1]))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
+            let hint = "repair may help: weld near-coincident vertices with a tolerance (e.g. \
+                        1e-6 of the bounding box), fill holes, remove degenerate and duplicate \
+                        triangles; or cut anyway with allow_open (--allow-open), leaving holes"
+                .to_string();
+            if !opts.allow_open {
+                return Err(CutError::NotClosed {
+                    boundary_edges: d.boundary_edges,
+                    nonmanifold_edges: d.nonmanifold_edges,
+                    degenerate_triangles: d.degenerate_triangles,
+                    where_,
+                    hint,
+                });
+            }
+            warnings.push(CutWarning::OpenInput {
+                message: format!(
+                    "{} boundary edge(s), {} non-manifold edge(s), {} degenerate triangle(s){}",
+                    d.boundary_edges, d.nonmanifold_edges, d.degenerate_triangles, where_
+                ),
+            });
+        }
+    }
+
+    // Resolve every set against the input (extents are those of the whole model).
+    let resolved: Vec<Vec<ResolvedFamily>> = sets
+        .iter()
+        .enumerate()
+        .map(|(i, s)| s.resolve(mesh, i))
+        .collect::<Result<_, _>>()?;
+    let mut steps = Vec::new();
+    let mut planes_per_set: Vec<u32> = Vec::new();
+    for (set, fams) in resolved.iter().enumerate() {
+        let mut base = 0u32;
+        for family in fams {
+            let planes = match family {
+                ResolvedFamily::Parallel(f) => f.len() as u32,
+                ResolvedFamily::Radial(r) => r.count,
+            };
+            if planes > 0 {
+                steps.push(Step {
+                    set,
+                    family,
+                    plane_base: base,
+                });
+            }
+            base += planes;
+        }
+        if base == 0 {
+            if matches!(sets[set], CutSet::FitBed { .. }) {
+                warnings.push(CutWarning::NoCutNeeded { set });
+            } else {
+                let message = "no plane of the set lies inside the model's extent".to_string();
+                if !opts.allow_miss {
+                    return Err(CutError::Miss { set, message });
+                }
+                warnings.push(CutWarning::Miss { set, message });
+            }
+        }
+        planes_per_set.push(base);
+    }
+
+    let mut works: Option<Vec<Work>> = None;
+    let mut caps: Vec<CapInfo> = Vec::new();
+    let mut open = Vec::new();
+    for step in &steps {
+        let input: Vec<CellRef<'_>> = match &works {
+            None => vec![(mesh, None, Vec::new())],
+            Some(ws) => ws
+                .iter()
+                .map(|w| (&w.mesh, Some(w.origins.as_slice()), w.cells.clone()))
+                .collect(),
+        };
+        let outs: Vec<Result<StepOut, CutError>> = input
+            .par_iter()
+            .map(|(m, o, c)| cut_step(m, *o, c, step, opts.allow_open))
+            .collect();
+        let mut next = Vec::new();
+        for r in outs {
+            let (w, c, o) = r?;
+            next.extend(w);
+            caps.extend(c);
+            open.extend(o);
+        }
+        works = Some(next);
+    }
+    warnings.extend(open);
+    let works = match works {
+        Some(w) => w,
+        None => vec![Work {
+            mesh: mesh.clone(),
+            origins: (0..mesh.triangles.len() as u32)
+                .map(|f| OriginCode::pack(FaceOrigin::Surface { source_face: f }))
+                .collect(),
+            cells: Vec::new(),
+        }],
+    };
+
+    // Misses: planes without any cap.
+    for (set, &np) in planes_per_set.iter().enumerate() {
+        if np == 0 {
+            continue;
+        }
+        let mut hit = vec![false; np as usize];
+        for c in caps.iter().filter(|c| c.set == set) {
+            if let Some(h) = hit.get_mut(c.plane as usize) {
+                *h = true;
+            }
+        }
+        // A radial set's start plane also carries the wedge boundary opposite to it.
+        if let CutSet::Radial { count, .. } = sets[set] {
+            let h0 = hit[0];
+            if let Some(h) = hit.get_mut(count as usize / 2) {
+                *h = *h || h0;
+            }
+        }
+        let missing: Vec<String> = (0..np as usize)
+            .filter(|&i| !hit[i])
+            .map(|i| i.to_string())
+            .collect();
+        if !missing.is_empty() {
+            let message = format!(
+                "plane(s) {} of {np} meet no cross-section (outside the model, tangent to it, \
+                 or lying on a flat face)",
+                missing.join(", ")
+            );
+            if !opts.allow_miss {
+                return Err(CutError::Miss { set, message });
+            }
+            warnings.push(CutWarning::Miss { set, message });
+        }
+    }
+
+    let step_cells: Vec<(usize, u32)> = steps
+        .iter()
+        .map(|st| {
+            let cells = match st.family {
+                ResolvedFamily::Parallel(f) => f.len() as u32 + 1,
+                ResolvedFamily::Radial(r) => r.count,
+            };
+            (st.set, cells)
+        })
+        .collect();
+    let mut pieces = finalize(works, &step_cells, sets.len());
+    // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
+    let before = pieces.len();
+    let keep: Vec<bool> = pieces.par_iter().map(|p| !is_flat(&p.mesh)).collect();
+    if keep.iter().any(|k| !k) {
+        let mut old_to_new = vec![u32::MAX; before];
+        let mut n = 0u32;
+        for (i, &k) in keep.iter().enumerate() {
+            if k {
+                old_to_new[i] = n;
+                n += 1;
+            }
+        }
+        let mut it = keep.iter();
+        pieces.retain(|_| *it.next().unwrap_or(&true));
+        for p in &mut pieces {
+            p.neighbors = p
+                .neighbors
+                .iter()
+                .map(|&q| old_to_new[q as usize])
+                .filter(|&q| q != u32::MAX)
+                .collect();
+        }
+        warnings.push(CutWarning::DroppedFlat {
+            count: before - pieces.len(),
+        });
+    }
+    Ok(CutResult {
+        pieces,
+        caps,
+        warnings,
+    })
+}
+
+/// Applies one family step to one cell. Returns the new cells (with the family's cell index
+/// appended), caps and open-loop warnings.
+fn cut_step(
+    mesh: &Mesh,
+    origins: Option<&[OriginCode]>,
+    cells: &[u32],
+    step: &Step<'_>,
+    allow_open: bool,
+) -> Result<StepOut, CutError> {
+    let set16 = step.set as u16;
+    let warn = |open: Vec<(usize, [f64; 3], usize)>, ids: &[u32]| -> Vec<CutWarning> {
+        open.into_iter()
+            .map(|(k, at, chains)| CutWarning::OpenLoops {
+                set: step.set,
+                plane: ids[k],
+                chains,
+                at,
+            })
+            .collect()
+    };
+    match step.family {
+        ResolvedFamily::Parallel(f) => {
+            let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
+            let names = CapNames {
+                set: set16,
+                plane_ids: &ids,
+            };
+            let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
+            let w = warn(r.open, &ids);
+            Ok((r.slabs.into_iter().flatten().collect(), r.caps, w))
+        }
+        ResolvedFamily::Radial(fan) => {
+            let n = fan.count;
+            let mut caps = Vec::new();
+            let mut warns = Vec::new();
+            let mut out = Vec::new();
+            let one = |m: &Mesh,
+                       o: Option<&[OriginCode]>,
+                       j: u32,
+                       caps: &mut Vec<CapInfo>,
+                       warns: &mut Vec<CutWarning>|
+             -> Result<(Option<Work>, Option<Work>), CutError> {
+                let fam = PlaneFamily::single(fan.plane(j));
+                let ids = [j + step.plane_base];
+                let names = CapNames {
+                    set: set16,
+                    plane_ids: &ids,
+                };
+                let r = cut_family(m, o, cells, &fam, &names, allow_open)?;
+                caps.extend(r.caps);
+                warns.extend(warn(r.open, &ids));
+                let mut it = r.slabs.into_iter();
+                let neg = it.next().flatten();
+                let pos = it.next().flatten();
+                Ok((neg, pos))
+            };
+            let (b, a) = one(mesh, origins, 0, &mut caps, &mut warns)?;
+            let wedge = |w: Work, k: u32, out: &mut Vec<Work>| {
+                let mut w = w;
+                w.cells = cells.to_vec();
+                w.cells.push(k);
+                out.push(w);
+            };
+            // half A: angles (θ0, θ0 + 180°): wedges 0 .. n/2 − 1
+            // half B: angles (θ0 + 180°, θ0 + 360°): wedges n/2 .. n − 1
+            for (half, first, last) in [(a, 1, n / 2), (b, n / 2 + 1, n)] {
+                let mut rem = half;
+                for j in first..last {
+                    let Some(r) = rem.take() else { break };
+                    let (neg, pos) = one(&r.mesh, Some(&r.origins), j, &mut caps, &mut warns)?;
+                    if let Some(nw) = neg {
+                        wedge(nw, j - 1, &mut out);
+                    }
+                    rem = pos;
+                }
+                if let Some(r) = rem {
+                    wedge(r, last - 1, &mut out);
+                }
+            }
+            Ok((out, caps, warns))
+        }
+    }
+}
+
+/// Splits cells into connected pieces, combines cell indices per set, orders the pieces and
+/// finds their neighbours.
+fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece> {
+    let mut pieces: Vec<Piece> = works
+        .into_par_iter()
+        .flat_map_iter(|w| {
+            // mixed radix, first family of a set varying fastest
+            let mut per_set = vec![0u32; nsets];
+            let mut mult = vec![1u32; nsets];
+            for (&c, &(s, cells)) in w.cells.iter().zip(steps) {
+                per_set[s] = per_set[s].saturating_add(c.saturating_mul(mult[s]));
+                mult[s] = mult[s].saturating_mul(cells);
+            }
+            split_components(w)
+                .into_iter()
+                .map(move |(mesh, origins)| Piece {
+                    mesh,
+                    origins,
+                    cell: per_set.clone(),
+                    neighbors: Vec::new(),
+                })
+        })
+        .collect();
+    let keyed: Vec<([f64; 3], [f64; 3])> = pieces
+        .par_iter()
+        .map(|p| {
+            let b = p.mesh.bbox();
+            (b.min, b.max)
+        })
+        .collect();
+    let mut idx: Vec<usize> = (0..pieces.len()).collect();
+    let lex = |a: &[f64; 3], b: &[f64; 3]| {
+        a[0].total_cmp(&b[0])
+            .then(a[1].total_cmp(&b[1]))
+            .then(a[2].total_cmp(&b[2]))
+    };
+    idx.sort_by(|&i, &j| {
+        pieces[i]
+            .cell
+            .cmp(&pieces[j].cell)
+            .then(lex(&keyed[i].0, &keyed[j].0))
+            .then(lex(&keyed[i].1, &keyed[j].1))
+            .then(
+                pieces[i]
+                    .mesh
+                    .triangles
+                    .len()
+                    .cmp(&pieces[j].mesh.triangles.len()),
+            )
+    });
+    let mut slots: Vec<Option<Piece>> = pieces.drain(..).map(Some).collect();
+    let mut pieces: Vec<Piece> = idx.iter().filter_map(|&i| slots[i].take()).collect();
+
+    // Neighbours: pieces holding the same cap triangle (same corner positions).
+    let mut owner: FxHashMap<[u64; 9], u32> = FxHashMap::default();
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for (pi, p) in pieces.iter().enumerate() {
+        for (f, o) in p.origins.iter().enumerate() {
+            if !o.is_cap() {
+                continue;
+            }
+            let t = p.mesh.triangles[f];
+            let mut c = [
+                p.mesh.positions[t[0] as usize],
+                p.mesh.positions[t[1] as usize],
+                p.mesh.positions[t[2] as usize],
+            ];
+            c.sort_by(|a, b| lex(a, b));
+            let mut key = [0u64; 9];
+            for i in 0..3 {
+                for k in 0..3 {
+                    key[3 * i + k] = c[i][k].to_bits();
+                }
+            }
+            match owner.get(&key) {
+                Some(&q) if q != pi as u32 => pairs.push((q, pi as u32)),
+                Some(_) => {}
+                None => {
+                    owner.insert(key, pi as u32);
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    for (a, b) in pairs {
+        pieces[a as usize].neighbors.push(b);
+        pieces[b as usize].neighbors.push(a);
+    }
+    for p in &mut pieces {
+        p.neighbors.sort_unstable();
+        p.neighbors.dedup();
+    }
+    pieces
+}
+
+/// True when every triangle is exactly collinear (checked only for pieces of zero volume).
+fn is_flat(m: &Mesh) -> bool {
+    m.volume() == 0.0
+        && (0..m.triangles.len()).all(|t| {
+            let [a, b, c] = m.corners(t);
+            tessera_mesh::topology::is_collinear(a, b, c)
+        })
+}
+
+/// Connected components of a cell (through shared vertices).
+fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
+    let nv = w.mesh.positions.len();
+    let mut parent: Vec<u32> = (0..nv as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            let g = p[p[x as usize] as usize];
+            p[x as usize] = g;
+            x = g;
+        }
+        x
+    }
+    for t in &w.mesh.triangles {
+        let r0 = find(&mut parent, t[0]);
+        for &v in &t[1..] {
+            let r = find(&mut parent, v);
+            if r != r0 {
+                let (lo, hi) = if r < r0 { (r, r0) } else { (r0, r) };
+                parent[hi as usize] = lo;
+            }
+        }
+    }
+    let mut comp_of_root: FxHashMap<u32, u32> = FxHashMap::default();
+    let mut face_comp: Vec<u32> = Vec::with_capacity(w.mesh.triangles.len());
+    for t in &w.mesh.triangles {
+        let r = find(&mut parent, t[0]);
+        let n = comp_of_root.len() as u32;
+        face_comp.push(*comp_of_root.entry(r).or_insert(n));
+    }
+    let nc = comp_of_root.len();
+    if nc <= 1 {
+        return vec![(w.mesh, w.origins)];
+    }
+    drop(parent);
+    let Work { mesh, origins, .. } = w;
+    let mut out: Vec<Component> = (0..nc)
+        .map(|_| {
+            (
+                Vec::new(),
+                Vec::new(),
+                mesh.face_tags.as_ref().map(|_| Vec::new()),
+            )
+        })
+        .collect();
+    for (f, &c) in face_comp.iter().enumerate() {
+        let o = &mut out[c as usize];
+        o.0.push(mesh.triangles[f]);
+        o.1.push(origins[f]);
+        if let (Some(t), Some(src)) = (o.2.as_mut(), mesh.face_tags.as_ref()) {
+            t.push(src[f]);
+        }
+    }
+    out.into_iter()
+        .map(|(mut faces, orig, tags)| {
+            let positions = compact(&mut faces, nv, |v| mesh.positions[v as usize]);
+            (
+                Mesh {
+                    positions,
+                    triangles: faces,
+                    face_tags: tags,
+                },
+                orig,
+            )
+        })
+        .collect()
 }

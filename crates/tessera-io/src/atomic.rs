@@ -83,10 +83,9 @@ pub fn atomic_write(
                 .map_err(|e| IoError::os(&shown, "cannot write", &e))
         });
     drop(w);
-    let result =
-        result.and_then(|()| {
-            std::fs::rename(&tmp, path).map_err(|e| IoError::os(&shown, "cannot rename into place", &e))
-        });
+    let result = result.and_then(|()| {
+        std::fs::rename(&tmp, path).map_err(|e| IoError::os(&shown, "cannot rename into place", &e))
+    });
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -98,10 +97,8 @@ mod tests {
     use super::*;
 
     fn dir(tag: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!(
-            "tessera-io-atomic-{tag}-{}",
-            std::process::id()
-        ));
+        let d =
+            std::env::temp_dir().join(format!("tessera-io-atomic-{tag}-{}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         d
     }

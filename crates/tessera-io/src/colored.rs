@@ -9,11 +9,12 @@
 //!
 //! - [`write_obj_mtl`]: `NAME.obj` + `NAME.mtl`, one `newmtl` per distinct colour, an `o`/`g`
 //!   pair and a `usemtl` per part, `Kd` = sRGB/255 (the OBJ convention), `Ka 0 0 0`, no `Tr`.
+//! - [`number_slots_by_first_use`]: 1-based filament slots by first use of each colour.
 //! - [`write_ply_colored`]: binary little-endian PLY, float32 positions, per-face
 //!   `uchar red green blue`, one `comment` line per part (name, colour, slot, face range).
 //!
 //! Invariant: a writer either replaces the target file(s) completely or leaves them untouched
-//! (temporary file + rename). Parts are validated first ([`check_parts`]): at least one part,
+//! (temporary file + rename). Parts are validated first: at least one part,
 //! every part non-empty with in-range indices and finite coordinates.
 //! Complexity: O(total vertices + triangles) time and O(largest part's vertex count) extra memory.
 
@@ -39,6 +40,27 @@ pub struct ColoredPart {
     pub color_name: String,
     /// 1-based filament / extruder slot.
     pub slot: u32,
+}
+
+/// Numbers the filament slots by first use of each distinct colour (sRGB value): the first
+/// part's colour gets slot 1, the next new colour slot 2, and so on. Returns the number of
+/// slots used. A convenience for callers without their own filament assignment.
+///
+/// ```
+/// use tessera_io::colored::{number_slots_by_first_use, ColoredPart};
+/// let p = |c: [u8; 3]| ColoredPart { name: String::new(), mesh: Default::default(),
+///                                    color: c, color_name: String::new(), slot: 0 };
+/// let mut parts = vec![p([9, 9, 9]), p([1, 1, 1]), p([9, 9, 9])];
+/// assert_eq!(number_slots_by_first_use(&mut parts), 2);
+/// assert_eq!(parts.iter().map(|p| p.slot).collect::<Vec<_>>(), [1, 2, 1]);
+/// ```
+pub fn number_slots_by_first_use(parts: &mut [ColoredPart]) -> u32 {
+    let mut seen: HashMap<[u8; 3], u32> = HashMap::new();
+    for p in parts.iter_mut() {
+        let next = seen.len() as u32 + 1;
+        p.slot = *seen.entry(p.color).or_insert(next);
+    }
+    seen.len() as u32
 }
 
 /// Writes `obj_path` and, beside it, `obj_path` with the extension `mtl`: one material per
@@ -81,7 +103,12 @@ pub fn write_obj_mtl(obj_path: &Path, parts: &[ColoredPart]) -> Result<(), IoErr
     atomic_write_path(&mtl_path, |w| w.write_all(mtl.as_bytes()))?;
 
     atomic_write_path(obj_path, |w| {
-        writeln!(w, "# Tessera {} — {} parts", env!("CARGO_PKG_VERSION"), parts.len())?;
+        writeln!(
+            w,
+            "# Tessera {} — {} parts",
+            env!("CARGO_PKG_VERSION"),
+            parts.len()
+        )?;
         writeln!(w, "mtllib {mtl_file}")?;
         let mut base = 1u64; // OBJ indices are 1-based and global
         let mut block = VertexBlock::default();
@@ -308,13 +335,15 @@ impl Palette {
         let mut index: HashMap<([u8; 3], &str), usize> = HashMap::new();
         let mut part_color = Vec::with_capacity(parts.len());
         for p in parts {
-            let k = *index.entry((p.color, p.color_name.as_str())).or_insert_with(|| {
-                colors.push(PaletteColor {
-                    rgb: p.color,
-                    name: p.color_name.clone(),
+            let k = *index
+                .entry((p.color, p.color_name.as_str()))
+                .or_insert_with(|| {
+                    colors.push(PaletteColor {
+                        rgb: p.color,
+                        name: p.color_name.clone(),
+                    });
+                    colors.len() - 1
                 });
-                colors.len() - 1
-            });
             part_color.push(k);
         }
         Palette { colors, part_color }

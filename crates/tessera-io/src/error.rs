@@ -277,11 +277,14 @@ fn pre(file: &str, loc: &Location) -> String {
 pub fn thousands(n: u64) -> String {
     let s = n.to_string();
     let mut out = String::with_capacity(s.len() + s.len() / 3);
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i) % 3 == 0 {
-            out.push(',');
-        }
-        out.push(c);
+    let first = match s.len() % 3 {
+        0 => 3,
+        r => r,
+    };
+    out.push_str(&s[..first]);
+    for group in s.as_bytes()[first..].chunks(3) {
+        out.push(',');
+        out.push_str(std::str::from_utf8(group).unwrap_or(""));
     }
     out
 }
@@ -313,7 +316,10 @@ mod tests {
              but the file has 1,000"
         );
         let e = IoError::parse("OBJ", Location::Line(12), "bad number \"x\"").with_file("a.obj");
-        assert_eq!(e.to_string(), "a.obj, line 12: malformed OBJ: bad number \"x\"");
+        assert_eq!(
+            e.to_string(),
+            "a.obj, line 12: malformed OBJ: bad number \"x\""
+        );
         assert_eq!(e.file(), "a.obj");
         // with_file does not replace a known name.
         assert_eq!(e.with_file("b.obj").file(), "a.obj");

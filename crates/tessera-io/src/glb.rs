@@ -97,10 +97,14 @@ pub fn glb_bytes(parts: &[ColoredPart]) -> Result<Vec<u8>, IoError> {
             });
         }
         let pv = views.len();
-        views.push(json!({"buffer": 0, "byteOffset": pos_offset, "byteLength": pos_len,
-                          "target": ARRAY_BUFFER}));
-        views.push(json!({"buffer": 0, "byteOffset": idx_offset, "byteLength": idx_len,
-                          "target": ELEMENT_ARRAY_BUFFER}));
+        views.push(
+            json!({"buffer": 0, "byteOffset": pos_offset, "byteLength": pos_len,
+                          "target": ARRAY_BUFFER}),
+        );
+        views.push(
+            json!({"buffer": 0, "byteOffset": idx_offset, "byteLength": idx_len,
+                          "target": ELEMENT_ARRAY_BUFFER}),
+        );
         let pa = accessors.len();
         accessors.push(json!({
             "bufferView": pv, "componentType": FLOAT, "count": block.order.len(),
@@ -160,10 +164,10 @@ pub fn glb_bytes(parts: &[ColoredPart]) -> Result<Vec<u8>, IoError> {
         file: String::new(),
         what: format!("GLB JSON: {e}"),
     })?;
-    while js.len() % 4 != 0 {
+    while js.len() & 3 != 0 {
         js.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while bin.len() & 3 != 0 {
         bin.push(0);
     }
     let total = 12 + 8 + js.len() + 8 + bin.len();

@@ -137,7 +137,10 @@ pub struct WriteOptions {
     pub ascii: bool,
 }
 
-/// Reads a mesh file; the format is detected from the content (see [`sniff()`]).
+/// Files at least this large are memory-mapped instead of read into a buffer.
+const MMAP_THRESHOLD: u64 = 1 << 22;
+
+/// Reads a mesh file (memory-mapped when large); the format is detected from the content (see [`sniff()`]).
 pub fn read_path(path: &Path) -> Result<Loaded, IoError> {
     read_path_with(path, &ReadOptions::default())
 }
@@ -149,7 +152,19 @@ pub fn read_path_with(path: &Path, opts: &ReadOptions) -> Result<Loaded, IoError
     if meta.is_dir() {
         return Err(IoError::IsDirectory { file: shown });
     }
-    let bytes = std::fs::read(path).map_err(|e| IoError::os(&shown, "cannot read", &e))?;
+    let file = std::fs::File::open(path).map_err(|e| IoError::os(&shown, "cannot open", &e))?;
+    if meta.len() >= MMAP_THRESHOLD {
+        // SAFETY: the map is only read, and only for the duration of this call. The one hazard
+        // of mapping a file is another process truncating it meanwhile (the read would then
+        // fault); large meshes are not edited in place while Tessera reads them, and the time
+        // saved is the copy of the whole file.
+        if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
+            return read_bytes_with(&map, &shown, opts).map_err(|e| e.with_file(&shown));
+        }
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize + 1);
+    std::io::Read::read_to_end(&mut &file, &mut bytes)
+        .map_err(|e| IoError::os(&shown, "cannot read", &e))?;
     read_bytes_with(&bytes, &shown, opts).map_err(|e| e.with_file(&shown))
 }
 

@@ -179,7 +179,11 @@ pub fn read_off(bytes: &[u8]) -> Result<Loaded, IoError> {
         let mut w = words(l);
         let k = parse_i64(w.next().unwrap_or(b""), F, n)?;
         if k < 0 {
-            return Err(IoError::parse(F, Location::Line(n), "negative corner count"));
+            return Err(IoError::parse(
+                F,
+                Location::Line(n),
+                "negative corner count",
+            ));
         }
         corner.clear();
         for _ in 0..k {

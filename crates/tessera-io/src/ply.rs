@@ -182,7 +182,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header, IoError> {
                     }
                 } else {
                     Prop::Scalar(Ty::parse(t).ok_or_else(|| {
-                        err(line_no, format!("unknown property type {}", show(t.as_bytes())))
+                        err(
+                            line_no,
+                            format!("unknown property type {}", show(t.as_bytes())),
+                        )
                     })?)
                 };
                 let name = words.next().unwrap_or("").to_string();
@@ -192,7 +195,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header, IoError> {
             other => {
                 return Err(err(
                     line_no,
-                    format!("unknown header line starting with {}", show(other.as_bytes())),
+                    format!(
+                        "unknown header line starting with {}",
+                        show(other.as_bytes())
+                    ),
                 ))
             }
         }
@@ -300,9 +306,7 @@ impl Src<'_> {
             Src::Bin { .. } => {
                 let loc = self.location();
                 let v = self.f64(ty)?;
-                if ty.is_int() {
-                    Ok(v as i64)
-                } else if v.fract() == 0.0 && v.abs() < 9.0e15 {
+                if ty.is_int() || (v.fract() == 0.0 && v.abs() < 9.0e15) {
                     Ok(v as i64)
                 } else {
                     Err(ReadErr::Bad(IoError::parse(
@@ -556,10 +560,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<Loaded, IoError> {
         ));
     }
     if !extra_elements.is_empty() {
-        notes.push(format!(
-            "element(s) {} ignored",
-            extra_elements.join(", ")
-        ));
+        notes.push(format!("element(s) {} ignored", extra_elements.join(", ")));
     }
     if let Src::Bin { bytes, pos, .. } = &src {
         if *pos < bytes.len() {
@@ -592,7 +593,11 @@ pub fn write_ply(w: &mut impl Write, mesh: &Mesh, ascii: bool) -> Result<(), IoE
         "ply\nformat {} 1.0\ncomment written by Tessera\nelement vertex {}\n\
          property double x\nproperty double y\nproperty double z\nelement face {}\n\
          property list uchar {index_ty} vertex_indices\nend_header\n",
-        if ascii { "ascii" } else { "binary_little_endian" },
+        if ascii {
+            "ascii"
+        } else {
+            "binary_little_endian"
+        },
         mesh.positions.len(),
         mesh.triangles.len()
     )
@@ -629,7 +634,8 @@ mod tests {
 
     #[test]
     fn ascii_with_extra_properties_and_quads() {
-        let s = b"ply\r\nformat ascii 1.0\r\ncomment hi\r\nelement vertex 4\r\nproperty float x\r\n\
+        let s =
+            b"ply\r\nformat ascii 1.0\r\ncomment hi\r\nelement vertex 4\r\nproperty float x\r\n\
 property uchar red\r\nproperty float y\r\nproperty float z\r\nproperty list uchar int extra\r\n\
 element face 1\r\nproperty list uchar uint vertex_index\r\nproperty float q\r\nend_header\r\n\
 0 9 0 0 2 5 6\r\n1 9 0 0 0\r\n1 9 1 0 1 7\r\n0 9 1 0 0\r\n4 0 1 2 3 0.5\r\n";
@@ -650,7 +656,8 @@ property float z\nelement tristrips 1\nproperty list int int vertex_indices\nend
 
     #[test]
     fn lying_count_does_not_allocate() {
-        let s = b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n\
+        let s =
+            b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n\
 property float y\nproperty float z\nend_header\n\0\0\0\0";
         assert!(matches!(read_ply(s), Err(IoError::Truncated { .. })));
     }

@@ -24,10 +24,7 @@ pub(crate) fn extension(name: &str) -> String {
 /// a first look (the STL reader still falls back from ASCII to binary when the ASCII parse
 /// fails on a binary file with a text-like start).
 pub fn sniff(bytes: &[u8], name_hint: &str) -> Result<Format, IoError> {
-    let start = bytes
-        .iter()
-        .position(|&b| !is_ws(b))
-        .unwrap_or(bytes.len());
+    let start = bytes.iter().position(|&b| !is_ws(b)).unwrap_or(bytes.len());
     if start == bytes.len() {
         return Err(IoError::Empty {
             file: String::new(),
@@ -134,7 +131,10 @@ fn describe(bytes: &[u8]) -> String {
         (b"\x89PNG", "a PNG image"),
         (b"%PDF", "a PDF document"),
         (b"\xff\xd8\xff", "a JPEG image"),
-        (b"glTF", "a binary glTF (GLB) file, which Tessera writes but does not read"),
+        (
+            b"glTF",
+            "a binary glTF (GLB) file, which Tessera writes but does not read",
+        ),
         (b"Kaydara FBX", "an FBX file"),
         (b"ISO-10303", "a STEP CAD file; export it as STL or 3MF"),
     ];

@@ -25,7 +25,6 @@
 
 use std::io::Write;
 
-use rustc_hash::FxHashMap;
 use tessera_mesh::Mesh;
 
 use crate::error::{IoError, Location};
@@ -88,7 +87,8 @@ pub fn read_stl(bytes: &[u8], weld_exact: bool) -> Result<Loaded, IoError> {
     read_binary(bytes, weld_exact)
 }
 
-/// Reads a binary STL without welding (see [`read_stl_welded`] for the welded variant).
+/// Reads a binary STL (trusting its layout, whatever the header says), welding exactly while
+/// parsing when `weld_exact` (see [`read_stl_welded`]).
 pub fn read_binary(bytes: &[u8], weld_exact: bool) -> Result<Loaded, IoError> {
     if bytes.is_empty() {
         return Err(IoError::Empty {
@@ -129,6 +129,12 @@ pub fn read_binary(bytes: &[u8], weld_exact: bool) -> Result<Loaded, IoError> {
         return Err(IoError::NoTriangles {
             file: String::new(),
             format: Format::StlBinary.name().into(),
+        });
+    }
+    if 3 * n >= u32::MAX as u64 {
+        return Err(IoError::TooLarge {
+            file: String::new(),
+            what: format!("{n} triangles exceed the u32 vertex index range"),
         });
     }
     let n = n as usize;
@@ -245,12 +251,6 @@ fn parse_binary(body: &[u8]) -> Result<Mesh, IoError> {
     if !finite {
         return Err(non_finite_error(body));
     }
-    if 3 * n > u32::MAX as usize {
-        return Err(IoError::TooLarge {
-            file: String::new(),
-            what: format!("{n} triangles exceed the u32 vertex index range"),
-        });
-    }
     let triangles = (0..n as u32)
         .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
         .collect();
@@ -268,37 +268,101 @@ pub(crate) fn weld_bits(x: f32) -> u32 {
     }
 }
 
-/// Welded vertex table for exact `f32` welding.
+/// Welded vertex table for exact `f32` welding: an open-addressing hash table (linear
+/// probing, at most half full) whose 16-byte slots hold the three coordinate keys and the
+/// vertex index, so a lookup touches one cache line. Vertices are numbered in order of first
+/// appearance.
 pub(crate) struct Welder {
-    map: FxHashMap<(u64, u32), u32>,
+    /// `[kx, ky, kz, index + 1]`; `0` in the last word marks a free slot (so the table is
+    /// allocated zeroed, without an initialisation pass).
+    slots: Vec<[u32; 4]>,
+    /// `64 - log2(slots.len())`.
+    shift: u32,
     pub(crate) positions: Vec<[f64; 3]>,
 }
 
+const EMPTY: u32 = 0;
+
+/// 64-bit hash of a coordinate key; its top bits pick the slot.
+#[inline]
+fn hash_key(k: [u32; 3]) -> u64 {
+    let a = (k[0] as u64) | ((k[1] as u64) << 32);
+    let h =
+        a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (k[2] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    (h ^ (h >> 29)).wrapping_mul(0xBF58_476D_1CE4_E5B9)
+}
+
+/// The weld key of a point.
+#[inline]
+fn key_of(x: f32, y: f32, z: f32) -> [u32; 3] {
+    [weld_bits(x), weld_bits(y), weld_bits(z)]
+}
+
 impl Welder {
+    /// A table sized for about `vertices` distinct vertices (it grows as needed).
     pub(crate) fn with_capacity(vertices: usize) -> Self {
-        let mut map = FxHashMap::default();
-        map.reserve(vertices);
+        let cap = (2 * vertices).max(16).next_power_of_two();
         Welder {
-            map,
+            slots: vec![[0u32; 4]; cap],
+            shift: 64 - cap.trailing_zeros(),
             positions: Vec::with_capacity(vertices),
         }
+    }
+
+    fn grow(&mut self) {
+        let cap = 2 * self.slots.len();
+        let old = std::mem::replace(&mut self.slots, vec![[0u32; 4]; cap]);
+        self.shift = 64 - cap.trailing_zeros();
+        let mask = cap - 1;
+        for s in old.into_iter().filter(|s| s[3] != EMPTY) {
+            let mut i = (hash_key([s[0], s[1], s[2]]) >> self.shift) as usize;
+            while self.slots[i][3] != EMPTY {
+                i = (i + 1) & mask;
+            }
+            self.slots[i] = s;
+        }
+    }
+
+    /// Loads the slot a hash starts at (a cheap prefetch: independent loads overlap).
+    #[inline]
+    fn touch(&self, h: u64) -> u32 {
+        self.slots[(h >> self.shift) as usize][3]
     }
 
     /// Index of the vertex `(x, y, z)`, adding it when new.
     #[inline]
     pub(crate) fn index(&mut self, x: f32, y: f32, z: f32) -> u32 {
-        let key = (
-            (weld_bits(x) as u64) << 32 | weld_bits(y) as u64,
-            weld_bits(z),
-        );
-        let next = self.positions.len() as u32;
-        let idx = *self.map.entry(key).or_insert(next);
-        if idx == next {
-            self.positions.push([x as f64, y as f64, z as f64]);
+        let k = key_of(x, y, z);
+        self.index_hashed(k, hash_key(k), [x, y, z])
+    }
+
+    #[inline]
+    fn index_hashed(&mut self, k: [u32; 3], h: u64, p: [f32; 3]) -> u32 {
+        let mask = self.slots.len() - 1;
+        let mut i = (h >> self.shift) as usize;
+        loop {
+            let s = self.slots[i];
+            if s[3] == EMPTY {
+                break;
+            }
+            if s[0] == k[0] && s[1] == k[1] && s[2] == k[2] {
+                return s[3] - 1;
+            }
+            i = (i + 1) & mask;
+        }
+        let idx = self.positions.len() as u32;
+        self.slots[i] = [k[0], k[1], k[2], idx + 1];
+        self.positions.push([p[0] as f64, p[1] as f64, p[2] as f64]);
+        if 2 * self.positions.len() > self.slots.len() {
+            self.grow();
         }
         idx
     }
 }
+
+/// Records per batch in the welded parse: their slots are loaded first so the cache misses
+/// overlap instead of being paid one after another.
+const BATCH: usize = 32;
 
 fn parse_binary_welded(body: &[u8]) -> Result<Mesh, IoError> {
     let n = body.len() / RECORD;
@@ -306,17 +370,34 @@ fn parse_binary_welded(body: &[u8]) -> Result<Mesh, IoError> {
     let mut w = Welder::with_capacity(n / 2 + 16);
     let mut triangles = Vec::with_capacity(n);
     let mut finite = true;
-    for rec in body.chunks_exact(RECORD) {
-        let mut tri = [0u32; 3];
-        for (k, v) in tri.iter_mut().enumerate() {
-            let o = 12 + 12 * k;
-            let x = f32_at(rec, o);
-            let y = f32_at(rec, o + 4);
-            let z = f32_at(rec, o + 8);
-            finite &= x.is_finite() & y.is_finite() & z.is_finite();
-            *v = w.index(x, y, z);
+    let mut pts = [[0f32; 3]; 3 * BATCH];
+    let mut keys = [[0u32; 3]; 3 * BATCH];
+    let mut hashes = [0u64; 3 * BATCH];
+    for block in body.chunks(RECORD * BATCH) {
+        let corners = 3 * (block.len() / RECORD);
+        for (r, rec) in block.chunks_exact(RECORD).enumerate() {
+            for k in 0..3 {
+                let o = 12 + 12 * k;
+                let p = [f32_at(rec, o), f32_at(rec, o + 4), f32_at(rec, o + 8)];
+                finite &= p[0].is_finite() & p[1].is_finite() & p[2].is_finite();
+                let key = key_of(p[0], p[1], p[2]);
+                pts[3 * r + k] = p;
+                keys[3 * r + k] = key;
+                hashes[3 * r + k] = hash_key(key);
+            }
         }
-        triangles.push(tri);
+        let mut t = 0u32;
+        for &h in &hashes[..corners] {
+            t ^= w.touch(h);
+        }
+        std::hint::black_box(t);
+        for c in (0..corners).step_by(3) {
+            let mut tri = [0u32; 3];
+            for (k, v) in tri.iter_mut().enumerate() {
+                *v = w.index_hashed(keys[c + k], hashes[c + k], pts[c + k]);
+            }
+            triangles.push(tri);
+        }
     }
     if !finite {
         return Err(non_finite_error(body));
@@ -570,9 +651,9 @@ pub fn write_stl(w: &mut impl Write, mesh: &Mesh, ascii: bool) -> Result<(), IoE
             rec[4 * c..4 * c + 4].copy_from_slice(&v.to_le_bytes());
         }
         for (k, p) in mesh.corners(t).iter().enumerate() {
-            for c in 0..3 {
+            for (c, v) in p.iter().enumerate() {
                 let o = 12 + 12 * k + 4 * c;
-                rec[o..o + 4].copy_from_slice(&(p[c] as f32).to_le_bytes());
+                rec[o..o + 4].copy_from_slice(&(*v as f32).to_le_bytes());
             }
         }
         w.write_all(&rec).map_err(os)?;
@@ -586,7 +667,12 @@ mod tests {
 
     fn tri_mesh() -> Mesh {
         Mesh::new(
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
             vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
         )
     }
@@ -600,7 +686,10 @@ mod tests {
         let l = read_stl(&buf, false).unwrap();
         assert_eq!(l.format, "STL-binary");
         assert_eq!(l.mesh.triangles.len(), 4);
-        assert_eq!(l.mesh.positions[0..3], [[0.0; 3], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]);
+        assert_eq!(
+            l.mesh.positions[0..3],
+            [[0.0; 3], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]
+        );
         let w = read_stl(&buf, true).unwrap();
         assert_eq!(w.mesh.positions.len(), 4);
         for t in 0..4 {

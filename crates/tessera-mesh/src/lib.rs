@@ -57,6 +57,9 @@ pub enum MeshError {
     /// The mesh has more vertices than a `u32` index can address.
     #[error("mesh too large: {0} vertices exceed the u32 index range")]
     TooLarge(usize),
+    /// More triangles than [`mesh::MAX_TRIANGLES`].
+    #[error("mesh too large: {0} triangles exceed the limit of 2^29")]
+    TooManyTriangles(usize),
     /// A demo model name or parameter is wrong.
     #[error("{0}")]
     Demo(String),

@@ -5,6 +5,10 @@
 
 use crate::MeshError;
 
+/// The most triangles a mesh may have (2^29, about 537 million: edge tables pack a triangle
+/// index in 29 bits).
+pub const MAX_TRIANGLES: usize = 1 << 29;
+
 /// A triangle mesh.
 ///
 /// ```
@@ -106,6 +110,12 @@ impl Mesh {
     /// Checks that every index is in range, every coordinate finite and the tags have the
     /// right length. Readers call this; algorithms may assume it.
     pub fn validate(&self) -> Result<(), MeshError> {
+        if self.positions.len() > u32::MAX as usize {
+            return Err(MeshError::TooLarge(self.positions.len()));
+        }
+        if self.triangles.len() > MAX_TRIANGLES {
+            return Err(MeshError::TooManyTriangles(self.triangles.len()));
+        }
         if let Some((i, p)) = self
             .positions
             .iter()

@@ -232,7 +232,7 @@ fn orient_shells(mesh: &mut Mesh) -> (usize, usize) {
     let mut pairs = Vec::new();
     edges.for_each_edge(|_, _, uses| {
         if uses.len() == 2 {
-            let (a, b) = (uses[0].1 >> 1, uses[1].1 >> 1);
+            let (a, b) = (uses[0].1 >> 3, uses[1].1 >> 3);
             if a != b {
                 let same = (uses[0].1 & 1) == (uses[1].1 & 1);
                 pairs.push((a, b, same));
@@ -292,7 +292,7 @@ fn flip_inside_out(mesh: &mut Mesh) -> usize {
     let (labels, n) = shell_labels(mesh, &edges);
     let mut open = vec![false; n];
     edges.for_each_edge(|_, _, uses| {
-        let l = labels[(uses[0].1 >> 1) as usize] as usize;
+        let l = labels[(uses[0].1 >> 3) as usize] as usize;
         if uses.len() != 2 || (uses[0].1 & 1) == (uses[1].1 & 1) {
             open[l] = true;
         }

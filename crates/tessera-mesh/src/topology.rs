@@ -70,12 +70,13 @@ pub struct TopologyReport {
 /// All undirected edges of the non-degenerate triangles, grouped.
 ///
 /// `entries[offsets[v]..offsets[v+1]]` are the half-edges whose smaller vertex is `v`, sorted
-/// by the larger vertex; each entry is `(hi, tri << 1 | reversed)` where `reversed` is 1 when
+/// by the larger vertex; each entry is `(hi, tri << 3 | k << 1 | reversed)` where `k` is the
+/// edge's index in its triangle (edge k runs from corner k to corner k + 1) and `reversed` is 1 when
 /// the triangle runs hi → lo.
 pub struct EdgeTable {
     /// CSR offsets, one per vertex plus one.
     pub offsets: Vec<u32>,
-    /// `(hi, tri << 1 | reversed)`.
+    /// `(hi, tri << 3 | k << 1 | reversed)` (so at most 2^29 triangles; see [`Mesh::validate`]).
     pub entries: Vec<(u32, u32)>,
 }
 
@@ -106,7 +107,10 @@ impl EdgeTable {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 let lo = a.min(b) as usize;
                 let slot = &mut fill[lo];
-                entries[*slot as usize] = (a.max(b), ((ti as u32) << 1) | (a > b) as u32);
+                entries[*slot as usize] = (
+                    a.max(b),
+                    ((ti as u32) << 3) | ((k as u32) << 1) | (a > b) as u32,
+                );
                 *slot += 1;
             }
         }
@@ -199,40 +203,11 @@ pub fn shell_labels(mesh: &Mesh, edges: &EdgeTable) -> (Vec<u32>, usize) {
     let mut uf = UnionFind::new(nt);
     edges.for_each_edge(|_, _, uses| {
         for w in uses.windows(2) {
-            uf.union(w[0].1 >> 1, w[1].1 >> 1);
+            uf.union(w[0].1 >> 3, w[1].1 >> 3);
         }
     });
-    // Degenerate triangles: attach through any vertex to a non-degenerate triangle.
-    if mesh.triangles.iter().any(is_degenerate) {
-        let mut owner = vec![u32::MAX; mesh.positions.len()];
-        for (ti, t) in mesh.triangles.iter().enumerate() {
-            if !is_degenerate(t) {
-                for &v in t {
-                    owner[v as usize] = ti as u32;
-                }
-            }
-        }
-        for (ti, t) in mesh.triangles.iter().enumerate() {
-            if is_degenerate(t) {
-                if let Some(&o) = t
-                    .iter()
-                    .map(|&v| &owner[v as usize])
-                    .find(|&&o| o != u32::MAX)
-                {
-                    uf.union(ti as u32, o);
-                }
-            }
-        }
-    }
-    let mut label = vec![u32::MAX; nt];
-    let mut root_label: FxHashMap<u32, u32> = FxHashMap::default();
-    for (t, l) in label.iter_mut().enumerate() {
-        let r = uf.find(t as u32);
-        let next = root_label.len() as u32;
-        *l = *root_label.entry(r).or_insert(next);
-    }
-    let n = root_label.len();
-    (label, n)
+    attach_degenerate(mesh, &mut uf);
+    labels_of(&mut uf, nt)
 }
 
 impl TopologyReport {
@@ -248,7 +223,17 @@ impl TopologyReport {
     pub fn of(mesh: &Mesh) -> TopologyReport {
         let nv = mesh.positions.len();
         let nt = mesh.triangles.len();
-        let edges = EdgeTable::new(mesh);
+        let bbox = mesh.bbox();
+        let c = bbox.center();
+        let c = if c.iter().all(|x| x.is_finite()) {
+            c
+        } else {
+            [0.0; 3]
+        };
+        // The geometric pass (area, volume terms, zero-area) and the edge table are
+        // independent: run them on both cores.
+        let ((vol_terms, area, zero_area, degenerate), edges) =
+            rayon::join(|| geometry_pass(mesh, c), || EdgeTable::new(mesh));
 
         let mut referenced = vec![false; nv];
         for t in &mesh.triangles {
@@ -259,16 +244,6 @@ impl TopologyReport {
             }
         }
         let unreferenced = referenced.iter().filter(|r| !**r).count();
-        let degenerate = mesh.triangles.iter().filter(|t| is_degenerate(t)).count();
-        let zero_area = mesh
-            .triangles
-            .iter()
-            .filter(|t| !is_degenerate(t))
-            .filter(|t| {
-                let p = |i: usize| mesh.positions[t[i] as usize];
-                is_collinear(p(0), p(1), p(2))
-            })
-            .count();
 
         let mut boundary = Vec::new();
         let mut nonmanifold = 0usize;
@@ -279,24 +254,24 @@ impl TopologyReport {
             let tri = mesh.triangles[t as usize];
             (tri[0] as u64 + tri[1] as u64 + tri[2] as u64 - lo as u64 - hi as u64) as u32
         };
-        // Corner union-find for fans: corner index = 3 * tri + slot.
+        // Corner union-find for fans (corner index = 3 * tri + slot) and a triangle
+        // union-find for shells, both fed by the same walk over the edges.
         let mut corners = UnionFind::new(3 * nt);
-        let slot = |t: u32, v: u32| -> u32 {
-            let tri = mesh.triangles[t as usize];
-            3 * t
-                + if tri[0] == v {
-                    0
-                } else if tri[1] == v {
-                    1
-                } else {
-                    2
-                }
+        let mut shells_uf = UnionFind::new(nt);
+        // Corner of the smaller / larger endpoint of an edge entry.
+        let lo_corner = |e: u32| -> u32 {
+            let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
+            3 * t + if rev == 0 { k } else { (k + 1) % 3 }
+        };
+        let hi_corner = |e: u32| -> u32 {
+            let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
+            3 * t + if rev == 0 { (k + 1) % 3 } else { k }
         };
         edges.for_each_edge(|lo, hi, uses| {
             match uses.len() {
                 1 => boundary.push((lo, hi)),
                 2 => {
-                    let (t0, t1) = (uses[0].1 >> 1, uses[1].1 >> 1);
+                    let (t0, t1) = (uses[0].1 >> 3, uses[1].1 >> 3);
                     if (uses[0].1 & 1) == (uses[1].1 & 1) {
                         inconsistent += 1;
                         suspicious.extend([t0, t1]);
@@ -309,17 +284,17 @@ impl TopologyReport {
                     if samples_nm.len() < 5 {
                         samples_nm.push([mesh.positions[lo as usize], mesh.positions[hi as usize]]);
                     }
-                    suspicious.extend(uses.iter().map(|u| u.1 >> 1));
+                    suspicious.extend(uses.iter().map(|u| u.1 >> 3));
                 }
             }
             for w in uses.windows(2) {
-                let (a, b) = (w[0].1 >> 1, w[1].1 >> 1);
-                corners.union(slot(a, lo), slot(b, lo));
-                corners.union(slot(a, hi), slot(b, hi));
+                corners.union(lo_corner(w[0].1), lo_corner(w[1].1));
+                corners.union(hi_corner(w[0].1), hi_corner(w[1].1));
+                shells_uf.union(w[0].1 >> 3, w[1].1 >> 3);
             }
         });
 
-        // Fans.
+        // Fans: one root corner per fan.
         let mut fans = vec![0u32; nv];
         for (t, tri) in mesh.triangles.iter().enumerate() {
             if is_degenerate(tri) {
@@ -351,17 +326,11 @@ impl TopologyReport {
         }
 
         let boundary_loops = count_loops(&boundary);
-        let (labels, shells) = shell_labels(mesh, &edges);
+        attach_degenerate(mesh, &mut shells_uf);
+        let (labels, shells) = labels_of(&mut shells_uf, nt);
         let mut shell_volume = vec![0.0f64; shells];
-        let c = mesh.bbox().center();
-        let c = if c.iter().all(|x| x.is_finite()) {
-            c
-        } else {
-            [0.0; 3]
-        };
         for (t, &l) in labels.iter().enumerate() {
-            let [a, b, d] = mesh.corners(t);
-            shell_volume[l as usize] += dot(sub(a, c), cross(sub(b, c), sub(d, c))) / 6.0;
+            shell_volume[l as usize] += vol_terms[t];
         }
         let inside_out = shell_volume.iter().filter(|&&v| v < 0.0).count();
 
@@ -381,8 +350,8 @@ impl TopologyReport {
             duplicate_triangles: duplicates,
             inside_out_shells: inside_out,
             volume: shell_volume.iter().sum(),
-            area: mesh.area(),
-            bbox: mesh.bbox(),
+            area,
+            bbox,
             closed: nt > 0
                 && boundary.is_empty()
                 && nonmanifold == 0
@@ -429,6 +398,87 @@ impl TopologyReport {
         }
         d.join("; ")
     }
+}
+
+/// Per-triangle signed volume terms (about `c`), total area, zero-area and degenerate counts,
+/// in parallel chunks. One cross product per triangle serves area, volume and the quick
+/// collinearity reject; the exact test runs only on near-zero normals.
+fn geometry_pass(mesh: &Mesh, c: [f64; 3]) -> (Vec<f64>, f64, usize, usize) {
+    use rayon::prelude::*;
+    const CHUNK: usize = 1 << 14;
+    let mut vol = vec![0.0f64; mesh.triangles.len()];
+    let (area, za, dg) = vol
+        .par_chunks_mut(CHUNK)
+        .zip(mesh.triangles.par_chunks(CHUNK))
+        .map(|(vs, ts)| {
+            let (mut area, mut za, mut dg) = (0.0f64, 0usize, 0usize);
+            for (v, t) in vs.iter_mut().zip(ts) {
+                let [a, b, d] = [
+                    mesh.positions[t[0] as usize],
+                    mesh.positions[t[1] as usize],
+                    mesh.positions[t[2] as usize],
+                ];
+                let n = cross(sub(b, a), sub(d, a));
+                let nn = dot(n, n);
+                area += 0.5 * nn.sqrt();
+                *v = dot(sub(a, c), n) / 6.0;
+                if is_degenerate(t) {
+                    dg += 1;
+                } else if nn == 0.0 || nn < 1e-20 * max_edge2(a, b, d).powi(2) {
+                    za += is_collinear(a, b, d) as usize;
+                }
+            }
+            (area, za, dg)
+        })
+        .reduce(|| (0.0, 0, 0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2));
+    (vol, area, za, dg)
+}
+
+fn max_edge2(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let e = |p: [f64; 3], q: [f64; 3]| dot(sub(p, q), sub(p, q));
+    e(a, b).max(e(b, c)).max(e(c, a))
+}
+
+/// Joins each degenerate triangle to a non-degenerate one through a shared vertex.
+fn attach_degenerate(mesh: &Mesh, uf: &mut UnionFind) {
+    if !mesh.triangles.iter().any(is_degenerate) {
+        return;
+    }
+    let mut owner = vec![u32::MAX; mesh.positions.len()];
+    for (ti, t) in mesh.triangles.iter().enumerate() {
+        if !is_degenerate(t) {
+            for &v in t {
+                owner[v as usize] = ti as u32;
+            }
+        }
+    }
+    for (ti, t) in mesh.triangles.iter().enumerate() {
+        if is_degenerate(t) {
+            if let Some(&o) = t
+                .iter()
+                .map(|&v| &owner[v as usize])
+                .find(|&&o| o != u32::MAX)
+            {
+                uf.union(ti as u32, o);
+            }
+        }
+    }
+}
+
+/// Component labels numbered by first element, and the number of components.
+fn labels_of(uf: &mut UnionFind, n: usize) -> (Vec<u32>, usize) {
+    let mut root_label = vec![u32::MAX; n];
+    let mut label = vec![0u32; n];
+    let mut next = 0u32;
+    for (t, l) in label.iter_mut().enumerate() {
+        let r = uf.find(t as u32) as usize;
+        if root_label[r] == u32::MAX {
+            root_label[r] = next;
+            next += 1;
+        }
+        *l = root_label[r];
+    }
+    (label, next as usize)
 }
 
 /// Counts boundary loops: connected components of the boundary-edge graph (two holes that

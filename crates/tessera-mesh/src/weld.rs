@@ -44,16 +44,41 @@ pub fn weld(mesh: &mut Mesh, tolerance: Option<f64>) -> usize {
 }
 
 /// Exact weld map: `map[i]` is the new index of vertex `i`, and the number of kept vertices.
+///
+/// An open-addressing hash table (linear probing, at most half full) of kept-vertex indices;
+/// keys are compared on the normalised bit patterns, so a lookup costs one hash and usually
+/// one probe.
 pub fn weld_map_exact(positions: &[[f64; 3]]) -> (Vec<u32>, usize) {
-    let mut seen: FxHashMap<[u64; 3], u32> =
-        FxHashMap::with_capacity_and_hasher(positions.len() / 2 + 16, Default::default());
+    let cap = (2 * positions.len()).max(16).next_power_of_two();
+    let shift = 64 - cap.trailing_zeros();
+    let mask = cap - 1;
+    // slot = kept index + 1 (0 = free)
+    let mut slots = vec![0u32; cap];
+    let mut keys: Vec<[u64; 3]> = Vec::with_capacity(positions.len() / 2 + 16);
     let mut map = Vec::with_capacity(positions.len());
     for p in positions {
-        let next = seen.len() as u32;
-        let id = *seen.entry(key(p)).or_insert(next);
+        let k = key(p);
+        let h = (k[0].wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ k[1].wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+            ^ k[2].wrapping_mul(0x1656_67B1_9E37_79F9))
+        .wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        let mut i = ((h ^ (h >> 31)) >> shift) as usize;
+        let id = loop {
+            let s = slots[i];
+            if s == 0 {
+                let id = keys.len() as u32;
+                keys.push(k);
+                slots[i] = id + 1;
+                break id;
+            }
+            if keys[(s - 1) as usize] == k {
+                break s - 1;
+            }
+            i = (i + 1) & mask;
+        };
         map.push(id);
     }
-    (map, seen.len())
+    (map, keys.len())
 }
 
 /// Tolerance weld map (see module docs).

@@ -1,14 +1,40 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! # tessera-triangulate
+//!
+//! Exact 2D triangulation for Tessera: every cap the cutter builds and every Voronoi feature
+//! stands on this crate.
+//!
+//! ## Catalogue
+//! - [`predicates`]: exact `orient2d` / `incircle` (the only place a sign decides topology).
+//! - [`delaunay`](mod@delaunay): the paper's Delaunay construction (extreme-point hull, quickhull
+//!   growth, ear clipping, BRIO insertion with Lawson flips), proximity merging, recorded steps.
+//! - [`cdt`]: constrained Delaunay triangulation ([`Cdt`] builder) and [`triangulate_loops`] for
+//!   closed loops with holes and islands to any depth (crossing parity, no Steiner points).
+//! - [`refine`]: interior Steiner refinement of loop triangulations (max edge, min angle),
+//!   boundary untouched.
+//! - [`svg`]: figures of every construction stage; [`points_io`]: points text, random points,
+//!   JSON output.
+//! - [`voronoi`]: Voronoi diagram (circumcentres, bisector edges and rays, clipped cells),
+//!   Lloyd relaxation.
+//!
+//! ## Pipeline
+//! points → validation/merging → initial hull → full hull → preliminary triangles → Delaunay
+//! → (constraints → parity classification) → outputs.
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+pub mod cdt;
+pub mod delaunay;
+pub mod error;
+mod hull;
+pub mod points_io;
+pub mod predicates;
+pub mod refine;
+pub mod svg;
+mod topology;
+pub mod voronoi;
 
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub use cdt::{triangulate_loops, Cdt, CdtTriangulation};
+pub use delaunay::{
+    delaunay, delaunay_with, DelaunayOptions, InsertionOrder, Steps, Triangulation, MAX_COORDINATE,
+};
+pub use error::{Result, TriangulateError};
+pub use refine::{triangulate_loops_refined, RefineOptions};
+pub use voronoi::{lloyd, voronoi, Clip, Voronoi};

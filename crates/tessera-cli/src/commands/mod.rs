@@ -1,5 +1,8 @@
 //! One module per subcommand.
 
+pub mod cut;
 pub mod demo;
 pub mod info;
+pub mod render;
 pub mod repair;
+pub mod run;

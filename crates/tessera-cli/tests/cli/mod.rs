@@ -1,3 +1,4 @@
 mod common;
 mod corpus;
+mod cut;
 mod errors;

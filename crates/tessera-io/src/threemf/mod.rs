@@ -77,9 +77,10 @@ impl std::str::FromStr for Flavor {
 /// XML namespaces used by the writer and the reader.
 pub(crate) mod ns {
     pub const CORE: &str = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02";
+    /// The pre-release core namespace of 3MF 0.9 files (still read by lib3mf).
+    pub const CORE_2013: &str = "http://schemas.microsoft.com/3dmanufacturing/2013/01";
     pub const MATERIAL: &str = "http://schemas.microsoft.com/3dmanufacturing/material/2015/02";
-    pub const PRODUCTION: &str =
-        "http://schemas.microsoft.com/3dmanufacturing/production/2015/06";
+    pub const PRODUCTION: &str = "http://schemas.microsoft.com/3dmanufacturing/production/2015/06";
     pub const SLIC3RPE: &str = "http://schemas.slic3r.org/3mf/2017/06";
     pub const CURA: &str = "http://software.ultimaker.com/xml/cura/3mf/2015/10";
     pub const START_PART: &str = "http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel";

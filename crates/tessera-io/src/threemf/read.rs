@@ -86,7 +86,7 @@ pub fn read_3mf(bytes: &[u8]) -> Result<Mesh, IoError> {
                 .iter()
                 .map(|t| [t[0] + off, t[1] + off, t[2] + off]),
         );
-        tags.extend(std::iter::repeat(i as u32).take(p.mesh.triangles.len()));
+        tags.resize(tags.len() + p.mesh.triangles.len(), i as u32);
     }
     mesh.face_tags = Some(tags);
     Ok(mesh)
@@ -128,7 +128,13 @@ pub fn read_3mf_parts(bytes: &[u8]) -> Result<Vec<ThreeMfPart>, IoError> {
             None => root.clone(),
         };
         let mut stack = Vec::new();
-        loader.emit(&path, item.objectid, item.transform, item.objectid, &mut stack)?;
+        loader.emit(
+            &path,
+            item.objectid,
+            item.transform,
+            item.objectid,
+            &mut stack,
+        )?;
     }
     if loader.parts.is_empty() {
         return Err(IoError::NoTriangles {
@@ -137,12 +143,18 @@ pub fn read_3mf_parts(bytes: &[u8]) -> Result<Vec<ThreeMfPart>, IoError> {
         });
     }
     let scale = loader.models.get(&root).map_or(1.0, |m| m.scale);
-    if scale != 1.0 {
-        for p in &mut loader.parts {
-            for q in &mut p.mesh.positions {
-                for c in q.iter_mut() {
-                    *c *= scale;
-                }
+    for p in &mut loader.parts {
+        for (v, q) in p.mesh.positions.iter_mut().enumerate() {
+            for c in q.iter_mut() {
+                *c *= scale;
+            }
+            // Huge transforms can overflow finite input.
+            if !q.iter().all(|c| c.is_finite()) {
+                return Err(IoError::NonFinite {
+                    file: String::new(),
+                    what: format!("vertex {v} of part \"{}\" after its transforms", p.name),
+                    location: Location::Unknown,
+                });
             }
         }
     }
@@ -189,7 +201,8 @@ impl<'a> Package<'a> {
             .zip
             .by_index(i)
             .map_err(|e| err(format!("cannot open package part /{name}: {e}")))?;
-        let mut out = Vec::with_capacity(f.size().min(MAX_ENTRY) as usize);
+        // The declared size is untrusted: preallocate at most 64 MiB.
+        let mut out = Vec::with_capacity(f.size().min(1 << 26) as usize);
         let n = f
             .take(MAX_ENTRY + 1)
             .read_to_end(&mut out)
@@ -407,7 +420,9 @@ enum Ctx {
 
 fn is_core(r: &ResolveResult) -> bool {
     match r {
-        ResolveResult::Bound(Namespace(n)) => *n == ns::CORE.as_bytes(),
+        ResolveResult::Bound(Namespace(n)) => {
+            *n == ns::CORE.as_bytes() || *n == ns::CORE_2013.as_bytes()
+        }
         ResolveResult::Unbound => true,
         ResolveResult::Unknown(_) => false,
     }
@@ -421,11 +436,12 @@ fn is_ns(r: &ResolveResult, uri: &str) -> bool {
 fn number(s: &[u8]) -> Result<f64, IoError> {
     let s = s.trim_ascii();
     let ok = !s.is_empty()
-        && s
-            .iter()
+        && s.iter()
             .all(|c| c.is_ascii_digit() || matches!(c, b'+' | b'-' | b'.' | b'e' | b'E'));
     let v = if ok {
-        std::str::from_utf8(s).ok().and_then(|t| t.parse::<f64>().ok())
+        std::str::from_utf8(s)
+            .ok()
+            .and_then(|t| t.parse::<f64>().ok())
     } else {
         None
     };
@@ -492,6 +508,8 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
     let mut group: Option<(u32, Vec<PropEntry>)> = None;
     let mut text = String::new();
     let mut ids: HashSet<u32> = HashSet::new();
+    // 3MF 0.9 (`…/2013/01`): `<color id value>` referenced by `<material colorid>`.
+    let mut legacy_colors: HashMap<u32, [u8; 3]> = HashMap::new();
 
     loop {
         let pos = r.buffer_position();
@@ -505,14 +523,7 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
             Event::End(_) => {
                 let top = stack.pop();
                 end_elem(
-                    top,
-                    &mut cur,
-                    &mut mesh,
-                    &mut comps,
-                    &mut group,
-                    &mut model,
-                    &mut text,
-                    part,
+                    top, &mut cur, &mut mesh, &mut comps, &mut group, &mut model, &mut text, part,
                 )?;
                 continue;
             }
@@ -579,6 +590,7 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
                         b"id" => id = Some(uint(&a.value, "object id")?),
                         b"pid" => obj.pid = Some(uint(&a.value, "pid")?),
                         b"pindex" => obj.pindex = Some(uint(&a.value, "pindex")?),
+                        b"materialid" => obj.pid = Some(uint(&a.value, "materialid")?),
                         b"name" => {
                             obj.name = Some(
                                 a.unescape_value()
@@ -618,6 +630,29 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
                 group = Some((id, Vec::new()));
                 Ctx::Group
             }
+            (Some(Ctx::Resources), true, b"color") => {
+                let id = attr_str(&e, b"id")?.and_then(|v| v.trim().parse().ok());
+                let c = attr_str(&e, b"value")?.and_then(|c| parse_color(&c));
+                if let (Some(id), Some(c)) = (id, c) {
+                    legacy_colors.insert(id, c);
+                }
+                Ctx::Other
+            }
+            (Some(Ctx::Resources), true, b"material") => {
+                let id =
+                    attr_str(&e, b"id")?.ok_or_else(|| ctx_err("a <material> has no id".into()))?;
+                let id = uint(id.as_bytes(), "material id")?;
+                if !ids.insert(id) {
+                    return Err(ctx_err(format!("resource id {id} is used twice")));
+                }
+                let color = attr_str(&e, b"colorid")?
+                    .and_then(|v| v.trim().parse::<u32>().ok())
+                    .and_then(|c| legacy_colors.get(&c).copied());
+                model
+                    .groups
+                    .insert(id, vec![(color, attr_str(&e, b"name")?)]);
+                Ctx::Other
+            }
             (Some(Ctx::Group), true, b"base") => {
                 let name = attr_str(&e, b"name")?;
                 let color = attr_str(&e, b"displaycolor")?.and_then(|c| parse_color(&c));
@@ -640,8 +675,7 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
                 let name = attr_str(&e, b"name")?.unwrap_or_default();
                 let is_cura = match name.split_once(':') {
                     Some((pre, "extruder_nr")) => {
-                        pre == "cura"
-                            || is_ns(&r.resolve(QName(pre.as_bytes()), false).0, ns::CURA)
+                        pre == "cura" || is_ns(&r.resolve(QName(pre.as_bytes()), false).0, ns::CURA)
                     }
                     _ => false,
                 };
@@ -656,7 +690,8 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
             (Some(Ctx::Mesh), true, b"triangles") => Ctx::Triangles,
             (Some(Ctx::Vertices), true, b"vertex") => {
                 let mut p = [f64::NAN; 3];
-                for a in e.attributes() {
+                // Hot path: no duplicate-attribute check (it allocates per element).
+                for a in e.attributes().with_checks(false) {
                     let a = a.map_err(|x| ctx_err(format!("bad attribute: {x}")))?;
                     let k = match a.key.as_ref() {
                         b"x" => 0,
@@ -679,7 +714,7 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
                 let mut v = [u32::MAX; 3];
                 let mut pid = None;
                 let mut p1 = None;
-                for a in e.attributes() {
+                for a in e.attributes().with_checks(false) {
                     let a = a.map_err(|x| ctx_err(format!("bad attribute: {x}")))?;
                     match a.key.as_ref() {
                         b"v1" => v[0] = uint(&a.value, "v1")?,
@@ -780,6 +815,12 @@ fn parse_model(bytes: &[u8], part: &str, is_root: bool) -> Result<Model, IoError
     }
     if !seen_model {
         return Err(ctx_err("no <model> element".into()));
+    }
+    if !stack.is_empty() {
+        return Err(ctx_err(format!(
+            "the XML ends inside {} unclosed element(s) (file cut short?)",
+            stack.len()
+        )));
     }
     if !seen_resources {
         return Err(ctx_err("no <resources> element".into()));
@@ -1061,7 +1102,10 @@ impl Loader<'_> {
             }
         };
         let is_mesh = matches!(
-            self.models.get(path).and_then(|m| m.objects.get(&id)).map(|o| &o.shape),
+            self.models
+                .get(path)
+                .and_then(|m| m.objects.get(&id))
+                .map(|o| &o.shape),
             Some(Shape::Mesh(_))
         );
         if is_mesh {
@@ -1158,22 +1202,31 @@ impl Loader<'_> {
                 .unwrap_or((None, None))
         };
         let mut new_parts = Vec::with_capacity(ranges.len());
+        // Source vertex → part vertex; reset after each range (only the used entries).
+        let mut map = vec![u32::MAX; m.positions.len()];
+        let mut used: Vec<u32> = Vec::new();
         for (s, e, vol) in ranges {
             let (s, e) = (s as usize, e as usize);
-            let mut map: HashMap<u32, u32> = HashMap::new();
             let mut mesh = Mesh::default();
+            mesh.triangles.reserve(e - s);
             for tri in &m.triangles[s..e] {
                 let mut o = [0u32; 3];
                 for k in 0..3 {
-                    o[k] = *map.entry(tri[k]).or_insert_with(|| {
-                        mesh.positions.push(tr.apply(m.positions[tri[k] as usize]));
-                        (mesh.positions.len() - 1) as u32
-                    });
+                    let v = tri[k] as usize;
+                    if map[v] == u32::MAX {
+                        map[v] = mesh.positions.len() as u32;
+                        mesh.positions.push(tr.apply(m.positions[v]));
+                        used.push(tri[k]);
+                    }
+                    o[k] = map[v];
                 }
                 if flip {
                     o.swap(1, 2);
                 }
                 mesh.triangles.push(o);
+            }
+            for v in used.drain(..) {
+                map[v as usize] = u32::MAX;
             }
             // Colour: object default, overridden by the range's first triangle's property.
             let mut prop = match obj.pid {
@@ -1193,7 +1246,7 @@ impl Loader<'_> {
             let extruder = bambu_part
                 .and_then(|p| p.1)
                 .or_else(|| vol.and_then(|v| v.extruder))
-                .or(obj.cura_extruder.map(|c| c + 1))
+                .or(obj.cura_extruder.and_then(|c| c.checked_add(1)))
                 .or_else(|| bambu_obj.and_then(|b| b.extruder));
             new_parts.push(ThreeMfPart {
                 name,

@@ -16,8 +16,18 @@ pub(crate) fn boxed(lo: [f64; 3], hi: [f64; 3]) -> Mesh {
     Mesh::new(
         (0..8).map(p).collect(),
         vec![
-            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
         ],
     )
 }
@@ -30,13 +40,20 @@ pub(crate) fn corners(m: &Mesh) -> Vec<[[f32; 3]; 3]> {
 }
 
 fn parts() -> Vec<ColoredPart> {
-    let c = [([200, 16, 46], "Red PLA", 1), ([242, 242, 242], "White PLA", 2), ([0, 51, 160], "Blue PLA", 3)];
+    let c = [
+        ([200, 16, 46], "Red PLA", 1),
+        ([242, 242, 242], "White PLA", 2),
+        ([0, 51, 160], "Blue PLA", 3),
+    ];
     (0..4)
         .map(|i| {
             let (color, name, slot) = c[[0, 1, 0, 2][i]];
             ColoredPart {
                 name: format!("slab_{i}"),
-                mesh: boxed([0.0, 0.0, 7.5 * i as f64], [20.0, 20.0, 7.5 * (i + 1) as f64]),
+                mesh: boxed(
+                    [0.0, 0.0, 7.5 * i as f64],
+                    [20.0, 20.0, 7.5 * (i + 1) as f64],
+                ),
                 color,
                 color_name: name.into(),
                 slot,
@@ -60,4 +77,131 @@ fn both_flavours_round_trip_parts_colours_and_extruders() {
             assert_eq!(b.extruder, Some(a.slot));
         }
     }
+}
+
+fn entry(bytes: &[u8], name: &str) -> String {
+    let mut z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut s = String::new();
+    std::io::Read::read_to_string(&mut z.by_name(name).unwrap(), &mut s).unwrap();
+    s
+}
+
+fn names(bytes: &[u8]) -> Vec<String> {
+    let z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    z.file_names().map(str::to_string).collect()
+}
+
+#[test]
+fn standard_package_follows_the_3mf_notes() {
+    let bytes = write_3mf_to_vec(&parts(), Flavor::Standard, "assembly").unwrap();
+    let mut n = names(&bytes);
+    n.sort();
+    assert_eq!(
+        n,
+        [
+            "3D/3dmodel.model",
+            "Metadata/model_settings.config",
+            "[Content_Types].xml",
+            "_rels/.rels"
+        ]
+    );
+    let m = entry(&bytes, "3D/3dmodel.model");
+    assert!(m.contains(r#"xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02""#));
+    assert!(!m.contains("printable"));
+    assert!(!m.contains("PrusaSlicer"));
+    // Title before Application (Bambu scans text after Application for "PrusaSlicer").
+    assert!(m.find("name=\"Title\"").unwrap() < m.find("name=\"Application\"").unwrap());
+    // Groups before objects, referenced objects before the components object, 3 bases.
+    assert!(m.find("<basematerials").unwrap() < m.find("<object").unwrap());
+    assert_eq!(m.matches("<base ").count(), 3);
+    assert!(m.contains(r##"<base name="White PLA" displaycolor="#F2F2F2FF"/>"##));
+    assert!(m.contains(r#"<object id="5" type="model" name="slab_3" pid="1" pindex="2">"#));
+    assert!(m.contains(r#"<metadata name="cura:extruder_nr">2</metadata>"#));
+    assert!(m.find(r#"<object id="6""#).unwrap() > m.find(r#"<object id="5""#).unwrap());
+    assert!(m.contains(r#"<item objectid="6" transform="1 0 0 0 1 0 0 0 1 0 0 0"/>"#));
+    let s = entry(&bytes, "Metadata/model_settings.config");
+    assert!(s.contains("<object id=\"6\">"));
+    assert!(s.contains("<part id=\"5\" subtype=\"normal_part\">"));
+    assert_eq!(s.matches("key=\"extruder\" value=\"1\"").count(), 3); // object + 2 parts
+    let rels = entry(&bytes, "_rels/.rels");
+    assert!(rels.contains(r#"Target="/3D/3dmodel.model""#));
+    assert!(!entry(&bytes, "[Content_Types].xml").is_empty());
+}
+
+#[test]
+fn prusa_package_has_contiguous_volumes() {
+    let bytes = write_3mf_to_vec(&parts(), Flavor::Prusa, "assembly").unwrap();
+    let m = entry(&bytes, "3D/3dmodel.model");
+    assert_eq!(m.matches("<object ").count(), 1);
+    assert!(m.contains(r#"<metadata name="slic3rpe:Version3mf">1</metadata>"#));
+    // Part 1 (white) triangles carry their colour; part 0's colour is the object default.
+    assert_eq!(m.matches(r#"pid="1" p1="1""#).count(), 12);
+    assert_eq!(m.matches(r#"pid="1" p1="2""#).count(), 12);
+    let c = entry(&bytes, "Metadata/Slic3r_PE_model.config");
+    for (i, (a, b)) in [(0, 11), (12, 23), (24, 35), (36, 47)].iter().enumerate() {
+        assert!(
+            c.contains(&format!("<volume firstid=\"{a}\" lastid=\"{b}\">")),
+            "{i}"
+        );
+    }
+    assert!(c.contains("key=\"volume_type\" value=\"ModelPart\""));
+}
+
+#[test]
+fn coordinates_round_trip_f32_and_placement_lifts_to_the_bed() {
+    let mut ps = parts();
+    for p in &mut ps {
+        p.mesh.translate([0.1, -0.2, -3.3]); // not representable in binary
+    }
+    let bytes = write_3mf_to_vec(&ps, Flavor::Standard, "t").unwrap();
+    let m = entry(&bytes, "3D/3dmodel.model");
+    assert!(m.contains(r#"<vertex x="0.1" y="-0.2" z="-3.3"/>"#));
+    assert!(m.contains(r#"transform="1 0 0 0 1 0 0 0 1 0 0.2 3.3""#));
+    let back = read_3mf(&bytes).unwrap();
+    let bb = back.bbox();
+    assert!(bb.min[2].abs() < 1e-6 && (bb.min[1]).abs() < 1e-6);
+}
+
+#[test]
+fn flavour_names_parse() {
+    assert_eq!("standard".parse::<Flavor>(), Ok(Flavor::Standard));
+    assert_eq!(" Prusa".parse::<Flavor>(), Ok(Flavor::Prusa));
+    let e = "bambu".parse::<Flavor>().unwrap_err();
+    assert!(e.contains("standard") && e.contains("prusa"));
+    assert_eq!(Flavor::default().name(), "standard");
+}
+
+#[test]
+fn reader_errors_name_the_problem() {
+    let ok = write_3mf_to_vec(&parts()[..1], Flavor::Standard, "t").unwrap();
+    let m = entry(&ok, "3D/3dmodel.model");
+    let with = |model: &str| {
+        let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        let o = zip::write::SimpleFileOptions::default();
+        out.start_file("_rels/.rels", o).unwrap();
+        std::io::Write::write_all(&mut out, entry(&ok, "_rels/.rels").as_bytes()).unwrap();
+        out.start_file("3D/3dmodel.model", o).unwrap();
+        std::io::Write::write_all(&mut out, model.as_bytes()).unwrap();
+        read_3mf(&out.finish().unwrap().into_inner())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = with(&m.replace(r#"v3="1""#, r#"v3="99""#));
+    assert!(e.contains("vertex 99"), "{e}");
+    let e = with(&m.replacen(r#"<vertex x="0""#, r#"<vertex x="nan""#, 1));
+    assert!(e.contains("\"nan\" is not a 3MF number"), "{e}");
+    let e = with(&m.replace(
+        r#"<component objectid="2"/>"#,
+        r#"<component objectid="3"/>"#,
+    ));
+    assert!(e.contains("cycle"), "{e}");
+    let e = with(&m.replace(r#"<item objectid="3""#, r#"<item objectid="9""#));
+    assert!(e.contains("object 9"), "{e}");
+    let e = with(&m.replace("</model>", ""));
+    assert!(e.contains("unclosed"), "{e}");
+    let e = with(&m.replace(
+        r#"transform="1 0 0 0 1 0 0 0 1 0 0 0""#,
+        r#"transform="1e308 0 0 0 1 0 0 0 1 0 0 0""#,
+    ));
+    assert!(e.contains("NaN or infinite"), "{e}");
 }

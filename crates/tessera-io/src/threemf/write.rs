@@ -14,6 +14,10 @@ use super::{ns, Flavor};
 use crate::colored::{atomic_write_path, check_parts, hex, ColoredPart, Palette, VertexBlock};
 use crate::error::IoError;
 
+/// Deflate level of the model part: 2 is ~4x faster than the default 6 for 1M-triangle models
+/// at ~12% larger files (measured: 1.0 s vs 4.1 s CPU, 10.8 vs 9.6 MB).
+const LEVEL: i64 = 2;
+
 const CONTENT_TYPES: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">
  <Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>
@@ -104,6 +108,7 @@ pub fn write_3mf_to_vec(
         .sum();
     let opts = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
+        .compression_level(Some(LEVEL))
         .large_file(estimate > 3_500_000_000);
     let small = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
 
@@ -115,7 +120,7 @@ pub fn write_3mf_to_vec(
     let ioerr = |e: std::io::Error| IoError::os("", "cannot build the 3MF package", &e);
 
     let mut zip = ZipWriter::new(Cursor::new(Vec::with_capacity(
-        (estimate / 4).min(1 << 30) as usize,
+        (estimate / 4).min(1 << 30) as usize
     )));
     zip.start_file("[Content_Types].xml", small).map_err(zerr)?;
     zip.write_all(CONTENT_TYPES.as_bytes()).map_err(ioerr)?;
@@ -353,18 +358,12 @@ fn model_settings(parts: &[ColoredPart], title: &str) -> String {
         parts[0].slot
     );
     for (i, p) in parts.iter().enumerate() {
-        s += &format!(
-            "    <part id=\"{}\" subtype=\"normal_part\">\n",
-            part_id(i)
-        );
+        s += &format!("    <part id=\"{}\" subtype=\"normal_part\">\n", part_id(i));
         s += &format!(
             "      <metadata key=\"name\" value=\"{}\"/>\n",
             esc(&part_name(p, i))
         );
-        s += &format!(
-            "      <metadata key=\"extruder\" value=\"{}\"/>\n",
-            p.slot
-        );
+        s += &format!("      <metadata key=\"extruder\" value=\"{}\"/>\n", p.slot);
         s += "    </part>\n";
     }
     s += "  </object>\n</config>\n";

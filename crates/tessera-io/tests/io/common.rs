@@ -6,7 +6,10 @@ use tessera_io::Mesh;
 
 /// The shared corpus directory.
 pub fn corpus_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/corpus"
+    ))
 }
 
 /// A corpus file.
@@ -25,7 +28,12 @@ pub fn temp_dir(tag: &str) -> PathBuf {
 /// A closed tetrahedron.
 pub fn tetra() -> Mesh {
     Mesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
         vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
     )
 }

@@ -48,7 +48,9 @@ fn every_corpus_file_reads_with_the_manifest_count() {
         // "STL-binary(header starts 'solid')" -> "STL-binary"
         let fmt = r.format.split('(').next().unwrap_or("");
         assert_eq!(l.format, fmt, "{}", r.file);
-        l.mesh.validate().unwrap_or_else(|e| panic!("{}: {e}", r.file));
+        l.mesh
+            .validate()
+            .unwrap_or_else(|e| panic!("{}: {e}", r.file));
         if r.format.contains("header starts 'solid'") {
             assert!(
                 l.notes.iter().any(|n| n.contains("'solid'")),
@@ -61,7 +63,10 @@ fn every_corpus_file_reads_with_the_manifest_count() {
             assert!(l.notes.iter().any(|n| n.contains("trailing")), "{}", r.file);
         }
         if r.defects.contains("all facet normals zero") {
-            assert!(l.notes.iter().any(|n| n.contains("all facet normals are zero")));
+            assert!(l
+                .notes
+                .iter()
+                .any(|n| n.contains("all facet normals are zero")));
         }
         if r.defects.contains("non-zero attribute bytes") {
             assert!(l.notes.iter().any(|n| n.contains("attribute")));
@@ -102,4 +107,20 @@ fn ascii_and_binary_half_donut_are_the_same_mesh() {
     assert_eq!(a.format, "STL-ascii");
     assert_eq!(b.format, "STL-binary");
     assert_eq!(a.mesh, b.mesh);
+}
+
+#[test]
+fn three_mf_is_dispatched_by_content() {
+    let src = corpus("3mf/3mf-samples/examples/core/box.3mf");
+    let l = read_path(&src).expect("3mf");
+    assert_eq!(l.format, "3MF");
+    assert_eq!(l.kind, tessera_io::Format::ThreeMf);
+    assert_eq!(l.input_triangles, l.mesh.triangles.len());
+    assert!(l.mesh.triangles.len() >= 12);
+    // The content decides, not the name.
+    let bytes = std::fs::read(&src).expect("bytes");
+    assert_eq!(
+        tessera_io::read_bytes(&bytes, "box.stl").expect("3mf").format,
+        "3MF"
+    );
 }

@@ -29,7 +29,11 @@ fn truncated_binary_stl() {
     // Shorter than a header.
     assert!(matches!(
         read_bytes(&b[..50], "t.stl"),
-        Err(IoError::Truncated { expected: 84, got: 50, .. })
+        Err(IoError::Truncated {
+            expected: 84,
+            got: 50,
+            ..
+        })
     ));
 }
 
@@ -54,7 +58,14 @@ fn binary_stl_count_disagrees_with_size() {
 fn text_count_disagrees_with_content() {
     let e = read_bytes(b"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "x.off").unwrap_err();
     assert!(
-        matches!(e, IoError::CountMismatch { declared: 2, found: 1, .. }),
+        matches!(
+            e,
+            IoError::CountMismatch {
+                declared: 2,
+                found: 1,
+                ..
+            }
+        ),
         "{e:?}"
     );
     let ply = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
@@ -62,7 +73,14 @@ property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_he
 0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     let e = read_bytes(ply, "x.ply").unwrap_err();
     assert!(
-        matches!(e, IoError::CountMismatch { declared: 2, found: 1, .. }),
+        matches!(
+            e,
+            IoError::CountMismatch {
+                declared: 2,
+                found: 1,
+                ..
+            }
+        ),
         "{e:?}"
     );
 }
@@ -83,7 +101,10 @@ fn non_finite_coordinates_are_located() {
     let e = read_bytes(b"v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", "x.obj").unwrap_err();
     assert!(matches!(
         e,
-        IoError::NonFinite { location: Location::Line(2), .. }
+        IoError::NonFinite {
+            location: Location::Line(2),
+            ..
+        }
     ));
     let e = read_bytes(
         b"solid\nfacet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex NaN 0 0\nvertex 0 1 0\n\
@@ -93,12 +114,18 @@ fn non_finite_coordinates_are_located() {
     .unwrap_err();
     assert!(matches!(
         e,
-        IoError::NonFinite { location: Location::Line(5), .. }
+        IoError::NonFinite {
+            location: Location::Line(5),
+            ..
+        }
     ));
     let e = read_bytes(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 -inf 0\n3 0 1 2\n", "x.off").unwrap_err();
     assert!(matches!(
         e,
-        IoError::NonFinite { location: Location::Line(5), .. }
+        IoError::NonFinite {
+            location: Location::Line(5),
+            ..
+        }
     ));
 }
 
@@ -126,7 +153,11 @@ property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_he
     let e = read_bytes(ply, "x.ply").unwrap_err();
     assert!(matches!(
         e,
-        IoError::IndexOutOfRange { index: -1, location: Location::Line(13), .. }
+        IoError::IndexOutOfRange {
+            index: -1,
+            location: Location::Line(13),
+            ..
+        }
     ));
 }
 
@@ -151,7 +182,13 @@ fn empty_file_directory_missing_file() {
     );
     let e = read_path(&d.join("missing.stl")).unwrap_err();
     assert!(
-        matches!(e, IoError::Os { kind: std::io::ErrorKind::NotFound, .. }),
+        matches!(
+            e,
+            IoError::Os {
+                kind: std::io::ErrorKind::NotFound,
+                ..
+            }
+        ),
         "{e:?}"
     );
     assert!(e.to_string().contains("missing.stl"));
@@ -190,7 +227,10 @@ fn no_triangles() {
     let ply = b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
 property float z\nend_header\n0 0 0\n";
     let e = read_bytes(ply, "x.ply").unwrap_err();
-    assert_eq!(e.to_string(), "x.ply: the PLY-ascii file contains no triangles");
+    assert_eq!(
+        e.to_string(),
+        "x.ply: the PLY-ascii file contains no triangles"
+    );
 }
 
 #[test]
@@ -201,12 +241,27 @@ fn unsupported_and_malformed() {
     ));
     let e = read_bytes(b"v 0 0 zero\n", "x.obj").unwrap_err();
     assert!(
-        matches!(e, IoError::Parse { location: Location::Line(1), .. }),
+        matches!(
+            e,
+            IoError::Parse {
+                location: Location::Line(1),
+                ..
+            }
+        ),
         "{e:?}"
     );
-    let e = read_bytes(b"ply\nformat ascii 1.0\nelement vertex 1\nbogus\nend_header\n", "x.ply")
-        .unwrap_err();
-    assert!(matches!(e, IoError::Parse { location: Location::Line(4), .. }));
+    let e = read_bytes(
+        b"ply\nformat ascii 1.0\nelement vertex 1\nbogus\nend_header\n",
+        "x.ply",
+    )
+    .unwrap_err();
+    assert!(matches!(
+        e,
+        IoError::Parse {
+            location: Location::Line(4),
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -222,6 +277,9 @@ fn outputs_never_overwrite_inputs() {
     // Writing into a directory path fails without touching anything.
     let m = read_path(&input).expect("read").mesh;
     let e = tessera_io::write_path(&d.join("sub"), &m, &Default::default()).unwrap_err();
-    assert!(matches!(e, IoError::Unsupported { .. } | IoError::IsDirectory { .. }));
+    assert!(matches!(
+        e,
+        IoError::Unsupported { .. } | IoError::IsDirectory { .. }
+    ));
     std::fs::remove_dir_all(&d).expect("cleanup");
 }

@@ -59,7 +59,15 @@ fn obj_all_face_syntaxes_negative_indices_and_polygons() {
     let l = read_bytes(s.as_bytes(), "x.obj").expect("obj");
     assert_eq!(
         l.mesh.triangles,
-        vec![[0, 1, 2], [0, 2, 3], [0, 1, 2], [0, 2, 3], [0, 1, 2], [0, 2, 3], [4, 1, 2]]
+        vec![
+            [0, 1, 2],
+            [0, 2, 3],
+            [0, 1, 2],
+            [0, 2, 3],
+            [0, 1, 2],
+            [0, 2, 3],
+            [4, 1, 2]
+        ]
     );
     assert_eq!(l.input_triangles, 7);
     assert!(l.notes.iter().any(|n| n.contains("1 polygon")));
@@ -80,9 +88,14 @@ element material 1\nproperty int a\n\
 element face 2\nproperty uchar flags\nproperty list uint short vertex_index\nproperty double q\n\
 end_header\n"
         .to_vec();
-    let verts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.5]];
+    let verts: [[f64; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.5],
+    ];
     for (i, v) in verts.iter().enumerate() {
-        b.extend_from_slice(&(v[0] as f64).to_be_bytes());
+        b.extend_from_slice(&v[0].to_be_bytes());
         b.push(200);
         b.extend_from_slice(&(v[1] as f32).to_be_bytes());
         b.extend_from_slice(&(v[2] as f32).to_be_bytes());
@@ -128,8 +141,11 @@ fn ply_truncated_big_endian_is_truncated() {
 
 #[test]
 fn off_variants() {
-    let l = read_bytes(b"NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n", "x")
-        .expect("noff");
+    let l = read_bytes(
+        b"NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n",
+        "x",
+    )
+    .expect("noff");
     assert_eq!(l.format, "OFF");
     assert_eq!(l.mesh.triangles, vec![[0, 1, 2]]);
     let l = read_bytes(b"OFF 3 1 3\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "x").expect("inline counts");

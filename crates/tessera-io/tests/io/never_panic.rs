@@ -31,7 +31,7 @@ fn seeds() -> Vec<Vec<u8>> {
 }
 
 fn all_readers(b: &[u8]) {
-    for r in [
+    for l in [
         read_bytes(b, "x.stl"),
         read_bytes(b, "x"),
         read_stl(b, false),
@@ -39,12 +39,13 @@ fn all_readers(b: &[u8]) {
         read_obj(b),
         read_off(b),
         read_ply(b),
-    ] {
-        if let Ok(l) = r {
-            assert!(l.mesh.validate().is_ok());
-            assert!(!l.mesh.triangles.is_empty());
-            assert_eq!(l.input_triangles, l.mesh.triangles.len());
-        }
+    ]
+    .into_iter()
+    .flatten()
+    {
+        assert!(l.mesh.validate().is_ok());
+        assert!(!l.mesh.triangles.is_empty());
+        assert_eq!(l.input_triangles, l.mesh.triangles.len());
     }
 }
 

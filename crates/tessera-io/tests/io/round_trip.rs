@@ -126,10 +126,7 @@ fn random_mesh() -> impl Strategy<Value = Mesh> {
     (3usize..40).prop_flat_map(|nv| {
         (
             prop::collection::vec([coord(), coord(), coord()], nv),
-            prop::collection::vec(
-                [0..nv as u32, 0..nv as u32, 0..nv as u32],
-                1..60,
-            ),
+            prop::collection::vec([0..nv as u32, 0..nv as u32, 0..nv as u32], 1..60),
         )
             .prop_map(|(p, t)| Mesh::new(p, t))
     })

@@ -1,0 +1,275 @@
+//! `tessera cut INPUT <cutting options> -o OUT`: segment a mesh into closed pieces.
+//!
+//! The cutting options keep their command-line order: a later set cuts the pieces of the
+//! earlier ones, and the pieces' cells are numbered per set in that order.
+
+use crate::commands::repair::RepairFlags;
+use crate::pipeline;
+use anyhow::{Context, Result};
+use clap::{ArgMatches, Args};
+use std::io::Write;
+use std::path::PathBuf;
+use tessera_design::recipe::{CutEntry, CutKind};
+use tessera_design::Recipe;
+
+/// Arguments of `tessera cut`.
+#[derive(Args, Debug)]
+#[command(after_long_help = CUT_EXAMPLES)]
+pub struct CutArgs {
+    /// Input mesh (STL, OBJ, PLY, OFF, 3MF) or demo:NAME.
+    pub input: String,
+    /// One plane: `z=12.5` (axis and offset) or `X,Y,Z:NX,NY,NZ` (a point and a normal).
+    #[arg(
+        long,
+        value_name = "PLANE",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub plane: Vec<String>,
+    /// N equal slabs over the model's extent: `z:7`, or any direction `0,1,1:5`.
+    #[arg(
+        long,
+        value_name = "DIR:N",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub slabs: Vec<String>,
+    /// Planes every STEP mm: `z:5`, with an offset `z:5@2.5`.
+    #[arg(
+        long,
+        value_name = "DIR:STEP[@OFFSET]",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub spacing: Vec<String>,
+    /// Planes at explicit offsets along a direction: `z:10,20,35`.
+    #[arg(
+        long,
+        value_name = "DIR:D1,D2,..",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub offsets: Vec<String>,
+    /// N wedges around an axis through the model's centre: `z:8`, start angle `z:8@15`,
+    /// through a point `10,0,0:z:6`.
+    #[arg(
+        long,
+        value_name = "AXIS:N[@DEG]",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub radial: Vec<String>,
+    /// Equal slabs along two or three axes at once: `x:3,y:2`.
+    #[arg(
+        long,
+        value_name = "AXIS:N,AXIS:N",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub grid: Vec<String>,
+    /// The fewest grid cuts so every piece fits a build volume: `180,180,180` (mm).
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        help_heading = "Cutting sets (repeatable, in order)"
+    )]
+    pub fit_bed: Vec<String>,
+    /// Output: a folder (per-piece STL + summary.json), or NAME.3mf / .obj / .ply / .glb / .stl
+    /// (with summary.json beside it).
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// Also print the summary JSON to stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Cut an open or non-manifold mesh anyway (holes are left, and reported).
+    #[arg(long)]
+    pub allow_open: bool,
+    /// A cutting set that misses the model is a warning instead of an error.
+    #[arg(long)]
+    pub allow_miss: bool,
+    #[command(flatten)]
+    pub repair: RepairFlags,
+    #[command(flatten)]
+    pub design: DesignFlags,
+    /// Write the equivalent recipe (TOML) to this file; `tessera run FILE` repeats the job.
+    #[arg(long, value_name = "FILE")]
+    pub save_recipe: Option<PathBuf>,
+}
+
+/// Paint, layout and output options shared by `cut` and `run`.
+#[derive(Args, Debug, Clone, Default)]
+pub struct DesignFlags {
+    /// Palette: a built-in name (bauhaus, pastel, earth, ocean, mono, filament-basic) or a list of
+    /// colours `red,#1b3a6b,#f2c14e`. Giving one also puts colour names in per-piece file names.
+    #[arg(long, value_name = "NAME|COLOURS", help_heading = "Paint and layout")]
+    pub palette: Option<String>,
+    /// Colouring rule: cycle, neighbors-differ, gradient, explicit.
+    #[arg(long, value_name = "RULE", help_heading = "Paint and layout")]
+    pub rule: Option<String>,
+    /// Layout: assembled, exploded, plates.
+    #[arg(long, value_name = "MODE", help_heading = "Paint and layout")]
+    pub layout: Option<String>,
+    /// Exploded layout: gap between pieces (mm).
+    #[arg(long, value_name = "MM", help_heading = "Paint and layout")]
+    pub gap: Option<f64>,
+    /// Plates layout: bed size X,Y,Z (mm).
+    #[arg(long, value_name = "X,Y,Z", help_heading = "Paint and layout")]
+    pub bed: Option<String>,
+    /// 3MF flavour: standard (Bambu Studio, OrcaSlicer, Cura) or prusa (PrusaSlicer).
+    #[arg(long, value_name = "FLAVOR", help_heading = "Paint and layout")]
+    pub flavor: Option<String>,
+    /// Filament density for the mass estimate (g/cm³; default 1.24, PLA).
+    #[arg(long, value_name = "G_CM3", help_heading = "Paint and layout")]
+    pub density: Option<f64>,
+    /// Do not write preview.png and assembly.png.
+    #[arg(long, help_heading = "Paint and layout")]
+    pub no_preview: bool,
+}
+
+impl DesignFlags {
+    /// Applies the flags to a recipe (each flag overrides the recipe's value).
+    pub fn apply(&self, r: &mut Recipe) -> Result<()> {
+        let set = |key: &str, value: &str| -> Result<toml::Value> {
+            let doc: toml::Table = toml::from_str(&format!("{key} = {value}"))
+                .map_err(|e| anyhow::anyhow!("--{key} {value}: {e}"))?;
+            Ok(doc[key].clone())
+        };
+        if let Some(p) = &self.palette {
+            let v = if p.contains(',') || p.contains('#') {
+                let items: Vec<String> = p.split(',').map(|c| format!("{:?}", c.trim())).collect();
+                set("palette", &format!("[{}]", items.join(",")))?
+            } else {
+                toml::Value::String(p.clone())
+            };
+            r.paint.palette = v
+                .try_into()
+                .map_err(|e| anyhow::anyhow!("--palette {p}: {e}"))?;
+        }
+        if let Some(x) = &self.rule {
+            r.paint.rule = toml::Value::String(x.clone()).try_into().map_err(|_| {
+                anyhow::anyhow!("--rule {x}: allowed: cycle, neighbors-differ, gradient, explicit")
+            })?;
+        }
+        if let Some(x) = &self.layout {
+            r.layout.mode = toml::Value::String(x.clone()).try_into().map_err(|_| {
+                anyhow::anyhow!("--layout {x}: allowed: assembled, exploded, plates")
+            })?;
+        }
+        if let Some(g) = self.gap {
+            r.layout.gap = g;
+        }
+        if let Some(b) = &self.bed {
+            let v: Vec<f64> = b
+                .split(',')
+                .map(|t| t.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| {
+                    anyhow::anyhow!("--bed {b}: expected X,Y,Z in mm, e.g. 220,220,250")
+                })?;
+            anyhow::ensure!(
+                v.len() == 3,
+                "--bed {b}: expected three numbers X,Y,Z in mm"
+            );
+            r.layout.bed = [v[0], v[1], v[2]];
+        }
+        if let Some(f) = &self.flavor {
+            r.output.flavor = toml::Value::String(f.clone())
+                .try_into()
+                .map_err(|_| anyhow::anyhow!("--flavor {f}: allowed: standard, prusa"))?;
+        }
+        if let Some(d) = self.density {
+            r.output.density = d;
+        }
+        if self.no_preview {
+            r.output.preview = false;
+        }
+        Ok(())
+    }
+}
+
+/// Examples shown by `tessera cut --help`.
+pub const CUT_EXAMPLES: &str = "\
+Examples:
+  tessera cut demo:vase --slabs z:5 -o out/vase
+  tessera cut model.stl --plane z=12.5 -o out/halves
+  tessera cut model.stl --plane 0,0,10:0,0.3,1 -o out/tilted
+  tessera cut demo:totem --radial z:8 --spacing z:40 -o out/totem
+  tessera cut demo:torus --grid x:3,y:2 -o out/grid
+  tessera cut big.stl --fit-bed 180,180,180 -o out/fits
+
+Sets apply in the order given: a later set cuts the pieces of the earlier ones.";
+
+/// The cutting sets in command-line order as (kind, text).
+pub fn ordered_sets(m: &ArgMatches) -> Vec<(String, String)> {
+    let mut all = Vec::new();
+    for (id, kind) in [
+        ("plane", "plane"),
+        ("slabs", "slabs"),
+        ("spacing", "spacing"),
+        ("offsets", "offsets"),
+        ("radial", "radial"),
+        ("grid", "grid"),
+        ("fit_bed", "fit-bed"),
+    ] {
+        if let (Some(idx), Some(vals)) = (m.indices_of(id), m.get_many::<String>(id)) {
+            for (i, v) in idx.zip(vals) {
+                all.push((i, kind.to_string(), v.clone()));
+            }
+        }
+    }
+    all.sort_by_key(|a| a.0);
+    all.into_iter().map(|(_, k, v)| (k, v)).collect()
+}
+
+/// Runs `tessera cut`.
+pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
+    let sets = ordered_sets(matches);
+    anyhow::ensure!(
+        !sets.is_empty(),
+        "no cutting set given: add e.g. --plane z=12.5 or --slabs z:5 (see tessera cut --help)"
+    );
+    let mut recipe = Recipe::new(args.input.clone());
+    recipe.repair = Some(args.repair.options()?);
+    for (kind, text) in &sets {
+        let k = CutKind::from_name(kind)
+            .ok_or_else(|| anyhow::anyhow!("unknown cutting set kind {kind}"))?;
+        recipe.cuts.push(CutEntry::new(k, text.clone()));
+    }
+    recipe.cut_options.allow_open = args.allow_open;
+    recipe.cut_options.allow_miss = args.allow_miss;
+    recipe.output.path = args.output.display().to_string();
+    args.design.apply(&mut recipe)?;
+    // Validate the cutting sets before anything is read or written.
+    for (i, c) in recipe.cuts.iter().enumerate() {
+        c.to_cut_set(i)
+            .with_context(|| format!("--{} {}", c.kind.cli_name(), c.text))?;
+    }
+    recipe.validate()?;
+    if let Some(path) = &args.save_recipe {
+        save_recipe(&recipe, path)?;
+    }
+    let summary = pipeline::run(&recipe, args.design.palette.is_some(), quiet)?;
+    if args.json {
+        writeln!(
+            std::io::stdout().lock(),
+            "{}",
+            serde_json::to_string_pretty(&summary)?
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes `recipe` as TOML; paths become absolute unless the recipe file sits in the current
+/// folder, so the saved recipe means the same wherever it is run from.
+pub fn save_recipe(recipe: &Recipe, path: &std::path::Path) -> Result<()> {
+    let mut r = recipe.clone();
+    let here = std::env::current_dir()?;
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(|p| here.join(p))
+        .unwrap_or_else(|| here.clone());
+    if dir != here {
+        if !r.input.mesh.starts_with("demo:") {
+            r.input.mesh = here.join(&r.input.mesh).display().to_string();
+        }
+        r.output.path = here.join(&r.output.path).display().to_string();
+    }
+    let text = r.to_toml_string()?;
+    crate::pipeline::write_text(path, &text)?;
+    Ok(())
+}

@@ -1,0 +1,91 @@
+//! Cuts a binary STL the way the peer scripts do (`--planes K`: K planes along z, equal
+//! slabs shifted by 0.00123 of the height) and prints one JSON line with phase times and
+//! the peak resident memory, for side-by-side runs with `../shared/peers/cut_*.py`.
+//!
+//! `cargo run --release -p tessera-cut --example cut_stl -- MESH.stl --planes 9 [--repeat N]`
+
+use std::time::Instant;
+use tessera_cut::{cut, CutOptions, CutSet, Offsets};
+
+fn peak_rss_kib() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    s.lines()
+        .find(|l| l.starts_with("VmHWM:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let Some(path) = args.get(1) else {
+        eprintln!("usage: cut_stl MESH.stl [--planes K] [--repeat N]");
+        std::process::exit(2);
+    };
+    let flag = |name: &str, default: usize| -> usize {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    let k = flag("--planes", 1);
+    let repeat = flag("--repeat", 1).max(1);
+    let t0 = Instant::now();
+    let loaded = match tessera_io::read_path(std::path::Path::new(path)) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    };
+    let t_read = t0.elapsed().as_secs_f64();
+    let mut m = loaded.mesh;
+    let t1 = Instant::now();
+    tessera_mesh::weld::weld(&mut m, None);
+    let t_weld = t1.elapsed().as_secs_f64();
+    let rss_loaded = peak_rss_kib();
+    let mesh_bytes = m.positions.len() * 24 + m.triangles.len() * 12;
+    let lo = m.positions.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+    let hi = m.positions.iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max);
+    let h = hi - lo;
+    let sets = [CutSet::Parallel {
+        direction: [0.0, 0.0, 1.0],
+        offsets: Offsets::Explicit(
+            (0..k)
+                .map(|i| lo + h * ((i + 1) as f64 / (k + 1) as f64 + 0.00123))
+                .collect(),
+        ),
+    }];
+    let mut times = Vec::new();
+    let mut pieces = 0;
+    let mut vol = 0.0;
+    for _ in 0..repeat {
+        let t = Instant::now();
+        let r = match cut(&m, &sets, &CutOptions::default()) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        };
+        times.push(t.elapsed().as_secs_f64());
+        pieces = r.pieces.len();
+        vol = r.pieces.iter().map(|p| p.mesh.volume()).sum::<f64>();
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "{{\"peer\":\"tessera\",\"mesh\":{:?},\"tris_in\":{},\"planes\":{k},\"pieces\":{pieces},\
+         \"volume_in\":{},\"volume_sum\":{vol},\"t\":{{\"read\":{t_read:.4},\"weld\":{t_weld:.4},\
+         \"cut_median\":{:.4},\"cut_min\":{:.4}}},\"mesh_bytes\":{mesh_bytes},\
+         \"rss_after_load_kib\":{},\"peak_rss_kib\":{}}}",
+        path,
+        m.triangles.len(),
+        m.volume(),
+        times[times.len() / 2],
+        times[0],
+        rss_loaded.unwrap_or(0),
+        peak_rss_kib().unwrap_or(0)
+    );
+}

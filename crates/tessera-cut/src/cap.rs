@@ -1,0 +1,292 @@
+//! Cap reconstruction: boundary half-edges on a plane → closed loops → constrained Delaunay
+//! triangulation of the loops in the surface's 2D chart, using exactly the cut vertices.
+//!
+//! Input: the directed edges lying on one surface, taken from the faces of its negative side.
+//! Edges used in both directions are interior to that side and cancel; what remains is the
+//! side's boundary on the surface. On a closed, oriented input every vertex has as many
+//! outgoing as incoming remaining edges, so chaining yields closed loops (possibly touching at
+//! a vertex, or repeating one). Inside/outside of cap triangles comes from crossing parity in
+//! [`tessera_triangulate::triangulate_loops`], never from centroid tests.
+//!
+//! Guarantee: the returned cap triangles use only loop vertices, every loop edge is a cap edge,
+//! and for a closed input the negative side's faces plus the cap (oriented toward the positive
+//! side) have every edge used twice in opposite directions.
+//! Complexity: O(e log e) for e boundary edges plus the triangulation.
+
+use crate::surface::Surface;
+use rustc_hash::{FxHashMap, FxHashSet};
+
+/// Loops read off a set of boundary half-edges.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Loops {
+    /// Closed loops (vertex ids in edge direction; the closing edge is implicit).
+    pub closed: Vec<Vec<u32>>,
+    /// Chains that do not close (only on open input): vertex ids from start to end.
+    pub open: Vec<Vec<u32>>,
+}
+
+/// Cancels opposite pairs among the directed edges and chains the rest into loops.
+///
+/// ```
+/// use tessera_cut::cap::chain_loops;
+/// // two triangles of a square: the diagonal cancels, the boundary remains
+/// let e = [(0, 1), (1, 2), (2, 0), (0, 2), (2, 3), (3, 0)];
+/// let l = chain_loops(&e);
+/// assert_eq!(l.closed, vec![vec![0, 1, 2, 3]]);
+/// assert!(l.open.is_empty());
+/// ```
+pub fn chain_loops(edges: &[(u32, u32)]) -> Loops {
+    let mut set: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for &(u, v) in edges {
+        if u == v {
+            continue;
+        }
+        if !set.remove(&(v, u)) {
+            set.insert((u, v));
+        }
+    }
+    let mut rem: Vec<(u32, u32)> = set.into_iter().collect();
+    rem.sort_unstable();
+    // CSR by source vertex: rem is sorted, so each source's edges are contiguous.
+    let mut first: FxHashMap<u32, usize> = FxHashMap::default();
+    for (i, e) in rem.iter().enumerate() {
+        first.entry(e.0).or_insert(i);
+    }
+    let mut used = vec![false; rem.len()];
+    let mut next_unused: FxHashMap<u32, usize> = first.clone();
+    let mut take = |u: u32, used: &mut Vec<bool>| -> Option<usize> {
+        let i = next_unused.get_mut(&u)?;
+        while *i < rem.len() && rem[*i].0 == u {
+            if !used[*i] {
+                used[*i] = true;
+                let k = *i;
+                *i += 1;
+                return Some(k);
+            }
+            *i += 1;
+        }
+        None
+    };
+    let mut out = Loops::default();
+    // Incoming counts to start open chains at their beginnings.
+    let mut indeg: FxHashMap<u32, i64> = FxHashMap::default();
+    for e in &rem {
+        *indeg.entry(e.1).or_insert(0) += 1;
+        *indeg.entry(e.0).or_insert(0) -= 1;
+    }
+    // Open chains first (start where out-degree exceeds in-degree).
+    let starts: Vec<u32> = {
+        let mut s: Vec<u32> = indeg
+            .iter()
+            .filter(|(_, d)| **d < 0)
+            .map(|(v, _)| *v)
+            .collect();
+        s.sort_unstable();
+        s
+    };
+    for s in starts {
+        while let Some(k) = take(s, &mut used) {
+            let mut chain = vec![rem[k].0, rem[k].1];
+            let mut cur = rem[k].1;
+            while let Some(k2) = take(cur, &mut used) {
+                cur = rem[k2].1;
+                chain.push(cur);
+            }
+            out.open.push(chain);
+        }
+    }
+    for i in 0..rem.len() {
+        if used[i] {
+            continue;
+        }
+        used[i] = true;
+        let (u0, v0) = rem[i];
+        let mut lp = vec![u0];
+        let mut cur = v0;
+        let mut closed = true;
+        while cur != u0 {
+            lp.push(cur);
+            match take(cur, &mut used) {
+                Some(k) => cur = rem[k].1,
+                None => {
+                    closed = false;
+                    break;
+                }
+            }
+        }
+        if closed {
+            out.closed.push(lp);
+        } else {
+            out.open.push(lp);
+        }
+    }
+    out
+}
+
+/// Triangulates closed loops lying on `surface`. `pos` gives a vertex id's position.
+/// Returns triangles (vertex ids) oriented with their normal toward the surface's positive
+/// side, i.e. the cap of the NEGATIVE side; the positive side's cap is the same with every
+/// triangle reversed.
+pub fn triangulate_cap(
+    surface: &dyn Surface,
+    loops: &[Vec<u32>],
+    pos: impl Fn(u32) -> [f64; 3],
+) -> Result<Vec<[u32; 3]>, String> {
+    let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+    let mut ids: Vec<u32> = Vec::new();
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    let mut llocal: Vec<Vec<u32>> = Vec::with_capacity(loops.len());
+    for l in loops {
+        let mut ll = Vec::with_capacity(l.len());
+        for &v in l {
+            let id = *local.entry(v).or_insert_with(|| {
+                ids.push(v);
+                pts.push(surface.chart(pos(v)));
+                (ids.len() - 1) as u32
+            });
+            ll.push(id);
+        }
+        llocal.push(ll);
+    }
+    let tris = match tessera_triangulate::triangulate_loops(&pts, &llocal) {
+        // Every loop is exactly collinear (a zero-area cross-section, from zero-area input
+        // triangles): close each loop with a fan of zero-area triangles, which keeps the
+        // pieces closed; there is no area to cover.
+        Err(tessera_triangulate::TriangulateError::Degenerate { .. }) => {
+            let mut out = Vec::new();
+            for l in loops {
+                for i in 1..l.len().saturating_sub(1) {
+                    out.push([l[0], l[i + 1], l[i]]);
+                }
+            }
+            return Ok(out);
+        }
+        other => other,
+    };
+    let tris = tris.map_err(|e| {
+        // Name the 3D positions of the points involved.
+        let p = |i: u32| ids.get(i as usize).map(|&v| pos(v));
+        match e {
+            tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
+                "two cut vertices coincide in the cap's chart at {:?} and {:?}",
+                p(a),
+                p(b)
+            ),
+            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
+                "cross-section loops cross (self-intersecting input?) near {:?}-{:?} and {:?}-{:?}",
+                p(seg_a.0),
+                p(seg_a.1),
+                p(seg_b.0),
+                p(seg_b.1)
+            ),
+            tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
+                format!(
+                    "a cross-section vertex {:?} lies on the loop edge {:?}-{:?}: the model \
+                     touches itself there (self-contact); shift the plane slightly",
+                    p(point),
+                    p(seg.0),
+                    p(seg.1)
+                )
+            }
+            other => other.to_string(),
+        }
+    })?;
+    let flip = !surface.chart_ccw_is_positive();
+    Ok(tris
+        .into_iter()
+        .map(|t| {
+            let g = [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]];
+            if flip {
+                [g[0], g[2], g[1]]
+            } else {
+                g
+            }
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::surface::Plane;
+
+    #[test]
+    fn pinched_and_nested_loops() {
+        // Two squares touching at vertex 2 (figure-8), and a square with a square hole.
+        let e = [
+            (0, 1),
+            (1, 2),
+            (2, 3),
+            (3, 0),
+            (2, 4),
+            (4, 5),
+            (5, 6),
+            (6, 2),
+        ];
+        let l = chain_loops(&e);
+        let total: usize = l.closed.iter().map(|c| c.len()).sum();
+        assert_eq!(total, 8);
+        assert!(l.open.is_empty());
+        let e = [
+            (0, 1),
+            (1, 2),
+            (2, 3),
+            (3, 0),
+            (10, 13),
+            (13, 12),
+            (12, 11),
+            (11, 10),
+        ];
+        let l = chain_loops(&e);
+        assert_eq!(l.closed.len(), 2);
+    }
+
+    #[test]
+    fn open_chain_reported() {
+        let e = [(0, 1), (1, 2), (2, 3)];
+        let l = chain_loops(&e);
+        assert!(l.closed.is_empty());
+        assert_eq!(l.open, vec![vec![0, 1, 2, 3]]);
+    }
+
+    #[test]
+    fn square_with_hole_cap() {
+        let pts = [
+            [0.0, 0.0, 1.0],
+            [3.0, 0.0, 1.0],
+            [3.0, 3.0, 1.0],
+            [0.0, 3.0, 1.0],
+            [1.0, 1.0, 1.0],
+            [1.0, 2.0, 1.0],
+            [2.0, 2.0, 1.0],
+            [2.0, 1.0, 1.0],
+        ];
+        let pl = Plane::through([0.0, 0.0, 1.0], [0.0, 0.0, 1.0]).unwrap();
+        let t = triangulate_cap(&pl, &[vec![0, 1, 2, 3], vec![4, 5, 6, 7]], |v| {
+            pts[v as usize]
+        })
+        .unwrap();
+        assert_eq!(t.len(), 8);
+        let area: f64 = t
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+            })
+            .sum();
+        assert!((area - 8.0).abs() < 1e-12, "{area}");
+        let down = Plane::through([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]).unwrap();
+        let t = triangulate_cap(&down, &[vec![0, 1, 2, 3], vec![4, 5, 6, 7]], |v| {
+            pts[v as usize]
+        })
+        .unwrap();
+        let area: f64 = t
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+            })
+            .sum();
+        assert!((area + 8.0).abs() < 1e-12, "{area}");
+    }
+}

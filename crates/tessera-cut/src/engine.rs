@@ -1,0 +1,635 @@
+//! The cut engine: one pass over a mesh for a whole [`Family`] of disjoint surfaces.
+//!
+//! 1. Every vertex gets its level (cell `j` → `2j`, on surface `j` → `2j + 1`), in parallel.
+//! 2. Every triangle whose levels fit in one cell is kept whole (a triangle lying IN a surface
+//!    goes to the side opposite its normal). Only triangles spanning surfaces are clipped: their
+//!    boundary walk (corners plus one cut vertex per crossed surface per edge) is split into
+//!    the convex sub-polygons of each cell they span, which are the walk's points whose level
+//!    lies in `[2j − 1, 2j + 1]` in walk order, fan-triangulated from the lexicographically
+//!    smallest point (so both copies of a shared face are fanned alike in later cuts).
+//! 3. Cut vertices are keyed by (original edge, surface): each crossed edge yields exactly one
+//!    vertex, shared by both triangles of the edge; its position comes from the surface with
+//!    the endpoints in lexicographic order (deterministic, bit-identical on both sides).
+//! 4. Per surface, the negative cell's directed edges lying on the surface give the cap loops
+//!    ([`crate::cap`]); the cap is added to both cells with opposite orientation.
+//! 5. Per cell, vertices are compacted into a closed mesh with per-face provenance.
+//!
+//! Invariants (closed, consistently oriented input): every output cell is closed and
+//! consistently oriented; no vertex is duplicated (a vertex on a surface is shared by both
+//! sides; it is itself the cut vertex). Fan triangles are never degenerate in the symbolic
+//! sense: the sub-polygons are strictly convex with at most two points on each surface.
+//! Complexity: O(n) for the whole-triangle path (parallel), O(s log s) for the s spanning
+//! triangles and cap loops, plus the cap triangulations.
+
+use crate::cap::{chain_loops, triangulate_cap};
+use crate::origin::{FaceOrigin, OriginCode};
+use crate::surface::{Family, Side};
+use crate::{CapInfo, CutError};
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use tessera_mesh::Mesh;
+
+/// Tag given to cap faces when the input mesh carries face tags.
+pub const CAP_TAG: u32 = u32::MAX;
+
+/// A cell being cut: its mesh, per-face provenance and the cell index per family so far.
+#[derive(Clone, Debug)]
+pub(crate) struct Work {
+    pub mesh: Mesh,
+    pub origins: Vec<OriginCode>,
+    pub cells: Vec<u32>,
+}
+
+/// Output of one family cut on one cell.
+pub(crate) struct FamilyCut {
+    /// One entry per cell of the family (`None` when empty).
+    pub slabs: Vec<Option<Work>>,
+    /// Caps made (one per surface that had loops).
+    pub caps: Vec<CapInfo>,
+    /// Chains that did not close: (surface index, first point, number of chains).
+    pub open: Vec<(usize, [f64; 3], usize)>,
+}
+
+const SPAN: u32 = u32::MAX;
+
+#[inline]
+fn lex_less(a: &[f64; 3], b: &[f64; 3]) -> bool {
+    for k in 0..3 {
+        match a[k].total_cmp(&b[k]) {
+            std::cmp::Ordering::Less => return true,
+            std::cmp::Ordering::Greater => return false,
+            std::cmp::Ordering::Equal => {}
+        }
+    }
+    false
+}
+
+#[derive(Clone, Copy)]
+struct Pt {
+    v: u32,
+    level: u32,
+}
+
+/// Parameters naming the caps of this family.
+pub(crate) struct CapNames<'a> {
+    pub set: u16,
+    /// Plane id per family surface (for provenance and [`CapInfo::plane`]).
+    pub plane_ids: &'a [u32],
+}
+
+/// Cuts `mesh` (with provenance `origins`, `None` = identity) by every surface of `fam`.
+pub(crate) fn cut_family(
+    mesh: &Mesh,
+    origins: Option<&[OriginCode]>,
+    cells: &[u32],
+    fam: &dyn Family,
+    names: &CapNames<'_>,
+    allow_open: bool,
+) -> Result<FamilyCut, CutError> {
+    let pos = &mesh.positions;
+    let tris = &mesh.triangles;
+    let nv = pos.len();
+    let np = fam.len();
+    let ns = np + 1;
+    let origin_of = |t: usize| -> OriginCode {
+        match origins {
+            Some(o) => o[t],
+            None => OriginCode::pack(FaceOrigin::Surface {
+                source_face: t as u32,
+            }),
+        }
+    };
+
+    // 1. vertex levels
+    let mut levels: Vec<u32> = pos
+        .par_iter()
+        .with_min_len(4096)
+        .map(|p| fam.level(*p))
+        .collect();
+
+    // 2. triangle cells
+    let classify = |t: &[u32; 3], levels: &[u32]| -> u32 {
+        let l = [
+            levels[t[0] as usize],
+            levels[t[1] as usize],
+            levels[t[2] as usize],
+        ];
+        let lo = l[0].min(l[1]).min(l[2]);
+        let hi = l[0].max(l[1]).max(l[2]);
+        if lo == hi && lo & 1 == 1 {
+            let k = (lo / 2) as usize;
+            let c = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
+            match fam.surface(k).coplanar_side(c) {
+                Side::Negative => k as u32,
+                Side::Positive => k as u32 + 1,
+            }
+        } else {
+            let s_lo = lo.div_ceil(2);
+            let s_hi = hi / 2;
+            if s_lo == s_hi {
+                s_lo
+            } else {
+                SPAN
+            }
+        }
+    };
+    let mut slab_of: Vec<u32> = tris
+        .par_iter()
+        .with_min_len(4096)
+        .map(|t| classify(t, &levels))
+        .collect();
+
+    // A vertex that misses a surface by less than the crossing computation can resolve (the
+    // crossing point of one of its edges rounds onto it) is promoted onto the surface, so the
+    // cut never creates a second vertex at its coordinates. Rare; only spanning triangles
+    // are examined, and only triangles around promoted vertices are reclassified.
+    let mut promoted: Vec<(u32, u32)> = slab_of
+        .par_iter()
+        .enumerate()
+        .filter(|(_, s)| **s == SPAN)
+        .flat_map_iter(|(t, _)| {
+            let tri = tris[t];
+            let levels = &levels;
+            (0..3).flat_map(move |e| {
+                let (a, b) = (tri[e], tri[(e + 1) % 3]);
+                let (la, lb) = (levels[a as usize], levels[b as usize]);
+                let (lo, hi) = (la.min(lb), la.max(lb));
+                (lo.div_ceil(2)..hi / 2).filter_map(move |k| {
+                    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+                    let (p, q) = if lex_less(&pb, &pa) {
+                        (pb, pa)
+                    } else {
+                        (pa, pb)
+                    };
+                    let x = fam.surface(k as usize).intersect(p, q);
+                    if x == pa {
+                        Some((a, 2 * k + 1))
+                    } else if x == pb {
+                        Some((b, 2 * k + 1))
+                    } else {
+                        None
+                    }
+                })
+            })
+        })
+        .collect();
+    if !promoted.is_empty() {
+        promoted.sort_unstable();
+        promoted.dedup_by_key(|p| p.0);
+        let mut mark = vec![false; nv];
+        for &(v, l) in &promoted {
+            // only to an adjacent surface (always the case unless offsets are < 1 ulp apart)
+            if levels[v as usize].abs_diff(l) == 1 {
+                levels[v as usize] = l;
+                mark[v as usize] = true;
+            }
+        }
+        slab_of
+            .par_iter_mut()
+            .zip(tris.par_iter())
+            .for_each(|(s, t)| {
+                if t.iter().any(|&v| mark[v as usize]) {
+                    *s = classify(t, &levels);
+                }
+            });
+    }
+    let levels = levels;
+
+    // Counting sort of whole triangles by cell; spanning ones apart.
+    let mut counts = vec![0usize; ns + 1];
+    for &s in &slab_of {
+        counts[if s == SPAN { ns } else { s as usize }] += 1;
+    }
+    let mut start = vec![0usize; ns + 2];
+    for i in 0..=ns {
+        start[i + 1] = start[i] + counts[i];
+    }
+    let mut order = vec![0u32; tris.len()];
+    {
+        let mut fill = start.clone();
+        for (t, &s) in slab_of.iter().enumerate() {
+            let b = if s == SPAN { ns } else { s as usize };
+            order[fill[b]] = t as u32;
+            fill[b] += 1;
+        }
+    }
+    drop(slab_of);
+
+    // Directed edges on surface k from the faces of cell k (its negative side) and of cell
+    // k + 1 (its positive side, only used to check the caps).
+    let mut onplane: Vec<Vec<(u32, u32)>> = vec![Vec::new(); np];
+    let mut onplane_pos: Vec<Vec<(u32, u32)>> = vec![Vec::new(); np];
+    let whole_edges: Vec<(bool, u32, u32, u32)> = (0..ns)
+        .into_par_iter()
+        .flat_map_iter(|s| {
+            let up = 2 * s as u32 + 1;
+            let down = (2 * s as u32).wrapping_sub(1);
+            let levels = &levels;
+            order[start[s]..start[s + 1]].iter().flat_map(move |&t| {
+                let tri = tris[t as usize];
+                (0..3).filter_map(move |e| {
+                    let (a, b) = (tri[e], tri[(e + 1) % 3]);
+                    let (la, lb) = (levels[a as usize], levels[b as usize]);
+                    if la != lb {
+                        None
+                    } else if s < np && la == up {
+                        Some((true, s as u32, a, b))
+                    } else if s > 0 && la == down {
+                        Some((false, s as u32 - 1, a, b))
+                    } else {
+                        None
+                    }
+                })
+            })
+        })
+        .collect();
+    for (neg, k, a, b) in whole_edges {
+        if neg {
+            onplane[k as usize].push((a, b));
+        } else {
+            onplane_pos[k as usize].push((a, b));
+        }
+    }
+
+    // 3. spanning triangles (sequential: they are few)
+    let mut new_pos: Vec<[f64; 3]> = Vec::new();
+    let mut cut_map: FxHashMap<(u32, u32, u32), u32> = FxHashMap::default();
+    let mut split: Vec<Vec<([u32; 3], u32)>> = vec![Vec::new(); ns];
+    // Positions on each surface: its original on-surface vertices, then the cut vertices.
+    let mut at_pos: FxHashMap<(u32, [u64; 2]), u32> = levels
+        .par_iter()
+        .enumerate()
+        .filter(|(_, l)| *l & 1 == 1)
+        .map(|(v, l)| {
+            let c = fam.surface((l / 2) as usize).chart(pos[v]);
+            ((l / 2, [c[0].to_bits(), c[1].to_bits()]), v as u32)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect();
+    let mut pts: Vec<Pt> = Vec::with_capacity(16);
+    let mut poly: Vec<Pt> = Vec::with_capacity(16);
+    if nv as u64 + 1 >= u32::MAX as u64 {
+        return Err(CutError::TooLarge(format!("{nv} vertices")));
+    }
+    for &t in &order[start[ns]..start[ns + 1]] {
+        let tri = tris[t as usize];
+        pts.clear();
+        for e in 0..3 {
+            let (a, b) = (tri[e], tri[(e + 1) % 3]);
+            let (la, lb) = (levels[a as usize], levels[b as usize]);
+            pts.push(Pt { v: a, level: la });
+            if la == lb {
+                continue;
+            }
+            let (lo, hi) = (la.min(lb), la.max(lb));
+            let ks = lo.div_ceil(2)..hi / 2;
+            let mut mk = |k: u32| -> Result<Pt, CutError> {
+                let key = (a.min(b), a.max(b), k);
+                let id = match cut_map.get(&key) {
+                    Some(&id) => id,
+                    None => {
+                        let (pa, pb) = (pos[a as usize], pos[b as usize]);
+                        let (p, q) = if lex_less(&pb, &pa) {
+                            (pb, pa)
+                        } else {
+                            (pa, pb)
+                        };
+                        let x = fam.surface(k as usize).intersect(p, q);
+                        // Symbolically distinct points on one surface may round to the same
+                        // chart coordinates (an edge crossing next to a vertex that misses the
+                        // plane by 1e-16): they are one vertex (a zero-length edge collapse).
+                        let surf = fam.surface(k as usize);
+                        let ch = surf.chart(x);
+                        let pk = (k, [ch[0].to_bits(), ch[1].to_bits()]);
+                        let id = match at_pos.get(&pk) {
+                            Some(&id) => id,
+                            None => {
+                                let id = nv + new_pos.len();
+                                if id as u64 >= u32::MAX as u64 {
+                                    return Err(CutError::TooLarge("too many cut vertices".into()));
+                                }
+                                new_pos.push(x);
+                                at_pos.insert(pk, id as u32);
+                                id as u32
+                            }
+                        };
+                        cut_map.insert(key, id);
+                        id
+                    }
+                };
+                Ok(Pt {
+                    v: id,
+                    level: 2 * k + 1,
+                })
+            };
+            if la < lb {
+                for k in ks {
+                    let p = mk(k)?;
+                    pts.push(p);
+                }
+            } else {
+                for k in ks.rev() {
+                    let p = mk(k)?;
+                    pts.push(p);
+                }
+            }
+        }
+        let lo = pts.iter().map(|p| p.level).min().unwrap_or(0);
+        let hi = pts.iter().map(|p| p.level).max().unwrap_or(0);
+        let at = |v: u32| -> [f64; 3] {
+            if (v as usize) < nv {
+                pos[v as usize]
+            } else {
+                new_pos[v as usize - nv]
+            }
+        };
+        for s in lo.div_ceil(2)..=hi / 2 {
+            let lo_s = (2 * s).saturating_sub(1);
+            let hi_s = 2 * s + 1;
+            poly.clear();
+            for p in pts.iter().filter(|p| p.level >= lo_s && p.level <= hi_s) {
+                if poly.last().map(|l| l.v) != Some(p.v) {
+                    poly.push(*p);
+                }
+            }
+            while poly.len() > 1 && poly.first().map(|p| p.v) == poly.last().map(|p| p.v) {
+                poly.pop();
+            }
+            let m = poly.len();
+            if m < 3 {
+                continue;
+            }
+            let mut st = 0;
+            for i in 1..m {
+                if lex_less(&at(poly[i].v), &at(poly[st].v)) {
+                    st = i;
+                }
+            }
+            for i in 1..m - 1 {
+                let (b, c) = (poly[(st + i) % m].v, poly[(st + i + 1) % m].v);
+                if b == poly[st].v || c == poly[st].v || b == c {
+                    continue;
+                }
+                split[s as usize].push((
+                    [poly[st].v, poly[(st + i) % m].v, poly[(st + i + 1) % m].v],
+                    t,
+                ));
+            }
+            for i in 0..m {
+                let (p, q) = (poly[i], poly[(i + 1) % m]);
+                if p.level != q.level {
+                    continue;
+                }
+                if (s as usize) < np && p.level == hi_s {
+                    onplane[s as usize].push((p.v, q.v));
+                } else if s > 0 && p.level == 2 * s - 1 {
+                    onplane_pos[s as usize - 1].push((p.v, q.v));
+                }
+            }
+        }
+    }
+    drop(cut_map);
+    drop(at_pos);
+
+    // 4. caps per surface, in parallel
+    let at = |v: u32| -> [f64; 3] {
+        if (v as usize) < nv {
+            pos[v as usize]
+        } else {
+            new_pos[v as usize - nv]
+        }
+    };
+    type CapOut = (
+        Vec<[u32; 3]>,
+        Option<CapInfo>,
+        Option<(usize, [f64; 3], usize)>,
+    );
+    let caps: Vec<Result<CapOut, CutError>> = onplane
+        .into_par_iter()
+        .zip(onplane_pos.into_par_iter())
+        .enumerate()
+        .map(|(k, (edges, edges_pos))| {
+            if edges.is_empty() {
+                return Ok((Vec::new(), None, None));
+            }
+            let loops = chain_loops(&edges);
+            let open = (!loops.open.is_empty()).then(|| {
+                (
+                    k,
+                    at(loops.open[0].first().copied().unwrap_or(0)),
+                    loops.open.len(),
+                )
+            });
+            if open.is_some() && !allow_open {
+                return Err(CutError::Cap {
+                    set: names.set as usize,
+                    plane: names.plane_ids[k],
+                    message: format!(
+                        "{} cross-section chain(s) do not close (first at {:?}); the input is open",
+                        loops.open.len(),
+                        open.map(|o| o.1).unwrap_or_default()
+                    ),
+                });
+            }
+            if loops.closed.is_empty() {
+                return Ok((Vec::new(), None, open));
+            }
+            let surf = fam.surface(k);
+            let tris = match triangulate_cap(surf, &loops.closed, at) {
+                Ok(t) => t,
+                Err(message) => {
+                    return Err(CutError::Cap {
+                        set: names.set as usize,
+                        plane: names.plane_ids[k],
+                        message,
+                    })
+                }
+            };
+            if let Some((u, v)) = overused_edge(&tris, &edges).or(overused_edge(&tris, &edges_pos))
+            {
+                return Err(CutError::Cap {
+                    set: names.set as usize,
+                    plane: names.plane_ids[k],
+                    message: format!(
+                        "the plane runs along an edge where the model touches itself \
+                         ({:?}-{:?}, e.g. the inner corner of an L or U cut diagonally through \
+                         the corner); shift the plane slightly",
+                        at(u),
+                        at(v)
+                    ),
+                });
+            }
+            let area: f64 = tris
+                .iter()
+                .map(|t| tri_area(at(t[0]), at(t[1]), at(t[2])))
+                .sum();
+            let info = CapInfo {
+                set: names.set as usize,
+                plane: names.plane_ids[k],
+                cell: cells.to_vec(),
+                normal: surf.normal_at(at(loops.closed[0][0])),
+                area,
+                triangles: tris.len(),
+                loops: loops
+                    .closed
+                    .iter()
+                    .map(|l| l.iter().map(|&v| at(v)).collect())
+                    .collect(),
+            };
+            Ok((tris, Some(info), open))
+        })
+        .collect();
+    let mut cap_tris: Vec<Vec<[u32; 3]>> = Vec::with_capacity(np);
+    let mut infos = Vec::new();
+    let mut open = Vec::new();
+    for c in caps {
+        let (t, i, o) = c?;
+        cap_tris.push(t);
+        infos.extend(i);
+        open.extend(o);
+    }
+
+    // 5. assemble cells
+    let tags = mesh.face_tags.as_ref();
+    let total_v = nv + new_pos.len();
+    let slabs: Vec<Option<Work>> = (0..ns)
+        .into_par_iter()
+        .map(|s| {
+            let whole = &order[start[s]..start[s + 1]];
+            let nf = whole.len()
+                + split[s].len()
+                + if s < np { cap_tris[s].len() } else { 0 }
+                + if s > 0 { cap_tris[s - 1].len() } else { 0 };
+            if nf == 0 {
+                return None;
+            }
+            let mut faces: Vec<[u32; 3]> = Vec::with_capacity(nf);
+            let mut orig: Vec<OriginCode> = Vec::with_capacity(nf);
+            let mut ftags: Option<Vec<u32>> = tags.map(|_| Vec::with_capacity(nf));
+            for &t in whole {
+                faces.push(tris[t as usize]);
+                orig.push(origin_of(t as usize));
+                if let (Some(ft), Some(tg)) = (ftags.as_mut(), tags) {
+                    ft.push(tg[t as usize]);
+                }
+            }
+            for &(f, t) in &split[s] {
+                faces.push(f);
+                orig.push(origin_of(t as usize));
+                if let (Some(ft), Some(tg)) = (ftags.as_mut(), tags) {
+                    ft.push(tg[t as usize]);
+                }
+            }
+            if s < np {
+                let o = OriginCode::pack(FaceOrigin::Cap {
+                    set: names.set,
+                    plane: names.plane_ids[s],
+                    side: Side::Negative,
+                });
+                for f in &cap_tris[s] {
+                    faces.push(*f);
+                    orig.push(o);
+                }
+                if let Some(ft) = ftags.as_mut() {
+                    ft.extend(std::iter::repeat(CAP_TAG).take(cap_tris[s].len()));
+                }
+            }
+            if s > 0 {
+                let o = OriginCode::pack(FaceOrigin::Cap {
+                    set: names.set,
+                    plane: names.plane_ids[s - 1],
+                    side: Side::Positive,
+                });
+                for f in &cap_tris[s - 1] {
+                    faces.push([f[0], f[2], f[1]]);
+                    orig.push(o);
+                }
+                if let Some(ft) = ftags.as_mut() {
+                    ft.extend(std::iter::repeat(CAP_TAG).take(cap_tris[s - 1].len()));
+                }
+            }
+            let positions = compact(&mut faces, total_v, at);
+            let mut c = cells.to_vec();
+            c.push(s as u32);
+            Some(Work {
+                mesh: Mesh {
+                    positions,
+                    triangles: faces,
+                    face_tags: ftags,
+                },
+                origins: orig,
+                cells: c,
+            })
+        })
+        .collect();
+    Ok(FamilyCut {
+        slabs,
+        caps: infos,
+        open,
+    })
+}
+
+/// An edge of the cap that would be used more than twice on one side (cap triangles plus that
+/// side's surface faces lying on the surface), if any.
+fn overused_edge(cap: &[[u32; 3]], surface: &[(u32, u32)]) -> Option<(u32, u32)> {
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
+    let mut count: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+    for t in cap {
+        for e in 0..3 {
+            *count.entry(key(t[e], t[(e + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    for &(a, b) in surface {
+        if let Some(c) = count.get_mut(&key(a, b)) {
+            *c += 1;
+        }
+    }
+    count.into_iter().find(|(_, c)| *c > 2).map(|(e, _)| e)
+}
+
+/// Renumbers the vertices of `faces` densely in first-use order; returns their positions.
+pub(crate) fn compact(
+    faces: &mut [[u32; 3]],
+    total_v: usize,
+    at: impl Fn(u32) -> [f64; 3],
+) -> Vec<[f64; 3]> {
+    let mut out = Vec::new();
+    if faces.len() * 8 >= total_v {
+        let mut map = vec![u32::MAX; total_v];
+        for f in faces.iter_mut() {
+            for v in f.iter_mut() {
+                let m = &mut map[*v as usize];
+                if *m == u32::MAX {
+                    *m = out.len() as u32;
+                    out.push(at(*v));
+                }
+                *v = *m;
+            }
+        }
+    } else {
+        let mut map: FxHashMap<u32, u32> = FxHashMap::default();
+        for f in faces.iter_mut() {
+            for v in f.iter_mut() {
+                let id = *map.entry(*v).or_insert_with(|| {
+                    out.push(at(*v));
+                    (out.len() - 1) as u32
+                });
+                *v = id;
+            }
+        }
+    }
+    out
+}
+
+/// Area of a 3D triangle.
+pub(crate) fn tri_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    let x = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
+    0.5 * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
+}

@@ -1,0 +1,76 @@
+//! The crate's error type.
+
+/// Everything that can make a cut fail.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CutError {
+    /// A cutting-set spelling could not be parsed. How to fix: use one of the forms listed in
+    /// the message.
+    #[error("cannot read --{kind} '{text}': {message}")]
+    Spec {
+        /// The option kind (`plane`, `slabs`, …).
+        kind: String,
+        /// The text given.
+        text: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// A cutting set is well-formed but unusable for this mesh (zero count, zero step, too
+    /// many planes, …). How to fix: change the numbers as the message says.
+    #[error("cutting set {set}: {message}")]
+    BadSet {
+        /// Index of the set (0-based).
+        set: usize,
+        /// The problem.
+        message: String,
+    },
+    /// The mesh has invalid indices or non-finite coordinates.
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(String),
+    /// The mesh is not closed or not manifold, so its cross-sections cannot be capped.
+    /// How to fix: repair it first (weld with a tolerance, fill holes, drop degenerate
+    /// triangles) or cut with `allow_open` and accept open pieces.
+    #[error(
+        "the mesh cannot be capped: {boundary_edges} boundary edge(s), {nonmanifold_edges} \
+         non-manifold or inconsistently oriented edge(s), {degenerate_triangles} degenerate \
+         triangle(s){where_}; {hint}"
+    )]
+    NotClosed {
+        /// Directed edges with no opposite twin.
+        boundary_edges: usize,
+        /// Directed edges used more than once (non-manifold or flipped neighbours).
+        nonmanifold_edges: usize,
+        /// Triangles with a repeated vertex.
+        degenerate_triangles: usize,
+        /// Where: the first few defective edges' coordinates, pre-formatted.
+        where_: String,
+        /// The repair options that may help.
+        hint: String,
+    },
+    /// A cutting set does not meet the model (no cross-section at all, or everything stays on
+    /// one side). How to fix: move the plane inside the model's extent, or pass `allow_miss`.
+    #[error("cutting set {set} misses the model: {message}")]
+    Miss {
+        /// Index of the set (0-based).
+        set: usize,
+        /// Which planes and why.
+        message: String,
+    },
+    /// The cross-section loops on a plane could not be triangulated (crossing loops from a
+    /// self-intersecting input, or two cut vertices at identical coordinates).
+    /// How to fix: repair self-intersections, or shift the plane slightly.
+    #[error("cap of set {set}, plane {plane}: {message}")]
+    Cap {
+        /// Index of the set.
+        set: usize,
+        /// Plane index within the set.
+        plane: u32,
+        /// The triangulator's message.
+        message: String,
+    },
+    /// The request is valid but not supported yet.
+    #[error("not supported: {0}")]
+    Unsupported(String),
+    /// The output would exceed the `u32` index range.
+    #[error("result too large: {0}")]
+    TooLarge(String),
+}

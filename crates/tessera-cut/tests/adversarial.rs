@@ -1,0 +1,262 @@
+//! Planes through vertices, along edges, on flat faces; U shapes, nested islands, tori.
+
+use crate::util::{block, check_cut, voxels};
+use tessera_cut::{cut, CutError, CutOptions, CutSet, FaceOrigin, Plane, Side};
+use tessera_mesh::demo;
+
+fn one(kind: &str, text: &str) -> Vec<CutSet> {
+    vec![CutSet::parse(kind, text).unwrap()]
+}
+
+fn vols(r: &tessera_cut::CutResult) -> Vec<f64> {
+    r.pieces.iter().map(|p| p.mesh.volume()).collect()
+}
+
+#[test]
+fn cube_at_top_face_misses() {
+    let m = demo::cube(20.0);
+    let e = cut(&m, &one("plane", "z=20"), &CutOptions::default()).unwrap_err();
+    assert!(matches!(e, CutError::Miss { set: 0, .. }), "{e}");
+    let e = cut(&m, &one("plane", "z=0"), &CutOptions::default()).unwrap_err();
+    assert!(matches!(e, CutError::Miss { .. }), "{e}");
+    let opts = CutOptions {
+        allow_miss: true,
+        ..Default::default()
+    };
+    let r = cut(&m, &one("plane", "z=20"), &opts).unwrap();
+    assert_eq!(r.pieces.len(), 1);
+    assert_eq!(r.warnings.len(), 1);
+    assert_eq!(r.pieces[0].cell, vec![0]);
+    check_cut(&m, &r);
+    // at the bottom face, the whole cube is on the positive side
+    let r = cut(&m, &one("plane", "z=0"), &opts).unwrap();
+    assert_eq!(r.pieces[0].cell, vec![1]);
+    // entirely outside
+    assert!(cut(&m, &one("plane", "z=50"), &CutOptions::default()).is_err());
+}
+
+#[test]
+fn cube_mid_height_and_through_vertex_rows() {
+    for n in [1, 2, 4] {
+        let m = demo::cube_grid(20.0, n);
+        let r = cut(&m, &one("plane", "z=10"), &CutOptions::default()).unwrap();
+        check_cut(&m, &r);
+        assert_eq!(vols(&r).len(), 2);
+        for v in vols(&r) {
+            assert!((v - 4000.0).abs() < 1e-9, "{v}");
+        }
+        assert_eq!(r.caps.len(), 1);
+        assert!((r.caps[0].area - 400.0).abs() < 1e-9);
+        // no vertex duplicated: the lower piece has exactly the vertices at z <= 10
+        let below = r.pieces[0]
+            .mesh
+            .positions
+            .iter()
+            .filter(|p| p[2] == 10.0)
+            .count();
+        let mut uniq: Vec<[u64; 3]> = r.pieces[0]
+            .mesh
+            .positions
+            .iter()
+            .map(|p| [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()])
+            .collect();
+        uniq.sort();
+        uniq.dedup();
+        assert_eq!(uniq.len(), r.pieces[0].mesh.positions.len());
+        assert!(below >= 4);
+    }
+}
+
+#[test]
+fn diagonal_planes_through_cube_vertices_and_edges() {
+    let m = demo::cube_grid(20.0, 2);
+    // vertical plane through two opposite vertical edges: x + y = 0
+    let sets = vec![CutSet::Plane(
+        Plane::through([0.0, 0.0, 0.0], [1.0, 1.0, 0.0]).unwrap(),
+    )];
+    let r = cut(&m, &sets, &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    for v in vols(&r) {
+        assert!((v - 4000.0).abs() < 1e-9, "{v}");
+    }
+    // plane through three cube corners (a corner cut off): x + y + z = -10 + ... use corners
+    // (10,-10,0), (-10,10,0), (10,10,20)? Those are not coplanar with a nice normal; use
+    // the plane x + y - z = -10 through (-10,-10,... ) corners (-10,0..): through vertices.
+    let sets = vec![CutSet::Plane(
+        Plane::through([-10.0, 10.0, 20.0], [1.0, -1.0, 1.0]).unwrap(),
+    )];
+    let r = cut(&m, &sets, &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+    // plane through the body diagonal and an edge: x = y, cube_grid vertices lie on it
+    let sets = vec![CutSet::Plane(
+        Plane::through([0.0, 0.0, 0.0], [1.0, -1.0, 0.0]).unwrap(),
+    )];
+    let r = cut(&m, &sets, &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+}
+
+#[test]
+fn stepped_part_cut_at_the_step() {
+    // 2x2x1 base and a 1x1x1 column on top
+    let mut cells = block((0, 2), (0, 2), (0, 1));
+    cells.push([0, 0, 1]);
+    let m = voxels(&cells);
+    let r = cut(&m, &one("plane", "z=1"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(vols(&r), vec![4.0, 1.0]);
+    assert_eq!(r.caps.len(), 1);
+    assert!((r.caps[0].area - 1.0).abs() < 1e-12);
+    // the step face stays surface on the lower piece: its top faces are 3 surface units + 1 cap
+    let top_surface: f64 = (0..r.pieces[0].mesh.triangles.len())
+        .filter(|&f| {
+            let t = r.pieces[0].mesh.triangles[f];
+            (0..3).all(|k| r.pieces[0].mesh.positions[t[k] as usize][2] == 1.0)
+                && matches!(r.pieces[0].origin(f), FaceOrigin::Surface { .. })
+        })
+        .map(|f| r.pieces[0].mesh.triangle_area(f))
+        .sum();
+    assert!((top_surface - 3.0).abs() < 1e-12);
+    // and the same from below: an overhang (T shape) cut at its underside
+    let mut t = block((0, 3), (0, 1), (1, 2));
+    t.push([1, 0, 0]);
+    let m = voxels(&t);
+    let r = cut(&m, &one("plane", "z=1"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(vols(&r), vec![1.0, 3.0]);
+}
+
+#[test]
+fn u_shape_gives_two_arms() {
+    let mut u = block((0, 3), (0, 1), (0, 1));
+    u.extend(block((0, 1), (0, 1), (1, 3)));
+    u.extend(block((2, 3), (0, 1), (1, 3)));
+    let m = voxels(&u);
+    let r = cut(&m, &one("plane", "z=1.5"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 3);
+    assert_eq!(vols(&r), vec![4.0, 1.5, 1.5]);
+    assert_eq!(r.pieces[1].cell, vec![1]);
+    assert_eq!(r.pieces[2].cell, vec![1]);
+    // ordered by position: the arm at x = 0 first
+    assert!(r.pieces[1].mesh.bbox().min[0] < r.pieces[2].mesh.bbox().min[0]);
+    assert_eq!(r.pieces[0].neighbors, vec![1, 2]);
+    assert_eq!(r.pieces[1].neighbors, vec![0]);
+    // cut exactly at the top of the base: arms are separate, base is not cut
+    let r = cut(&m, &one("plane", "z=1"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(vols(&r), vec![3.0, 2.0, 2.0]);
+}
+
+#[test]
+fn nested_islands() {
+    // 5x5x5 shell with a 3x3x3 cavity and a unit island inside
+    let mut c: Vec<[i32; 3]> = block((0, 5), (0, 5), (0, 5))
+        .into_iter()
+        .filter(|p| !(1..4).contains(&p[0]) || !(1..4).contains(&p[1]) || !(1..4).contains(&p[2]))
+        .collect();
+    c.push([2, 2, 2]);
+    let m = voxels(&c);
+    assert!((m.volume() - (125.0 - 27.0 + 1.0)).abs() < 1e-12);
+    let r = cut(&m, &one("plane", "z=2.5"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 4);
+    assert_eq!(r.caps.len(), 1);
+    assert_eq!(r.caps[0].loops.len(), 3);
+    assert!((r.caps[0].area - 17.0).abs() < 1e-12);
+    // cut through the cavity's floor plane: the island sits on z = 2, the cavity floor at 1
+    let r = cut(&m, &one("plane", "z=2"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert!((r.caps[0].area - 16.0).abs() < 1e-12, "{}", r.caps[0].area);
+}
+
+#[test]
+fn torus_through_its_hole() {
+    let m = demo::torus(30.0, 10.0, 64);
+    // horizontal: annulus caps
+    let r = cut(&m, &one("plane", "z=10"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+    assert_eq!(r.caps[0].loops.len(), 2);
+    // vertical through the axis: two pieces, each capped by two discs
+    let r = cut(&m, &one("plane", "x=0"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+    assert_eq!(r.caps[0].loops.len(), 2);
+    // off-axis vertical plane crossing the tube once: x = 35 cuts a cap off
+    let r = cut(&m, &one("plane", "x=35"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+    // x = 25 crosses the tube on one side twice... gives a C-shaped piece and a lens
+    let r = cut(&m, &one("plane", "x=25"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+}
+
+#[test]
+fn plane_sides_and_cap_provenance() {
+    let m = demo::cube(20.0);
+    let r = cut(&m, &one("plane", "z=5"), &CutOptions::default()).unwrap();
+    let low = &r.pieces[0];
+    let caps: Vec<FaceOrigin> = (0..low.mesh.triangles.len())
+        .map(|f| low.origin(f))
+        .filter(|o| matches!(o, FaceOrigin::Cap { .. }))
+        .collect();
+    assert!(!caps.is_empty());
+    assert!(caps.iter().all(|o| *o
+        == FaceOrigin::Cap {
+            set: 0,
+            plane: 0,
+            side: Side::Negative
+        }));
+    // the lower piece's cap faces point up (+z)
+    for f in 0..low.mesh.triangles.len() {
+        if low.origins[f].is_cap() {
+            assert!(low.mesh.triangle_normal(f)[2] > 0.0);
+        }
+    }
+}
+
+#[test]
+fn open_input_is_refused_with_details_and_allowed_on_request() {
+    let mut m = demo::cube_grid(20.0, 2);
+    m.triangles.remove(3);
+    let e = cut(&m, &one("plane", "z=10"), &CutOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(
+            e,
+            CutError::NotClosed {
+                boundary_edges: 3,
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(msg.contains("weld") && msg.contains("allow_open"), "{msg}");
+    let opts = CutOptions {
+        allow_open: true,
+        ..Default::default()
+    };
+    let r = cut(&m, &one("plane", "z=10"), &opts).unwrap();
+    assert!(!r.warnings.is_empty());
+    assert_eq!(r.pieces.len(), 2);
+    // a hole crossing the plane: the chain does not close
+    let mut m = demo::cube_grid(20.0, 2);
+    let side: Vec<usize> = (0..m.triangles.len())
+        .filter(|&t| {
+            let c = m.corners(t);
+            c.iter().all(|p| p[0] == 10.0)
+                && c.iter().any(|p| p[2] < 10.0)
+                && c.iter().any(|p| p[2] > 10.0)
+        })
+        .collect();
+    if let Some(&t) = side.first() {
+        m.triangles.remove(t);
+        let r = cut(&m, &one("plane", "z=7"), &opts).unwrap();
+        assert!(r
+            .warnings
+            .iter()
+            .any(|w| matches!(w, tessera_cut::CutWarning::OpenLoops { .. })));
+    }
+}

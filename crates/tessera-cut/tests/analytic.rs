@@ -1,0 +1,106 @@
+//! Analytic checks: sphere slabs against the spherical-segment formula, radial symmetry.
+
+use crate::util::check_cut;
+use std::f64::consts::PI;
+use tessera_cut::{cut, CutOptions, CutSet};
+use tessera_mesh::demo;
+
+/// Volume of the part of a ball of radius r below height h (0 ≤ h ≤ 2r), measured from the
+/// bottom: π h² (3r − h) / 3.
+fn cap_volume(r: f64, h: f64) -> f64 {
+    PI * h * h * (3.0 * r - h) / 3.0
+}
+
+#[test]
+fn sphere_slabs_match_spherical_segments() {
+    let r = 25.0;
+    let m = demo::sphere(r, 192);
+    let exact = 4.0 / 3.0 * PI * r.powi(3);
+    // The mesh is inscribed: every slab of the mesh lies inside the ball's slab, so each
+    // slab's deficit is >= 0 and all deficits add up to the whole mesh's.
+    let deficit = exact - m.volume();
+    assert!(deficit > 0.0);
+    let n = 7;
+    let res = cut(
+        &m,
+        &[CutSet::parse("slabs", &format!("z:{n}")).unwrap()],
+        &CutOptions::default(),
+    )
+    .unwrap();
+    check_cut(&m, &res);
+    assert_eq!(res.pieces.len(), n);
+    let mut total_err = 0.0;
+    for (i, p) in res.pieces.iter().enumerate() {
+        let h0 = 2.0 * r * i as f64 / n as f64;
+        let h1 = 2.0 * r * (i + 1) as f64 / n as f64;
+        let want = cap_volume(r, h1) - cap_volume(r, h0);
+        let got = p.mesh.volume();
+        let err = want - got;
+        assert!(
+            err > -1e-9 && err <= deficit * (1.0 + 1e-9),
+            "slab {i}: {got} vs {want} (deficit {deficit})"
+        );
+        total_err += err;
+        assert_eq!(p.cell, vec![i as u32]);
+    }
+    assert!((total_err - deficit).abs() < 1e-9 * exact);
+    // each cap is a polygon inscribed in the circle of the section
+    for c in &res.caps {
+        let h = 2.0 * r * (c.plane + 1) as f64 / n as f64;
+        let rr = r * r - (h - r) * (h - r);
+        assert!(c.area <= PI * rr);
+        assert!(c.area > PI * rr * (1.0 - 1e-3));
+    }
+}
+
+#[test]
+fn radial_wedges_of_a_torus_are_equal() {
+    let m = demo::torus(30.0, 10.0, 96);
+    for (spec, k) in [
+        ("z:8", 8),
+        ("z:4@22.5", 4),
+        ("z:2@45", 2),
+        ("0,0,0:z:6@15", 6),
+    ] {
+        let r = cut(
+            &m,
+            &[CutSet::parse("radial", spec).unwrap()],
+            &CutOptions::default(),
+        )
+        .unwrap();
+        check_cut(&m, &r);
+        assert_eq!(r.pieces.len(), k, "{spec}");
+        let v0 = m.volume() / k as f64;
+        for p in &r.pieces {
+            let v = p.mesh.volume();
+            // wedge boundaries at multiples of 360/k: the 96-fold mesh is symmetric under
+            // those rotations only when 96 / k is whole and the start is a vertex column;
+            // otherwise allow the tessellation's share.
+            let tol = if spec.contains('@') { 2e-3 } else { 1e-9 };
+            assert!((v - v0).abs() <= tol * v0, "{spec}: {v} vs {v0}");
+        }
+        let mut cells: Vec<u32> = r.pieces.iter().map(|p| p.cell[0]).collect();
+        cells.sort();
+        assert_eq!(cells, (0..k as u32).collect::<Vec<_>>());
+    }
+}
+
+#[test]
+fn radial_on_vase_and_odd_count() {
+    let m = demo::vase(64);
+    let r = cut(
+        &m,
+        &[CutSet::parse("radial", "z:4@10").unwrap()],
+        &CutOptions::default(),
+    )
+    .unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 4);
+    let e = cut(
+        &m,
+        &[CutSet::parse("radial", "z:3").unwrap()],
+        &CutOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, tessera_cut::CutError::Unsupported(_)), "{e}");
+}

@@ -1,0 +1,114 @@
+//! Differential test against manifold3d's `split_by_plane` (peer script in
+//! `../shared/peers/cut_manifold.py`). Runs only with `TESSERA_ORACLE=1`; the Python comes
+//! from `TESSERA_PEERS_PY` (default `/work/helpers/venv-peers/bin/python`).
+
+use std::path::PathBuf;
+use std::process::Command;
+use tessera_cut::{cut, CutOptions, CutSet};
+
+fn peers_dir() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/peers"
+    ))
+}
+
+#[test]
+fn piece_volumes_match_manifold3d() {
+    if std::env::var("TESSERA_ORACLE").as_deref() != Ok("1") {
+        eprintln!("skipped: set TESSERA_ORACLE=1 to run the manifold3d oracle");
+        return;
+    }
+    let py = std::env::var("TESSERA_PEERS_PY")
+        .unwrap_or_else(|_| "/work/helpers/venv-peers/bin/python".into());
+    let dir = std::env::temp_dir().join(format!("tessera-cut-oracle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let models = [
+        ("sphere", tessera_mesh::demo::sphere(25.0, 96)),
+        ("torus", tessera_mesh::demo::torus(30.0, 10.0, 96)),
+        ("vase", tessera_mesh::demo::vase(96)),
+    ];
+    for (name, m) in models {
+        let path = dir.join(format!("{name}.stl"));
+        // write f32 STL and cut what manifold3d reads: the f32-rounded, welded mesh
+        tessera_io::write_path(&path, &m, &tessera_io::WriteOptions::default()).unwrap();
+        let mut m = tessera_io::read_path(&path).unwrap().mesh;
+        tessera_mesh::weld::weld(&mut m, None);
+        for planes in [1usize, 9] {
+            let out = Command::new(&py)
+                .arg(peers_dir().join("cut_manifold.py"))
+                .arg(&path)
+                .arg("--planes")
+                .arg(planes.to_string())
+                .arg("--check")
+                .output()
+                .expect("run the peer python");
+            let text = String::from_utf8_lossy(&out.stdout);
+            let line = text
+                .lines()
+                .rev()
+                .find(|l| l.starts_with('{'))
+                .unwrap_or_else(|| {
+                    panic!(
+                        "no JSON from peer: {text} {}",
+                        String::from_utf8_lossy(&out.stderr)
+                    )
+                });
+            let v: serde_json::Value = serde_json::from_str(line).unwrap();
+            let theirs: Vec<f64> = v["piece_volumes"]
+                .as_array()
+                .unwrap_or_else(|| panic!("no volumes in {line}"))
+                .iter()
+                .filter_map(|x| x.as_f64())
+                .collect();
+            // the peer's planes (_common.planes_for): equal slabs along z shifted by 0.00123 h
+            let lo = m
+                .positions
+                .iter()
+                .map(|p| p[2])
+                .fold(f64::INFINITY, f64::min);
+            let hi = m
+                .positions
+                .iter()
+                .map(|p| p[2])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let h = hi - lo;
+            let offsets: Vec<f64> = (0..planes)
+                .map(|i| lo + h * ((i + 1) as f64 / (planes + 1) as f64 + 0.00123))
+                .collect();
+            let text = format!(
+                "z:{}",
+                offsets
+                    .iter()
+                    .map(|o| format!("{o:?}"))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            );
+            let r = cut(
+                &m,
+                &[CutSet::parse("offsets", &text).unwrap()],
+                &CutOptions::default(),
+            )
+            .unwrap();
+            let mut ours: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+            let mut theirs = theirs;
+            ours.sort_by(f64::total_cmp);
+            theirs.sort_by(f64::total_cmp);
+            assert_eq!(
+                ours.len(),
+                theirs.len(),
+                "{name} {planes}: {ours:?} vs {theirs:?}"
+            );
+            for (a, b) in ours.iter().zip(&theirs) {
+                assert!(
+                    (a - b).abs() <= 1e-6 * a.abs().max(1.0),
+                    "{name}: {a} vs {b}"
+                );
+            }
+            eprintln!(
+                "{name} planes={planes}: {} pieces agree with manifold3d",
+                ours.len()
+            );
+        }
+    }
+}

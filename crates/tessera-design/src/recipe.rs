@@ -1,0 +1,1302 @@
+//! Recipes: one TOML file describes one product — input, repair, cutting sets, paint, layout,
+//! outputs. `docs/recipe.md` documents every key.
+//!
+//! Reading ([`Recipe::from_toml_str`]) is strict: every table rejects unknown keys (the TOML
+//! reader's message names the key path and the line), and [`Recipe::validate`] checks every
+//! value, naming the key, the value and what is allowed. Writing ([`Recipe::to_toml_string`])
+//! gives text that reads back to an equal recipe. Relative paths are relative to the recipe
+//! file's folder ([`Recipe::base_dir`]). Parsing is linear in the text size.
+
+use crate::palette::{color_help, Color, Palette};
+use crate::DesignError;
+use serde::de::{self, MapAccess, SeqAccess, Visitor};
+use serde::ser::{SerializeMap, SerializeSeq};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use tessera_cut::{CutError, CutOptions, CutSet};
+use tessera_mesh::RepairOptions;
+
+/// A whole recipe.
+///
+/// ```
+/// use tessera_design::Recipe;
+/// let r = Recipe::from_toml_str(
+///     r#"
+///     [input]
+///     mesh = "demo:vase?segments=64"
+///     [[cut]]
+///     slabs = "z:5"
+///     [paint]
+///     palette = "bauhaus"
+///     "#,
+///     ".",
+/// )
+/// .unwrap();
+/// assert_eq!(r.cut_sets().unwrap().len(), 1);
+/// assert_eq!(Recipe::from_toml_str(&r.to_toml_string().unwrap(), ".").unwrap(), r);
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Recipe {
+    /// `[input]`: the model.
+    pub input: InputSpec,
+    /// `[repair]`: repair steps run before cutting (absent: the defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repair: Option<RepairOptions>,
+    /// `[[cut]]`: cutting sets in order (a later set cuts the pieces of the earlier ones).
+    #[serde(default, rename = "cut", skip_serializing_if = "Vec::is_empty")]
+    pub cuts: Vec<CutEntry>,
+    /// `[cut_options]`.
+    #[serde(default)]
+    pub cut_options: CutOptionsSpec,
+    /// `[paint]`: palette, colouring rule, explicit colours, groups.
+    #[serde(default)]
+    pub paint: PaintSpec,
+    /// `[layout]`: assembled, exploded or print plates.
+    #[serde(default)]
+    pub layout: LayoutSpec,
+    /// `[output]`: where and how to write.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// The folder relative paths are resolved against (the recipe file's folder). Not part of
+    /// the file.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+/// `[input]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    /// A mesh file (STL, OBJ, PLY, OFF, 3MF; relative to the recipe's folder) or a demo model
+    /// `demo:NAME?key=value&…`.
+    pub mesh: String,
+}
+
+/// Where the input mesh comes from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum InputSource {
+    /// A demo model: the text after `demo:` (for `tessera_mesh::demo::build`).
+    Demo(String),
+    /// A file (already joined with the recipe's folder when relative).
+    File(PathBuf),
+}
+
+/// The kinds of cutting set a `[[cut]]` table may hold (its single key).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CutKind {
+    /// `plane = "z=12.5"` or `"0,0,10:0,0.3,1"`.
+    Plane,
+    /// `slabs = "z:7"`.
+    Slabs,
+    /// `spacing = "z:5"` or `"z:5@2.5"`.
+    Spacing,
+    /// `offsets = "z:10,20,35"`.
+    Offsets,
+    /// `radial = "z:8"` or `"z:8@15"`.
+    Radial,
+    /// `grid = "x:3,y:2"`.
+    Grid,
+    /// `fit_bed = "180,180,180"` (also spelled `fit-bed`).
+    FitBed,
+    /// `cylinder = "z:r=10,20"` (curved; passed to the cutter as written).
+    Cylinder,
+    /// `sphere = "r=15,30"` (curved).
+    Sphere,
+    /// `shells = "cylinder:z:4"` (curved).
+    Shells,
+    /// `wave = "z:amplitude=2,wavelength=15"` (curved).
+    Wave,
+}
+
+impl CutKind {
+    /// Every kind, in documentation order.
+    pub const ALL: [CutKind; 11] = [
+        CutKind::Plane,
+        CutKind::Slabs,
+        CutKind::Spacing,
+        CutKind::Offsets,
+        CutKind::Radial,
+        CutKind::Grid,
+        CutKind::FitBed,
+        CutKind::Cylinder,
+        CutKind::Sphere,
+        CutKind::Shells,
+        CutKind::Wave,
+    ];
+
+    /// The recipe key (`fit_bed` for [`CutKind::FitBed`]).
+    pub fn key(self) -> &'static str {
+        match self {
+            CutKind::Plane => "plane",
+            CutKind::Slabs => "slabs",
+            CutKind::Spacing => "spacing",
+            CutKind::Offsets => "offsets",
+            CutKind::Radial => "radial",
+            CutKind::Grid => "grid",
+            CutKind::FitBed => "fit_bed",
+            CutKind::Cylinder => "cylinder",
+            CutKind::Sphere => "sphere",
+            CutKind::Shells => "shells",
+            CutKind::Wave => "wave",
+        }
+    }
+
+    /// The command-line option name (`fit-bed` for [`CutKind::FitBed`]), the `kind` given to
+    /// [`CutSet::parse`].
+    pub fn cli_name(self) -> &'static str {
+        match self {
+            CutKind::FitBed => "fit-bed",
+            k => k.key(),
+        }
+    }
+
+    /// A kind from its recipe key or option name (`fit_bed` and `fit-bed` both work).
+    pub fn from_name(name: &str) -> Option<CutKind> {
+        CutKind::ALL
+            .into_iter()
+            .find(|k| k.key() == name || k.cli_name() == name)
+    }
+
+    /// True for the curved surfaces (cylinder, sphere, shells, wave).
+    pub fn is_curved(self) -> bool {
+        matches!(
+            self,
+            CutKind::Cylinder | CutKind::Sphere | CutKind::Shells | CutKind::Wave
+        )
+    }
+}
+
+/// One `[[cut]]` table: exactly one key, its kind, with the same text as the command-line
+/// option.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CutEntry {
+    /// Which kind of set.
+    pub kind: CutKind,
+    /// The spelling, e.g. `z:5`.
+    pub text: String,
+}
+
+impl CutEntry {
+    /// A cutting-set entry.
+    pub fn new(kind: CutKind, text: impl Into<String>) -> CutEntry {
+        CutEntry {
+            kind,
+            text: text.into(),
+        }
+    }
+
+    /// Parses the entry with [`CutSet::parse`]. `index` (0-based) names the entry in errors
+    /// (`cut[1].slabs`, 1-based as people count). A kind the cutter does not know yet gives an
+    /// error saying so.
+    pub fn to_cut_set(&self, index: usize) -> Result<CutSet, DesignError> {
+        CutSet::parse(self.kind.cli_name(), &self.text).map_err(|e| self.error(index, e))
+    }
+
+    fn error(&self, index: usize, e: CutError) -> DesignError {
+        let key = format!("cut[{}].{}", index + 1, self.kind.key());
+        let message = match &e {
+            CutError::Spec { message, .. } if is_unknown_kind(message) => format!(
+                "the cutter in this build does not support '{}' cuts yet ({})",
+                self.kind.key(),
+                message
+            ),
+            CutError::Spec { message, .. } => message.clone(),
+            other => other.to_string(),
+        };
+        DesignError::Cut {
+            key,
+            text: self.text.clone(),
+            message,
+            source: Some(Box::new(e)),
+        }
+    }
+}
+
+fn is_unknown_kind(message: &str) -> bool {
+    message.starts_with("unknown cutting option") || message.contains("unknown kind")
+}
+
+#[derive(Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCut {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    plane: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    slabs: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    spacing: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    offsets: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    radial: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    grid: Option<String>,
+    #[serde(default, alias = "fit-bed", skip_serializing_if = "Option::is_none")]
+    fit_bed: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    cylinder: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sphere: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shells: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    wave: Option<String>,
+}
+
+impl RawCut {
+    fn slots(&mut self) -> [(CutKind, &mut Option<String>); 11] {
+        [
+            (CutKind::Plane, &mut self.plane),
+            (CutKind::Slabs, &mut self.slabs),
+            (CutKind::Spacing, &mut self.spacing),
+            (CutKind::Offsets, &mut self.offsets),
+            (CutKind::Radial, &mut self.radial),
+            (CutKind::Grid, &mut self.grid),
+            (CutKind::FitBed, &mut self.fit_bed),
+            (CutKind::Cylinder, &mut self.cylinder),
+            (CutKind::Sphere, &mut self.sphere),
+            (CutKind::Shells, &mut self.shells),
+            (CutKind::Wave, &mut self.wave),
+        ]
+    }
+}
+
+impl Serialize for CutEntry {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut raw = RawCut::default();
+        for (k, slot) in raw.slots() {
+            if k == self.kind {
+                *slot = Some(self.text.clone());
+            }
+        }
+        raw.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for CutEntry {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut raw = RawCut::deserialize(d)?;
+        let mut found: Vec<(CutKind, String)> = Vec::new();
+        for (k, slot) in raw.slots() {
+            if let Some(t) = slot.take() {
+                found.push((k, t));
+            }
+        }
+        let keys = CutKind::ALL.map(|k| k.key()).join(", ");
+        match found.len() {
+            1 => {
+                let (kind, text) = found.remove(0);
+                Ok(CutEntry { kind, text })
+            }
+            0 => Err(de::Error::custom(format!(
+                "a [[cut]] table needs exactly one key, one of: {keys}"
+            ))),
+            _ => Err(de::Error::custom(format!(
+                "a [[cut]] table takes exactly one key but has {} ({}); write one [[cut]] table per cutting set",
+                found.len(),
+                found.iter().map(|(k, _)| k.key()).collect::<Vec<_>>().join(", ")
+            ))),
+        }
+    }
+}
+
+/// `[cut_options]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CutOptionsSpec {
+    /// Cut an open or non-manifold mesh anyway, leaving holes (default false).
+    pub allow_open: bool,
+    /// A cutting set that misses the model is a warning instead of an error (default false).
+    pub allow_miss: bool,
+    /// Curved cuts: largest distance (mm) of a cap from the true surface (default 0.05).
+    pub chord_tolerance: f64,
+}
+
+impl Default for CutOptionsSpec {
+    fn default() -> Self {
+        CutOptionsSpec {
+            allow_open: false,
+            allow_miss: false,
+            chord_tolerance: 0.05,
+        }
+    }
+}
+
+/// `paint.palette`: a built-in palette's name, or colours given inline.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PaletteSpec {
+    /// `palette = "bauhaus"`.
+    Named(String),
+    /// `palette = ["red", "#1b3a6b", { name = "sky", color = "#87ceeb" }]` or
+    /// `palette = { sky = "#87ceeb", sand = "#e0c9a6" }`.
+    Colors(Vec<ColorEntry>),
+}
+
+impl Default for PaletteSpec {
+    fn default() -> Self {
+        PaletteSpec::Named("filament-basic".into())
+    }
+}
+
+/// One inline palette colour: a colour (base name or hex) and an optional name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ColorEntry {
+    /// The name used in file names and materials (default: derived from `color`).
+    pub name: Option<String>,
+    /// A base colour name or `#rgb` / `#rrggbb`.
+    pub color: String,
+}
+
+impl Serialize for ColorEntry {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match &self.name {
+            None => s.serialize_str(&self.color),
+            Some(n) => {
+                let mut m = s.serialize_map(Some(2))?;
+                m.serialize_entry("name", n)?;
+                m.serialize_entry("color", &self.color)?;
+                m.end()
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ColorEntry {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ColorEntry;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "a colour (\"red\", \"#1b3a6b\") or { name = \"sky\", color = \"#87ceeb\" }",
+                )
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<ColorEntry, E> {
+                Ok(ColorEntry {
+                    name: None,
+                    color: v.to_string(),
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<ColorEntry, A::Error> {
+                let mut name = None;
+                let mut color = None;
+                while let Some(k) = m.next_key::<String>()? {
+                    match k.as_str() {
+                        "name" => name = Some(m.next_value::<String>()?),
+                        "color" | "colour" => color = Some(m.next_value::<String>()?),
+                        other => return Err(de::Error::unknown_field(other, &["name", "color"])),
+                    }
+                }
+                let color = color.ok_or_else(|| de::Error::missing_field("color"))?;
+                Ok(ColorEntry { name, color })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Serialize for PaletteSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            PaletteSpec::Named(n) => s.serialize_str(n),
+            PaletteSpec::Colors(c) => {
+                let mut q = s.serialize_seq(Some(c.len()))?;
+                for e in c {
+                    q.serialize_element(e)?;
+                }
+                q.end()
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PaletteSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = PaletteSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "a built-in palette name (\"bauhaus\"), an array of colours, or a table of name = colour",
+                )
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<PaletteSpec, E> {
+                Ok(PaletteSpec::Named(v.to_string()))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut q: A) -> Result<PaletteSpec, A::Error> {
+                let mut out = Vec::new();
+                while let Some(e) = q.next_element::<ColorEntry>()? {
+                    out.push(e);
+                }
+                Ok(PaletteSpec::Colors(out))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<PaletteSpec, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = m.next_entry::<String, String>()? {
+                    out.push(ColorEntry {
+                        name: Some(k),
+                        color: v,
+                    });
+                }
+                Ok(PaletteSpec::Colors(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl PaletteSpec {
+    /// The palette this spec describes (built-in by name, or the inline colours, named
+    /// `custom`).
+    pub fn resolve(&self) -> Result<Palette, DesignError> {
+        match self {
+            PaletteSpec::Named(n) => Palette::builtin(n),
+            PaletteSpec::Colors(entries) => {
+                let mut colors = Vec::new();
+                for (i, e) in entries.iter().enumerate() {
+                    let key = format!("paint.palette[{}]", i + 1);
+                    let mut c = Color::parse(&e.color).map_err(|_| DesignError::UnknownColor {
+                        key: key.clone(),
+                        value: e.color.clone(),
+                        allowed: color_help(None),
+                    })?;
+                    if let Some(n) = &e.name {
+                        c.name = n.clone();
+                    }
+                    colors.push(c);
+                }
+                Palette::new("custom", colors, "paint.palette")
+            }
+        }
+    }
+}
+
+/// `paint.rule`: how pieces get their colours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Rule {
+    /// Piece `i` (1-based) gets palette colour `(i − 1) mod n`: cycle in cut order.
+    #[default]
+    Cycle,
+    /// Pieces that share a cap never share a colour, with the fewest palette colours.
+    #[serde(alias = "neighbours-differ")]
+    NeighborsDiffer,
+    /// Interpolate between two colours along an axis, by piece centroid (`[paint.gradient]`).
+    Gradient,
+    /// Only the colours given in `paint.pieces` and groups; every piece must get one.
+    Explicit,
+}
+
+/// An axis (optionally reversed) for gradients.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Axis {
+    /// +x.
+    #[serde(rename = "x")]
+    X,
+    /// +y.
+    #[serde(rename = "y")]
+    Y,
+    /// +z (default).
+    #[default]
+    #[serde(rename = "z")]
+    Z,
+    /// −x.
+    #[serde(rename = "-x")]
+    NegX,
+    /// −y.
+    #[serde(rename = "-y")]
+    NegY,
+    /// −z.
+    #[serde(rename = "-z")]
+    NegZ,
+}
+
+impl Axis {
+    /// The unit vector.
+    pub fn vector(self) -> [f64; 3] {
+        match self {
+            Axis::X => [1.0, 0.0, 0.0],
+            Axis::Y => [0.0, 1.0, 0.0],
+            Axis::Z => [0.0, 0.0, 1.0],
+            Axis::NegX => [-1.0, 0.0, 0.0],
+            Axis::NegY => [0.0, -1.0, 0.0],
+            Axis::NegZ => [0.0, 0.0, -1.0],
+        }
+    }
+}
+
+/// `paint.gradient`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GradientSpec {
+    /// Direction of the gradient (`x`, `y`, `z`, `-x`, `-y`, `-z`; default `z`).
+    #[serde(default)]
+    pub axis: Axis,
+    /// Colour at the lowest piece centroid (palette name, base name or hex).
+    pub from: String,
+    /// Colour at the highest piece centroid.
+    pub to: String,
+    /// Number of distinct colours (≥ 2). Absent: one colour per distinct centroid position.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u32>,
+}
+
+/// `paint.groups`: how pieces not in a `[[paint.group]]` are grouped.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GroupMode {
+    /// One group per colour, named after the colour (default).
+    #[default]
+    #[serde(alias = "by-colour")]
+    ByColor,
+    /// Every piece in one group named `all`.
+    Single,
+    /// One group per piece, named `piece-001`, ….
+    PerPiece,
+}
+
+/// One `[[paint.group]]`: a named set of pieces, optionally with one colour for all of them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupSpec {
+    /// Group name (letters, digits, `-`, `_`).
+    pub name: String,
+    /// Piece numbers (1-based).
+    pub pieces: Vec<usize>,
+    /// Colour of every piece of the group (overrides the rule; `paint.pieces` overrides this).
+    #[serde(default, skip_serializing_if = "Option::is_none", alias = "colour")]
+    pub color: Option<String>,
+}
+
+/// `[paint]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PaintSpec {
+    /// The palette (default `filament-basic`).
+    pub palette: PaletteSpec,
+    /// The colouring rule (default `cycle`).
+    pub rule: Rule,
+    /// Gradient settings (used by `rule = "gradient"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gradient: Option<GradientSpec>,
+    /// Explicit colours: key a piece number (`"3"`) or range (`"4-6"`), value a colour.
+    /// Overrides the rule and group colours.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub pieces: BTreeMap<String, String>,
+    /// Automatic grouping of pieces not in a `[[paint.group]]` (default `by-color`).
+    pub groups: GroupMode,
+    /// Named groups (`[[paint.group]]`).
+    #[serde(rename = "group", skip_serializing_if = "Vec::is_empty")]
+    pub group: Vec<GroupSpec>,
+}
+
+impl PaintSpec {
+    /// The explicit per-piece colours of `paint.pieces`, expanded (piece number → colour
+    /// text), in key order. Errors name the key.
+    pub fn explicit_pieces(&self) -> Result<Vec<(usize, &str)>, DesignError> {
+        let mut out: Vec<(usize, &str)> = Vec::new();
+        for (k, v) in &self.pieces {
+            let key = format!("paint.pieces.{k}");
+            let (a, b) = parse_piece_key(k).ok_or_else(|| {
+                DesignError::invalid(
+                    &key,
+                    format!("{v:?}"),
+                    "keys of [paint.pieces] are piece numbers from 1 (\"3\") or ranges (\"4-6\")",
+                )
+            })?;
+            for p in a..=b {
+                if out.iter().any(|(q, _)| *q == p) {
+                    return Err(DesignError::invalid(
+                        &key,
+                        format!("{v:?}"),
+                        format!("piece {p} is given a colour twice in [paint.pieces]"),
+                    ));
+                }
+                out.push((p, v.as_str()));
+            }
+        }
+        out.sort_by_key(|(p, _)| *p);
+        Ok(out)
+    }
+}
+
+/// Most pieces a range key in `paint.pieces` may span.
+const MAX_RANGE: usize = 100_000;
+
+fn parse_piece_key(k: &str) -> Option<(usize, usize)> {
+    let k = k.trim();
+    let (a, b) = match k.split_once('-') {
+        Some((a, b)) => (a.trim().parse().ok()?, b.trim().parse().ok()?),
+        None => {
+            let a: usize = k.parse().ok()?;
+            (a, a)
+        }
+    };
+    (a >= 1 && b >= a && b - a < MAX_RANGE).then_some((a, b))
+}
+
+/// `layout.mode`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LayoutMode {
+    /// Pieces where they were (multi-material printing in one go).
+    #[default]
+    Assembled,
+    /// Pieces moved apart along their cut normals by `gap` (previews, assembly sheets).
+    Exploded,
+    /// Each piece on its largest flat cap, packed on beds, one set of plates per group.
+    Plates,
+}
+
+/// `[layout]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LayoutSpec {
+    /// The mode (default `assembled`).
+    pub mode: LayoutMode,
+    /// Exploded: distance (mm) between neighbouring pieces across each cut (default 8).
+    pub gap: f64,
+    /// Plates: bed size x, y and the printer's maximum height, in mm (default 220, 220, 250).
+    pub bed: [f64; 3],
+    /// Plates: free border (mm) along the bed's edges (default 5).
+    pub margin: f64,
+    /// Plates: least distance (mm) between two pieces (default: the margin).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
+}
+
+impl Default for LayoutSpec {
+    fn default() -> Self {
+        LayoutSpec {
+            mode: LayoutMode::Assembled,
+            gap: 8.0,
+            bed: [220.0, 220.0, 250.0],
+            margin: 5.0,
+            spacing: None,
+        }
+    }
+}
+
+impl LayoutSpec {
+    /// The distance between pieces on a plate (`spacing`, or the margin).
+    pub fn piece_spacing(&self) -> f64 {
+        self.spacing.unwrap_or(self.margin)
+    }
+
+    /// Checks the values (finite, non-negative gap and margin, a bed with room inside the
+    /// margins).
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let num = |key: &str, v: f64| -> Result<(), DesignError> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(DesignError::invalid(
+                    key,
+                    v.to_string(),
+                    "a distance in mm, zero or positive",
+                ))
+            }
+        };
+        num("layout.gap", self.gap)?;
+        num("layout.margin", self.margin)?;
+        if let Some(s) = self.spacing {
+            num("layout.spacing", s)?;
+        }
+        let b = self.bed;
+        if b.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(DesignError::invalid(
+                "layout.bed",
+                format!("{b:?}"),
+                "three positive sizes in mm: [x, y, max height]",
+            ));
+        }
+        if b[0] <= 2.0 * self.margin || b[1] <= 2.0 * self.margin {
+            return Err(DesignError::invalid(
+                "layout.margin",
+                self.margin.to_string(),
+                format!(
+                    "a margin smaller than half the bed ({} x {} mm)",
+                    b[0], b[1]
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `output.flavor`: the 3MF dialect.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Flavor {
+    /// Bambu Studio, OrcaSlicer, Cura: one object per piece plus an assembly (default).
+    #[default]
+    Standard,
+    /// PrusaSlicer: one object with per-piece volumes.
+    Prusa,
+}
+
+/// What `output.path` asks for, by its form.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputFormat {
+    /// A folder (no extension, or a trailing `/`): per-piece STL files.
+    Folder,
+    /// `.3mf`.
+    ThreeMf,
+    /// `.obj` (with an `.mtl`).
+    Obj,
+    /// `.ply` (face colours).
+    Ply,
+    /// `.glb` (binary glTF).
+    Glb,
+    /// `.stl`: one file with every piece (no colours).
+    Stl,
+}
+
+impl OutputFormat {
+    /// The format for an output path: by extension (case-insensitive), a folder otherwise.
+    /// `None` for an extension that is not a known format.
+    pub fn of_path(path: &str) -> Option<OutputFormat> {
+        if path.ends_with('/') || path.ends_with('\\') {
+            return Some(OutputFormat::Folder);
+        }
+        let ext = Path::new(path)
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        match ext.as_deref() {
+            None => Some(OutputFormat::Folder),
+            Some("3mf") => Some(OutputFormat::ThreeMf),
+            Some("obj") => Some(OutputFormat::Obj),
+            Some("ply") => Some(OutputFormat::Ply),
+            Some("glb") => Some(OutputFormat::Glb),
+            Some("stl") => Some(OutputFormat::Stl),
+            Some(_) => None,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output file or folder, relative to the recipe's folder (default `out/model.3mf`).
+    pub path: String,
+    /// 3MF flavour (default `standard`).
+    pub flavor: Flavor,
+    /// Write `preview.png` beside the output (default true).
+    pub preview: bool,
+    /// Filament density in g/cm³ for the mass estimate (default 1.24, PLA).
+    pub density: f64,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            path: "out/model.3mf".into(),
+            flavor: Flavor::Standard,
+            preview: true,
+            density: 1.24,
+        }
+    }
+}
+
+impl Recipe {
+    /// A recipe with defaults for everything but the input (what `tessera cut` starts from
+    /// before `--save-recipe`).
+    pub fn new(mesh: impl Into<String>) -> Recipe {
+        Recipe {
+            input: InputSpec { mesh: mesh.into() },
+            repair: None,
+            cuts: Vec::new(),
+            cut_options: CutOptionsSpec::default(),
+            paint: PaintSpec::default(),
+            layout: LayoutSpec::default(),
+            output: OutputSpec::default(),
+            base_dir: PathBuf::from("."),
+        }
+    }
+
+    /// Parses and validates a recipe; relative paths will resolve against `base_dir`.
+    pub fn from_toml_str(text: &str, base_dir: impl AsRef<Path>) -> Result<Recipe, DesignError> {
+        Recipe::parse_named(text, base_dir, "recipe")
+    }
+
+    fn parse_named(
+        text: &str,
+        base_dir: impl AsRef<Path>,
+        origin: &str,
+    ) -> Result<Recipe, DesignError> {
+        let mut r: Recipe = toml::from_str(text).map_err(|e| DesignError::Toml {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        r.base_dir = base_dir.as_ref().to_path_buf();
+        r.validate()?;
+        Ok(r)
+    }
+
+    /// Reads, parses and validates a recipe file (relative paths resolve against its folder).
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Recipe, DesignError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let base = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        Recipe::parse_named(&text, base, &path.display().to_string())
+    }
+
+    /// The recipe as TOML text; [`Recipe::from_toml_str`] reads it back to an equal recipe
+    /// (given the same base folder).
+    pub fn to_toml_string(&self) -> Result<String, DesignError> {
+        toml::to_string(self).map_err(|e| DesignError::Toml {
+            origin: "writing the recipe".into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Checks every value: input, cutting sets (parsed by the cutter; curved kinds the cutter
+    /// does not know yet are passed through), cut options, palette, colours, piece numbers,
+    /// groups, layout and output.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        if self.input.mesh.trim().is_empty() {
+            return Err(DesignError::invalid(
+                "input.mesh",
+                "\"\"",
+                "a mesh file path or a demo model like \"demo:vase?segments=256\"",
+            ));
+        }
+        if let Some(rep) = &self.repair {
+            if let Some(t) = rep.weld_tolerance {
+                if !(t.is_finite() && t >= 0.0) {
+                    return Err(DesignError::invalid(
+                        "repair.weld_tolerance",
+                        t.to_string(),
+                        "a distance in mm, zero or positive",
+                    ));
+                }
+            }
+        }
+        for (i, c) in self.cuts.iter().enumerate() {
+            if let Err(e) = c.to_cut_set(i) {
+                let pass = c.kind.is_curved()
+                    && matches!(&e, DesignError::Cut { source: Some(b), .. } if matches!(b.as_ref(), CutError::Spec { message, .. } if is_unknown_kind(message)));
+                if !pass {
+                    return Err(e);
+                }
+                if c.text.trim().is_empty() {
+                    return Err(DesignError::invalid(
+                        format!("cut[{}].{}", i + 1, c.kind.key()),
+                        "\"\"",
+                        "a cutting-set spelling (see docs/recipe.md)",
+                    ));
+                }
+            }
+        }
+        let tol = self.cut_options.chord_tolerance;
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(DesignError::invalid(
+                "cut_options.chord_tolerance",
+                tol.to_string(),
+                "a positive distance in mm (e.g. 0.05)",
+            ));
+        }
+        self.validate_paint()?;
+        self.layout.validate()?;
+        self.validate_output()
+    }
+
+    fn validate_paint(&self) -> Result<(), DesignError> {
+        let palette = self.paint.palette.resolve()?;
+        for (p, c) in self.paint.explicit_pieces()? {
+            palette.resolve(c, &format!("paint.pieces.{p}"))?;
+        }
+        if let Some(g) = &self.paint.gradient {
+            palette.resolve(&g.from, "paint.gradient.from")?;
+            palette.resolve(&g.to, "paint.gradient.to")?;
+            if let Some(s) = g.steps {
+                if s < 2 {
+                    return Err(DesignError::invalid(
+                        "paint.gradient.steps",
+                        s.to_string(),
+                        "at least 2 (or leave it out for one colour per position)",
+                    ));
+                }
+            }
+        } else if self.paint.rule == Rule::Gradient {
+            return Err(DesignError::invalid(
+                "paint.rule",
+                "\"gradient\"",
+                "rule = \"gradient\" needs paint.gradient = { axis = \"z\", from = \"...\", to = \"...\" }",
+            ));
+        }
+        let mut seen: Vec<usize> = Vec::new();
+        for (i, g) in self.paint.group.iter().enumerate() {
+            let key = format!("paint.group[{}]", i + 1);
+            if !crate::palette::is_valid_name(&g.name.to_ascii_lowercase()) {
+                return Err(DesignError::invalid(
+                    format!("{key}.name"),
+                    format!("{:?}", g.name),
+                    "a group name of 1-40 letters, digits, '-' or '_'",
+                ));
+            }
+            if self.paint.group[..i].iter().any(|h| h.name == g.name) {
+                return Err(DesignError::invalid(
+                    format!("{key}.name"),
+                    format!("{:?}", g.name),
+                    "group names must be unique",
+                ));
+            }
+            if g.pieces.is_empty() {
+                return Err(DesignError::invalid(
+                    format!("{key}.pieces"),
+                    "[]",
+                    "at least one piece number (from 1)",
+                ));
+            }
+            for &p in &g.pieces {
+                if p == 0 {
+                    return Err(DesignError::invalid(
+                        format!("{key}.pieces"),
+                        "0",
+                        "piece numbers start at 1",
+                    ));
+                }
+                if seen.contains(&p) {
+                    return Err(DesignError::invalid(
+                        format!("{key}.pieces"),
+                        p.to_string(),
+                        "each piece may be in one group only",
+                    ));
+                }
+                seen.push(p);
+            }
+            if let Some(c) = &g.color {
+                palette.resolve(c, &format!("{key}.color"))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_output(&self) -> Result<(), DesignError> {
+        let o = &self.output;
+        if o.path.trim().is_empty() || OutputFormat::of_path(&o.path).is_none() {
+            return Err(DesignError::invalid(
+                "output.path",
+                format!("{:?}", o.path),
+                "a folder (per-piece STL) or a file ending in .3mf, .obj, .ply, .glb or .stl",
+            ));
+        }
+        if !(o.density.is_finite() && o.density > 0.0 && o.density < 100.0) {
+            return Err(DesignError::invalid(
+                "output.density",
+                o.density.to_string(),
+                "a density in g/cm³ between 0 and 100 (PLA 1.24, PETG 1.27, ABS 1.04)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Where the input comes from (file paths joined with the recipe's folder).
+    pub fn input_source(&self) -> InputSource {
+        let m = self.input.mesh.trim();
+        match m.strip_prefix("demo:") {
+            Some(d) => InputSource::Demo(d.to_string()),
+            None => InputSource::File(self.resolve_path(m)),
+        }
+    }
+
+    /// The output path, joined with the recipe's folder when relative.
+    pub fn output_path(&self) -> PathBuf {
+        self.resolve_path(&self.output.path)
+    }
+
+    /// The output format `output.path` asks for ([`OutputFormat::Folder`] if unknown, which
+    /// [`Recipe::validate`] rejects).
+    pub fn output_format(&self) -> OutputFormat {
+        OutputFormat::of_path(&self.output.path).unwrap_or(OutputFormat::Folder)
+    }
+
+    fn resolve_path(&self, p: &str) -> PathBuf {
+        let path = Path::new(p);
+        if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            self.base_dir.join(path)
+        }
+    }
+
+    /// The cutting sets, parsed by [`CutSet::parse`]; an error names the `[[cut]]` entry
+    /// (and says so when the cutter does not support a kind yet).
+    pub fn cut_sets(&self) -> Result<Vec<CutSet>, DesignError> {
+        self.cuts
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.to_cut_set(i))
+            .collect()
+    }
+
+    /// The cutter's options.
+    pub fn cut_options(&self) -> CutOptions {
+        CutOptions {
+            allow_open: self.cut_options.allow_open,
+            allow_miss: self.cut_options.allow_miss,
+            ..CutOptions::default()
+        }
+    }
+
+    /// The repair options (the defaults when `[repair]` is absent).
+    pub fn repair_options(&self) -> RepairOptions {
+        self.repair.clone().unwrap_or_default()
+    }
+
+    /// The palette of `[paint]`.
+    pub fn palette(&self) -> Result<Palette, DesignError> {
+        self.paint.palette.resolve()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(t: &str) -> Result<Recipe, DesignError> {
+        Recipe::from_toml_str(t, "/base")
+    }
+
+    const MIN: &str = "[input]\nmesh = \"demo:cube\"\n";
+
+    #[test]
+    fn minimal_defaults() {
+        let r = parse(MIN).unwrap();
+        assert_eq!(r.paint.rule, Rule::Cycle);
+        assert_eq!(r.layout, LayoutSpec::default());
+        assert_eq!(r.input_source(), InputSource::Demo("cube".into()));
+        assert_eq!(r.output_path(), PathBuf::from("/base/out/model.3mf"));
+        assert_eq!(r.output_format(), OutputFormat::ThreeMf);
+        assert_eq!(r.repair_options(), RepairOptions::default());
+    }
+
+    #[test]
+    fn relative_input_joins_base() {
+        let r = parse("[input]\nmesh = \"models/a.stl\"\n").unwrap();
+        assert_eq!(
+            r.input_source(),
+            InputSource::File(PathBuf::from("/base/models/a.stl"))
+        );
+        let r = parse("[input]\nmesh = \"/abs/a.stl\"\n").unwrap();
+        assert_eq!(
+            r.input_source(),
+            InputSource::File(PathBuf::from("/abs/a.stl"))
+        );
+    }
+
+    #[test]
+    fn unknown_keys_are_named() {
+        for (text, key) in [
+            ("[input]\nmesh = \"a.stl\"\nmeshh = 1\n", "meshh"),
+            (
+                "[input]\nmesh = \"a.stl\"\n[paint]\npallete = \"x\"\n",
+                "pallete",
+            ),
+            ("[input]\nmesh = \"a.stl\"\n[layout]\nbedd = 1\n", "bedd"),
+            (
+                "[input]\nmesh = \"a.stl\"\n[[cut]]\nslab = \"z:3\"\n",
+                "slab",
+            ),
+            (
+                "[input]\nmesh = \"a.stl\"\n[repair]\nweld_tol = 1\n",
+                "weld_tol",
+            ),
+            ("[input]\nmesh = \"a.stl\"\n[extra]\n", "extra"),
+        ] {
+            let e = parse(text).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains("line"), "{e}");
+        }
+    }
+
+    #[test]
+    fn cut_tables_take_one_key() {
+        let e = parse(&format!(
+            "{MIN}[[cut]]\nslabs = \"z:3\"\nradial = \"z:4\"\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("exactly one key") && e.contains("slabs, radial"),
+            "{e}"
+        );
+        let e = parse(&format!("{MIN}[[cut]]\n")).unwrap_err().to_string();
+        assert!(e.contains("exactly one key"), "{e}");
+        let r = parse(&format!("{MIN}[[cut]]\nfit-bed = \"100,100,100\"\n")).unwrap();
+        assert_eq!(r.cuts[0].kind, CutKind::FitBed);
+    }
+
+    #[test]
+    fn bad_cut_text_names_entry() {
+        let e = parse(&format!(
+            "{MIN}[[cut]]\nslabs = \"z:3\"\n[[cut]]\nslabs = \"w:3\"\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("cut[2].slabs") && e.contains("w:3"), "{e}");
+    }
+
+    #[test]
+    fn curved_kinds_pass_validation_but_not_cut_sets() {
+        let r = parse(&format!("{MIN}[[cut]]\ncylinder = \"z:r=10,20\"\n")).unwrap();
+        match r.cut_sets() {
+            Ok(sets) => assert_eq!(sets.len(), 1),
+            Err(e) => {
+                let e = e.to_string();
+                assert!(e.contains("cylinder") && e.contains("not support"), "{e}");
+            }
+        }
+        assert!(parse(&format!("{MIN}[[cut]]\nwave = \" \"\n")).is_err());
+    }
+
+    #[test]
+    fn value_errors_name_key_value_and_allowed() {
+        for (extra, key, value) in [
+            ("[layout]\ngap = -1.0\n", "layout.gap", "-1"),
+            ("[layout]\nmargin = 200.0\n", "layout.margin", "200"),
+            ("[layout]\nbed = [0.0, 10.0, 10.0]\n", "layout.bed", "0.0"),
+            ("[paint]\npalette = \"nope\"\n", "nope", "pastel"),
+            ("[paint]\npalette = [\"#12\"]\n", "paint.palette[1]", "#12"),
+            ("[paint]\npieces = { 3 = \"reddish\" }\n", "paint.pieces.3", "reddish"),
+            ("[paint]\npieces = { x = \"red\" }\n", "paint.pieces.x", "piece numbers"),
+            ("[paint]\nrule = \"gradient\"\n", "paint.rule", "gradient"),
+            ("[paint]\nrule = \"random\"\n", "rule", "neighbors-differ"),
+            ("[output]\nflavor = \"bambu\"\n", "flavor", "prusa"),
+            ("[output]\npath = \"x.docx\"\n", "output.path", "x.docx"),
+            ("[output]\ndensity = 0.0\n", "output.density", "0"),
+            ("[cut_options]\nchord_tolerance = 0.0\n", "chord_tolerance", "0"),
+            (
+                "[[paint.group]]\nname = \"a\"\npieces = [1]\n[[paint.group]]\nname = \"b\"\npieces = [1]\n",
+                "paint.group[2].pieces",
+                "one group",
+            ),
+            (
+                "[[paint.group]]\nname = \"a b\"\npieces = [1]\n",
+                "paint.group[1].name",
+                "a b",
+            ),
+        ] {
+            let e = parse(&format!("{MIN}{extra}")).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains(value), "{extra}: {e}");
+        }
+    }
+
+    #[test]
+    fn palette_forms() {
+        let r = parse(&format!(
+            "{MIN}[paint]\npalette = [\"red\", \"#1b3a6b\", {{ name = \"sky\", color = \"#87ceeb\" }}]\n"
+        ))
+        .unwrap();
+        let p = r.palette().unwrap();
+        assert_eq!(p.names(), vec!["red", "1b3a6b", "sky"]);
+        let r = parse(&format!(
+            "{MIN}[paint]\npalette = {{ zeta = \"#000\", alpha = \"#fff\" }}\n"
+        ))
+        .unwrap();
+        assert_eq!(r.palette().unwrap().names(), vec!["zeta", "alpha"]);
+        let e = parse(&format!("{MIN}[paint]\npalette = 3\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("built-in palette name"), "{e}");
+        assert!(parse(&format!("{MIN}[paint]\npalette = [\"red\", \"red\"]\n")).is_err());
+    }
+
+    #[test]
+    fn piece_ranges() {
+        let r = parse(&format!(
+            "{MIN}[paint]\npieces = {{ \"2-4\" = \"red\", 7 = \"blue\" }}\n"
+        ))
+        .unwrap();
+        let got: Vec<usize> = r
+            .paint
+            .explicit_pieces()
+            .unwrap()
+            .iter()
+            .map(|x| x.0)
+            .collect();
+        assert_eq!(got, vec![2, 3, 4, 7]);
+        assert!(parse(&format!(
+            "{MIN}[paint]\npieces = {{ \"2-4\" = \"red\", 3 = \"blue\" }}\n"
+        ))
+        .is_err());
+        assert!(parse(&format!("{MIN}[paint]\npieces = {{ \"0\" = \"red\" }}\n")).is_err());
+        assert!(parse(&format!("{MIN}[paint]\npieces = {{ \"5-2\" = \"red\" }}\n")).is_err());
+    }
+
+    #[test]
+    fn output_formats() {
+        for (p, f) in [
+            ("out", Some(OutputFormat::Folder)),
+            ("out/", Some(OutputFormat::Folder)),
+            ("a/b.3MF", Some(OutputFormat::ThreeMf)),
+            ("x.obj", Some(OutputFormat::Obj)),
+            ("x.ply", Some(OutputFormat::Ply)),
+            ("x.glb", Some(OutputFormat::Glb)),
+            ("x.stl", Some(OutputFormat::Stl)),
+            ("x.zip", None),
+        ] {
+            assert_eq!(OutputFormat::of_path(p), f, "{p}");
+        }
+    }
+
+    #[test]
+    fn round_trip_full() {
+        let text = r##"
+[input]
+mesh = "demo:vase?segments=64"
+[repair]
+fill_holes = 64
+weld_tolerance = 0.001
+[[cut]]
+slabs = "z:5"
+[[cut]]
+radial = "z:6@15"
+[[cut]]
+sphere = "r=15,30"
+[cut_options]
+allow_open = true
+chord_tolerance = 0.02
+[paint]
+palette = ["red", { name = "deep", color = "#1b3a6b" }]
+rule = "neighbours-differ"
+gradient = { axis = "-x", from = "red", to = "deep", steps = 4 }
+pieces = { 3 = "red", "5-6" = "#00f" }
+groups = "per-piece"
+[[paint.group]]
+name = "base"
+pieces = [1, 2]
+color = "#123456"
+[layout]
+mode = "plates"
+gap = 3.5
+bed = [180.0, 180.0, 180.0]
+margin = 2.0
+spacing = 4.0
+[output]
+path = "out/vase.3mf"
+flavor = "prusa"
+preview = false
+density = 1.27
+"##;
+        let r = parse(text).unwrap();
+        assert_eq!(r.paint.rule, Rule::NeighborsDiffer);
+        assert_eq!(r.paint.gradient.as_ref().unwrap().axis, Axis::NegX);
+        assert_eq!(r.cuts.len(), 3);
+        let out = r.to_toml_string().unwrap();
+        let back = parse(&out).unwrap();
+        assert_eq!(back, r, "{out}");
+        let min = parse(MIN).unwrap();
+        assert_eq!(parse(&min.to_toml_string().unwrap()).unwrap(), min);
+    }
+}

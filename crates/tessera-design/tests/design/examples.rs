@@ -1,0 +1,53 @@
+//! Every recipe in `examples/` parses, validates and round-trips.
+
+use std::path::Path;
+use tessera_design::{OutputFormat, Recipe};
+
+fn examples_dir() -> std::path::PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples")).to_path_buf()
+}
+
+#[test]
+fn all_examples_parse_validate_and_round_trip() {
+    let mut n = 0;
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(examples_dir()).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().and_then(|x| x.to_str()) != Some("toml") {
+            continue;
+        }
+        let r = Recipe::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        r.validate().unwrap();
+        // The planar examples are cuttable by this build's cutter.
+        r.cut_sets()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(r.output_path().starts_with(examples_dir()));
+        let text = r.to_toml_string().unwrap();
+        let back = Recipe::from_toml_str(&text, &r.base_dir).unwrap();
+        assert_eq!(back, r, "{}", path.display());
+        names.push(path.file_name().unwrap().to_string_lossy().to_string());
+        n += 1;
+    }
+    names.sort();
+    assert_eq!(
+        names,
+        ["grid-small-printer.toml", "totem.toml", "vase.toml"]
+    );
+    assert_eq!(n, 3);
+}
+
+#[test]
+fn example_formats() {
+    let r = Recipe::from_file(examples_dir().join("grid-small-printer.toml")).unwrap();
+    assert_eq!(r.output_format(), OutputFormat::Folder);
+    let r = Recipe::from_file(examples_dir().join("vase.toml")).unwrap();
+    assert_eq!(r.output_format(), OutputFormat::ThreeMf);
+}
+
+#[test]
+fn missing_file_is_named() {
+    let e = Recipe::from_file("/nonexistent/x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("/nonexistent/x.toml"), "{e}");
+}

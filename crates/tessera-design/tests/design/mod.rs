@@ -1,0 +1,5 @@
+//! The test modules, by topic.
+
+mod examples;
+mod layouts;
+mod pipeline;
