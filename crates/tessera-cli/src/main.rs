@@ -37,6 +37,10 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Draw a PNG preview of a mesh or a recipe's product.
     Render(commands::render::RenderArgs),
+    /// 2D Delaunay triangulation of points (the paper's convex-hull insertion), as JSON or SVG.
+    Delaunay(commands::triangulate::DelaunayArgs),
+    /// 2D Voronoi diagram of points, as JSON or SVG.
+    Voronoi(commands::triangulate::VoronoiArgs),
     /// Built-in demo models.
     #[command(subcommand)]
     Demo(commands::demo::DemoCommand),
@@ -71,6 +75,8 @@ fn main() -> ExitCode {
         Command::Cut(a) => commands::cut::run(&a, &sub("cut"), quiet),
         Command::Run(a) => commands::run::run(&a, quiet),
         Command::Render(a) => commands::render::run(&a, quiet),
+        Command::Delaunay(a) => commands::triangulate::run_delaunay(&a, quiet),
+        Command::Voronoi(a) => commands::triangulate::run_voronoi(&a, quiet),
         Command::Demo(c) => commands::demo::run(&c, quiet),
     };
     match result {

@@ -107,6 +107,14 @@ pub enum DesignError {
         /// The margin used.
         margin: f64,
     },
+    /// A piece's mesh has out-of-range indices or non-finite coordinates.
+    #[error("piece {piece}: invalid mesh: {message}")]
+    InvalidMesh {
+        /// The piece (1-based).
+        piece: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// Inputs that do not match each other (e.g. different numbers of pieces and assignments).
     #[error("{0}")]
     Mismatch(String),

@@ -174,6 +174,12 @@ pub fn layout_cut(
 /// Lays out pieces as `spec.mode` says (see the module docs).
 pub fn layout(pieces: &[LayoutPiece], spec: &LayoutSpec) -> Result<Layout, DesignError> {
     spec.validate()?;
+    for p in pieces {
+        p.mesh.validate().map_err(|e| DesignError::InvalidMesh {
+            piece: p.id,
+            message: e.to_string(),
+        })?;
+    }
     let scene = || {
         vec![Plate {
             group: "all".into(),

@@ -74,12 +74,16 @@ impl PieceInfo {
     }
 }
 
-/// Volume centroid of a closed mesh (the bounding-box centre when the volume is ~0).
+/// Volume centroid of a closed mesh (the bounding-box centre when the volume is ~0 or the
+/// mesh is invalid).
 pub fn centroid(mesh: &Mesh) -> [f64; 3] {
     let b = mesh.bbox();
     let c = b.center();
     if c.iter().any(|x| !x.is_finite()) {
         return [0.0; 3];
+    }
+    if mesh.validate().is_err() {
+        return c;
     }
     let mut acc = [0.0; 3];
     let mut vol = 0.0;
@@ -430,14 +434,27 @@ fn neighbors_differ(
         });
     }
     if !free.is_empty() {
+        let mut explicit: Vec<&Color> = Vec::new();
+        for c in fixed.iter().flatten() {
+            if !explicit.contains(&c) {
+                explicit.push(c);
+            }
+        }
+        let plus = if explicit.is_empty() {
+            String::new()
+        } else {
+            format!(", besides {} explicit colour(s)", explicit.len())
+        };
         notes.push(if col.proven_minimal {
             format!(
-                "neighbors-differ: {} colour(s), the minimum for these pieces",
-                col.count
+                "neighbors-differ: {} palette colour(s) for {} piece(s), the minimum{plus}",
+                col.count,
+                free.len()
             )
         } else {
             format!(
-                "neighbors-differ: {} colour(s) (best found by DSatur; {} pieces, minimality not proven)",
+                "neighbors-differ: {} palette colour(s) for {} piece(s), found by DSatur \
+                 (minimality not proven){plus}",
                 col.count,
                 free.len()
             )

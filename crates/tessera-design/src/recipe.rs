@@ -854,10 +854,22 @@ impl Recipe {
     /// The recipe as TOML text; [`Recipe::from_toml_str`] reads it back to an equal recipe
     /// (given the same base folder).
     pub fn to_toml_string(&self) -> Result<String, DesignError> {
-        toml::to_string(self).map_err(|e| DesignError::Toml {
+        let text = toml::to_string(self).map_err(|e| DesignError::Toml {
             origin: "writing the recipe".into(),
             message: e.to_string(),
-        })
+        })?;
+        // A blank line before each table header (outside multi-line strings) for reading.
+        let mut out = String::with_capacity(text.len() + 64);
+        let mut quotes = 0usize;
+        for (i, line) in text.lines().enumerate() {
+            if i > 0 && quotes % 2 == 0 && line.starts_with('[') {
+                out.push('\n');
+            }
+            quotes += line.matches("'''").count() + line.matches("\"\"\"").count();
+            out.push_str(line);
+            out.push('\n');
+        }
+        Ok(out)
     }
 
     /// Checks every value: input, cutting sets (parsed by the cutter; curved kinds the cutter

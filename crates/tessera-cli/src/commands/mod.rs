@@ -6,3 +6,4 @@ pub mod info;
 pub mod render;
 pub mod repair;
 pub mod run;
+pub mod triangulate;

@@ -2,3 +2,4 @@ mod common;
 mod corpus;
 mod cut;
 mod errors;
+mod product;
