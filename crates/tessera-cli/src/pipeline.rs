@@ -203,7 +203,8 @@ pub fn write(
         .enumerate()
         .map(|(i, (m, a))| ColoredPart {
             name: format!("piece_{:03}", i + 1),
-            mesh: m.clone(),
+            // Files hold f32 coordinates: round first so no sliver becomes degenerate there.
+            mesh: m.quantized_f32().0,
             color: a.rgb,
             color_name: a.color_name.clone(),
             slot: a.slot,
@@ -276,7 +277,9 @@ pub fn write(
             "id": i + 1,
             "file": files[i],
             "cell": piece.cell,
-            "triangles": piece.mesh.triangles.len(),
+            // What the file holds (f32, slivers collapsed); volume and area are the exact
+            // piece's.
+            "triangles": parts[i].mesh.triangles.len(),
             "cap_triangles": piece.cap_faces(),
             "volume": r.volume,
             "area": r.area,

@@ -17,6 +17,16 @@ fn peak_rss_kib() -> Option<u64> {
         .ok()
 }
 
+fn current_rss_kib() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    s.lines()
+        .find(|l| l.starts_with("VmRSS:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(path) = args.get(1) else {
@@ -46,9 +56,20 @@ fn main() {
     tessera_mesh::weld::weld(&mut m, None);
     let t_weld = t1.elapsed().as_secs_f64();
     let rss_loaded = peak_rss_kib();
+    // Reset the peak so the figure below is the cut's own peak (Linux clear_refs "5").
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let rss_base = current_rss_kib();
     let mesh_bytes = m.positions.len() * 24 + m.triangles.len() * 12;
-    let lo = m.positions.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-    let hi = m.positions.iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max);
+    let lo = m
+        .positions
+        .iter()
+        .map(|p| p[2])
+        .fold(f64::INFINITY, f64::min);
+    let hi = m
+        .positions
+        .iter()
+        .map(|p| p[2])
+        .fold(f64::NEG_INFINITY, f64::max);
     let h = hi - lo;
     let sets = [CutSet::Parallel {
         direction: [0.0, 0.0, 1.0],
@@ -79,13 +100,14 @@ fn main() {
         "{{\"peer\":\"tessera\",\"mesh\":{:?},\"tris_in\":{},\"planes\":{k},\"pieces\":{pieces},\
          \"volume_in\":{},\"volume_sum\":{vol},\"t\":{{\"read\":{t_read:.4},\"weld\":{t_weld:.4},\
          \"cut_median\":{:.4},\"cut_min\":{:.4}}},\"mesh_bytes\":{mesh_bytes},\
-         \"rss_after_load_kib\":{},\"peak_rss_kib\":{}}}",
+         \"rss_after_load_kib\":{},\"rss_before_cut_kib\":{},\"peak_rss_during_cut_kib\":{}}}",
         path,
         m.triangles.len(),
         m.volume(),
         times[times.len() / 2],
         times[0],
         rss_loaded.unwrap_or(0),
+        rss_base.unwrap_or(0),
         peak_rss_kib().unwrap_or(0)
     );
 }

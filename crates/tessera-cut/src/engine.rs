@@ -52,6 +52,21 @@ pub(crate) struct FamilyCut {
 
 const SPAN: u32 = u32::MAX;
 
+/// Prints phase times to stderr when `TESSERA_CUT_PROFILE` is set (development aid).
+pub(crate) struct Prof(Option<std::time::Instant>);
+
+impl Prof {
+    pub(crate) fn new() -> Prof {
+        Prof(std::env::var_os("TESSERA_CUT_PROFILE").map(|_| std::time::Instant::now()))
+    }
+    pub(crate) fn lap(&mut self, what: &str) {
+        if let Some(t) = self.0 {
+            eprintln!("  {what}: {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
+            self.0 = Some(std::time::Instant::now());
+        }
+    }
+}
+
 #[inline]
 fn lex_less(a: &[f64; 3], b: &[f64; 3]) -> bool {
     for k in 0..3 {
@@ -100,6 +115,7 @@ pub(crate) fn cut_family(
         }
     };
 
+    let mut prof = Prof::new();
     // 1. vertex levels
     let mut levels: Vec<u32> = pos
         .par_iter()
@@ -107,6 +123,7 @@ pub(crate) fn cut_family(
         .map(|p| fam.level(*p))
         .collect();
 
+    prof.lap("levels");
     // 2. triangle cells
     let classify = |t: &[u32; 3], levels: &[u32]| -> u32 {
         let l = [
@@ -139,6 +156,7 @@ pub(crate) fn cut_family(
         .map(|t| classify(t, &levels))
         .collect();
 
+    prof.lap("slab_of");
     // A vertex that misses a surface by less than the crossing computation can resolve (the
     // crossing point of one of its edges rounds onto it) is promoted onto the surface, so the
     // cut never creates a second vertex at its coordinates. Rare; only spanning triangles
@@ -195,6 +213,7 @@ pub(crate) fn cut_family(
     }
     let levels = levels;
 
+    prof.lap("promotion");
     // Counting sort of whole triangles by cell; spanning ones apart.
     let mut counts = vec![0usize; ns + 1];
     for &s in &slab_of {
@@ -215,6 +234,7 @@ pub(crate) fn cut_family(
     }
     drop(slab_of);
 
+    prof.lap("counting sort");
     // Directed edges on surface k from the faces of cell k (its negative side) and of cell
     // k + 1 (its positive side, only used to check the caps).
     let mut onplane: Vec<Vec<(u32, u32)>> = vec![Vec::new(); np];
@@ -251,6 +271,7 @@ pub(crate) fn cut_family(
         }
     }
 
+    prof.lap("whole edges");
     // 3. spanning triangles (sequential: they are few)
     let mut new_pos: Vec<[f64; 3]> = Vec::new();
     let mut cut_map: FxHashMap<(u32, u32, u32), u32> = FxHashMap::default();
@@ -392,6 +413,7 @@ pub(crate) fn cut_family(
     drop(cut_map);
     drop(at_pos);
 
+    prof.lap("spanning");
     // 4. caps per surface, in parallel
     let at = |v: u32| -> [f64; 3] {
         if (v as usize) < nv {
@@ -490,6 +512,7 @@ pub(crate) fn cut_family(
         open.extend(o);
     }
 
+    prof.lap("caps");
     // 5. assemble cells
     let tags = mesh.face_tags.as_ref();
     let total_v = nv + new_pos.len();
@@ -563,6 +586,7 @@ pub(crate) fn cut_family(
             })
         })
         .collect();
+    prof.lap("assemble");
     Ok(FamilyCut {
         slabs,
         caps: infos,
@@ -594,7 +618,8 @@ pub(crate) fn compact(
     total_v: usize,
     at: impl Fn(u32) -> [f64; 3],
 ) -> Vec<[f64; 3]> {
-    let mut out = Vec::new();
+    // A closed mesh has about half as many vertices as faces: reserve that, not a doubling.
+    let mut out = Vec::with_capacity(faces.len() / 2 + 16);
     if faces.len() * 8 >= total_v {
         let mut map = vec![u32::MAX; total_v];
         for f in faces.iter_mut() {
@@ -619,6 +644,7 @@ pub(crate) fn compact(
             }
         }
     }
+    out.shrink_to_fit();
     out
 }
 

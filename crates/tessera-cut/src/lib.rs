@@ -38,6 +38,29 @@
 //!   caps. They are ordered by cell (lexicographic over sets), then by bounding-box minimum
 //!   (x, then y, then z), then bounding-box maximum.
 //!
+//! ## Robustness decisions
+//! - Topology comes only from exact signs ([`predicates`]); positions of cut vertices are
+//!   computed afterwards and never feed back into a decision of the same family.
+//! - Rounding can still make symbolically distinct points coincide. Two rules keep the output
+//!   free of duplicate coordinates: a vertex whose edge's computed crossing point rounds
+//!   exactly onto it is *promoted* onto the surface (treated as on-plane), and cut vertices of
+//!   one surface with identical chart coordinates are one vertex (a zero-length edge
+//!   collapse; the degenerate sliver faces vanish).
+//! - Degenerate input is refused, never silently mis-capped: crossing loops (self-intersecting
+//!   input), a vertex lying on another loop's edge, or a plane running along an edge where the
+//!   solid touches itself (the inner corner of an L or U cut diagonally through the corner)
+//!   give [`CutError::Cap`] naming the place. Zero-area cross-sections (from zero-area input
+//!   triangles) are closed with zero-area triangles; pieces made only of zero-area triangles
+//!   are dropped with a warning.
+//! - Pieces are connected through shared vertices: two solids touching at a single vertex
+//!   stay one piece (with a pinched vertex).
+//!
+//! ## Complexity
+//! O(n) for n triangles per family (parallel classification and assembly), plus
+//! O(s log s) for the s triangles crossing planes and the cap triangulations; a family of
+//! parallel planes costs one pass, not one pass per plane. Set `TESSERA_CUT_PROFILE=1` to
+//! print phase times to stderr.
+//!
 //! ```
 //! use tessera_cut::{cut, CutOptions, CutSet};
 //! let cube = tessera_mesh::demo::cube(20.0);
@@ -240,6 +263,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
         return Err(CutError::TooLarge(format!("{} cutting sets", sets.len())));
     }
     let mut warnings = Vec::new();
+    let mut prof = engine::Prof::new();
     if opts.check_input {
         let d = check::input_defects(mesh);
         if !d.is_clean() {
@@ -277,6 +301,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
         }
     }
 
+    prof.lap("validate + input check");
     // Resolve every set against the input (extents are those of the whole model).
     let resolved: Vec<Vec<ResolvedFamily>> = sets
         .iter()
@@ -396,7 +421,9 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             (st.set, cells)
         })
         .collect();
+    prof.lap("steps");
     let mut pieces = finalize(works, &step_cells, sets.len());
+    prof.lap("finalize");
     // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
     let before = pieces.len();
     let keep: Vec<bool> = pieces.par_iter().map(|p| !is_flat(&p.mesh)).collect();
@@ -423,6 +450,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             count: before - pieces.len(),
         });
     }
+    prof.lap("flat check");
     Ok(CutResult {
         pieces,
         caps,
@@ -610,13 +638,13 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
     pieces
 }
 
-/// True when every triangle is exactly collinear (checked only for pieces of zero volume).
+/// True when every triangle is exactly collinear or has coincident corners.
 fn is_flat(m: &Mesh) -> bool {
-    m.volume() == 0.0
-        && (0..m.triangles.len()).all(|t| {
-            let [a, b, c] = m.corners(t);
-            tessera_mesh::topology::is_collinear(a, b, c)
-        })
+    // Short-circuits at the first proper triangle, so O(1) for ordinary pieces.
+    (0..m.triangles.len()).all(|t| {
+        let [a, b, c] = m.corners(t);
+        a == b || b == c || c == a || tessera_mesh::topology::is_collinear(a, b, c)
+    })
 }
 
 /// Connected components of a cell (through shared vertices).

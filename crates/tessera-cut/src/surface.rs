@@ -207,6 +207,9 @@ impl Surface for Plane {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlaneFamily {
     planes: Vec<Plane>,
+    /// `Some(k)` when the normal is `+e_k` (levels by coordinate comparison).
+    axis: Option<usize>,
+    offsets: Vec<f64>,
 }
 
 impl PlaneFamily {
@@ -220,19 +223,30 @@ impl PlaneFamily {
         }
         offsets.sort_by(f64::total_cmp);
         offsets.dedup();
-        Some(PlaneFamily {
-            planes: offsets
+        Some(PlaneFamily::from_planes(
+            offsets
                 .into_iter()
                 .map(|offset| Plane { normal: n, offset })
                 .collect(),
-        })
+        ))
+    }
+
+    fn from_planes(planes: Vec<Plane>) -> PlaneFamily {
+        let axis = planes
+            .first()
+            .and_then(|p| p.axis())
+            .filter(|&k| planes[0].normal[k] > 0.0);
+        let offsets = planes.iter().map(|p| p.offset).collect();
+        PlaneFamily {
+            planes,
+            axis,
+            offsets,
+        }
     }
 
     /// One plane.
     pub fn single(plane: Plane) -> PlaneFamily {
-        PlaneFamily {
-            planes: vec![plane],
-        }
+        PlaneFamily::from_planes(vec![plane])
     }
 
     /// The planes in increasing offset order.
@@ -248,6 +262,16 @@ impl Family for PlaneFamily {
 
     #[inline]
     fn level(&self, p: [f64; 3]) -> u32 {
+        if let Some(k) = self.axis {
+            // Axis planes: exact coordinate comparisons.
+            let x = p[k];
+            let j = self.offsets.partition_point(|&d| d < x);
+            return if j < self.offsets.len() && self.offsets[j] == x {
+                2 * j as u32 + 1
+            } else {
+                2 * j as u32
+            };
+        }
         // side(p, plane_j) is non-increasing in j (exact predicates), so binary search.
         let j = self
             .planes

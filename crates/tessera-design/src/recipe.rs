@@ -860,12 +860,15 @@ impl Recipe {
         })?;
         // A blank line before each table header (outside multi-line strings) for reading.
         let mut out = String::with_capacity(text.len() + 64);
-        let mut quotes = 0usize;
+        let mut in_string = false;
         for (i, line) in text.lines().enumerate() {
-            if i > 0 && quotes % 2 == 0 && line.starts_with('[') {
+            if i > 0 && !in_string && line.starts_with('[') {
                 out.push('\n');
             }
-            quotes += line.matches("'''").count() + line.matches("\"\"\"").count();
+            let delimiters = line.matches("'''").count() + line.matches("\"\"\"").count();
+            if delimiters & 1 == 1 {
+                in_string = !in_string;
+            }
             out.push_str(line);
             out.push('\n');
         }
@@ -1076,6 +1079,119 @@ impl Recipe {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    fn any_text() -> impl Strategy<Value = String> {
+        proptest::string::string_regex("[ -~\n\t'\"\\\\é]{0,12}").unwrap()
+    }
+
+    fn any_recipe() -> impl Strategy<Value = Recipe> {
+        let cuts = proptest::collection::vec((0usize..11, any_text()), 0..4);
+        let palette = prop_oneof![
+            any_text().prop_map(PaletteSpec::Named),
+            proptest::collection::vec((proptest::option::of(any_text()), any_text()), 0..4)
+                .prop_map(|v| PaletteSpec::Colors(
+                    v.into_iter()
+                        .map(|(name, color)| ColorEntry { name, color })
+                        .collect()
+                )),
+        ];
+        let pieces = proptest::collection::btree_map(any_text(), any_text(), 0..3);
+        let groups = proptest::collection::vec(
+            (
+                any_text(),
+                proptest::collection::vec(0usize..50, 0..4),
+                proptest::option::of(any_text()),
+            ),
+            0..3,
+        );
+        let nums = (
+            -1e6f64..1e6,
+            -1e3f64..1e3,
+            0.0f64..1e3,
+            proptest::option::of(0.0f64..50.0),
+        );
+        let flags = (
+            any::<bool>(),
+            any::<bool>(),
+            any::<bool>(),
+            0usize..4,
+            0usize..3,
+            0usize..3,
+        );
+        (
+            any_text(),
+            cuts,
+            palette,
+            pieces,
+            groups,
+            nums,
+            flags,
+            proptest::option::of((any_text(), any_text(), proptest::option::of(0u32..9))),
+        )
+            .prop_map(|(mesh, cuts, palette, pieces, groups, nums, flags, grad)| {
+                let mut r = Recipe::new(mesh);
+                r.cuts = cuts
+                    .into_iter()
+                    .map(|(k, t)| CutEntry::new(CutKind::ALL[k], t))
+                    .collect();
+                r.paint.palette = palette;
+                r.paint.pieces = pieces;
+                r.paint.group = groups
+                    .into_iter()
+                    .map(|(name, pieces, color)| GroupSpec {
+                        name,
+                        pieces,
+                        color,
+                    })
+                    .collect();
+                r.paint.rule = [
+                    Rule::Cycle,
+                    Rule::NeighborsDiffer,
+                    Rule::Gradient,
+                    Rule::Explicit,
+                ][flags.3];
+                r.paint.groups =
+                    [GroupMode::ByColor, GroupMode::Single, GroupMode::PerPiece][flags.4];
+                r.paint.gradient = grad.map(|(from, to, steps)| GradientSpec {
+                    axis: Axis::NegY,
+                    from,
+                    to,
+                    steps,
+                });
+                r.layout.gap = nums.0;
+                r.layout.margin = nums.1;
+                r.layout.bed = [nums.2, nums.1, nums.0];
+                r.layout.spacing = nums.3;
+                r.layout.mode = [
+                    LayoutMode::Assembled,
+                    LayoutMode::Exploded,
+                    LayoutMode::Plates,
+                ][flags.5];
+                r.cut_options.allow_open = flags.0;
+                r.cut_options.allow_miss = flags.1;
+                r.output.preview = flags.2;
+                r.output.density = nums.2;
+                r.repair = flags.0.then(|| RepairOptions {
+                    fill_holes: flags.3,
+                    weld_tolerance: nums.3,
+                    ..RepairOptions::default()
+                });
+                r
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Writing then reading gives the same recipe, whatever the strings and numbers hold.
+        #[test]
+        fn toml_round_trip(r in any_recipe()) {
+            let text = r.to_toml_string().unwrap();
+            let mut back: Recipe = toml::from_str(&text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+            back.base_dir = r.base_dir.clone();
+            prop_assert_eq!(back, r, "{}", text);
+        }
+    }
 
     fn parse(t: &str) -> Result<Recipe, DesignError> {
         Recipe::from_toml_str(t, "/base")

@@ -284,6 +284,30 @@ impl Mesh {
         removed
     }
 
+    /// The mesh as a file with `f32` coordinates (STL, 3MF, GLB) will hold it: positions
+    /// rounded to `f32`, bit-identical vertices welded, and the triangles that rounding made
+    /// degenerate (a repeated vertex) dropped. Cut points a hair away from a mesh vertex
+    /// collapse onto it this way instead of leaving zero-area slivers in the file. Returns the
+    /// mesh and the number of triangles dropped.
+    pub fn quantized_f32(&self) -> (Mesh, usize) {
+        let mut m = self.clone();
+        for p in &mut m.positions {
+            for c in p.iter_mut() {
+                *c = *c as f32 as f64;
+            }
+        }
+        crate::weld::weld(&mut m, None);
+        let before = m.triangles.len();
+        let keep: Vec<usize> = (0..m.triangles.len())
+            .filter(|&t| !crate::topology::is_degenerate(&m.triangles[t]))
+            .collect();
+        if keep.len() == before {
+            return (m, 0);
+        }
+        let out = m.submesh(&keep);
+        (out, before - keep.len())
+    }
+
     /// The sub-mesh made of the given triangles (vertices compacted, tags carried).
     pub fn submesh(&self, tris: &[usize]) -> Mesh {
         let mut m = Mesh {

@@ -12,10 +12,8 @@ fn main() {
     let t0 = Instant::now();
     let t = tessera_triangulate::delaunay(&pts).map(|t| t.triangles.len());
     println!("delaunay {} random: {:?} in {:?}", 10 * n, t, t0.elapsed());
-    for order in [
-        tessera_triangulate::InsertionOrder::Hilbert,
-        tessera_triangulate::InsertionOrder::Given,
-    ] {
+    {
+        let order = tessera_triangulate::InsertionOrder::Hilbert;
         let t0 = Instant::now();
         let o = tessera_triangulate::DelaunayOptions {
             order,
@@ -78,7 +76,9 @@ fn main() {
 
 fn cdt_orders(pts: &[[f64; 2]], loops: &[Vec<u32>]) {
     use tessera_triangulate::InsertionOrder as O;
-    for o in [O::Brio, O::Hilbert, O::Given] {
+    // Hilbert and Given orders are quadratic-like on these shapes; only BRIO is timed.
+    {
+        let o = O::Brio;
         let t0 = Instant::now();
         let mut c = tessera_triangulate::Cdt::new(pts);
         for l in loops {

@@ -36,9 +36,13 @@ pub enum InsertionOrder {
     /// Hilbert curve (O(n log n) expected whatever the input order). The default.
     #[default]
     Brio,
-    /// Hilbert curve order of all points (fastest on uniform data, no randomization).
+    /// Hilbert curve order of all points (no randomization). Fine on uniform data, but it can
+    /// be quadratic on co-circular or collinear loops (an annulus of 2×100k points: 150 s
+    /// against 3 s for BRIO).
     Hilbert,
-    /// Input order (fast for loop-shaped, already coherent input such as cap boundaries).
+    /// Input order. Only for small or already spatially coherent input: in random input order
+    /// the walks make it O(n^1.5) (1M random points: 540 s), and loop order is adversarial
+    /// for long co-circular runs.
     Given,
 }
 

@@ -44,6 +44,7 @@ fn check_summary(dir: &std::path::Path, s: &Value, expect_pieces: Option<usize>)
         tessera_mesh::weld::weld(&mut m, None);
         let r = TopologyReport::of(&m);
         assert!(r.closed, "{}: {}", f.display(), r.defects());
+        assert_eq!(r.inside_out_shells, 0, "{}", f.display());
     }
     let total = s["total_volume"].as_f64().unwrap();
     assert!((total - sum).abs() <= 1e-9 * sum);

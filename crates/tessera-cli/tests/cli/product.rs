@@ -5,18 +5,20 @@ use super::common::*;
 use serde_json::Value;
 
 fn run_cut(name: &str, out_name: &str, extra: &[&str]) -> (std::path::PathBuf, Value) {
+    run_cut_on("demo:vase?segments=32", name, out_name, extra)
+}
+
+fn run_cut_on(
+    model: &str,
+    name: &str,
+    out_name: &str,
+    extra: &[&str],
+) -> (std::path::PathBuf, Value) {
     let dir = tempdir(name);
     let out = dir.join(out_name);
     let o_s = out.display().to_string();
     let mut args = vec![
-        "cut",
-        "demo:vase?segments=32",
-        "--slabs",
-        "z:4",
-        "-o",
-        &o_s,
-        "--json",
-        "--quiet",
+        "cut", model, "--slabs", "z:4", "-o", &o_s, "--json", "--quiet",
     ];
     args.extend_from_slice(extra);
     let o = tessera(&args);
@@ -111,12 +113,13 @@ fn every_format_keeps_pieces_and_colours() {
 
 #[test]
 fn neighbours_differ_and_a_small_palette_is_an_error() {
-    let (_, s) = run_cut(
+    let (_, s) = run_cut_on(
+        "demo:torus?segments=32",
         "nd",
         "m.3mf",
         &[
             "--radial",
-            "z:5",
+            "z:6",
             "--palette",
             "bauhaus",
             "--rule",
@@ -142,10 +145,8 @@ fn neighbours_differ_and_a_small_palette_is_an_error() {
         "demo:vase?segments=32",
         "--slabs",
         "z:4",
-        "--radial",
-        "z:5",
         "--palette",
-        "red,blue",
+        "#ff0000",
         "--rule",
         "neighbors-differ",
         "-o",
@@ -153,7 +154,8 @@ fn neighbours_differ_and_a_small_palette_is_an_error() {
         "--quiet",
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains('3'), "{}", stderr(&o));
+    // Four stacked slabs need two colours; the palette has one.
+    assert!(stderr(&o).contains('2'), "{}", stderr(&o));
 }
 
 #[test]

@@ -120,7 +120,9 @@ fn three_mf_is_dispatched_by_content() {
     // The content decides, not the name.
     let bytes = std::fs::read(&src).expect("bytes");
     assert_eq!(
-        tessera_io::read_bytes(&bytes, "box.stl").expect("3mf").format,
+        tessera_io::read_bytes(&bytes, "box.stl")
+            .expect("3mf")
+            .format,
         "3MF"
     );
 }
