@@ -32,7 +32,7 @@ enum Command {
     /// write it.
     Repair(commands::repair::RepairArgs),
     /// Cut a mesh into closed pieces with rebuilt cut faces, paint and export them.
-    Cut(commands::cut::CutArgs),
+    Cut(Box<commands::cut::CutArgs>),
     /// Run a recipe (TOML): cut, paint, lay out and export a product.
     Run(commands::run::RunArgs),
     /// Draw a PNG preview of a mesh or a recipe's product.

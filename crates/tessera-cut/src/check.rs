@@ -2,7 +2,7 @@
 //!
 //! Every directed edge `u → v` must occur exactly once and its twin `v → u` exactly once, and
 //! no triangle may repeat a vertex. Implemented with a compressed adjacency (per source vertex)
-//! instead of a hash map, and checked in parallel: O(n) time, 8 bytes per half-edge.
+//! instead of a hash map, checked in parallel: O(n) time, about 4 bytes per half-edge.
 
 use rayon::prelude::*;
 use tessera_mesh::Mesh;
@@ -78,8 +78,13 @@ pub fn input_defects(mesh: &Mesh) -> InputDefects {
                     } else {
                         false
                     };
-                    if bad && acc.2.len() < 5 {
-                        acc.2.push([mesh.positions[u], mesh.positions[v as usize]]);
+                    if bad {
+                        // keep the five smallest (u, v): deterministic whatever the order
+                        acc.2.push((u as u32, v));
+                        if acc.2.len() > 5 {
+                            acc.2.sort_unstable();
+                            acc.2.truncate(5);
+                        }
                     }
                 }
                 acc
@@ -91,6 +96,7 @@ pub fn input_defects(mesh: &Mesh) -> InputDefects {
                 a.0 += b.0;
                 a.1 += b.1;
                 a.2.extend(b.2);
+                a.2.sort_unstable();
                 a.2.truncate(5);
                 a
             },
@@ -99,7 +105,10 @@ pub fn input_defects(mesh: &Mesh) -> InputDefects {
         boundary_edges: boundary,
         nonmanifold_edges: nonman,
         degenerate_triangles: deg,
-        examples,
+        examples: examples
+            .into_iter()
+            .map(|(u, v)| [mesh.positions[u as usize], mesh.positions[v as usize]])
+            .collect(),
     }
 }
 

@@ -37,7 +37,7 @@ impl RepairFlags {
     pub fn options(&self) -> Result<RepairOptions> {
         if let Some(t) = self.weld_tolerance {
             anyhow::ensure!(
-                t.is_finite() && t >= 0.0 && t < 1e3,
+                (0.0..1e3).contains(&t),
                 "--weld-tolerance {t}: expected a distance in mm from 0 to 1000"
             );
         }
