@@ -21,6 +21,10 @@
 //! Complexity: O(n) for the whole-triangle path (parallel), O(s log s) for the s spanning
 //! triangles and cap loops, plus the cap triangulations.
 
+/// Relative distance (to the model's bounding-box diagonal) under which a crossing point
+/// counts as landing on an edge endpoint (see the promotion step).
+pub const SNAP: f64 = 1e-12;
+
 use crate::cap::{chain_loops, triangulate_cap};
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
@@ -161,6 +165,20 @@ pub(crate) fn cut_family(
     // crossing point of one of its edges rounds onto it) is promoted onto the surface, so the
     // cut never creates a second vertex at its coordinates. Rare; only spanning triangles
     // are examined, and only triangles around promoted vertices are reclassified.
+    // "Rounds onto it" means: lands within SNAP × the model's size of it (1e-12: far below
+    // any printer's resolution, far above the rounding of a crossing computed near a vertex).
+    let snap2 = {
+        let mut b = tessera_mesh::Aabb::EMPTY;
+        for p in pos {
+            b.include(*p);
+        }
+        let d = SNAP * b.diagonal();
+        d * d
+    };
+    let near = move |x: [f64; 3], p: [f64; 3]| -> bool {
+        let d = [x[0] - p[0], x[1] - p[1], x[2] - p[2]];
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= snap2
+    };
     let mut promoted: Vec<(u32, u32)> = slab_of
         .par_iter()
         .enumerate()
@@ -180,9 +198,9 @@ pub(crate) fn cut_family(
                         (pa, pb)
                     };
                     let x = fam.surface(k as usize).intersect(p, q);
-                    if x == pa {
+                    if near(x, pa) {
                         Some((a, 2 * k + 1))
-                    } else if x == pb {
+                    } else if near(x, pb) {
                         Some((b, 2 * k + 1))
                     } else {
                         None

@@ -416,7 +416,10 @@ impl CutSet {
                 if *count as usize > MAX_PLANES || !start_deg.is_finite() {
                     return Err(bad("wedge count too large or start angle not finite".into()));
                 }
-                let center = point.unwrap_or_else(|| mesh.bbox().center());
+                let center = match point {
+                    Some(p) => *p,
+                    None => snap_axis_to_vertex(mesh, mesh.bbox().center(), a),
+                };
                 if center.iter().any(|c| !c.is_finite()) {
                     return Err(bad("the axis point is not finite (empty mesh?)".into()));
                 }
@@ -454,6 +457,26 @@ pub fn extent(mesh: &Mesh, n: [f64; 3]) -> (f64, f64) {
         hi = hi.max(d);
     }
     (lo, hi)
+}
+
+/// The default radial axis runs through the bounding-box centre. Lathe-made models (vases,
+/// totems, spheres) have vertices on their axis that the rounded centre misses by ~1e-15 mm,
+/// which would leave slivers a hair away from every radial plane. When a vertex lies within
+/// 1e-9 of the model's size of the axis, the axis goes exactly through the closest such vertex
+/// instead, so those vertices lie exactly on every plane of the fan.
+fn snap_axis_to_vertex(mesh: &Mesh, c: [f64; 3], a: [f64; 3]) -> [f64; 3] {
+    let tol = 1e-9 * mesh.bbox().diagonal();
+    let mut best: Option<([f64; 3], f64)> = None;
+    for p in &mesh.positions {
+        let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+        let t = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+        let r = [d[0] - t * a[0], d[1] - t * a[1], d[2] - t * a[2]];
+        let dist = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        if dist <= tol && best.map_or(true, |(_, b)| dist < b) {
+            best = Some((*p, dist));
+        }
+    }
+    best.map(|(p, _)| p).unwrap_or(c)
 }
 
 fn resolve_offsets(mesh: &Mesh, n: [f64; 3], o: &Offsets) -> Result<Vec<f64>, String> {

@@ -90,6 +90,29 @@ fn every_documented_spelling() {
             &["demo:vase?segments=32", "--fit-bed", "60,60,50"],
             None,
         ),
+        // Lathe models have vertices on the radial axis; slabs then radial wedges.
+        (
+            "totem-slabs-radial",
+            &[
+                "demo:totem?segments=48",
+                "--slabs",
+                "z:4",
+                "--radial",
+                "z:6@15",
+            ],
+            Some(24),
+        ),
+        (
+            "sphere-radial-slabs",
+            &[
+                "demo:sphere?segments=33",
+                "--radial",
+                "z:4@10",
+                "--slabs",
+                "z:3",
+            ],
+            Some(12),
+        ),
         (
             "combined",
             &[
