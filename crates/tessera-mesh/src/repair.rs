@@ -32,6 +32,10 @@ pub struct RepairOptions {
     pub drop_duplicates: bool,
     /// Make orientation consistent within each shell (default on).
     pub orient: bool,
+    /// Remove zero-area triangles (exactly collinear corners) by flipping their longest edge
+    /// (default on). Flat slivers break cross-sections: a cut through one makes a cap vertex
+    /// lie on another cap edge.
+    pub flip_zero_area: bool,
     /// Flip closed shells whose volume has the wrong sign for their nesting (default on).
     pub flip_inside_out: bool,
     /// Fill holes whose boundary has at most this many edges (default 0: off).
@@ -46,6 +50,7 @@ impl Default for RepairOptions {
             drop_degenerate: true,
             drop_duplicates: true,
             orient: true,
+            flip_zero_area: true,
             flip_inside_out: true,
             fill_holes: 0,
         }
@@ -61,6 +66,7 @@ impl RepairOptions {
             drop_degenerate: false,
             drop_duplicates: false,
             orient: false,
+            flip_zero_area: false,
             flip_inside_out: false,
             fill_holes: 0,
         }
@@ -78,6 +84,8 @@ pub struct RepairReport {
     pub duplicates_removed: usize,
     /// Triangles flipped to agree with their shell.
     pub triangles_reoriented: usize,
+    /// Zero-area triangles removed by an edge flip.
+    pub zero_area_flipped: usize,
     /// Edges where no consistent orientation exists (non-orientable shell).
     pub orientation_conflicts: usize,
     /// Closed shells flipped because they were inside-out.
@@ -105,6 +113,10 @@ impl RepairReport {
         add(self.degenerate_removed, "degenerate triangles removed");
         add(self.duplicates_removed, "duplicate triangles removed");
         add(self.triangles_reoriented, "triangles re-oriented");
+        add(
+            self.zero_area_flipped,
+            "zero-area triangles removed by edge flips",
+        );
         add(
             self.orientation_conflicts,
             "edges with no consistent orientation",
@@ -148,6 +160,9 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         let (flipped, conflicts) = orient_shells(mesh);
         r.triangles_reoriented = flipped;
         r.orientation_conflicts = conflicts;
+    }
+    if opts.flip_zero_area {
+        r.zero_area_flipped = flip_zero_area(mesh);
     }
     if opts.fill_holes > 0 {
         let (holes, tris) = crate::repair::fill_holes(mesh, opts.fill_holes);
@@ -284,6 +299,86 @@ fn orient_shells(mesh: &mut Mesh) -> (usize, usize) {
         }
     }
     (flipped, conflicts / 2)
+}
+
+/// Removes zero-area triangles by flipping their longest edge: a flat triangle `(p, q, m)` with
+/// `m` on the segment `pq` and the triangle `(q, p, d)` across `pq` become `(p, d, m)` and
+/// `(d, q, m)`. The quad's boundary is kept, so closedness and orientation are too. Skipped when
+/// the new edge `m–d` already exists or the neighbour is flat as well; repeated a few rounds
+/// because a flip can expose another flat triangle. Returns the number of flips.
+fn flip_zero_area(mesh: &mut Mesh) -> usize {
+    use crate::topology::is_collinear;
+    let mut flips = 0;
+    for _round in 0..8 {
+        let flat: Vec<usize> = (0..mesh.triangles.len())
+            .filter(|&t| {
+                let tri = mesh.triangles[t];
+                !is_degenerate(&tri) && {
+                    let [a, b, c] = mesh.corners(t);
+                    is_collinear(a, b, c)
+                }
+            })
+            .collect();
+        if flat.is_empty() {
+            break;
+        }
+        let mut half: FxHashMap<(u32, u32), usize> = FxHashMap::default();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                half.insert((tri[k], tri[(k + 1) % 3]), t);
+            }
+        }
+        let mut touched = vec![false; mesh.triangles.len()];
+        let mut done = 0;
+        for &t in &flat {
+            if touched[t] {
+                continue;
+            }
+            let tri = mesh.triangles[t];
+            let len2 = |i: usize, j: usize| {
+                let d = sub(
+                    mesh.positions[tri[i] as usize],
+                    mesh.positions[tri[j] as usize],
+                );
+                dot(d, d)
+            };
+            // The longest edge k -> k+1; the middle vertex is the third one.
+            let k = (0..3)
+                .max_by(|&i, &j| len2(i, (i + 1) % 3).total_cmp(&len2(j, (j + 1) % 3)))
+                .unwrap_or(0);
+            let (p, q, m) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+            let n = match half.get(&(q, p)) {
+                Some(&n) if n != t && !touched[n] => n,
+                _ => continue,
+            };
+            let nt = mesh.triangles[n];
+            let d = nt.iter().copied().find(|&v| v != p && v != q);
+            let d = match d {
+                Some(d) if d != m => d,
+                _ => continue,
+            };
+            if half.contains_key(&(m, d)) || half.contains_key(&(d, m)) {
+                continue;
+            }
+            let pd = |v: u32| mesh.positions[v as usize];
+            if is_collinear(pd(p), pd(d), pd(m)) || is_collinear(pd(d), pd(q), pd(m)) {
+                continue;
+            }
+            mesh.triangles[t] = [p, d, m];
+            mesh.triangles[n] = [d, q, m];
+            for x in [t, n] {
+                touched[x] = true;
+            }
+            half.insert((m, d), t);
+            half.insert((d, m), n);
+            done += 1;
+        }
+        flips += done;
+        if done == 0 {
+            break;
+        }
+    }
+    flips
 }
 
 /// Flips closed shells whose volume sign disagrees with their nesting depth.

@@ -24,6 +24,9 @@ pub struct RepairFlags {
     /// Do not make the orientation consistent.
     #[arg(long)]
     pub no_orient: bool,
+    /// Keep zero-area triangles (by default they are removed by edge flips).
+    #[arg(long)]
+    pub keep_zero_area: bool,
     /// Do not flip inside-out shells.
     #[arg(long)]
     pub no_flip: bool,
@@ -47,6 +50,7 @@ impl RepairFlags {
             drop_degenerate: !self.keep_degenerate,
             drop_duplicates: !self.keep_duplicates,
             orient: !self.no_orient,
+            flip_zero_area: !self.keep_zero_area,
             flip_inside_out: !self.no_flip,
             fill_holes: self.fill_holes.unwrap_or(0),
         })

@@ -189,6 +189,11 @@ fn repair_closes_what_welding_closes() {
                 after.volume
             );
             assert_eq!(after.inside_out_shells, 0, "{}", row["file"]);
+            assert_eq!(
+                after.zero_area_triangles, 0,
+                "{}: flat slivers left",
+                row["file"]
+            );
             assert!(report.remaining.is_empty(), "{}", row["file"]);
             repaired += 1;
         } else if after.closed {
