@@ -202,7 +202,8 @@ pub fn write(
         .zip(&prod.assignments)
         .enumerate()
         .map(|(i, (m, a))| ColoredPart {
-            name: format!("piece_{:03}", i + 1),
+            // The group travels in the part name (3MF objects, OBJ objects, GLB nodes).
+            name: format!("piece_{:03}-{}", i + 1, safe_name(&a.group)),
             // Files hold f32 coordinates: round first so no sliver becomes degenerate there.
             mesh: m.quantized_f32().0,
             color: a.rgb,

@@ -72,6 +72,13 @@ fn every_format_keeps_pieces_and_colours() {
                 let parts = tessera_io::threemf::read_3mf_parts(&bytes).unwrap();
                 assert_eq!(parts.len(), 4, "{out_name}");
                 for (part, p) in parts.iter().zip(pieces) {
+                    // Groups survive in the part names.
+                    let group = p["group"]
+                        .as_str()
+                        .unwrap()
+                        .to_lowercase()
+                        .replace(' ', "-");
+                    assert!(part.name.ends_with(&group), "{} vs {group}", part.name);
                     assert_eq!(
                         part.mesh.triangles.len() as u64,
                         p["triangles"].as_u64().unwrap()
