@@ -10,7 +10,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tessera_cut::{cut, CutResult};
-use tessera_design::layout::{apply, exploded, layout_cut, LayoutPiece};
+use tessera_design::layout::{apply, exploded, layout_cut, layout_pieces};
 use tessera_design::paint::{paint, PieceInfo};
 use tessera_design::recipe::{Flavor, InputSource, LayoutMode, OutputFormat};
 use tessera_design::summary::color_totals;
@@ -348,19 +348,7 @@ pub struct PreviewOptions {
 /// Draws the product: its layout, or the exploded assembly sheet.
 pub fn preview(prod: &Product, gap: f64, o: &PreviewOptions) -> Result<tessera_render::Image> {
     let meshes: Vec<Mesh> = if o.exploded {
-        let items: Vec<LayoutPiece> = prod
-            .cut
-            .pieces
-            .iter()
-            .zip(&prod.assignments)
-            .enumerate()
-            .map(|(i, (p, a))| LayoutPiece {
-                id: i + 1,
-                mesh: &p.mesh,
-                origins: &p.origins,
-                group: &a.group,
-            })
-            .collect();
+        let items = layout_pieces(&prod.cut.pieces, &prod.assignments);
         let placements = exploded(&items, gap);
         prod.cut
             .pieces

@@ -12,6 +12,9 @@ use std::path::PathBuf;
 use tessera_cut::{cut, CutOptions, CutSet, Offsets};
 use tessera_mesh::Mesh;
 
+#[path = "../support/peer_planes.rs"]
+mod peer_planes;
+
 fn load(name: &str, size: &str) -> (String, Mesh) {
     if let Ok(dir) = std::env::var("TESSERA_BENCH_MESHES") {
         let p = PathBuf::from(dir).join(format!("{name}-{size}.stl"));
@@ -30,24 +33,9 @@ fn load(name: &str, size: &str) -> (String, Mesh) {
 }
 
 fn peer_planes(m: &Mesh, k: usize) -> CutSet {
-    let lo = m
-        .positions
-        .iter()
-        .map(|p| p[2])
-        .fold(f64::INFINITY, f64::min);
-    let hi = m
-        .positions
-        .iter()
-        .map(|p| p[2])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let h = hi - lo;
     CutSet::Parallel {
         direction: [0.0, 0.0, 1.0],
-        offsets: Offsets::Explicit(
-            (0..k)
-                .map(|i| lo + h * ((i + 1) as f64 / (k + 1) as f64 + 0.00123))
-                .collect(),
-        ),
+        offsets: Offsets::Explicit(peer_planes::peer_offsets(m, k)),
     }
 }
 

@@ -7,6 +7,9 @@
 use std::time::Instant;
 use tessera_cut::{cut, CutOptions, CutSet, Offsets};
 
+#[path = "../support/peer_planes.rs"]
+mod peer_planes;
+
 fn peak_rss_kib() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     s.lines()
@@ -60,24 +63,9 @@ fn main() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let rss_base = current_rss_kib();
     let mesh_bytes = m.positions.len() * 24 + m.triangles.len() * 12;
-    let lo = m
-        .positions
-        .iter()
-        .map(|p| p[2])
-        .fold(f64::INFINITY, f64::min);
-    let hi = m
-        .positions
-        .iter()
-        .map(|p| p[2])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let h = hi - lo;
     let sets = [CutSet::Parallel {
         direction: [0.0, 0.0, 1.0],
-        offsets: Offsets::Explicit(
-            (0..k)
-                .map(|i| lo + h * ((i + 1) as f64 / (k + 1) as f64 + 0.00123))
-                .collect(),
-        ),
+        offsets: Offsets::Explicit(peer_planes::peer_offsets(&m, k)),
     }];
     let mut times = Vec::new();
     let mut pieces = 0;

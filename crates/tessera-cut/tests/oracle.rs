@@ -6,6 +6,9 @@ use std::path::PathBuf;
 use std::process::Command;
 use tessera_cut::{cut, CutOptions, CutSet};
 
+#[path = "../support/peer_planes.rs"]
+mod peer_planes;
+
 fn peers_dir() -> PathBuf {
     PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -61,21 +64,7 @@ fn piece_volumes_match_manifold3d() {
                 .iter()
                 .filter_map(|x| x.as_f64())
                 .collect();
-            // the peer's planes (_common.planes_for): equal slabs along z shifted by 0.00123 h
-            let lo = m
-                .positions
-                .iter()
-                .map(|p| p[2])
-                .fold(f64::INFINITY, f64::min);
-            let hi = m
-                .positions
-                .iter()
-                .map(|p| p[2])
-                .fold(f64::NEG_INFINITY, f64::max);
-            let h = hi - lo;
-            let offsets: Vec<f64> = (0..planes)
-                .map(|i| lo + h * ((i + 1) as f64 / (planes + 1) as f64 + 0.00123))
-                .collect();
+            let offsets = peer_planes::peer_offsets(&m, planes);
             let text = format!(
                 "z:{}",
                 offsets

@@ -130,6 +130,25 @@ pub struct LayoutPiece<'a> {
     pub group: &'a str,
 }
 
+/// The layout view of cut pieces and their colours (piece numbers from 1, groups from the
+/// assignments); `assignments` is in piece order.
+pub fn layout_pieces<'a>(
+    pieces: &'a [Piece],
+    assignments: &'a [Assignment],
+) -> Vec<LayoutPiece<'a>> {
+    pieces
+        .iter()
+        .zip(assignments)
+        .enumerate()
+        .map(|(i, (p, a))| LayoutPiece {
+            id: i + 1,
+            mesh: &p.mesh,
+            origins: &p.origins,
+            group: &a.group,
+        })
+        .collect()
+}
+
 /// Lays out the pieces of a cut, grouped by their paint assignments (same order).
 ///
 /// ```
@@ -157,17 +176,7 @@ pub fn layout_cut(
             assignments.len()
         )));
     }
-    let items: Vec<LayoutPiece> = pieces
-        .iter()
-        .zip(assignments)
-        .enumerate()
-        .map(|(i, (p, a))| LayoutPiece {
-            id: i + 1,
-            mesh: &p.mesh,
-            origins: &p.origins,
-            group: &a.group,
-        })
-        .collect();
+    let items = layout_pieces(pieces, assignments);
     layout(&items, spec)
 }
 

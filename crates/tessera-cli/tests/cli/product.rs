@@ -102,10 +102,36 @@ fn every_format_keeps_pieces_and_colours() {
             Some("glb") => {
                 let b = std::fs::read(&out).unwrap();
                 assert_eq!(&b[0..4], b"glTF");
+                // The JSON chunk: one mesh per piece, one material per colour.
+                let len = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
+                let j: Value = serde_json::from_slice(&b[20..20 + len]).unwrap();
+                assert_eq!(j["meshes"].as_array().unwrap().len(), 4);
+                assert_eq!(j["materials"].as_array().unwrap().len(), 3);
+                let triangles: u64 = j["meshes"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|m| {
+                        let acc = m["primitives"][0]["indices"].as_u64().unwrap() as usize;
+                        j["accessors"][acc]["count"].as_u64().unwrap() / 3
+                    })
+                    .sum();
+                assert_eq!(triangles, total);
             }
-            Some(_) => {
+            Some(ext) => {
                 let m = tessera_io::read_path(&out).unwrap();
                 assert_eq!(m.input_triangles as u64, total, "{out_name}");
+                if ext == "obj" {
+                    // One material per colour in the .mtl beside it.
+                    let mtl = std::fs::read_to_string(out.with_extension("mtl")).unwrap();
+                    assert_eq!(mtl.matches("newmtl").count(), 3, "{mtl}");
+                }
+                if ext == "ply" {
+                    // Face colours are declared in the header.
+                    let b = std::fs::read(&out).unwrap();
+                    let head = String::from_utf8_lossy(&b[..b.len().min(1024)]).to_string();
+                    assert!(head.contains("property uchar red"), "{head}");
+                }
             }
             None => {
                 for p in pieces {
