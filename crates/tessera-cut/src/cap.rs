@@ -205,6 +205,257 @@ pub fn triangulate_cap(
         .collect())
 }
 
+/// A cap on a curved surface: triangles over loop vertex ids and new Steiner points
+/// (`ids >= base` refer to `points[id − base]`), oriented like [`triangulate_cap`].
+pub struct CurvedCap {
+    /// Cap triangles (normal toward the positive side).
+    pub tris: Vec<[u32; 3]>,
+    /// New interior points, on the surface.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// Start of the message of a curved cap whose loops cross in the chart (the cut retries with a
+/// finer model-side refinement before reporting it).
+pub const CROSSING: &str = "cross-section loops cross";
+
+/// Start of the message of a curved cap that could not be refined to the chord tolerance
+/// (the cut retries with a finer model-side refinement before reporting it).
+pub const REFINE_FAILED: &str = "the curved cap could not be refined to the chord tolerance";
+
+/// The lifted centroid, among (up to 64 of the largest) chart triangles, farthest in angle
+/// from the loop points (a sample of at most 512): the new stereographic pole.
+fn far_point(
+    tris: &[[u32; 3]],
+    pts: &[[f64; 2]],
+    p3: &[[f64; 3]],
+    chart: &crate::curved::Chart,
+) -> [f64; 3] {
+    let area = |t: &[u32; 3]| {
+        let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+        ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
+    };
+    let mut order: Vec<&[u32; 3]> = tris.iter().collect();
+    order.sort_by(|a, b| area(b).total_cmp(&area(a)));
+    order.truncate(64);
+    let step = (p3.len() / 512).max(1);
+    let mut best = (f64::NEG_INFINITY, p3[0]);
+    for t in order {
+        let c = [
+            (pts[t[0] as usize][0] + pts[t[1] as usize][0] + pts[t[2] as usize][0]) / 3.0,
+            (pts[t[0] as usize][1] + pts[t[1] as usize][1] + pts[t[2] as usize][1]) / 3.0,
+        ];
+        let q = chart.inv(c);
+        let m = p3
+            .iter()
+            .step_by(step)
+            .map(|p| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+            .fold(f64::INFINITY, f64::min);
+        if m > best.0 {
+            best = (m, q);
+        }
+    }
+    best.1
+}
+
+/// Most Steiner points one curved cap may receive (a guard, far above useful tolerances).
+pub const MAX_CAP_POINTS: usize = 2_000_000;
+
+/// Triangulates closed loops on a curved surface in the surface's chart, adding interior
+/// Steiner points (lifted onto the surface) until every cap triangle's centroid and free edge
+/// midpoints lie within `tol / 2` of the surface, with a 20° minimum chart angle (the charts
+/// are conformal, so no cap triangle is a sliver). The boundary keeps exactly the loop vertices.
+///
+/// Spheres: the stereographic pole must lie outside the cap. The first chart's pole is the
+/// direction farthest from the loops; if the triangulated region then has the wrong
+/// orientation (the pole was inside the material, so the parity region is the complement),
+/// the pole is moved into a triangle of that complement and the cap is triangulated again.
+pub fn triangulate_curved_cap(
+    surface: &dyn Surface,
+    loops: &[Vec<u32>],
+    pos: impl Fn(u32) -> [f64; 3],
+    base: u32,
+    tol: f64,
+) -> Result<CurvedCap, String> {
+    use tessera_triangulate::refine::{triangulate_loops_refined_by, RefineOptions};
+    let Some(cv) = surface.curved() else {
+        return Err("internal: curved cap on a plane".into());
+    };
+    let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+    let mut ids: Vec<u32> = Vec::new();
+    let mut p3: Vec<[f64; 3]> = Vec::new();
+    let mut llocal: Vec<Vec<u32>> = Vec::with_capacity(loops.len());
+    for l in loops {
+        let mut ll = Vec::with_capacity(l.len());
+        for &v in l {
+            let id = *local.entry(v).or_insert_with(|| {
+                ids.push(v);
+                p3.push(pos(v));
+                (ids.len() - 1) as u32
+            });
+            ll.push(id);
+        }
+        llocal.push(ll);
+    }
+    let first_edge = loops
+        .iter()
+        .find(|l| l.len() >= 2)
+        .map(|l| (l[0], l[1]))
+        .ok_or("a cap loop with fewer than two vertices")?;
+    let name = |e: tessera_triangulate::TriangulateError| -> String {
+        let p = |i: u32| p3.get(i as usize).copied();
+        match e {
+            tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
+                "two cut vertices coincide in the cap's chart at {:?} and {:?}",
+                p(a),
+                p(b)
+            ),
+            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
+                "{CROSSING} on the curved surface near {:?}-{:?} and {:?}-{:?} \
+                 (self-intersecting input, or a model too coarse for this surface: try a \
+                 smaller chord tolerance)",
+                p(seg_a.0),
+                p(seg_a.1),
+                p(seg_b.0),
+                p(seg_b.1)
+            ),
+            tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
+                format!(
+                    "a cross-section vertex {:?} lies on the loop edge {:?}-{:?} in the cap's \
+                     chart (self-contact); shift the surface slightly",
+                    p(point),
+                    p(seg.0),
+                    p(seg.1)
+                )
+            }
+            other => other.to_string(),
+        }
+    };
+    let mut pole: Option<[f64; 3]> = None;
+    for attempt in 0..2 {
+        let chart = cv.cap_chart(&p3, pole);
+        let pts: Vec<[f64; 2]> = p3.iter().map(|p| chart.fwd(*p)).collect();
+        let flip = !chart.ccw_is_positive(surface, p3[0]);
+        let orient = |t: [u32; 3]| if flip { [t[0], t[2], t[1]] } else { t };
+        // 1. orientation check on the plain CDT (cheap)
+        let plain = match tessera_triangulate::triangulate_loops(&pts, &llocal) {
+            Err(tessera_triangulate::TriangulateError::Degenerate { .. }) => {
+                let mut out = Vec::new();
+                for l in loops {
+                    for i in 1..l.len().saturating_sub(1) {
+                        out.push([l[0], l[i + 1], l[i]]);
+                    }
+                }
+                return Ok(CurvedCap {
+                    tris: out,
+                    points: Vec::new(),
+                });
+            }
+            r => r.map_err(name)?,
+        };
+        let (fa, fb) = (local[&first_edge.0], local[&first_edge.1]);
+        let has = |a: u32, b: u32| {
+            plain.iter().any(|t| {
+                let t = orient(*t);
+                (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b)
+            })
+        };
+        if !has(fb, fa) {
+            if has(fa, fb) && cv.is_closed() && attempt == 0 {
+                // The pole was inside the material, so the triangulated region is the
+                // complement: move the pole into it, as far from the loops as we can find
+                // (a pole next to a loop would stretch the chart beyond use).
+                pole = Some(far_point(&plain, &pts, &p3, &chart));
+                continue;
+            }
+            return Err(format!(
+                "the cap of the curved surface near {:?} has inconsistent orientation \
+                 (self-intersecting input?)",
+                p3[0]
+            ));
+        }
+        // 2. refinement to the chord tolerance
+        let half = 0.5 * tol;
+        let split = |t: &[[f64; 2]; 3], constrained: [bool; 3]| -> bool {
+            let q = [chart.inv(t[0]), chart.inv(t[1]), chart.inv(t[2])];
+            let c = [
+                (q[0][0] + q[1][0] + q[2][0]) / 3.0,
+                (q[0][1] + q[1][1] + q[2][1]) / 3.0,
+                (q[0][2] + q[1][2] + q[2][2]) / 3.0,
+            ];
+            if cv.deviation(c).abs() > half {
+                return true;
+            }
+            (0..3).any(|k| {
+                if constrained[k] {
+                    return false;
+                }
+                let (a, b) = (q[(k + 1) % 3], q[(k + 2) % 3]);
+                let m = [
+                    0.5 * (a[0] + b[0]),
+                    0.5 * (a[1] + b[1]),
+                    0.5 * (a[2] + b[2]),
+                ];
+                cv.deviation(m).abs() > half
+            })
+        };
+        let opts = RefineOptions {
+            max_edge: None,
+            min_angle_deg: Some(20.0),
+            max_points: MAX_CAP_POINTS,
+            steiner: Vec::new(),
+        };
+        let (all, tris) =
+            triangulate_loops_refined_by(&pts, &llocal, &opts, &split).map_err(name)?;
+        let n0 = ids.len();
+        let points: Vec<[f64; 3]> = all[n0..].iter().map(|w| chart.inv(*w)).collect();
+        // The refinement must have reached the tolerance (it cannot where the boundary
+        // chords themselves are too long, or the chart too stretched): report it for a retry
+        // with a finer model, never return a cap off the surface.
+        let lift = |i: u32| -> [f64; 3] {
+            if (i as usize) < n0 {
+                p3[i as usize]
+            } else {
+                points[i as usize - n0]
+            }
+        };
+        let worst = tris
+            .iter()
+            .map(|t| {
+                let q = [lift(t[0]), lift(t[1]), lift(t[2])];
+                let c = [
+                    (q[0][0] + q[1][0] + q[2][0]) / 3.0,
+                    (q[0][1] + q[1][1] + q[2][1]) / 3.0,
+                    (q[0][2] + q[1][2] + q[2][2]) / 3.0,
+                ];
+                cv.deviation(c).abs()
+            })
+            .fold(0.0, f64::max);
+        if worst > tol {
+            return Err(format!(
+                "{REFINE_FAILED} (a cap triangle lies {worst:.3} mm off the curved surface near \
+                 {:?}; the model's triangles there are too coarse for the chord tolerance)",
+                p3[0]
+            ));
+        }
+        let g = |i: u32| -> u32 {
+            if (i as usize) < n0 {
+                ids[i as usize]
+            } else {
+                base + (i - n0 as u32)
+            }
+        };
+        let tris = tris
+            .into_iter()
+            .map(|t| orient([g(t[0]), g(t[1]), g(t[2])]))
+            .collect();
+        return Ok(CurvedCap { tris, points });
+    }
+    Err(format!(
+        "no projection pole outside the cap of the sphere near {:?} was found",
+        p3[0]
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

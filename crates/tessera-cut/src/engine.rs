@@ -25,7 +25,7 @@
 /// counts as landing on an edge endpoint (see the promotion step).
 pub const SNAP: f64 = 1e-12;
 
-use crate::cap::{chain_loops, triangulate_cap};
+use crate::cap::{chain_loops, triangulate_cap, triangulate_curved_cap};
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
 use crate::{CapInfo, CutError};
@@ -94,6 +94,8 @@ pub(crate) struct CapNames<'a> {
     pub set: u16,
     /// Plane id per family surface (for provenance and [`CapInfo::plane`]).
     pub plane_ids: &'a [u32],
+    /// Chord tolerance of curved caps (mm).
+    pub chord: f64,
 }
 
 /// Cuts `mesh` (with provenance `origins`, `None` = identity) by every surface of `fam`.
@@ -440,18 +442,76 @@ pub(crate) fn cut_family(
             new_pos[v as usize - nv]
         }
     };
+    // Ids from `base` on name a cap's own new points (curved caps' Steiner points, whole
+    // closed surfaces); they are renumbered after all caps are made.
+    let base = nv + new_pos.len();
+    if base as u64 >= (u32::MAX / 2) as u64 {
+        return Err(CutError::TooLarge(format!("{base} vertices")));
+    }
+    let base = base as u32;
     type CapOut = (
         Vec<[u32; 3]>,
+        Vec<[f64; 3]>,
         Option<CapInfo>,
         Option<(usize, [f64; 3], usize)>,
     );
+    let cap_err = |k: usize, message: String| CutError::Cap {
+        set: names.set as usize,
+        plane: names.plane_ids[k],
+        message,
+    };
     let caps: Vec<Result<CapOut, CutError>> = onplane
         .into_par_iter()
         .zip(onplane_pos.into_par_iter())
         .enumerate()
         .map(|(k, (edges, edges_pos))| {
+            let surf = fam.surface(k);
             if edges.is_empty() {
-                return Ok((Vec::new(), None, None));
+                // A closed surface (sphere) meeting no edge is either outside the material or
+                // entirely inside it: then the whole surface is the cap.
+                if let Some(cv) = surf.curved().filter(|c| c.is_closed()) {
+                    if let Some((wp, wt)) = cv.whole(names.chord) {
+                        let probe = wp[0];
+                        match crate::inside::contains(mesh, probe) {
+                            Some(true) => {
+                                let tris: Vec<[u32; 3]> = wt
+                                    .iter()
+                                    .map(|t| [base + t[0], base + t[1], base + t[2]])
+                                    .collect();
+                                let area = wt
+                                    .iter()
+                                    .map(|t| {
+                                        tri_area(
+                                            wp[t[0] as usize],
+                                            wp[t[1] as usize],
+                                            wp[t[2] as usize],
+                                        )
+                                    })
+                                    .sum();
+                                let info = CapInfo {
+                                    set: names.set as usize,
+                                    plane: names.plane_ids[k],
+                                    cell: cells.to_vec(),
+                                    normal: surf.normal_at(probe),
+                                    area,
+                                    triangles: tris.len(),
+                                    loops: Vec::new(),
+                                };
+                                return Ok((tris, wp, Some(info), None));
+                            }
+                            Some(false) => {}
+                            None => {
+                                return Err(cap_err(
+                                    k,
+                                    "cannot decide whether the sphere lies inside the model \
+                                     (every probe ray grazes an edge); change its radius slightly"
+                                        .into(),
+                                ))
+                            }
+                        }
+                    }
+                }
+                return Ok((Vec::new(), Vec::new(), None, None));
             }
             let loops = chain_loops(&edges);
             let open = (!loops.open.is_empty()).then(|| {
@@ -462,47 +522,49 @@ pub(crate) fn cut_family(
                 )
             });
             if open.is_some() && !allow_open {
-                return Err(CutError::Cap {
-                    set: names.set as usize,
-                    plane: names.plane_ids[k],
-                    message: format!(
+                return Err(cap_err(
+                    k,
+                    format!(
                         "{} cross-section chain(s) do not close (first at {:?}); the input is open",
                         loops.open.len(),
                         open.map(|o| o.1).unwrap_or_default()
                     ),
-                });
+                ));
             }
             if loops.closed.is_empty() {
-                return Ok((Vec::new(), None, open));
+                return Ok((Vec::new(), Vec::new(), None, open));
             }
-            let surf = fam.surface(k);
-            let tris = match triangulate_cap(surf, &loops.closed, at) {
-                Ok(t) => t,
-                Err(message) => {
-                    return Err(CutError::Cap {
-                        set: names.set as usize,
-                        plane: names.plane_ids[k],
-                        message,
-                    })
+            let (tris, extra) = if surf.curved().is_some() {
+                let c = triangulate_curved_cap(surf, &loops.closed, at, base, names.chord)
+                    .map_err(|m| cap_err(k, m))?;
+                (c.tris, c.points)
+            } else {
+                let t = triangulate_cap(surf, &loops.closed, at).map_err(|m| cap_err(k, m))?;
+                (t, Vec::new())
+            };
+            let at2 = |v: u32| -> [f64; 3] {
+                if v >= base {
+                    extra[(v - base) as usize]
+                } else {
+                    at(v)
                 }
             };
             if let Some((u, v)) = overused_edge(&tris, &edges).or(overused_edge(&tris, &edges_pos))
             {
-                return Err(CutError::Cap {
-                    set: names.set as usize,
-                    plane: names.plane_ids[k],
-                    message: format!(
-                        "the plane runs along an edge where the model touches itself \
+                return Err(cap_err(
+                    k,
+                    format!(
+                        "the surface runs along an edge where the model touches itself \
                          ({:?}-{:?}, e.g. the inner corner of an L or U cut diagonally through \
-                         the corner); shift the plane slightly",
-                        at(u),
-                        at(v)
+                         the corner); shift it slightly",
+                        at2(u),
+                        at2(v)
                     ),
-                });
+                ));
             }
             let area: f64 = tris
                 .iter()
-                .map(|t| tri_area(at(t[0]), at(t[1]), at(t[2])))
+                .map(|t| tri_area(at2(t[0]), at2(t[1]), at2(t[2])))
                 .sum();
             let info = CapInfo {
                 set: names.set as usize,
@@ -517,18 +579,39 @@ pub(crate) fn cut_family(
                     .map(|l| l.iter().map(|&v| at(v)).collect())
                     .collect(),
             };
-            Ok((tris, Some(info), open))
+            Ok((tris, extra, Some(info), open))
         })
         .collect();
     let mut cap_tris: Vec<Vec<[u32; 3]>> = Vec::with_capacity(np);
     let mut infos = Vec::new();
     let mut open = Vec::new();
     for c in caps {
-        let (t, i, o) = c?;
+        let (mut t, extra, i, o) = c?;
+        if !extra.is_empty() {
+            let shift = (nv + new_pos.len()) as u32 - base;
+            if (nv + new_pos.len() + extra.len()) as u64 >= u32::MAX as u64 {
+                return Err(CutError::TooLarge("too many cap vertices".into()));
+            }
+            for tri in &mut t {
+                for v in tri.iter_mut() {
+                    if *v >= base {
+                        *v += shift;
+                    }
+                }
+            }
+            new_pos.extend(extra);
+        }
         cap_tris.push(t);
         infos.extend(i);
         open.extend(o);
     }
+    let at = |v: u32| -> [f64; 3] {
+        if (v as usize) < nv {
+            pos[v as usize]
+        } else {
+            new_pos[v as usize - nv]
+        }
+    };
 
     prof.lap("caps");
     // 5. assemble cells

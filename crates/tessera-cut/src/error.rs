@@ -73,4 +73,7 @@ pub enum CutError {
     /// The output would exceed the `u32` index range.
     #[error("result too large: {0}")]
     TooLarge(String),
+    /// An option of the cut is out of range (e.g. a chord tolerance that is not positive).
+    #[error("bad cut option: {0}")]
+    BadOption(String),
 }

@@ -75,11 +75,14 @@
 
 pub mod cap;
 pub mod check;
+pub mod curved;
 pub mod engine;
 mod error;
+pub mod inside;
 pub mod origin;
 pub mod predicates;
 pub mod spec;
+pub mod subdivide;
 pub mod surface;
 
 pub use error::CutError;
@@ -93,6 +96,9 @@ use rustc_hash::FxHashMap;
 use serde::Serialize;
 use tessera_mesh::Mesh;
 
+/// Default [`CutOptions::chord_tolerance`] (mm).
+pub const DEFAULT_CHORD_TOLERANCE: f64 = 0.05;
+
 /// Options of [`cut`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CutOptions {
@@ -103,6 +109,10 @@ pub struct CutOptions {
     pub allow_miss: bool,
     /// Check that the input is closed and manifold first (O(n); on by default).
     pub check_input: bool,
+    /// Largest deviation (mm) of curved cuts from their true surface: the model is refined
+    /// near curved surfaces and their caps get Steiner points until both are within it
+    /// (default 0.05 mm). Planar cuts are exact and ignore it.
+    pub chord_tolerance: f64,
 }
 
 impl Default for CutOptions {
@@ -111,6 +121,7 @@ impl Default for CutOptions {
             allow_open: false,
             allow_miss: false,
             check_input: true,
+            chord_tolerance: DEFAULT_CHORD_TOLERANCE,
         }
     }
 }
@@ -262,6 +273,12 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
     if sets.len() > 0x7fff {
         return Err(CutError::TooLarge(format!("{} cutting sets", sets.len())));
     }
+    if !(opts.chord_tolerance.is_finite() && opts.chord_tolerance > 0.0) {
+        return Err(CutError::BadOption(format!(
+            "the chord tolerance must be a positive number of mm, got {}",
+            opts.chord_tolerance
+        )));
+    }
     let mut warnings = Vec::new();
     let mut prof = engine::Prof::new();
     if opts.check_input {
@@ -316,6 +333,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             let planes = match family {
                 ResolvedFamily::Parallel(f) => f.len() as u32,
                 ResolvedFamily::Radial(r) => r.count,
+                ResolvedFamily::Curved(f) => f.len() as u32,
             };
             if planes > 0 {
                 steps.push(Step {
@@ -353,7 +371,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
         };
         let outs: Vec<Result<StepOut, CutError>> = input
             .par_iter()
-            .map(|(m, o, c)| cut_step(m, *o, c, step, opts.allow_open))
+            .map(|(m, o, c)| cut_step(m, *o, c, step, opts))
             .collect();
         let mut next = Vec::new();
         for r in outs {
@@ -417,6 +435,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             let cells = match st.family {
                 ResolvedFamily::Parallel(f) => f.len() as u32 + 1,
                 ResolvedFamily::Radial(r) => r.count,
+                ResolvedFamily::Curved(f) => f.len() as u32 + 1,
             };
             (st.set, cells)
         })
@@ -465,8 +484,10 @@ fn cut_step(
     origins: Option<&[OriginCode]>,
     cells: &[u32],
     step: &Step<'_>,
-    allow_open: bool,
+    opts: &CutOptions,
 ) -> Result<StepOut, CutError> {
+    let allow_open = opts.allow_open;
+    let chord = opts.chord_tolerance;
     let set16 = step.set as u16;
     let warn = |open: Vec<(usize, [f64; 3], usize)>, ids: &[u32]| -> Vec<CutWarning> {
         open.into_iter()
@@ -484,8 +505,44 @@ fn cut_step(
             let names = CapNames {
                 set: set16,
                 plane_ids: &ids,
+                chord,
             };
             let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
+            let w = warn(r.open, &ids);
+            Ok((r.slabs.into_iter().flatten().collect(), r.caps, w))
+        }
+        ResolvedFamily::Curved(f) => {
+            let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
+            let names = CapNames {
+                set: set16,
+                plane_ids: &ids,
+                chord,
+            };
+            let limit = (mesh.triangles.len().saturating_mul(20) + 2_000_000).min(60_000_000);
+            // Loops that cross in the cap's chart come from boundary chords whose sagitta
+            // exceeds the loops' separation, and a cap that cannot be refined to the tolerance
+            // from boundary chords too long for it: refine the model finer (sagitta / 9) and
+            // retry.
+            let mut max_edge = f.max_edge(chord);
+            let mut attempt = 0;
+            let r = loop {
+                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit)?;
+                let r = match &refined {
+                    Some((m, o)) => cut_family(m, Some(o), cells, f, &names, allow_open),
+                    None => cut_family(mesh, origins, cells, f, &names, allow_open),
+                };
+                match r {
+                    Err(CutError::Cap { ref message, .. })
+                        if attempt < 2
+                            && (message.starts_with(cap::CROSSING)
+                                || message.starts_with(cap::REFINE_FAILED)) =>
+                    {
+                        attempt += 1;
+                        max_edge /= 3.0;
+                    }
+                    other => break other?,
+                }
+            };
             let w = warn(r.open, &ids);
             Ok((r.slabs.into_iter().flatten().collect(), r.caps, w))
         }
@@ -505,6 +562,7 @@ fn cut_step(
                 let names = CapNames {
                     set: set16,
                     plane_ids: &ids,
+                    chord,
                 };
                 let r = cut_family(m, o, cells, &fam, &names, allow_open)?;
                 caps.extend(r.caps);
@@ -698,6 +756,56 @@ fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
         if let (Some(t), Some(src)) = (o.2.as_mut(), mesh.face_tags.as_ref()) {
             t.push(src[f]);
         }
+    }
+    // Cavities: a component with negative volume (an inward-facing shell, e.g. the hollow
+    // left by a sphere cut inside the model, or a cavity of the input) belongs to the
+    // smallest positive component around it, not to a piece of its own.
+    let vols: Vec<f64> = out
+        .iter()
+        .map(|c| {
+            c.0.iter()
+                .map(|t| {
+                    let (a, b, d) = (
+                        mesh.positions[t[0] as usize],
+                        mesh.positions[t[1] as usize],
+                        mesh.positions[t[2] as usize],
+                    );
+                    (a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0])
+                        + a[2] * (b[0] * d[1] - b[1] * d[0]))
+                        / 6.0
+                })
+                .sum()
+        })
+        .collect();
+    if vols.iter().any(|v| *v < 0.0) && vols.iter().any(|v| *v > 0.0) {
+        let mut target: Vec<Option<usize>> = vec![None; out.len()];
+        for (c, &v) in vols.iter().enumerate() {
+            if v >= 0.0 {
+                continue;
+            }
+            let p = mesh.positions[out[c].0[0][0] as usize];
+            let mut best: Option<(f64, usize)> = None;
+            for (o, &w) in vols.iter().enumerate() {
+                if w <= 0.0 || best.is_some_and(|b| b.0 <= w) {
+                    continue;
+                }
+                if inside::contains_in(&mesh.positions, &out[o].0, p) == Some(true) {
+                    best = Some((w, o));
+                }
+            }
+            target[c] = best.map(|b| b.1);
+        }
+        for c in 0..out.len() {
+            if let Some(o) = target[c] {
+                let (f, g, t) = std::mem::take(&mut out[c]);
+                out[o].0.extend(f);
+                out[o].1.extend(g);
+                if let (Some(dst), Some(src)) = (out[o].2.as_mut(), t) {
+                    dst.extend(src);
+                }
+            }
+        }
+        out.retain(|c| !c.0.is_empty());
     }
     out.into_iter()
         .map(|(mut faces, orig, tags)| {

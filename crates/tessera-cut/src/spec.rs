@@ -13,9 +13,20 @@
 //! | `radial` | `z:8`, `z:8@15`, `10,0,0:z:6` | N wedges around an axis through the bbox centre (or a point), first cut at the start angle in degrees |
 //! | `grid` | `x:3,y:2`, `x:2,y:2,z:3` | equal slabs along two or three axes at once |
 //! | `fit-bed` | `180,180,180` | fewest equal grid slabs so every piece fits the build volume (mm) |
+//! | `cylinder` | `z:r=10,20`, `0,1,1:r=5`, `10,0,0:z:r=5`, `z:count=3`, `z:step=5@2.5` | concentric cylinders around an axis through the bbox centre (or a point) |
+//! | `sphere` | `r=15,30`, `0,0,20:r=15`, `count=4`, `step=10` | concentric spheres around the bbox centre (or a point) |
+//! | `shells` | `cylinder:z:4`, `cylinder:10,0,0:z:4`, `sphere:4`, `sphere:0,0,20:4` | N concentric surfaces evenly over the model's radial extent |
+//! | `wave` | `z:amplitude=2,wavelength=15`, `z:amplitude=1.5,wavelength=20,wavelength2=20,at=30,phase=90,direction=y` | a sine-wave surface over the plane across AXIS |
+//!
+//! Radii of `count=N` (and `shells`) are `r_max·i/(N + 1)`, `i = 1..N`, where `r_max` is the
+//! largest distance of a vertex from the axis (centre): N + 1 equally thick shells.
+//! A wave is `AXIS·p = at + A·sin(2π·u/λ + phase)` (times `sin(2π·v/λ₂)` with `wavelength2`,
+//! an egg-crate of knobs), `u` along `direction` (default: x for a z axis, y for x, z for y),
+//! `at` defaulting to the bbox centre.
 //!
 //! Resolution is O(n) in the mesh size (one pass for the extent along a direction).
 
+use crate::curved::{perpendicular, CurvedFamily, Wave};
 use crate::surface::{unit, Plane, PlaneFamily};
 use crate::CutError;
 use serde::{Deserialize, Serialize};
@@ -39,6 +50,42 @@ pub enum Offsets {
         /// One plane goes through this offset.
         offset: f64,
     },
+}
+
+/// Radii of a concentric family (cylinders or spheres).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Radii {
+    /// These radii (mm, > 0).
+    Explicit(Vec<f64>),
+    /// `n` surfaces evenly over `(0, r_max)`: radii `r_max·i/(n + 1)`.
+    Count(u32),
+    /// Radii `offset + k·step` inside `(0, r_max)`.
+    Spacing {
+        /// Distance between surfaces (mm, > 0).
+        step: f64,
+        /// One surface has this radius (or would, extended).
+        offset: f64,
+    },
+}
+
+/// A wave cutting surface as specified (see the module docs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WaveSpec {
+    /// The axis across whose base plane the wave runs (its "up").
+    pub axis: [f64; 3],
+    /// Offset of the base plane along the axis; default the bbox centre.
+    pub at: Option<f64>,
+    /// Amplitude (mm, > 0).
+    pub amplitude: f64,
+    /// Wavelength (mm, > 0).
+    pub wavelength: f64,
+    /// Second wavelength (across `direction`) for an egg-crate.
+    pub wavelength2: Option<f64>,
+    /// Direction the wave runs along (perpendicular to the axis).
+    pub direction: Option<[f64; 3]>,
+    /// Phase in degrees.
+    pub phase_deg: f64,
 }
 
 /// One cutting set, as the user specifies it.
@@ -73,6 +120,24 @@ pub enum CutSet {
         /// Build volume (mm).
         size: [f64; 3],
     },
+    /// Concentric cylinders around an axis.
+    Cylinder {
+        /// A point on the axis; default the bounding-box centre.
+        point: Option<[f64; 3]>,
+        /// Axis direction.
+        axis: [f64; 3],
+        /// Radii.
+        radii: Radii,
+    },
+    /// Concentric spheres.
+    Sphere {
+        /// Centre; default the bounding-box centre.
+        center: Option<[f64; 3]>,
+        /// Radii.
+        radii: Radii,
+    },
+    /// A sine-wave surface.
+    Wave(WaveSpec),
 }
 
 /// A cutting set resolved against a mesh.
@@ -82,6 +147,8 @@ pub enum ResolvedFamily {
     Parallel(PlaneFamily),
     /// Wedges around an axis.
     Radial(RadialFan),
+    /// Curved surfaces cut in one pass.
+    Curved(CurvedFamily),
 }
 
 /// `count` half-planes around an axis at angles `start + 360°·i/count`.
@@ -215,10 +282,17 @@ impl CutSet {
             "plane" => {
                 if let Some((a, v)) = t.split_once('=') {
                     let n = axis_letter(a).ok_or_else(|| {
-                        spec_err(kind, text, format!("'{a}' is not an axis; use x=, y= or z="))
+                        spec_err(
+                            kind,
+                            text,
+                            format!("'{a}' is not an axis; use x=, y= or z="),
+                        )
                     })?;
                     let d = parse_num(kind, text, v, "the plane's position")?;
-                    return Ok(CutSet::Plane(Plane { normal: n, offset: d }));
+                    return Ok(CutSet::Plane(Plane {
+                        normal: n,
+                        offset: d,
+                    }));
                 }
                 let (p, n) = t.split_once(':').ok_or_else(|| {
                     spec_err(
@@ -280,7 +354,11 @@ impl CutSet {
                 let form = "AXIS:COUNT[@START_DEG] (z:8@15) or POINT:AXIS:COUNT[@START_DEG]";
                 let (point, axis, rest) = match parts.as_slice() {
                     [a, r] => (None, *a, *r),
-                    [p, a, r] => (Some(parse_vec3(kind, text, p, "a point on the axis")?), *a, *r),
+                    [p, a, r] => (
+                        Some(parse_vec3(kind, text, p, "a point on the axis")?),
+                        *a,
+                        *r,
+                    ),
                     _ => return Err(spec_err(kind, text, format!("expected {form}"))),
                 };
                 let axis = parse_dir(kind, text, axis)?;
@@ -324,14 +402,141 @@ impl CutSet {
             "fit-bed" | "fit_bed" => {
                 let size = parse_vec3(kind, text, t, "the build volume X,Y,Z in mm")?;
                 if size.iter().any(|s| *s <= 0.0) {
-                    return Err(spec_err(kind, text, "every build volume size must be positive"));
+                    return Err(spec_err(
+                        kind,
+                        text,
+                        "every build volume size must be positive",
+                    ));
                 }
                 Ok(CutSet::FitBed { size })
+            }
+            "cylinder" => {
+                let parts: Vec<&str> = t.split(':').collect();
+                let form =
+                    "AXIS:r=R1,R2 (z:r=10,20), POINT:AXIS:r=R, AXIS:count=N or AXIS:step=S[@R0]";
+                let (point, axis, rest) = match parts.as_slice() {
+                    [a, r] => (None, *a, *r),
+                    [p, a, r] => (
+                        Some(parse_vec3(kind, text, p, "a point on the axis")?),
+                        *a,
+                        *r,
+                    ),
+                    _ => return Err(spec_err(kind, text, format!("expected {form}"))),
+                };
+                let axis = parse_dir(kind, text, axis)?;
+                let radii = parse_radii(kind, text, rest, form)?;
+                Ok(CutSet::Cylinder { point, axis, radii })
+            }
+            "sphere" => {
+                let form = "r=R1,R2 (r=15,30), CENTER:r=R (0,0,20:r=15), count=N or step=S[@R0]";
+                let (center, rest) = match t.split_once(':') {
+                    Some((c, r)) => (Some(parse_vec3(kind, text, c, "the centre")?), r),
+                    None => (None, t),
+                };
+                let radii = parse_radii(kind, text, rest, form)?;
+                Ok(CutSet::Sphere { center, radii })
+            }
+            "shells" => {
+                let form = "cylinder:AXIS:N (cylinder:z:4), cylinder:POINT:AXIS:N, sphere:N or sphere:CENTER:N";
+                let parts: Vec<&str> = t.split(':').collect();
+                let count = |c: &str| -> Result<Radii, CutError> {
+                    let n = parse_count(kind, text, c)?;
+                    if n < 1 {
+                        return Err(spec_err(kind, text, "the surface count must be at least 1"));
+                    }
+                    Ok(Radii::Count(n))
+                };
+                match parts.as_slice() {
+                    ["cylinder", a, n] => Ok(CutSet::Cylinder {
+                        point: None,
+                        axis: parse_dir(kind, text, a)?,
+                        radii: count(n)?,
+                    }),
+                    ["cylinder", p, a, n] => Ok(CutSet::Cylinder {
+                        point: Some(parse_vec3(kind, text, p, "a point on the axis")?),
+                        axis: parse_dir(kind, text, a)?,
+                        radii: count(n)?,
+                    }),
+                    ["sphere", n] => Ok(CutSet::Sphere {
+                        center: None,
+                        radii: count(n)?,
+                    }),
+                    ["sphere", c, n] => Ok(CutSet::Sphere {
+                        center: Some(parse_vec3(kind, text, c, "the centre")?),
+                        radii: count(n)?,
+                    }),
+                    _ => Err(spec_err(kind, text, format!("expected {form}"))),
+                }
+            }
+            "wave" => {
+                let form = "AXIS:amplitude=A,wavelength=L[,wavelength2=L2][,at=V][,phase=DEG][,direction=x|y|z|DX;DY;DZ]";
+                let (a, rest) = t
+                    .split_once(':')
+                    .ok_or_else(|| spec_err(kind, text, format!("expected {form}")))?;
+                let axis = parse_dir(kind, text, a)?;
+                let mut w = WaveSpec {
+                    axis,
+                    at: None,
+                    amplitude: f64::NAN,
+                    wavelength: f64::NAN,
+                    wavelength2: None,
+                    direction: None,
+                    phase_deg: 0.0,
+                };
+                for item in rest.split(',') {
+                    let (k, v) = item.split_once('=').ok_or_else(|| {
+                        spec_err(
+                            kind,
+                            text,
+                            format!("'{item}' is not KEY=VALUE; expected {form}"),
+                        )
+                    })?;
+                    match k.trim() {
+                        "amplitude" | "a" => {
+                            w.amplitude = parse_num(kind, text, v, "the amplitude")?
+                        }
+                        "wavelength" | "l" => {
+                            w.wavelength = parse_num(kind, text, v, "the wavelength")?
+                        }
+                        "wavelength2" | "l2" => {
+                            w.wavelength2 = Some(parse_num(kind, text, v, "the second wavelength")?)
+                        }
+                        "at" => w.at = Some(parse_num(kind, text, v, "the offset along the axis")?),
+                        "phase" => w.phase_deg = parse_num(kind, text, v, "the phase in degrees")?,
+                        "direction" => {
+                            let d = match axis_letter(v) {
+                                Some(d) => d,
+                                None => {
+                                    parse_vec3(kind, text, &v.replace(';', ","), "a direction")?
+                                }
+                            };
+                            w.direction = Some(d);
+                        }
+                        other => {
+                            return Err(spec_err(
+                                kind,
+                                text,
+                                format!("unknown wave key '{other}'; expected {form}"),
+                            ))
+                        }
+                    }
+                }
+                if !(w.amplitude.is_finite() && w.amplitude > 0.0) {
+                    return Err(spec_err(kind, text, "a positive amplitude=A is required"));
+                }
+                if !(w.wavelength.is_finite() && w.wavelength > 0.0) {
+                    return Err(spec_err(kind, text, "a positive wavelength=L is required"));
+                }
+                if w.wavelength2.is_some_and(|l| l <= 0.0) {
+                    return Err(spec_err(kind, text, "wavelength2 must be positive"));
+                }
+                Ok(CutSet::Wave(w))
             }
             _ => Err(spec_err(
                 kind,
                 text,
-                "unknown cutting option; use plane, slabs, spacing, offsets, radial, grid or fit-bed",
+                "unknown cutting option; use plane, slabs, spacing, offsets, radial, grid, \
+                 fit-bed, cylinder, sphere, shells or wave",
             )),
         }
     }
@@ -443,6 +648,200 @@ impl CutSet {
                     start_deg: *start_deg,
                 })])
             }
+            CutSet::Cylinder { point, axis, radii } => {
+                let a = unit(*axis).ok_or_else(|| bad("the axis must be non-zero".into()))?;
+                let c = match point {
+                    Some(p) => *p,
+                    None => snap_axis_to_vertex(mesh, mesh.bbox().center(), a),
+                };
+                if c.iter().any(|x| !x.is_finite()) {
+                    return Err(bad("the axis point is not finite (empty mesh?)".into()));
+                }
+                let rmax = mesh
+                    .positions
+                    .iter()
+                    .map(|p| {
+                        let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+                        let t = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+                        let r = [d[0] - t * a[0], d[1] - t * a[1], d[2] - t * a[2]];
+                        (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+                    })
+                    .fold(0.0, f64::max);
+                let rs = resolve_radii(radii, rmax).map_err(bad)?;
+                let dir = if *axis == [0.0; 3] { a } else { *axis };
+                let fam = CurvedFamily::cylinders(c, dir, rs)
+                    .ok_or_else(|| bad("radii must be positive and finite".into()))?;
+                Ok(vec![ResolvedFamily::Curved(fam)])
+            }
+            CutSet::Sphere { center, radii } => {
+                let c = center.unwrap_or_else(|| mesh.bbox().center());
+                if c.iter().any(|x| !x.is_finite()) {
+                    return Err(bad("the centre is not finite (empty mesh?)".into()));
+                }
+                let rmax = mesh
+                    .positions
+                    .iter()
+                    .map(|p| {
+                        ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2))
+                            .sqrt()
+                    })
+                    .fold(0.0, f64::max);
+                let rs = resolve_radii(radii, rmax).map_err(bad)?;
+                let fam = CurvedFamily::spheres(c, rs)
+                    .ok_or_else(|| bad("radii must be positive and finite".into()))?;
+                Ok(vec![ResolvedFamily::Curved(fam)])
+            }
+            CutSet::Wave(w) => {
+                let n = unit(w.axis).ok_or_else(|| bad("the wave axis must be non-zero".into()))?;
+                let e1 = match w.direction {
+                    Some(d) => {
+                        let d = unit(d)
+                            .ok_or_else(|| bad("the wave direction must be non-zero".into()))?;
+                        let along = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+                        if along.abs() > 1e-9 {
+                            return Err(bad(
+                                "the wave direction must be perpendicular to its axis".into(),
+                            ));
+                        }
+                        d
+                    }
+                    None => {
+                        let k = (0..3)
+                            .max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
+                            .unwrap_or(2);
+                        let mut r = [0.0; 3];
+                        r[(k + 1) % 3] = 1.0;
+                        let ra = r[0] * n[0] + r[1] * n[1] + r[2] * n[2];
+                        unit([r[0] - ra * n[0], r[1] - ra * n[1], r[2] - ra * n[2]])
+                            .unwrap_or_else(|| perpendicular(n))
+                    }
+                };
+                let e2 = cross(n, e1);
+                let ok = |v: f64| v.is_finite() && v > 0.0;
+                if !ok(w.amplitude) || !ok(w.wavelength) || w.wavelength2.is_some_and(|l| !ok(l)) {
+                    return Err(bad("amplitude and wavelengths must be positive".into()));
+                }
+                let at = match w.at {
+                    Some(v) => v,
+                    None => {
+                        let (lo, hi) = extent(mesh, n);
+                        0.5 * (lo + hi)
+                    }
+                };
+                if !at.is_finite() || !w.phase_deg.is_finite() {
+                    return Err(bad("the wave offset and phase must be finite".into()));
+                }
+                let wave = Wave {
+                    n,
+                    e1,
+                    e2,
+                    offset: at,
+                    amplitude: w.amplitude,
+                    wavelength: w.wavelength,
+                    wavelength2: w.wavelength2,
+                    phase: w.phase_deg.to_radians(),
+                };
+                let fam = CurvedFamily::waves(wave, vec![at])
+                    .ok_or_else(|| bad("the wave offset must be finite".into()))?;
+                Ok(vec![ResolvedFamily::Curved(fam)])
+            }
+        }
+    }
+}
+
+/// Parses `r=R1,R2,...`, `count=N` or `step=S[@R0]`.
+fn parse_radii(kind: &str, text: &str, s: &str, form: &str) -> Result<Radii, CutError> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| spec_err(kind, text, format!("expected {form}")))?;
+    match k.trim() {
+        "r" | "radius" | "radii" => {
+            let rs = v
+                .split(',')
+                .map(|x| parse_num(kind, text, x, "a radius"))
+                .collect::<Result<Vec<_>, _>>()?;
+            if rs.iter().any(|r| *r <= 0.0) {
+                return Err(spec_err(kind, text, "every radius must be positive"));
+            }
+            Ok(Radii::Explicit(rs))
+        }
+        "count" | "n" => {
+            let n = parse_count(kind, text, v)?;
+            if n < 1 {
+                return Err(spec_err(kind, text, "the count must be at least 1"));
+            }
+            Ok(Radii::Count(n))
+        }
+        "step" => {
+            let (st, off) = match v.split_once('@') {
+                Some((a, b)) => (
+                    parse_num(kind, text, a, "the step")?,
+                    parse_num(kind, text, b, "the radius offset")?,
+                ),
+                None => (parse_num(kind, text, v, "the step")?, 0.0),
+            };
+            if st <= 0.0 {
+                return Err(spec_err(kind, text, "the step must be positive"));
+            }
+            Ok(Radii::Spacing {
+                step: st,
+                offset: off,
+            })
+        }
+        other => Err(spec_err(
+            kind,
+            text,
+            format!("unknown key '{other}'; expected {form}"),
+        )),
+    }
+}
+
+/// Concrete radii for a family whose model reaches out to `rmax` from the axis / centre.
+fn resolve_radii(r: &Radii, rmax: f64) -> Result<Vec<f64>, String> {
+    match r {
+        Radii::Explicit(v) => {
+            if v.len() > MAX_PLANES {
+                return Err(format!(
+                    "{} surfaces exceed the limit {MAX_PLANES}",
+                    v.len()
+                ));
+            }
+            if v.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
+                return Err("every radius must be positive and finite".into());
+            }
+            Ok(v.clone())
+        }
+        Radii::Count(n) => {
+            if *n == 0 || *n as usize > MAX_PLANES {
+                return Err(format!("the count must be between 1 and {MAX_PLANES}"));
+            }
+            if !(rmax.is_finite() && rmax > 0.0) {
+                return Err("the model has no radial extent around the axis / centre".into());
+            }
+            Ok((1..=*n)
+                .map(|i| rmax * i as f64 / (*n as f64 + 1.0))
+                .collect())
+        }
+        Radii::Spacing { step, offset } => {
+            if !(step.is_finite() && *step > 0.0 && offset.is_finite()) {
+                return Err("the step must be positive and the offset finite".into());
+            }
+            if (rmax / step) > MAX_PLANES as f64 {
+                return Err(format!("step {step} gives more than {MAX_PLANES} surfaces"));
+            }
+            let mut out = Vec::new();
+            let mut k = ((0.0 - offset) / step).floor();
+            loop {
+                let r = offset + k * step;
+                if r >= rmax {
+                    break;
+                }
+                if r > 0.0 {
+                    out.push(r);
+                }
+                k += 1.0;
+            }
+            Ok(out)
         }
     }
 }
@@ -651,7 +1050,7 @@ mod tests {
             .iter()
             .map(|f| match f {
                 ResolvedFamily::Parallel(f) => f.planes().len(),
-                ResolvedFamily::Radial(_) => 99,
+                ResolvedFamily::Radial(_) | ResolvedFamily::Curved(_) => 99,
             })
             .collect();
         assert_eq!(lens, vec![1, 0, 2]);
@@ -659,6 +1058,40 @@ mod tests {
             .unwrap()
             .resolve(&m, 0)
             .is_err());
+    }
+
+    #[test]
+    fn curved_radii() {
+        let m = tessera_mesh::demo::cube(10.0);
+        let s = CutSet::parse("shells", "cylinder:z:4").unwrap();
+        let ResolvedFamily::Curved(CurvedFamily::Cylinders(c)) = &s.resolve(&m, 0).unwrap()[0]
+        else {
+            panic!()
+        };
+        // r_max = 5√2 (the vertical edges), radii r_max·i/5
+        let rs: Vec<f64> = c.iter().map(|c| c.radius).collect();
+        let rmax = 50f64.sqrt();
+        assert_eq!(rs.len(), 4);
+        for (i, r) in rs.iter().enumerate() {
+            assert!((r - rmax * (i + 1) as f64 / 5.0).abs() < 1e-12);
+        }
+        let s = CutSet::parse("sphere", "step=2@1").unwrap();
+        let ResolvedFamily::Curved(CurvedFamily::Spheres(sp)) = &s.resolve(&m, 0).unwrap()[0]
+        else {
+            panic!()
+        };
+        let rs: Vec<f64> = sp.iter().map(|s| s.radius).collect();
+        assert_eq!(rs, vec![1.0, 3.0, 5.0, 7.0]);
+        assert_eq!(sp[0].center, [0.0, 0.0, 5.0]);
+        let s = CutSet::parse("cylinder", "1,2,3:0,1,1:r=4").unwrap();
+        assert_eq!(
+            s,
+            CutSet::Cylinder {
+                point: Some([1.0, 2.0, 3.0]),
+                axis: unit([0.0, 1.0, 1.0]).unwrap(),
+                radii: Radii::Explicit(vec![4.0])
+            }
+        );
     }
 
     #[test]

@@ -11,7 +11,7 @@
 //!
 //! The cut engine only looks at levels (topology) and asks the surface for positions, charts
 //! and the side of a face lying in the surface; that is the whole plug-in interface for curved
-//! surfaces.
+//! surfaces ([`crate::curved`]).
 //!
 //! Complexity: [`Family::level`] of [`PlaneFamily`] is O(log planes) exact predicates.
 
@@ -47,6 +47,10 @@ pub trait Surface: Send + Sync + std::fmt::Debug {
     /// The side a triangle lying exactly in the surface belongs to: the side its material is
     /// on, i.e. opposite to its normal (normal toward the positive side → `Negative`).
     fn coplanar_side(&self, tri: [[f64; 3]; 3]) -> Side;
+    /// The curved-surface interface ([`crate::curved`]); `None` for planes.
+    fn curved(&self) -> Option<&dyn crate::curved::Curved> {
+        None
+    }
 }
 
 /// An ordered family of disjoint surfaces with monotone side tests (see module docs).

@@ -7,6 +7,7 @@ mod util;
 mod adversarial;
 mod analytic;
 mod corpus;
+mod curved;
 mod oracle;
 mod provenance;
 mod sets;

@@ -1061,6 +1061,7 @@ impl Recipe {
         CutOptions {
             allow_open: self.cut_options.allow_open,
             allow_miss: self.cut_options.allow_miss,
+            chord_tolerance: self.cut_options.chord_tolerance,
             ..CutOptions::default()
         }
     }
@@ -1276,16 +1277,21 @@ mod tests {
     }
 
     #[test]
-    fn curved_kinds_pass_validation_but_not_cut_sets() {
-        let r = parse(&format!("{MIN}[[cut]]\ncylinder = \"z:r=10,20\"\n")).unwrap();
-        match r.cut_sets() {
-            Ok(sets) => assert_eq!(sets.len(), 1),
-            Err(e) => {
-                let e = e.to_string();
-                assert!(e.contains("cylinder") && e.contains("not support"), "{e}");
-            }
+    fn curved_kinds_parse_into_cut_sets() {
+        for (k, v) in [
+            ("cylinder", "z:r=10,20"),
+            ("sphere", "0,0,20:r=15"),
+            ("shells", "cylinder:z:4"),
+            ("wave", "z:amplitude=2,wavelength=15"),
+        ] {
+            let r = parse(&format!("{MIN}[[cut]]\n{k} = \"{v}\"\n")).unwrap();
+            assert_eq!(r.cut_sets().unwrap().len(), 1, "{k}");
         }
         assert!(parse(&format!("{MIN}[[cut]]\nwave = \" \"\n")).is_err());
+        let e = parse(&format!("{MIN}[[cut]]\nwave = \"z:amplitude=2\"\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wavelength"), "{e}");
     }
 
     #[test]

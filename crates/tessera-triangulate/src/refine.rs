@@ -77,6 +77,38 @@ pub fn triangulate_loops_refined(
     loops: &[Vec<u32>],
     opts: &RefineOptions,
 ) -> Result<Refined> {
+    triangulate_loops_refined_by(points, loops, opts, &|_, _| false)
+}
+
+/// A caller's refinement test: the triangle's corners (counter-clockwise) and, per edge `k`
+/// (the edge opposite corner `k`), whether it is a constraint (boundary) edge, which is never
+/// split. Returning `true` marks the triangle *too big*.
+pub type SplitTest<'a> = dyn Fn(&[[f64; 2]; 3], [bool; 3]) -> bool + 'a;
+
+/// [`triangulate_loops_refined`] with an extra *too big* test supplied by the caller, e.g.
+/// the deviation of a lifted triangle from a curved surface (the curved cut's caps). A marked
+/// triangle gets its circumcentre (or the midpoint of its longest free edge) inserted, with
+/// the same admissibility rules as a triangle longer than `max_edge`.
+///
+/// ```
+/// use tessera_triangulate::refine::{triangulate_loops_refined_by, RefineOptions};
+/// let pts = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+/// // refine only near the corner (0, 0)
+/// let near = |t: &[[f64; 2]; 3], _: [bool; 3]| {
+///     let c = [(t[0][0] + t[1][0] + t[2][0]) / 3.0, (t[0][1] + t[1][1] + t[2][1]) / 3.0];
+///     let big = t.iter().any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) > 1.0);
+///     big && c[0] + c[1] < 8.0
+/// };
+/// let opts = RefineOptions::default();
+/// let (all, tris) = triangulate_loops_refined_by(&pts, &[vec![0, 1, 2, 3]], &opts, &near).unwrap();
+/// assert!(all.len() > 4 && tris.len() > 2);
+/// ```
+pub fn triangulate_loops_refined_by(
+    points: &[[f64; 2]],
+    loops: &[Vec<u32>],
+    opts: &RefineOptions,
+    split: &SplitTest<'_>,
+) -> Result<Refined> {
     if let Some(m) = opts.max_edge {
         if !(m.is_finite() && m > 0.0) {
             return Err(TriangulateError::InvalidOption(format!(
@@ -156,10 +188,11 @@ pub fn triangulate_loops_refined(
     let max_edge = opts.max_edge;
     let mut added = 0usize;
     let mut bad: Vec<u32> = Vec::new();
-    while added < opts.max_points && (cos_min.is_some() || max_edge.is_some()) {
+    // Without any criterion the first round finds nothing bad and ends the loop.
+    while added < opts.max_points {
         bad.clear();
         for (t, &inside) in ins.iter().enumerate() {
-            if inside && badness(&core, t, max_edge, cos_min, hfloor) != Bad::Good {
+            if inside && badness(&core, t, max_edge, cos_min, hfloor, split) != Bad::Good {
                 bad.push(t as u32);
             }
         }
@@ -169,7 +202,7 @@ pub fn triangulate_loops_refined(
                 break;
             }
             let ti = t as usize;
-            let kind = badness(&core, ti, max_edge, cos_min, hfloor);
+            let kind = badness(&core, ti, max_edge, cos_min, hfloor, split);
             if !ins[ti] || kind == Bad::Good {
                 continue;
             }
@@ -288,20 +321,33 @@ fn near_boundary(segs: &[([f64; 2], [f64; 2])], p: [f64; 2], gap: f64) -> bool {
     })
 }
 
-fn badness(core: &Core, t: usize, max_edge: Option<f64>, cos_min: Option<f64>, hfloor: f64) -> Bad {
+fn badness(
+    core: &Core,
+    t: usize,
+    max_edge: Option<f64>,
+    cos_min: Option<f64>,
+    hfloor: f64,
+    split: &SplitTest<'_>,
+) -> Bad {
     let tv = core.tris[t];
     let mut len = [0.0f64; 3];
     let mut longest_free = 0.0f64;
+    let mut constrained = [false; 3];
     for k in 0..3 {
         len[k] = dist(core.p(tv[nxt(k)]), core.p(tv[prv(k)]));
         if core.flags[t][k] & CONSTRAINED == 0 {
             longest_free = longest_free.max(len[k]);
+        } else {
+            constrained[k] = true;
         }
     }
     if let Some(m) = max_edge {
         if longest_free > m {
             return Bad::TooBig;
         }
+    }
+    if split(&[core.p(tv[0]), core.p(tv[1]), core.p(tv[2])], constrained) {
+        return Bad::TooBig;
     }
     if let Some(cm) = cos_min {
         let k = (0..3)

@@ -68,6 +68,42 @@ pub struct CutArgs {
         help_heading = "Cutting sets (repeatable, in order)"
     )]
     pub fit_bed: Vec<String>,
+    /// Concentric cylinders around an axis through the model's centre: `z:r=10,20`; through a
+    /// point `10,0,0:z:r=5`; any direction `0,1,1:r=5`; evenly `z:count=3`, `z:step=5`.
+    #[arg(
+        long,
+        value_name = "AXIS:r=R1,R2",
+        help_heading = "Curved cutting sets (repeatable, in order)"
+    )]
+    pub cylinder: Vec<String>,
+    /// Concentric spheres around the model's centre: `r=15,30`; around a point `0,0,20:r=15`;
+    /// evenly `count=4`, `step=10`.
+    #[arg(
+        long,
+        value_name = "[CENTER:]r=R1,R2",
+        help_heading = "Curved cutting sets (repeatable, in order)"
+    )]
+    pub sphere: Vec<String>,
+    /// N concentric surfaces evenly over the model's radial extent: `cylinder:z:4`, `sphere:4`
+    /// (N + 1 equally thick shells).
+    #[arg(
+        long,
+        value_name = "cylinder:AXIS:N|sphere:N",
+        help_heading = "Curved cutting sets (repeatable, in order)"
+    )]
+    pub shells: Vec<String>,
+    /// A sine-wave surface across an axis (a wavy, interlocking split):
+    /// `z:amplitude=2,wavelength=15`; keys `wavelength2=` (egg-crate), `at=` (offset along
+    /// the axis, default the centre), `phase=` (degrees), `direction=x|y|z`.
+    #[arg(
+        long,
+        value_name = "AXIS:amplitude=A,wavelength=L",
+        help_heading = "Curved cutting sets (repeatable, in order)"
+    )]
+    pub wave: Vec<String>,
+    /// Curved cuts: largest deviation from the true surface, in mm (default 0.05).
+    #[arg(long, value_name = "MM")]
+    pub chord_tolerance: Option<f64>,
     /// Output: a folder (per-piece STL + summary.json), or NAME.3mf / .obj / .ply / .glb / .stl
     /// (with summary.json beside it).
     #[arg(short, long, value_name = "OUT")]
@@ -190,6 +226,9 @@ Examples:
   tessera cut demo:totem --radial z:8 --spacing z:40 -o out/totem
   tessera cut demo:torus --grid x:3,y:2 -o out/grid
   tessera cut big.stl --fit-bed 180,180,180 -o out/fits
+  tessera cut demo:vase --shells cylinder:z:2 --slabs z:3 -o out/rings
+  tessera cut demo:sphere --sphere r=10 --slabs z:4 -o out/bands
+  tessera cut demo:totem --wave z:amplitude=3,wavelength=20 -o out/wavy
 
 Sets apply in the order given: a later set cuts the pieces of the earlier ones.";
 
@@ -204,6 +243,10 @@ pub fn ordered_sets(m: &ArgMatches) -> Vec<(String, String)> {
         ("radial", "radial"),
         ("grid", "grid"),
         ("fit_bed", "fit-bed"),
+        ("cylinder", "cylinder"),
+        ("sphere", "sphere"),
+        ("shells", "shells"),
+        ("wave", "wave"),
     ] {
         if let (Some(idx), Some(vals)) = (m.indices_of(id), m.get_many::<String>(id)) {
             for (i, v) in idx.zip(vals) {
@@ -231,6 +274,9 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     }
     recipe.cut_options.allow_open = args.allow_open;
     recipe.cut_options.allow_miss = args.allow_miss;
+    if let Some(t) = args.chord_tolerance {
+        recipe.cut_options.chord_tolerance = t;
+    }
     recipe.output.path = args.output.display().to_string();
     args.design.apply(&mut recipe)?;
     // Validate the cutting sets before anything is read or written.

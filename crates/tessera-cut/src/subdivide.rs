@@ -1,0 +1,221 @@
+//! Model-side refinement before a curved cut: triangles near a curved surface are bisected
+//! until no edge near it is longer than the chord length `L = √(8·tol/κ)` (κ the surface's
+//! curvature bound), so that
+//! - the cut boundary, a polyline of chords between cut vertices on the surface, deviates from
+//!   the true surface by at most `κL²/8 = tol`;
+//! - the surface cannot pass through a triangle without crossing one of its edges by more than
+//!   the tolerance (a sphere poking through the middle of a big cube face is seen).
+//!
+//! A triangle is *near* when one of its corners is within its longest edge of the surface
+//! (distances are lower bounds, so this never misses). Its longest edge is marked; every
+//! triangle holding marked edges is split at their midpoints (longest marked edge first,
+//! recursively), which keeps the mesh conforming: a marked edge is split in both of its
+//! triangles at the same midpoint. Midpoints lie on the original triangles, so the surface,
+//! its volume and its closedness are unchanged; faces keep their provenance and tags.
+//!
+//! Complexity: O(n) per pass (parallel test), a pass per halving of the longest near edge;
+//! output size bounded by `max_triangles` (an error beyond, naming the tolerance).
+
+use crate::curved::CurvedFamily;
+use crate::origin::OriginCode;
+use crate::surface::Family;
+use crate::CutError;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use tessera_mesh::Mesh;
+
+fn d2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+}
+
+/// The chord length for a tolerance and a curvature (∞ for a flat surface).
+pub fn chord_length(tol: f64, curvature: f64) -> f64 {
+    if curvature > 0.0 {
+        (8.0 * tol / curvature).sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Refines `mesh` near the surfaces of `fam` so no near edge exceeds `max_edge`.
+/// Returns `None` when nothing needed splitting.
+pub(crate) fn refine_near(
+    mesh: &Mesh,
+    origins: Option<&[OriginCode]>,
+    fam: &CurvedFamily,
+    max_edge: f64,
+    max_triangles: usize,
+) -> Result<Option<(Mesh, Vec<OriginCode>)>, CutError> {
+    if !(max_edge.is_finite() && max_edge > 0.0) {
+        return Ok(None);
+    }
+    let me2 = max_edge * max_edge;
+    let mut cur: Option<(Mesh, Vec<OriginCode>)> = None;
+    loop {
+        let (pos, tris) = match &cur {
+            Some((m, _)) => (&m.positions, &m.triangles),
+            None => (&mesh.positions, &mesh.triangles),
+        };
+        let near: Vec<f64> = pos
+            .par_iter()
+            .with_min_len(4096)
+            .map(|p| fam.near_distance(*p, fam.level(*p)))
+            .collect();
+        let mut marked: Vec<(u32, u32)> = tris
+            .par_iter()
+            .with_min_len(4096)
+            .filter_map(|t| {
+                let c = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
+                let l = [d2(c[0], c[1]), d2(c[1], c[2]), d2(c[2], c[0])];
+                let k = (0..3).max_by(|&i, &j| l[i].total_cmp(&l[j])).unwrap_or(0);
+                if l[k] <= me2 {
+                    return None;
+                }
+                let d = near[t[0] as usize]
+                    .min(near[t[1] as usize])
+                    .min(near[t[2] as usize]);
+                if d * d > l[k] {
+                    return None;
+                }
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                Some((a.min(b), a.max(b)))
+            })
+            .collect();
+        if marked.is_empty() {
+            return Ok(cur);
+        }
+        marked.sort_unstable();
+        marked.dedup();
+        if tris.len() + 2 * marked.len() > max_triangles {
+            return Err(CutError::TooLarge(format!(
+                "refining the model to the chord tolerance would exceed {max_triangles} \
+                 triangles; use a larger chord tolerance"
+            )));
+        }
+        let mut new_pos = pos.clone();
+        let mut mid: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+        mid.reserve(marked.len());
+        for &(a, b) in &marked {
+            let (pa, pb) = (pos[a as usize], pos[b as usize]);
+            let m = [
+                0.5 * (pa[0] + pb[0]),
+                0.5 * (pa[1] + pb[1]),
+                0.5 * (pa[2] + pb[2]),
+            ];
+            if new_pos.len() >= u32::MAX as usize - 1 {
+                return Err(CutError::TooLarge("too many vertices".into()));
+            }
+            mid.insert((a, b), new_pos.len() as u32);
+            new_pos.push(m);
+        }
+        let (src_orig, src_tags): (Vec<OriginCode>, Option<&Vec<u32>>) = match &cur {
+            Some((m, o)) => (o.clone(), m.face_tags.as_ref()),
+            None => (
+                match origins {
+                    Some(o) => o.to_vec(),
+                    None => (0..tris.len() as u32)
+                        .map(|f| {
+                            OriginCode::pack(crate::origin::FaceOrigin::Surface { source_face: f })
+                        })
+                        .collect(),
+                },
+                mesh.face_tags.as_ref(),
+            ),
+        };
+        let mut out_t: Vec<[u32; 3]> = Vec::with_capacity(tris.len() + 2 * marked.len());
+        let mut out_o: Vec<OriginCode> = Vec::with_capacity(out_t.capacity());
+        let mut out_g: Option<Vec<u32>> = src_tags.map(|_| Vec::with_capacity(out_t.capacity()));
+        let mut stack: Vec<[u32; 3]> = Vec::new();
+        for (f, t) in tris.iter().enumerate() {
+            stack.clear();
+            stack.push(*t);
+            let before = out_t.len();
+            while let Some(t) = stack.pop() {
+                // the longest marked edge (ties by midpoint position: deterministic geometry)
+                let mut best: Option<(f64, [f64; 3], usize, u32)> = None;
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    if let Some(&m) = mid.get(&(a.min(b), a.max(b))) {
+                        let l = d2(new_pos[a as usize], new_pos[b as usize]);
+                        let mp = new_pos[m as usize];
+                        let better = match best {
+                            None => true,
+                            Some((bl, bp, _, _)) => {
+                                l > bl
+                                    || (l == bl
+                                        && (mp[0], mp[1], mp[2])
+                                            .partial_cmp(&(bp[0], bp[1], bp[2]))
+                                            == Some(std::cmp::Ordering::Less))
+                            }
+                        };
+                        if better {
+                            best = Some((l, mp, k, m));
+                        }
+                    }
+                }
+                match best {
+                    None => out_t.push(t),
+                    Some((_, _, k, m)) => {
+                        let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                        stack.push([a, m, c]);
+                        stack.push([m, b, c]);
+                    }
+                }
+            }
+            for _ in before..out_t.len() {
+                out_o.push(src_orig[f]);
+                if let (Some(g), Some(s)) = (out_g.as_mut(), src_tags) {
+                    g.push(s[f]);
+                }
+            }
+        }
+        cur = Some((
+            Mesh {
+                positions: new_pos,
+                triangles: out_t,
+                face_tags: out_g,
+            },
+            out_o,
+        ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cube_face_refined_near_sphere_and_stays_closed() {
+        let cube = tessera_mesh::demo::cube(20.0);
+        let b = cube.bbox();
+        let c = [
+            0.5 * (b.min[0] + b.max[0]),
+            0.5 * (b.min[1] + b.max[1]),
+            b.max[2],
+        ];
+        let fam = CurvedFamily::spheres(c, vec![4.0]).unwrap();
+        let (m, o) = refine_near(&cube, None, &fam, 1.0, 1_000_000)
+            .unwrap()
+            .unwrap();
+        assert!(m.triangles.len() > 100);
+        assert_eq!(o.len(), m.triangles.len());
+        assert!(tessera_mesh::topology::check_closed(&m).is_ok());
+        assert!((m.volume() - cube.volume()).abs() < 1e-9 * cube.volume());
+        // far from the sphere nothing is split: the bottom face keeps big triangles
+        let big = m
+            .triangles
+            .iter()
+            .filter(|t| {
+                let p = m.positions[t[0] as usize];
+                p[2] == b.min[2]
+                    && m.positions[t[1] as usize][2] == b.min[2]
+                    && m.positions[t[2] as usize][2] == b.min[2]
+            })
+            .count();
+        assert!(big <= 8, "{big}");
+        let fam_far = CurvedFamily::spheres([100.0, 100.0, 100.0], vec![1.0]).unwrap();
+        assert!(refine_near(&cube, None, &fam_far, 1.0, 1_000_000)
+            .unwrap()
+            .is_none());
+    }
+}
