@@ -3,6 +3,10 @@
 //! the peak resident memory, for side-by-side runs with `../shared/peers/cut_*.py`.
 //!
 //! `cargo run --release -p tessera-cut --example cut_stl -- MESH.stl --planes 9 [--repeat N]`
+//!
+//! `--cylinders K [--chord MM]` instead cuts by K concentric cylinders around z through the
+//! bounding-box centre at radii `r_max·i/(K + 1)` (as `cut_manifold_cylinder.py` does) with
+//! that chord tolerance, and also prints the piece volumes.
 
 use std::time::Instant;
 use tessera_cut::{cut, CutOptions, CutSet, Offsets};
@@ -44,6 +48,13 @@ fn main() {
             .unwrap_or(default)
     };
     let k = flag("--planes", 1);
+    let cylinders = flag("--cylinders", 0);
+    let chord: f64 = args
+        .iter()
+        .position(|a| a == "--chord")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(tessera_cut::DEFAULT_CHORD_TOLERANCE);
     let repeat = flag("--repeat", 1).max(1);
     let t0 = Instant::now();
     let loaded = match tessera_io::read_path(std::path::Path::new(path)) {
@@ -63,16 +74,40 @@ fn main() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let rss_base = current_rss_kib();
     let mesh_bytes = m.positions.len() * 24 + m.triangles.len() * 12;
-    let sets = [CutSet::Parallel {
-        direction: [0.0, 0.0, 1.0],
-        offsets: Offsets::Explicit(peer_planes::peer_offsets(&m, k)),
-    }];
+    let sets = if cylinders > 0 {
+        let b = m.bbox();
+        let (cx, cy) = (0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1]));
+        let rmax = m
+            .positions
+            .iter()
+            .map(|p| (p[0] - cx).hypot(p[1] - cy))
+            .fold(0.0, f64::max);
+        let radii = (1..=cylinders)
+            .map(|i| rmax * i as f64 / (cylinders + 1) as f64)
+            .collect();
+        [CutSet::Cylinder {
+            point: Some([cx, cy, 0.0]),
+            axis: [0.0, 0.0, 1.0],
+            radii: tessera_cut::spec::Radii::Explicit(radii),
+        }]
+    } else {
+        [CutSet::Parallel {
+            direction: [0.0, 0.0, 1.0],
+            offsets: Offsets::Explicit(peer_planes::peer_offsets(&m, k)),
+        }]
+    };
+    let opts = CutOptions {
+        chord_tolerance: chord,
+        ..CutOptions::default()
+    };
     let mut times = Vec::new();
     let mut pieces = 0;
     let mut vol = 0.0;
+    let mut vols = Vec::new();
+    let mut cap_tris = 0;
     for _ in 0..repeat {
         let t = Instant::now();
-        let r = match cut(&m, &sets, &CutOptions::default()) {
+        let r = match cut(&m, &sets, &opts) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("{e}");
@@ -82,10 +117,13 @@ fn main() {
         times.push(t.elapsed().as_secs_f64());
         pieces = r.pieces.len();
         vol = r.pieces.iter().map(|p| p.mesh.volume()).sum::<f64>();
+        vols = r.pieces.iter().map(|p| p.mesh.volume()).collect::<Vec<_>>();
+        cap_tris = r.caps.iter().map(|c| c.triangles).sum::<usize>();
     }
     times.sort_by(f64::total_cmp);
     println!(
-        "{{\"peer\":\"tessera\",\"mesh\":{:?},\"tris_in\":{},\"planes\":{k},\"pieces\":{pieces},\
+        "{{\"peer\":\"tessera\",\"mesh\":{:?},\"tris_in\":{},\"planes\":{k},\"cylinders\":{cylinders},\
+         \"chord\":{chord},\"cap_triangles\":{cap_tris},\"piece_volumes\":{vols:?},\"pieces\":{pieces},\
          \"volume_in\":{},\"volume_sum\":{vol},\"t\":{{\"read\":{t_read:.4},\"weld\":{t_weld:.4},\
          \"cut_median\":{:.4},\"cut_min\":{:.4}}},\"mesh_bytes\":{mesh_bytes},\
          \"rss_after_load_kib\":{},\"rss_before_cut_kib\":{},\"peak_rss_during_cut_kib\":{}}}",

@@ -222,6 +222,68 @@ pub const CROSSING: &str = "cross-section loops cross";
 /// (the cut retries with a finer model-side refinement before reporting it).
 pub const REFINE_FAILED: &str = "the curved cap could not be refined to the chord tolerance";
 
+/// The points of `pts` at least `gap` (3D) from every segment (a hash grid of cell `gap`).
+fn away_from(pts: &[[f64; 3]], segs: &[([f64; 3], [f64; 3])], gap: f64) -> Vec<[f64; 3]> {
+    if !(gap > 0.0) {
+        return pts.to_vec();
+    }
+    let cell = |x: f64| (x / gap).floor() as i64;
+    let mut grid: FxHashMap<(i64, i64, i64), Vec<u32>> = FxHashMap::default();
+    for (i, (a, b)) in segs.iter().enumerate() {
+        let lo = [a[0].min(b[0]), a[1].min(b[1]), a[2].min(b[2])];
+        let hi = [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])];
+        let (c0, c1) = (
+            [cell(lo[0]), cell(lo[1]), cell(lo[2])],
+            [cell(hi[0]), cell(hi[1]), cell(hi[2])],
+        );
+        if (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1) > 4096 {
+            // a very long segment: fall back to testing it against everything
+            grid.entry((i64::MIN, 0, 0)).or_default().push(i as u32);
+            continue;
+        }
+        for x in c0[0]..=c1[0] {
+            for y in c0[1]..=c1[1] {
+                for z in c0[2]..=c1[2] {
+                    grid.entry((x, y, z)).or_default().push(i as u32);
+                }
+            }
+        }
+    }
+    let far = grid.get(&(i64::MIN, 0, 0)).cloned().unwrap_or_default();
+    let g2 = gap * gap;
+    let near = |p: [f64; 3], s: &([f64; 3], [f64; 3])| -> bool {
+        let (a, b) = *s;
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let t = if l2 > 0.0 {
+            (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1] + (p[2] - a[2]) * d[2]) / l2)
+                .clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]];
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2) < g2
+    };
+    pts.iter()
+        .copied()
+        .filter(|p| {
+            let c = [cell(p[0]), cell(p[1]), cell(p[2])];
+            for x in c[0] - 1..=c[0] + 1 {
+                for y in c[1] - 1..=c[1] + 1 {
+                    for z in c[2] - 1..=c[2] + 1 {
+                        if let Some(v) = grid.get(&(x, y, z)) {
+                            if v.iter().any(|&i| near(*p, &segs[i as usize])) {
+                                return false;
+                            }
+                        }
+                    }
+                }
+            }
+            !far.iter().any(|&i| near(*p, &segs[i as usize]))
+        })
+        .collect()
+}
+
 /// The lifted centroid, among (up to 64 of the largest) chart triangles, farthest in angle
 /// from the loop points (a sample of at most 512): the new stereographic pole.
 fn far_point(
@@ -257,12 +319,16 @@ fn far_point(
     best.1
 }
 
+/// Refinement target: centroids and free edge midpoints of cap triangles within this fraction
+/// of the chord tolerance (the rest is margin for triangles that are not equilateral).
+const LIMIT: f64 = 0.8;
+
 /// Most Steiner points one curved cap may receive (a guard, far above useful tolerances).
 pub const MAX_CAP_POINTS: usize = 2_000_000;
 
 /// Triangulates closed loops on a curved surface in the surface's chart, adding interior
 /// Steiner points (lifted onto the surface) until every cap triangle's centroid and free edge
-/// midpoints lie within `tol / 2` of the surface, with a 20° minimum chart angle (the charts
+/// midpoints lie within `0.8 tol` of the surface (seeded by a lattice of the surface), with a 20° minimum chart angle (the charts
 /// are conformal, so no cap triangle is a sliver). The boundary keeps exactly the loop vertices.
 ///
 /// Spheres: the stereographic pole must lie outside the cap. The first chart's pole is the
@@ -374,7 +440,7 @@ pub fn triangulate_curved_cap(
             ));
         }
         // 2. refinement to the chord tolerance
-        let half = 0.5 * tol;
+        let half = LIMIT * tol;
         let split = |t: &[[f64; 2]; 3], constrained: [bool; 3]| -> bool {
             let q = [chart.inv(t[0]), chart.inv(t[1]), chart.inv(t[2])];
             let c = [
@@ -398,11 +464,29 @@ pub fn triangulate_curved_cap(
                 cv.deviation(m).abs() > half
             })
         };
+        // Seeds: a lattice on the surface whose equilateral triangles meet the tolerance
+        // (centroid depth ≈ d²/(6r) = 0.8 tol), minus the points near the boundary; the
+        // refinement then only fixes what the boundary leaves.
+        let spacing = (6.0 * LIMIT * tol / cv.curvature().max(1e-300)).sqrt();
+        let steiner = match cv.lattice(&p3, spacing) {
+            Some(lat) => {
+                let segs: Vec<([f64; 3], [f64; 3])> = loops
+                    .iter()
+                    .flat_map(|l| (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()])))
+                    .map(|(a, b)| (pos(a), pos(b)))
+                    .collect();
+                away_from(&lat, &segs, 0.5 * spacing)
+                    .into_iter()
+                    .map(|p| chart.fwd(p))
+                    .collect()
+            }
+            None => Vec::new(),
+        };
         let opts = RefineOptions {
             max_edge: None,
             min_angle_deg: Some(20.0),
             max_points: MAX_CAP_POINTS,
-            steiner: Vec::new(),
+            steiner,
         };
         let (all, tris) =
             triangulate_loops_refined_by(&pts, &llocal, &opts, &split).map_err(name)?;

@@ -80,6 +80,12 @@ pub trait Curved: Send + Sync + std::fmt::Debug {
     /// A chart for a cap whose boundary passes through `pts`. `pole` (spheres only) asks for
     /// the projection pole at that point, known to lie outside the cap.
     fn cap_chart(&self, pts: &[[f64; 3]], pole: Option<[f64; 3]>) -> Chart;
+    /// A near-uniform lattice of points on the surface, `spacing` apart, covering at least
+    /// the part of the surface the loop points `pts` can bound (the cap's Steiner seeds);
+    /// `None` when the surface has no cheap lattice (waves refine from scratch).
+    fn lattice(&self, _pts: &[[f64; 3]], _spacing: f64) -> Option<Vec<[f64; 3]>> {
+        None
+    }
     /// True for closed surfaces (spheres): a cap may then be the whole surface, without loops.
     fn is_closed(&self) -> bool {
         false
@@ -363,6 +369,51 @@ impl Curved for Cylinder {
     fn curvature(&self) -> f64 {
         1.0 / self.radius
     }
+    fn lattice(&self, pts: &[[f64; 3]], spacing: f64) -> Option<Vec<[f64; 3]>> {
+        // a hexagonal lattice in (arc length, height) between the loops' lowest and highest
+        // points, all the way round (the cap may wrap the axis)
+        let r = self.radius;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in pts {
+            let h = dot(sub(*p, self.point), self.axis);
+            lo = lo.min(h);
+            hi = hi.max(h);
+        }
+        if !(spacing > 0.0 && hi > lo) {
+            return None;
+        }
+        let n_theta = ((std::f64::consts::TAU * r / spacing).ceil() as usize).max(6);
+        let dh = spacing * 3f64.sqrt() / 2.0;
+        let rows = ((hi - lo) / dh).floor() as usize;
+        if n_theta.saturating_mul(rows) > 20_000_000 {
+            return None;
+        }
+        let dt = std::f64::consts::TAU / n_theta as f64;
+        let mut out = Vec::with_capacity(n_theta * rows);
+        // A small deterministic jitter (±4 % of the spacing) keeps the lattice out of the
+        // exactly co-circular configurations that send every in-circle test to its slow exact
+        // path.
+        let jitter = |i: usize, j: usize, k: u64| -> f64 {
+            let mut z = (i as u64) ^ ((j as u64) << 32) ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let hstep = (hi - lo) / rows as f64;
+        for j in 0..rows {
+            let off = if j % 2 == 1 { 0.5 * dt } else { 0.0 };
+            for i in 0..n_theta {
+                let t = off + i as f64 * dt + 0.08 * dt * jitter(i, j, 1);
+                let h = lo + (j as f64 + 0.5 + 0.08 * jitter(i, j, 2)) * hstep;
+                let (sn, cs) = t.sin_cos();
+                out.push(add(
+                    add(self.point, scale(self.axis, h)),
+                    add(scale(self.e1, r * cs), scale(self.e2, r * sn)),
+                ));
+            }
+        }
+        Some(out)
+    }
     fn distance(&self, p: [f64; 3]) -> f64 {
         self.axis_distance(p) - self.radius
     }
@@ -517,6 +568,26 @@ impl Curved for Sphere {
     }
     fn is_closed(&self) -> bool {
         true
+    }
+    fn lattice(&self, _pts: &[[f64; 3]], spacing: f64) -> Option<Vec<[f64; 3]>> {
+        // a Fibonacci (golden-angle spiral) lattice over the whole sphere
+        let r = self.radius;
+        let n = (4.0 * std::f64::consts::PI * r * r / (0.866 * spacing * spacing)).ceil();
+        if !(n.is_finite() && n <= 20_000_000.0) {
+            return None;
+        }
+        let n = (n as usize).max(12);
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        Some(
+            (0..n)
+                .map(|i| {
+                    let z = 1.0 - (2 * i + 1) as f64 / n as f64;
+                    let rho = (1.0 - z * z).max(0.0).sqrt();
+                    let (sn, cs) = (i as f64 * golden).sin_cos();
+                    add(self.center, scale([rho * cs, rho * sn, z], r))
+                })
+                .collect(),
+        )
     }
     fn whole(&self, tol: f64) -> Option<TriMesh> {
         Some(icosphere(self.center, self.radius, tol))
@@ -925,7 +996,10 @@ mod tests {
         assert_eq!(s.side([6.0, 8.0, 0.0]), Sign::Zero);
         let (v, f) = icosphere([0.0; 3], 10.0, 0.05);
         for t in &f {
-            let c = scale(add(add(v[t[0] as usize], v[t[1] as usize]), v[t[2] as usize]), 1.0 / 3.0);
+            let c = scale(
+                add(add(v[t[0] as usize], v[t[1] as usize]), v[t[2] as usize]),
+                1.0 / 3.0,
+            );
             assert!(10.0 - norm(c) <= 0.05);
         }
         assert!(f.len() >= 320);

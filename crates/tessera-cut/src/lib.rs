@@ -603,6 +603,7 @@ fn cut_step(
 /// Splits cells into connected pieces, combines cell indices per set, orders the pieces and
 /// finds their neighbours.
 fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece> {
+    let mut prof = engine::Prof::new();
     let mut pieces: Vec<Piece> = works
         .into_par_iter()
         .flat_map_iter(|w| {
@@ -623,6 +624,7 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
                 })
         })
         .collect();
+    prof.lap("  components");
     let keyed: Vec<([f64; 3], [f64; 3])> = pieces
         .par_iter()
         .map(|p| {
@@ -653,6 +655,7 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
     let mut slots: Vec<Option<Piece>> = pieces.drain(..).map(Some).collect();
     let mut pieces: Vec<Piece> = idx.iter().filter_map(|&i| slots[i].take()).collect();
 
+    prof.lap("  order");
     // Neighbours: pieces holding the same cap triangle (same corner positions).
     let mut owner: FxHashMap<[u64; 9], u32> = FxHashMap::default();
     let mut pairs: Vec<(u32, u32)> = Vec::new();
@@ -693,6 +696,7 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
         p.neighbors.sort_unstable();
         p.neighbors.dedup();
     }
+    prof.lap("  neighbours");
     pieces
 }
 

@@ -432,7 +432,7 @@ fn flip_inside_out(mesh: &mut Mesh) -> usize {
 }
 
 /// Ray-parity point-in-shell test along a fixed generic direction.
-fn contains(mesh: &Mesh, tris: &[usize], p: [f64; 3]) -> bool {
+pub(crate) fn contains(mesh: &Mesh, tris: &[usize], p: [f64; 3]) -> bool {
     let d = [0.577_215_664_9, 0.618_033_988_7, 0.534_819_4];
     let mut crossings = 0;
     for &t in tris {

@@ -51,7 +51,9 @@ pub struct TopologyReport {
     pub zero_area_triangles: usize,
     /// Extra copies of triangles with the same three vertices.
     pub duplicate_triangles: usize,
-    /// Shells with negative signed volume.
+    /// Shells with negative signed volume that are not cavities (a negative shell inside an
+    /// odd number of other shells is a cavity; decided by ray parity for up to 256 shells,
+    /// beyond that every negative shell counts).
     pub inside_out_shells: usize,
     /// Signed volume (mm³).
     pub volume: f64,
@@ -332,7 +334,27 @@ impl TopologyReport {
         for (t, &l) in labels.iter().enumerate() {
             shell_volume[l as usize] += vol_terms[t];
         }
-        let inside_out = shell_volume.iter().filter(|&&v| v < 0.0).count();
+        // A negative shell enclosed by an odd number of other shells is a cavity (a hollow
+        // inside a solid), not inside out. Decided by ray parity when there are few shells.
+        let negative = shell_volume.iter().filter(|&&v| v < 0.0).count();
+        let inside_out = if negative > 0 && (2..=256).contains(&shells) {
+            let mut tris: Vec<Vec<usize>> = vec![Vec::new(); shells];
+            for (t, &l) in labels.iter().enumerate() {
+                tris[l as usize].push(t);
+            }
+            (0..shells)
+                .filter(|&s| shell_volume[s] < 0.0)
+                .filter(|&s| {
+                    let p = mesh.positions[mesh.triangles[tris[s][0]][0] as usize];
+                    let depth = (0..shells)
+                        .filter(|&o| o != s && crate::repair::contains(mesh, &tris[o], p))
+                        .count();
+                    depth % 2 == 0
+                })
+                .count()
+        } else {
+            negative
+        };
 
         TopologyReport {
             vertices: nv,
@@ -571,6 +593,22 @@ mod tests {
         assert!(r.closed, "{r:?}");
         assert_eq!(r.shells, 1);
         assert!((r.volume - 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cavity_is_not_inside_out() {
+        let mut outer = crate::demo::sphere(10.0, 24);
+        let mut inner = crate::demo::sphere(5.0, 24);
+        inner.translate([0.0, 0.0, 5.0]);
+        inner.flip();
+        outer.append(&inner);
+        let r = TopologyReport::of(&outer);
+        assert_eq!((r.shells, r.inside_out_shells), (2, 0), "{r:?}");
+        // the same inner sphere outside the outer one is inside out
+        let mut apart = crate::demo::sphere(10.0, 24);
+        inner.translate([0.0, 0.0, 50.0]);
+        apart.append(&inner);
+        assert_eq!(TopologyReport::of(&apart).inside_out_shells, 1);
     }
 
     #[test]

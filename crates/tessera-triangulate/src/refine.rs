@@ -177,6 +177,7 @@ pub fn triangulate_loops_refined_by(
             }
         }
     }
+    let grid = SegGrid::new(&segs);
     let hfloor = match opts.max_edge {
         Some(m) => hmin.min(m) / 2.0,
         None => hmin / 2.0,
@@ -188,12 +189,23 @@ pub fn triangulate_loops_refined_by(
     let max_edge = opts.max_edge;
     let mut added = 0usize;
     let mut bad: Vec<u32> = Vec::new();
+    // Triangles found good keep their verdict while their corners stay the same (insertions
+    // and flips rewrite a slot's corners, new triangles get new slots), so each round only
+    // examines what changed since the last one.
+    let mut good: Vec<[u32; 3]> = Vec::new();
+    const UNSET: [u32; 3] = [u32::MAX; 3];
     // Without any criterion the first round finds nothing bad and ends the loop.
     while added < opts.max_points {
         bad.clear();
+        good.resize(core.tris.len(), UNSET);
         for (t, &inside) in ins.iter().enumerate() {
-            if inside && badness(&core, t, max_edge, cos_min, hfloor, split) != Bad::Good {
+            if !inside || good[t] == core.tris[t] {
+                continue;
+            }
+            if badness(&core, t, max_edge, cos_min, hfloor, split) != Bad::Good {
                 bad.push(t as u32);
+            } else {
+                good[t] = core.tris[t];
             }
         }
         let mut progress = false;
@@ -220,7 +232,7 @@ pub fn triangulate_loops_refined_by(
             if cc[0].is_finite() && cc[1].is_finite() {
                 core.last = t;
                 if let Ok(loc) = core.locate(cc) {
-                    if admissible(&core, &ins, loc).is_some() && !near_boundary(&segs, cc, gap) {
+                    if admissible(&core, &ins, loc).is_some() && !grid.near(&segs, cc, gap) {
                         chosen = Some((cc, loc));
                     }
                 }
@@ -241,7 +253,7 @@ pub fn triangulate_loops_refined_by(
                 if let Some((_, g)) = best {
                     core.last = t;
                     if let Ok(loc) = core.locate(g) {
-                        if admissible(&core, &ins, loc).is_some() && !near_boundary(&segs, g, gap) {
+                        if admissible(&core, &ins, loc).is_some() && !grid.near(&segs, g, gap) {
                             chosen = Some((g, loc));
                         }
                     }
@@ -307,6 +319,128 @@ fn admissible(core: &Core, ins: &[bool], loc: Loc) -> Option<bool> {
         Loc::OnVertex(_) => None,
         Loc::Inside(t) => ins[t as usize].then_some(true),
         Loc::OnEdge(t, k) => (ins[t as usize] && core.flags[t as usize][k] == 0).then_some(true),
+    }
+}
+
+/// A uniform grid over the boundary segments (cell ≈ the mean segment length), so the
+/// "too close to the boundary" test of a candidate costs O(1) cells instead of a scan.
+struct SegGrid {
+    lo: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl SegGrid {
+    fn new(segs: &[([f64; 2], [f64; 2])]) -> SegGrid {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut total = 0.0;
+        for (a, b) in segs {
+            for p in [a, b] {
+                lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+                hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+            }
+            total += dist(*a, *b);
+        }
+        let empty = SegGrid {
+            lo: [0.0; 2],
+            cell: 0.0,
+            nx: 0,
+            ny: 0,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        if segs.is_empty() || !(hi[0] >= lo[0] && hi[1] >= lo[1]) {
+            return empty;
+        }
+        let mean = total / segs.len() as f64;
+        let span = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        // at most ~4 segments' worth of cells per side, and at most 2048 cells per side
+        let cell = mean.max(span / 2048.0);
+        if !(cell.is_finite() && cell > 0.0) {
+            return empty;
+        }
+        let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
+        let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
+        let idx = |x: f64, n: usize, o: f64| (((x - o) / cell) as usize).min(n - 1);
+        let mut count = vec![0u32; nx * ny + 1];
+        let cells_of = |a: [f64; 2], b: [f64; 2]| {
+            let (x0, x1) = (
+                idx(a[0].min(b[0]), nx, lo[0]),
+                idx(a[0].max(b[0]), nx, lo[0]),
+            );
+            let (y0, y1) = (
+                idx(a[1].min(b[1]), ny, lo[1]),
+                idx(a[1].max(b[1]), ny, lo[1]),
+            );
+            (x0, x1, y0, y1)
+        };
+        for (a, b) in segs {
+            let (x0, x1, y0, y1) = cells_of(*a, *b);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    count[y * nx + x] += 1;
+                }
+            }
+        }
+        let mut start = vec![0u32; nx * ny + 1];
+        for i in 0..nx * ny {
+            start[i + 1] = start[i] + count[i];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; start[nx * ny] as usize];
+        for (i, (a, b)) in segs.iter().enumerate() {
+            let (x0, x1, y0, y1) = cells_of(*a, *b);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = y * nx + x;
+                    items[fill[c] as usize] = i as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        SegGrid {
+            lo,
+            cell,
+            nx,
+            ny,
+            start,
+            items,
+        }
+    }
+
+    /// Is `p` closer than `gap` to a segment?
+    fn near(&self, segs: &[([f64; 2], [f64; 2])], p: [f64; 2], gap: f64) -> bool {
+        if self.nx == 0 {
+            return near_boundary(segs, p, gap);
+        }
+        let r = (gap / self.cell).ceil();
+        if r > 64.0 {
+            return near_boundary(segs, p, gap);
+        }
+        let cx = ((p[0] - self.lo[0]) / self.cell).floor();
+        let cy = ((p[1] - self.lo[1]) / self.cell).floor();
+        let (x0, x1) = ((cx - r).max(0.0), (cx + r).min(self.nx as f64 - 1.0));
+        let (y0, y1) = ((cy - r).max(0.0), (cy + r).min(self.ny as f64 - 1.0));
+        if x0 > x1 || y0 > y1 {
+            return false;
+        }
+        for y in y0 as usize..=y1 as usize {
+            for x in x0 as usize..=x1 as usize {
+                let c = y * self.nx + x;
+                let items = &self.items[self.start[c] as usize..self.start[c + 1] as usize];
+                if items
+                    .iter()
+                    .any(|&i| near_boundary(&segs[i as usize..i as usize + 1], p, gap))
+                {
+                    return true;
+                }
+            }
+        }
+        false
     }
 }
 

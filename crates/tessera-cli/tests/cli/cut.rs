@@ -205,3 +205,73 @@ fn bad_cutting_specs_are_usage_errors_named() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("no cutting set"));
 }
+
+#[test]
+fn curved_spellings() {
+    for (name, args, pieces) in [
+        (
+            "cyl",
+            vec!["demo:vase?segments=64", "--cylinder", "z:r=20,30"],
+            None,
+        ),
+        (
+            "sph",
+            vec!["demo:sphere?segments=48", "--sphere", "0,0,25:r=10"],
+            Some(2),
+        ),
+        (
+            "shells",
+            vec![
+                "demo:vase?segments=64",
+                "--shells",
+                "cylinder:z:2",
+                "--slabs",
+                "z:3",
+            ],
+            None,
+        ),
+        (
+            "sphshells",
+            vec!["demo:sphere?segments=48", "--shells", "sphere:2"],
+            Some(3),
+        ),
+        (
+            "wave",
+            vec![
+                "demo:totem?segments=48",
+                "--wave",
+                "z:amplitude=2,wavelength=15",
+                "--chord-tolerance",
+                "0.1",
+            ],
+            Some(2),
+        ),
+    ] {
+        let (dir, s) = cut_ok(name, &args);
+        check_summary(&dir, &s, pieces);
+        assert!(!s["caps"].as_array().unwrap().is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn curved_errors_are_named() {
+    for (args, needle) in [
+        (vec!["--cylinder", "z:r=-3"], "radius"),
+        (vec!["--sphere", "r=500"], "miss"),
+        (vec!["--wave", "z:amplitude=2"], "wavelength"),
+        (vec!["--shells", "cone:3"], "cylinder:AXIS:N"),
+        (vec!["--sphere", "r=5", "--chord-tolerance", "0"], "chord"),
+    ] {
+        let dir = tempdir("curved-err").join("out");
+        let out = dir.display().to_string();
+        let mut all = vec!["cut", "demo:sphere?segments=24"];
+        all.extend_from_slice(&args);
+        all.extend_from_slice(&["-o", &out, "--quiet"]);
+        let o = tessera(&all);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let e = stderr(&o);
+        assert!(e.contains(needle), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(!dir.join("summary.json").exists());
+    }
+}
