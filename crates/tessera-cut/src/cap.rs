@@ -224,7 +224,7 @@ pub const REFINE_FAILED: &str = "the curved cap could not be refined to the chor
 
 /// The points of `pts` at least `gap` (3D) from every segment (a hash grid of cell `gap`).
 fn away_from(pts: &[[f64; 3]], segs: &[([f64; 3], [f64; 3])], gap: f64) -> Vec<[f64; 3]> {
-    if !(gap > 0.0) {
+    if gap.is_nan() || gap <= 0.0 {
         return pts.to_vec();
     }
     let cell = |x: f64| (x / gap).floor() as i64;
