@@ -15,3 +15,14 @@ for mesh in "$dir"/*.stl; do
     "$py" "$peers/cut_trimesh.py" "$mesh" --planes "$k" | grep '^{'
   done
 done
+# Curved cuts (issue 6): 3 concentric cylinders at matching chord tolerances (relative to the
+# unit-radius generated meshes: 1e-3 is 0.05 mm on a 50 mm model, 1e-4 is 0.005 mm).
+for mesh in "$dir"/sphere-1m.stl; do
+  [ -f "$mesh" ] || continue
+  for chord in 1e-3 1e-4; do
+    for i in 1 2 3; do
+      "$bin" "$mesh" --cylinders 3 --chord "$chord"
+      "$py" "$peers/cut_manifold_cylinder.py" "$mesh" --cylinders 3 --chord "$chord" | grep '^{'
+    done
+  done
+done

@@ -1,7 +1,8 @@
 //! # tessera-cut
 //!
-//! Cuts a closed mesh with planes into closed pieces whose cut faces (caps) are constrained
-//! Delaunay triangulations of the cross-section loops — the *segment* step of Tessera's
+//! Cuts a closed mesh with planes and curved surfaces (cylinders, spheres, sine waves) into
+//! closed pieces whose cut faces (caps) are constrained Delaunay triangulations of the
+//! cross-section loops — the *segment* step of Tessera's
 //! pipeline (**load → repair → segment → paint → arrange → export**).
 //!
 //! ## Catalogue
@@ -10,9 +11,14 @@
 //!   ([`CutSet::parse`]) and resolution against a mesh ([`CutSet::resolve`]).
 //! - [`surface`]: the [`Surface`] / [`Family`] plug-in interface (exact side, crossing point,
 //!   2D chart for caps, side of in-surface faces) and its planar implementation
-//!   ([`Plane`], [`PlaneFamily`]). Curved surfaces (cylinders, spheres, waves) plug in here.
-//! - [`predicates`]: the exact sign of `n·p − d` and 2D orientation; the only place a sign
-//!   decides topology (no epsilon anywhere else).
+//!   ([`Plane`], [`PlaneFamily`]).
+//! - [`curved`]: cylinders, spheres and waves with their charts (log-polar, stereographic,
+//!   base plane), lattices and concentric / parallel families ([`curved::CurvedFamily`]).
+//! - [`subdivide`]: refinement of the model near a curved surface to the chord tolerance.
+//! - [`inside`]: exact ray-parity point-in-solid test (whole-sphere caps, cavities).
+//! - [`predicates`]: the exact sign of `n·p − d`, of the sphere and cylinder side functions,
+//!   2D and 3D orientation; the only place a sign decides topology (no epsilon anywhere else;
+//!   waves evaluate their side once per vertex in f64, see [`curved`]).
 //! - [`engine`]: the one-pass cut of a mesh by a whole family.
 //! - [`cap`]: loops from boundary half-edges, triangulated by
 //!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
@@ -30,6 +36,12 @@
 //!   its material is on (opposite to its normal). So a cube cut exactly at its top face is not
 //!   cut (the set *misses*), and a stepped part cut at the step keeps the step face and caps
 //!   only the real cross-section.
+//! - Curved surfaces: the negative side is inside a cylinder or sphere, below a wave (along
+//!   its axis); concentric families number their cells from the innermost. A triangle with all
+//!   three corners on a cylinder or sphere lies inside it (convex), so it goes to the inside.
+//!   Curved cuts follow [`CutOptions::chord_tolerance`]: every cap vertex lies on the surface,
+//!   every cap triangle (centroid and edge midpoints) within the tolerance; the model is
+//!   bisected near the surface so the cut boundary is within it too.
 //! - Several sets combine: a later set cuts every cell of the earlier ones.
 //! - Radial sets: the plane at the start angle splits space into two half-spaces; each half is
 //!   then cut by the planes of the wedge boundaries inside it, one at a time. This requires an
@@ -53,7 +65,8 @@
 //!   triangles) are closed with zero-area triangles; pieces made only of zero-area triangles
 //!   are dropped with a warning.
 //! - Pieces are connected through shared vertices: two solids touching at a single vertex
-//!   stay one piece (with a pinched vertex).
+//!   stay one piece (with a pinched vertex). A component with negative volume (a cavity, e.g.
+//!   left by a sphere inside the model) belongs to the smallest piece around it.
 //!
 //! ## Complexity
 //! O(n) for n triangles per family (parallel classification and assembly), plus
@@ -399,6 +412,10 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
         if np == 0 {
             continue;
         }
+        let curved_set = matches!(
+            sets[set],
+            CutSet::Cylinder { .. } | CutSet::Sphere { .. } | CutSet::Wave(_)
+        );
         let mut hit = vec![false; np as usize];
         for c in caps.iter().filter(|c| c.set == set) {
             if let Some(h) = hit.get_mut(c.plane as usize) {
@@ -418,8 +435,9 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             .collect();
         if !missing.is_empty() {
             let message = format!(
-                "plane(s) {} of {np} meet no cross-section (outside the model, tangent to it, \
+                "{} {} of {np} meet no cross-section (outside the model, tangent to it, \
                  or lying on a flat face)",
+                if curved_set { "surface(s)" } else { "plane(s)" },
                 missing.join(", ")
             );
             if !opts.allow_miss {
