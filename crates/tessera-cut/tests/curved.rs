@@ -454,3 +454,55 @@ fn sphere_poking_out_of_a_face_through_lattice_points() {
         "{inner} vs {exact}"
     );
 }
+
+/// Smallest angle (degrees) of the cap triangles with no corner on a cross-section loop (the
+/// loops' spacing comes from the model and can force small angles next to them).
+fn min_interior_cap_angle(r: &CutResult) -> (f64, usize) {
+    let on_loop: std::collections::HashSet<[u64; 3]> = r
+        .caps
+        .iter()
+        .flat_map(|c| c.loops.iter().flatten())
+        .map(|p| [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()])
+        .collect();
+    let key = |p: [f64; 3]| [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
+    let mut worst = 180.0f64;
+    let mut n = 0;
+    for p in &r.pieces {
+        for (f, o) in p.origins.iter().enumerate() {
+            if !o.is_cap() {
+                continue;
+            }
+            let c = p.mesh.corners(f);
+            if c.iter().any(|q| on_loop.contains(&key(*q))) {
+                continue;
+            }
+            n += 1;
+            for k in 0..3 {
+                let (a, b, d) = (c[k], c[(k + 1) % 3], c[(k + 2) % 3]);
+                let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let v = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+                let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+                let nu = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+                let nv = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                worst = worst.min((dot / (nu * nv)).clamp(-1.0, 1.0).acos().to_degrees());
+            }
+        }
+    }
+    (worst, n)
+}
+
+#[test]
+fn no_sliver_cap_triangles_away_from_the_loops() {
+    let m = demo::sphere(25.0, 96);
+    for list in [
+        vec![("sphere", "0,0,25:r=15")],
+        vec![("sphere", "0,0,45:r=15")],
+        vec![("cylinder", "z:r=12")],
+    ] {
+        let res = run(&m, &list);
+        let (a, n) = min_interior_cap_angle(&res);
+        eprintln!("{list:?}: {n} interior cap triangles, smallest angle {a:.1}°");
+        assert!(n > 100, "{list:?}: only {n} interior cap triangles");
+        assert!(a >= 18.0, "{list:?}: smallest interior cap angle {a}°");
+    }
+}
