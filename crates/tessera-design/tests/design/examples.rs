@@ -18,7 +18,7 @@ fn all_examples_parse_validate_and_round_trip() {
         }
         let r = Recipe::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         r.validate().unwrap();
-        // The planar examples are cuttable by this build's cutter.
+        // Every example's cutting sets parse (planar and curved).
         r.cut_sets()
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(r.output_path().starts_with(examples_dir()));
@@ -31,9 +31,16 @@ fn all_examples_parse_validate_and_round_trip() {
     names.sort();
     assert_eq!(
         names,
-        ["grid-small-printer.toml", "totem.toml", "vase.toml"]
+        [
+            "grid-small-printer.toml",
+            "sphere-bands.toml",
+            "totem-wave.toml",
+            "totem.toml",
+            "vase-rings.toml",
+            "vase.toml"
+        ]
     );
-    assert_eq!(n, 3);
+    assert_eq!(n, 6);
 }
 
 #[test]
