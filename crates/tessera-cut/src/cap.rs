@@ -132,6 +132,21 @@ pub fn triangulate_cap(
     loops: &[Vec<u32>],
     pos: impl Fn(u32) -> [f64; 3],
 ) -> Result<Vec<[u32; 3]>, String> {
+    triangulate_cap_folds(surface, loops, pos, |_| false)
+}
+
+/// [`triangulate_cap`], also closing folds: where a loop runs `a → b → c` with the three
+/// points exactly collinear and turning back at a vertex `b` for which `foldable(b)` holds
+/// (the engine passes: a cut vertex of exactly one crossed edge, so the two loop edges at `b`
+/// come from the two faces of that edge — a folded sliver of the input), `b` is cut off the
+/// loop with the zero-area triangle `(a, c, b)` (see [`fold_cap`]). Turns at other vertices
+/// (two parts of the solid touching on the plane) are refused as before.
+pub fn triangulate_cap_folds(
+    surface: &dyn Surface,
+    loops: &[Vec<u32>],
+    pos: impl Fn(u32) -> [f64; 3],
+    foldable: impl Fn(u32) -> bool,
+) -> Result<Vec<[u32; 3]>, String> {
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut ids: Vec<u32> = Vec::new();
     let mut pts: Vec<[f64; 2]> = Vec::new();
@@ -160,6 +175,19 @@ pub fn triangulate_cap(
                 }
             }
             return Ok(out);
+        }
+        // A loop vertex lies exactly on a loop edge: close the folds, if that is what it is.
+        Err(e @ tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }) => {
+            let flip = !surface.chart_ccw_is_positive();
+            match fold_cap(&pts, &llocal, flip, |b| foldable(ids[b as usize])) {
+                Some(t) => {
+                    return Ok(t
+                        .into_iter()
+                        .map(|t| [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]])
+                        .collect())
+                }
+                None => Err(e),
+            }
         }
         other => other,
     };
@@ -205,6 +233,78 @@ pub fn triangulate_cap(
         .collect())
 }
 
+/// The cap of loops in which a vertex lies exactly on a loop edge, in cap orientation (local
+/// indices); `None` when the loops cannot be triangulated even after closing folds.
+///
+/// Where a loop runs `a → b → c` with `a, b, c` exactly collinear (exact orientation) and
+/// turning back at a `foldable` vertex `b` (a folded sliver of the input crossed by the
+/// plane: the cross-section doubles back on itself), `b` is cut off: the loop runs `a → c`
+/// and the zero-area triangle `(a, c, b)` carries the reversed edges `b → a`, `c → b` the cap
+/// owes the surface and `a → c` matching the new loop edge. Repeated until no loop turns back,
+/// then the loops are triangulated as usual. The cap's boundary is unchanged, so the pieces
+/// stay closed (a new edge that would be used more than twice is caught by the engine).
+fn fold_cap(
+    pts: &[[f64; 2]],
+    loops: &[Vec<u32>],
+    flip: bool,
+    foldable: impl Fn(u32) -> bool,
+) -> Option<Vec<[u32; 3]>> {
+    use crate::predicates::{orient2d, Sign};
+    // True when the collinear walk a → b → c turns back at b (b is not strictly between).
+    let turns = |a: u32, b: u32, c: u32| -> bool {
+        let (pa, pb, pc) = (pts[a as usize], pts[b as usize], pts[c as usize]);
+        if pa == pb || pb == pc || !foldable(b) || orient2d(pa, pb, pc) != Sign::Zero {
+            return false;
+        }
+        // Collinear and b ≠ a: compare along a coordinate in which they differ (exact).
+        let k = if pa[0] != pb[0] { 0 } else { 1 };
+        (pb[k] > pa[k]) != (pc[k] > pb[k])
+    };
+    let mut fans: Vec<[u32; 3]> = Vec::new();
+    let mut unfolded: Vec<Vec<u32>> = Vec::with_capacity(loops.len());
+    for l in loops {
+        let mut l = l.clone();
+        let mut changed = true;
+        while changed && l.len() >= 3 {
+            changed = false;
+            let mut i = 0;
+            while i < l.len() && l.len() >= 3 {
+                let n = l.len();
+                let (a, b, c) = (l[(i + n - 1) % n], l[i], l[(i + 1) % n]);
+                if a == c {
+                    // an antenna a → b → a: both edges go
+                    let hi = i.max((i + 1) % n);
+                    let lo = i.min((i + 1) % n);
+                    l.remove(hi);
+                    l.remove(lo);
+                    changed = true;
+                } else if turns(a, b, c) {
+                    fans.push([a, c, b]);
+                    l.remove(i);
+                    changed = true;
+                } else {
+                    i += 1;
+                }
+            }
+        }
+        if l.len() >= 3 {
+            unfolded.push(l);
+        }
+    }
+    if unfolded.is_empty() {
+        return Some(fans);
+    }
+    if fans.is_empty() {
+        return None;
+    }
+    let tris = tessera_triangulate::triangulate_loops(pts, &unfolded).ok()?;
+    fans.extend(
+        tris.into_iter()
+            .map(|t| if flip { [t[0], t[2], t[1]] } else { t }),
+    );
+    Some(fans)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -247,6 +347,51 @@ mod tests {
         let l = chain_loops(&e);
         assert!(l.closed.is_empty());
         assert_eq!(l.open, vec![vec![0, 1, 2, 3]]);
+    }
+
+    #[test]
+    fn folded_loop_is_closed_by_zero_area_triangles() {
+        // A 4 × 4 square whose bottom side doubles back on itself (a folded input sliver):
+        // 4,0 → 2,0 → 2.5,0 → 1,0 (clockwise seen from +z, as the negative side's loops run).
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [4.0, 4.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [2.5, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ];
+        let lp = vec![vec![0, 1, 2, 3, 4, 5, 6]];
+        let pl = Plane::through([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
+        let err = triangulate_cap(&pl, &lp, |v| pts[v as usize]).unwrap_err();
+        assert!(err.contains("lies on the loop edge"), "{err}");
+        // Only the turning points may be folded away.
+        let t = triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 4 || v == 5).unwrap();
+        // Loop edges plus cap edges: every edge twice, in opposite directions.
+        let mut count: FxHashMap<(u32, u32), i32> = FxHashMap::default();
+        let l = &lp[0];
+        let loop_edges = (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()]));
+        let cap_edges = t
+            .iter()
+            .flat_map(|t| (0..3).map(move |e| (t[e], t[(e + 1) % 3])));
+        for (u, v) in loop_edges.chain(cap_edges) {
+            *count.entry((u, v)).or_insert(0) += 1;
+        }
+        for (&(u, v), &c) in &count {
+            assert_eq!(c, 1, "edge {u}-{v} used {c} times in one direction");
+            assert_eq!(count.get(&(v, u)), Some(&1), "edge {u}-{v} unpaired");
+        }
+        let area: f64 = t
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+            })
+            .sum();
+        assert_eq!(area, 16.0);
+        // A turn at a vertex that is not foldable is still refused.
+        assert!(triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 6).is_err());
     }
 
     #[test]

@@ -25,7 +25,7 @@
 /// counts as landing on an edge endpoint (see the promotion step).
 pub const SNAP: f64 = 1e-12;
 
-use crate::cap::{chain_loops, triangulate_cap};
+use crate::cap::{chain_loops, triangulate_cap_folds};
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
 use crate::{CapInfo, CutError};
@@ -306,6 +306,8 @@ pub(crate) fn cut_family(
         .collect::<Vec<_>>()
         .into_iter()
         .collect();
+    // Cut vertices that more than one crossed edge rounded onto (never a fold's tip).
+    let mut merged: rustc_hash::FxHashSet<u32> = rustc_hash::FxHashSet::default();
     let mut pts: Vec<Pt> = Vec::with_capacity(16);
     let mut poly: Vec<Pt> = Vec::with_capacity(16);
     if nv as u64 + 1 >= u32::MAX as u64 {
@@ -342,7 +344,10 @@ pub(crate) fn cut_family(
                         let ch = surf.chart(x);
                         let pk = (k, [ch[0].to_bits(), ch[1].to_bits()]);
                         let id = match at_pos.get(&pk) {
-                            Some(&id) => id,
+                            Some(&id) => {
+                                merged.insert(id);
+                                id
+                            }
                             None => {
                                 let id = nv + new_pos.len();
                                 if id as u64 >= u32::MAX as u64 {
@@ -476,7 +481,9 @@ pub(crate) fn cut_family(
                 return Ok((Vec::new(), None, open));
             }
             let surf = fam.surface(k);
-            let tris = match triangulate_cap(surf, &loops.closed, at) {
+            // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
+            let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
+            let tris = match triangulate_cap_folds(surf, &loops.closed, at, foldable) {
                 Ok(t) => t,
                 Err(message) => {
                     return Err(CutError::Cap {

@@ -52,6 +52,13 @@
 //!   give [`CutError::Cap`] naming the place. Zero-area cross-sections (from zero-area input
 //!   triangles) are closed with zero-area triangles; pieces made only of zero-area triangles
 //!   are dropped with a warning.
+//! - Folds: a folded input sliver (an inverted, nearly collinear triangle, e.g. from float32
+//!   rounding of a flat face, as on 3DBenchy's bottom) crossed by a plane makes the
+//!   cross-section double back on itself, `a → b → c` exactly collinear and turning at `b`.
+//!   When `b` is the cut vertex of exactly one crossed edge, the fold is closed with the
+//!   zero-area cap triangle `(a, c, b)` ([`cap::triangulate_cap_folds`]); a vertex on a loop
+//!   edge anywhere else (self-contact) is still refused. A fold on a tilted face does not
+//!   round to exactly collinear points and can still give crossing loops (refused).
 //! - Pieces are connected through shared vertices: two solids touching at a single vertex
 //!   stay one piece (with a pinched vertex).
 //!

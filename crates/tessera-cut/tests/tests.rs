@@ -9,4 +9,5 @@ mod analytic;
 mod corpus;
 mod oracle;
 mod provenance;
+mod regressions;
 mod sets;

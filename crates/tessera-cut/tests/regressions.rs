@@ -1,0 +1,47 @@
+//! Regressions from real models: folded input slivers crossed by a plane (3DBenchy).
+
+use crate::util::check_cut;
+use tessera_cut::{cut, CutOptions, CutSet};
+use tessera_mesh::Mesh;
+
+const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
+
+/// A corpus mesh after default repair (the corpus is part of the test setup: CI checks
+/// `shared/` out beside the repository).
+fn corpus_mesh(name: &str) -> Mesh {
+    let path = std::path::Path::new(CORPUS).join(name);
+    let l = tessera_io::read_path(&path)
+        .unwrap_or_else(|e| panic!("corpus file {}: {e}", path.display()));
+    let mut m = l.mesh;
+    tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+    m.compact();
+    m
+}
+
+fn sets(list: &[(&str, &str)]) -> Vec<CutSet> {
+    list.iter()
+        .map(|(k, t)| CutSet::parse(k, t).unwrap())
+        .collect()
+}
+
+/// 3DBenchy's flat bottom (z = 0) holds a folded sliver (an inverted, nearly collinear
+/// triangle from float32 rounding) exactly where its symmetry plane y = 0 (the radial axis'
+/// start plane) crosses it: the cross-section doubles back along z = 0, so a loop vertex lies
+/// on a loop edge. The fold is closed with zero-area cap triangles instead of refusing.
+#[test]
+fn benchy_fold_on_the_symmetry_plane() {
+    let m = corpus_mesh("3DBenchy.stl");
+    assert!(tessera_mesh::topology::check_closed(&m).is_ok());
+    let r = cut(
+        &m,
+        &sets(&[("slabs", "z:6"), ("radial", "z:4")]),
+        &CutOptions::default(),
+    )
+    .unwrap();
+    check_cut(&m, &r);
+    assert!(r.pieces.len() >= 24, "{} pieces", r.pieces.len());
+    // the plane through the fold alone
+    let r = cut(&m, &sets(&[("plane", "y=0")]), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+}
