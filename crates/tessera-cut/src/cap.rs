@@ -139,7 +139,7 @@ pub fn triangulate_cap(
 /// points exactly collinear and turning back at a vertex `b` for which `foldable(b)` holds
 /// (the engine passes: a cut vertex of exactly one crossed edge, so the two loop edges at `b`
 /// come from the two faces of that edge — a folded sliver of the input), `b` is cut off the
-/// loop with the zero-area triangle `(a, c, b)` (see [`fold_cap`]). Turns at other vertices
+/// loop with the zero-area triangle `(a, c, b)`. Turns at other vertices
 /// (two parts of the solid touching on the plane) are refused as before.
 pub fn triangulate_cap_folds(
     surface: &dyn Surface,

@@ -32,8 +32,18 @@
 //!   only the real cross-section.
 //! - Several sets combine: a later set cuts every cell of the earlier ones.
 //! - Radial sets: the plane at the start angle splits space into two half-spaces; each half is
-//!   then cut by the planes of the wedge boundaries inside it, one at a time. This requires an
-//!   even wedge count (odd counts are reported as unsupported).
+//!   then cut by the planes of the wedge boundaries inside it, one at a time. For an odd wedge
+//!   count no plane through the axis is made of wedge boundaries only: the start plane also
+//!   halves the wedge opposite the start, whose two halves are joined again by removing that
+//!   plane's cap faces between them and welding the bit-identical vertices. Near the axis the
+//!   halves' caps were split by different wedge planes, at crossing points that differ by
+//!   rounding; the slits this leaves are closed by identifying their two sides vertex for
+//!   vertex (so no near-duplicate vertices reach an `f32` file), or, where the sides do not
+//!   match, with a seam of rounding-area triangles (cap faces of the start plane). A joined
+//!   wedge that is not closed is refused. The start plane's [`CapInfo`] then describes only
+//!   what is left of its cap (the half at the start angle). For any count, wedge `k` lies
+//!   between the angles `θ0 + 360°·k/n` and `θ0 + 360°·(k + 1)/n`, counter-clockwise seen
+//!   from the axis' tip.
 //! - Pieces are the connected components (through shared vertices) of each final cell, with
 //!   caps. They are ordered by cell (lexicographic over sets), then by bounding-box minimum
 //!   (x, then y, then z), then bounding-box maximum.
@@ -84,6 +94,7 @@ pub mod cap;
 pub mod check;
 pub mod engine;
 mod error;
+mod merge;
 pub mod origin;
 pub mod predicates;
 pub mod spec;
@@ -394,10 +405,11 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
                 *h = true;
             }
         }
-        // A radial set's start plane also carries the wedge boundary opposite to it.
+        // A radial set's start plane also carries the wedge boundary opposite to it (even
+        // counts; for odd counts that half of the plane is no boundary).
         if let CutSet::Radial { count, .. } = sets[set] {
             let h0 = hit[0];
-            if let Some(h) = hit.get_mut(count as usize / 2) {
+            if let (0, Some(h)) = (count % 2, hit.get_mut(count as usize / 2)) {
                 *h = *h || h0;
             }
         }
@@ -528,9 +540,10 @@ fn cut_step(
                 w.cells.push(k);
                 out.push(w);
             };
-            // half A: angles (θ0, θ0 + 180°): wedges 0 .. n/2 − 1
-            // half B: angles (θ0 + 180°, θ0 + 360°): wedges n/2 .. n − 1
-            for (half, first, last) in [(a, 1, n / 2), (b, n / 2 + 1, n)] {
+            // half A: angles (θ0, θ0 + 180°): wedges 0 .. ⌈n/2⌉ − 1
+            // half B: angles (θ0 + 180°, θ0 + 360°): wedges ⌊n/2⌋ .. n − 1
+            // (for odd n, wedge ⌊n/2⌋ straddles θ0 + 180° and comes out of both halves)
+            for (half, first, last) in [(a, 1, n.div_ceil(2)), (b, n / 2 + 1, n)] {
                 let mut rem = half;
                 for j in first..last {
                     let Some(r) = rem.take() else { break };
@@ -544,9 +557,93 @@ fn cut_step(
                     wedge(r, last - 1, &mut out);
                 }
             }
+            if n % 2 == 1 {
+                join_odd_wedge(&mut out, &mut caps, step, allow_open)?;
+            }
             Ok((out, caps, warns))
         }
     }
+}
+
+/// Odd radial counts: joins the two halves of the wedge opposite the start angle (the last
+/// wedge of half A and the first of half B, see [`cut_step`]) across the start plane's cap,
+/// and reduces that cap's [`CapInfo`] to what is left of it (the half-plane at the start
+/// angle). With `allow_open` unset, a joined wedge that is not closed is refused.
+fn join_odd_wedge(
+    out: &mut Vec<Work>,
+    caps: &mut Vec<CapInfo>,
+    step: &Step<'_>,
+    allow_open: bool,
+) -> Result<(), CutError> {
+    let ResolvedFamily::Radial(fan) = step.family else {
+        return Ok(());
+    };
+    let m = fan.count / 2;
+    let plane = step.plane_base;
+    let code = |side| {
+        OriginCode::pack(FaceOrigin::Cap {
+            set: step.set as u16,
+            plane,
+            side,
+        })
+    };
+    let halves: Vec<usize> = (0..out.len())
+        .filter(|&i| out[i].cells.last() == Some(&m))
+        .collect();
+    if let [i, j] = halves[..] {
+        let b = out.remove(j);
+        let a = out.remove(i);
+        let (pos, neg) = (code(Side::Positive), code(Side::Negative));
+        // the seam along the axis counts as the positive side's (it has rounding area)
+        let w = merge::join_across_cap(a, b, pos, neg, fan.axis, pos);
+        if !allow_open {
+            if let Err(e) = tessera_mesh::topology::check_closed(&w.mesh) {
+                return Err(CutError::Cap {
+                    set: step.set,
+                    plane,
+                    message: format!(
+                        "the two halves of wedge {m} (an odd wedge count) do not join into a \
+                         closed piece ({e}); use an even count or another start angle"
+                    ),
+                });
+            }
+        }
+        out.insert(i, w);
+    }
+    // What is left of the start plane's cap, seen from its negative side.
+    let neg = code(Side::Negative);
+    let mut area = 0.0;
+    let mut triangles = 0;
+    let mut loops = Vec::new();
+    for w in out.iter() {
+        let mut edges = Vec::new();
+        for (f, o) in w.origins.iter().enumerate() {
+            if *o == neg {
+                let t = w.mesh.triangles[f];
+                area += w.mesh.triangle_area(f);
+                triangles += 1;
+                // the surface runs against the cap: its boundary reversed
+                edges.extend([(t[1], t[0]), (t[2], t[1]), (t[0], t[2])]);
+            }
+        }
+        for l in cap::chain_loops(&edges).closed {
+            loops.push(l.iter().map(|&v| w.mesh.positions[v as usize]).collect());
+        }
+    }
+    if let Some(k) = caps
+        .iter()
+        .position(|c| c.set == step.set && c.plane == plane)
+    {
+        if triangles == 0 {
+            caps.remove(k);
+        } else {
+            let c = &mut caps[k];
+            c.area = area;
+            c.triangles = triangles;
+            c.loops = loops;
+        }
+    }
+    Ok(())
 }
 
 /// Splits cells into connected pieces, combines cell indices per set, orders the pieces and

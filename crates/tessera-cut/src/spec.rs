@@ -60,7 +60,7 @@ pub enum CutSet {
         point: Option<[f64; 3]>,
         /// Axis direction.
         axis: [f64; 3],
-        /// Number of wedges (even, ≥ 2).
+        /// Number of wedges (≥ 2).
         count: u32,
         /// Angle of the first cut in degrees, measured from the axis' reference direction
         /// (`x` for a `z` axis, `y` for `x`, `z` for `y`; otherwise a fixed perpendicular).
@@ -407,11 +407,6 @@ impl CutSet {
                 let a = unit(*axis).ok_or_else(|| bad("the axis must be non-zero".into()))?;
                 if *count < 2 {
                     return Err(bad("a radial set needs at least 2 wedges".into()));
-                }
-                if count % 2 == 1 {
-                    return Err(CutError::Unsupported(format!(
-                        "radial set {set}: an odd wedge count ({count}); use an even count"
-                    )));
                 }
                 if *count as usize > MAX_PLANES || !start_deg.is_finite() {
                     return Err(bad("wedge count too large or start angle not finite".into()));

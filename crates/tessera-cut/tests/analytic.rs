@@ -96,11 +96,59 @@ fn radial_on_vase_and_odd_count() {
     .unwrap();
     check_cut(&m, &r);
     assert_eq!(r.pieces.len(), 4);
-    let e = cut(
+    let r = cut(
         &m,
         &[CutSet::parse("radial", "z:3").unwrap()],
         &CutOptions::default(),
     )
-    .unwrap_err();
-    assert!(matches!(e, tessera_cut::CutError::Unsupported(_)), "{e}");
+    .unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 3);
+}
+
+/// Odd wedge counts: the wedge opposite the start angle is cut out of both halves of the
+/// start plane and joined; every wedge is one closed piece of a 1/n share.
+#[test]
+fn odd_radial_wedges_of_a_sphere_and_a_torus() {
+    let sphere = demo::sphere(20.0, 96);
+    let torus = demo::torus(30.0, 10.0, 96);
+    for n in [3usize, 5, 7] {
+        for (name, m) in [("sphere", &sphere), ("torus", &torus)] {
+            let spec = format!("z:{n}");
+            let r = cut(
+                m,
+                &[CutSet::parse("radial", &spec).unwrap()],
+                &CutOptions::default(),
+            )
+            .unwrap();
+            check_cut(m, &r);
+            assert_eq!(r.pieces.len(), n, "{name} {spec}");
+            let v0 = m.volume() / n as f64;
+            // 96 / 3 is whole: the torus' wedges are rotated copies of each other
+            let tol = if name == "torus" && n == 3 {
+                1e-9
+            } else {
+                2e-3
+            };
+            for (k, p) in r.pieces.iter().enumerate() {
+                assert_eq!(p.cell, vec![k as u32], "{name} {spec}");
+                let v = p.mesh.volume();
+                assert!((v - v0).abs() <= tol * v0, "{name} {spec}: {v} vs {v0}");
+                // no near-duplicate vertices along the axis: an f32 file holds it closed
+                let (q, _) = p.mesh.quantized_f32();
+                let closed = tessera_mesh::topology::check_closed(&q);
+                assert!(closed.is_ok(), "{name} {spec} wedge {k} as f32: {closed:?}");
+            }
+            // with slabs first: every slab is cut into n wedges
+            let sets = [
+                CutSet::parse("slabs", "z:3").unwrap(),
+                CutSet::parse("radial", &spec).unwrap(),
+            ];
+            let r = cut(m, &sets, &CutOptions::default()).unwrap();
+            check_cut(m, &r);
+            if name == "sphere" {
+                assert_eq!(r.pieces.len(), 3 * n, "{name} slabs + {spec}");
+            }
+        }
+    }
 }

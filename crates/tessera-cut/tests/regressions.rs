@@ -1,4 +1,5 @@
-//! Regressions from real models: folded input slivers crossed by a plane (3DBenchy).
+//! Regressions from real models: folded input slivers crossed by a plane (3DBenchy), and
+//! odd radial wedge counts on a corpus model.
 
 use crate::util::check_cut;
 use tessera_cut::{cut, CutOptions, CutSet};
@@ -44,4 +45,24 @@ fn benchy_fold_on_the_symmetry_plane() {
     let r = cut(&m, &sets(&[("plane", "y=0")]), &CutOptions::default()).unwrap();
     check_cut(&m, &r);
     assert_eq!(r.pieces.len(), 2);
+}
+
+#[test]
+fn odd_radial_counts_on_a_corpus_model() {
+    let m = corpus_mesh("rear_case.stl");
+    for n in [3u32, 5, 7] {
+        let spec = format!("z:{n}");
+        let r = cut(&m, &sets(&[("radial", &spec)]), &CutOptions::default()).unwrap();
+        check_cut(&m, &r);
+        let mut cells: Vec<u32> = r.pieces.iter().map(|p| p.cell[0]).collect();
+        cells.dedup();
+        assert_eq!(cells, (0..n).collect::<Vec<_>>(), "{spec}");
+        let r = cut(
+            &m,
+            &sets(&[("slabs", "z:3"), ("radial", &spec)]),
+            &CutOptions::default(),
+        )
+        .unwrap();
+        check_cut(&m, &r);
+    }
 }

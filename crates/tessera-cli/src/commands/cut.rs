@@ -46,8 +46,8 @@ pub struct CutArgs {
         help_heading = "Cutting sets (repeatable, in order)"
     )]
     pub offsets: Vec<String>,
-    /// N wedges around an axis through the model's centre: `z:8`, start angle `z:8@15`,
-    /// through a point `10,0,0:z:6`.
+    /// N wedges (any N ≥ 2, odd too) around an axis through the model's centre: `z:8`,
+    /// start angle `z:8@15`, through a point `10,0,0:z:5`.
     #[arg(
         long,
         value_name = "AXIS:N[@DEG]",

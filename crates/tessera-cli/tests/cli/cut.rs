@@ -113,6 +113,18 @@ fn every_documented_spelling() {
             ],
             Some(12),
         ),
+        // An odd wedge count: the wedge opposite the start is joined across the start plane.
+        (
+            "sphere-slabs-radial-odd",
+            &[
+                "demo:sphere?segments=33",
+                "--slabs",
+                "z:3",
+                "--radial",
+                "z:5",
+            ],
+            Some(15),
+        ),
         (
             "combined",
             &[
