@@ -139,8 +139,11 @@ pub fn triangulate_cap(
 /// points exactly collinear and turning back at a vertex `b` for which `foldable(b)` holds
 /// (the engine passes: a cut vertex of exactly one crossed edge, so the two loop edges at `b`
 /// come from the two faces of that edge — a folded sliver of the input), `b` is cut off the
-/// loop with the zero-area triangle `(a, c, b)`. Turns at other vertices
-/// (two parts of the solid touching on the plane) are refused as before.
+/// loop with the zero-area triangle `(a, c, b)`; where the fold's points are not exactly
+/// collinear and loop edges `a → b`, `c → d` cross, the foldable one of `b`, `c` is cut off
+/// the same way (a triangle of the fold's own, tiny, size). Turns and crossings elsewhere
+/// (two parts of the solid touching on the plane, self-intersecting input) are refused as
+/// before.
 pub fn triangulate_cap_folds(
     surface: &dyn Surface,
     loops: &[Vec<u32>],
@@ -176,8 +179,12 @@ pub fn triangulate_cap_folds(
             }
             return Ok(out);
         }
-        // A loop vertex lies exactly on a loop edge: close the folds, if that is what it is.
-        Err(e @ tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }) => {
+        // A loop vertex lies exactly on a loop edge, or two loop edges cross: close the folds,
+        // if that is what it is.
+        Err(
+            e @ (tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }
+            | tessera_triangulate::TriangulateError::ConstraintsCross { .. }),
+        ) => {
             let flip = !surface.chart_ccw_is_positive();
             match fold_cap(&pts, &llocal, flip, |b| foldable(ids[b as usize])) {
                 Some(t) => {
@@ -233,16 +240,19 @@ pub fn triangulate_cap_folds(
         .collect())
 }
 
-/// The cap of loops in which a vertex lies exactly on a loop edge, in cap orientation (local
-/// indices); `None` when the loops cannot be triangulated even after closing folds.
+/// The cap of loops in which a vertex lies exactly on a loop edge or two loop edges cross, in
+/// cap orientation (local indices); `None` when the loops cannot be triangulated even after
+/// closing folds (or no fold was found).
 ///
 /// Where a loop runs `a → b → c` with `a, b, c` exactly collinear (exact orientation) and
 /// turning back at a `foldable` vertex `b` (a folded sliver of the input crossed by the
 /// plane: the cross-section doubles back on itself), `b` is cut off: the loop runs `a → c`
 /// and the zero-area triangle `(a, c, b)` carries the reversed edges `b → a`, `c → b` the cap
 /// owes the surface and `a → c` matching the new loop edge. Repeated until no loop turns back,
-/// then the loops are triangulated as usual. The cap's boundary is unchanged, so the pieces
-/// stay closed (a new edge that would be used more than twice is caught by the engine).
+/// then the loops are triangulated; each crossing the triangulator then reports between
+/// loop edges one edge apart is a fold that did not round to collinear points, closed by
+/// [`unfold_crossing`]. The cap's boundary is unchanged, so the pieces stay closed (a new
+/// edge that would be used more than twice is caught by the engine).
 fn fold_cap(
     pts: &[[f64; 2]],
     loops: &[Vec<u32>],
@@ -291,18 +301,73 @@ fn fold_cap(
             unfolded.push(l);
         }
     }
-    if unfolded.is_empty() {
-        return Some(fans);
+    // Folds on faces that are not axis-aligned round to points that are not exactly
+    // collinear: the walk back makes loop edges `a → b` and `c → d` cross, with `b → c` the
+    // fold's own edge. Cut the foldable one of `b`, `c` off as above and try again.
+    for _ in 0..MAX_FOLDS {
+        if unfolded.is_empty() {
+            return Some(fans);
+        }
+        match tessera_triangulate::triangulate_loops(pts, &unfolded) {
+            Ok(tris) if !fans.is_empty() => {
+                fans.extend(
+                    tris.into_iter()
+                        .map(|t| if flip { [t[0], t[2], t[1]] } else { t }),
+                );
+                return Some(fans);
+            }
+            Err(tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b }) => {
+                if !unfold_crossing(&mut unfolded, seg_a, seg_b, &foldable, &mut fans) {
+                    return None;
+                }
+            }
+            _ => return None,
+        }
     }
-    if fans.is_empty() {
-        return None;
+    None
+}
+
+/// At most this many crossing folds are closed in one cap (each costs a triangulation).
+const MAX_FOLDS: usize = 64;
+
+/// Where loop edges `seg_a` and `seg_b` cross and are one edge apart in the same loop
+/// (`a → b → c → d` with `a → b` crossing `c → d`), cuts `b` (or else `c`) off the loop with
+/// the triangle `(a, c, b)` (resp. `(b, d, c)`) if it is `foldable`. Returns false when the
+/// crossing is not such a fold.
+fn unfold_crossing(
+    loops: &mut Vec<Vec<u32>>,
+    seg_a: (u32, u32),
+    seg_b: (u32, u32),
+    foldable: &impl Fn(u32) -> bool,
+    fans: &mut Vec<[u32; 3]>,
+) -> bool {
+    let same = |e: (u32, u32), s: (u32, u32)| e == s || e == (s.1, s.0);
+    for l in loops.iter_mut() {
+        let n = l.len();
+        if n < 4 {
+            continue;
+        }
+        for i in 0..n {
+            let e0 = (l[i], l[(i + 1) % n]);
+            let e2 = (l[(i + 2) % n], l[(i + 3) % n]);
+            if !((same(e0, seg_a) && same(e2, seg_b)) || (same(e0, seg_b) && same(e2, seg_a))) {
+                continue;
+            }
+            let (a, b, c, d) = (l[i], l[(i + 1) % n], l[(i + 2) % n], l[(i + 3) % n]);
+            if foldable(b) {
+                fans.push([a, c, b]);
+                l.remove((i + 1) % n);
+            } else if foldable(c) {
+                fans.push([b, d, c]);
+                l.remove((i + 2) % n);
+            } else {
+                return false;
+            }
+            loops.retain(|l| l.len() >= 3);
+            return true;
+        }
     }
-    let tris = tessera_triangulate::triangulate_loops(pts, &unfolded).ok()?;
-    fans.extend(
-        tris.into_iter()
-            .map(|t| if flip { [t[0], t[2], t[1]] } else { t }),
-    );
-    Some(fans)
+    false
 }
 
 #[cfg(test)]
@@ -392,6 +457,58 @@ mod tests {
         assert_eq!(area, 16.0);
         // A turn at a vertex that is not foldable is still refused.
         assert!(triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 6).is_err());
+    }
+
+    #[test]
+    fn crossing_fold_is_cut_off() {
+        // The bottom side runs back a little at 1.9,0 and crosses itself (a fold on a face
+        // that is not axis-aligned rounds to points off the line).
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [4.0, 4.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [3.0, 0.0, 0.0],
+            [1.9, 0.0, 0.0],
+            [2.1, 0.001, 0.0],
+            [1.0, -0.01, 0.0],
+        ];
+        let lp = vec![(0..8).collect::<Vec<u32>>()];
+        let pl = Plane::through([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
+        let err = triangulate_cap(&pl, &lp, |v| pts[v as usize]).unwrap_err();
+        assert!(err.contains("cross"), "{err}");
+        let t = triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 5 || v == 6).unwrap();
+        let mut count: FxHashMap<(u32, u32), i32> = FxHashMap::default();
+        let l = &lp[0];
+        let loop_edges = (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()]));
+        let cap_edges = t
+            .iter()
+            .flat_map(|t| (0..3).map(move |e| (t[e], t[(e + 1) % 3])));
+        for (u, v) in loop_edges.chain(cap_edges) {
+            *count.entry((u, v)).or_insert(0) += 1;
+        }
+        for (&(u, v), &c) in &count {
+            assert_eq!(c, 1, "edge {u}-{v} used {c} times in one direction");
+            assert_eq!(count.get(&(v, u)), Some(&1), "edge {u}-{v} unpaired");
+        }
+        // signed area: that of the loop itself (the cap's boundary is the loop, reversed)
+        let shoelace: f64 = (0..l.len())
+            .map(|i| {
+                let (p, q) = (pts[l[i] as usize], pts[l[(i + 1) % l.len()] as usize]);
+                0.5 * (p[0] * q[1] - q[0] * p[1])
+            })
+            .sum();
+        let area: f64 = t
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+            })
+            .sum();
+        assert!((area + shoelace).abs() < 1e-12, "{area} vs {shoelace}");
+        assert!((area - 16.0).abs() < 0.05, "{area}");
+        // not foldable: still refused
+        assert!(triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |_| false).is_err());
     }
 
     #[test]

@@ -66,9 +66,11 @@
 //!   rounding of a flat face, as on 3DBenchy's bottom) crossed by a plane makes the
 //!   cross-section double back on itself, `a → b → c` exactly collinear and turning at `b`.
 //!   When `b` is the cut vertex of exactly one crossed edge, the fold is closed with the
-//!   zero-area cap triangle `(a, c, b)` ([`cap::triangulate_cap_folds`]); a vertex on a loop
-//!   edge anywhere else (self-contact) is still refused. A fold on a tilted face does not
-//!   round to exactly collinear points and can still give crossing loops (refused).
+//!   zero-area cap triangle `(a, c, b)` ([`cap::triangulate_cap_folds`]). A fold on a face
+//!   that is not axis-aligned rounds to points off the line, and loop edges `a → b` and
+//!   `c → d` cross instead; the foldable one of `b`, `c` is cut off the same way (a cap
+//!   triangle of the fold's own size). A vertex on a loop edge or a crossing anywhere else
+//!   (self-contact, self-intersecting input) is still refused.
 //! - Pieces are connected through shared vertices: two solids touching at a single vertex
 //!   stay one piece (with a pinched vertex).
 //!

@@ -47,6 +47,23 @@ fn benchy_fold_on_the_symmetry_plane() {
     assert_eq!(r.pieces.len(), 2);
 }
 
+/// Folds on faces that are not axis-aligned (109 folded edges on 3DBenchy's stern): the
+/// cross-section's walk back rounds to points off the line and the loop crosses itself
+/// (z = 9.6 of `slabs z:5`; y = −5.17 of `grid x:3,y:3`).
+#[test]
+fn benchy_crossing_folds() {
+    let m = corpus_mesh("3DBenchy.stl");
+    for list in [
+        &[("slabs", "z:5")][..],
+        &[("grid", "x:3,y:3")][..],
+        &[("slabs", "z:5"), ("radial", "z:7")][..],
+    ] {
+        let r = cut(&m, &sets(list), &CutOptions::default())
+            .unwrap_or_else(|e| panic!("{list:?}: {e}"));
+        check_cut(&m, &r);
+    }
+}
+
 #[test]
 fn odd_radial_counts_on_a_corpus_model() {
     let m = corpus_mesh("rear_case.stl");
