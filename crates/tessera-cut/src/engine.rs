@@ -25,7 +25,7 @@
 /// counts as landing on an edge endpoint (see the promotion step).
 pub const SNAP: f64 = 1e-12;
 
-use crate::cap::{chain_loops, triangulate_cap, triangulate_curved_cap};
+use crate::cap::{chain_loops, triangulate_cap_folds, triangulate_curved_cap};
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
 use crate::{CapInfo, CutError};
@@ -308,6 +308,8 @@ pub(crate) fn cut_family(
         .collect::<Vec<_>>()
         .into_iter()
         .collect();
+    // Cut vertices that more than one crossed edge rounded onto (never a fold's tip).
+    let mut merged: rustc_hash::FxHashSet<u32> = rustc_hash::FxHashSet::default();
     let mut pts: Vec<Pt> = Vec::with_capacity(16);
     let mut poly: Vec<Pt> = Vec::with_capacity(16);
     if nv as u64 + 1 >= u32::MAX as u64 {
@@ -344,7 +346,10 @@ pub(crate) fn cut_family(
                         let ch = surf.chart(x);
                         let pk = (k, [ch[0].to_bits(), ch[1].to_bits()]);
                         let id = match at_pos.get(&pk) {
-                            Some(&id) => id,
+                            Some(&id) => {
+                                merged.insert(id);
+                                id
+                            }
                             None => {
                                 let id = nv + new_pos.len();
                                 if id as u64 >= u32::MAX as u64 {
@@ -539,7 +544,10 @@ pub(crate) fn cut_family(
                     .map_err(|m| cap_err(k, m))?;
                 (c.tris, c.points)
             } else {
-                let t = triangulate_cap(surf, &loops.closed, at).map_err(|m| cap_err(k, m))?;
+                // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
+                let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
+                let t = triangulate_cap_folds(surf, &loops.closed, at, foldable)
+                    .map_err(|m| cap_err(k, m))?;
                 (t, Vec::new())
             };
             let at2 = |v: u32| -> [f64; 3] {

@@ -10,4 +10,5 @@ mod corpus;
 mod curved;
 mod oracle;
 mod provenance;
+mod regressions;
 mod sets;
