@@ -358,6 +358,10 @@ fn far_point(
 /// of the chord tolerance (the rest is margin for triangles that are not equilateral).
 const LIMIT: f64 = 0.8;
 
+/// The lattice's equilateral triangles sit at this fraction of the tolerance, below [`LIMIT`]
+/// so that the Delaunay triangles of the (slightly jittered) lattice pass without refinement.
+const LATTICE: f64 = 0.6;
+
 /// Most Steiner points one curved cap may receive (a guard, far above useful tolerances).
 pub const MAX_CAP_POINTS: usize = 2_000_000;
 
@@ -437,6 +441,7 @@ pub fn triangulate_curved_cap(
         let pts: Vec<[f64; 2]> = p3.iter().map(|p| chart.fwd(*p)).collect();
         let flip = !chart.ccw_is_positive(surface, p3[0]);
         let orient = |t: [u32; 3]| if flip { [t[0], t[2], t[1]] } else { t };
+        let mut prof = crate::engine::Prof::new();
         // 1. orientation check on the plain CDT (cheap)
         let plain = match tessera_triangulate::triangulate_loops(&pts, &llocal) {
             Err(tessera_triangulate::TriangulateError::Degenerate { .. }) => {
@@ -474,6 +479,7 @@ pub fn triangulate_curved_cap(
                 p3[0]
             ));
         }
+        prof.lap("    cap: plain CDT + orientation");
         // 2. refinement to the chord tolerance
         let half = LIMIT * tol;
         let split = |t: &[[f64; 2]; 3], constrained: [bool; 3]| -> bool {
@@ -500,9 +506,9 @@ pub fn triangulate_curved_cap(
             })
         };
         // Seeds: a lattice on the surface whose equilateral triangles meet the tolerance
-        // (centroid depth ≈ d²/(6r) = 0.8 tol), minus the points near the boundary; the
+        // (centroid depth ≈ d²/(6r) = 0.6 tol), minus the points near the boundary; the
         // refinement then only fixes what the boundary leaves.
-        let spacing = (6.0 * LIMIT * tol / cv.curvature().max(1e-300)).sqrt();
+        let spacing = (6.0 * LATTICE * tol / cv.curvature().max(1e-300)).sqrt();
         let steiner = match cv.lattice(&p3, spacing) {
             Some(lat) => {
                 let segs: Vec<([f64; 3], [f64; 3])> = loops
@@ -517,6 +523,7 @@ pub fn triangulate_curved_cap(
             }
             None => Vec::new(),
         };
+        prof.lap("    cap: lattice");
         let opts = RefineOptions {
             max_edge: None,
             min_angle_deg: Some(20.0),
@@ -525,6 +532,7 @@ pub fn triangulate_curved_cap(
         };
         let (all, tris) =
             triangulate_loops_refined_by(&pts, &llocal, &opts, &split).map_err(name)?;
+        prof.lap("    cap: refined CDT");
         let n0 = ids.len();
         let points: Vec<[f64; 3]> = all[n0..].iter().map(|w| chart.inv(*w)).collect();
         // The refinement must have reached the tolerance (it cannot where the boundary
@@ -549,6 +557,7 @@ pub fn triangulate_curved_cap(
                 cv.deviation(c).abs()
             })
             .fold(0.0, f64::max);
+        prof.lap("    cap: lift + check");
         if worst > tol {
             return Err(format!(
                 "{REFINE_FAILED} (a cap triangle lies {worst:.3} mm off the curved surface near \

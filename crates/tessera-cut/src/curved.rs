@@ -884,20 +884,38 @@ impl CurvedFamily {
         }
     }
 
-    /// Smallest |distance| lower bound from `p` to a surface of the family, given p's level.
-    pub fn near_distance(&self, p: [f64; 3], level: u32) -> f64 {
-        if level & 1 == 1 {
-            return 0.0;
+    /// Smallest |distance| lower bound from `p` to a surface of the family, in f64 only (no
+    /// exact side test): the axis / centre distance or the wave value once, then a binary
+    /// search over the sorted radii / offsets. O(log k).
+    pub fn nearest_distance(&self, p: [f64; 3]) -> f64 {
+        fn around<T>(x: f64, v: &[T], key: impl Fn(&T) -> f64) -> f64 {
+            let j = v.partition_point(|r| key(r) < x);
+            let mut d = f64::INFINITY;
+            if j < v.len() {
+                d = d.min((key(&v[j]) - x).abs());
+            }
+            if j > 0 {
+                d = d.min((x - key(&v[j - 1])).abs());
+            }
+            d
         }
-        let j = (level / 2) as usize;
-        let mut d = f64::INFINITY;
-        if j < self.len() {
-            d = d.min(self.curved(j).distance(p).abs());
+        match self {
+            CurvedFamily::Cylinders(c) => match c.first() {
+                Some(f) => around(f.axis_distance(p), c, |c| c.radius),
+                None => f64::INFINITY,
+            },
+            CurvedFamily::Spheres(s) => match s.first() {
+                Some(f) => around(norm(sub(p, f.center)), s, |s| s.radius),
+                None => f64::INFINITY,
+            },
+            CurvedFamily::Waves(w) => match w.first() {
+                Some(f) => {
+                    around(f.level_value(p), w, |w| w.offset)
+                        / (1.0 + f.max_slope() * f.max_slope()).sqrt()
+                }
+                None => f64::INFINITY,
+            },
         }
-        if j > 0 {
-            d = d.min(self.curved(j - 1).distance(p).abs());
-        }
-        d
     }
 }
 

@@ -18,7 +18,6 @@
 
 use crate::curved::CurvedFamily;
 use crate::origin::OriginCode;
-use crate::surface::Family;
 use crate::CutError;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -59,7 +58,7 @@ pub(crate) fn refine_near(
         let near: Vec<f64> = pos
             .par_iter()
             .with_min_len(4096)
-            .map(|p| fam.near_distance(*p, fam.level(*p)))
+            .map(|p| fam.nearest_distance(*p))
             .collect();
         let mut marked: Vec<(u32, u32)> = tris
             .par_iter()

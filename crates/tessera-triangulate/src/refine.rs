@@ -150,8 +150,21 @@ pub fn triangulate_loops_refined_by(
             out_points.push(p);
             (core.pts.len() - 1) as u32
         };
-    for &p in &opts.steiner {
-        let v = add_point(&mut core, &mut out_points, &mut out_index, p);
+    // Given points keep their order in the output, but are inserted level by level (indices
+    // with more trailing zero bits first, ascending within a level): each level doubles the
+    // density evenly and runs in the caller's (usually spatially coherent) order, so an
+    // insertion costs O(1) expected flips and a short walk, instead of cascading flips through
+    // the long thin triangles of a boundary-only triangulation.
+    let ids: Vec<u32> = opts
+        .steiner
+        .iter()
+        .map(|&p| add_point(&mut core, &mut out_points, &mut out_index, p))
+        .collect();
+    let mut order: Vec<u32> = (0..ids.len() as u32).collect();
+    order.sort_by_key(|&i| (std::cmp::Reverse((i + 1).trailing_zeros()), i));
+    for i in order {
+        let v = ids[i as usize];
+        let p = core.pts[v as usize];
         let Ok(loc) = core.locate(p) else { continue };
         if let Some(s) = admissible(&core, &ins, loc) {
             core.insert_at(v, loc);
@@ -322,123 +335,115 @@ fn admissible(core: &Core, ins: &[bool], loc: Loc) -> Option<bool> {
     }
 }
 
-/// A uniform grid over the boundary segments (cell ≈ the mean segment length), so the
-/// "too close to the boundary" test of a candidate costs O(1) cells instead of a scan.
+/// A bounding-box tree over the boundary segments, so the "too close to the boundary" test
+/// of a candidate point costs O(log s) instead of a scan, whatever the segments' scales (the
+/// log-polar chart of a tall cylinder makes one loop thousands of times larger than another).
 struct SegGrid {
-    lo: [f64; 2],
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    /// Segment indices, in tree order.
+    order: Vec<u32>,
+    /// Nodes: bbox (min x, min y, max x, max y) and the range of `order` they cover; the
+    /// children of node `i` are `2i + 1` and `2i + 2` (a complete tree over halved ranges).
+    nodes: Vec<([f64; 4], u32, u32)>,
 }
+
+const LEAF: usize = 8;
 
 impl SegGrid {
     fn new(segs: &[([f64; 2], [f64; 2])]) -> SegGrid {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        let mut total = 0.0;
-        for (a, b) in segs {
-            for p in [a, b] {
-                lo = [lo[0].min(p[0]), lo[1].min(p[1])];
-                hi = [hi[0].max(p[0]), hi[1].max(p[1])];
-            }
-            total += dist(*a, *b);
-        }
-        let empty = SegGrid {
-            lo: [0.0; 2],
-            cell: 0.0,
-            nx: 0,
-            ny: 0,
-            start: Vec::new(),
-            items: Vec::new(),
-        };
-        if segs.is_empty() || !(hi[0] >= lo[0] && hi[1] >= lo[1]) {
-            return empty;
-        }
-        let mean = total / segs.len() as f64;
-        let span = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-        // at most ~4 segments' worth of cells per side, and at most 2048 cells per side
-        let cell = mean.max(span / 2048.0);
-        if !(cell.is_finite() && cell > 0.0) {
-            return empty;
-        }
-        let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
-        let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
-        let idx = |x: f64, n: usize, o: f64| (((x - o) / cell) as usize).min(n - 1);
-        let mut count = vec![0u32; nx * ny + 1];
-        let cells_of = |a: [f64; 2], b: [f64; 2]| {
-            let (x0, x1) = (
-                idx(a[0].min(b[0]), nx, lo[0]),
-                idx(a[0].max(b[0]), nx, lo[0]),
-            );
-            let (y0, y1) = (
-                idx(a[1].min(b[1]), ny, lo[1]),
-                idx(a[1].max(b[1]), ny, lo[1]),
-            );
-            (x0, x1, y0, y1)
-        };
-        for (a, b) in segs {
-            let (x0, x1, y0, y1) = cells_of(*a, *b);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    count[y * nx + x] += 1;
+        let mut order: Vec<u32> = (0..segs.len() as u32).collect();
+        let mut nodes = Vec::new();
+        if !segs.is_empty() {
+            // nodes are built breadth-first over implicit ranges
+            let depth = {
+                let mut d = 0;
+                while (segs.len() >> d) > LEAF {
+                    d += 1;
                 }
-            }
+                d
+            };
+            let count = (1usize << (depth + 1)) - 1;
+            nodes = vec![([0.0; 4], 0u32, 0u32); count];
+            Self::build(segs, &mut order, &mut nodes, 0, 0, segs.len());
         }
-        let mut start = vec![0u32; nx * ny + 1];
-        for i in 0..nx * ny {
-            start[i + 1] = start[i] + count[i];
+        SegGrid { order, nodes }
+    }
+
+    fn bbox(segs: &[([f64; 2], [f64; 2])], idx: &[u32]) -> [f64; 4] {
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for &i in idx {
+            let (p, q) = segs[i as usize];
+            b = [
+                b[0].min(p[0]).min(q[0]),
+                b[1].min(p[1]).min(q[1]),
+                b[2].max(p[0]).max(q[0]),
+                b[3].max(p[1]).max(q[1]),
+            ];
         }
-        let mut fill = start.clone();
-        let mut items = vec![0u32; start[nx * ny] as usize];
-        for (i, (a, b)) in segs.iter().enumerate() {
-            let (x0, x1, y0, y1) = cells_of(*a, *b);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let c = y * nx + x;
-                    items[fill[c] as usize] = i as u32;
-                    fill[c] += 1;
-                }
-            }
+        b
+    }
+
+    fn build(
+        segs: &[([f64; 2], [f64; 2])],
+        order: &mut [u32],
+        nodes: &mut [([f64; 4], u32, u32)],
+        node: usize,
+        lo: usize,
+        hi: usize,
+    ) {
+        let b = Self::bbox(segs, &order[lo..hi]);
+        nodes[node] = (b, lo as u32, hi as u32);
+        let (l, r) = (2 * node + 1, 2 * node + 2);
+        if r >= nodes.len() || hi - lo <= LEAF {
+            return;
         }
-        SegGrid {
-            lo,
-            cell,
-            nx,
-            ny,
-            start,
-            items,
-        }
+        // split at the median of the segment centres along the longer side
+        let axis = usize::from(b[3] - b[1] > b[2] - b[0]);
+        let mid = (lo + hi) / 2;
+        let key = |i: &u32| {
+            let (p, q) = segs[*i as usize];
+            p[axis] + q[axis]
+        };
+        order[lo..hi].select_nth_unstable_by(mid - lo, |a, b| key(a).total_cmp(&key(b)));
+        Self::build(segs, order, nodes, l, lo, mid);
+        Self::build(segs, order, nodes, r, mid, hi);
     }
 
     /// Is `p` closer than `gap` to a segment?
     fn near(&self, segs: &[([f64; 2], [f64; 2])], p: [f64; 2], gap: f64) -> bool {
-        if self.nx == 0 {
-            return near_boundary(segs, p, gap);
-        }
-        let r = (gap / self.cell).ceil();
-        if r > 64.0 {
-            return near_boundary(segs, p, gap);
-        }
-        let cx = ((p[0] - self.lo[0]) / self.cell).floor();
-        let cy = ((p[1] - self.lo[1]) / self.cell).floor();
-        let (x0, x1) = ((cx - r).max(0.0), (cx + r).min(self.nx as f64 - 1.0));
-        let (y0, y1) = ((cy - r).max(0.0), (cy + r).min(self.ny as f64 - 1.0));
-        if x0 > x1 || y0 > y1 {
+        if self.nodes.is_empty() {
             return false;
         }
-        for y in y0 as usize..=y1 as usize {
-            for x in x0 as usize..=x1 as usize {
-                let c = y * self.nx + x;
-                let items = &self.items[self.start[c] as usize..self.start[c + 1] as usize];
+        let mut stack: [usize; 64] = [0; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let n = stack[top];
+            let (b, lo, hi) = self.nodes[n];
+            let dx = (b[0] - p[0]).max(p[0] - b[2]).max(0.0);
+            let dy = (b[1] - p[1]).max(p[1] - b[3]).max(0.0);
+            if dx * dx + dy * dy >= gap * gap {
+                continue;
+            }
+            let (l, r) = (2 * n + 1, 2 * n + 2);
+            let leaf = r >= self.nodes.len() || self.nodes[l].2 == self.nodes[l].1;
+            if leaf || (hi - lo) as usize <= LEAF || top + 2 > stack.len() {
+                let items = &self.order[lo as usize..hi as usize];
                 if items
                     .iter()
                     .any(|&i| near_boundary(&segs[i as usize..i as usize + 1], p, gap))
                 {
                     return true;
                 }
+                continue;
             }
+            stack[top] = l;
+            stack[top + 1] = r;
+            top += 2;
         }
         false
     }
