@@ -83,3 +83,24 @@ fn odd_radial_counts_on_a_corpus_model() {
         check_cut(&m, &r);
     }
 }
+
+/// The tray's radial cuts meet near the axis at cut points 8e-7 apart, below f32 resolution
+/// there: the pieces written to STL / 3MF must still be closed after rounding (collapsed
+/// edges leave opposite triangle pairs, which cancel).
+#[test]
+fn tray_wedges_stay_closed_in_f32() {
+    let m = corpus_mesh("1002_tray_bottom.STL");
+    let r = cut(
+        &m,
+        &sets(&[("slabs", "z:5"), ("radial", "z:6")]),
+        &CutOptions::default(),
+    )
+    .unwrap();
+    check_cut(&m, &r);
+    for (i, p) in r.pieces.iter().enumerate() {
+        let (q, _) = p.mesh.quantized_f32();
+        if let Err(e) = tessera_mesh::topology::check_closed(&q) {
+            panic!("piece {i} after f32 rounding: {e}");
+        }
+    }
+}

@@ -286,9 +286,10 @@ impl Mesh {
 
     /// The mesh as a file with `f32` coordinates (STL, 3MF, GLB) will hold it: positions
     /// rounded to `f32`, bit-identical vertices welded, and the triangles that rounding made
-    /// degenerate (a repeated vertex) dropped. Cut points a hair away from a mesh vertex
-    /// collapse onto it this way instead of leaving zero-area slivers in the file. Returns the
-    /// mesh and the number of triangles dropped.
+    /// degenerate (a repeated vertex) dropped, and pairs of opposite triangles on the same
+    /// three vertices that such a collapse leaves cancelled. Cut points a hair away from a
+    /// mesh vertex collapse onto it this way instead of leaving zero-area slivers in the file.
+    /// Returns the mesh and the number of triangles dropped.
     pub fn quantized_f32(&self) -> (Mesh, usize) {
         let mut m = self.clone();
         for p in &mut m.positions {
@@ -296,11 +297,51 @@ impl Mesh {
                 *c = *c as f32 as f64;
             }
         }
-        crate::weld::weld(&mut m, None);
+        let merged = crate::weld::weld(&mut m, None);
         let before = m.triangles.len();
-        let keep: Vec<usize> = (0..m.triangles.len())
-            .filter(|&t| !crate::topology::is_degenerate(&m.triangles[t]))
+        let mut drop: Vec<bool> = m
+            .triangles
+            .iter()
+            .map(crate::topology::is_degenerate)
             .collect();
+        if merged > 0 {
+            // Collapsing a short edge can leave two triangles on the same three vertices with
+            // opposite orientation (a zero-volume fin): they cancel, which keeps the mesh closed.
+            let mut seen: rustc_hash::FxHashMap<[u32; 3], Vec<(usize, bool)>> =
+                rustc_hash::FxHashMap::default();
+            for (t, tri) in m.triangles.iter().enumerate() {
+                if drop[t] {
+                    continue;
+                }
+                let mut k = *tri;
+                // parity of the sorting permutation = orientation
+                let mut odd = false;
+                for i in 0..3 {
+                    for j in 0..2 - i {
+                        if k[j] > k[j + 1] {
+                            k.swap(j, j + 1);
+                            odd = !odd;
+                        }
+                    }
+                }
+                seen.entry(k).or_default().push((t, odd));
+            }
+            for uses in seen.values().filter(|u| u.len() > 1) {
+                let (mut pos, mut neg): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
+                for &(t, odd) in uses {
+                    if odd {
+                        neg.push(t);
+                    } else {
+                        pos.push(t);
+                    }
+                }
+                for (a, b) in pos.iter().zip(neg.iter()) {
+                    drop[*a] = true;
+                    drop[*b] = true;
+                }
+            }
+        }
+        let keep: Vec<usize> = (0..m.triangles.len()).filter(|&t| !drop[t]).collect();
         if keep.len() == before {
             return (m, 0);
         }
@@ -346,4 +387,40 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 #[inline]
 pub fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantizing_cancels_opposite_fins() {
+        // A thin bipyramid whose two apexes round to the same f32 point, beside a tetrahedron:
+        // the bipyramid collapses into opposite triangle pairs that cancel; the tetra stays.
+        let z = 1000.0;
+        let mut m = Mesh::new(
+            vec![
+                [1000.0, 0.0, z],
+                [1001.0, 0.0, z],
+                [1000.0, 1.0, z],
+                [1000.25, 0.25, z + 1e-7],
+                [1000.25, 0.25, z - 1e-7],
+            ],
+            vec![
+                [0, 1, 3],
+                [1, 2, 3],
+                [2, 0, 3],
+                [1, 0, 4],
+                [2, 1, 4],
+                [0, 2, 4],
+            ],
+        );
+        let t = crate::demo::cube(1.0);
+        m.append(&t);
+        assert!(crate::topology::check_closed(&m).is_ok());
+        let (q, dropped) = m.quantized_f32();
+        assert_eq!(dropped, 6);
+        assert_eq!(q.triangles.len(), t.triangles.len());
+        assert!(crate::topology::check_closed(&q).is_ok());
+    }
 }
