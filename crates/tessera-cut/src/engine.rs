@@ -65,7 +65,20 @@ impl Prof {
     }
     pub(crate) fn lap(&mut self, what: &str) {
         if let Some(t) = self.0 {
-            eprintln!("  {what}: {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
+            // resident and peak memory (Linux), to see which phase sets the peak
+            let mem = std::fs::read_to_string("/proc/self/status")
+                .map(|s| {
+                    s.lines()
+                        .filter(|l| l.starts_with("VmRSS:") || l.starts_with("VmHWM:"))
+                        .map(|l| l.split_whitespace().nth(1).unwrap_or("?").to_string())
+                        .collect::<Vec<_>>()
+                        .join("/")
+                })
+                .unwrap_or_default();
+            eprintln!(
+                "  {what}: {:.1} ms (rss/peak {mem} KiB)",
+                t.elapsed().as_secs_f64() * 1e3
+            );
             self.0 = Some(std::time::Instant::now());
         }
     }
