@@ -47,8 +47,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // Big temporary arrays go back to the system when dropped (lower peak memory).
-    tessera_mesh::memory::prefer_mmap_for_large_blocks();
+    // One heap arena for all threads: freed big temporaries are reused (lower peak memory).
+    tessera_mesh::memory::single_heap_arena();
     // No backtraces for users: a panic is a bug, reported in one line.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("tessera: internal error (a bug, please report it): {info}");

@@ -36,7 +36,7 @@ fn current_rss_kib() -> Option<u64> {
 
 fn main() {
     // as the tessera binary does (see tessera_mesh::memory)
-    tessera_mesh::memory::prefer_mmap_for_large_blocks();
+    tessera_mesh::memory::single_heap_arena();
     let args: Vec<String> = std::env::args().collect();
     let Some(path) = args.get(1) else {
         eprintln!("usage: cut_stl MESH.stl [--planes K] [--repeat N]");

@@ -76,7 +76,7 @@ impl Prof {
                 })
                 .unwrap_or_default();
             eprintln!(
-                "  {what}: {:.1} ms (rss/peak {mem} KiB)",
+                "  {what}: {:.1} ms (peak/rss {mem} KiB)",
                 t.elapsed().as_secs_f64() * 1e3
             );
             self.0 = Some(std::time::Instant::now());

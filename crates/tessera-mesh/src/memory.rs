@@ -1,25 +1,28 @@
 //! Process memory policy for Tessera's programs.
 //!
-//! glibc's allocator serves blocks above a threshold with `mmap` (returned to the system when
-//! freed) but raises that threshold every time such a block is freed, so after the first big
-//! temporary array (an edge table, a vertex map) is dropped, later ones come from per-thread
-//! heap arenas that keep the memory. With several worker threads this adds tens of MB to the
-//! peak of a cut of a 1M-triangle mesh. [`prefer_mmap_for_large_blocks`] fixes the threshold
-//! at 1 MiB: big temporaries return to the system as soon as they are dropped. Binaries call
-//! it once at start; libraries never change process state on their own.
+//! glibc's allocator gives each thread that allocates its own heap arena. Memory a worker
+//! thread frees stays in its arena, so the big temporary arrays of one phase (the input
+//! check's edge table on the main thread, vertex maps on the workers) are not reused by the
+//! next phase running on another thread: with rayon's workers this added about 25 MB to the
+//! peak of a cut of a 1M-triangle mesh. [`single_heap_arena`] makes every thread share one
+//! arena: freed blocks are reused across threads (it was also slightly faster in our cut
+//! benchmarks; our hot loops do not allocate, so the shared lock is not contended). Fixing
+//! the mmap threshold instead (big blocks returned to the system at once) lowered the peak
+//! further but cost about 20 % of the cut's time in page faults, so it is not done.
+//! Binaries call it once at start; libraries never change process state on their own.
 
-/// Fixes glibc's mmap threshold at 1 MiB (see the module docs). Returns whether the setting
-/// was applied (false on other platforms or allocators, where it does nothing).
+/// Makes all threads share one glibc heap arena (see the module docs). Returns whether the
+/// setting was applied (false on other platforms or allocators, where it does nothing).
 ///
 /// ```
-/// let applied = tessera_mesh::memory::prefer_mmap_for_large_blocks();
+/// let applied = tessera_mesh::memory::single_heap_arena();
 /// assert!(applied || !cfg!(all(target_os = "linux", target_env = "gnu")));
 /// ```
-pub fn prefer_mmap_for_large_blocks() -> bool {
+pub fn single_heap_arena() -> bool {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
-        // SAFETY: mallopt only adjusts allocator parameters; M_MMAP_THRESHOLD takes a size.
-        unsafe { libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20) == 1 }
+        // SAFETY: mallopt only adjusts allocator parameters; M_ARENA_MAX takes a count.
+        unsafe { libc::mallopt(libc::M_ARENA_MAX, 1) == 1 }
     }
     #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
     {
