@@ -312,46 +312,62 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             opts.chord_tolerance
         )));
     }
-    let mut warnings = Vec::new();
-    let mut prof = engine::Prof::new();
-    if opts.check_input {
-        let d = check::input_defects(mesh);
-        if !d.is_clean() {
-            let where_ = if d.examples.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    " (e.g. edges {})",
-                    d.examples
-                        .iter()
-                        .map(|e| format!("{:?}-{:?}", e[0], e[1]))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            };
-            let hint = "repair may help: weld near-coincident vertices with a tolerance (e.g. \
-                        1e-6 of the bounding box), fill holes, remove degenerate and duplicate \
-                        triangles; or cut anyway with allow_open (--allow-open), leaving holes"
-                .to_string();
-            if !opts.allow_open {
-                return Err(CutError::NotClosed {
-                    boundary_edges: d.boundary_edges,
-                    nonmanifold_edges: d.nonmanifold_edges,
-                    degenerate_triangles: d.degenerate_triangles,
-                    where_,
-                    hint,
-                });
-            }
-            warnings.push(CutWarning::OpenInput {
-                message: format!(
-                    "{} boundary edge(s), {} non-manifold edge(s), {} degenerate triangle(s){}",
-                    d.boundary_edges, d.nonmanifold_edges, d.degenerate_triangles, where_
-                ),
+    // The closed/manifold input check runs beside the cut (it is mostly sequential, the cut
+    // parallel); a defect found by the check wins over whatever the cut made of the input.
+    let (defects, result) = if opts.check_input {
+        let (d, r) = rayon::join(
+            || Some(check::input_defects(mesh)),
+            || cut_unchecked(mesh, sets, opts),
+        );
+        (d, r)
+    } else {
+        (None, cut_unchecked(mesh, sets, opts))
+    };
+    let mut open_warning = None;
+    if let Some(d) = defects.filter(|d| !d.is_clean()) {
+        let where_ = if d.examples.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (e.g. edges {})",
+                d.examples
+                    .iter()
+                    .map(|e| format!("{:?}-{:?}", e[0], e[1]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        let hint = "repair may help: weld near-coincident vertices with a tolerance (e.g. \
+                    1e-6 of the bounding box), fill holes, remove degenerate and duplicate \
+                    triangles; or cut anyway with allow_open (--allow-open), leaving holes"
+            .to_string();
+        if !opts.allow_open {
+            return Err(CutError::NotClosed {
+                boundary_edges: d.boundary_edges,
+                nonmanifold_edges: d.nonmanifold_edges,
+                degenerate_triangles: d.degenerate_triangles,
+                where_,
+                hint,
             });
         }
+        open_warning = Some(CutWarning::OpenInput {
+            message: format!(
+                "{} boundary edge(s), {} non-manifold edge(s), {} degenerate triangle(s){}",
+                d.boundary_edges, d.nonmanifold_edges, d.degenerate_triangles, where_
+            ),
+        });
     }
+    let mut r = result?;
+    if let Some(w) = open_warning {
+        r.warnings.insert(0, w);
+    }
+    Ok(r)
+}
 
-    prof.lap("validate + input check");
+/// [`cut`] after validation, without the input check.
+fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
+    let mut warnings = Vec::new();
+    let mut prof = engine::Prof::new();
     // Resolve every set against the input (extents are those of the whole model).
     let resolved: Vec<Vec<ResolvedFamily>> = sets
         .iter()
@@ -846,34 +862,45 @@ fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
         x
     }
     for t in &w.mesh.triangles {
-        let r0 = find(&mut parent, t[0]);
         for &v in &t[1..] {
-            let r = find(&mut parent, v);
+            // both roots found afresh: an earlier union of this triangle may have moved t[0]'s
+            let (r0, r) = (find(&mut parent, t[0]), find(&mut parent, v));
             if r != r0 {
                 let (lo, hi) = if r < r0 { (r, r0) } else { (r0, r) };
                 parent[hi as usize] = lo;
             }
         }
     }
-    let mut comp_of_root: FxHashMap<u32, u32> = FxHashMap::default();
+    // Component numbers by first face, through a dense root -> component map (no hashing).
+    let mut comp_of_root: Vec<u32> = vec![u32::MAX; nv];
+    let mut nc = 0u32;
     let mut face_comp: Vec<u32> = Vec::with_capacity(w.mesh.triangles.len());
     for t in &w.mesh.triangles {
-        let r = find(&mut parent, t[0]);
-        let n = comp_of_root.len() as u32;
-        face_comp.push(*comp_of_root.entry(r).or_insert(n));
+        let r = find(&mut parent, t[0]) as usize;
+        if comp_of_root[r] == u32::MAX {
+            comp_of_root[r] = nc;
+            nc += 1;
+        }
+        face_comp.push(comp_of_root[r]);
     }
-    let nc = comp_of_root.len();
+    let nc = nc as usize;
     if nc <= 1 {
         return vec![(w.mesh, w.origins)];
     }
     drop(parent);
+    drop(comp_of_root);
     let Work { mesh, origins, .. } = w;
-    let mut out: Vec<Component> = (0..nc)
-        .map(|_| {
+    let mut sizes = vec![0usize; nc];
+    for &c in &face_comp {
+        sizes[c as usize] += 1;
+    }
+    let mut out: Vec<Component> = sizes
+        .iter()
+        .map(|&n| {
             (
-                Vec::new(),
-                Vec::new(),
-                mesh.face_tags.as_ref().map(|_| Vec::new()),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                mesh.face_tags.as_ref().map(|_| Vec::with_capacity(n)),
             )
         })
         .collect();
@@ -935,7 +962,7 @@ fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
         }
         out.retain(|c| !c.0.is_empty());
     }
-    out.into_iter()
+    out.into_par_iter()
         .map(|(mut faces, orig, tags)| {
             let positions = compact(&mut faces, nv, |v| mesh.positions[v as usize]);
             (
