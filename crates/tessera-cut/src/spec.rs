@@ -18,8 +18,10 @@
 //! | `shells` | `cylinder:z:4`, `cylinder:10,0,0:z:4`, `sphere:4`, `sphere:0,0,20:4` | N concentric surfaces evenly over the model's radial extent |
 //! | `wave` | `z:amplitude=2,wavelength=15`, `z:amplitude=1.5,wavelength=20,wavelength2=20,at=30,phase=90,direction=y` | a sine-wave surface over the plane across AXIS |
 //!
-//! Radii of `count=N` (and `shells`) are `r_max·i/(N + 1)`, `i = 1..N`, where `r_max` is the
-//! largest distance of a vertex from the axis (centre): N + 1 equally thick shells.
+//! Radii of `count=N` (and `shells`) are `r_min + (r_max − r_min)·i/(N + 1)`, `i = 1..N`:
+//! N + 1 equally thick shells of material. `r_max` is the largest distance of a vertex from
+//! the axis (centre); `r_min` is 0 when the axis (centre) runs through the solid, else the
+//! smallest vertex distance (a torus is cut through its tube, not its hole).
 //! A wave is `AXIS·p = at + A·sin(2π·u/λ + phase)` (times `sin(2π·v/λ₂)` with `wavelength2`,
 //! an egg-crate of knobs), `u` along `direction` (default: x for a z axis, y for x, z for y),
 //! `at` defaulting to the bbox centre.
@@ -652,17 +654,40 @@ impl CutSet {
                 if c.iter().any(|x| !x.is_finite()) {
                     return Err(bad("the axis point is not finite (empty mesh?)".into()));
                 }
-                let rmax = mesh
-                    .positions
-                    .iter()
-                    .map(|p| {
-                        let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-                        let t = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
-                        let r = [d[0] - t * a[0], d[1] - t * a[1], d[2] - t * a[2]];
-                        (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
-                    })
-                    .fold(0.0, f64::max);
-                let rs = resolve_radii(radii, rmax).map_err(bad)?;
+                let axis_dist = |p: &[f64; 3]| {
+                    let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+                    let t = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+                    let r = [d[0] - t * a[0], d[1] - t * a[1], d[2] - t * a[2]];
+                    (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+                };
+                let rmax = mesh.positions.iter().map(axis_dist).fold(0.0, f64::max);
+                // A count spreads the surfaces over the material's radial extent: from the
+                // axis when it runs through the solid somewhere (9 probes along it), else from
+                // the nearest vertex (a torus around its axis: through the tube, not the hole).
+                let rmin = if matches!(radii, Radii::Count(_)) {
+                    let (lo, hi) = extent(mesh, a);
+                    let through = (0..9).any(|k| {
+                        let t = lo + (hi - lo) * (k as f64 + 0.5) / 9.0;
+                        let base = c[0] * a[0] + c[1] * a[1] + c[2] * a[2];
+                        let q = [
+                            c[0] + (t - base) * a[0],
+                            c[1] + (t - base) * a[1],
+                            c[2] + (t - base) * a[2],
+                        ];
+                        crate::inside::contains(mesh, q) != Some(false)
+                    });
+                    if through {
+                        0.0
+                    } else {
+                        mesh.positions
+                            .iter()
+                            .map(axis_dist)
+                            .fold(f64::INFINITY, f64::min)
+                    }
+                } else {
+                    0.0
+                };
+                let rs = resolve_radii(radii, rmin, rmax).map_err(bad)?;
                 let dir = if *axis == [0.0; 3] { a } else { *axis };
                 let fam = CurvedFamily::cylinders(c, dir, rs)
                     .ok_or_else(|| bad("radii must be positive and finite".into()))?;
@@ -673,15 +698,22 @@ impl CutSet {
                 if c.iter().any(|x| !x.is_finite()) {
                     return Err(bad("the centre is not finite (empty mesh?)".into()));
                 }
-                let rmax = mesh
-                    .positions
-                    .iter()
-                    .map(|p| {
-                        ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2))
-                            .sqrt()
-                    })
-                    .fold(0.0, f64::max);
-                let rs = resolve_radii(radii, rmax).map_err(bad)?;
+                let dist = |p: &[f64; 3]| {
+                    ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
+                };
+                let rmax = mesh.positions.iter().map(dist).fold(0.0, f64::max);
+                // as for cylinders: from the centre when it lies in the material
+                let rmin = if matches!(radii, Radii::Count(_))
+                    && crate::inside::contains(mesh, c) == Some(false)
+                {
+                    mesh.positions
+                        .iter()
+                        .map(dist)
+                        .fold(f64::INFINITY, f64::min)
+                } else {
+                    0.0
+                };
+                let rs = resolve_radii(radii, rmin, rmax).map_err(bad)?;
                 let fam = CurvedFamily::spheres(c, rs)
                     .ok_or_else(|| bad("radii must be positive and finite".into()))?;
                 Ok(vec![ResolvedFamily::Curved(fam)])
@@ -791,8 +823,10 @@ fn parse_radii(kind: &str, text: &str, s: &str, form: &str) -> Result<Radii, Cut
     }
 }
 
-/// Concrete radii for a family whose model reaches out to `rmax` from the axis / centre.
-fn resolve_radii(r: &Radii, rmax: f64) -> Result<Vec<f64>, String> {
+/// Concrete radii for a family whose material lies between `rmin` and `rmax` from the axis /
+/// centre (`rmin` only shapes `Count`). Radii within 1e-9 of `rmax` are dropped (a surface
+/// through the model's outermost vertices meets no cross-section).
+fn resolve_radii(r: &Radii, rmin: f64, rmax: f64) -> Result<Vec<f64>, String> {
     match r {
         Radii::Explicit(v) => {
             if v.len() > MAX_PLANES {
@@ -813,8 +847,13 @@ fn resolve_radii(r: &Radii, rmax: f64) -> Result<Vec<f64>, String> {
             if !(rmax.is_finite() && rmax > 0.0) {
                 return Err("the model has no radial extent around the axis / centre".into());
             }
+            let lo = if rmin.is_finite() && rmin < rmax {
+                rmin.max(0.0)
+            } else {
+                0.0
+            };
             Ok((1..=*n)
-                .map(|i| rmax * i as f64 / (*n as f64 + 1.0))
+                .map(|i| lo + (rmax - lo) * i as f64 / (*n as f64 + 1.0))
                 .collect())
         }
         Radii::Spacing { step, offset } => {
@@ -828,7 +867,7 @@ fn resolve_radii(r: &Radii, rmax: f64) -> Result<Vec<f64>, String> {
             let mut k = ((0.0 - offset) / step).floor();
             loop {
                 let r = offset + k * step;
-                if r >= rmax {
+                if r >= rmax * (1.0 - 1e-9) {
                     break;
                 }
                 if r > 0.0 {

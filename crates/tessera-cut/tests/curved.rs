@@ -506,3 +506,22 @@ fn no_sliver_cap_triangles_away_from_the_loops() {
         assert!(a >= 18.0, "{list:?}: smallest interior cap angle {a}°");
     }
 }
+
+#[test]
+fn shells_of_a_torus_go_through_the_tube() {
+    // The torus' centre lies in its hole: a count of spheres or cylinders spreads over the
+    // tube (r from 20 to 40), not from the centre, so none of them misses.
+    let m = demo::torus(30.0, 10.0, 64);
+    for (kind, spec, n) in [("shells", "sphere:4", 5), ("shells", "cylinder:z:3", 4)] {
+        let res = run(&m, &[(kind, spec)]);
+        assert_eq!(res.pieces.len(), n, "{spec}");
+        let total: f64 = res.pieces.iter().map(|p| p.mesh.volume()).sum();
+        assert!((total - m.volume()).abs() < 1e-9 * m.volume());
+        for p in &res.pieces {
+            assert!(
+                tessera_mesh::topology::check_closed(&p.mesh).is_ok(),
+                "{spec}"
+            );
+        }
+    }
+}
