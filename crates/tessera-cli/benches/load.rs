@@ -21,6 +21,8 @@ fn mesh_file(triangles: usize) -> PathBuf {
 }
 
 fn bench(c: &mut Criterion) {
+    // as the tessera binary does (see tessera_mesh::memory)
+    tessera_mesh::memory::single_heap_arena();
     let mut g = c.benchmark_group("load");
     g.sample_size(10);
     for n in [1_000_000usize, 4_000_000] {

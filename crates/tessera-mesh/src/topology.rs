@@ -256,9 +256,15 @@ impl TopologyReport {
             let tri = mesh.triangles[t as usize];
             (tri[0] as u64 + tri[1] as u64 + tri[2] as u64 - lo as u64 - hi as u64) as u32
         };
-        // Corner union-find for fans (corner index = 3 * tri + slot) and a triangle
-        // union-find for shells, both fed by the same walk over the edges.
-        let mut corners = UnionFind::new(3 * nt);
+        // Fans (corner index = 3 * tri + slot): where every edge is used twice in opposite
+        // directions, "the corner of v in the triangle across v's outgoing edge" is a
+        // permutation of v's corners whose cycles are v's fans; it is filled by two stores per
+        // edge and its cycles counted in one walk. Any other edge (boundary, non-manifold,
+        // inconsistent) sends the count to a corner union-find instead (a second walk).
+        // A triangle union-find for shells is fed by the same walk over the edges.
+        const NO: u32 = u32::MAX;
+        let mut next = vec![NO; 3 * nt];
+        let mut simple = true;
         let mut shells_uf = UnionFind::new(nt);
         // Corner of the smaller / larger endpoint of an edge entry.
         let lo_corner = |e: u32| -> u32 {
@@ -289,23 +295,64 @@ impl TopologyReport {
                     suspicious.extend(uses.iter().map(|u| u.1 >> 3));
                 }
             }
+            if uses.len() == 2 && (uses[0].1 & 1) != (uses[1].1 & 1) {
+                let (e0, e1) = (uses[0].1, uses[1].1);
+                let (t0, k0) = (e0 >> 3, (e0 >> 1) & 3);
+                let (t1, k1) = (e1 >> 3, (e1 >> 1) & 3);
+                next[(3 * t0 + k0) as usize] = 3 * t1 + (k1 + 1) % 3;
+                next[(3 * t1 + k1) as usize] = 3 * t0 + (k0 + 1) % 3;
+            } else {
+                simple = false;
+            }
             for w in uses.windows(2) {
-                corners.union(lo_corner(w[0].1), lo_corner(w[1].1));
-                corners.union(hi_corner(w[0].1), hi_corner(w[1].1));
                 shells_uf.union(w[0].1 >> 3, w[1].1 >> 3);
             }
         });
 
-        // Fans: one root corner per fan.
         let mut fans = vec![0u32; nv];
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            if is_degenerate(tri) {
-                continue;
-            }
-            for (k, &v) in tri.iter().enumerate() {
-                let c = 3 * t as u32 + k as u32;
-                if corners.find(c) == c {
+        if simple {
+            // Cycles of the fan permutation, one walk over the corners.
+            let mut seen = vec![false; 3 * nt];
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                if is_degenerate(tri) {
+                    continue;
+                }
+                for (k, &v) in tri.iter().enumerate() {
+                    let c0 = 3 * t + k;
+                    if seen[c0] {
+                        continue;
+                    }
                     fans[v as usize] += 1;
+                    let mut c = c0;
+                    while !seen[c] {
+                        seen[c] = true;
+                        c = next[c] as usize;
+                        if c == NO as usize {
+                            break;
+                        }
+                    }
+                }
+            }
+        } else {
+            drop(next);
+            // Corner union-find: corners of one vertex joined across every shared edge.
+            let mut corners = UnionFind::new(3 * nt);
+            edges.for_each_edge(|_, _, uses| {
+                for w in uses.windows(2) {
+                    corners.union(lo_corner(w[0].1), lo_corner(w[1].1));
+                    corners.union(hi_corner(w[0].1), hi_corner(w[1].1));
+                }
+            });
+            // Fans: one root corner per fan.
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                if is_degenerate(tri) {
+                    continue;
+                }
+                for (k, &v) in tri.iter().enumerate() {
+                    let c = 3 * t as u32 + k as u32;
+                    if corners.find(c) == c {
+                        fans[v as usize] += 1;
+                    }
                 }
             }
         }
@@ -593,6 +640,41 @@ mod tests {
         assert!(r.closed, "{r:?}");
         assert_eq!(r.shells, 1);
         assert!((r.volume - 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn pinched_vertex_of_a_closed_mesh() {
+        // Two closed tetrahedra sharing vertex 0 only: every edge is manifold (the fan
+        // permutation path), vertex 0 has two fans.
+        let m = Mesh::new(
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+                [-1.0, 0.0, 0.0],
+                [0.0, -1.0, 0.0],
+                [0.0, 0.0, -1.0],
+            ],
+            vec![
+                [0, 2, 1],
+                [0, 1, 3],
+                [0, 3, 2],
+                [1, 2, 3],
+                [0, 5, 4],
+                [0, 4, 6],
+                [0, 6, 5],
+                [4, 5, 6],
+            ],
+        );
+        let r = TopologyReport::of(&m);
+        assert!(r.closed, "{r:?}");
+        assert_eq!((r.nonmanifold_vertices, r.extra_fans, r.shells), (1, 1, 2));
+        // the same through the union-find path (one boundary edge makes it non-simple)
+        let mut open = m.clone();
+        open.triangles.pop();
+        let r = TopologyReport::of(&open);
+        assert_eq!((r.nonmanifold_vertices, r.extra_fans), (1, 1));
     }
 
     #[test]
