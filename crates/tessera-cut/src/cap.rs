@@ -719,6 +719,22 @@ mod tests {
     use super::*;
     use crate::surface::Plane;
 
+    /// The loop's edges plus the cap's: every directed edge once and its twin once.
+    fn assert_closes(l: &[u32], t: &[[u32; 3]]) {
+        let mut count: FxHashMap<(u32, u32), i32> = FxHashMap::default();
+        let loop_edges = (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()]));
+        let cap_edges = t
+            .iter()
+            .flat_map(|t| (0..3).map(move |e| (t[e], t[(e + 1) % 3])));
+        for (u, v) in loop_edges.chain(cap_edges) {
+            *count.entry((u, v)).or_insert(0) += 1;
+        }
+        for (&(u, v), &c) in &count {
+            assert_eq!(c, 1, "edge {u}-{v} used {c} times in one direction");
+            assert_eq!(count.get(&(v, u)), Some(&1), "edge {u}-{v} unpaired");
+        }
+    }
+
     #[test]
     fn pinched_and_nested_loops() {
         // Two squares touching at vertex 2 (figure-8), and a square with a square hole.
@@ -778,19 +794,7 @@ mod tests {
         // Only the turning points may be folded away.
         let t = triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 4 || v == 5).unwrap();
         // Loop edges plus cap edges: every edge twice, in opposite directions.
-        let mut count: FxHashMap<(u32, u32), i32> = FxHashMap::default();
-        let l = &lp[0];
-        let loop_edges = (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()]));
-        let cap_edges = t
-            .iter()
-            .flat_map(|t| (0..3).map(move |e| (t[e], t[(e + 1) % 3])));
-        for (u, v) in loop_edges.chain(cap_edges) {
-            *count.entry((u, v)).or_insert(0) += 1;
-        }
-        for (&(u, v), &c) in &count {
-            assert_eq!(c, 1, "edge {u}-{v} used {c} times in one direction");
-            assert_eq!(count.get(&(v, u)), Some(&1), "edge {u}-{v} unpaired");
-        }
+        assert_closes(&lp[0], &t);
         let area: f64 = t
             .iter()
             .map(|t| {
@@ -822,19 +826,8 @@ mod tests {
         let err = triangulate_cap(&pl, &lp, |v| pts[v as usize]).unwrap_err();
         assert!(err.contains("cross"), "{err}");
         let t = triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 5 || v == 6).unwrap();
-        let mut count: FxHashMap<(u32, u32), i32> = FxHashMap::default();
+        assert_closes(&lp[0], &t);
         let l = &lp[0];
-        let loop_edges = (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()]));
-        let cap_edges = t
-            .iter()
-            .flat_map(|t| (0..3).map(move |e| (t[e], t[(e + 1) % 3])));
-        for (u, v) in loop_edges.chain(cap_edges) {
-            *count.entry((u, v)).or_insert(0) += 1;
-        }
-        for (&(u, v), &c) in &count {
-            assert_eq!(c, 1, "edge {u}-{v} used {c} times in one direction");
-            assert_eq!(count.get(&(v, u)), Some(&1), "edge {u}-{v} unpaired");
-        }
         // signed area: that of the loop itself (the cap's boundary is the loop, reversed)
         let shoelace: f64 = (0..l.len())
             .map(|i| {
