@@ -49,20 +49,27 @@ pub fn weld(mesh: &mut Mesh, tolerance: Option<f64>) -> usize {
 /// keys are compared on the normalised bit patterns, so a lookup costs one hash and usually
 /// one probe.
 pub fn weld_map_exact(positions: &[[f64; 3]]) -> (Vec<u32>, usize) {
-    let cap = (2 * positions.len()).max(16).next_power_of_two();
-    let shift = 64 - cap.trailing_zeros();
-    let mask = cap - 1;
-    // slot = kept index + 1 (0 = free)
-    let mut slots = vec![0u32; cap];
-    let mut keys: Vec<[u64; 3]> = Vec::with_capacity(positions.len() / 2 + 16);
-    let mut map = Vec::with_capacity(positions.len());
-    for p in positions {
-        let k = key(p);
+    #[inline]
+    fn hash(k: &[u64; 3]) -> u64 {
         let h = (k[0].wrapping_mul(0x9E37_79B9_7F4A_7C15)
             ^ k[1].wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
             ^ k[2].wrapping_mul(0x1656_67B1_9E37_79F9))
         .wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        let mut i = ((h ^ (h >> 31)) >> shift) as usize;
+        h ^ (h >> 31)
+    }
+    // Sized for a quarter of the inputs being distinct (a triangle soup of a closed mesh has
+    // about one in six) and doubled whenever it would pass half full: a table four times
+    // smaller than one sized for the worst case, so far fewer cache misses and page faults.
+    let mut cap = (positions.len() / 2).max(16).next_power_of_two();
+    let mut shift = 64 - cap.trailing_zeros();
+    let mut mask = cap - 1;
+    // slot = kept index + 1 (0 = free)
+    let mut slots = vec![0u32; cap];
+    let mut keys: Vec<[u64; 3]> = Vec::with_capacity(positions.len() / 4 + 16);
+    let mut map = Vec::with_capacity(positions.len());
+    for p in positions {
+        let k = key(p);
+        let mut i = (hash(&k) >> shift) as usize;
         let id = loop {
             let s = slots[i];
             if s == 0 {
@@ -77,6 +84,19 @@ pub fn weld_map_exact(positions: &[[f64; 3]]) -> (Vec<u32>, usize) {
             i = (i + 1) & mask;
         };
         map.push(id);
+        if 2 * keys.len() > cap {
+            cap *= 2;
+            shift = 64 - cap.trailing_zeros();
+            mask = cap - 1;
+            slots = vec![0u32; cap];
+            for (j, k) in keys.iter().enumerate() {
+                let mut i = (hash(k) >> shift) as usize;
+                while slots[i] != 0 {
+                    i = (i + 1) & mask;
+                }
+                slots[i] = j as u32 + 1;
+            }
+        }
     }
     (map, keys.len())
 }
