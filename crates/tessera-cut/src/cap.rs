@@ -416,8 +416,8 @@ pub fn triangulate_curved_cap(
             ),
             tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
                 "{CROSSING} on the curved surface near {:?}-{:?} and {:?}-{:?} \
-                 (self-intersecting input, or a model too coarse for this surface: try a \
-                 smaller chord tolerance)",
+                 (the surface nearly touches a wall of the model there, or the input \
+                 intersects itself: move or resize the surface slightly)",
                 p(seg_a.0),
                 p(seg_a.1),
                 p(seg_b.0),
