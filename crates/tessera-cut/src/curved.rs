@@ -263,6 +263,14 @@ fn quadratic_root(qa: f64, qb: f64, qc: f64) -> f64 {
     bisect(f)
 }
 
+/// The point of `a → b` at distance `r` from the centre / axis, where `d0` is `a`'s offset
+/// from it and `e` the segment's direction (both with the axis component removed for a
+/// cylinder): the root of `|d0 + t·e|² = r²` in `[0, 1]`.
+fn radius_crossing(a: [f64; 3], b: [f64; 3], d0: [f64; 3], e: [f64; 3], r: f64) -> [f64; 3] {
+    let t = quadratic_root(dot(e, e), 2.0 * dot(d0, e), dot(d0, d0) - r * r);
+    lerp(a, b, t)
+}
+
 fn lerp(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
     [
         a[0] + t * (b[0] - a[0]),
@@ -329,14 +337,7 @@ impl Surface for Cylinder {
 
     fn intersect(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         let perp = |v: [f64; 3]| sub(v, scale(self.axis, dot(v, self.axis)));
-        let d0 = perp(sub(a, self.point));
-        let e = perp(sub(b, a));
-        let t = quadratic_root(
-            dot(e, e),
-            2.0 * dot(d0, e),
-            dot(d0, d0) - self.radius * self.radius,
-        );
-        lerp(a, b, t)
+        radius_crossing(a, b, perp(sub(a, self.point)), perp(sub(b, a)), self.radius)
     }
 
     fn chart(&self, p: [f64; 3]) -> [f64; 2] {
@@ -479,14 +480,7 @@ impl Surface for Sphere {
     }
 
     fn intersect(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-        let d0 = sub(a, self.center);
-        let e = sub(b, a);
-        let t = quadratic_root(
-            dot(e, e),
-            2.0 * dot(d0, e),
-            dot(d0, d0) - self.radius * self.radius,
-        );
-        lerp(a, b, t)
+        radius_crossing(a, b, sub(a, self.center), sub(b, a), self.radius)
     }
 
     fn chart(&self, p: [f64; 3]) -> [f64; 2] {

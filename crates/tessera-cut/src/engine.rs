@@ -490,7 +490,7 @@ pub(crate) fn cut_family(
                 if let Some(cv) = surf.curved().filter(|c| c.is_closed()) {
                     if let Some((wp, wt)) = cv.whole(names.chord) {
                         let probe = wp[0];
-                        match crate::inside::contains(mesh, probe) {
+                        match tessera_mesh::inside::contains(mesh, probe) {
                             Some(true) => {
                                 let tris: Vec<[u32; 3]> = wt
                                     .iter()

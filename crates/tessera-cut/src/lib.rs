@@ -15,7 +15,6 @@
 //! - [`curved`]: cylinders, spheres and waves with their charts (log-polar, stereographic,
 //!   base plane), lattices and concentric / parallel families ([`curved::CurvedFamily`]).
 //! - [`subdivide`]: refinement of the model near a curved surface to the chord tolerance.
-//! - [`inside`]: exact ray-parity point-in-solid test (whole-sphere caps, cavities).
 //! - [`predicates`]: the exact sign of `n·p − d`, of the sphere and cylinder side functions,
 //!   2D and 3D orientation; the only place a sign decides topology (no epsilon anywhere else;
 //!   waves evaluate their side once per vertex in f64, see [`curved`]).
@@ -110,7 +109,6 @@ pub mod check;
 pub mod curved;
 pub mod engine;
 mod error;
-pub mod inside;
 mod merge;
 pub mod origin;
 pub mod predicates;
@@ -917,20 +915,7 @@ fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
     // smallest positive component around it, not to a piece of its own.
     let vols: Vec<f64> = out
         .iter()
-        .map(|c| {
-            c.0.iter()
-                .map(|t| {
-                    let (a, b, d) = (
-                        mesh.positions[t[0] as usize],
-                        mesh.positions[t[1] as usize],
-                        mesh.positions[t[2] as usize],
-                    );
-                    (a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0])
-                        + a[2] * (b[0] * d[1] - b[1] * d[0]))
-                        / 6.0
-                })
-                .sum()
-        })
+        .map(|c| tessera_mesh::mesh::volume_of(&mesh.positions, &c.0))
         .collect();
     if vols.iter().any(|v| *v < 0.0) && vols.iter().any(|v| *v > 0.0) {
         let mut target: Vec<Option<usize>> = vec![None; out.len()];
@@ -944,7 +929,7 @@ fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
                 if w <= 0.0 || best.is_some_and(|b| b.0 <= w) {
                     continue;
                 }
-                if inside::contains_in(&mesh.positions, &out[o].0, p) == Some(true) {
+                if tessera_mesh::inside::contains_in(&mesh.positions, &out[o].0, p) == Some(true) {
                     best = Some((w, o));
                 }
             }

@@ -8,7 +8,6 @@
 //! - [`orient2d`]: the exact 2D orientation (the `robust` crate, Shewchuk's adaptive predicate).
 //! - [`quadric`]: the exact sides of spheres and cylinders (`|p − c|² − r²` and
 //!   `|(p − a) × u|² − r²|u|²`), filtered, with an expansion-arithmetic fallback.
-//! - [`orient3d`]: the exact 3D orientation (point-in-solid ray tests of curved cuts).
 //!
 //! Invariant: for finite inputs whose products neither overflow nor underflow, the returned
 //! signs are the signs of the real-number expressions, so every decision built on them is
@@ -119,18 +118,6 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
         robust::Coord { x: c[0], y: c[1] },
     );
     Sign::of(r)
-}
-
-/// Exact orientation of `d` relative to the plane through `a`, `b`, `c` (the `robust` crate):
-/// `Positive` when `d` lies below it (`a, b, c` counter-clockwise seen from above).
-#[inline]
-pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
-    let p = |v: [f64; 3]| robust::Coord3D {
-        x: v[0],
-        y: v[1],
-        z: v[2],
-    };
-    Sign::of(robust::orient3d(p(a), p(b), p(c), p(d)))
 }
 
 #[cfg(test)]

@@ -10,23 +10,8 @@
 //!
 //! Complexity: O(1) per call; the exact path allocates a few short vectors (rare).
 
-use super::Sign;
-
-/// `a + b = s + e` exactly.
-#[inline]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let s = a + b;
-    let bb = s - a;
-    let e = (a - (s - bb)) + (b - bb);
-    (s, e)
-}
-
-/// `a · b = p + e` exactly (fused multiply-add gives the error term).
-#[inline]
-fn two_prod(a: f64, b: f64) -> (f64, f64) {
-    let p = a * b;
-    (p, a.mul_add(b, -p))
-}
+// the error-free sum and product of the parent module (plane_side_exact)
+use super::{two_product as two_prod, two_sum, Sign};
 
 /// A floating-point expansion: an exact sum of its terms.
 #[derive(Clone, Debug, Default)]

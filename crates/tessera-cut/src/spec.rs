@@ -674,7 +674,7 @@ impl CutSet {
                             c[1] + (t - base) * a[1],
                             c[2] + (t - base) * a[2],
                         ];
-                        crate::inside::contains(mesh, q) != Some(false)
+                        tessera_mesh::inside::contains(mesh, q) != Some(false)
                     });
                     if through {
                         0.0
@@ -704,7 +704,7 @@ impl CutSet {
                 let rmax = mesh.positions.iter().map(dist).fold(0.0, f64::max);
                 // as for cylinders: from the centre when it lies in the material
                 let rmin = if matches!(radii, Radii::Count(_))
-                    && crate::inside::contains(mesh, c) == Some(false)
+                    && tessera_mesh::inside::contains(mesh, c) == Some(false)
                 {
                     mesh.positions
                         .iter()

@@ -91,11 +91,25 @@ pub(crate) fn refine_near(
                  triangles; use a larger chord tolerance"
             )));
         }
-        let mut new_pos = pos.clone();
+        let n_tris = tris.len();
+        // From here on the working copy is edited in place: made once (the result owns it),
+        // then positions grow and faces are rebuilt pass after pass, no per-pass copies.
+        let (work, work_orig) = cur.get_or_insert_with(|| {
+            let o = match origins {
+                Some(o) => o.to_vec(),
+                None => (0..n_tris as u32)
+                    .map(|f| {
+                        OriginCode::pack(crate::origin::FaceOrigin::Surface { source_face: f })
+                    })
+                    .collect(),
+            };
+            (mesh.clone(), o)
+        });
+        let new_pos = &mut work.positions;
         let mut mid: FxHashMap<(u32, u32), u32> = FxHashMap::default();
         mid.reserve(marked.len());
         for &(a, b) in &marked {
-            let (pa, pb) = (pos[a as usize], pos[b as usize]);
+            let (pa, pb) = (new_pos[a as usize], new_pos[b as usize]);
             let m = [
                 0.5 * (pa[0] + pb[0]),
                 0.5 * (pa[1] + pb[1]),
@@ -107,20 +121,11 @@ pub(crate) fn refine_near(
             mid.insert((a, b), new_pos.len() as u32);
             new_pos.push(m);
         }
-        let (src_orig, src_tags): (Vec<OriginCode>, Option<&Vec<u32>>) = match &cur {
-            Some((m, o)) => (o.clone(), m.face_tags.as_ref()),
-            None => (
-                match origins {
-                    Some(o) => o.to_vec(),
-                    None => (0..tris.len() as u32)
-                        .map(|f| {
-                            OriginCode::pack(crate::origin::FaceOrigin::Surface { source_face: f })
-                        })
-                        .collect(),
-                },
-                mesh.face_tags.as_ref(),
-            ),
-        };
+        let new_pos = &work.positions;
+        let tris = std::mem::take(&mut work.triangles);
+        let src_orig = std::mem::take(work_orig);
+        let src_tags = work.face_tags.take();
+        let src_tags = src_tags.as_ref();
         let mut out_t: Vec<[u32; 3]> = Vec::with_capacity(tris.len() + 2 * marked.len());
         let mut out_o: Vec<OriginCode> = Vec::with_capacity(out_t.capacity());
         let mut out_g: Option<Vec<u32>> = src_tags.map(|_| Vec::with_capacity(out_t.capacity()));
@@ -168,14 +173,9 @@ pub(crate) fn refine_near(
                 }
             }
         }
-        cur = Some((
-            Mesh {
-                positions: new_pos,
-                triangles: out_t,
-                face_tags: out_g,
-            },
-            out_o,
-        ));
+        work.triangles = out_t;
+        work.face_tags = out_g;
+        *work_orig = out_o;
     }
 }
 

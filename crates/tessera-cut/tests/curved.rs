@@ -73,6 +73,15 @@ fn check_curved(input: &Mesh, r: &CutResult, tol: f64, dist: &dyn Fn(u16, u32, [
     );
 }
 
+/// Total volume of the pieces in cell `c` of the (single) cutting set.
+fn cell_volume(r: &CutResult, c: u32) -> f64 {
+    r.pieces
+        .iter()
+        .filter(|p| p.cell == vec![c])
+        .map(|p| p.mesh.volume())
+        .sum()
+}
+
 fn sphere_dist(c: [f64; 3], radii: Vec<f64>) -> impl Fn(u16, u32, [f64; 3]) -> f64 {
     move |_, k, p| {
         ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
@@ -125,12 +134,7 @@ fn lens_of_two_balls() {
         * (big + r - d).powi(2)
         * (d * d + 2.0 * d * r - 3.0 * r * r + 2.0 * d * big + 6.0 * r * big - 3.0 * big * big)
         / (12.0 * d);
-    let inner: f64 = res
-        .pieces
-        .iter()
-        .filter(|p| p.cell == vec![0])
-        .map(|p| p.mesh.volume())
-        .sum();
+    let inner = cell_volume(&res, 0);
     let cap_area: f64 = res.caps.iter().map(|c| c.area).sum();
     let bound = deficit + cap_area * TOL;
     assert!(
@@ -177,12 +181,7 @@ fn lattice_points_on_a_sphere() {
         let res = run(&m, &[("sphere", spec)]);
         check_curved(&m, &res, TOL, &sphere_dist([cx, 0.0, 0.0], vec![r]));
         let exact = 4.0 / 3.0 * PI * r * r * r;
-        let inner: f64 = res
-            .pieces
-            .iter()
-            .filter(|p| p.cell == vec![0])
-            .map(|p| p.mesh.volume())
-            .sum();
+        let inner = cell_volume(&res, 0);
         // the ball may poke out of the block (r = 6 touches the faces): at most the ball
         assert!(inner <= exact * (1.0 + 1e-12), "{spec}: {inner} vs {exact}");
         assert!(inner > 0.9 * exact.min(1728.0), "{spec}: {inner}");
@@ -208,12 +207,7 @@ fn tangent_spheres() {
     // sphere (the stereographic pole must move out of the material)
     let res = run(&m, &[("sphere", "10,10,19:r=5")]);
     check_curved(&m, &res, TOL, &sphere_dist([10.0, 10.0, 19.0], vec![5.0]));
-    let inner: f64 = res
-        .pieces
-        .iter()
-        .filter(|p| p.cell == vec![0])
-        .map(|p| p.mesh.volume())
-        .sum();
+    let inner = cell_volume(&res, 0);
     // ball minus the cap above z = 20 (height 4): 4/3 π 125 − π 16 (15 − 4) / 3
     let exact = 4.0 / 3.0 * PI * 125.0 - PI * 16.0 * (15.0 - 4.0) / 3.0;
     assert!(
@@ -352,20 +346,29 @@ fn corpus_models_with_spheres_and_cylinders() {
 
 #[test]
 fn bad_curved_specs_are_named() {
-    for (k, v) in [
-        ("cylinder", "z:r=-1"),
-        ("cylinder", "w:r=1"),
-        ("cylinder", "z:radius"),
-        ("sphere", "r=0"),
-        ("sphere", "1,2:r=3"),
-        ("shells", "cone:3"),
-        ("shells", "sphere:0"),
-        ("wave", "z:amplitude=2"),
-        ("wave", "z:amplitude=2,wavelength=0"),
-        ("wave", "z:amplitude=2,wavelength=5,colour=red"),
+    for (k, v, why) in [
+        ("cylinder", "z:r=-1", "every radius must be positive"),
+        ("cylinder", "w:r=1", "'w' is not a direction"),
+        ("cylinder", "z:radius", "expected AXIS:r="),
+        ("sphere", "r=0", "every radius must be positive"),
+        ("sphere", "1,2:r=3", "three comma-separated numbers"),
+        ("shells", "cone:3", "expected cylinder:AXIS:N"),
+        ("shells", "sphere:0", "at least 1"),
+        ("wave", "z:amplitude=2", "wavelength=L is required"),
+        (
+            "wave",
+            "z:amplitude=2,wavelength=0",
+            "wavelength=L is required",
+        ),
+        (
+            "wave",
+            "z:amplitude=2,wavelength=5,colour=red",
+            "unknown wave key 'colour'",
+        ),
     ] {
+        // the error quotes the spelling and names what is wrong with it
         let e = CutSet::parse(k, v).unwrap_err().to_string();
-        assert!(e.contains(v) || e.contains(k), "{k} {v}: {e}");
+        assert!(e.contains(v) && e.contains(why), "{k} {v}: {e}");
     }
     let m = demo::cube(10.0);
     let s = CutSet::parse("wave", "z:amplitude=2,wavelength=5,direction=z").unwrap();
@@ -440,12 +443,7 @@ fn sphere_poking_out_of_a_face_through_lattice_points() {
     let r = 2f64.sqrt();
     let res = run(&m, &[("sphere", &format!("-2,0,0:r={r}"))]);
     check_curved(&m, &res, TOL, &sphere_dist([-2.0, 0.0, 0.0], vec![r]));
-    let inner: f64 = res
-        .pieces
-        .iter()
-        .filter(|p| p.cell == vec![0])
-        .map(|p| p.mesh.volume())
-        .sum();
+    let inner = cell_volume(&res, 0);
     let h = r - 1.0;
     let exact = 4.0 / 3.0 * PI * r.powi(3) - PI * h * h * (3.0 * r - h) / 3.0;
     let area = 4.0 * PI * r * r;

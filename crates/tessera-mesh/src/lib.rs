@@ -13,6 +13,7 @@
 
 pub mod components;
 pub mod demo;
+pub mod inside;
 pub mod memory;
 pub mod mesh;
 pub mod repair;

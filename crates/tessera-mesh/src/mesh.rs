@@ -165,21 +165,7 @@ impl Mesh {
     /// Exact for a closed mesh up to rounding; translation-invariant because it is taken about
     /// the bounding-box centre.
     pub fn volume(&self) -> f64 {
-        let c = self.bbox().center();
-        let c = if c.iter().all(|x| x.is_finite()) {
-            c
-        } else {
-            [0.0; 3]
-        };
-        let mut v = 0.0;
-        for t in 0..self.triangles.len() {
-            let [a, b, d] = self.corners(t);
-            let a = sub(a, c);
-            let b = sub(b, c);
-            let d = sub(d, c);
-            v += dot(a, cross(b, d));
-        }
-        v / 6.0
+        volume_of(&self.positions, &self.triangles)
     }
 
     /// Total surface area.
@@ -387,6 +373,30 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 #[inline]
 pub fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
+}
+
+/// Signed volume of the triangles `tris` over `positions` (a part of a bigger vertex array,
+/// e.g. one component), about the bounding-box centre of `positions`: what
+/// [`Mesh::volume`] computes for a whole mesh.
+pub fn volume_of(positions: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
+    let mut b = Aabb::EMPTY;
+    for p in positions {
+        b.include(*p);
+    }
+    let c = b.center();
+    let c = if c.iter().all(|x| x.is_finite()) {
+        c
+    } else {
+        [0.0; 3]
+    };
+    let mut v = 0.0;
+    for t in tris {
+        let a = sub(positions[t[0] as usize], c);
+        let b = sub(positions[t[1] as usize], c);
+        let d = sub(positions[t[2] as usize], c);
+        v += dot(a, cross(b, d));
+    }
+    v / 6.0
 }
 
 #[cfg(test)]

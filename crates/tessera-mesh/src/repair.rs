@@ -431,34 +431,11 @@ fn flip_inside_out(mesh: &mut Mesh) -> usize {
     flips.len()
 }
 
-/// Ray-parity point-in-shell test along a fixed generic direction.
+/// Is `p` inside the shell made of triangles `tris` (exact ray parity, [`crate::inside`];
+/// undecidable probes count as outside)?
 pub(crate) fn contains(mesh: &Mesh, tris: &[usize], p: [f64; 3]) -> bool {
-    let d = [0.577_215_664_9, 0.618_033_988_7, 0.534_819_4];
-    let mut crossings = 0;
-    for &t in tris {
-        let [a, b, c] = mesh.corners(t);
-        let e1 = sub(b, a);
-        let e2 = sub(c, a);
-        let h = cross(d, e2);
-        let det = dot(e1, h);
-        if det == 0.0 {
-            continue;
-        }
-        let s = sub(p, a);
-        let u = dot(s, h) / det;
-        if !(0.0..=1.0).contains(&u) {
-            continue;
-        }
-        let q = cross(s, e1);
-        let v = dot(d, q) / det;
-        if v < 0.0 || u + v > 1.0 {
-            continue;
-        }
-        if dot(e2, q) / det > 0.0 {
-            crossings += 1;
-        }
-    }
-    crossings % 2 == 1
+    let sub: Vec<[u32; 3]> = tris.iter().map(|&t| mesh.triangles[t]).collect();
+    crate::inside::contains_in(&mesh.positions, &sub, p) == Some(true)
 }
 
 /// Fills holes whose boundary loop is simple and has at most `max_edges` edges, by ear

@@ -190,7 +190,7 @@ pub fn triangulate_loops_refined_by(
             }
         }
     }
-    let grid = SegGrid::new(&segs);
+    let grid = SegTree::new(&segs);
     let hfloor = match opts.max_edge {
         Some(m) => hmin.min(m) / 2.0,
         None => hmin / 2.0,
@@ -338,7 +338,7 @@ fn admissible(core: &Core, ins: &[bool], loc: Loc) -> Option<bool> {
 /// A bounding-box tree over the boundary segments, so the "too close to the boundary" test
 /// of a candidate point costs O(log s) instead of a scan, whatever the segments' scales (the
 /// log-polar chart of a tall cylinder makes one loop thousands of times larger than another).
-struct SegGrid {
+struct SegTree {
     /// Segment indices, in tree order.
     order: Vec<u32>,
     /// Nodes: bbox (min x, min y, max x, max y) and the range of `order` they cover; the
@@ -348,8 +348,8 @@ struct SegGrid {
 
 const LEAF: usize = 8;
 
-impl SegGrid {
-    fn new(segs: &[([f64; 2], [f64; 2])]) -> SegGrid {
+impl SegTree {
+    fn new(segs: &[([f64; 2], [f64; 2])]) -> SegTree {
         let mut order: Vec<u32> = (0..segs.len() as u32).collect();
         let mut nodes = Vec::new();
         if !segs.is_empty() {
@@ -365,7 +365,7 @@ impl SegGrid {
             nodes = vec![([0.0; 4], 0u32, 0u32); count];
             Self::build(segs, &mut order, &mut nodes, 0, 0, segs.len());
         }
-        SegGrid { order, nodes }
+        SegTree { order, nodes }
     }
 
     fn bbox(segs: &[([f64; 2], [f64; 2])], idx: &[u32]) -> [f64; 4] {

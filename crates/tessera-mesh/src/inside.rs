@@ -1,7 +1,7 @@
 //! Point-in-solid test for closed meshes: the parity of exact ray–triangle crossings.
 //!
 //! A ray from `q` to a far point is tested against every triangle with exact orientation
-//! predicates ([`crate::predicates::orient3d`]): a crossing needs `q` and the far point
+//! predicates (`robust::orient3d`): a crossing needs `q` and the far point
 //! strictly on opposite sides of the triangle's plane and the ray's line strictly inside the
 //! triangle's three edges. A ray that touches an edge, a vertex or lies in a triangle's plane
 //! is degenerate and another direction is tried; after several degenerate directions the
@@ -9,8 +9,31 @@
 //!
 //! Complexity: O(n) exact predicates per direction tried.
 
-use crate::predicates::{orient3d, Sign};
-use tessera_mesh::Mesh;
+use crate::Mesh;
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Sign {
+    Negative,
+    Zero,
+    Positive,
+}
+
+/// Exact orientation of `d` against the plane through `a`, `b`, `c`.
+fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
+    let p = |v: [f64; 3]| robust::Coord3D {
+        x: v[0],
+        y: v[1],
+        z: v[2],
+    };
+    let o = robust::orient3d(p(a), p(b), p(c), p(d));
+    if o > 0.0 {
+        Sign::Positive
+    } else if o < 0.0 {
+        Sign::Negative
+    } else {
+        Sign::Zero
+    }
+}
 
 /// Ray directions tried in turn (irrational-looking, pairwise far apart).
 const DIRS: [[f64; 3]; 6] = [
@@ -27,8 +50,8 @@ const DIRS: [[f64; 3]; 6] = [
 /// ```
 /// let cube = tessera_mesh::demo::cube(10.0);
 /// let c = cube.bbox().center();
-/// assert_eq!(tessera_cut::inside::contains(&cube, c), Some(true));
-/// assert_eq!(tessera_cut::inside::contains(&cube, [100.0, 0.0, 0.0]), Some(false));
+/// assert_eq!(tessera_mesh::inside::contains(&cube, c), Some(true));
+/// assert_eq!(tessera_mesh::inside::contains(&cube, [100.0, 0.0, 0.0]), Some(false));
 /// ```
 pub fn contains(mesh: &Mesh, q: [f64; 3]) -> Option<bool> {
     contains_in(&mesh.positions, &mesh.triangles, q)
@@ -36,7 +59,7 @@ pub fn contains(mesh: &Mesh, q: [f64; 3]) -> Option<bool> {
 
 /// [`contains`] for the triangles `tris` over `pos` (a part of a bigger vertex array).
 pub fn contains_in(pos: &[[f64; 3]], tris: &[[u32; 3]], q: [f64; 3]) -> Option<bool> {
-    let mut b = tessera_mesh::Aabb::EMPTY;
+    let mut b = crate::Aabb::EMPTY;
     for t in tris {
         for &v in t {
             b.include(pos[v as usize]);
