@@ -14,6 +14,44 @@ use tessera_cut::{cut, CutOptions, CutSet, Offsets};
 #[path = "../support/peer_planes.rs"]
 mod peer_planes;
 
+/// Counts live heap bytes and their peak, to tell the cut's own allocations from the
+/// allocator's retained pages (RSS) in the memory figures.
+mod counting {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+    pub static LIVE: AtomicUsize = AtomicUsize::new(0);
+    pub static PEAK: AtomicUsize = AtomicUsize::new(0);
+    pub struct Counting;
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+            let n = LIVE.fetch_add(l.size(), Relaxed) + l.size();
+            PEAK.fetch_max(n, Relaxed);
+            // SAFETY: forwarded unchanged to the system allocator.
+            unsafe { System.alloc(l) }
+        }
+        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+            LIVE.fetch_sub(l.size(), Relaxed);
+            // SAFETY: `p` came from `alloc` with this layout.
+            unsafe { System.dealloc(p, l) }
+        }
+        unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+            if new > l.size() {
+                let n = LIVE.fetch_add(new - l.size(), Relaxed) + new - l.size();
+                PEAK.fetch_max(n, Relaxed);
+            } else {
+                LIVE.fetch_sub(l.size() - new, Relaxed);
+            }
+            // SAFETY: forwarded unchanged to the system allocator.
+            unsafe { System.realloc(p, l, new) }
+        }
+    }
+    pub fn reset_peak() {
+        PEAK.store(LIVE.load(Relaxed), Relaxed);
+    }
+}
+#[global_allocator]
+static ALLOC: counting::Counting = counting::Counting;
+
 fn peak_rss_kib() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     s.lines()
@@ -75,6 +113,8 @@ fn main() {
     // Reset the peak so the figure below is the cut's own peak (Linux clear_refs "5").
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let rss_base = current_rss_kib();
+    counting::reset_peak();
+    let heap_base = counting::LIVE.load(std::sync::atomic::Ordering::Relaxed);
     let mesh_bytes = m.positions.len() * 24 + m.triangles.len() * 12;
     let sets = if cylinders > 0 {
         let b = m.bbox();
@@ -100,6 +140,8 @@ fn main() {
     };
     let opts = CutOptions {
         chord_tolerance: chord,
+        // `--no-check`: skip the closed/manifold input check (to see its share of time and memory)
+        check_input: !args.iter().any(|a| a == "--no-check"),
         ..CutOptions::default()
     };
     let mut times = Vec::new();
@@ -128,7 +170,7 @@ fn main() {
          \"chord\":{chord},\"cap_triangles\":{cap_tris},\"piece_volumes\":{vols:?},\"pieces\":{pieces},\
          \"volume_in\":{},\"volume_sum\":{vol},\"t\":{{\"read\":{t_read:.4},\"weld\":{t_weld:.4},\
          \"cut_median\":{:.4},\"cut_min\":{:.4}}},\"mesh_bytes\":{mesh_bytes},\
-         \"rss_after_load_kib\":{},\"rss_before_cut_kib\":{},\"peak_rss_during_cut_kib\":{}}}",
+         \"rss_after_load_kib\":{},\"rss_before_cut_kib\":{},\"peak_rss_during_cut_kib\":{},\"heap_before_cut_kib\":{},\"peak_heap_during_cut_kib\":{}}}",
         path,
         m.triangles.len(),
         m.volume(),
@@ -136,6 +178,8 @@ fn main() {
         times[0],
         rss_loaded.unwrap_or(0),
         rss_base.unwrap_or(0),
-        peak_rss_kib().unwrap_or(0)
+        peak_rss_kib().unwrap_or(0),
+        heap_base / 1024,
+        counting::PEAK.load(std::sync::atomic::Ordering::Relaxed) / 1024
     );
 }

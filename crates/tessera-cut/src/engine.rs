@@ -31,6 +31,7 @@ use crate::surface::{Family, Side};
 use crate::{CapInfo, CutError};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
+use std::sync::atomic::{AtomicU32, Ordering};
 use tessera_mesh::Mesh;
 
 /// Tag given to cap faces when the input mesh carries face tags.
@@ -55,6 +56,9 @@ pub(crate) struct FamilyCut {
 }
 
 const SPAN: u32 = u32::MAX;
+/// Flag on a whole triangle's cell: one of its corners lies on a surface, so it may own an
+/// edge on that surface (the cap check reads those; every other whole triangle is skipped).
+const TOUCH: u32 = 1 << 31;
 
 /// Prints phase times to stderr when `TESSERA_CUT_PROFILE` is set (development aid).
 pub(crate) struct Prof(Option<std::time::Instant>);
@@ -75,8 +79,9 @@ impl Prof {
                         .join("/")
                 })
                 .unwrap_or_default();
+            let heap = tessera_mesh::memory::heap_in_use().unwrap_or(0) >> 10;
             eprintln!(
-                "  {what}: {:.1} ms (peak/rss {mem} KiB)",
+                "  {what}: {:.1} ms (peak/rss {mem} KiB, heap {heap} KiB)",
                 t.elapsed().as_secs_f64() * 1e3
             );
             self.0 = Some(std::time::Instant::now());
@@ -169,10 +174,22 @@ pub(crate) fn cut_family(
             }
         }
     };
+    if np >= (TOUCH / 4) as usize {
+        return Err(CutError::TooLarge(format!("{np} surfaces in one family")));
+    }
+    let flag = |t: &[u32; 3], levels: &[u32], s: u32| -> u32 {
+        let odd = (levels[t[0] as usize] | levels[t[1] as usize] | levels[t[2] as usize]) & 1;
+        if s != SPAN && odd == 1 {
+            // (or of the levels is odd iff some corner is on a surface)
+            s | TOUCH
+        } else {
+            s
+        }
+    };
     let mut slab_of: Vec<u32> = tris
         .par_iter()
         .with_min_len(4096)
-        .map(|t| classify(t, &levels))
+        .map(|t| flag(t, &levels, classify(t, &levels)))
         .collect();
 
     prof.lap("slab_of");
@@ -240,7 +257,7 @@ pub(crate) fn cut_family(
             .zip(tris.par_iter())
             .for_each(|(s, t)| {
                 if t.iter().any(|&v| mark[v as usize]) {
-                    *s = classify(t, &levels);
+                    *s = flag(t, &levels, classify(t, &levels));
                 }
             });
     }
@@ -249,8 +266,12 @@ pub(crate) fn cut_family(
     prof.lap("promotion");
     // Counting sort of whole triangles by cell; spanning ones apart.
     let mut counts = vec![0usize; ns + 1];
-    for &s in &slab_of {
-        counts[if s == SPAN { ns } else { s as usize }] += 1;
+    let mut touching: Vec<u32> = Vec::new();
+    for (t, &s) in slab_of.iter().enumerate() {
+        if s != SPAN && s & TOUCH != 0 {
+            touching.push(t as u32);
+        }
+        counts[if s == SPAN { ns } else { (s & !TOUCH) as usize }] += 1;
     }
     let mut start = vec![0usize; ns + 2];
     for i in 0..=ns {
@@ -260,42 +281,44 @@ pub(crate) fn cut_family(
     {
         let mut fill = start.clone();
         for (t, &s) in slab_of.iter().enumerate() {
-            let b = if s == SPAN { ns } else { s as usize };
+            let b = if s == SPAN { ns } else { (s & !TOUCH) as usize };
             order[fill[b]] = t as u32;
             fill[b] += 1;
         }
     }
-    drop(slab_of);
 
     prof.lap("counting sort");
     // Directed edges on surface k from the faces of cell k (its negative side) and of cell
     // k + 1 (its positive side, only used to check the caps).
     let mut onplane: Vec<Vec<(u32, u32)>> = vec![Vec::new(); np];
     let mut onplane_pos: Vec<Vec<(u32, u32)>> = vec![Vec::new(); np];
-    let whole_edges: Vec<(bool, u32, u32, u32)> = (0..ns)
-        .into_par_iter()
-        .flat_map_iter(|s| {
-            let up = 2 * s as u32 + 1;
-            let down = (2 * s as u32).wrapping_sub(1);
+    // Only whole triangles with a corner on a surface can own an edge on it.
+    let whole_edges: Vec<(bool, u32, u32, u32)> = touching
+        .par_iter()
+        .with_min_len(1024)
+        .flat_map_iter(|&t| {
+            let s = slab_of[t as usize] & !TOUCH;
+            let up = 2 * s + 1;
+            let down = (2 * s).wrapping_sub(1);
+            let tri = tris[t as usize];
             let levels = &levels;
-            order[start[s]..start[s + 1]].iter().flat_map(move |&t| {
-                let tri = tris[t as usize];
-                (0..3).filter_map(move |e| {
-                    let (a, b) = (tri[e], tri[(e + 1) % 3]);
-                    let (la, lb) = (levels[a as usize], levels[b as usize]);
-                    if la != lb {
-                        None
-                    } else if s < np && la == up {
-                        Some((true, s as u32, a, b))
-                    } else if s > 0 && la == down {
-                        Some((false, s as u32 - 1, a, b))
-                    } else {
-                        None
-                    }
-                })
+            (0..3).filter_map(move |e| {
+                let (a, b) = (tri[e], tri[(e + 1) % 3]);
+                let (la, lb) = (levels[a as usize], levels[b as usize]);
+                if la != lb {
+                    None
+                } else if (s as usize) < np && la == up {
+                    Some((true, s, a, b))
+                } else if s > 0 && la == down {
+                    Some((false, s - 1, a, b))
+                } else {
+                    None
+                }
             })
         })
         .collect();
+    drop(slab_of);
+    drop(touching);
     for (neg, k, a, b) in whole_edges {
         if neg {
             onplane[k as usize].push((a, b));
@@ -635,9 +658,11 @@ pub(crate) fn cut_family(
     };
 
     prof.lap("caps");
-    // 5. assemble cells
+    // 5. assemble cells. The level array becomes the vertex map of the cells: a vertex at an
+    // even level 2s belongs to cell s alone, which records its local number there (flagged);
+    // vertices on a surface and cut vertices are shared by two cells and mapped per cell.
+    let local: Vec<AtomicU32> = levels.into_iter().map(AtomicU32::new).collect();
     let tags = mesh.face_tags.as_ref();
-    let total_v = nv + new_pos.len();
     let slabs: Vec<Option<Work>> = (0..ns)
         .into_par_iter()
         .map(|s| {
@@ -694,7 +719,7 @@ pub(crate) fn cut_family(
                     ft.extend(std::iter::repeat(CAP_TAG).take(cap_tris[s - 1].len()));
                 }
             }
-            let positions = compact(&mut faces, total_v, at);
+            let positions = compact_cell(&mut faces, &local, at);
             let mut c = cells.to_vec();
             c.push(s as u32);
             Some(Work {
@@ -732,6 +757,43 @@ fn overused_edge(cap: &[[u32; 3]], surface: &[(u32, u32)]) -> Option<(u32, u32)>
         }
     }
     count.into_iter().find(|(_, c)| *c > 2).map(|(e, _)| e)
+}
+
+/// Flag on an entry of the cell vertex map: the vertex's local number is already assigned.
+const MAPPED: u32 = 1 << 31;
+
+/// [`compact`] for one cell of a family cut, through the shared map `local` (see step 5 of
+/// [`cut_family`]): entries of the cell's own vertices (even level) are claimed by this cell
+/// only, so concurrent cells never touch the same entry; shared vertices use a small hash map.
+fn compact_cell(
+    faces: &mut [[u32; 3]],
+    local: &[AtomicU32],
+    at: impl Fn(u32) -> [f64; 3],
+) -> Vec<[f64; 3]> {
+    let mut out = Vec::with_capacity(faces.len() / 2 + 16);
+    let mut shared: FxHashMap<u32, u32> = FxHashMap::default();
+    for f in faces.iter_mut() {
+        for v in f.iter_mut() {
+            let own = local
+                .get(*v as usize)
+                .map(|e| (e, e.load(Ordering::Relaxed)));
+            *v = match own {
+                Some((_, x)) if x & MAPPED != 0 => x & !MAPPED,
+                Some((e, x)) if x & 1 == 0 => {
+                    let id = out.len() as u32;
+                    out.push(at(*v));
+                    e.store(id | MAPPED, Ordering::Relaxed);
+                    id
+                }
+                _ => *shared.entry(*v).or_insert_with(|| {
+                    out.push(at(*v));
+                    (out.len() - 1) as u32
+                }),
+            };
+        }
+    }
+    out.shrink_to_fit();
+    out
 }
 
 /// Renumbers the vertices of `faces` densely in first-use order; returns their positions.

@@ -123,7 +123,6 @@ pub use surface::{Family, Plane, PlaneFamily, Side, Surface};
 
 use engine::{compact, cut_family, CapNames, Work};
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
 use serde::Serialize;
 use tessera_mesh::Mesh;
 
@@ -301,7 +300,19 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
     if mesh.triangles.is_empty() {
         return Err(CutError::InvalidMesh("the mesh has no triangles".into()));
     }
-    if sets.len() > 0x7fff {
+    if mesh.positions.len() >= 1 << 31 {
+        return Err(CutError::TooLarge(format!(
+            "{} vertices (the cut handles fewer than 2^31)",
+            mesh.positions.len()
+        )));
+    }
+    if mesh.triangles.len() >= origin::MAX_FACES {
+        return Err(CutError::TooLarge(format!(
+            "{} triangles (the cut handles fewer than 2^31)",
+            mesh.triangles.len()
+        )));
+    }
+    if sets.len() > origin::MAX_SETS {
         return Err(CutError::TooLarge(format!("{} cutting sets", sets.len())));
     }
     if !(opts.chord_tolerance.is_finite() && opts.chord_tolerance > 0.0) {
@@ -314,7 +325,12 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
     // parallel); a defect found by the check wins over whatever the cut made of the input.
     let (defects, result) = if opts.check_input {
         let (d, r) = rayon::join(
-            || Some(check::input_defects(mesh)),
+            || {
+                let mut prof = engine::Prof::new();
+                let d = check::input_defects(mesh);
+                prof.lap("input check (beside the cut)");
+                Some(d)
+            },
             || cut_unchecked(mesh, sets, opts),
         );
         (d, r)
@@ -390,6 +406,12 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
                 });
             }
             base += planes;
+        }
+        if base as usize > origin::MAX_SURFACES_PER_SET {
+            return Err(CutError::TooLarge(format!(
+                "{base} surfaces in cutting set {set} (at most {})",
+                origin::MAX_SURFACES_PER_SET
+            )));
         }
         if base == 0 {
             if matches!(sets[set], CutSet::FitBed { .. }) {
@@ -794,36 +816,52 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
     let mut pieces: Vec<Piece> = idx.iter().filter_map(|&i| slots[i].take()).collect();
 
     prof.lap("  order");
-    // Neighbours: pieces holding the same cap triangle (same corner positions).
-    let mut owner: FxHashMap<[u64; 9], u32> = FxHashMap::default();
-    let mut pairs: Vec<(u32, u32)> = Vec::new();
-    for (pi, p) in pieces.iter().enumerate() {
-        for (f, o) in p.origins.iter().enumerate() {
-            if !o.is_cap() {
-                continue;
-            }
-            let t = p.mesh.triangles[f];
-            let mut c = [
-                p.mesh.positions[t[0] as usize],
-                p.mesh.positions[t[1] as usize],
-                p.mesh.positions[t[2] as usize],
-            ];
-            c.sort_by(|a, b| lex(a, b));
-            let mut key = [0u64; 9];
-            for i in 0..3 {
-                for k in 0..3 {
-                    key[3 * i + k] = c[i][k].to_bits();
+    // Neighbours: pieces holding the same cap triangle (same corner positions). Cap faces are
+    // listed by a hash of their sorted corners (16 bytes each), sorted, and runs of equal
+    // hashes compared exactly.
+    let corners = |pi: u32, f: u32| -> [[f64; 3]; 3] {
+        let p = &pieces[pi as usize];
+        let t = p.mesh.triangles[f as usize];
+        let mut c = [
+            p.mesh.positions[t[0] as usize],
+            p.mesh.positions[t[1] as usize],
+            p.mesh.positions[t[2] as usize],
+        ];
+        c.sort_by(|a, b| lex(a, b));
+        c
+    };
+    let mut listed: Vec<(u64, u32, u32)> = pieces
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(pi, p)| {
+            p.origins
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.is_cap())
+                .map(move |(f, _)| (pi as u32, f as u32))
+        })
+        .map(|(pi, f)| {
+            let mut h = rustc_hash::FxHasher::default();
+            for c in corners(pi, f) {
+                for x in c {
+                    std::hash::Hasher::write_u64(&mut h, x.to_bits());
                 }
             }
-            match owner.get(&key) {
-                Some(&q) if q != pi as u32 => pairs.push((q, pi as u32)),
-                Some(_) => {}
-                None => {
-                    owner.insert(key, pi as u32);
+            (std::hash::Hasher::finish(&h), pi, f)
+        })
+        .collect();
+    listed.par_sort_unstable();
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for run in listed.chunk_by(|a, b| a.0 == b.0) {
+        for (i, a) in run.iter().enumerate() {
+            for b in &run[i + 1..] {
+                if a.1 != b.1 && corners(a.1, a.2) == corners(b.1, b.2) {
+                    pairs.push((a.1.min(b.1), a.1.max(b.1)));
                 }
             }
         }
     }
+    drop(listed);
     pairs.sort_unstable();
     pairs.dedup();
     for (a, b) in pairs {
@@ -851,6 +889,9 @@ fn is_flat(m: &Mesh) -> bool {
 fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
     let nv = w.mesh.positions.len();
     let mut parent: Vec<u32> = (0..nv as u32).collect();
+    // Union by rank with path halving: trees stay shallow whatever the face order (scanned
+    // meshes arrive in an order with little locality, and union by index made long chains).
+    let mut rank: Vec<u8> = vec![0; nv];
     fn find(p: &mut [u32], mut x: u32) -> u32 {
         while p[x as usize] != x {
             let g = p[p[x as usize] as usize];
@@ -859,105 +900,189 @@ fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
         }
         x
     }
-    for t in &w.mesh.triangles {
-        for &v in &t[1..] {
-            // both roots found afresh: an earlier union of this triangle may have moved t[0]'s
-            let (r0, r) = (find(&mut parent, t[0]), find(&mut parent, v));
-            if r != r0 {
-                let (lo, hi) = if r < r0 { (r, r0) } else { (r0, r) };
-                parent[hi as usize] = lo;
-            }
+    let mut union = |p: &mut [u32], a: u32, b: u32| -> u32 {
+        if a == b {
+            return a;
         }
+        let (ra, rb) = (rank[a as usize], rank[b as usize]);
+        if ra < rb {
+            p[a as usize] = b;
+            b
+        } else {
+            p[b as usize] = a;
+            if ra == rb {
+                rank[a as usize] = ra + 1;
+            }
+            a
+        }
+    };
+    for t in &w.mesh.triangles {
+        let r0 = find(&mut parent, t[0]);
+        let r1 = find(&mut parent, t[1]);
+        let r = union(&mut parent, r0, r1);
+        let r2 = find(&mut parent, t[2]);
+        union(&mut parent, r, r2);
     }
+    drop(rank);
     // Component numbers by first face, through a dense root -> component map (no hashing).
-    let mut comp_of_root: Vec<u32> = vec![u32::MAX; nv];
-    let mut nc = 0u32;
-    let mut face_comp: Vec<u32> = Vec::with_capacity(w.mesh.triangles.len());
+    let mut comp: Vec<u32> = vec![u32::MAX; nv];
+    let mut sizes: Vec<usize> = Vec::new();
     for t in &w.mesh.triangles {
         let r = find(&mut parent, t[0]) as usize;
-        if comp_of_root[r] == u32::MAX {
-            comp_of_root[r] = nc;
-            nc += 1;
+        if comp[r] == u32::MAX {
+            comp[r] = sizes.len() as u32;
+            sizes.push(0);
         }
-        face_comp.push(comp_of_root[r]);
+        sizes[comp[r] as usize] += 1;
     }
-    let nc = nc as usize;
+    let nc = sizes.len();
     if nc <= 1 {
         return vec![(w.mesh, w.origins)];
     }
-    drop(parent);
-    drop(comp_of_root);
-    let Work { mesh, origins, .. } = w;
-    let mut sizes = vec![0usize; nc];
-    for &c in &face_comp {
-        sizes[c as usize] += 1;
-    }
+    // The largest component stays in the cell's arrays (moved down in place); the others are
+    // copied out, so the split holds the smaller components twice, not the whole cell.
+    let big = (0..nc)
+        .max_by_key(|&c| (sizes[c], usize::MAX - c))
+        .unwrap_or(0);
+    let Work {
+        mesh:
+            Mesh {
+                mut positions,
+                mut triangles,
+                face_tags: mut tags,
+            },
+        mut origins,
+        ..
+    } = w;
     let mut out: Vec<Component> = sizes
         .iter()
-        .map(|&n| {
+        .enumerate()
+        .map(|(c, &n)| {
+            let n = if c == big { 0 } else { n };
             (
                 Vec::with_capacity(n),
                 Vec::with_capacity(n),
-                mesh.face_tags.as_ref().map(|_| Vec::with_capacity(n)),
+                tags.as_ref().map(|_| Vec::with_capacity(n)),
             )
         })
         .collect();
-    for (f, &c) in face_comp.iter().enumerate() {
-        let o = &mut out[c as usize];
-        o.0.push(mesh.triangles[f]);
-        o.1.push(origins[f]);
-        if let (Some(t), Some(src)) = (o.2.as_mut(), mesh.face_tags.as_ref()) {
-            t.push(src[f]);
+    let mut keep = 0;
+    for f in 0..triangles.len() {
+        let t = triangles[f];
+        let c = comp[find(&mut parent, t[0]) as usize] as usize;
+        if c == big {
+            triangles[keep] = t;
+            origins[keep] = origins[f];
+            if let Some(tg) = tags.as_mut() {
+                tg[keep] = tg[f];
+            }
+            keep += 1;
+        } else {
+            let o = &mut out[c];
+            o.0.push(t);
+            o.1.push(origins[f]);
+            if let (Some(dst), Some(src)) = (o.2.as_mut(), tags.as_ref()) {
+                dst.push(src[f]);
+            }
         }
     }
+    triangles.truncate(keep);
+    origins.truncate(keep);
+    if let Some(tg) = tags.as_mut() {
+        tg.truncate(keep);
+    }
+    drop(parent);
+    // The smaller components get their own compact vertex arrays (in parallel) ...
+    let mut comps: Vec<(Mesh, Vec<OriginCode>, f64)> = out
+        .into_par_iter()
+        .enumerate()
+        .filter(|(c, _)| *c != big)
+        .map(|(_, (mut faces, orig, tags))| {
+            let positions = compact(&mut faces, nv, |v| positions[v as usize]);
+            let mesh = Mesh {
+                positions,
+                triangles: faces,
+                face_tags: tags,
+            };
+            (mesh, orig, 0.0)
+        })
+        .collect();
+    // ... then the largest one compacts the cell's vertex array in place, in index order
+    // (which is its first-use order: the cell's vertices are numbered by first use and each
+    // belongs to one component).
+    let map = &mut comp;
+    map.fill(u32::MAX);
+    for t in &triangles {
+        for &v in t {
+            map[v as usize] = 0;
+        }
+    }
+    let mut k = 0u32;
+    for v in 0..nv {
+        if map[v] == 0 {
+            map[v] = k;
+            positions[k as usize] = positions[v];
+            k += 1;
+        }
+    }
+    positions.truncate(k as usize);
+    positions.shrink_to_fit();
+    for t in &mut triangles {
+        for v in t.iter_mut() {
+            *v = map[*v as usize];
+        }
+    }
+    drop(comp);
+    let main = Mesh {
+        positions,
+        triangles,
+        face_tags: tags,
+    };
+    comps.insert(big.min(comps.len()), (main, origins, 0.0));
+    // Volumes (signs find cavities), each over its own compact vertex array.
+    comps
+        .par_iter_mut()
+        .for_each(|c| c.2 = tessera_mesh::mesh::volume_of(&c.0.positions, &c.0.triangles));
     // Cavities: a component with negative volume (an inward-facing shell, e.g. the hollow
     // left by a sphere cut inside the model, or a cavity of the input) belongs to the
     // smallest positive component around it, not to a piece of its own.
-    let vols: Vec<f64> = out
-        .iter()
-        .map(|c| tessera_mesh::mesh::volume_of(&mesh.positions, &c.0))
-        .collect();
-    if vols.iter().any(|v| *v < 0.0) && vols.iter().any(|v| *v > 0.0) {
-        let mut target: Vec<Option<usize>> = vec![None; out.len()];
-        for (c, &v) in vols.iter().enumerate() {
-            if v >= 0.0 {
+    if comps.iter().any(|c| c.2 < 0.0) && comps.iter().any(|c| c.2 > 0.0) {
+        let mut target: Vec<Option<usize>> = vec![None; comps.len()];
+        for (c, comp) in comps.iter().enumerate() {
+            if comp.2 >= 0.0 {
                 continue;
             }
-            let p = mesh.positions[out[c].0[0][0] as usize];
+            let p = comp.0.positions[comp.0.triangles[0][0] as usize];
             let mut best: Option<(f64, usize)> = None;
-            for (o, &w) in vols.iter().enumerate() {
+            for (o, other) in comps.iter().enumerate() {
+                let w = other.2;
                 if w <= 0.0 || best.is_some_and(|b| b.0 <= w) {
                     continue;
                 }
-                if tessera_mesh::inside::contains_in(&mesh.positions, &out[o].0, p) == Some(true) {
+                let m = &other.0;
+                if tessera_mesh::inside::contains_in(&m.positions, &m.triangles, p) == Some(true) {
                     best = Some((w, o));
                 }
             }
             target[c] = best.map(|b| b.1);
         }
-        for c in 0..out.len() {
+        for c in 0..comps.len() {
             if let Some(o) = target[c] {
-                let (f, g, t) = std::mem::take(&mut out[c]);
-                out[o].0.extend(f);
-                out[o].1.extend(g);
-                if let (Some(dst), Some(src)) = (out[o].2.as_mut(), t) {
+                let (cavity, orig, _) =
+                    std::mem::replace(&mut comps[c], (Mesh::default(), Vec::new(), 0.0));
+                let host = &mut comps[o];
+                let shift = host.0.positions.len() as u32;
+                host.0.positions.extend(cavity.positions);
+                host.0
+                    .triangles
+                    .extend(cavity.triangles.iter().map(|t| t.map(|v| v + shift)));
+                host.1.extend(orig);
+                if let (Some(dst), Some(src)) = (host.0.face_tags.as_mut(), cavity.face_tags) {
                     dst.extend(src);
                 }
             }
         }
-        out.retain(|c| !c.0.is_empty());
+        comps.retain(|c| !c.0.triangles.is_empty());
     }
-    out.into_par_iter()
-        .map(|(mut faces, orig, tags)| {
-            let positions = compact(&mut faces, nv, |v| mesh.positions[v as usize]);
-            (
-                Mesh {
-                    positions,
-                    triangles: faces,
-                    face_tags: tags,
-                },
-                orig,
-            )
-        })
-        .collect()
+    comps.into_iter().map(|(m, o, _)| (m, o)).collect()
 }

@@ -1,9 +1,10 @@
-//! Face provenance, packed into 8 bytes per face.
+//! Face provenance, packed into 4 bytes per face.
 //!
 //! Every output face is either original surface (with the index of the input face it was cut
 //! from, so colours and attributes carry through) or a cap (with the cutting set, the plane
 //! and the side it closes). Invariant: `OriginCode::pack(o).unpack() == o` for every value
-//! with `set < 2^15`.
+//! with `source_face < 2^31`, `set <` [`MAX_SETS`] and `plane <` [`MAX_SURFACES_PER_SET`]
+//! ([`cut`](crate::cut) refuses inputs beyond these limits).
 
 use crate::surface::Side;
 use serde::Serialize;
@@ -28,24 +29,34 @@ pub enum FaceOrigin {
     },
 }
 
-/// A [`FaceOrigin`] packed into a `u64` (bit 63: cap; bits 32..47: set; bit 48: side;
-/// bits 0..31: source face or plane).
+/// A [`FaceOrigin`] packed into a `u32` (bit 31: cap; surface faces: bits 0..30 the source
+/// face; caps: bit 30 the side, bits 19..29 the set, bits 0..18 the plane).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct OriginCode(pub u64);
+pub struct OriginCode(pub u32);
 
-const CAP: u64 = 1 << 63;
-const POSITIVE: u64 = 1 << 48;
+/// Cutting sets one cut can take (the set index has 11 bits).
+pub const MAX_SETS: usize = 1 << 11;
+/// Surfaces (planes) one cutting set can have (the plane index has 19 bits).
+pub const MAX_SURFACES_PER_SET: usize = 1 << 19;
+/// Input faces a cut can take (the source face index has 31 bits).
+pub const MAX_FACES: usize = 1 << 31;
+
+const CAP: u32 = 1 << 31;
+const POSITIVE: u32 = 1 << 30;
+const SET_SHIFT: u32 = 19;
+const PLANE_MASK: u32 = (1 << SET_SHIFT) - 1;
+const SET_MASK: u32 = (MAX_SETS as u32) - 1;
 
 impl OriginCode {
-    /// Packs an origin (`set` is truncated to 15 bits).
+    /// Packs an origin (values beyond the limits above are truncated).
     #[inline]
     pub fn pack(o: FaceOrigin) -> OriginCode {
         match o {
-            FaceOrigin::Surface { source_face } => OriginCode(source_face as u64),
+            FaceOrigin::Surface { source_face } => OriginCode(source_face & !CAP),
             FaceOrigin::Cap { set, plane, side } => OriginCode(
-                CAP | ((set as u64 & 0x7fff) << 32)
+                CAP | ((set as u32 & SET_MASK) << SET_SHIFT)
                     | if side == Side::Positive { POSITIVE } else { 0 }
-                    | plane as u64,
+                    | (plane & PLANE_MASK),
             ),
         }
     }
@@ -55,12 +66,12 @@ impl OriginCode {
     pub fn unpack(self) -> FaceOrigin {
         if self.0 & CAP == 0 {
             FaceOrigin::Surface {
-                source_face: self.0 as u32,
+                source_face: self.0,
             }
         } else {
             FaceOrigin::Cap {
-                set: ((self.0 >> 32) & 0x7fff) as u16,
-                plane: self.0 as u32,
+                set: ((self.0 >> SET_SHIFT) & SET_MASK) as u16,
+                plane: self.0 & PLANE_MASK,
                 side: if self.0 & POSITIVE != 0 {
                     Side::Positive
                 } else {
@@ -86,7 +97,7 @@ mod tests {
         for o in [
             FaceOrigin::Surface { source_face: 0 },
             FaceOrigin::Surface {
-                source_face: u32::MAX,
+                source_face: (MAX_FACES - 1) as u32,
             },
             FaceOrigin::Cap {
                 set: 3,
@@ -94,12 +105,19 @@ mod tests {
                 side: Side::Positive,
             },
             FaceOrigin::Cap {
-                set: 0x7fff,
-                plane: u32::MAX,
+                set: (MAX_SETS - 1) as u16,
+                plane: (MAX_SURFACES_PER_SET - 1) as u32,
                 side: Side::Negative,
             },
+            FaceOrigin::Cap {
+                set: 0,
+                plane: 0,
+                side: Side::Positive,
+            },
         ] {
-            assert_eq!(OriginCode::pack(o).unpack(), o);
+            let c = OriginCode::pack(o);
+            assert_eq!(c.unpack(), o);
+            assert_eq!(c.is_cap(), matches!(o, FaceOrigin::Cap { .. }));
         }
     }
 }

@@ -29,3 +29,26 @@ pub fn single_heap_arena() -> bool {
         false
     }
 }
+
+/// Bytes the allocator has handed out and not yet taken back (glibc's `mallinfo2`: in-use
+/// heap blocks plus mmapped blocks), for profiles that tell live memory from retained pages.
+/// `None` on other platforms.
+///
+/// ```
+/// let v = vec![1u8; 1 << 20];
+/// if let Some(n) = tessera_mesh::memory::heap_in_use() {
+///     assert!(n >= v.len());
+/// }
+/// ```
+pub fn heap_in_use() -> Option<usize> {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: mallinfo2 only reads the allocator's statistics.
+        let m = unsafe { libc::mallinfo2() };
+        Some(m.uordblks + m.hblkhd)
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        None
+    }
+}

@@ -46,7 +46,7 @@ proptest! {
             .collect();
         let groups = ["a", "b", "c"];
         let origins: Vec<Vec<OriginCode>> = meshes.iter()
-            .map(|m| (0..m.triangles.len() as u32).map(|f| OriginCode(f as u64)).collect())
+            .map(|m| (0..m.triangles.len() as u32).map(OriginCode).collect())
             .collect();
         let items: Vec<LayoutPiece> = meshes.iter().enumerate().map(|(i, m)| LayoutPiece {
             id: i + 1, mesh: m, origins: &origins[i], group: groups[boxes[i].3],
@@ -82,7 +82,7 @@ fn too_big_piece_is_named() {
     ];
     let origins: Vec<Vec<OriginCode>> = meshes
         .iter()
-        .map(|m| (0..m.triangles.len() as u64).map(OriginCode).collect())
+        .map(|m| (0..m.triangles.len() as u32).map(OriginCode).collect())
         .collect();
     let items: Vec<LayoutPiece> = meshes
         .iter()
@@ -108,7 +108,7 @@ fn too_big_piece_is_named() {
     assert!(e.to_string().contains("piece 2"));
     // too tall
     let tall = [boxmesh([10.0, 10.0, 300.0], [0.0; 3])];
-    let o: Vec<OriginCode> = (0..tall[0].triangles.len() as u64)
+    let o: Vec<OriginCode> = (0..tall[0].triangles.len() as u32)
         .map(OriginCode)
         .collect();
     let items = [LayoutPiece {
