@@ -59,6 +59,34 @@ const SPAN: u32 = u32::MAX;
 /// Flag on a whole triangle's cell: one of its corners lies on a surface, so it may own an
 /// edge on that surface (the cap check reads those; every other whole triangle is skipped).
 const TOUCH: u32 = 1 << 31;
+/// Up to this many cells, each cell scans the cell array for its whole triangles.
+const SCAN_CELLS: usize = 16;
+
+/// The whole triangles of each cell: the cell array itself (few cells: each scans it), or
+/// the triangles counting-sorted by cell.
+enum Cells {
+    Scan(Vec<u32>),
+    Sorted { order: Vec<u32>, start: Vec<usize> },
+}
+
+impl Cells {
+    /// Calls `f` with the whole triangles of cell `s`, in input order.
+    #[inline]
+    fn whole(&self, s: usize, mut f: impl FnMut(u32)) {
+        match self {
+            Cells::Sorted { order, start } => {
+                order[start[s]..start[s + 1]].iter().for_each(|&t| f(t))
+            }
+            Cells::Scan(slab_of) => {
+                for (t, &x) in slab_of.iter().enumerate() {
+                    if x != SPAN && (x & !TOUCH) as usize == s {
+                        f(t as u32);
+                    }
+                }
+            }
+        }
+    }
+}
 
 /// Prints phase times to stderr when `TESSERA_CUT_PROFILE` is set (development aid).
 pub(crate) struct Prof(Option<std::time::Instant>);
@@ -264,30 +292,43 @@ pub(crate) fn cut_family(
     let levels = levels;
 
     prof.lap("promotion");
-    // Counting sort of whole triangles by cell; spanning ones apart.
-    let mut counts = vec![0usize; ns + 1];
-    let mut touching: Vec<u32> = Vec::new();
-    for (t, &s) in slab_of.iter().enumerate() {
-        if s != SPAN && s & TOUCH != 0 {
-            touching.push(t as u32);
-        }
-        counts[if s == SPAN { ns } else { (s & !TOUCH) as usize }] += 1;
-    }
-    let mut start = vec![0usize; ns + 2];
-    for i in 0..=ns {
-        start[i + 1] = start[i] + counts[i];
-    }
-    let mut order = vec![0u32; tris.len()];
-    {
-        let mut fill = start.clone();
-        for (t, &s) in slab_of.iter().enumerate() {
-            let b = if s == SPAN { ns } else { (s & !TOUCH) as usize };
-            order[fill[b]] = t as u32;
-            fill[b] += 1;
-        }
-    }
-
-    prof.lap("counting sort");
+    // Whole triangles by cell. With few cells each cell later scans the cell array for its
+    // own (cheaper than sorting, and the array is needed anyway); with many, a counting sort
+    // lists them once. Spanning triangles and those touching a surface are listed apart.
+    let bucket = |s: u32| if s == SPAN { ns } else { (s & !TOUCH) as usize };
+    let counts: Vec<usize> = slab_of
+        .par_chunks(1 << 16)
+        .fold(
+            || vec![0usize; ns + 1],
+            |mut c, chunk| {
+                for &s in chunk {
+                    c[bucket(s)] += 1;
+                }
+                c
+            },
+        )
+        .reduce(
+            || vec![0usize; ns + 1],
+            |mut a, b| {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
+                a
+            },
+        );
+    let touching: Vec<u32> = slab_of
+        .par_iter()
+        .enumerate()
+        .filter(|(_, &s)| s != SPAN && s & TOUCH != 0)
+        .map(|(t, _)| t as u32)
+        .collect();
+    let spanning: Vec<u32> = slab_of
+        .par_iter()
+        .enumerate()
+        .filter(|(_, &s)| s == SPAN)
+        .map(|(t, _)| t as u32)
+        .collect();
+    prof.lap("cells");
     // Directed edges on surface k from the faces of cell k (its negative side) and of cell
     // k + 1 (its positive side, only used to check the caps).
     let mut onplane: Vec<Vec<(u32, u32)>> = vec![Vec::new(); np];
@@ -317,8 +358,26 @@ pub(crate) fn cut_family(
             })
         })
         .collect();
-    drop(slab_of);
     drop(touching);
+    let by_cell = if ns > SCAN_CELLS {
+        let mut start = vec![0usize; ns + 2];
+        for i in 0..=ns {
+            start[i + 1] = start[i] + counts[i];
+        }
+        let mut order = vec![0u32; tris.len() - spanning.len()];
+        let mut fill = start.clone();
+        for (t, &s) in slab_of.iter().enumerate() {
+            if s != SPAN {
+                let b = bucket(s);
+                order[fill[b]] = t as u32;
+                fill[b] += 1;
+            }
+        }
+        drop(slab_of);
+        Cells::Sorted { order, start }
+    } else {
+        Cells::Scan(slab_of)
+    };
     for (neg, k, a, b) in whole_edges {
         if neg {
             onplane[k as usize].push((a, b));
@@ -351,7 +410,7 @@ pub(crate) fn cut_family(
     if nv as u64 + 1 >= u32::MAX as u64 {
         return Err(CutError::TooLarge(format!("{nv} vertices")));
     }
-    for &t in &order[start[ns]..start[ns + 1]] {
+    for &t in &spanning {
         let tri = tris[t as usize];
         pts.clear();
         for e in 0..3 {
@@ -663,12 +722,13 @@ pub(crate) fn cut_family(
     // vertices on a surface and cut vertices are shared by two cells and mapped per cell.
     let local: Vec<AtomicU32> = levels.into_iter().map(AtomicU32::new).collect();
     let tags = mesh.face_tags.as_ref();
-    let slabs: Vec<Option<Work>> = (0..ns)
+    // (each cell consumes its split faces, so they are freed as the cells are built)
+    let slabs: Vec<Option<Work>> = split
         .into_par_iter()
-        .map(|s| {
-            let whole = &order[start[s]..start[s + 1]];
-            let nf = whole.len()
-                + split[s].len()
+        .enumerate()
+        .map(|(s, split)| {
+            let nf = counts[s]
+                + split.len()
                 + if s < np { cap_tris[s].len() } else { 0 }
                 + if s > 0 { cap_tris[s - 1].len() } else { 0 };
             if nf == 0 {
@@ -677,20 +737,21 @@ pub(crate) fn cut_family(
             let mut faces: Vec<[u32; 3]> = Vec::with_capacity(nf);
             let mut orig: Vec<OriginCode> = Vec::with_capacity(nf);
             let mut ftags: Option<Vec<u32>> = tags.map(|_| Vec::with_capacity(nf));
-            for &t in whole {
+            by_cell.whole(s, |t| {
                 faces.push(tris[t as usize]);
                 orig.push(origin_of(t as usize));
                 if let (Some(ft), Some(tg)) = (ftags.as_mut(), tags) {
                     ft.push(tg[t as usize]);
                 }
-            }
-            for &(f, t) in &split[s] {
+            });
+            for &(f, t) in &split {
                 faces.push(f);
                 orig.push(origin_of(t as usize));
                 if let (Some(ft), Some(tg)) = (ftags.as_mut(), tags) {
                     ft.push(tg[t as usize]);
                 }
             }
+            drop(split);
             if s < np {
                 let o = OriginCode::pack(FaceOrigin::Cap {
                     set: names.set,

@@ -20,36 +20,47 @@ fn sphere_slabs_match_spherical_segments() {
     // slab's deficit is >= 0 and all deficits add up to the whole mesh's.
     let deficit = exact - m.volume();
     assert!(deficit > 0.0);
-    let n = 7;
-    let res = cut(
-        &m,
-        &[CutSet::parse("slabs", &format!("z:{n}")).unwrap()],
-        &CutOptions::default(),
-    )
-    .unwrap();
-    check_cut(&m, &res);
-    assert_eq!(res.pieces.len(), n);
-    let mut total_err = 0.0;
-    for (i, p) in res.pieces.iter().enumerate() {
-        let h0 = 2.0 * r * i as f64 / n as f64;
-        let h1 = 2.0 * r * (i + 1) as f64 / n as f64;
-        let want = cap_volume(r, h1) - cap_volume(r, h0);
-        let got = p.mesh.volume();
-        let err = want - got;
-        assert!(
-            err > -1e-9 && err <= deficit * (1.0 + 1e-9),
-            "slab {i}: {got} vs {want} (deficit {deficit})"
-        );
-        total_err += err;
-        assert_eq!(p.cell, vec![i as u32]);
-    }
-    assert!((total_err - deficit).abs() < 1e-9 * exact);
-    // each cap is a polygon inscribed in the circle of the section
-    for c in &res.caps {
-        let h = 2.0 * r * (c.plane + 1) as f64 / n as f64;
-        let rr = r * r - (h - r) * (h - r);
-        assert!(c.area <= PI * rr);
-        assert!(c.area > PI * rr * (1.0 - 1e-3));
+    // 7 slabs: each cell scans the cell array; 40: cells are counting-sorted (engine paths)
+    for n in [7usize, 40] {
+        let res = cut(
+            &m,
+            &[CutSet::parse("slabs", &format!("z:{n}")).unwrap()],
+            &CutOptions::default(),
+        )
+        .unwrap();
+        check_cut(&m, &res);
+        assert_eq!(res.pieces.len(), n);
+        let mut total_err = 0.0;
+        for (i, p) in res.pieces.iter().enumerate() {
+            let h0 = 2.0 * r * i as f64 / n as f64;
+            let h1 = 2.0 * r * (i + 1) as f64 / n as f64;
+            let want = cap_volume(r, h1) - cap_volume(r, h0);
+            let got = p.mesh.volume();
+            let err = want - got;
+            assert!(
+                err > -1e-9 && err <= deficit * (1.0 + 1e-9),
+                "slab {i}: {got} vs {want} (deficit {deficit})"
+            );
+            total_err += err;
+            assert_eq!(p.cell, vec![i as u32]);
+        }
+        assert!((total_err - deficit).abs() < 1e-9 * exact);
+        // each cap is a polygon inscribed in the circle of the section
+        for c in &res.caps {
+            let h = 2.0 * r * (c.plane + 1) as f64 / n as f64;
+            let rr = r * r - (h - r) * (h - r);
+            assert!(c.area <= PI * rr);
+            // near a pole the section runs between latitude rings far from the sphere
+            // (the chord sag relative to the section's radius grows there)
+            let tol = if rr > 0.25 * r * r { 1e-3 } else { 1e-2 };
+            assert!(
+                c.area > PI * rr * (1.0 - tol),
+                "{n} slabs, plane {}: cap area {} vs circle {}",
+                c.plane,
+                c.area,
+                PI * rr
+            );
+        }
     }
 }
 
