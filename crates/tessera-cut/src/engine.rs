@@ -65,8 +65,12 @@ const SCAN_CELLS: usize = 16;
 /// The whole triangles of each cell: the cell array itself (few cells: each scans it), or
 /// the triangles counting-sorted by cell.
 enum Cells {
-    Scan(Vec<u32>),
-    Sorted { order: Vec<u32>, start: Vec<usize> },
+    /// Cell per triangle (`u16::MAX`: spanning); used for at most [`SCAN_CELLS`] cells.
+    Scan(Vec<u16>),
+    Sorted {
+        order: Vec<u32>,
+        start: Vec<usize>,
+    },
 }
 
 impl Cells {
@@ -77,9 +81,9 @@ impl Cells {
             Cells::Sorted { order, start } => {
                 order[start[s]..start[s + 1]].iter().for_each(|&t| f(t))
             }
-            Cells::Scan(slab_of) => {
-                for (t, &x) in slab_of.iter().enumerate() {
-                    if x != SPAN && (x & !TOUCH) as usize == s {
+            Cells::Scan(cell) => {
+                for (t, &x) in cell.iter().enumerate() {
+                    if x as usize == s {
                         f(t as u32);
                     }
                 }
@@ -376,7 +380,19 @@ pub(crate) fn cut_family(
         drop(slab_of);
         Cells::Sorted { order, start }
     } else {
-        Cells::Scan(slab_of)
+        // two bytes per triangle from here on (the flags are no longer needed)
+        let cells: Vec<u16> = slab_of
+            .par_iter()
+            .map(|&s| {
+                if s == SPAN {
+                    u16::MAX
+                } else {
+                    (s & !TOUCH) as u16
+                }
+            })
+            .collect();
+        drop(slab_of);
+        Cells::Scan(cells)
     };
     for (neg, k, a, b) in whole_edges {
         if neg {
@@ -721,6 +737,8 @@ pub(crate) fn cut_family(
     // even level 2s belongs to cell s alone, which records its local number there (flagged);
     // vertices on a surface and cut vertices are shared by two cells and mapped per cell.
     let local: Vec<AtomicU32> = levels.into_iter().map(AtomicU32::new).collect();
+    // the pieces are about to be allocated: return the pages of the temporaries freed so far
+    tessera_mesh::memory::release_free_memory();
     let tags = mesh.face_tags.as_ref();
     // (each cell consumes its split faces, so they are freed as the cells are built)
     let slabs: Vec<Option<Work>> = split

@@ -52,3 +52,25 @@ pub fn heap_in_use() -> Option<usize> {
         None
     }
 }
+
+/// Returns the allocator's free pages to the system (glibc `malloc_trim`: whole free pages
+/// anywhere in the heap, not only at its top). Phases that free big temporaries call it so
+/// the process's resident memory follows what is live instead of keeping the old peak's
+/// pages for later reuse. Returns whether anything was released; a no-op elsewhere.
+///
+/// ```
+/// let big = vec![1u8; 8 << 20];
+/// drop(big);
+/// let _released = tessera_mesh::memory::release_free_memory();
+/// ```
+pub fn release_free_memory() -> bool {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: malloc_trim only returns unused pages; it touches no live allocation.
+        unsafe { libc::malloc_trim(0) == 1 }
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        false
+    }
+}
