@@ -237,127 +237,164 @@ impl TopologyReport {
         let ((vol_terms, area, zero_area, degenerate), edges) =
             rayon::join(|| geometry_pass(mesh, c), || EdgeTable::new(mesh));
 
-        let mut referenced = vec![false; nv];
-        for t in &mesh.triangles {
-            for &v in t {
-                if (v as usize) < nv {
-                    referenced[v as usize] = true;
-                }
-            }
-        }
-        let unreferenced = referenced.iter().filter(|r| !**r).count();
-
-        let mut boundary = Vec::new();
-        let mut nonmanifold = 0usize;
-        let mut inconsistent = 0usize;
-        let mut samples_nm = Vec::new();
-        let mut suspicious: Vec<u32> = Vec::new();
-        let third = |t: u32, lo: u32, hi: u32| -> u32 {
-            let tri = mesh.triangles[t as usize];
-            (tri[0] as u64 + tri[1] as u64 + tri[2] as u64 - lo as u64 - hi as u64) as u32
-        };
-        // Fans (corner index = 3 * tri + slot): where every edge is used twice in opposite
-        // directions, "the corner of v in the triangle across v's outgoing edge" is a
-        // permutation of v's corners whose cycles are v's fans; it is filled by two stores per
-        // edge and its cycles counted in one walk. Any other edge (boundary, non-manifold,
-        // inconsistent) sends the count to a corner union-find instead (a second walk).
-        // A triangle union-find for shells is fed by the same walk over the edges.
-        const NO: u32 = u32::MAX;
-        let mut next = vec![NO; 3 * nt];
-        let mut simple = true;
-        let mut shells_uf = UnionFind::new(nt);
-        // Corner of the smaller / larger endpoint of an edge entry.
-        let lo_corner = |e: u32| -> u32 {
-            let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
-            3 * t + if rev == 0 { k } else { (k + 1) % 3 }
-        };
-        let hi_corner = |e: u32| -> u32 {
-            let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
-            3 * t + if rev == 0 { (k + 1) % 3 } else { k }
-        };
-        edges.for_each_edge(|lo, hi, uses| {
-            match uses.len() {
-                1 => boundary.push((lo, hi)),
-                2 => {
-                    let (t0, t1) = (uses[0].1 >> 3, uses[1].1 >> 3);
-                    if (uses[0].1 & 1) == (uses[1].1 & 1) {
-                        inconsistent += 1;
-                        suspicious.extend([t0, t1]);
-                    } else if third(t0, lo, hi) == third(t1, lo, hi) {
-                        suspicious.extend([t0, t1]);
+        // Shells (a triangle union-find over the edges, then labels and volumes) and the
+        // unreferenced vertices beside the edge walk and the fans: both only read the edge
+        // table.
+        let shells_task = || {
+            let mut referenced = vec![false; nv];
+            for t in &mesh.triangles {
+                for &v in t {
+                    if (v as usize) < nv {
+                        referenced[v as usize] = true;
                     }
                 }
-                _ => {
-                    nonmanifold += 1;
-                    if samples_nm.len() < 5 {
-                        samples_nm.push([mesh.positions[lo as usize], mesh.positions[hi as usize]]);
+            }
+            let unreferenced = referenced.iter().filter(|r| !**r).count();
+            drop(referenced);
+            let mut shells_uf = UnionFind::new(nt);
+            edges.for_each_edge(|_, _, uses| {
+                for w in uses.windows(2) {
+                    shells_uf.union(w[0].1 >> 3, w[1].1 >> 3);
+                }
+            });
+            attach_degenerate(mesh, &mut shells_uf);
+            let (labels, shells) = labels_of(&mut shells_uf, nt);
+            let mut shell_volume = vec![0.0f64; shells];
+            for (t, &l) in labels.iter().enumerate() {
+                shell_volume[l as usize] += vol_terms[t];
+            }
+            (labels, shells, shell_volume, unreferenced)
+        };
+        let walk_task = || {
+            let mut boundary = Vec::new();
+            let mut nonmanifold = 0usize;
+            let mut inconsistent = 0usize;
+            let mut samples_nm = Vec::new();
+            let mut suspicious: Vec<u32> = Vec::new();
+            let third = |t: u32, lo: u32, hi: u32| -> u32 {
+                let tri = mesh.triangles[t as usize];
+                (tri[0] as u64 + tri[1] as u64 + tri[2] as u64 - lo as u64 - hi as u64) as u32
+            };
+            // Fans (corner index = 3 * tri + slot): where every edge is used twice in opposite
+            // directions, "the corner of v in the triangle across v's outgoing edge" is a
+            // permutation of v's corners whose cycles are v's fans; it is filled by two stores per
+            // edge and its cycles counted in one walk. Any other edge (boundary, non-manifold,
+            // inconsistent) sends the count to a corner union-find instead (a second walk).
+            const NO: u32 = u32::MAX;
+            let mut next = vec![NO; 3 * nt];
+            let mut simple = true;
+            // Corner of the smaller / larger endpoint of an edge entry.
+            let lo_corner = |e: u32| -> u32 {
+                let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
+                3 * t + if rev == 0 { k } else { (k + 1) % 3 }
+            };
+            let hi_corner = |e: u32| -> u32 {
+                let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
+                3 * t + if rev == 0 { (k + 1) % 3 } else { k }
+            };
+            edges.for_each_edge(|lo, hi, uses| {
+                match uses.len() {
+                    1 => boundary.push((lo, hi)),
+                    2 => {
+                        let (t0, t1) = (uses[0].1 >> 3, uses[1].1 >> 3);
+                        if (uses[0].1 & 1) == (uses[1].1 & 1) {
+                            inconsistent += 1;
+                            suspicious.extend([t0, t1]);
+                        } else if third(t0, lo, hi) == third(t1, lo, hi) {
+                            suspicious.extend([t0, t1]);
+                        }
                     }
-                    suspicious.extend(uses.iter().map(|u| u.1 >> 3));
+                    _ => {
+                        nonmanifold += 1;
+                        if samples_nm.len() < 5 {
+                            samples_nm
+                                .push([mesh.positions[lo as usize], mesh.positions[hi as usize]]);
+                        }
+                        suspicious.extend(uses.iter().map(|u| u.1 >> 3));
+                    }
                 }
-            }
-            if uses.len() == 2 && (uses[0].1 & 1) != (uses[1].1 & 1) {
-                let (e0, e1) = (uses[0].1, uses[1].1);
-                let (t0, k0) = (e0 >> 3, (e0 >> 1) & 3);
-                let (t1, k1) = (e1 >> 3, (e1 >> 1) & 3);
-                next[(3 * t0 + k0) as usize] = 3 * t1 + (k1 + 1) % 3;
-                next[(3 * t1 + k1) as usize] = 3 * t0 + (k0 + 1) % 3;
-            } else {
-                simple = false;
-            }
-            for w in uses.windows(2) {
-                shells_uf.union(w[0].1 >> 3, w[1].1 >> 3);
-            }
-        });
+                if uses.len() == 2 && (uses[0].1 & 1) != (uses[1].1 & 1) {
+                    let (e0, e1) = (uses[0].1, uses[1].1);
+                    let (t0, k0) = (e0 >> 3, (e0 >> 1) & 3);
+                    let (t1, k1) = (e1 >> 3, (e1 >> 1) & 3);
+                    next[(3 * t0 + k0) as usize] = 3 * t1 + (k1 + 1) % 3;
+                    next[(3 * t1 + k1) as usize] = 3 * t0 + (k0 + 1) % 3;
+                } else {
+                    simple = false;
+                }
+            });
 
-        let mut fans = vec![0u32; nv];
-        if simple {
-            // Cycles of the fan permutation, one walk over the corners.
-            let mut seen = vec![false; 3 * nt];
-            for (t, tri) in mesh.triangles.iter().enumerate() {
-                if is_degenerate(tri) {
-                    continue;
-                }
-                for (k, &v) in tri.iter().enumerate() {
-                    let c0 = 3 * t + k;
-                    if seen[c0] {
+            let mut fans = vec![0u32; nv];
+            if simple {
+                // Cycles of the fan permutation, one walk over the corners.
+                let mut seen = vec![false; 3 * nt];
+                for (t, tri) in mesh.triangles.iter().enumerate() {
+                    if is_degenerate(tri) {
                         continue;
                     }
-                    fans[v as usize] += 1;
-                    let mut c = c0;
-                    while !seen[c] {
-                        seen[c] = true;
-                        c = next[c] as usize;
-                        if c == NO as usize {
-                            break;
+                    for (k, &v) in tri.iter().enumerate() {
+                        let c0 = 3 * t + k;
+                        if seen[c0] {
+                            continue;
+                        }
+                        fans[v as usize] += 1;
+                        let mut c = c0;
+                        while !seen[c] {
+                            seen[c] = true;
+                            c = next[c] as usize;
+                            if c == NO as usize {
+                                break;
+                            }
+                        }
+                    }
+                }
+            } else {
+                drop(next);
+                // Corner union-find: corners of one vertex joined across every shared edge.
+                let mut corners = UnionFind::new(3 * nt);
+                edges.for_each_edge(|_, _, uses| {
+                    for w in uses.windows(2) {
+                        corners.union(lo_corner(w[0].1), lo_corner(w[1].1));
+                        corners.union(hi_corner(w[0].1), hi_corner(w[1].1));
+                    }
+                });
+                // Fans: one root corner per fan.
+                for (t, tri) in mesh.triangles.iter().enumerate() {
+                    if is_degenerate(tri) {
+                        continue;
+                    }
+                    for (k, &v) in tri.iter().enumerate() {
+                        let c = 3 * t as u32 + k as u32;
+                        if corners.find(c) == c {
+                            fans[v as usize] += 1;
                         }
                     }
                 }
             }
-        } else {
-            drop(next);
-            // Corner union-find: corners of one vertex joined across every shared edge.
-            let mut corners = UnionFind::new(3 * nt);
-            edges.for_each_edge(|_, _, uses| {
-                for w in uses.windows(2) {
-                    corners.union(lo_corner(w[0].1), lo_corner(w[1].1));
-                    corners.union(hi_corner(w[0].1), hi_corner(w[1].1));
-                }
-            });
-            // Fans: one root corner per fan.
-            for (t, tri) in mesh.triangles.iter().enumerate() {
-                if is_degenerate(tri) {
-                    continue;
-                }
-                for (k, &v) in tri.iter().enumerate() {
-                    let c = 3 * t as u32 + k as u32;
-                    if corners.find(c) == c {
-                        fans[v as usize] += 1;
-                    }
-                }
-            }
-        }
-        let nonmanifold_vertices = fans.iter().filter(|&&f| f > 1).count();
-        let extra_fans: usize = fans.iter().map(|&f| f.saturating_sub(1) as usize).sum();
+            let nonmanifold_vertices = fans.iter().filter(|&&f| f > 1).count();
+            let extra_fans: usize = fans.iter().map(|&f| f.saturating_sub(1) as usize).sum();
+            (
+                boundary,
+                nonmanifold,
+                inconsistent,
+                samples_nm,
+                suspicious,
+                nonmanifold_vertices,
+                extra_fans,
+            )
+        };
+        let (
+            (
+                boundary,
+                nonmanifold,
+                inconsistent,
+                samples_nm,
+                mut suspicious,
+                nonmanifold_vertices,
+                extra_fans,
+            ),
+            (labels, shells, shell_volume, unreferenced),
+        ) = rayon::join(walk_task, shells_task);
 
         // Duplicates among suspicious triangles.
         suspicious.sort_unstable();
@@ -375,12 +412,6 @@ impl TopologyReport {
         }
 
         let boundary_loops = count_loops(&boundary);
-        attach_degenerate(mesh, &mut shells_uf);
-        let (labels, shells) = labels_of(&mut shells_uf, nt);
-        let mut shell_volume = vec![0.0f64; shells];
-        for (t, &l) in labels.iter().enumerate() {
-            shell_volume[l as usize] += vol_terms[t];
-        }
         // A negative shell enclosed by an odd number of other shells is a cavity (a hollow
         // inside a solid), not inside out. Decided by ray parity when there are few shells.
         let negative = shell_volume.iter().filter(|&&v| v < 0.0).count();
