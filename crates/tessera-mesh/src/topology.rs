@@ -83,45 +83,77 @@ pub struct EdgeTable {
 }
 
 impl EdgeTable {
-    /// Builds the table over the non-degenerate triangles of `mesh`.
+    /// Builds the table over the non-degenerate triangles of `mesh`. Big meshes are built on
+    /// two cores: each half of the vertex range counts, fills and sorts its own entries (both
+    /// scan all triangles; the result is the same as one sequential build).
     pub fn new(mesh: &Mesh) -> Self {
         let n = mesh.positions.len();
-        let mut offsets = vec![0u32; n + 1];
-        for t in &mesh.triangles {
-            if is_degenerate(t) {
-                continue;
+        let tris = &mesh.triangles;
+        let mid = if tris.len() >= 1 << 16 && rayon::current_num_threads() >= 2 {
+            n / 2
+        } else {
+            n
+        };
+        // Offsets (prefix sums) of the vertices lo..hi, relative to their first entry.
+        let count = |lo: usize, hi: usize| -> Vec<u32> {
+            let mut c = vec![0u32; hi - lo + 1];
+            if lo < hi {
+                for t in tris {
+                    if is_degenerate(t) {
+                        continue;
+                    }
+                    for k in 0..3 {
+                        let m = t[k].min(t[(k + 1) % 3]) as usize;
+                        if (lo..hi).contains(&m) {
+                            c[m - lo + 1] += 1;
+                        }
+                    }
+                }
+                for i in 0..hi - lo {
+                    c[i + 1] += c[i];
+                }
             }
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                offsets[a.min(b) as usize + 1] += 1;
+            c
+        };
+        let fill = |lo: usize, hi: usize, offs: &[u32], out: &mut [(u32, u32)]| {
+            if lo == hi {
+                return;
             }
+            let mut fill = offs[..hi - lo].to_vec();
+            for (ti, t) in tris.iter().enumerate() {
+                if is_degenerate(t) {
+                    continue;
+                }
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    let m = a.min(b) as usize;
+                    if (lo..hi).contains(&m) {
+                        let slot = &mut fill[m - lo];
+                        out[*slot as usize] = (
+                            a.max(b),
+                            ((ti as u32) << 3) | ((k as u32) << 1) | (a > b) as u32,
+                        );
+                        *slot += 1;
+                    }
+                }
+            }
+            for v in 0..hi - lo {
+                let s = &mut out[offs[v] as usize..offs[v + 1] as usize];
+                if s.len() > 1 {
+                    s.sort_unstable_by_key(|e| e.0);
+                }
+            }
+        };
+        let (c0, c1) = rayon::join(|| count(0, mid), || count(mid, n));
+        let total0 = c0[mid];
+        let mut entries = vec![(0u32, 0u32); total0 as usize + c1[n - mid] as usize];
+        {
+            let (e0, e1) = entries.split_at_mut(total0 as usize);
+            rayon::join(|| fill(0, mid, &c0, e0), || fill(mid, n, &c1, e1));
         }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut entries = vec![(0u32, 0u32); offsets[n] as usize];
-        for (ti, t) in mesh.triangles.iter().enumerate() {
-            if is_degenerate(t) {
-                continue;
-            }
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let lo = a.min(b) as usize;
-                let slot = &mut fill[lo];
-                entries[*slot as usize] = (
-                    a.max(b),
-                    ((ti as u32) << 3) | ((k as u32) << 1) | (a > b) as u32,
-                );
-                *slot += 1;
-            }
-        }
-        for v in 0..n {
-            let s = &mut entries[offsets[v] as usize..offsets[v + 1] as usize];
-            if s.len() > 1 {
-                s.sort_unstable_by_key(|e| e.0);
-            }
-        }
+        let mut offsets = c0;
+        offsets.truncate(mid);
+        offsets.extend(c1.iter().map(|o| o + total0));
         EdgeTable { offsets, entries }
     }
 
@@ -530,7 +562,10 @@ fn geometry_pass(mesh: &Mesh, c: [f64; 3]) -> (Vec<f64>, f64, usize, usize) {
             }
             (area, za, dg)
         })
-        .reduce(|| (0.0, 0, 0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2));
+        .collect::<Vec<_>>()
+        .into_iter()
+        // summed in chunk order: the same area on any number of cores
+        .fold((0.0, 0, 0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2));
     (vol, area, za, dg)
 }
 
@@ -650,6 +685,36 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), String> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn two_core_edge_table_and_report_equal_one_core() {
+        // big enough for the two-core paths (>= 2^16 triangles), with defects of every kind
+        let mut m = crate::demo::build("torus?triangles=80000").unwrap();
+        let nt = m.triangles.len();
+        m.triangles.swap_remove(nt / 3); // a hole
+        m.triangles[nt / 2].swap(0, 1); // a flipped face
+        let t = m.triangles[7];
+        m.triangles.push(t); // a duplicate (non-manifold edges)
+        m.triangles[100][2] = m.triangles[100][0]; // a degenerate face
+        m.positions.push([1e3, 1e3, 1e3]); // an unreferenced vertex
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let (e1, r1) = one.install(|| (EdgeTable::new(&m), TopologyReport::of(&m)));
+        let (e2, r2) = two.install(|| (EdgeTable::new(&m), TopologyReport::of(&m)));
+        assert_eq!(e1.offsets, e2.offsets);
+        assert_eq!(e1.entries, e2.entries);
+        assert_eq!(format!("{r1:?}"), format!("{r2:?}"));
+        assert!(!r2.closed && r2.boundary_edges > 0 && r2.nonmanifold_edges > 0);
+        assert_eq!(r2.unreferenced_vertices, 1);
+        assert_eq!(r2.degenerate_triangles, 1);
+    }
+
     use super::*;
     use crate::demo;
 
