@@ -1,9 +1,22 @@
 //! Exact geometric predicates: the single place where a sign decides topology.
 //!
-//! Thin wrappers over the `robust` crate (Shewchuk's adaptive-precision predicates). Every
-//! orientation and in-circle decision of this crate goes through here; the results' signs are
-//! exact for all finite `f64` inputs (no epsilon anywhere). Each call is O(1) (a fast floating-point
-//! filter, with an exact fallback only for nearly degenerate inputs).
+//! `orient2d` is a thin wrapper over the `robust` crate (Shewchuk's adaptive-precision
+//! predicates). `incircle` is a port of Shewchuk's adaptive `incircle` (the same stages, the
+//! same error bounds, the same floating-point operations in the same order, so the results are
+//! bit-for-bit those of `robust::incircle`), rebuilt for speed on the inputs loops produce:
+//! evenly spaced points on opposite sides of a cap form exactly co-circular trapezoids, where
+//! the adaptive predicate runs to its last stage on many calls. The port sizes every expansion
+//! buffer to Shewchuk's bound for that stage (`robust` zero-initialises two 1152-element
+//! buffers and about 2 KB of temporaries on every adaptive call, and swaps the two big buffers
+//! by copying after each accumulation); the last stage accumulates into two right-sized
+//! buffers used alternately. In the rare case its running sum could exceed them, the call
+//! falls back to `robust::incircle` itself.
+//!
+//! Invariant: every orientation and in-circle decision of this crate goes through here; the
+//! results' signs are exact for all finite `f64` inputs whose intermediate products neither
+//! overflow nor underflow (no epsilon anywhere), and the sign of [`incircle`] always equals
+//! that of `robust::incircle`. Each call is O(1): a fast floating-point filter, with exact
+//! expansion arithmetic (at most 1152 components) only for nearly degenerate inputs.
 
 use robust::Coord;
 
@@ -20,16 +33,710 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     robust::orient2d(c(a), c(b), c(p))
 }
 
+// ---------------------------------------------------------------------------------------------
+// Error bounds (Shewchuk, "Adaptive precision floating-point arithmetic and fast robust
+// geometric predicates", 1997), written exactly as in `robust` so every bound is the same f64.
+
+/// `2^-53`, half an ulp of 1: the relative rounding error of one operation.
+const EPSILON: f64 = 0.000_000_000_000_000_111_022_302_462_515_65;
+/// `2^27 + 1`: Dekker's splitter for f64 (53-bit significand).
+const SPLITTER: f64 = 134_217_729f64;
+const RESULTERRBOUND: f64 = (3.0 + 8.0 * EPSILON) * EPSILON;
+const ICCERRBOUND_A: f64 = (10.0 + 96.0 * EPSILON) * EPSILON;
+const ICCERRBOUND_B: f64 = (4.0 + 48.0 * EPSILON) * EPSILON;
+const ICCERRBOUND_C: f64 = (44.0 + 576.0 * EPSILON) * EPSILON * EPSILON;
+
+// ---------------------------------------------------------------------------------------------
+// Error-free transformations. An *expansion* is a slice of f64 components, nonoverlapping and
+// in increasing order of magnitude, whose exact sum is the value it represents; its sign is
+// the sign of its last (largest) component.
+
+/// Dekker's split: `a = hi + lo` exactly, each half with at most 26 significant bits.
+#[inline(always)]
+fn split(a: f64) -> (f64, f64) {
+    let c = SPLITTER * a;
+    let abig = c - a;
+    let hi = c - abig;
+    (hi, a - hi)
+}
+
+/// `a * b = x + y` exactly with `x = fl(a * b)` (Dekker; no FMA, so the tail is the same as
+/// `robust`'s even where the product underflows).
+#[inline(always)]
+fn two_product(a: f64, b: f64) -> (f64, f64) {
+    let (bhi, blo) = split(b);
+    two_product_presplit(a, b, bhi, blo)
+}
+
+/// [`two_product`] with `b` already split into `bhi + blo`.
+#[inline(always)]
+fn two_product_presplit(a: f64, b: f64, bhi: f64, blo: f64) -> (f64, f64) {
+    let x = a * b;
+    let (ahi, alo) = split(a);
+    let err1 = x - ahi * bhi;
+    let err2 = err1 - alo * bhi;
+    let err3 = err2 - ahi * blo;
+    (x, alo * blo - err3)
+}
+
+/// `a * a = x + y` exactly with `x = fl(a * a)`.
+#[inline(always)]
+fn square(a: f64) -> (f64, f64) {
+    let x = a * a;
+    let (hi, lo) = split(a);
+    let err1 = x - hi * hi;
+    let err3 = err1 - (hi + hi) * lo;
+    (x, lo * lo - err3)
+}
+
+/// Knuth's two-sum: `a + b = x + y` exactly with `x = fl(a + b)`, for any `a`, `b`.
+#[inline(always)]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let x = a + b;
+    let bvirt = x - a;
+    let avirt = x - bvirt;
+    let bround = b - bvirt;
+    let around = a - avirt;
+    (x, around + bround)
+}
+
+/// Dekker's fast two-sum: `a + b = x + y` exactly, valid when `|a| >= |b|` (or `a` is zero).
+#[inline(always)]
+fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
+    let x = a + b;
+    let bvirt = x - a;
+    (x, b - bvirt)
+}
+
+/// The rounding error of `x = fl(a - b)`: `a - b = x + two_diff_tail(a, b, x)` exactly.
+#[inline(always)]
+fn two_diff_tail(a: f64, b: f64, x: f64) -> f64 {
+    let bvirt = a - x;
+    let avirt = x + bvirt;
+    let bround = bvirt - b;
+    let around = a - avirt;
+    around + bround
+}
+
+/// `a - b = x + y` exactly with `x = fl(a - b)`.
+#[inline(always)]
+fn two_diff(a: f64, b: f64) -> (f64, f64) {
+    let x = a - b;
+    (x, two_diff_tail(a, b, x))
+}
+
+/// `(a1 + a0) + b` as a three-component expansion `(x2, x1, x0)`, largest first.
+#[inline(always)]
+fn two_one_sum(a1: f64, a0: f64, b: f64) -> (f64, f64, f64) {
+    let (i, x0) = two_sum(a0, b);
+    let (x2, x1) = two_sum(a1, i);
+    (x2, x1, x0)
+}
+
+/// `(a1 + a0) - b` as a three-component expansion `(x2, x1, x0)`, largest first.
+#[inline(always)]
+fn two_one_diff(a1: f64, a0: f64, b: f64) -> (f64, f64, f64) {
+    let (i, x0) = two_diff(a0, b);
+    let (x2, x1) = two_sum(a1, i);
+    (x2, x1, x0)
+}
+
+/// `(a1 + a0) + (b1 + b0)` as the expansion `[x0, x1, x2, x3]` (increasing order).
+#[inline(always)]
+fn two_two_sum(a1: f64, a0: f64, b1: f64, b0: f64) -> [f64; 4] {
+    let (j, r0, x0) = two_one_sum(a1, a0, b0);
+    let (x3, x2, x1) = two_one_sum(j, r0, b1);
+    [x0, x1, x2, x3]
+}
+
+/// `(a1 + a0) - (b1 + b0)` as the expansion `[x0, x1, x2, x3]` (increasing order).
+#[inline(always)]
+fn two_two_diff(a1: f64, a0: f64, b1: f64, b0: f64) -> [f64; 4] {
+    let (j, r0, x0) = two_one_diff(a1, a0, b0);
+    let (x3, x2, x1) = two_one_diff(j, r0, b1);
+    [x0, x1, x2, x3]
+}
+
+/// `a1 * b1 - a2 * b2` exactly, as a four-component expansion.
+#[inline(always)]
+fn cross(a1: f64, b1: f64, a2: f64, b2: f64) -> [f64; 4] {
+    let (p1, p0) = two_product(a1, b1);
+    let (q1, q0) = two_product(a2, b2);
+    two_two_diff(p1, p0, q1, q0)
+}
+
+/// `h = e * b` exactly, zero components eliminated; returns the length of `h`
+/// (at most `2 * e.len()`, at least 1). `e` must not be empty.
+#[inline]
+fn scale_expansion_zeroelim(e: &[f64], b: f64, h: &mut [f64]) -> usize {
+    let (bhi, blo) = split(b);
+    let (mut q, hh) = two_product_presplit(e[0], b, bhi, blo);
+    let mut n = 0;
+    if hh != 0.0 {
+        h[n] = hh;
+        n += 1;
+    }
+    for &enow in &e[1..] {
+        let (product1, product0) = two_product_presplit(enow, b, bhi, blo);
+        let (sum, hh) = two_sum(q, product0);
+        if hh != 0.0 {
+            h[n] = hh;
+            n += 1;
+        }
+        let (new_q, hh) = fast_two_sum(product1, sum);
+        q = new_q;
+        if hh != 0.0 {
+            h[n] = hh;
+            n += 1;
+        }
+    }
+    if q != 0.0 || n == 0 {
+        h[n] = q;
+        n += 1;
+    }
+    n
+}
+
+/// `h = e + f` exactly (Shewchuk's fast expansion sum), zero components eliminated; returns
+/// the length of `h` (at most `e.len() + f.len()`, at least 1). Neither input may be empty.
+#[inline]
+fn fast_expansion_sum_zeroelim(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
+    let (elen, flen) = (e.len(), f.len());
+    let mut enow = e[0];
+    let mut fnow = f[0];
+    let (mut ei, mut fi) = (0, 0);
+    let mut q;
+    if (fnow > enow) == (fnow > -enow) {
+        q = enow;
+        ei += 1;
+    } else {
+        q = fnow;
+        fi += 1;
+    }
+    let mut n = 0;
+    if ei < elen && fi < flen {
+        enow = e[ei];
+        fnow = f[fi];
+        let (qn, hh) = if (fnow > enow) == (fnow > -enow) {
+            ei += 1;
+            fast_two_sum(enow, q)
+        } else {
+            fi += 1;
+            fast_two_sum(fnow, q)
+        };
+        q = qn;
+        if hh != 0.0 {
+            h[n] = hh;
+            n += 1;
+        }
+        while ei < elen && fi < flen {
+            enow = e[ei];
+            fnow = f[fi];
+            let (qn, hh) = if (fnow > enow) == (fnow > -enow) {
+                ei += 1;
+                two_sum(q, enow)
+            } else {
+                fi += 1;
+                two_sum(q, fnow)
+            };
+            q = qn;
+            if hh != 0.0 {
+                h[n] = hh;
+                n += 1;
+            }
+        }
+    }
+    for &x in e[ei..].iter().chain(&f[fi..]) {
+        let (qn, hh) = two_sum(q, x);
+        q = qn;
+        if hh != 0.0 {
+            h[n] = hh;
+            n += 1;
+        }
+    }
+    if q != 0.0 || n == 0 {
+        h[n] = q;
+        n += 1;
+    }
+    n
+}
+
+/// A floating-point approximation of an expansion's value (summed smallest first, as Shewchuk).
+#[inline]
+fn estimate(e: &[f64]) -> f64 {
+    let mut q = e[0];
+    for &x in &e[1..] {
+        q += x;
+    }
+    q
+}
+
+// ---------------------------------------------------------------------------------------------
+// In-circle.
+
 /// Exact in-circle test: `> 0` if `d` lies strictly inside the circle through the
 /// counter-clockwise triangle `a b c`, `< 0` if strictly outside, `0` if exactly co-circular.
+///
+/// The value is bit-for-bit `robust::incircle(a, b, c, d)` (see the module documentation).
 #[inline(always)]
-pub fn incircle(a: [f64; 2], b: [f64; 2], c_: [f64; 2], d: [f64; 2]) -> f64 {
-    robust::incircle(c(a), c(b), c(c_), c(d))
+pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    incircle_capped::<FIN_CAP>(a, b, c, d)
+}
+
+/// [`incircle`] with stage D's accumulation buffers holding `CAP` components each (tests use
+/// other capacities to exercise the fallback and the worst-case bound).
+#[inline(always)]
+fn incircle_capped<const CAP: usize>(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    // Stage A: the floating-point determinant with Shewchuk's static-relative error bound.
+    let adx = a[0] - d[0];
+    let bdx = b[0] - d[0];
+    let cdx = c[0] - d[0];
+    let ady = a[1] - d[1];
+    let bdy = b[1] - d[1];
+    let cdy = c[1] - d[1];
+
+    let bdxcdy = bdx * cdy;
+    let cdxbdy = cdx * bdy;
+    let alift = adx * adx + ady * ady;
+
+    let cdxady = cdx * ady;
+    let adxcdy = adx * cdy;
+    let blift = bdx * bdx + bdy * bdy;
+
+    let adxbdy = adx * bdy;
+    let bdxady = bdx * ady;
+    let clift = cdx * cdx + cdy * cdy;
+
+    let det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * alift
+        + (cdxady.abs() + adxcdy.abs()) * blift
+        + (adxbdy.abs() + bdxady.abs()) * clift;
+    let errbound = ICCERRBOUND_A * permanent;
+    if det > errbound || -det > errbound {
+        stage(Stage::A);
+        return det;
+    }
+    incircle_adapt::<CAP>(a, b, c, d, permanent)
+}
+
+/// Where an in-circle call returned (recorded in tests only, to check the tests reach every
+/// stage; a no-op otherwise).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Stage {
+    A,
+    B,
+    ExactDifferences,
+    C,
+    D,
+    Fallback,
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Per test thread: how many calls returned at each [`Stage`].
+    static STAGES: std::cell::Cell<[u32; 6]> = const { std::cell::Cell::new([0; 6]) };
+}
+
+#[cfg(test)]
+fn stage(s: Stage) {
+    STAGES.with(|c| {
+        let mut v = c.get();
+        v[s as usize] += 1;
+        c.set(v);
+    });
+}
+
+#[cfg(not(test))]
+#[inline(always)]
+fn stage(_: Stage) {}
+
+/// One point's differences to `d` and their rounding errors: `p - d = (dx + dxt, dy + dyt)`.
+#[derive(Clone, Copy)]
+struct Diff {
+    dx: f64,
+    dy: f64,
+    dxt: f64,
+    dyt: f64,
+}
+
+/// Stages B, C and D of the adaptive in-circle test (after the stage-A filter failed).
+#[inline(never)]
+fn incircle_adapt<const CAP: usize>(
+    a: [f64; 2],
+    b: [f64; 2],
+    c: [f64; 2],
+    d: [f64; 2],
+    permanent: f64,
+) -> f64 {
+    let adx = a[0] - d[0];
+    let bdx = b[0] - d[0];
+    let cdx = c[0] - d[0];
+    let ady = a[1] - d[1];
+    let bdy = b[1] - d[1];
+    let cdy = c[1] - d[1];
+
+    // Stage B: the determinant of the rounded differences, exactly.
+    let bc = cross(bdx, cdy, cdx, bdy);
+    let ca = cross(cdx, ady, adx, cdy);
+    let ab = cross(adx, bdy, bdx, ady);
+    let mut adet = [0f64; 32];
+    let alen = lift_times(&bc, adx, ady, &mut adet);
+    let mut bdet = [0f64; 32];
+    let blen = lift_times(&ca, bdx, bdy, &mut bdet);
+    let mut cdet = [0f64; 32];
+    let clen = lift_times(&ab, cdx, cdy, &mut cdet);
+    let mut abdet = [0f64; 64];
+    let ablen = fast_expansion_sum_zeroelim(&adet[..alen], &bdet[..blen], &mut abdet);
+    let mut fin = [0f64; 96];
+    let finlen = fast_expansion_sum_zeroelim(&abdet[..ablen], &cdet[..clen], &mut fin);
+
+    let mut det = estimate(&fin[..finlen]);
+    let errbound = ICCERRBOUND_B * permanent;
+    if det >= errbound || -det >= errbound {
+        stage(Stage::B);
+        return det;
+    }
+
+    let adxtail = two_diff_tail(a[0], d[0], adx);
+    let adytail = two_diff_tail(a[1], d[1], ady);
+    let bdxtail = two_diff_tail(b[0], d[0], bdx);
+    let bdytail = two_diff_tail(b[1], d[1], bdy);
+    let cdxtail = two_diff_tail(c[0], d[0], cdx);
+    let cdytail = two_diff_tail(c[1], d[1], cdy);
+    if adxtail == 0.0
+        && bdxtail == 0.0
+        && cdxtail == 0.0
+        && adytail == 0.0
+        && bdytail == 0.0
+        && cdytail == 0.0
+    {
+        // The differences were exact, so `fin` is the exact determinant.
+        stage(Stage::ExactDifferences);
+        return det;
+    }
+
+    // Stage C: a first-order correction for the differences' rounding errors.
+    let errbound = ICCERRBOUND_C * permanent + RESULTERRBOUND * det.abs();
+    det += ((adx * adx + ady * ady)
+        * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
+        + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
+        + ((bdx * bdx + bdy * bdy)
+            * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
+            + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
+        + ((cdx * cdx + cdy * cdy)
+            * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
+            + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx));
+    if det >= errbound || -det >= errbound {
+        stage(Stage::C);
+        return det;
+    }
+
+    // Stage D: the exact determinant including every tail term.
+    let pa = Diff {
+        dx: adx,
+        dy: ady,
+        dxt: adxtail,
+        dyt: adytail,
+    };
+    let pb = Diff {
+        dx: bdx,
+        dy: bdy,
+        dxt: bdxtail,
+        dyt: bdytail,
+    };
+    let pc = Diff {
+        dx: cdx,
+        dy: cdy,
+        dxt: cdxtail,
+        dyt: cdytail,
+    };
+    match stage_d::<CAP>(&fin[..finlen], [pa, pb, pc], [bc, ca, ab]) {
+        Some(v) => {
+            stage(Stage::D);
+            v
+        }
+        None => {
+            stage(Stage::Fallback);
+            robust::incircle(self::c(a), self::c(b), self::c(c), self::c(d))
+        }
+    }
+}
+
+/// `h = e * (dx² + dy²)` exactly, computed as `(e·dx)·dx + (e·dy)·dy` like Shewchuk;
+/// `e` has at most 4 components, `h` at most 32. Returns the length of `h`.
+#[inline(always)]
+fn lift_times(e: &[f64; 4], dx: f64, dy: f64, h: &mut [f64; 32]) -> usize {
+    let mut ex = [0f64; 8];
+    let exlen = scale_expansion_zeroelim(e, dx, &mut ex);
+    let mut exx = [0f64; 16];
+    let exxlen = scale_expansion_zeroelim(&ex[..exlen], dx, &mut exx);
+    let mut ey = [0f64; 8];
+    let eylen = scale_expansion_zeroelim(e, dy, &mut ey);
+    let mut eyy = [0f64; 16];
+    let eyylen = scale_expansion_zeroelim(&ey[..eylen], dy, &mut eyy);
+    fast_expansion_sum_zeroelim(&exx[..exxlen], &eyy[..eyylen], h)
+}
+
+/// Capacity of each of stage D's two accumulation buffers. Shewchuk's worst-case bound is
+/// 1152 components; after zero elimination real sums are far shorter (a few dozen on
+/// co-circular grids), and a sum that could exceed this makes the caller fall back to
+/// `robust::incircle`.
+const FIN_CAP: usize = 256;
+
+/// The running exact sum of stage D, in two buffers used alternately (no copying).
+struct Accumulator<const CAP: usize> {
+    buf: [[f64; CAP]; 2],
+    cur: usize,
+    len: usize,
+}
+
+impl<const CAP: usize> Accumulator<CAP> {
+    /// `self += e` exactly; `None` if the result might not fit.
+    #[inline(always)]
+    fn add(&mut self, e: &[f64]) -> Option<()> {
+        if self.len + e.len() > CAP {
+            return None;
+        }
+        let [b0, b1] = &mut self.buf;
+        let (src, dst) = if self.cur == 0 { (b0, b1) } else { (b1, b0) };
+        self.len = fast_expansion_sum_zeroelim(&src[..self.len], e, dst);
+        self.cur ^= 1;
+        Some(())
+    }
+
+    /// The largest component: the exact sign of the sum.
+    fn top(&self) -> f64 {
+        self.buf[self.cur][self.len - 1]
+    }
+}
+
+/// `h = (e · s) · t` exactly, `e` with at most 4 components, `h` at most 16.
+#[inline(always)]
+fn scale2(e: &[f64], s: f64, t: f64, h: &mut [f64; 16]) -> usize {
+    let mut tmp = [0f64; 8];
+    let n = scale_expansion_zeroelim(e, s, &mut tmp);
+    scale_expansion_zeroelim(&tmp[..n], t, h)
+}
+
+/// Stage D: adds to the stage-B expansion `fin` every term of the exact determinant that
+/// involves a tail, in `robust`'s order, and returns the exact result's largest component
+/// (`None` if the running sum might exceed `CAP` components). `p` holds points a, b, c's
+/// differences; `cross[i]` is the 2×2 determinant of the two points other than `p[i]`
+/// (bc, ca, ab), exact from stage B. The three points play cyclic roles `(p, q, r)`.
+#[inline(never)]
+fn stage_d<const CAP: usize>(fin: &[f64], p: [Diff; 3], cross: [[f64; 4]; 3]) -> Option<f64> {
+    if fin.len() > CAP {
+        return None;
+    }
+    let mut acc = Accumulator::<CAP> {
+        buf: [[0f64; CAP]; 2],
+        cur: 0,
+        len: fin.len(),
+    };
+    acc.buf[0][..fin.len()].copy_from_slice(fin);
+
+    // Squared lengths dx² + dy², exactly (used only where the tails they multiply are nonzero).
+    let lift = p.map(|d| {
+        let (x1, x0) = square(d.dx);
+        let (y1, y0) = square(d.dy);
+        two_two_sum(x1, x0, y1, y0)
+    });
+
+    let mut t8 = [0f64; 8];
+    let mut t16a = [0f64; 16];
+    let mut t16b = [0f64; 16];
+    let mut t16c = [0f64; 16];
+    let mut t32a = [0f64; 32];
+    let mut t32b = [0f64; 32];
+    let mut t48 = [0f64; 48];
+    let mut t64 = [0f64; 64];
+
+    // Per role: qr * pdxt and qr * pdyt, reused by the second-order terms.
+    let mut xt_qr = [[0f64; 8]; 3];
+    let mut xt_qr_len = [0usize; 3];
+    let mut yt_qr = [[0f64; 8]; 3];
+    let mut yt_qr_len = [0usize; 3];
+
+    // First-order tail terms.
+    for i in 0..3 {
+        let (pi, qi, ri) = (i, (i + 1) % 3, (i + 2) % 3);
+        let (pp, q, r) = (p[pi], p[qi], p[ri]);
+        if pp.dxt != 0.0 {
+            xt_qr_len[i] = scale_expansion_zeroelim(&cross[i], pp.dxt, &mut xt_qr[i]);
+            let la = scale_expansion_zeroelim(&xt_qr[i][..xt_qr_len[i]], 2.0 * pp.dx, &mut t16a);
+            let lb = scale2(&lift[ri], pp.dxt, q.dy, &mut t16b);
+            let lc = scale2(&lift[qi], pp.dxt, -r.dy, &mut t16c);
+            let l32 = fast_expansion_sum_zeroelim(&t16a[..la], &t16b[..lb], &mut t32a);
+            let l48 = fast_expansion_sum_zeroelim(&t16c[..lc], &t32a[..l32], &mut t48);
+            acc.add(&t48[..l48])?;
+        }
+        if pp.dyt != 0.0 {
+            yt_qr_len[i] = scale_expansion_zeroelim(&cross[i], pp.dyt, &mut yt_qr[i]);
+            let la = scale_expansion_zeroelim(&yt_qr[i][..yt_qr_len[i]], 2.0 * pp.dy, &mut t16a);
+            let lb = scale2(&lift[qi], pp.dyt, r.dx, &mut t16b);
+            let lc = scale2(&lift[ri], pp.dyt, -q.dx, &mut t16c);
+            let l32 = fast_expansion_sum_zeroelim(&t16a[..la], &t16b[..lb], &mut t32a);
+            let l48 = fast_expansion_sum_zeroelim(&t16c[..lc], &t32a[..l32], &mut t48);
+            acc.add(&t48[..l48])?;
+        }
+    }
+
+    // Second- and third-order tail terms.
+    for i in 0..3 {
+        let (pi, qi, ri) = (i, (i + 1) % 3, (i + 2) % 3);
+        let (pp, q, r) = (p[pi], p[qi], p[ri]);
+        if pp.dxt == 0.0 && pp.dyt == 0.0 {
+            continue;
+        }
+        // qrt: the first-order tail part of the qr determinant; qrtt: the tail × tail part.
+        let mut qrt = [0f64; 8];
+        let qrtlen;
+        let mut qrtt = [0f64; 4];
+        let qrttlen;
+        if q.dxt != 0.0 || q.dyt != 0.0 || r.dxt != 0.0 || r.dyt != 0.0 {
+            let (ti1, ti0) = two_product(q.dxt, r.dy);
+            let (tj1, tj0) = two_product(q.dx, r.dyt);
+            let u = two_two_sum(ti1, ti0, tj1, tj0);
+            let (ti1, ti0) = two_product(r.dxt, -q.dy);
+            let (tj1, tj0) = two_product(r.dx, -q.dyt);
+            let v = two_two_sum(ti1, ti0, tj1, tj0);
+            qrtlen = fast_expansion_sum_zeroelim(&u, &v, &mut qrt);
+            let (ti1, ti0) = two_product(q.dxt, r.dyt);
+            let (tj1, tj0) = two_product(r.dxt, q.dyt);
+            qrtt = two_two_diff(ti1, ti0, tj1, tj0);
+            qrttlen = 4;
+        } else {
+            qrtlen = 1;
+            qrttlen = 1;
+        }
+
+        for (dt, dd, tqr, tqrlen, is_x) in [
+            (pp.dxt, pp.dx, &xt_qr[i], xt_qr_len[i], true),
+            (pp.dyt, pp.dy, &yt_qr[i], yt_qr_len[i], false),
+        ] {
+            if dt == 0.0 {
+                continue;
+            }
+            let la = scale_expansion_zeroelim(&tqr[..tqrlen], dt, &mut t16a);
+            let mut tqrt = [0f64; 16];
+            let tqrtlen = scale_expansion_zeroelim(&qrt[..qrtlen], dt, &mut tqrt);
+            let l32 = scale_expansion_zeroelim(&tqrt[..tqrtlen], 2.0 * dd, &mut t32a);
+            let l48 = fast_expansion_sum_zeroelim(&t16a[..la], &t32a[..l32], &mut t48);
+            acc.add(&t48[..l48])?;
+
+            if is_x {
+                if q.dyt != 0.0 {
+                    let n = scale_expansion_zeroelim(&lift[ri], pp.dxt, &mut t8);
+                    let la = scale_expansion_zeroelim(&t8[..n], q.dyt, &mut t16a);
+                    acc.add(&t16a[..la])?;
+                }
+                if r.dyt != 0.0 {
+                    let n = scale_expansion_zeroelim(&lift[qi], -pp.dxt, &mut t8);
+                    let la = scale_expansion_zeroelim(&t8[..n], r.dyt, &mut t16a);
+                    acc.add(&t16a[..la])?;
+                }
+            }
+
+            let l32a = scale_expansion_zeroelim(&tqrt[..tqrtlen], dt, &mut t32a);
+            let mut tqrtt = [0f64; 8];
+            let tqrttlen = scale_expansion_zeroelim(&qrtt[..qrttlen], dt, &mut tqrtt);
+            let la = scale_expansion_zeroelim(&tqrtt[..tqrttlen], 2.0 * dd, &mut t16a);
+            let lb = scale_expansion_zeroelim(&tqrtt[..tqrttlen], dt, &mut t16b);
+            let l32b = fast_expansion_sum_zeroelim(&t16a[..la], &t16b[..lb], &mut t32b);
+            let l64 = fast_expansion_sum_zeroelim(&t32a[..l32a], &t32b[..l32b], &mut t64);
+            acc.add(&t64[..l64])?;
+        }
+    }
+    Some(acc.top())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    fn robust_incircle(a: [f64; 2], b: [f64; 2], c_: [f64; 2], d: [f64; 2]) -> f64 {
+        robust::incircle(c(a), c(b), c(c_), c(d))
+    }
+
+    /// Ours against `robust` on `q` and on all its orderings that matter (the three cyclic
+    /// rotations of the circle triangle, its reflection, and `d` swapped into the triangle):
+    /// the values must be bit-for-bit equal (same operations), hence the signs too.
+    fn check(q: [[f64; 2]; 4]) {
+        let [a, b, c_, d] = q;
+        for (a, b, c_, d) in [
+            (a, b, c_, d),
+            (b, c_, a, d),
+            (c_, a, b, d),
+            (a, c_, b, d),
+            (d, b, c_, a),
+            (a, d, c_, b),
+        ] {
+            let theirs = robust_incircle(a, b, c_, d);
+            for (cap, ours) in [
+                (FIN_CAP, incircle(a, b, c_, d)),
+                (16, incircle_capped::<16>(a, b, c_, d)),
+                (1152, incircle_capped::<1152>(a, b, c_, d)),
+            ] {
+                assert!(
+                    ours.to_bits() == theirs.to_bits() || (ours == 0.0 && theirs == 0.0),
+                    "incircle({a:?}, {b:?}, {c_:?}, {d:?}) = {ours:e} (cap {cap}), \
+                     robust: {theirs:e}"
+                );
+                assert_eq!(ours.partial_cmp(&0.0), theirs.partial_cmp(&0.0));
+            }
+        }
+    }
+
+    /// How many calls of this test thread returned at each stage so far.
+    fn stages() -> [u32; 6] {
+        STAGES.with(|c| c.get())
+    }
+
+    /// Asserts that this test thread's calls reached each of `want` at least `min` times.
+    fn assert_reached(want: &[Stage], min: u32) {
+        let got = stages();
+        for &s in want {
+            assert!(got[s as usize] >= min, "stage {s:?} reached {got:?}");
+        }
+    }
+
+    /// A small deterministic xorshift generator.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// `x` moved by `k` ulps (`k` may be negative; crosses zero correctly for small `k`).
+    fn ulps(x: f64, k: i64) -> f64 {
+        let mut y = x;
+        for _ in 0..k.unsigned_abs() {
+            y = if k > 0 { next_up(y) } else { -next_up(-y) };
+        }
+        y
+    }
+
+    fn next_up(x: f64) -> f64 {
+        if x.is_nan() || x == f64::INFINITY {
+            return x;
+        }
+        if x == 0.0 {
+            return f64::from_bits(1);
+        }
+        let b = x.to_bits();
+        f64::from_bits(if x > 0.0 { b + 1 } else { b - 1 })
+    }
 
     #[test]
     fn signs() {
@@ -47,5 +754,239 @@ mod tests {
             0.0
         );
         assert!(incircle([0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [3.0, 3.0]) < 0.0);
+    }
+
+    #[test]
+    fn near_cocircular_signs_are_exact() {
+        // d one ulp inside / outside the unit circle through three exact points.
+        let (a, b, c_) = ([1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]);
+        assert_eq!(incircle(a, b, c_, [0.0, -1.0]), 0.0);
+        assert!(incircle(a, b, c_, [0.0, -1.0 + f64::EPSILON / 2.0]) > 0.0);
+        assert!(incircle(a, b, c_, [0.0, -1.0 - f64::EPSILON]) < 0.0);
+        // The same far from the origin, where the differences are rounded (stage D).
+        let o = [1e15 + 0.5, 3.0e15 + 0.25];
+        let m = |p: [f64; 2]| [p[0] + o[0], p[1] + o[1]];
+        check([m(a), m(b), m(c_), m([0.0, -1.0])]);
+        check([[0.1, 0.3], [0.7, 0.3], [0.7, 0.9], [0.1, 0.9]]);
+    }
+
+    #[test]
+    fn random_points_match_robust() {
+        let mut r = Rng(0x9E37_79B9_7F4A_7C15);
+        for _ in 0..4000 {
+            let scale = [1.0, 1e-3, 1e6, 3.7][r.below(4) as usize];
+            let mut q = [[0.0; 2]; 4];
+            for p in &mut q {
+                *p = [(r.unit() - 0.5) * scale, (r.unit() - 0.5) * scale];
+            }
+            check(q);
+        }
+        // Random points in a window a few dozen ulps wide far from the origin (still mostly
+        // decided by the filter: the adversarial cases are in the tests below).
+        for _ in 0..2000 {
+            let mut q = [[0.0; 2]; 4];
+            for p in &mut q {
+                *p = [
+                    ulps(1e3, r.below(64) as i64 - 32) + r.unit() * 1e-11,
+                    ulps(7.0, r.below(64) as i64 - 32),
+                ];
+            }
+            check(q);
+        }
+        assert_reached(&[Stage::A], 1000);
+    }
+
+    #[test]
+    fn cocircular_grids_and_trapezoids_match_robust() {
+        let mut r = Rng(12345);
+        let scales = [1.0, 1e-300, 1e150, 0.1, 3.0, 1.0 / 3.0, 1e-20, 7e10];
+        let mut n = 0;
+        // Integer grid points on common circles (Pythagorean radii): exactly co-circular.
+        let circle: Vec<[f64; 2]> = [
+            (5, 0),
+            (4, 3),
+            (3, 4),
+            (0, 5),
+            (-3, 4),
+            (-4, 3),
+            (-5, 0),
+            (-4, -3),
+            (-3, -4),
+            (0, -5),
+            (3, -4),
+            (4, -3),
+        ]
+        .iter()
+        .map(|&(x, y)| [x as f64, y as f64])
+        .collect();
+        for &s in &scales {
+            for _ in 0..150 {
+                let mut q = [[0.0; 2]; 4];
+                let (ox, oy) = (r.below(7) as f64 - 3.0, r.below(7) as f64 - 3.0);
+                for p in &mut q {
+                    let g = circle[r.below(circle.len() as u64) as usize];
+                    *p = [(g[0] + ox) * s, (g[1] + oy) * s];
+                }
+                check(q);
+                n += 1;
+            }
+        }
+        // Isosceles trapezoids from evenly spaced points on two parallel lines, with
+        // non-power-of-two steps (k * 0.1, i / m): the benchmark's loops.
+        for &m in &[10u32, 3, 7, 25_000, 1000] {
+            for _ in 0..300 {
+                let i = r.below(m as u64) as f64;
+                let j = r.below(m as u64) as f64;
+                let h = [1.0, 0.1, 1.0 / 3.0][r.below(3) as usize];
+                let f = |k: f64| k / m as f64;
+                let g = |k: f64| k * 0.1;
+                let pick: &dyn Fn(f64) -> f64 = if r.below(2) == 0 { &f } else { &g };
+                let (x0, x1) = (pick(i), pick(j));
+                // The mirror images about x = 0.5 (as the square's opposite sides give).
+                let q = [[x0, 0.0], [x1, 0.0], [1.0 - x1, h], [1.0 - x0, h]];
+                check(q);
+                let q = [[x0, 0.0], [1.0, x1], [1.0 - x1, 1.0], [0.0, 1.0 - x0]];
+                check(q);
+                n += 2;
+            }
+        }
+        assert!(n > 2000);
+        use Stage::*;
+        assert_reached(&[A, B, ExactDifferences, C, D, Fallback], 100);
+    }
+
+    #[test]
+    fn perturbed_collinear_duplicate_and_mixed_magnitudes_match_robust() {
+        let mut r = Rng(0xDEAD_BEEF);
+        let bases: [[[f64; 2]; 4]; 5] = [
+            [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+            [[0.1, 0.2], [0.7, 0.2], [0.7, 0.8], [0.1, 0.8]],
+            [
+                [1e15, 1e15],
+                [1e15 + 3.0, 1e15],
+                [1e15 + 3.0, 1e15 + 4.0],
+                [1e15, 1e15 + 4.0],
+            ],
+            [[-0.3, 0.4], [0.5, 0.0], [0.3, -0.4], [-0.5, 0.0]],
+            [[1e-300, 0.0], [0.0, 1e-300], [-1e-300, 0.0], [0.0, -1e-300]],
+        ];
+        for base in bases {
+            for _ in 0..400 {
+                let mut q = base;
+                // One or more coordinates moved by a few ulps (the stage B/C/D boundaries).
+                for _ in 0..1 + r.below(4) {
+                    let (p, k) = (r.below(4) as usize, r.below(2) as usize);
+                    q[p][k] = ulps(q[p][k], r.below(7) as i64 - 3);
+                }
+                check(q);
+            }
+        }
+        for _ in 0..1500 {
+            // Collinear triples (including d on the line) and duplicate points.
+            let (x, y) = (r.unit(), r.unit());
+            let (dx, dy) = (r.unit() - 0.5, r.unit() - 0.5);
+            let t = [0.0, 1.0, 2.0, 0.5, -3.0, 0.1];
+            let on = |k: usize| [x + t[k] * dx, y + t[k] * dy];
+            let other = [r.unit(), r.unit()];
+            check([on(0), on(1), on(2), other]);
+            check([on(0), on(1), other, on(5)]);
+            check([on(0), on(0), other, on(3)]);
+            check([other, on(4), other, on(1)]);
+            check([on(1), on(1), on(1), on(1)]);
+        }
+        for _ in 0..1500 {
+            // Huge and tiny coordinates mixed in one call.
+            let mag = |r: &mut Rng| {
+                let e = [1e-300, 1e-150, 1e-20, 1.0, 1e20, 1e150][r.below(6) as usize];
+                (r.unit() - 0.5) * e
+            };
+            let mut q = [[0.0; 2]; 4];
+            for p in &mut q {
+                *p = [mag(&mut r), mag(&mut r)];
+            }
+            check(q);
+            // A tiny perturbation of a large co-circular configuration.
+            let s = 1e150;
+            let mut q = [[s, 0.0], [0.0, s], [-s, 0.0], [0.0, -s]];
+            q[r.below(4) as usize][r.below(2) as usize] += mag(&mut r);
+            check(q);
+        }
+        use Stage::*;
+        assert_reached(&[A, B, ExactDifferences, C, D, Fallback], 100);
+    }
+
+    /// Points of the circle of radius 65 through 12 integer points per quadrant pair.
+    const PYTHAGOREAN_65: [(i32, i32); 8] = [
+        (65, 0),
+        (63, 16),
+        (60, 25),
+        (56, 33),
+        (52, 39),
+        (39, 52),
+        (33, 56),
+        (25, 60),
+    ];
+
+    fn coord() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (-1000i32..1000).prop_map(|k| k as f64 * 0.1),
+            (-1000i32..1000).prop_map(|k| k as f64),
+            -1.0..1.0f64,
+            (-1000i32..1000).prop_map(|k| 1e12 + k as f64 * 0.25),
+        ]
+    }
+
+    /// Four points of one circle (exactly co-circular before scaling; scaling by a
+    /// non-power of two and offsetting rounds them off it by a few ulps at most).
+    fn cocircular() -> impl Strategy<Value = [[f64; 2]; 4]> {
+        (
+            proptest::array::uniform4((0usize..8, 0u8..4)),
+            (coord(), coord()),
+            prop_oneof![
+                Just(1.0),
+                Just(0.1),
+                Just(1.0 / 3.0),
+                Just(2f64.powi(-20)),
+                Just(1e10)
+            ],
+        )
+            .prop_map(|(pick, (ox, oy), s)| {
+                pick.map(|(i, quadrant)| {
+                    let (x, y) = PYTHAGOREAN_65[i];
+                    let (x, y) = match quadrant {
+                        0 => (x, y),
+                        1 => (-y, x),
+                        2 => (-x, -y),
+                        _ => (y, -x),
+                    };
+                    [x as f64 * s + ox, y as f64 * s + oy]
+                })
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        #[test]
+        fn prop_matches_robust(
+            q in proptest::array::uniform4((coord(), coord())),
+            nudge in proptest::array::uniform2(-2i64..3),
+        ) {
+            let mut q = q.map(|(x, y)| [x, y]);
+            q[3][0] = ulps(q[3][0], nudge[0]);
+            q[3][1] = ulps(q[3][1], nudge[1]);
+            check(q);
+        }
+
+        #[test]
+        fn prop_cocircular_matches_robust(
+            q in cocircular(),
+            which in 0usize..8,
+            nudge in -2i64..3,
+        ) {
+            let mut q = q;
+            q[which / 2][which % 2] = ulps(q[which / 2][which % 2], nudge);
+            check(q);
+        }
     }
 }
