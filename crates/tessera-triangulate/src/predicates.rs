@@ -1,22 +1,30 @@
 //! Exact geometric predicates: the single place where a sign decides topology.
 //!
 //! `orient2d` is a thin wrapper over the `robust` crate (Shewchuk's adaptive-precision
-//! predicates). `incircle` is a port of Shewchuk's adaptive `incircle` (the same stages, the
-//! same error bounds, the same floating-point operations in the same order, so the results are
-//! bit-for-bit those of `robust::incircle`), rebuilt for speed on the inputs loops produce:
-//! evenly spaced points on opposite sides of a cap form exactly co-circular trapezoids, where
-//! the adaptive predicate runs to its last stage on many calls. The port sizes every expansion
-//! buffer to Shewchuk's bound for that stage (`robust` zero-initialises two 1152-element
-//! buffers and about 2 KB of temporaries on every adaptive call, and swaps the two big buffers
-//! by copying after each accumulation); the last stage accumulates into two right-sized
-//! buffers used alternately. In the rare case its running sum could exceed them, the call
-//! falls back to `robust::incircle` itself.
+//! predicates). `incircle` is built for the inputs loops produce: evenly spaced points on
+//! opposite sides of a cap form exactly co-circular trapezoids, where Shewchuk's filter fails
+//! on many calls (about one in six on a square with 100k collinear boundary points, nearly all
+//! of them then decided by stage B's exact expansion arithmetic). So `incircle` is:
+//! 1. Shewchuk's stage-A floating-point filter, inline (the value returned when it decides);
+//! 2. an integer stage: when all eight coordinates are multiples of one power of two spanning
+//!    at most 120 bits (any coordinates of similar magnitude, e.g. all in `[2^-60, 1]`) and lie
+//!    in `[2^-200, 2^200)`, the determinant is computed exactly in fixed-width two's
+//!    complement (four and eight 64-bit limbs): a dozen 128-bit and three 256-bit products,
+//!    several times cheaper than the expansion stages on these inputs;
+//! 3. otherwise a port of Shewchuk's adaptive stages B, C and D with the same error bounds and
+//!    the same floating-point operations in the same order (its results are bit-for-bit those
+//!    of `robust::incircle`), with every buffer sized to Shewchuk's bound for its stage
+//!    (`robust` zero-initialises two 1152-element buffers and about 2 KB of temporaries on every
+//!    adaptive call, and swaps the big buffers by copying): stage D accumulates into two
+//!    256-component buffers used alternately, and in the rare case its running sum could
+//!    exceed them the call falls back to `robust::incircle` itself.
 //!
 //! Invariant: every orientation and in-circle decision of this crate goes through here; the
 //! results' signs are exact for all finite `f64` inputs whose intermediate products neither
 //! overflow nor underflow (no epsilon anywhere), and the sign of [`incircle`] always equals
-//! that of `robust::incircle`. Each call is O(1): a fast floating-point filter, with exact
-//! expansion arithmetic (at most 1152 components) only for nearly degenerate inputs.
+//! that of `robust::incircle` (the integer stage is only used where `robust` is exact too).
+//! Each call is O(1): a fast floating-point filter, with exact arithmetic (fixed-width
+//! integers, or expansions of at most 1152 components) only for nearly degenerate inputs.
 
 use robust::Coord;
 
@@ -277,16 +285,24 @@ fn estimate(e: &[f64]) -> f64 {
 /// Exact in-circle test: `> 0` if `d` lies strictly inside the circle through the
 /// counter-clockwise triangle `a b c`, `< 0` if strictly outside, `0` if exactly co-circular.
 ///
-/// The value is bit-for-bit `robust::incircle(a, b, c, d)` (see the module documentation).
+/// The sign is always that of `robust::incircle(a, b, c, d)`; the value is an approximation of
+/// the determinant (see the module documentation for the stages).
 #[inline(always)]
 pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    incircle_capped::<FIN_CAP>(a, b, c, d)
+    incircle_capped::<FIN_CAP, true>(a, b, c, d)
 }
 
-/// [`incircle`] with stage D's accumulation buffers holding `CAP` components each (tests use
-/// other capacities to exercise the fallback and the worst-case bound).
+/// [`incircle`] with stage D's accumulation buffers holding `CAP` components each, and the
+/// integer stage on or off (tests use other capacities to exercise the fallback and the
+/// worst-case bound, and turn the integer stage off to compare the port with `robust` bit
+/// for bit).
 #[inline(always)]
-fn incircle_capped<const CAP: usize>(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+fn incircle_capped<const CAP: usize, const INT: bool>(
+    a: [f64; 2],
+    b: [f64; 2],
+    c: [f64; 2],
+    d: [f64; 2],
+) -> f64 {
     // Stage A: the floating-point determinant with Shewchuk's static-relative error bound.
     let adx = a[0] - d[0];
     let bdx = b[0] - d[0];
@@ -316,7 +332,7 @@ fn incircle_capped<const CAP: usize>(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [
         stage(Stage::A);
         return det;
     }
-    incircle_adapt::<CAP>(a, b, c, d, permanent)
+    incircle_adapt::<CAP, INT>(a, b, c, d, permanent)
 }
 
 /// Where an in-circle call returned (recorded in tests only, to check the tests reach every
@@ -324,6 +340,7 @@ fn incircle_capped<const CAP: usize>(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Stage {
     A,
+    Integer,
     B,
     ExactDifferences,
     C,
@@ -334,7 +351,7 @@ enum Stage {
 #[cfg(test)]
 thread_local! {
     /// Per test thread: how many calls returned at each [`Stage`].
-    static STAGES: std::cell::Cell<[u32; 6]> = const { std::cell::Cell::new([0; 6]) };
+    static STAGES: std::cell::Cell<[u32; 7]> = const { std::cell::Cell::new([0; 7]) };
 }
 
 #[cfg(test)]
@@ -359,15 +376,22 @@ struct Diff {
     dyt: f64,
 }
 
-/// Stages B, C and D of the adaptive in-circle test (after the stage-A filter failed).
+/// The exact stages after the stage-A filter failed: the integer stage when the coordinates
+/// allow it (and `INT`), otherwise Shewchuk's stages B, C and D.
 #[inline(never)]
-fn incircle_adapt<const CAP: usize>(
+fn incircle_adapt<const CAP: usize, const INT: bool>(
     a: [f64; 2],
     b: [f64; 2],
     c: [f64; 2],
     d: [f64; 2],
     permanent: f64,
 ) -> f64 {
+    if INT {
+        if let Some(v) = incircle_integer(a, b, c, d) {
+            stage(Stage::Integer);
+            return v;
+        }
+    }
     let adx = a[0] - d[0];
     let bdx = b[0] - d[0];
     let cdx = c[0] - d[0];
@@ -460,6 +484,198 @@ fn incircle_adapt<const CAP: usize>(
             robust::incircle(self::c(a), self::c(b), self::c(c), self::c(d))
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Integer stage.
+
+/// Largest bit span (from the lowest set bit of any coordinate to the highest) that the
+/// integer stage accepts: the differences then have at most 121 bits, the 2×2 determinants
+/// and squared lengths at most 243 bits (four 64-bit limbs), the determinant at most 488 bits
+/// (eight limbs).
+const INT_MAX_SPAN: i32 = 120;
+/// The integer stage is used only for coordinates in `[2^-200, 2^200)` in magnitude (or 0):
+/// there every product of up to four differences or rounding errors that `robust` forms is a
+/// nonzero multiple of `2^-800` or zero, so none of its operations underflows or overflows and
+/// its sign is exact, hence equal to this stage's.
+const INT_MIN_EXP: i32 = -200;
+const INT_MAX_EXP: i32 = 200;
+
+/// `x = ±m · 2^e` with `m` odd: `(m, e, x < 0)`, `m == 0` for zero, `None` for NaN and
+/// infinities.
+#[inline(always)]
+fn decompose(x: f64) -> Option<(u64, i32, bool)> {
+    let bits = x.to_bits();
+    let field = ((bits >> 52) & 0x7ff) as i32;
+    let frac = bits & ((1u64 << 52) - 1);
+    let (m, e) = match field {
+        0x7ff => return None,
+        0 => (frac, -1074),
+        _ => (frac | (1u64 << 52), field - 1075),
+    };
+    if m == 0 {
+        return Some((0, 0, false));
+    }
+    let tz = m.trailing_zeros();
+    Some((m >> tz, e + tz as i32, bits >> 63 != 0))
+}
+
+/// The full 256-bit product of two 128-bit magnitudes, as little-endian limbs.
+#[inline(always)]
+fn mul_128(a: u128, b: u128) -> [u64; 4] {
+    let (a0, a1) = (a as u64 as u128, a >> 64);
+    let (b0, b1) = (b as u64 as u128, b >> 64);
+    let p00 = a0 * b0;
+    let p01 = a0 * b1;
+    let p10 = a1 * b0;
+    let p11 = a1 * b1;
+    let mid = (p00 >> 64) + (p01 as u64 as u128) + (p10 as u64 as u128);
+    let hi = (mid >> 64) + (p01 >> 64) + (p10 >> 64) + (p11 as u64 as u128);
+    [
+        p00 as u64,
+        mid as u64,
+        hi as u64,
+        ((hi >> 64) + (p11 >> 64)) as u64,
+    ]
+}
+
+/// The full 512-bit product of two 256-bit magnitudes (schoolbook), little-endian limbs.
+#[inline(always)]
+fn mul_256(a: &[u64; 4], b: &[u64; 4]) -> [u64; 8] {
+    let mut r = [0u64; 8];
+    for i in 0..4 {
+        let mut carry = 0u128;
+        for j in 0..4 {
+            let t = a[i] as u128 * b[j] as u128 + r[i + j] as u128 + carry;
+            r[i + j] = t as u64;
+            carry = t >> 64;
+        }
+        r[i + 4] = carry as u64;
+    }
+    r
+}
+
+/// `a + b` in N-limb two's complement (wrapping).
+#[inline(always)]
+fn add_limbs<const N: usize>(a: &[u64; N], b: &[u64; N]) -> [u64; N] {
+    let mut r = [0u64; N];
+    let mut carry = false;
+    for i in 0..N {
+        let (s, c1) = a[i].overflowing_add(b[i]);
+        let (s, c2) = s.overflowing_add(carry as u64);
+        r[i] = s;
+        carry = c1 || c2;
+    }
+    r
+}
+
+/// `-a` in N-limb two's complement (wrapping).
+#[inline(always)]
+fn neg_limbs<const N: usize>(a: &[u64; N]) -> [u64; N] {
+    let mut r = [0u64; N];
+    let mut carry = true;
+    for i in 0..N {
+        let (s, c) = (!a[i]).overflowing_add(carry as u64);
+        r[i] = s;
+        carry = c;
+    }
+    r
+}
+
+/// Is the N-limb two's complement number negative?
+#[inline(always)]
+fn is_neg<const N: usize>(a: &[u64; N]) -> bool {
+    a[N - 1] >> 63 != 0
+}
+
+/// `a · b` as 4-limb two's complement, `|a|, |b| < 2^121`.
+#[inline(always)]
+fn mul_signed(a: i128, b: i128) -> [u64; 4] {
+    let m = mul_128(a.unsigned_abs(), b.unsigned_abs());
+    if (a < 0) != (b < 0) {
+        neg_limbs(&m)
+    } else {
+        m
+    }
+}
+
+/// `2^k` for `-1022 <= k <= 1023`.
+#[inline(always)]
+fn pow2(k: i32) -> f64 {
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// Exact in-circle determinant in fixed-width integer arithmetic, when all eight coordinates
+/// are integer multiples of one power of two `2^e` spanning at most [`INT_MAX_SPAN`] bits and
+/// lie in the range where `robust` is exact (see [`INT_MIN_EXP`]); `None` otherwise.
+///
+/// Returns a value with the exact sign of the determinant (an approximation of it, from its
+/// two leading limbs), `0.0` exactly when the points are co-circular. O(1): 12 products of
+/// 128-bit numbers and 3 of 256-bit numbers.
+#[inline(always)]
+fn incircle_integer(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Option<f64> {
+    let coords = [a[0], a[1], b[0], b[1], c[0], c[1], d[0], d[1]];
+    let mut parts = [(0u64, 0i32, false); 8];
+    let (mut lo, mut hi) = (i32::MAX, i32::MIN);
+    for (part, &x) in parts.iter_mut().zip(&coords) {
+        *part = decompose(x)?;
+        let (m, e, _) = *part;
+        if m != 0 {
+            lo = lo.min(e);
+            hi = hi.max(e + (64 - m.leading_zeros()) as i32);
+        }
+    }
+    if lo == i32::MAX {
+        return Some(0.0); // all coordinates zero: four equal points
+    }
+    if lo < INT_MIN_EXP || hi > INT_MAX_EXP || hi - lo > INT_MAX_SPAN {
+        return None;
+    }
+    // Each coordinate as an integer multiple of 2^lo: |v| < 2^INT_MAX_SPAN.
+    let v = parts.map(|(m, e, neg)| {
+        let v = if m == 0 { 0 } else { (m as i128) << (e - lo) };
+        if neg {
+            -v
+        } else {
+            v
+        }
+    });
+    let (adx, ady) = (v[0] - v[6], v[1] - v[7]);
+    let (bdx, bdy) = (v[2] - v[6], v[3] - v[7]);
+    let (cdx, cdy) = (v[4] - v[6], v[5] - v[7]);
+
+    // term = (dx² + dy²) · cross, as 8-limb two's complement.
+    let term = |dx: i128, dy: i128, cross: [u64; 4]| -> [u64; 8] {
+        let lift = add_limbs(
+            &mul_128(dx.unsigned_abs(), dx.unsigned_abs()),
+            &mul_128(dy.unsigned_abs(), dy.unsigned_abs()),
+        );
+        if is_neg(&cross) {
+            neg_limbs(&mul_256(&lift, &neg_limbs(&cross)))
+        } else {
+            mul_256(&lift, &cross)
+        }
+    };
+    let sub = |p: [u64; 4], q: [u64; 4]| add_limbs(&p, &neg_limbs(&q));
+    let bc = sub(mul_signed(bdx, cdy), mul_signed(cdx, bdy));
+    let ca = sub(mul_signed(cdx, ady), mul_signed(adx, cdy));
+    let ab = sub(mul_signed(adx, bdy), mul_signed(bdx, ady));
+    let det = add_limbs(
+        &add_limbs(&term(adx, ady, bc), &term(bdx, bdy, ca)),
+        &term(cdx, cdy, ab),
+    );
+
+    let neg = is_neg(&det);
+    let mag = if neg { neg_limbs(&det) } else { det };
+    let Some(top) = mag.iter().rposition(|&l| l != 0) else {
+        return Some(0.0);
+    };
+    // |det| < 2^488 · 2^(4 lo), and 4 lo >= -800: the scale factors below are normal floats.
+    let mut approx = mag[top] as f64 * pow2(64 * top as i32 + 4 * lo);
+    if top > 0 {
+        approx += mag[top - 1] as f64 * pow2(64 * (top as i32 - 1) + 4 * lo);
+    }
+    Some(if neg { -approx } else { approx })
 }
 
 /// `h = e * (dx² + dy²)` exactly, computed as `(e·dx)·dx + (e·dy)·dy` like Shewchuk;
@@ -661,7 +877,9 @@ mod tests {
 
     /// Ours against `robust` on `q` and on all its orderings that matter (the three cyclic
     /// rotations of the circle triangle, its reflection, and `d` swapped into the triangle):
-    /// the values must be bit-for-bit equal (same operations), hence the signs too.
+    /// [`incircle`] and the integer stage alone (wherever it applies, even where the filter
+    /// would decide) must give `robust`'s sign; the port of Shewchuk's stages (integer stage
+    /// off) must give `robust`'s value bit for bit, with every buffer capacity.
     fn check(q: [[f64; 2]; 4]) {
         let [a, b, c_, d] = q;
         for (a, b, c_, d) in [
@@ -673,23 +891,36 @@ mod tests {
             (a, d, c_, b),
         ] {
             let theirs = robust_incircle(a, b, c_, d);
+            let sign = theirs.partial_cmp(&0.0);
+            let ours = incircle(a, b, c_, d);
+            assert_eq!(
+                ours.partial_cmp(&0.0),
+                sign,
+                "incircle({a:?}, {b:?}, {c_:?}, {d:?}) = {ours:e}, robust: {theirs:e}"
+            );
+            if let Some(v) = incircle_integer(a, b, c_, d) {
+                assert_eq!(
+                    v.partial_cmp(&0.0),
+                    sign,
+                    "integer stage({a:?}, {b:?}, {c_:?}, {d:?}) = {v:e}, robust: {theirs:e}"
+                );
+            }
             for (cap, ours) in [
-                (FIN_CAP, incircle(a, b, c_, d)),
-                (16, incircle_capped::<16>(a, b, c_, d)),
-                (1152, incircle_capped::<1152>(a, b, c_, d)),
+                (FIN_CAP, incircle_capped::<FIN_CAP, false>(a, b, c_, d)),
+                (16, incircle_capped::<16, false>(a, b, c_, d)),
+                (1152, incircle_capped::<1152, false>(a, b, c_, d)),
             ] {
                 assert!(
                     ours.to_bits() == theirs.to_bits() || (ours == 0.0 && theirs == 0.0),
-                    "incircle({a:?}, {b:?}, {c_:?}, {d:?}) = {ours:e} (cap {cap}), \
+                    "port({a:?}, {b:?}, {c_:?}, {d:?}) = {ours:e} (cap {cap}), \
                      robust: {theirs:e}"
                 );
-                assert_eq!(ours.partial_cmp(&0.0), theirs.partial_cmp(&0.0));
             }
         }
     }
 
     /// How many calls of this test thread returned at each stage so far.
-    fn stages() -> [u32; 6] {
+    fn stages() -> [u32; 7] {
         STAGES.with(|c| c.get())
     }
 
@@ -852,7 +1083,7 @@ mod tests {
         }
         assert!(n > 2000);
         use Stage::*;
-        assert_reached(&[A, B, ExactDifferences, C, D, Fallback], 100);
+        assert_reached(&[A, Integer, B, ExactDifferences, C, D, Fallback], 100);
     }
 
     #[test]
@@ -912,7 +1143,7 @@ mod tests {
             check(q);
         }
         use Stage::*;
-        assert_reached(&[A, B, ExactDifferences, C, D, Fallback], 100);
+        assert_reached(&[A, Integer, B, ExactDifferences, C, D, Fallback], 100);
     }
 
     /// Points of the circle of radius 65 through 12 integer points per quadrant pair.
