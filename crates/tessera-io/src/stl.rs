@@ -149,23 +149,12 @@ pub fn read_binary(bytes: &[u8], weld_exact: bool) -> Result<Loaded, IoError> {
             len - need
         ));
     }
-    let (mesh, (zero_normals, attrs)) =
-        if weld_exact && n >= SPLIT_WELD_MIN && rayon::current_num_threads() >= 2 {
-            parse_binary_welded_split(body)?
-        } else {
-            // the quirk count (a second pass over the records) runs beside the parse
-            let (mesh, quirks) = rayon::join(
-                || {
-                    if weld_exact {
-                        parse_binary_welded(body)
-                    } else {
-                        parse_binary(body)
-                    }
-                },
-                || binary_quirks(body),
-            );
-            (mesh?, quirks)
-        };
+    let mesh = if weld_exact {
+        parse_binary_welded(body)?
+    } else {
+        parse_binary(body)?
+    };
+    let (zero_normals, attrs) = binary_quirks(body);
     if zero_normals == n {
         notes.push("all facet normals are zero (normals are ignored)".into());
     } else if zero_normals > 0 {
@@ -414,108 +403,6 @@ fn parse_binary_welded(body: &[u8]) -> Result<Mesh, IoError> {
         return Err(non_finite_error(body));
     }
     Ok(Mesh::new(w.positions, triangles))
-}
-
-/// Smallest binary STL (triangles) welded on two cores.
-const SPLIT_WELD_MIN: usize = 1 << 16;
-
-/// What one half of the two-core welded parse returns: per own corner (in file order) its
-/// vertex index in this half, the half's vertices, whether its coordinates were finite, its
-/// zero normals and non-zero attribute words (of the records of its parity), and (half 0
-/// only) one bit per corner saying which half owns it.
-type Half = (Vec<u32>, Vec<[f64; 3]>, bool, (usize, usize), Vec<u64>);
-
-/// [`parse_binary_welded`] on two cores, with the same result bit for bit. The corners are
-/// split between two tables by the lowest bit of their hash (slots use the top bits); each
-/// half welds its corners in order of first appearance, then one merge pass over the
-/// corners numbers the vertices globally in order of first appearance. Each table is half
-/// the size, so besides the split work each lookup misses the cache less. Also returns the
-/// zero-normal and attribute counts ([`binary_quirks`]).
-fn parse_binary_welded_split(body: &[u8]) -> Result<(Mesh, (usize, usize)), IoError> {
-    let n = body.len() / RECORD;
-    let half = |part: u64| -> Half {
-        let mut w = Welder::with_capacity(n / 4 + 16);
-        let mut ids: Vec<u32> = Vec::with_capacity(3 * n / 2 + 3 * n / 64 + 64);
-        let mut owner: Vec<u64> = if part == 0 {
-            vec![0; (3 * n).div_ceil(64)]
-        } else {
-            Vec::new()
-        };
-        let (mut finite, mut zero, mut attrs) = (true, 0usize, 0usize);
-        let mut pts = [[0f32; 3]; 3 * BATCH];
-        let mut keys = [[0u32; 3]; 3 * BATCH];
-        let mut hashes = [0u64; 3 * BATCH];
-        for (b, block) in body.chunks(RECORD * BATCH).enumerate() {
-            let mut m = 0;
-            for (r, rec) in block.chunks_exact(RECORD).enumerate() {
-                let t = b * BATCH + r;
-                if (t as u64) & 1 == part {
-                    zero += usize::from(rec[..12].iter().all(|&x| x & 0x7f == 0));
-                    attrs += usize::from(rec[48] != 0 || rec[49] != 0);
-                }
-                for k in 0..3 {
-                    let o = 12 + 12 * k;
-                    let p = [f32_at(rec, o), f32_at(rec, o + 4), f32_at(rec, o + 8)];
-                    let key = key_of(p[0], p[1], p[2]);
-                    let h = hash_key(key);
-                    if h & 1 == part {
-                        finite &= p[0].is_finite() & p[1].is_finite() & p[2].is_finite();
-                        pts[m] = p;
-                        keys[m] = key;
-                        hashes[m] = h;
-                        m += 1;
-                    } else if part == 0 {
-                        let c = 3 * t + k;
-                        owner[c / 64] |= 1 << (c % 64);
-                    }
-                }
-            }
-            let mut x = 0u32;
-            for &h in &hashes[..m] {
-                x ^= w.touch(h);
-            }
-            std::hint::black_box(x);
-            for j in 0..m {
-                ids.push(w.index_hashed(keys[j], hashes[j], pts[j]));
-            }
-        }
-        (ids, w.positions, finite, (zero, attrs), owner)
-    };
-    let ((ids0, pos0, fin0, q0, owner), (ids1, pos1, fin1, q1, _)) =
-        rayon::join(|| half(0), || half(1));
-    if !(fin0 && fin1) {
-        return Err(non_finite_error(body));
-    }
-    // Merge: a half's local index is new exactly when it equals the count of that half's
-    // vertices seen so far (each half numbered its own in order of first appearance).
-    let ids = [ids0, ids1];
-    let pos = [pos0, pos1];
-    let mut map: [Vec<u32>; 2] = [
-        Vec::with_capacity(pos[0].len()),
-        Vec::with_capacity(pos[1].len()),
-    ];
-    let mut positions: Vec<[f64; 3]> = Vec::with_capacity(pos[0].len() + pos[1].len());
-    let mut next = [0usize; 2];
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(n);
-    for t in 0..n {
-        let mut tri = [0u32; 3];
-        for (k, v) in tri.iter_mut().enumerate() {
-            let c = 3 * t + k;
-            let part = ((owner[c / 64] >> (c % 64)) & 1) as usize;
-            let local = ids[part][next[part]] as usize;
-            next[part] += 1;
-            *v = if local == map[part].len() {
-                let g = positions.len() as u32;
-                positions.push(pos[part][local]);
-                map[part].push(g);
-                g
-            } else {
-                map[part][local]
-            };
-        }
-        triangles.push(tri);
-    }
-    Ok((Mesh::new(positions, triangles), (q0.0 + q1.0, q0.1 + q1.1)))
 }
 
 /// ASCII STL keywords (case-insensitive).
@@ -776,60 +663,6 @@ pub fn write_stl(w: &mut impl Write, mesh: &Mesh, ascii: bool) -> Result<(), IoE
 
 #[cfg(test)]
 mod tests {
-
-    /// Binary STL body of `m` (unwelded soup), optionally with every 7th corner's zero
-    /// coordinates written as -0.0 (the same vertex under exact welding).
-    fn body_of(m: &Mesh, negative_zero: bool) -> Vec<u8> {
-        let mut b = Vec::new();
-        let mut c = 0usize;
-        for t in &m.triangles {
-            b.extend_from_slice(&[0u8; 12]);
-            for &v in t {
-                for x in m.positions[v as usize] {
-                    let mut f = x as f32;
-                    if negative_zero && f == 0.0 && c.is_multiple_of(7) {
-                        f = -0.0;
-                    }
-                    b.extend_from_slice(&f.to_le_bytes());
-                }
-                c += 1;
-            }
-            b.extend_from_slice(&[0u8, (c % 3) as u8]);
-        }
-        b
-    }
-
-    #[test]
-    fn two_core_weld_equals_the_sequential_weld() {
-        for (spec, nz) in [
-            ("sphere?triangles=70000", false),
-            ("torus?segments=200", true),
-            ("cube", true),
-            ("vase?segments=64", false),
-        ] {
-            let m = tessera_mesh::demo::build(spec).unwrap();
-            let body = body_of(&m, nz);
-            let seq = parse_binary_welded(&body).unwrap();
-            let (par, quirks) = parse_binary_welded_split(&body).unwrap();
-            assert_eq!(par.positions, seq.positions, "{spec}");
-            assert_eq!(par.triangles, seq.triangles, "{spec}");
-            assert_eq!(quirks, binary_quirks(&body), "{spec}");
-            assert_eq!(
-                par.positions.len(),
-                m.positions.len(),
-                "{spec}: welded back"
-            );
-        }
-        // a non-finite coordinate is the same error
-        let m = tessera_mesh::demo::build("sphere?triangles=2000").unwrap();
-        let mut body = body_of(&m, false);
-        body[12 + 50 * 777 + 4..12 + 50 * 777 + 8].copy_from_slice(&f32::NAN.to_le_bytes());
-        let a = parse_binary_welded(&body).unwrap_err().to_string();
-        let b = parse_binary_welded_split(&body).unwrap_err().to_string();
-        assert_eq!(a, b);
-        assert!(a.contains("777"), "{a}");
-    }
-
     use super::*;
 
     fn tri_mesh() -> Mesh {
