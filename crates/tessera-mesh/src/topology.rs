@@ -83,77 +83,45 @@ pub struct EdgeTable {
 }
 
 impl EdgeTable {
-    /// Builds the table over the non-degenerate triangles of `mesh`. Big meshes are built on
-    /// two cores: each half of the vertex range counts, fills and sorts its own entries (both
-    /// scan all triangles; the result is the same as one sequential build).
+    /// Builds the table over the non-degenerate triangles of `mesh`.
     pub fn new(mesh: &Mesh) -> Self {
         let n = mesh.positions.len();
-        let tris = &mesh.triangles;
-        let mid = if tris.len() >= 1 << 16 && rayon::current_num_threads() >= 2 {
-            n / 2
-        } else {
-            n
-        };
-        // Offsets (prefix sums) of the vertices lo..hi, relative to their first entry.
-        let count = |lo: usize, hi: usize| -> Vec<u32> {
-            let mut c = vec![0u32; hi - lo + 1];
-            if lo < hi {
-                for t in tris {
-                    if is_degenerate(t) {
-                        continue;
-                    }
-                    for k in 0..3 {
-                        let m = t[k].min(t[(k + 1) % 3]) as usize;
-                        if (lo..hi).contains(&m) {
-                            c[m - lo + 1] += 1;
-                        }
-                    }
-                }
-                for i in 0..hi - lo {
-                    c[i + 1] += c[i];
-                }
+        let mut offsets = vec![0u32; n + 1];
+        for t in &mesh.triangles {
+            if is_degenerate(t) {
+                continue;
             }
-            c
-        };
-        let fill = |lo: usize, hi: usize, offs: &[u32], out: &mut [(u32, u32)]| {
-            if lo == hi {
-                return;
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                offsets[a.min(b) as usize + 1] += 1;
             }
-            let mut fill = offs[..hi - lo].to_vec();
-            for (ti, t) in tris.iter().enumerate() {
-                if is_degenerate(t) {
-                    continue;
-                }
-                for k in 0..3 {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    let m = a.min(b) as usize;
-                    if (lo..hi).contains(&m) {
-                        let slot = &mut fill[m - lo];
-                        out[*slot as usize] = (
-                            a.max(b),
-                            ((ti as u32) << 3) | ((k as u32) << 1) | (a > b) as u32,
-                        );
-                        *slot += 1;
-                    }
-                }
-            }
-            for v in 0..hi - lo {
-                let s = &mut out[offs[v] as usize..offs[v + 1] as usize];
-                if s.len() > 1 {
-                    s.sort_unstable_by_key(|e| e.0);
-                }
-            }
-        };
-        let (c0, c1) = rayon::join(|| count(0, mid), || count(mid, n));
-        let total0 = c0[mid];
-        let mut entries = vec![(0u32, 0u32); total0 as usize + c1[n - mid] as usize];
-        {
-            let (e0, e1) = entries.split_at_mut(total0 as usize);
-            rayon::join(|| fill(0, mid, &c0, e0), || fill(mid, n, &c1, e1));
         }
-        let mut offsets = c0;
-        offsets.truncate(mid);
-        offsets.extend(c1.iter().map(|o| o + total0));
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut entries = vec![(0u32, 0u32); offsets[n] as usize];
+        for (ti, t) in mesh.triangles.iter().enumerate() {
+            if is_degenerate(t) {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let lo = a.min(b) as usize;
+                let slot = &mut fill[lo];
+                entries[*slot as usize] = (
+                    a.max(b),
+                    ((ti as u32) << 3) | ((k as u32) << 1) | (a > b) as u32,
+                );
+                *slot += 1;
+            }
+        }
+        for v in 0..n {
+            let s = &mut entries[offsets[v] as usize..offsets[v + 1] as usize];
+            if s.len() > 1 {
+                s.sort_unstable_by_key(|e| e.0);
+            }
+        }
         EdgeTable { offsets, entries }
     }
 
@@ -687,8 +655,8 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), String> {
 mod tests {
 
     #[test]
-    fn two_core_edge_table_and_report_equal_one_core() {
-        // big enough for the two-core paths (>= 2^16 triangles), with defects of every kind
+    fn two_core_report_equals_one_core() {
+        // a big mesh with defects of every kind: the report's tasks run beside each other
         let mut m = crate::demo::build("torus?triangles=80000").unwrap();
         let nt = m.triangles.len();
         m.triangles.swap_remove(nt / 3); // a hole
