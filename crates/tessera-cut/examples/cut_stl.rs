@@ -160,8 +160,8 @@ fn main() {
         };
         times.push(t.elapsed().as_secs_f64());
         pieces = r.pieces.len();
-        vol = r.pieces.iter().map(|p| p.mesh.volume()).sum::<f64>();
         vols = r.pieces.iter().map(|p| p.mesh.volume()).collect::<Vec<_>>();
+        vol = vols.iter().sum::<f64>();
         cap_tris = r.caps.iter().map(|c| c.triangles).sum::<usize>();
     }
     times.sort_by(f64::total_cmp);

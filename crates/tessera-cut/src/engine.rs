@@ -232,11 +232,7 @@ pub(crate) fn cut_family(
     // "Rounds onto it" means: lands within SNAP × the model's size of it (1e-12: far below
     // any printer's resolution, far above the rounding of a crossing computed near a vertex).
     let snap2 = {
-        let mut b = tessera_mesh::Aabb::EMPTY;
-        for p in pos {
-            b.include(*p);
-        }
-        let d = SNAP * b.diagonal();
+        let d = SNAP * mesh.bbox().diagonal();
         d * d
     };
     let near = move |x: [f64; 3], p: [f64; 3]| -> bool {

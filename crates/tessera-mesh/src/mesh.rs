@@ -5,6 +5,9 @@
 
 use crate::MeshError;
 
+/// Arrays at least this long are checked and bounded in parallel chunks.
+const PARALLEL_MIN: usize = 1 << 16;
+
 /// The most triangles a mesh may have (2^29, about 537 million: edge tables pack a triangle
 /// index in 29 bits).
 pub const MAX_TRIANGLES: usize = 1 << 29;
@@ -116,26 +119,47 @@ impl Mesh {
         if self.triangles.len() > MAX_TRIANGLES {
             return Err(MeshError::TooManyTriangles(self.triangles.len()));
         }
-        if let Some((i, p)) = self
-            .positions
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !p.iter().all(|c| c.is_finite()))
-        {
-            return Err(MeshError::NonFinite {
-                vertex: i,
-                position: *p,
-            });
+        // Fast whole-array tests (in parallel chunks for big meshes); the offending element
+        // is looked for only when one fails.
+        use rayon::prelude::*;
+        let coords = self.positions.as_flattened();
+        let finite = |c: &[f64]| c.iter().fold(true, |ok, x| ok & x.is_finite());
+        let all_finite = if coords.len() >= PARALLEL_MIN {
+            coords.par_chunks(PARALLEL_MIN).all(finite)
+        } else {
+            finite(coords)
+        };
+        if !all_finite {
+            if let Some((i, p)) = self
+                .positions
+                .iter()
+                .enumerate()
+                .find(|(_, p)| !p.iter().all(|c| c.is_finite()))
+            {
+                return Err(MeshError::NonFinite {
+                    vertex: i,
+                    position: *p,
+                });
+            }
         }
         let n = self.positions.len() as u64;
-        for (t, tri) in self.triangles.iter().enumerate() {
-            for &v in tri {
-                if v as u64 >= n {
-                    return Err(MeshError::IndexOutOfRange {
-                        triangle: t,
-                        index: v,
-                        vertices: self.positions.len(),
-                    });
+        let idx = self.triangles.as_flattened();
+        let max = |c: &[u32]| c.iter().copied().fold(0u32, u32::max);
+        let top = if idx.len() >= PARALLEL_MIN {
+            idx.par_chunks(PARALLEL_MIN).map(max).max().unwrap_or(0)
+        } else {
+            max(idx)
+        };
+        if !idx.is_empty() && top as u64 >= n {
+            for (t, tri) in self.triangles.iter().enumerate() {
+                for &v in tri {
+                    if v as u64 >= n {
+                        return Err(MeshError::IndexOutOfRange {
+                            triangle: t,
+                            index: v,
+                            vertices: self.positions.len(),
+                        });
+                    }
                 }
             }
         }
@@ -189,11 +213,23 @@ impl Mesh {
 
     /// Bounding box of the referenced and unreferenced vertices alike.
     pub fn bbox(&self) -> Aabb {
-        let mut b = Aabb::EMPTY;
-        for p in &self.positions {
-            b.include(*p);
+        use rayon::prelude::*;
+        let of = |ps: &[[f64; 3]]| {
+            let mut b = Aabb::EMPTY;
+            for p in ps {
+                b.include(*p);
+            }
+            b
+        };
+        if self.positions.len() >= PARALLEL_MIN {
+            // min and max are exact in any order: the same box on any number of cores
+            self.positions
+                .par_chunks(PARALLEL_MIN / 4)
+                .map(of)
+                .reduce(|| Aabb::EMPTY, |a, b| a.union(&b))
+        } else {
+            of(&self.positions)
         }
-        b
     }
 
     /// Appends another mesh (indices shifted). Tags are kept when either side has them
@@ -401,6 +437,41 @@ pub fn volume_of(positions: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn validate_names_the_first_bad_vertex_and_index_small_and_big() {
+        for spec in ["cube", "sphere?triangles=200000"] {
+            let m = crate::demo::build(spec).unwrap();
+            assert!(m.validate().is_ok(), "{spec}");
+            let nv = m.positions.len();
+            let mut bad = m.clone();
+            bad.positions[nv - 3][1] = f64::NAN;
+            bad.positions[nv - 1][2] = f64::INFINITY;
+            match bad.validate() {
+                Err(MeshError::NonFinite { vertex, .. }) => assert_eq!(vertex, nv - 3, "{spec}"),
+                other => panic!("{spec}: {other:?}"),
+            }
+            let mut bad = m.clone();
+            let nt = bad.triangles.len();
+            bad.triangles[nt - 2][1] = nv as u32;
+            bad.triangles[nt - 1][0] = u32::MAX;
+            match bad.validate() {
+                Err(MeshError::IndexOutOfRange {
+                    triangle, index, ..
+                }) => {
+                    assert_eq!((triangle, index), (nt - 2, nv as u32), "{spec}")
+                }
+                other => panic!("{spec}: {other:?}"),
+            }
+            // the box is the same whichever way it is computed
+            let mut b = Aabb::EMPTY;
+            for p in &m.positions {
+                b.include(*p);
+            }
+            assert_eq!(m.bbox(), b, "{spec}");
+        }
+    }
+
     use super::*;
 
     #[test]
