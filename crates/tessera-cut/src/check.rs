@@ -38,8 +38,9 @@ const MAX_BLOCKS: usize = 4;
 ///
 /// Every undirected edge is listed once per use under its smaller endpoint, as the other
 /// endpoint and the direction; an edge is sound when it is used exactly once in each direction.
-/// The lists are built for one block of vertices at a time (one pass over the triangles per
-/// block, at most [`MAX_BLOCKS`]): O(n) time, O(n / blocks) memory.
+/// The lists are built for one block of vertices at a time (at most [`MAX_BLOCKS`]; each
+/// block's pass reads in full only the triangles with an edge keyed in it): O(n) time,
+/// O(n / blocks) memory beyond one offset per vertex and one byte per triangle.
 pub fn input_defects(mesh: &Mesh) -> InputDefects {
     let block = MIN_BLOCK.max(mesh.positions.len().div_ceil(MAX_BLOCKS));
     defects_by_blocks(mesh, block)
@@ -62,15 +63,25 @@ fn defects_by_blocks(mesh: &Mesh, block: usize) -> InputDefects {
             (b as usize, a << 1)
         }
     };
-    // list offsets of every vertex at once (one pass), the lists one block at a time
+    // List offsets of every vertex at once (one pass), the lists one block at a time. The
+    // first pass also notes which blocks each triangle has edges in (with at most 8 blocks),
+    // so a block's pass reads one byte per triangle and only its own triangles in full.
+    let blocks = nv.div_ceil(block);
     let mut offset = vec![0u32; nv + 1];
+    let mut touches: Vec<u8> = Vec::with_capacity(if blocks <= 8 { tris.len() } else { 0 });
     for t in tris {
         deg += usize::from(t[0] == t[1] || t[1] == t[2] || t[2] == t[0]);
+        let mut mask = 0u8;
         for e in 0..3 {
             // a collapsed edge (u → u) is the degenerate triangle's, not an edge of the surface
             if t[e] != t[(e + 1) % 3] {
-                offset[key(t[e], t[(e + 1) % 3]).0 + 1] += 1;
+                let m = key(t[e], t[(e + 1) % 3]).0;
+                offset[m + 1] += 1;
+                mask |= 1u8.wrapping_shl((m / block) as u32);
             }
+        }
+        if blocks <= 8 {
+            touches.push(mask);
         }
     }
     for i in 0..nv {
@@ -87,7 +98,11 @@ fn defects_by_blocks(mesh: &Mesh, block: usize) -> InputDefects {
         list.resize((offset[hi] - base) as usize, 0);
         fill.clear();
         fill.extend(start[..hi - lo].iter().map(|o| o - base));
-        for t in tris {
+        let bit = 1u8.wrapping_shl((lo / block) as u32);
+        for (i, t) in tris.iter().enumerate() {
+            if blocks <= 8 && touches[i] & bit == 0 {
+                continue;
+            }
             for e in 0..3 {
                 let (m, x) = key(t[e], t[(e + 1) % 3]);
                 if (lo..hi).contains(&m) && t[e] != t[(e + 1) % 3] {
