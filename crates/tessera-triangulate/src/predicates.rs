@@ -180,29 +180,29 @@ fn scale_expansion_zeroelim(e: &[f64], b: f64, h: &mut [f64]) -> usize {
     let (bhi, blo) = split(b);
     let (mut q, hh) = two_product_presplit(e[0], b, bhi, blo);
     let mut n = 0;
-    if hh != 0.0 {
-        h[n] = hh;
-        n += 1;
-    }
+    push_nonzero(h, &mut n, hh);
     for &enow in &e[1..] {
         let (product1, product0) = two_product_presplit(enow, b, bhi, blo);
         let (sum, hh) = two_sum(q, product0);
-        if hh != 0.0 {
-            h[n] = hh;
-            n += 1;
-        }
+        push_nonzero(h, &mut n, hh);
         let (new_q, hh) = fast_two_sum(product1, sum);
         q = new_q;
-        if hh != 0.0 {
-            h[n] = hh;
-            n += 1;
-        }
+        push_nonzero(h, &mut n, hh);
     }
     if q != 0.0 || n == 0 {
         h[n] = q;
         n += 1;
     }
     n
+}
+
+/// Appends a non-zero component to an expansion being built (zero elimination).
+#[inline]
+fn push_nonzero(h: &mut [f64], n: &mut usize, x: f64) {
+    if x != 0.0 {
+        h[*n] = x;
+        *n += 1;
+    }
 }
 
 /// `h = e + f` exactly (Shewchuk's fast expansion sum), zero components eliminated; returns
@@ -233,10 +233,7 @@ fn fast_expansion_sum_zeroelim(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
             fast_two_sum(fnow, q)
         };
         q = qn;
-        if hh != 0.0 {
-            h[n] = hh;
-            n += 1;
-        }
+        push_nonzero(h, &mut n, hh);
         while ei < elen && fi < flen {
             enow = e[ei];
             fnow = f[fi];
@@ -248,19 +245,13 @@ fn fast_expansion_sum_zeroelim(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
                 two_sum(q, fnow)
             };
             q = qn;
-            if hh != 0.0 {
-                h[n] = hh;
-                n += 1;
-            }
+            push_nonzero(h, &mut n, hh);
         }
     }
     for &x in e[ei..].iter().chain(&f[fi..]) {
         let (qn, hh) = two_sum(q, x);
         q = qn;
-        if hh != 0.0 {
-            h[n] = hh;
-            n += 1;
-        }
+        push_nonzero(h, &mut n, hh);
     }
     if q != 0.0 || n == 0 {
         h[n] = q;
