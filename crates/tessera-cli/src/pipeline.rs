@@ -119,7 +119,14 @@ pub fn build(recipe: &Recipe, p: &Progress) -> Result<Product> {
     }
     let mesh = inp.mesh;
     p.step("cutting");
-    let result = cut(&mesh, &sets, &recipe.cut_options())
+    let mut cut_options = recipe.cut_options();
+    // Repair has just found the mesh closed and manifold (its report's `closed` is the cut's
+    // input condition): the cut need not check it again. Otherwise the cut's own check names
+    // the defects (or, with allow_open, cuts anyway).
+    if repair.remaining.is_empty() {
+        cut_options.check_input = false;
+    }
+    let result = cut(&mesh, &sets, &cut_options)
         .with_context(|| format!("cannot cut {}", recipe.input.mesh))?;
     for w in &result.warnings {
         p.say(&format!("warning: {w}"));
