@@ -93,7 +93,12 @@ fn random_set(m: &Mesh, rng: &mut Rng) -> CutSet {
         }
         3 => CutSet::Parallel {
             direction: rng.unit(),
-            offsets: Offsets::Count(2 + rng.below(5) as u32),
+            // up to 16 cells scan the cell array, more are counting-sorted (engine paths)
+            offsets: Offsets::Count(if rng.below(4) == 0 {
+                17 + rng.below(12) as u32
+            } else {
+                2 + rng.below(5) as u32
+            }),
         },
         _ => {
             // planes through several vertices' coordinates along one axis
