@@ -654,6 +654,86 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
 
+    /// Shells by definition: triangles joined across shared edges (a hash map of edges).
+    fn shells_by_edges(m: &Mesh) -> usize {
+        let mut uf = UnionFind::new(m.triangles.len());
+        let mut first: std::collections::HashMap<(u32, u32), u32> = Default::default();
+        for (t, tri) in m.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let e = (a.min(b), a.max(b));
+                match first.get(&e) {
+                    Some(&o) => uf.union(o, t as u32),
+                    None => {
+                        first.insert(e, t as u32);
+                    }
+                }
+            }
+        }
+        (0..m.triangles.len() as u32)
+            .filter(|&t| uf.find(t) == t)
+            .count()
+    }
+
+    #[test]
+    fn shells_are_the_edge_connected_components() {
+        let tet = |o: [f64; 3]| {
+            Mesh::new(
+                vec![
+                    o,
+                    [o[0] + 1.0, o[1], o[2]],
+                    [o[0], o[1] + 1.0, o[2]],
+                    [o[0], o[1], o[2] + 1.0],
+                ],
+                vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+            )
+        };
+        // two tetrahedra sharing one vertex: one vertex shell, two edge shells
+        let mut pinched = tet([0.0; 3]);
+        let mut b = tet([-1.0, -1.0, -1.0]);
+        b.positions[0] = [0.0, 0.0, 0.0];
+        // mirror b through the shared corner so it lies on the other side of it
+        for p in &mut b.positions[1..] {
+            *p = [-p[0] - 1.0, -p[1] - 1.0, -p[2] - 1.0];
+        }
+        let off = pinched.positions.len() as u32;
+        pinched.positions.extend(&b.positions[1..]);
+        for t in &b.triangles {
+            // b's corner 0 is pinched's vertex 0
+            let map = |v: u32| if v == 0 { 0 } else { v - 1 + off };
+            pinched.triangles.push([map(t[0]), map(t[2]), map(t[1])]);
+        }
+        let mut apart = crate::demo::build("sphere?triangles=70000").unwrap();
+        let mut other = apart.clone();
+        other.transform(
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [500.0, 0.0, 0.0],
+        );
+        apart.append(&other);
+        for (name, m) in [
+            ("pinched tetrahedra", pinched),
+            ("two spheres", apart),
+            ("torus", crate::demo::build("torus?segments=40").unwrap()),
+        ] {
+            let r = TopologyReport::of(&m);
+            assert_eq!(r.shells, shells_by_edges(&m), "{name}");
+            assert_eq!(r.degenerate_triangles, 0, "{name}");
+            assert!(r.closed && r.volume > 0.0, "{name}");
+            let want = match name {
+                "pinched tetrahedra" => (2, 1),
+                "two spheres" => (2, 0),
+                _ => (1, 0),
+            };
+            assert_eq!((r.shells, r.nonmanifold_vertices), want, "{name}");
+        }
+        let r = TopologyReport::of(&{
+            let mut p = tet([0.0; 3]);
+            p.triangles.clear();
+            p
+        });
+        assert_eq!(r.shells, 0);
+    }
+
     #[test]
     fn two_core_report_equals_one_core() {
         // a big mesh with defects of every kind: the report's tasks run beside each other
