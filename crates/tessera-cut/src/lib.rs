@@ -82,8 +82,9 @@
 //!   `c → d` cross instead; the foldable one of `b`, `c` is cut off the same way (a cap
 //!   triangle of the fold's own size). A vertex on a loop edge or a crossing anywhere else
 //!   (self-contact, self-intersecting input) is still refused.
-//! - Pieces are connected through shared vertices: two solids touching at a single vertex
-//!   stay one piece (with a pinched vertex). A component with negative volume (a cavity, e.g.
+//! - Pieces are connected through shared vertices, except that a vertex on a cut with more
+//!   than one fan is split first: parts touching only at a cut vertex are separate pieces
+//!   (a pinch the input already had elsewhere stays). A component with negative volume (a cavity, e.g.
 //!   left by a sphere inside the model) belongs to the smallest piece around it.
 //!
 //! ## Complexity
@@ -887,8 +888,104 @@ fn is_flat(m: &Mesh) -> bool {
     })
 }
 
+/// Gives each fan of a cap vertex after the first its own copy of the vertex. A cut can leave
+/// a cell whose parts touch only at a vertex on the cutting surface (a cross-section of two
+/// loops touching at a vertex, with the parts apart elsewhere): with the vertex split, the
+/// component search below sees them apart, and no piece keeps a pinched vertex there. Only
+/// cap vertices whose cap triangles form more than one fan are examined (only they can be
+/// pinched by the cut; a pinch of the input elsewhere stays as it was): O(C log C) for the C
+/// cap triangles, plus one pass over the cell when there is such a vertex.
+fn unpinch_cap_vertices(w: &mut Work) {
+    let mesh = &mut w.mesh;
+    // Fans among the cap triangles alone first: a vertex can be pinched by the cut only where
+    // its cap triangles form more than one fan (loops touching there). Usually none, and the
+    // whole cell is not read.
+    let mut cap_corners: Vec<(u32, u32, u8)> = Vec::new();
+    for (f, o) in w.origins.iter().enumerate() {
+        if o.is_cap() {
+            let t = mesh.triangles[f];
+            cap_corners.extend((0..3).map(|k| (t[k], f as u32, k as u8)));
+        }
+    }
+    let suspects: Vec<u32> = fans_by_vertex(&mesh.triangles, cap_corners)
+        .into_iter()
+        .filter(|(_, fans)| fans.iter().any(|&r| r != fans[0]))
+        .map(|(v, _)| v)
+        .collect();
+    if suspects.is_empty() {
+        return;
+    }
+    // All corners at the suspects, their fans over the whole cell, and a copy of the vertex
+    // for each fan after the first.
+    let suspects: rustc_hash::FxHashSet<u32> = suspects.into_iter().collect();
+    let corners: Vec<(u32, u32, u8)> = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .flat_map(|(f, t)| (0..3).map(move |k| (t[k], f as u32, k as u8)))
+        .filter(|c| suspects.contains(&c.0))
+        .collect();
+    let mut sorted = corners.clone();
+    sorted.sort_unstable();
+    for (v, fans) in fans_by_vertex(&mesh.triangles, corners) {
+        let group: Vec<&(u32, u32, u8)> = sorted.iter().filter(|c| c.0 == v).collect();
+        let mut copy_of: Vec<(usize, u32)> = Vec::new();
+        for (c, &r) in group.iter().zip(&fans) {
+            if r == fans[0] {
+                continue;
+            }
+            let id = match copy_of.iter().find(|x| x.0 == r) {
+                Some(x) => x.1,
+                None => {
+                    let id = mesh.positions.len() as u32;
+                    mesh.positions.push(mesh.positions[v as usize]);
+                    copy_of.push((r, id));
+                    id
+                }
+            };
+            mesh.triangles[c.1 as usize][c.2 as usize] = id;
+        }
+    }
+}
+
+/// Groups corners `(vertex, face, slot)` by vertex (in vertex order) and gives each corner
+/// its fan: the smallest index, within the vertex's sorted corners, of the corners joined to it
+/// by shared edges (corner i's outgoing edge is corner j's incoming one).
+fn fans_by_vertex(tris: &[[u32; 3]], mut corners: Vec<(u32, u32, u8)>) -> Vec<(u32, Vec<usize>)> {
+    corners.sort_unstable();
+    let mut out = Vec::new();
+    for group in corners.chunk_by(|a, b| a.0 == b.0) {
+        let tri = |c: &(u32, u32, u8)| tris[c.1 as usize];
+        let next = |c: &(u32, u32, u8)| tri(c)[(c.2 as usize + 1) % 3];
+        let prev = |c: &(u32, u32, u8)| tri(c)[(c.2 as usize + 2) % 3];
+        let n = group.len();
+        let mut fan: Vec<usize> = (0..n).collect();
+        fn root(f: &mut [usize], mut x: usize) -> usize {
+            while f[x] != x {
+                f[x] = f[f[x]];
+                x = f[x];
+            }
+            x
+        }
+        for i in 0..n {
+            for j in 0..n {
+                if i != j && next(&group[i]) == prev(&group[j]) {
+                    let (a, b) = (root(&mut fan, i), root(&mut fan, j));
+                    if a != b {
+                        fan[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+        let fans = (0..n).map(|i| root(&mut fan, i)).collect();
+        out.push((group[0].0, fans));
+    }
+    out
+}
+
 /// Connected components of a cell (through shared vertices).
-fn split_components(w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
+fn split_components(mut w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
+    unpinch_cap_vertices(&mut w);
     let nv = w.mesh.positions.len();
     let mut parent: Vec<u32> = (0..nv as u32).collect();
     // Union by rank with path halving: trees stay shallow whatever the face order (scanned

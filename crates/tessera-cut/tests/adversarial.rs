@@ -260,3 +260,48 @@ fn open_input_is_refused_with_details_and_allowed_on_request() {
             .any(|w| matches!(w, tessera_cut::CutWarning::OpenLoops { .. })));
     }
 }
+
+/// Two tetrahedra sharing one vertex `v` (the origin), each with an edge on the plane z = 0
+/// through `v`: the cross-section at z = 0 is two triangles touching at `v`.
+fn bowtie() -> tessera_mesh::Mesh {
+    let a = [[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [2.0, 1.0, 0.0]];
+    let mut positions = vec![[0.0, 0.0, 0.0]];
+    positions.extend(a);
+    positions.extend(a.map(|p| p.map(|x: f64| -x)));
+    let tet = |o: u32| {
+        [
+            [0, o + 2, o + 1],
+            [0, o + 1, o + 3],
+            [o + 1, o + 2, o + 3],
+            [0, o + 3, o + 2],
+        ]
+    };
+    let mut m = tessera_mesh::Mesh::new(positions, tet(0).to_vec());
+    if m.volume() < 0.0 {
+        m.triangles.iter_mut().for_each(|t| t.swap(1, 2));
+    }
+    // the point mirror turns orientation over: the second tetrahedron's faces flipped back
+    let first = m.triangles.clone();
+    m.triangles.extend(
+        first
+            .iter()
+            .map(|t| [t[0], t[2], t[1]].map(|v| if v == 0 { 0 } else { v + 3 })),
+    );
+    m
+}
+
+#[test]
+fn pieces_touching_at_one_cut_vertex_are_separate() {
+    let m = bowtie();
+    assert!(m.volume() > 0.0);
+    let r = cut(&m, &one("plane", "z=0"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    // below and above, each tetrahedron's half is its own piece: the halves touch only at v
+    assert_eq!(r.pieces.len(), 4, "{:?}", vols(&r));
+    for p in &r.pieces {
+        let t = tessera_mesh::topology::TopologyReport::of(&p.mesh);
+        assert!(t.closed && t.shells == 1, "{t:?}");
+        assert_eq!(t.nonmanifold_vertices, 0);
+        assert!((p.mesh.volume() - m.volume() / 4.0).abs() < 1e-12);
+    }
+}
