@@ -12,7 +12,13 @@
 //!    the endpoints in lexicographic order (deterministic, bit-identical on both sides).
 //! 4. Per surface, the negative cell's directed edges lying on the surface give the cap loops
 //!    ([`crate::cap`]); the cap is added to both cells with opposite orientation.
-//! 5. Per cell, vertices are compacted into a closed mesh with per-face provenance.
+//! 5. Per cell, vertices are compacted into a closed mesh with per-face provenance. With up
+//!    to [`SCAN_CELLS`] cells each cell scans a 2-byte cell array for its whole triangles, else
+//!    they are counting-sorted by cell. The level array becomes the vertex map: a vertex at an
+//!    even level belongs to exactly one cell, which claims its entry (concurrent cells never
+//!    touch the same entry); vertices on a surface and cut vertices, shared by two cells, are
+//!    mapped per cell. Memory beyond input and output: about 6 bytes per triangle and 4 per
+//!    vertex at the peak.
 //!
 //! Invariants (closed, consistently oriented input): every output cell is closed and
 //! consistently oriented; no vertex is duplicated (a vertex on a surface is shared by both
