@@ -13,7 +13,7 @@
 //! 4. Per surface, the negative cell's directed edges lying on the surface give the cap loops
 //!    ([`crate::cap`]); the cap is added to both cells with opposite orientation.
 //! 5. Per cell, vertices are compacted into a closed mesh with per-face provenance. With up
-//!    to [`SCAN_CELLS`] cells each cell scans a 2-byte cell array for its whole triangles, else
+//!    to 16 cells (`SCAN_CELLS`) each cell scans a 2-byte cell array for its whole triangles, else
 //!    they are counting-sorted by cell. The level array becomes the vertex map: a vertex at an
 //!    even level belongs to exactly one cell, which claims its entry (concurrent cells never
 //!    touch the same entry); vertices on a surface and cut vertices, shared by two cells, are
