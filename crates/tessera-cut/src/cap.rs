@@ -720,6 +720,16 @@ mod tests {
     use crate::surface::Plane;
 
     /// The loop's edges plus the cap's: every directed edge once and its twin once.
+    /// Signed area of triangles over `pts`, projected on the xy plane.
+    fn xy_area(pts: &[[f64; 3]], t: &[[u32; 3]]) -> f64 {
+        t.iter()
+            .map(|t| {
+                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+            })
+            .sum()
+    }
+
     fn assert_closes(l: &[u32], t: &[[u32; 3]]) {
         let mut count: FxHashMap<(u32, u32), i32> = FxHashMap::default();
         let loop_edges = (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()]));
@@ -795,13 +805,7 @@ mod tests {
         let t = triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 4 || v == 5).unwrap();
         // Loop edges plus cap edges: every edge twice, in opposite directions.
         assert_closes(&lp[0], &t);
-        let area: f64 = t
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-            })
-            .sum();
+        let area = xy_area(&pts, &t);
         assert_eq!(area, 16.0);
         // A turn at a vertex that is not foldable is still refused.
         assert!(triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 6).is_err());
@@ -835,13 +839,7 @@ mod tests {
                 0.5 * (p[0] * q[1] - q[0] * p[1])
             })
             .sum();
-        let area: f64 = t
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-            })
-            .sum();
+        let area = xy_area(&pts, &t);
         assert!((area + shoelace).abs() < 1e-12, "{area} vs {shoelace}");
         assert!((area - 16.0).abs() < 0.05, "{area}");
         // not foldable: still refused
@@ -866,26 +864,14 @@ mod tests {
         })
         .unwrap();
         assert_eq!(t.len(), 8);
-        let area: f64 = t
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-            })
-            .sum();
+        let area = xy_area(&pts, &t);
         assert!((area - 8.0).abs() < 1e-12, "{area}");
         let down = Plane::through([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]).unwrap();
         let t = triangulate_cap(&down, &[vec![0, 1, 2, 3], vec![4, 5, 6, 7]], |v| {
             pts[v as usize]
         })
         .unwrap();
-        let area: f64 = t
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-            })
-            .sum();
+        let area = xy_area(&pts, &t);
         assert!((area + 8.0).abs() < 1e-12, "{area}");
     }
 }

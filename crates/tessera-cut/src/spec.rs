@@ -32,6 +32,7 @@ use crate::curved::{perpendicular, CurvedFamily, Wave};
 use crate::surface::{unit, Plane, PlaneFamily};
 use crate::CutError;
 use serde::{Deserialize, Serialize};
+use tessera_mesh::mesh::cross;
 use tessera_mesh::Mesh;
 
 /// Most planes one set may resolve to (a guard against `--spacing z:1e-9`).
@@ -60,7 +61,8 @@ pub enum Offsets {
 pub enum Radii {
     /// These radii (mm, > 0).
     Explicit(Vec<f64>),
-    /// `n` surfaces evenly over `(0, r_max)`: radii `r_max·i/(n + 1)`.
+    /// `n` surfaces evenly over `(r_min, r_max)`: radii `r_min + (r_max − r_min)·i/(n + 1)`,
+    /// `r_min` being 0 when the axis / centre runs through the solid, else the nearest vertex.
     Count(u32),
     /// Radii `offset + k·step` inside `(0, r_max)`.
     Spacing {
@@ -186,14 +188,6 @@ impl RadialFan {
             offset: 0.0,
         })
     }
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn spec_err(kind: &str, text: &str, message: impl Into<String>) -> CutError {
@@ -660,7 +654,7 @@ impl CutSet {
                     let r = [d[0] - t * a[0], d[1] - t * a[1], d[2] - t * a[2]];
                     (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
                 };
-                let rmax = mesh.positions.iter().map(axis_dist).fold(0.0, f64::max);
+                let (near, rmax) = radial_extent(mesh, axis_dist);
                 // A count spreads the surfaces over the material's radial extent: from the
                 // axis when it runs through the solid somewhere (9 probes along it), else from
                 // the nearest vertex (a torus around its axis: through the tube, not the hole).
@@ -679,10 +673,7 @@ impl CutSet {
                     if through {
                         0.0
                     } else {
-                        mesh.positions
-                            .iter()
-                            .map(axis_dist)
-                            .fold(f64::INFINITY, f64::min)
+                        near
                     }
                 } else {
                     0.0
@@ -701,15 +692,12 @@ impl CutSet {
                 let dist = |p: &[f64; 3]| {
                     ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
                 };
-                let rmax = mesh.positions.iter().map(dist).fold(0.0, f64::max);
+                let (near, rmax) = radial_extent(mesh, dist);
                 // as for cylinders: from the centre when it lies in the material
                 let rmin = if matches!(radii, Radii::Count(_))
                     && tessera_mesh::inside::contains(mesh, c) == Some(false)
                 {
-                    mesh.positions
-                        .iter()
-                        .map(dist)
-                        .fold(f64::INFINITY, f64::min)
+                    near
                 } else {
                     0.0
                 };
@@ -826,6 +814,14 @@ fn parse_radii(kind: &str, text: &str, s: &str, form: &str) -> Result<Radii, Cut
 /// Concrete radii for a family whose material lies between `rmin` and `rmax` from the axis /
 /// centre (`rmin` only shapes `Count`). Radii within 1e-9 of `rmax` are dropped (a surface
 /// through the model's outermost vertices meets no cross-section).
+/// Nearest and farthest vertex distances (one pass).
+fn radial_extent(mesh: &Mesh, dist: impl Fn(&[f64; 3]) -> f64) -> (f64, f64) {
+    mesh.positions
+        .iter()
+        .map(dist)
+        .fold((f64::INFINITY, 0.0), |(lo, hi), r| (lo.min(r), hi.max(r)))
+}
+
 fn resolve_radii(r: &Radii, rmin: f64, rmax: f64) -> Result<Vec<f64>, String> {
     match r {
         Radii::Explicit(v) => {

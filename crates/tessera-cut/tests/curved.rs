@@ -5,7 +5,7 @@
 //! within the bound the tolerance and the input's tessellation give; surfaces through lattice
 //! vertices, tangent to the model, wrapping around the axis (ring caps); slabs × cylinders.
 
-use crate::util::{block, voxels};
+use crate::util::{block, check_pieces, voxels};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 use tessera_cut::{cut, CutError, CutOptions, CutResult, CutSet, FaceOrigin};
@@ -23,54 +23,35 @@ fn run(m: &Mesh, list: &[(&str, &str)]) -> CutResult {
     cut(m, &sets(list), &CutOptions::default()).unwrap()
 }
 
-/// The planar invariants without the planar cap-area identity, plus cap faces within `tol`
-/// of their true surface (`dist(set, surface, p)` is the distance to it).
+/// The invariants of every cut ([`check_pieces`]) without the planar cap-area identity, the
+/// volume sum within 1e-9 of the input's volume, and cap faces within `tol` of their true
+/// surface (`dist(set, surface, p)` is the distance to it).
 fn check_curved(input: &Mesh, r: &CutResult, tol: f64, dist: &dyn Fn(u16, u32, [f64; 3]) -> f64) {
+    check_pieces(input, r);
     let vin = input.volume();
-    let mut sum = 0.0;
-    for (i, p) in r.pieces.iter().enumerate() {
-        if let Err(e) = tessera_mesh::topology::check_closed(&p.mesh) {
-            panic!("piece {i} not closed: {e}");
-        }
-        let v = p.mesh.volume();
-        assert!(v > 0.0, "piece {i} has volume {v}");
-        sum += v;
-    }
+    let sum: f64 = r.pieces.iter().map(|p| p.mesh.volume()).sum();
     assert!(
         (sum - vin).abs() <= 1e-9 * vin.abs(),
         "volumes {sum} vs input {vin}"
     );
-    let mut surf = 0.0;
-    let mut cap_faces = 0.0;
     for p in &r.pieces {
         for (f, o) in p.origins.iter().enumerate() {
-            match o.unpack() {
-                FaceOrigin::Surface { .. } => surf += p.mesh.triangle_area(f),
-                FaceOrigin::Cap { set, plane, .. } => {
-                    cap_faces += p.mesh.triangle_area(f);
-                    let [a, b, c] = p.mesh.corners(f);
-                    for q in [a, b, c] {
-                        let d = dist(set, plane, q);
-                        assert!(d.abs() <= 1e-9, "cap vertex {q:?} off the surface by {d}");
-                    }
-                    let g = [
-                        (a[0] + b[0] + c[0]) / 3.0,
-                        (a[1] + b[1] + c[1]) / 3.0,
-                        (a[2] + b[2] + c[2]) / 3.0,
-                    ];
-                    let d = dist(set, plane, g);
-                    assert!(d.abs() <= tol, "cap centroid {g:?} off the surface by {d}");
+            if let FaceOrigin::Cap { set, plane, .. } = o.unpack() {
+                let [a, b, c] = p.mesh.corners(f);
+                for q in [a, b, c] {
+                    let d = dist(set, plane, q);
+                    assert!(d.abs() <= 1e-9, "cap vertex {q:?} off the surface by {d}");
                 }
+                let g = [
+                    (a[0] + b[0] + c[0]) / 3.0,
+                    (a[1] + b[1] + c[1]) / 3.0,
+                    (a[2] + b[2] + c[2]) / 3.0,
+                ];
+                let d = dist(set, plane, g);
+                assert!(d.abs() <= tol, "cap centroid {g:?} off the surface by {d}");
             }
         }
     }
-    let ain = input.area();
-    assert!((surf - ain).abs() <= 1e-9 * ain, "surface {surf} vs {ain}");
-    let caps: f64 = r.caps.iter().map(|c| c.area).sum();
-    assert!(
-        (cap_faces - 2.0 * caps).abs() <= 1e-9 * caps.max(1.0),
-        "cap faces {cap_faces} vs 2 x {caps}"
-    );
 }
 
 /// Total volume of the pieces in cell `c` of the (single) cutting set.

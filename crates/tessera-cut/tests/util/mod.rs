@@ -8,23 +8,7 @@ use tessera_mesh::Mesh;
 /// cross-section area computed independently from its loops (Newell / shoelace with the
 /// loops' own orientation, so holes subtract); surface faces cover the input area.
 pub fn check_cut(input: &Mesh, r: &CutResult) {
-    let vin = input.volume();
-    let mut sum = 0.0;
-    for (i, p) in r.pieces.iter().enumerate() {
-        if let Err(e) = tessera_mesh::topology::check_closed(&p.mesh) {
-            panic!("piece {i} not closed: {e}");
-        }
-        let v = p.mesh.volume();
-        assert!(v > 0.0, "piece {i} has volume {v}");
-        assert_eq!(p.origins.len(), p.mesh.triangles.len());
-        sum += v;
-    }
-    let scale = vin.abs().max(input.bbox().diagonal().powi(3) * 1e-6);
-    assert!(
-        (sum - vin).abs() <= 1e-9 * scale,
-        "volumes {sum} vs input {vin} (rel {})",
-        (sum - vin) / vin
-    );
+    check_pieces(input, r);
     for c in &r.caps {
         let mut a = [0.0; 3];
         for l in &c.loops {
@@ -48,6 +32,30 @@ pub fn check_cut(input: &Mesh, r: &CutResult) {
         );
         assert!(section <= 0.0, "loop orientation: {section}");
     }
+}
+
+/// The invariants of any cut (planar or curved) of a closed input: each piece closed,
+/// oriented, positive volume, one origin per face; volumes sum to the input's (1e-9
+/// relative); surface faces cover the input area; cap faces are each cap's area twice;
+/// neighbours are symmetric.
+pub fn check_pieces(input: &Mesh, r: &CutResult) {
+    let vin = input.volume();
+    let mut sum = 0.0;
+    for (i, p) in r.pieces.iter().enumerate() {
+        if let Err(e) = tessera_mesh::topology::check_closed(&p.mesh) {
+            panic!("piece {i} not closed: {e}");
+        }
+        let v = p.mesh.volume();
+        assert!(v > 0.0, "piece {i} has volume {v}");
+        assert_eq!(p.origins.len(), p.mesh.triangles.len());
+        sum += v;
+    }
+    let scale = vin.abs().max(input.bbox().diagonal().powi(3) * 1e-6);
+    assert!(
+        (sum - vin).abs() <= 1e-9 * scale,
+        "volumes {sum} vs input {vin} (rel {})",
+        (sum - vin) / vin
+    );
     // Surface faces' area sums to the input's.
     let mut surf = 0.0;
     for p in &r.pieces {
