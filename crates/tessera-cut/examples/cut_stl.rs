@@ -4,6 +4,10 @@
 //!
 //! `cargo run --release -p tessera-cut --example cut_stl -- MESH.stl --planes 9 [--repeat N]`
 //!
+//! Memory: besides the resident peak it prints the live-heap peak, counted by a global
+//! allocator that wraps the system one (two relaxed atomic adds per allocation; the cut's hot
+//! loops do not allocate). `--no-check` skips the input check, to see its share.
+//!
 //! `--cylinders K [--chord MM]` instead cuts by K concentric cylinders around z through the
 //! bounding-box centre at radii `r_max·i/(K + 1)` (as `cut_manifold_cylinder.py` does) with
 //! that chord tolerance, and also prints the piece volumes.

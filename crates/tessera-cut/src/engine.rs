@@ -322,18 +322,15 @@ pub(crate) fn cut_family(
                 a
             },
         );
-    let touching: Vec<u32> = slab_of
+    let (touching, spanning): (Vec<u32>, Vec<u32>) = slab_of
         .par_iter()
         .enumerate()
-        .filter(|(_, &s)| s != SPAN && s & TOUCH != 0)
-        .map(|(t, _)| t as u32)
-        .collect();
-    let spanning: Vec<u32> = slab_of
-        .par_iter()
-        .enumerate()
-        .filter(|(_, &s)| s == SPAN)
-        .map(|(t, _)| t as u32)
-        .collect();
+        .filter_map(|(t, &s)| match s {
+            SPAN => Some(rayon::iter::Either::Right(t as u32)),
+            s if s & TOUCH != 0 => Some(rayon::iter::Either::Left(t as u32)),
+            _ => None,
+        })
+        .partition_map(|x| x);
     prof.lap("cells");
     // Directed edges on surface k from the faces of cell k (its negative side) and of cell
     // k + 1 (its positive side, only used to check the caps).

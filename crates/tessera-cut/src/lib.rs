@@ -907,17 +907,16 @@ fn unpinch_cap_vertices(w: &mut Work) {
             cap_corners.extend((0..3).map(|k| (t[k], f as u32, k as u8)));
         }
     }
-    let suspects: Vec<u32> = fans_by_vertex(&mesh.triangles, cap_corners)
-        .into_iter()
-        .filter(|(_, fans)| fans.iter().any(|&r| r != fans[0]))
-        .map(|(v, _)| v)
+    let suspects: rustc_hash::FxHashSet<u32> = fans_by_vertex(&mesh.triangles, cap_corners)
+        .chunk_by(|a, b| a.0 .0 == b.0 .0)
+        .filter(|g| g.iter().any(|c| c.1 != 0))
+        .map(|g| g[0].0 .0)
         .collect();
     if suspects.is_empty() {
         return;
     }
     // All corners at the suspects, their fans over the whole cell, and a copy of the vertex
     // for each fan after the first.
-    let suspects: rustc_hash::FxHashSet<u32> = suspects.into_iter().collect();
     let corners: Vec<(u32, u32, u8)> = mesh
         .triangles
         .iter()
@@ -925,60 +924,64 @@ fn unpinch_cap_vertices(w: &mut Work) {
         .flat_map(|(f, t)| (0..3).map(move |k| (t[k], f as u32, k as u8)))
         .filter(|c| suspects.contains(&c.0))
         .collect();
-    let mut sorted = corners.clone();
-    sorted.sort_unstable();
-    for (v, fans) in fans_by_vertex(&mesh.triangles, corners) {
-        let group: Vec<&(u32, u32, u8)> = sorted.iter().filter(|c| c.0 == v).collect();
+    let fans = fans_by_vertex(&mesh.triangles, corners);
+    for group in fans.chunk_by(|a, b| a.0 .0 == b.0 .0) {
+        let v = group[0].0 .0;
+        // (fan, its copy of v)
         let mut copy_of: Vec<(usize, u32)> = Vec::new();
-        for (c, &r) in group.iter().zip(&fans) {
-            if r == fans[0] {
+        for &((_, f, k), fan) in group {
+            if fan == 0 {
                 continue;
             }
-            let id = match copy_of.iter().find(|x| x.0 == r) {
+            let id = match copy_of.iter().find(|x| x.0 == fan) {
                 Some(x) => x.1,
                 None => {
                     let id = mesh.positions.len() as u32;
                     mesh.positions.push(mesh.positions[v as usize]);
-                    copy_of.push((r, id));
+                    copy_of.push((fan, id));
                     id
                 }
             };
-            mesh.triangles[c.1 as usize][c.2 as usize] = id;
+            mesh.triangles[f as usize][k as usize] = id;
         }
     }
 }
 
-/// Groups corners `(vertex, face, slot)` by vertex (in vertex order) and gives each corner
-/// its fan: the smallest index, within the vertex's sorted corners, of the corners joined to it
-/// by shared edges (corner i's outgoing edge is corner j's incoming one).
-fn fans_by_vertex(tris: &[[u32; 3]], mut corners: Vec<(u32, u32, u8)>) -> Vec<(u32, Vec<usize>)> {
+/// Sorts corners `(vertex, face, slot)` (so each vertex's corners are adjacent) and gives each
+/// its fan at its vertex: 0 for the fan of the vertex's first corner, and the same number for
+/// corners joined by shared edges (corner i's outgoing edge is corner j's incoming one).
+fn fans_by_vertex(
+    tris: &[[u32; 3]],
+    mut corners: Vec<(u32, u32, u8)>,
+) -> Vec<((u32, u32, u8), usize)> {
     corners.sort_unstable();
-    let mut out = Vec::new();
+    let next = |c: &(u32, u32, u8)| tris[c.1 as usize][(c.2 as usize + 1) % 3];
+    let prev = |c: &(u32, u32, u8)| tris[c.1 as usize][(c.2 as usize + 2) % 3];
+    fn root(f: &mut [usize], mut x: usize) -> usize {
+        while f[x] != x {
+            f[x] = f[f[x]];
+            x = f[x];
+        }
+        x
+    }
+    let mut out = Vec::with_capacity(corners.len());
     for group in corners.chunk_by(|a, b| a.0 == b.0) {
-        let tri = |c: &(u32, u32, u8)| tris[c.1 as usize];
-        let next = |c: &(u32, u32, u8)| tri(c)[(c.2 as usize + 1) % 3];
-        let prev = |c: &(u32, u32, u8)| tri(c)[(c.2 as usize + 2) % 3];
         let n = group.len();
         let mut fan: Vec<usize> = (0..n).collect();
-        fn root(f: &mut [usize], mut x: usize) -> usize {
-            while f[x] != x {
-                f[x] = f[f[x]];
-                x = f[x];
-            }
-            x
-        }
         for i in 0..n {
             for j in 0..n {
                 if i != j && next(&group[i]) == prev(&group[j]) {
                     let (a, b) = (root(&mut fan, i), root(&mut fan, j));
                     if a != b {
+                        // the smaller index wins, so the first corner's fan has root 0
                         fan[a.max(b)] = a.min(b);
                     }
                 }
             }
         }
-        let fans = (0..n).map(|i| root(&mut fan, i)).collect();
-        out.push((group[0].0, fans));
+        for (i, c) in group.iter().enumerate() {
+            out.push((*c, root(&mut fan, i)));
+        }
     }
     out
 }
