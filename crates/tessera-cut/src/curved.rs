@@ -26,7 +26,7 @@
 
 use crate::predicates::quadric::{cylinder_side, sphere_side};
 use crate::predicates::Sign;
-use crate::surface::{unit, Family, Side, Surface};
+use crate::surface::{sorted_distinct, unit, Family, Side, Surface};
 use tessera_mesh::mesh::{cross, dot, norm, sub};
 
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -802,31 +802,25 @@ pub enum CurvedFamily {
 impl CurvedFamily {
     /// Concentric cylinders; radii are sorted and exact duplicates dropped. `None` for a bad
     /// axis or radius.
-    pub fn cylinders(point: [f64; 3], dir: [f64; 3], mut radii: Vec<f64>) -> Option<Self> {
-        radii.sort_by(f64::total_cmp);
-        radii.dedup();
-        let c: Option<Vec<Cylinder>> = radii
+    pub fn cylinders(point: [f64; 3], dir: [f64; 3], radii: Vec<f64>) -> Option<Self> {
+        let c: Option<Vec<Cylinder>> = sorted_distinct(radii)?
             .into_iter()
             .map(|r| Cylinder::new(point, dir, r))
             .collect();
         c.map(CurvedFamily::Cylinders)
     }
     /// Concentric spheres (sorted, deduplicated).
-    pub fn spheres(center: [f64; 3], mut radii: Vec<f64>) -> Option<Self> {
-        radii.sort_by(f64::total_cmp);
-        radii.dedup();
-        let s: Option<Vec<Sphere>> = radii.into_iter().map(|r| Sphere::new(center, r)).collect();
+    pub fn spheres(center: [f64; 3], radii: Vec<f64>) -> Option<Self> {
+        let s: Option<Vec<Sphere>> = sorted_distinct(radii)?
+            .into_iter()
+            .map(|r| Sphere::new(center, r))
+            .collect();
         s.map(CurvedFamily::Spheres)
     }
     /// Parallel waves at the given offsets (sorted, deduplicated).
-    pub fn waves(wave: Wave, mut offsets: Vec<f64>) -> Option<Self> {
-        if offsets.iter().any(|o| !o.is_finite()) {
-            return None;
-        }
-        offsets.sort_by(f64::total_cmp);
-        offsets.dedup();
+    pub fn waves(wave: Wave, offsets: Vec<f64>) -> Option<Self> {
         Some(CurvedFamily::Waves(
-            offsets
+            sorted_distinct(offsets)?
                 .into_iter()
                 .map(|offset| Wave { offset, ..wave })
                 .collect(),

@@ -139,6 +139,17 @@ pub fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
     Some(n)
 }
 
+/// The values sorted with exact duplicates dropped; `None` if one is not finite. Families
+/// keep their surfaces in this order.
+pub(crate) fn sorted_distinct(mut v: Vec<f64>) -> Option<Vec<f64>> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    Some(v)
+}
+
 impl Surface for Plane {
     #[inline]
     fn side(&self, p: [f64; 3]) -> Sign {
@@ -220,13 +231,9 @@ impl PlaneFamily {
     /// Planes with the unit normal along `normal` (normalised here) at the given offsets
     /// (millimetres along that unit direction); offsets are
     /// sorted and exact duplicates dropped. `None` for a bad normal or a non-finite offset.
-    pub fn new(normal: [f64; 3], mut offsets: Vec<f64>) -> Option<PlaneFamily> {
+    pub fn new(normal: [f64; 3], offsets: Vec<f64>) -> Option<PlaneFamily> {
         let n = unit(normal)?;
-        if offsets.iter().any(|d| !d.is_finite()) {
-            return None;
-        }
-        offsets.sort_by(f64::total_cmp);
-        offsets.dedup();
+        let offsets = sorted_distinct(offsets)?;
         Some(PlaneFamily::from_planes(
             offsets
                 .into_iter()
