@@ -957,30 +957,19 @@ fn fans_by_vertex(
     corners.sort_unstable();
     let next = |c: &(u32, u32, u8)| tris[c.1 as usize][(c.2 as usize + 1) % 3];
     let prev = |c: &(u32, u32, u8)| tris[c.1 as usize][(c.2 as usize + 2) % 3];
-    fn root(f: &mut [usize], mut x: usize) -> usize {
-        while f[x] != x {
-            f[x] = f[f[x]];
-            x = f[x];
-        }
-        x
-    }
     let mut out = Vec::with_capacity(corners.len());
     for group in corners.chunk_by(|a, b| a.0 == b.0) {
-        let n = group.len();
-        let mut fan: Vec<usize> = (0..n).collect();
-        for i in 0..n {
-            for j in 0..n {
-                if i != j && next(&group[i]) == prev(&group[j]) {
-                    let (a, b) = (root(&mut fan, i), root(&mut fan, j));
-                    if a != b {
-                        // the smaller index wins, so the first corner's fan has root 0
-                        fan[a.max(b)] = a.min(b);
-                    }
+        // the smaller root wins, so the fan of the first corner is numbered 0
+        let mut fan = tessera_mesh::topology::UnionFind::new(group.len());
+        for (i, a) in group.iter().enumerate() {
+            for (j, b) in group.iter().enumerate() {
+                if i != j && next(a) == prev(b) {
+                    fan.union(i as u32, j as u32);
                 }
             }
         }
         for (i, c) in group.iter().enumerate() {
-            out.push((*c, root(&mut fan, i)));
+            out.push((*c, fan.find(i as u32) as usize));
         }
     }
     out
@@ -990,47 +979,16 @@ fn fans_by_vertex(
 fn split_components(mut w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
     unpinch_cap_vertices(&mut w);
     let nv = w.mesh.positions.len();
-    let mut parent: Vec<u32> = (0..nv as u32).collect();
-    // Union by rank with path halving: trees stay shallow whatever the face order (scanned
-    // meshes arrive in an order with little locality, and union by index made long chains).
-    let mut rank: Vec<u8> = vec![0; nv];
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            let g = p[p[x as usize] as usize];
-            p[x as usize] = g;
-            x = g;
-        }
-        x
-    }
-    let mut union = |p: &mut [u32], a: u32, b: u32| -> u32 {
-        if a == b {
-            return a;
-        }
-        let (ra, rb) = (rank[a as usize], rank[b as usize]);
-        if ra < rb {
-            p[a as usize] = b;
-            b
-        } else {
-            p[b as usize] = a;
-            if ra == rb {
-                rank[a as usize] = ra + 1;
-            }
-            a
-        }
-    };
+    let mut uf = tessera_mesh::topology::UnionFind::new(nv);
     for t in &w.mesh.triangles {
-        let r0 = find(&mut parent, t[0]);
-        let r1 = find(&mut parent, t[1]);
-        let r = union(&mut parent, r0, r1);
-        let r2 = find(&mut parent, t[2]);
-        union(&mut parent, r, r2);
+        uf.union(t[0], t[1]);
+        uf.union(t[0], t[2]);
     }
-    drop(rank);
     // Component numbers by first face, through a dense root -> component map (no hashing).
     let mut comp: Vec<u32> = vec![u32::MAX; nv];
     let mut sizes: Vec<usize> = Vec::new();
     for t in &w.mesh.triangles {
-        let r = find(&mut parent, t[0]) as usize;
+        let r = uf.find(t[0]) as usize;
         if comp[r] == u32::MAX {
             comp[r] = sizes.len() as u32;
             sizes.push(0);
@@ -1071,7 +1029,7 @@ fn split_components(mut w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
     let mut keep = 0;
     for f in 0..triangles.len() {
         let t = triangles[f];
-        let c = comp[find(&mut parent, t[0]) as usize] as usize;
+        let c = comp[uf.find(t[0]) as usize] as usize;
         if c == big {
             triangles[keep] = t;
             origins[keep] = origins[f];
@@ -1093,7 +1051,7 @@ fn split_components(mut w: Work) -> Vec<(Mesh, Vec<OriginCode>)> {
     if let Some(tg) = tags.as_mut() {
         tg.truncate(keep);
     }
-    drop(parent);
+    drop(uf);
     // The smaller components get their own compact vertex arrays (in parallel) ...
     let mut comps: Vec<(Mesh, Vec<OriginCode>, f64)> = out
         .into_par_iter()
