@@ -251,14 +251,7 @@ impl TopologyReport {
             }
             let unreferenced = referenced.iter().filter(|r| !**r).count();
             drop(referenced);
-            let mut shells_uf = UnionFind::new(nt);
-            edges.for_each_edge(|_, _, uses| {
-                for w in uses.windows(2) {
-                    shells_uf.union(w[0].1 >> 3, w[1].1 >> 3);
-                }
-            });
-            attach_degenerate(mesh, &mut shells_uf);
-            let (labels, shells) = labels_of(&mut shells_uf, nt);
+            let (labels, shells) = shell_labels(mesh, &edges);
             let mut shell_volume = vec![0.0f64; shells];
             for (t, &l) in labels.iter().enumerate() {
                 shell_volume[l as usize] += vol_terms[t];
