@@ -43,11 +43,16 @@ const MAX_BLOCKS: usize = 4;
 /// O(n / blocks) memory beyond one offset per vertex and one byte per triangle.
 pub fn input_defects(mesh: &Mesh) -> InputDefects {
     let block = MIN_BLOCK.max(mesh.positions.len().div_ceil(MAX_BLOCKS));
-    defects_by_blocks(mesh, block)
+    defects_by_blocks(mesh, block, pairing_test())
 }
 
-/// [`input_defects`] with lists built for `block` vertices at a time.
-fn defects_by_blocks(mesh: &Mesh, block: usize) -> InputDefects {
+/// Branch-free test that a vertex's list is all sound pairs (see [`all_paired`]).
+type Pairing = fn(&[u32], usize) -> bool;
+
+/// [`input_defects`] with lists built for `block` vertices at a time; lists are first given
+/// to `pairing` (when there is one), and sorted and judged entry by entry unless it passes
+/// them.
+fn defects_by_blocks(mesh: &Mesh, block: usize, pairing: Option<Pairing>) -> InputDefects {
     let block = block.max(1);
     let nv = mesh.positions.len();
     let tris = &mesh.triangles;
@@ -95,7 +100,8 @@ fn defects_by_blocks(mesh: &Mesh, block: usize) -> InputDefects {
         let base = offset[lo];
         let start = &offset[lo..=hi];
         list.clear();
-        list.resize((offset[hi] - base) as usize, 0);
+        // LANES zeros past the end: every list can be read as a full window of lanes
+        list.resize((offset[hi] - base) as usize + LANES, 0);
         fill.clear();
         fill.extend(start[..hi - lo].iter().map(|o| o - base));
         let bit = 1u8.wrapping_shl((lo / block) as u32);
@@ -113,7 +119,13 @@ fn defects_by_blocks(mesh: &Mesh, block: usize) -> InputDefects {
             }
         }
         for (i, w) in start.windows(2).enumerate() {
-            let l = &mut list[(w[0] - base) as usize..(w[1] - base) as usize];
+            let (s0, s1) = ((w[0] - base) as usize, (w[1] - base) as usize);
+            if let Some(paired) = pairing {
+                if s1 - s0 <= LANES && paired(&list[s0..s0 + LANES], s1 - s0) {
+                    continue;
+                }
+            }
+            let l = &mut list[s0..s1];
             // insertion sort: the lists are short (about three entries)
             for a in 1..l.len() {
                 let x = l[a];
@@ -187,6 +199,67 @@ fn defects_by_blocks(mesh: &Mesh, block: usize) -> InputDefects {
     }
 }
 
+/// Longest list the branch-free pairing test takes (longer ones are sorted).
+const LANES: usize = 16;
+
+/// True when each of the first `k` entries of a vertex's list (`other << 1 | direction`)
+/// occurs exactly once among them and its twin (`entry ^ 1`) exactly once: all the vertex's
+/// edges are sound. `window` holds the list and whatever follows it, at least `N` entries;
+/// the lanes past `k` are masked to 0, which no entry or twin equals (an entry is at least 2,
+/// as its other endpoint is the larger one). Compares all pairs in `N` lanes without
+/// data-dependent branches: the insertion sort it spares mispredicts on lists of varying
+/// length, as a scanned mesh's are. False when `k > N`.
+#[inline(always)]
+fn all_paired<const N: usize>(window: &[u32], k: usize) -> bool {
+    let Some(w) = window.first_chunk::<N>() else {
+        return false;
+    };
+    if k > N {
+        return false;
+    }
+    let mut a = [0u32; N];
+    for (i, (d, &x)) in a.iter_mut().zip(w).enumerate() {
+        *d = if i < k { x } else { 0 };
+    }
+    let mut bad = 0u32;
+    for (j, &x) in a.iter().enumerate() {
+        let (mut same, mut twin) = (0u32, 0u32);
+        for &y in &a {
+            same += u32::from(y == x);
+            twin += u32::from(y == x ^ 1);
+        }
+        bad |= u32::from(j < k) & u32::from(same != 1 || twin != 1);
+    }
+    bad == 0
+}
+
+/// [`all_paired`] in 8 or 16 lanes, compiled for AVX2 (8 lanes are one 256-bit register).
+/// Only worth it with AVX2: in SSE2's 4-lane registers the test is slower than sorting on
+/// regular meshes.
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn paired_avx2(window: &[u32], k: usize) -> bool {
+    if k <= LANES / 2 {
+        all_paired::<{ LANES / 2 }>(window, k)
+    } else {
+        all_paired::<LANES>(window, k)
+    }
+}
+
+/// The branch-free pairing test where it pays (x86-64 with AVX2, detected at run time), or
+/// `None`: every list then takes the sorting path.
+fn pairing_test() -> Option<Pairing> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2 (checked just above).
+        return Some(|w, k| unsafe { paired_avx2(w, k) });
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -249,8 +322,15 @@ mod tests {
                 }
             }
             let want = reference(&m);
-            for block in [1, 3, 17, 1 << 20] {
-                let d = defects_by_blocks(&m, block);
+            for (block, pairing) in [
+                (1, None),
+                (3, pairing_test()),
+                (17, None),
+                (17, pairing_test()),
+                (1 << 20, pairing_test()),
+                (1 << 20, Some(all_paired::<16> as Pairing)),
+            ] {
+                let d = defects_by_blocks(&m, block, pairing);
                 let got = (
                     d.boundary_edges,
                     d.nonmanifold_edges,
@@ -259,13 +339,96 @@ mod tests {
                 assert_eq!(got, want, "case {case}, block {block}");
                 assert_eq!(d.is_clean(), want == (0, 0, 0));
                 assert_eq!(d.examples.is_empty(), want.0 + want.1 == 0);
-                assert_eq!(d.examples, defects_by_blocks(&m, 1 << 20).examples);
+                assert_eq!(d.examples, defects_by_blocks(&m, 1 << 20, None).examples);
             }
             seen_bad += usize::from(want != (0, 0, 0));
         }
         assert!(
             seen_bad > 100,
             "the damage must reach the check: {seen_bad}"
+        );
+    }
+
+    /// Sound by definition: every entry once, its twin once.
+    fn sound(l: &[u32]) -> bool {
+        l.iter().all(|&x| {
+            l.iter().filter(|&&y| y == x).count() == 1
+                && l.iter().filter(|&&y| y == x ^ 1).count() == 1
+        })
+    }
+
+    #[test]
+    fn pairing_test_agrees_with_the_definition() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move |n: u32| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % u64::from(n)) as u32
+        };
+        let tests: Vec<(&str, Pairing)> = {
+            let mut t: Vec<(&str, Pairing)> =
+                vec![("8 lanes", all_paired::<8>), ("16 lanes", all_paired::<16>)];
+            t.extend(pairing_test().map(|p| ("detected", p)));
+            t
+        };
+        let (mut passed, mut failed) = (0, 0);
+        for case in 0..20_000 {
+            // sound pairs of a few neighbours, then sometimes damaged; lengths 0..=20
+            let pairs = next(11) as usize;
+            let mut l: Vec<u32> = Vec::new();
+            // (a third of the lists from the fewest possible neighbours: near-collisions)
+            let spread = if case % 3 == 0 {
+                pairs as u32 + 1
+            } else {
+                1 << 20
+            };
+            while l.len() < 2 * pairs {
+                let other = 1 + next(spread);
+                if !l.contains(&(other << 1)) {
+                    l.extend([other << 1, other << 1 | 1]);
+                }
+            }
+            match next(6) {
+                0 if !l.is_empty() => {
+                    l.swap_remove(next(l.len() as u32) as usize);
+                }
+                1 if !l.is_empty() => l.push(l[next(l.len() as u32) as usize]),
+                2 if !l.is_empty() => {
+                    let i = next(l.len() as u32) as usize;
+                    l[i] ^= 1;
+                }
+                3 => l.push(2 + next(6)),
+                _ => {}
+            }
+            // shuffle, then the window: the list followed by unrelated entries
+            for i in (1..l.len()).rev() {
+                l.swap(i, next(i as u32 + 1) as usize);
+            }
+            let want = sound(&l);
+            let k = l.len();
+            let mut window = l.clone();
+            window.extend((0..LANES).map(|_| next(40)));
+            for (name, test) in &tests {
+                let n = if *name == "8 lanes" { 8 } else { 16 };
+                let got = test(&window, k);
+                if k <= n {
+                    assert_eq!(got, want, "{name}: {l:?}");
+                } else {
+                    assert!(!got, "{name} must refuse {k} entries");
+                }
+            }
+            if k <= 16 {
+                if want {
+                    passed += 1;
+                } else {
+                    failed += 1;
+                }
+            }
+        }
+        assert!(
+            passed > 5000 && failed > 5000,
+            "{passed} sound, {failed} not"
         );
     }
 
