@@ -224,11 +224,54 @@ pub(crate) fn cut_family(
             s
         }
     };
-    let mut slab_of: Vec<u32> = tris
-        .par_iter()
-        .with_min_len(4096)
-        .map(|t| flag(t, &levels, classify(t, &levels)))
-        .collect();
+    // Whole triangles by cell. With few cells each cell later scans the cell array for its
+    // own (cheaper than sorting, and the array is needed anyway); with many, a counting sort
+    // lists them once. Spanning triangles and those touching a surface are listed apart.
+    let bucket = |s: u32| if s == SPAN { ns } else { (s & !TOUCH) as usize };
+    // Per chunk of the cell array: the cell counts and the touching and spanning triangles
+    // (chunks joined in order, so both lists ascend).
+    const CHUNK: usize = 1 << 16;
+    let scan = |ci: usize, chunk: &[u32]| {
+        let mut c = vec![0usize; ns + 1];
+        let (mut touching, mut spanning) = (Vec::new(), Vec::new());
+        for (i, &s) in chunk.iter().enumerate() {
+            c[bucket(s)] += 1;
+            if s == SPAN {
+                spanning.push((ci * CHUNK + i) as u32);
+            } else if s & TOUCH != 0 {
+                touching.push((ci * CHUNK + i) as u32);
+            }
+        }
+        (c, touching, spanning)
+    };
+    type Lists = (Vec<usize>, Vec<u32>, Vec<u32>);
+    let join = |per_chunk: Vec<Lists>| -> Lists {
+        let mut counts = vec![0usize; ns + 1];
+        let (mut touching, mut spanning) = (Vec::new(), Vec::new());
+        for (c, t, sp) in per_chunk {
+            for (x, y) in counts.iter_mut().zip(c) {
+                *x += y;
+            }
+            touching.extend(t);
+            spanning.extend(sp);
+        }
+        (counts, touching, spanning)
+    };
+    // the cells and the lists in one pass over the triangles
+    let mut slab_of: Vec<u32> = vec![0; tris.len()];
+    let (mut counts, mut touching, mut spanning) = join(
+        slab_of
+            .par_chunks_mut(CHUNK)
+            .zip(tris.par_chunks(CHUNK))
+            .enumerate()
+            .map(|(ci, (out, ts))| {
+                for (o, t) in out.iter_mut().zip(ts) {
+                    *o = flag(t, &levels, classify(t, &levels));
+                }
+                scan(ci, out)
+            })
+            .collect(),
+    );
 
     prof.lap("slab_of");
     // A vertex that misses a surface by less than the crossing computation can resolve (the
@@ -245,12 +288,11 @@ pub(crate) fn cut_family(
         let d = [x[0] - p[0], x[1] - p[1], x[2] - p[2]];
         d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= snap2
     };
-    let mut promoted: Vec<(u32, u32)> = slab_of
+    let mut promoted: Vec<(u32, u32)> = spanning
         .par_iter()
-        .enumerate()
-        .filter(|(_, s)| **s == SPAN)
-        .flat_map_iter(|(t, _)| {
-            let tri = tris[t];
+        .with_min_len(256)
+        .flat_map_iter(|&t| {
+            let tri = tris[t as usize];
             let levels = &levels;
             (0..3).flat_map(move |e| {
                 let (a, b) = (tri[e], tri[(e + 1) % 3]);
@@ -294,43 +336,17 @@ pub(crate) fn cut_family(
                     *s = flag(t, &levels, classify(t, &levels));
                 }
             });
+        (counts, touching, spanning) = join(
+            slab_of
+                .par_chunks(CHUNK)
+                .enumerate()
+                .map(|(ci, c)| scan(ci, c))
+                .collect(),
+        );
     }
     let levels = levels;
 
     prof.lap("promotion");
-    // Whole triangles by cell. With few cells each cell later scans the cell array for its
-    // own (cheaper than sorting, and the array is needed anyway); with many, a counting sort
-    // lists them once. Spanning triangles and those touching a surface are listed apart.
-    let bucket = |s: u32| if s == SPAN { ns } else { (s & !TOUCH) as usize };
-    let counts: Vec<usize> = slab_of
-        .par_chunks(1 << 16)
-        .fold(
-            || vec![0usize; ns + 1],
-            |mut c, chunk| {
-                for &s in chunk {
-                    c[bucket(s)] += 1;
-                }
-                c
-            },
-        )
-        .reduce(
-            || vec![0usize; ns + 1],
-            |mut a, b| {
-                for (x, y) in a.iter_mut().zip(b) {
-                    *x += y;
-                }
-                a
-            },
-        );
-    let (touching, spanning): (Vec<u32>, Vec<u32>) = slab_of
-        .par_iter()
-        .enumerate()
-        .filter_map(|(t, &s)| match s {
-            SPAN => Some(rayon::iter::Either::Right(t as u32)),
-            s if s & TOUCH != 0 => Some(rayon::iter::Either::Left(t as u32)),
-            _ => None,
-        })
-        .partition_map(|x| x);
     prof.lap("cells");
     // Directed edges on surface k from the faces of cell k (its negative side) and of cell
     // k + 1 (its positive side, only used to check the caps).

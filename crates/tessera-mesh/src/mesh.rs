@@ -50,11 +50,34 @@ impl Aabb {
     };
 
     /// Grows the box to contain `p`.
+    #[inline]
     pub fn include(&mut self, p: [f64; 3]) {
-        for (k, c) in p.iter().enumerate() {
-            self.min[k] = self.min[k].min(*c);
-            self.max[k] = self.max[k].max(*c);
+        // comparisons rather than f64::min/max (which compile to longer NaN-aware sequences):
+        // the same result, as a NaN coordinate compares false and is skipped either way
+        for k in 0..3 {
+            if p[k] < self.min[k] {
+                self.min[k] = p[k];
+            }
+            if p[k] > self.max[k] {
+                self.max[k] = p[k];
+            }
         }
+    }
+
+    /// The box of `points` (empty for none). Four boxes grow side by side over interleaved
+    /// points, so the comparisons do not wait on each other.
+    pub fn of_points(points: &[[f64; 3]]) -> Aabb {
+        let mut b = [Aabb::EMPTY; 4];
+        let mut quads = points.chunks_exact(4);
+        for q in quads.by_ref() {
+            for (bi, p) in b.iter_mut().zip(q) {
+                bi.include(*p);
+            }
+        }
+        for p in quads.remainder() {
+            b[0].include(*p);
+        }
+        b[0].union(&b[1]).union(&b[2].union(&b[3]))
     }
 
     /// Box containing both.
@@ -214,13 +237,7 @@ impl Mesh {
     /// Bounding box of the referenced and unreferenced vertices alike.
     pub fn bbox(&self) -> Aabb {
         use rayon::prelude::*;
-        let of = |ps: &[[f64; 3]]| {
-            let mut b = Aabb::EMPTY;
-            for p in ps {
-                b.include(*p);
-            }
-            b
-        };
+        let of = Aabb::of_points;
         if self.positions.len() >= PARALLEL_MIN {
             // min and max are exact in any order: the same box on any number of cores
             self.positions
