@@ -54,12 +54,12 @@ impl Aabb {
     pub fn include(&mut self, p: [f64; 3]) {
         // comparisons rather than f64::min/max (which compile to longer NaN-aware sequences):
         // the same result, as a NaN coordinate compares false and is skipped either way
-        for k in 0..3 {
-            if p[k] < self.min[k] {
-                self.min[k] = p[k];
+        for (k, &c) in p.iter().enumerate() {
+            if c < self.min[k] {
+                self.min[k] = c;
             }
-            if p[k] > self.max[k] {
-                self.max[k] = p[k];
+            if c > self.max[k] {
+                self.max[k] = c;
             }
         }
     }
