@@ -158,7 +158,9 @@ pub fn read_path_with(path: &Path, opts: &ReadOptions) -> Result<Loaded, IoError
         // of mapping a file is another process truncating it meanwhile (the read would then
         // fault); large meshes are not edited in place while Tessera reads them, and the time
         // saved is the copy of the whole file.
-        if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
+        // `populate`: the kernel maps every page up front (read ahead in big runs) instead of
+        // taking one fault per 4 KiB page as the parse walks the file.
+        if let Ok(map) = unsafe { memmap2::MmapOptions::new().populate().map(&file) } {
             return read_bytes_with(&map, &shown, opts).map_err(|e| e.with_file(&shown));
         }
     }

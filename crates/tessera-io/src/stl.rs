@@ -302,10 +302,14 @@ impl Welder {
     /// A table sized for about `vertices` distinct vertices (it grows as needed).
     pub(crate) fn with_capacity(vertices: usize) -> Self {
         let cap = (2 * vertices).max(16).next_power_of_two();
+        let slots = vec![[0u32; 4]; cap];
+        tessera_mesh::memory::advise_huge_pages(&slots);
+        let positions = Vec::with_capacity(vertices);
+        tessera_mesh::memory::advise_huge_capacity(&positions);
         Welder {
-            slots: vec![[0u32; 4]; cap],
+            slots,
             shift: 64 - cap.trailing_zeros(),
-            positions: Vec::with_capacity(vertices),
+            positions,
         }
     }
 
@@ -327,6 +331,22 @@ impl Welder {
     #[inline]
     fn touch(&self, h: u64) -> u32 {
         self.slots[(h >> self.shift) as usize][3]
+    }
+
+    /// Index of the vertex with key `k`, if it is in the table.
+    fn find(&self, k: [u32; 3]) -> Option<u32> {
+        let mask = self.slots.len() - 1;
+        let mut i = (hash_key(k) >> self.shift) as usize;
+        loop {
+            let s = self.slots[i];
+            if s[3] == EMPTY {
+                return None;
+            }
+            if s[0] == k[0] && s[1] == k[1] && s[2] == k[2] {
+                return Some(s[3] - 1);
+            }
+            i = (i + 1) & mask;
+        }
     }
 
     /// Index of the vertex `(x, y, z)`, adding it when new.
@@ -364,11 +384,47 @@ impl Welder {
 /// overlap instead of being paid one after another.
 const BATCH: usize = 32;
 
+/// Files with at least this many triangles are welded in two halves at once.
+const PARALLEL_WELD_MIN: usize = 1 << 17;
+
 fn parse_binary_welded(body: &[u8]) -> Result<Mesh, IoError> {
+    parse_binary_welded_with(body, PARALLEL_WELD_MIN)
+}
+
+/// The welded parse; with at least `parallel_min` triangles, the two halves of the file are
+/// welded on two threads and then merged (see [`merge_halves`]), with the same result.
+fn parse_binary_welded_with(body: &[u8], parallel_min: usize) -> Result<Mesh, IoError> {
+    let n = body.len() / RECORD;
+    let welded = if n >= parallel_min.max(2) {
+        let (a, b) = body.split_at(n / 2 * RECORD);
+        // the first half's triangles go straight into the final array
+        let tris = Vec::with_capacity(n);
+        let (first, second) = std::thread::scope(|s| {
+            let second = s.spawn(|| weld_records(b, Vec::with_capacity(b.len() / RECORD)));
+            let first = weld_records(a, tris);
+            (
+                first,
+                second
+                    .join()
+                    .unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            )
+        });
+        merge_halves(first, second)
+    } else {
+        Some(weld_records(body, Vec::with_capacity(n)))
+            .filter(|w| w.2)
+            .map(|(w, t, _)| Mesh::new(w.positions, t))
+    };
+    welded.ok_or_else(|| non_finite_error(body))
+}
+
+/// Welds the records of `body` in order, appending their triangles to `triangles`. Returns
+/// the table, the triangles and whether every coordinate was finite.
+fn weld_records(body: &[u8], mut triangles: Vec<[u32; 3]>) -> (Welder, Vec<[u32; 3]>, bool) {
     let n = body.len() / RECORD;
     // Closed meshes have about half as many vertices as triangles.
     let mut w = Welder::with_capacity(n / 2 + 16);
-    let mut triangles = Vec::with_capacity(n);
+    tessera_mesh::memory::advise_huge_capacity(&triangles);
     let mut finite = true;
     let mut pts = [[0f32; 3]; 3 * BATCH];
     let mut keys = [[0u32; 3]; 3 * BATCH];
@@ -399,10 +455,47 @@ fn parse_binary_welded(body: &[u8]) -> Result<Mesh, IoError> {
             triangles.push(tri);
         }
     }
-    if !finite {
-        return Err(non_finite_error(body));
+    (w, triangles, finite)
+}
+
+/// Joins two halves welded apart into the mesh the whole file welds to. Every vertex of the
+/// first half first appears there, so it keeps its number; a vertex of the second half is
+/// looked up in the first half's table, and those not found are numbered after the first
+/// half's in the second half's order: exactly the first-appearance numbering of the whole
+/// file (and the kept position is each vertex's first occurrence). O(vertices of the second
+/// half) lookups plus one pass over its triangles. `None` when a coordinate was not finite.
+fn merge_halves(
+    (a, mut tris, finite_a): (Welder, Vec<[u32; 3]>, bool),
+    (b, tris_b, finite_b): (Welder, Vec<[u32; 3]>, bool),
+) -> Option<Mesh> {
+    if !(finite_a && finite_b) {
+        return None;
     }
-    Ok(Mesh::new(w.positions, triangles))
+    drop(b.slots);
+    let na = a.positions.len() as u32;
+    let mut fresh = 0u32;
+    let map: Vec<u32> = b
+        .positions
+        .iter()
+        .map(|p| {
+            let k = key_of(p[0] as f32, p[1] as f32, p[2] as f32);
+            a.find(k).unwrap_or_else(|| {
+                fresh += 1;
+                na + fresh - 1
+            })
+        })
+        .collect();
+    let Welder { mut positions, .. } = a;
+    positions.reserve_exact(fresh as usize);
+    positions.extend(
+        b.positions
+            .iter()
+            .zip(&map)
+            .filter(|(_, &m)| m >= na)
+            .map(|(p, _)| *p),
+    );
+    tris.extend(tris_b.iter().map(|t| t.map(|v| map[v as usize])));
+    Some(Mesh::new(positions, tris))
 }
 
 /// ASCII STL keywords (case-insensitive).
@@ -694,6 +787,72 @@ mod tests {
         assert_eq!(w.mesh.positions.len(), 4);
         for t in 0..4 {
             assert_eq!(w.mesh.corners(t), m.corners(t));
+        }
+    }
+
+    /// Records of `tris` triangles whose corners are drawn from a small pool (so vertices
+    /// repeat within and across the halves), with `-0.0` beside `+0.0`.
+    fn soup(tris: usize, pool: u32, seed: u64) -> Vec<u8> {
+        let mut s = seed | 1;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let mut body = Vec::with_capacity(tris * RECORD);
+        for _ in 0..tris {
+            body.extend_from_slice(&[0u8; 12]);
+            for _ in 0..3 {
+                let v = (next() % u64::from(pool)) as u32;
+                let zero = if next() % 2 == 0 { 0.0f32 } else { -0.0 };
+                for c in [v as f32 * 0.5, zero, (v % 7) as f32 - 3.0] {
+                    body.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            body.extend_from_slice(&[0u8; 2]);
+        }
+        body
+    }
+
+    #[test]
+    fn two_half_weld_equals_the_sequential_one() {
+        for (case, (tris, pool)) in [
+            (2, 3),
+            (3, 4),
+            (101, 7),
+            (1000, 50),
+            (5000, 20000),
+            (4001, 3),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let body = soup(tris, pool, 77 + case as u64);
+            let one = parse_binary_welded_with(&body, usize::MAX).unwrap();
+            let two = parse_binary_welded_with(&body, 2).unwrap();
+            assert_eq!(one.triangles, two.triangles, "case {case}");
+            // bit-identical positions (the first occurrence's sign of zero is kept)
+            let bits = |m: &Mesh| -> Vec<[u64; 3]> {
+                m.positions.iter().map(|p| p.map(f64::to_bits)).collect()
+            };
+            assert_eq!(bits(&one), bits(&two), "case {case}");
+            // and the same as reading the soup, then welding it
+            let mut plain = parse_binary(&body).unwrap();
+            tessera_mesh::weld::weld(&mut plain, None);
+            assert_eq!(plain.triangles, two.triangles, "case {case}");
+        }
+        // a non-finite coordinate in either half is still an error naming its byte
+        for t in [0usize, 3500] {
+            let mut body = soup(4000, 100, 5);
+            let o = t * RECORD + 12 + 4;
+            body[o..o + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+            for min in [2, usize::MAX] {
+                let e = parse_binary_welded_with(&body, min)
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains(&format!("triangle {t}")), "{e}");
+            }
         }
     }
 

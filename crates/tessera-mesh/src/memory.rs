@@ -74,3 +74,53 @@ pub fn release_free_memory() -> bool {
         false
     }
 }
+
+/// Asks the kernel to back the 2 MiB-aligned part of `region` with transparent huge pages
+/// (`madvise(MADV_HUGEPAGE)`; Linux only, a no-op elsewhere and for regions under 4 MiB).
+/// Meant for big arrays about to be filled or probed at random, such as hash tables and
+/// edge lists: a fault then maps 2 MiB instead of 4 KiB, and random probes miss the TLB far
+/// less. Contents are unchanged; the advice only affects how pages are backed. Returns
+/// whether the kernel took the advice.
+///
+/// ```
+/// let table = vec![0u32; 4 << 20];
+/// let _advised = tessera_mesh::memory::advise_huge_pages(&table);
+/// assert!(table.iter().all(|&x| x == 0));
+/// ```
+pub fn advise_huge_pages<T>(region: &[T]) -> bool {
+    advise_range(region.as_ptr() as usize, std::mem::size_of_val(region))
+}
+
+/// [`advise_huge_pages`] for a vector's whole allocation, including the capacity not yet
+/// filled (call it right after `Vec::with_capacity`, before the pushes fault the pages in).
+///
+/// ```
+/// let mut v: Vec<u64> = Vec::with_capacity(1 << 20);
+/// let _advised = tessera_mesh::memory::advise_huge_capacity(&v);
+/// v.extend(0..1000);
+/// assert_eq!(v[999], 999);
+/// ```
+pub fn advise_huge_capacity<T>(v: &Vec<T>) -> bool {
+    advise_range(v.as_ptr() as usize, v.capacity() * std::mem::size_of::<T>())
+}
+
+fn advise_range(start: usize, len: usize) -> bool {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let end = start + len;
+        let (lo, hi) = (start.next_multiple_of(HUGE), end / HUGE * HUGE);
+        if len < 2 * HUGE || hi <= lo {
+            return false;
+        }
+        // SAFETY: [lo, hi) lies inside one live allocation (the caller's slice or vector);
+        // MADV_HUGEPAGE changes only how its pages are backed, never their contents or the
+        // mapping's permissions.
+        unsafe { libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE) == 0 }
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = (start, len);
+        false
+    }
+}

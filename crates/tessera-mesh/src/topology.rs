@@ -101,6 +101,7 @@ impl EdgeTable {
         }
         let mut fill = offsets.clone();
         let mut entries = vec![(0u32, 0u32); offsets[n] as usize];
+        crate::memory::advise_huge_pages(&entries);
         for (ti, t) in mesh.triangles.iter().enumerate() {
             if is_degenerate(t) {
                 continue;
@@ -275,6 +276,7 @@ impl TopologyReport {
             // inconsistent) sends the count to a corner union-find instead (a second walk).
             const NO: u32 = u32::MAX;
             let mut next = vec![NO; 3 * nt];
+            crate::memory::advise_huge_pages(&next);
             let mut simple = true;
             // Corner of the smaller / larger endpoint of an edge entry.
             let lo_corner = |e: u32| -> u32 {
