@@ -14,10 +14,18 @@ pub struct Input {
     pub input_triangles: usize,
     /// Quirks noticed while reading.
     pub notes: Vec<String>,
+    /// The reader has already welded bit-identical vertices (see [`load_with`]).
+    pub welded: bool,
 }
 
 /// Loads `spec`: `demo:NAME[?k=v&...]` or a path.
 pub fn load(spec: &str) -> Result<Input> {
+    load_with(spec, false)
+}
+
+/// [`load`]; with `weld_exact`, STL files are welded exactly while they are parsed (faster
+/// than welding afterwards, and the same result), and [`Input::welded`] says so.
+pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
     if let Some(demo) = spec.strip_prefix("demo:") {
         let mesh = tessera_mesh::demo::build(demo).with_context(|| {
             format!("{spec}: cannot build the demo model (see `tessera demo list`)")
@@ -27,11 +35,18 @@ pub fn load(spec: &str) -> Result<Input> {
             mesh,
             format: "demo".into(),
             notes: Vec::new(),
+            welded: false,
         });
     }
     let path = Path::new(spec);
-    let loaded = tessera_io::read_path(path)?;
+    let loaded = tessera_io::read_path_with(path, &tessera_io::ReadOptions { weld_exact })?;
+    let welded = weld_exact
+        && matches!(
+            loaded.kind,
+            tessera_io::Format::StlBinary | tessera_io::Format::StlAscii
+        );
     Ok(Input {
+        welded,
         mesh: loaded.mesh,
         format: loaded.format,
         input_triangles: loaded.input_triangles,

@@ -93,8 +93,12 @@ pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
 }
 
 fn one(file: &str, tol: Option<f64>) -> Result<Value> {
-    let mut inp = input::load(file).with_context(|| format!("cannot read {file}"))?;
-    tessera_mesh::weld::weld(&mut inp.mesh, tol);
+    // an exact weld is done while an STL is parsed (faster); other formats weld here
+    let mut inp =
+        input::load_with(file, tol.is_none()).with_context(|| format!("cannot read {file}"))?;
+    if !inp.welded {
+        tessera_mesh::weld::weld(&mut inp.mesh, tol);
+    }
     let r = TopologyReport::of(&inp.mesh);
     Ok(report_json(
         file,
