@@ -290,16 +290,21 @@ mod tests {
         (b, n, deg)
     }
 
-    #[test]
-    fn blocks_agree_with_the_definition_on_damaged_meshes() {
-        // deterministic pseudo-random damage: drop, duplicate, flip, add, collapse triangles
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move |n: usize| {
+    /// Deterministic pseudo-random numbers (xorshift64).
+    fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
-            (seed % n as u64) as usize
-        };
+            seed
+        }
+    }
+
+    #[test]
+    fn blocks_agree_with_the_definition_on_damaged_meshes() {
+        // deterministic pseudo-random damage: drop, duplicate, flip, add, collapse triangles
+        let mut rng = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut next = move |n: usize| (rng() % n as u64) as usize;
         let base = tessera_mesh::demo::sphere(1.0, 6);
         let mut seen_bad = 0;
         for case in 0..200 {
@@ -359,13 +364,8 @@ mod tests {
 
     #[test]
     fn pairing_test_agrees_with_the_definition() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move |n: u32| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % u64::from(n)) as u32
-        };
+        let mut rng = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut next = move |n: u32| (rng() % u64::from(n)) as u32;
         let tests: Vec<(&str, Pairing)> = {
             let mut t: Vec<(&str, Pairing)> =
                 vec![("8 lanes", all_paired::<8>), ("16 lanes", all_paired::<16>)];
