@@ -229,17 +229,18 @@ pub(crate) fn cut_family(
     // lists them once. Spanning triangles and those touching a surface are listed apart.
     let bucket = |s: u32| if s == SPAN { ns } else { (s & !TOUCH) as usize };
     // Per chunk of the cell array: the cell counts and the touching and spanning triangles
-    // (chunks joined in order, so both lists ascend).
-    const CHUNK: usize = 1 << 16;
+    // (chunks joined in order, so both lists ascend). A chunk holds at least four triangles
+    // per cell, so the chunks' counts take at most 2 bytes per triangle however many planes.
+    let chunk_len = (1usize << 16).max(4 * (ns + 1));
     let scan = |ci: usize, chunk: &[u32]| {
         let mut c = vec![0usize; ns + 1];
         let (mut touching, mut spanning) = (Vec::new(), Vec::new());
         for (i, &s) in chunk.iter().enumerate() {
             c[bucket(s)] += 1;
             if s == SPAN {
-                spanning.push((ci * CHUNK + i) as u32);
+                spanning.push((ci * chunk_len + i) as u32);
             } else if s & TOUCH != 0 {
-                touching.push((ci * CHUNK + i) as u32);
+                touching.push((ci * chunk_len + i) as u32);
             }
         }
         (c, touching, spanning)
@@ -261,8 +262,8 @@ pub(crate) fn cut_family(
     let mut slab_of: Vec<u32> = vec![0; tris.len()];
     let (mut counts, mut touching, mut spanning) = join(
         slab_of
-            .par_chunks_mut(CHUNK)
-            .zip(tris.par_chunks(CHUNK))
+            .par_chunks_mut(chunk_len)
+            .zip(tris.par_chunks(chunk_len))
             .enumerate()
             .map(|(ci, (out, ts))| {
                 for (o, t) in out.iter_mut().zip(ts) {
@@ -338,7 +339,7 @@ pub(crate) fn cut_family(
             });
         (counts, touching, spanning) = join(
             slab_of
-                .par_chunks(CHUNK)
+                .par_chunks(chunk_len)
                 .enumerate()
                 .map(|(ci, c)| scan(ci, c))
                 .collect(),
