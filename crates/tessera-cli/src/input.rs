@@ -54,6 +54,31 @@ pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
     })
 }
 
+/// Loads `spec` and repairs it with `opts`. The exact weld `opts` asks for is done while an
+/// STL is parsed (faster: both halves of a big file at once) and counted in the report as if
+/// repair had done it (an STL lists three corners per triangle, so the vertices merged are
+/// `3 × triangles − welded vertices`); the other steps run as [`tessera_mesh::repair`] runs
+/// them. The same mesh and report either way.
+pub fn load_repaired(
+    spec: &str,
+    opts: &tessera_mesh::RepairOptions,
+) -> Result<(Input, tessera_mesh::RepairReport)> {
+    let exact = opts.weld && opts.weld_tolerance.is_none();
+    let mut inp = load_with(spec, exact)?;
+    if !inp.welded {
+        let report = tessera_mesh::repair(&mut inp.mesh, opts);
+        return Ok((inp, report));
+    }
+    let merged = (3 * inp.input_triangles).saturating_sub(inp.mesh.positions.len());
+    let rest = tessera_mesh::RepairOptions {
+        weld: false,
+        ..opts.clone()
+    };
+    let mut report = tessera_mesh::repair(&mut inp.mesh, &rest);
+    report.welded_vertices = merged;
+    Ok((inp, report))
+}
+
 /// The input paths that are real files (for "never overwrite an input" checks).
 pub fn file_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<&'a Path> {
     specs

@@ -92,13 +92,16 @@ pub struct Product {
     pub placed: Vec<Mesh>,
 }
 
-/// Loads a mesh named in a recipe.
-pub fn load_input(recipe: &Recipe) -> Result<crate::input::Input> {
+/// Loads and repairs the mesh named in a recipe (see [`crate::input::load_repaired`]).
+pub fn load_repaired_input(
+    recipe: &Recipe,
+) -> Result<(crate::input::Input, tessera_mesh::RepairReport)> {
     let spec = match recipe.input_source() {
         InputSource::Demo(d) => format!("demo:{d}"),
         InputSource::File(p) => p.display().to_string(),
     };
-    crate::input::load(&spec).with_context(|| format!("cannot read {}", recipe.input.mesh))
+    crate::input::load_repaired(&spec, &recipe.repair.clone().unwrap_or_default())
+        .with_context(|| format!("cannot read {}", recipe.input.mesh))
 }
 
 /// Computes the product of a recipe.
@@ -110,10 +113,8 @@ pub fn build(recipe: &Recipe, p: &Progress) -> Result<Product> {
         "the recipe has no cutting set: add a [[cut]] table (e.g. slabs = \"z:5\")"
     );
     let palette = recipe.paint.palette.resolve()?;
-    p.step("reading");
-    let mut inp = load_input(recipe)?;
-    p.step("repairing");
-    let repair = tessera_mesh::repair(&mut inp.mesh, &recipe.repair.clone().unwrap_or_default());
+    p.step("reading and repairing");
+    let (inp, repair) = load_repaired_input(recipe)?;
     for l in repair.lines() {
         p.say(&format!("repair: {l}"));
     }

@@ -197,26 +197,44 @@ fn retain_triangles(mesh: &mut Mesh, mut keep: impl FnMut(&[u32; 3]) -> bool) ->
 }
 
 fn drop_duplicates(mesh: &mut Mesh) -> usize {
-    // Group triangles by their sorted vertex triple; parity of the permutation = orientation.
-    let mut groups: FxHashMap<[u32; 3], (Vec<u32>, Vec<u32>)> = FxHashMap::default();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let mut k = *tri;
-        k.sort_unstable();
-        // Even rotations of the sorted triple keep the orientation.
-        let even = *tri == k || *tri == [k[1], k[2], k[0]] || *tri == [k[2], k[0], k[1]];
-        let e = groups.entry(k).or_default();
-        if even {
-            e.0.push(t as u32)
-        } else {
-            e.1.push(t as u32)
-        }
-    }
-    let mut drop = vec![false; mesh.triangles.len()];
-    for (pos, neg) in groups.values() {
-        if pos.len() + neg.len() < 2 {
+    let drop = duplicate_flags(&mesh.triangles);
+    let mut i = 0;
+    retain_triangles(mesh, |_| {
+        i += 1;
+        !drop[i - 1]
+    })
+}
+
+/// Which triangles [`drop_duplicates`] removes. Triangles with the same three vertices form a
+/// group; the parity of each one's permutation of the sorted triple is its orientation.
+/// Opposite copies cancel pairwise; of the majority orientation's surplus the first in input
+/// order stays. Groups are found by sorting `(sorted triple, index)` (16 bytes a triangle, in
+/// parallel): O(n log n), no allocation per triangle.
+fn duplicate_flags(tris: &[[u32; 3]]) -> Vec<bool> {
+    use rayon::prelude::*;
+    let mut keyed: Vec<[u32; 4]> = tris
+        .par_iter()
+        .enumerate()
+        .map(|(t, tri)| {
+            let mut k = *tri;
+            k.sort_unstable();
+            [k[0], k[1], k[2], t as u32]
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    let mut drop = vec![false; tris.len()];
+    for group in keyed.chunk_by(|a, b| a[..3] == b[..3]) {
+        if group.len() < 2 {
             continue;
         }
-        // Opposite copies cancel pairwise; of the rest keep one.
+        // Even rotations of the sorted triple keep the orientation.
+        let k = [group[0][0], group[0][1], group[0][2]];
+        let even = |t: &u32| {
+            let tri = tris[*t as usize];
+            tri == k || tri == [k[1], k[2], k[0]] || tri == [k[2], k[0], k[1]]
+        };
+        // in input order (the index breaks ties in the sort)
+        let (pos, neg): (Vec<u32>, Vec<u32>) = group.iter().map(|e| e[3]).partition(even);
         let keep = if pos.len() > neg.len() {
             Some(pos[0])
         } else if neg.len() > pos.len() {
@@ -224,17 +242,13 @@ fn drop_duplicates(mesh: &mut Mesh) -> usize {
         } else {
             None
         };
-        for &t in pos.iter().chain(neg.iter()) {
-            if Some(t) != keep {
-                drop[t as usize] = true;
+        for e in group {
+            if Some(e[3]) != keep {
+                drop[e[3] as usize] = true;
             }
         }
     }
-    let mut i = 0;
-    retain_triangles(mesh, |_| {
-        i += 1;
-        !drop[i - 1]
-    })
+    drop
 }
 
 /// Breadth-first orientation over edges used by exactly two triangles. Returns
@@ -640,6 +654,70 @@ mod tests {
         let r = repair(&mut outer, &RepairOptions::default());
         assert_eq!(r.shells_flipped, 2);
         assert!((outer.volume() - good).abs() < 1e-9);
+    }
+
+    /// The former definition (a hash map of groups), kept as the oracle.
+    fn duplicate_flags_by_map(tris: &[[u32; 3]]) -> Vec<bool> {
+        let mut groups: FxHashMap<[u32; 3], (Vec<u32>, Vec<u32>)> = FxHashMap::default();
+        for (t, tri) in tris.iter().enumerate() {
+            let mut k = *tri;
+            k.sort_unstable();
+            let even = *tri == k || *tri == [k[1], k[2], k[0]] || *tri == [k[2], k[0], k[1]];
+            let e = groups.entry(k).or_default();
+            if even {
+                e.0.push(t as u32)
+            } else {
+                e.1.push(t as u32)
+            }
+        }
+        let mut drop = vec![false; tris.len()];
+        for (pos, neg) in groups.values() {
+            if pos.len() + neg.len() < 2 {
+                continue;
+            }
+            let keep = if pos.len() > neg.len() {
+                Some(pos[0])
+            } else if neg.len() > pos.len() {
+                Some(neg[0])
+            } else {
+                None
+            };
+            for &t in pos.iter().chain(neg.iter()) {
+                if Some(t) != keep {
+                    drop[t as usize] = true;
+                }
+            }
+        }
+        drop
+    }
+
+    #[test]
+    fn duplicate_groups_by_sorting_match_the_map_definition() {
+        let mut s = 0x853c_49e6_748f_ea9bu64;
+        let mut next = move |n: u64| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s % n
+        };
+        let mut seen = 0;
+        for case in 0..300 {
+            // few vertices, so triples repeat in every rotation and orientation
+            let nv = 3 + next(6) as u32;
+            let tris: Vec<[u32; 3]> = (0..next(60) + case % 3)
+                .map(|_| {
+                    [
+                        next(nv as u64) as u32,
+                        next(nv as u64) as u32,
+                        next(nv as u64) as u32,
+                    ]
+                })
+                .collect();
+            let want = duplicate_flags_by_map(&tris);
+            assert_eq!(duplicate_flags(&tris), want, "case {case}: {tris:?}");
+            seen += want.iter().filter(|&&d| d).count();
+        }
+        assert!(seen > 1000, "duplicates must occur: {seen}");
     }
 
     #[test]

@@ -76,9 +76,8 @@ pub struct RepairArgs {
 pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
     let opts = args.repair.options()?;
     tessera_io::ensure_not_input(&args.output, &input::file_inputs([args.input.as_str()]))?;
-    let mut inp =
-        input::load(&args.input).with_context(|| format!("cannot read {}", args.input))?;
-    let report = tessera_mesh::repair(&mut inp.mesh, &opts);
+    let (inp, report) = input::load_repaired(&args.input, &opts)
+        .with_context(|| format!("cannot read {}", args.input))?;
     tessera_io::write_path(
         &args.output,
         &inp.mesh,
