@@ -235,13 +235,7 @@ fn duplicate_flags(tris: &[[u32; 3]]) -> Vec<bool> {
         };
         // in input order (the index breaks ties in the sort)
         let (pos, neg): (Vec<u32>, Vec<u32>) = group.iter().map(|e| e[3]).partition(even);
-        let keep = if pos.len() > neg.len() {
-            Some(pos[0])
-        } else if neg.len() > pos.len() {
-            Some(neg[0])
-        } else {
-            None
-        };
+        let keep = survivor(&pos, &neg);
         for e in group {
             if Some(e[3]) != keep {
                 drop[e[3] as usize] = true;
@@ -249,6 +243,18 @@ fn duplicate_flags(tris: &[[u32; 3]]) -> Vec<bool> {
         }
     }
     drop
+}
+
+/// The copy of a duplicate group that stays, given its two orientations' copies in input
+/// order: opposite copies cancel pairwise, and of the majority's surplus the first stays.
+fn survivor(pos: &[u32], neg: &[u32]) -> Option<u32> {
+    if pos.len() > neg.len() {
+        Some(pos[0])
+    } else if neg.len() > pos.len() {
+        Some(neg[0])
+    } else {
+        None
+    }
 }
 
 /// Breadth-first orientation over edges used by exactly two triangles. Returns
@@ -675,13 +681,7 @@ mod tests {
             if pos.len() + neg.len() < 2 {
                 continue;
             }
-            let keep = if pos.len() > neg.len() {
-                Some(pos[0])
-            } else if neg.len() > pos.len() {
-                Some(neg[0])
-            } else {
-                None
-            };
+            let keep = survivor(pos, neg);
             for &t in pos.iter().chain(neg.iter()) {
                 if Some(t) != keep {
                     drop[t as usize] = true;
