@@ -16,6 +16,8 @@ pub struct Input {
     pub notes: Vec<String>,
     /// The reader has already welded bit-identical vertices (see [`load_with`]).
     pub welded: bool,
+    /// Vertices as the file listed them, before any welding.
+    pub vertices_read: usize,
 }
 
 /// Loads `spec`: `demo:NAME[?k=v&...]` or a path.
@@ -32,6 +34,7 @@ pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
         })?;
         return Ok(Input {
             input_triangles: mesh.triangles.len(),
+            vertices_read: mesh.positions.len(),
             mesh,
             format: "demo".into(),
             notes: Vec::new(),
@@ -47,6 +50,7 @@ pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
         );
     Ok(Input {
         welded,
+        vertices_read: loaded.vertices_read,
         mesh: loaded.mesh,
         format: loaded.format,
         input_triangles: loaded.input_triangles,
@@ -56,9 +60,9 @@ pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
 
 /// Loads `spec` and repairs it with `opts`. The exact weld `opts` asks for is done while an
 /// STL is parsed (faster: both halves of a big file at once) and counted in the report as if
-/// repair had done it (an STL lists three corners per triangle, so the vertices merged are
-/// `3 × triangles − welded vertices`); the other steps run as [`tessera_mesh::repair`] runs
-/// them. The same mesh and report either way.
+/// repair had done it (the vertices merged are those the file listed minus those left); the
+/// other steps run as [`tessera_mesh::repair`] runs them. The same mesh and report either
+/// way.
 pub fn load_repaired(
     spec: &str,
     opts: &tessera_mesh::RepairOptions,
@@ -69,7 +73,7 @@ pub fn load_repaired(
         let report = tessera_mesh::repair(&mut inp.mesh, opts);
         return Ok((inp, report));
     }
-    let merged = (3 * inp.input_triangles).saturating_sub(inp.mesh.positions.len());
+    let merged = inp.vertices_read.saturating_sub(inp.mesh.positions.len());
     let rest = tessera_mesh::RepairOptions {
         weld: false,
         ..opts.clone()
@@ -86,4 +90,63 @@ pub fn file_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<&'a Path
         .filter(|s| !s.starts_with("demo:"))
         .map(Path::new)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `load_repaired` (weld while parsing) gives the mesh and report of load-then-repair,
+    /// for binary STL, ASCII STL with a quad facet (fan-triangulated: four corners, two
+    /// triangles) and a format that is not welded while reading.
+    #[test]
+    fn load_repaired_matches_load_then_repair() {
+        let dir =
+            std::env::temp_dir().join(format!("tessera-load-repaired-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let quad = "solid q\nfacet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 0 1 0\n\
+                    vertex 1 1 0\nvertex 1 0 0\nendloop\nendfacet\n"
+            .to_string()
+            + &[
+                ["0 0 0", "1 0 0"],
+                ["1 0 0", "1 1 0"],
+                ["1 1 0", "0 1 0"],
+                ["0 1 0", "0 0 0"],
+            ]
+            .iter()
+            .map(|[a, b]| {
+                format!(
+                    "facet normal 0 0 0\nouter loop\nvertex {a}\nvertex {b}\n\
+                     vertex 0.5 0.5 1\nendloop\nendfacet\n"
+                )
+            })
+            .collect::<String>()
+            + "endsolid q\n";
+        let ascii = dir.join("quad.stl");
+        std::fs::write(&ascii, quad).unwrap();
+        let torus = tessera_mesh::demo::build("torus").unwrap();
+        let binary = dir.join("torus.stl");
+        tessera_io::write_path(&binary, &torus, &Default::default()).unwrap();
+        let obj = dir.join("torus.obj");
+        tessera_io::write_path(&obj, &torus, &Default::default()).unwrap();
+        for path in [&ascii, &binary, &obj] {
+            let spec = path.to_str().unwrap();
+            for opts in [
+                tessera_mesh::RepairOptions::default(),
+                tessera_mesh::RepairOptions {
+                    weld_tolerance: Some(1e-3),
+                    ..Default::default()
+                },
+            ] {
+                let mut plain = load(spec).unwrap();
+                let want = tessera_mesh::repair(&mut plain.mesh, &opts);
+                let (got_in, got) = load_repaired(spec, &opts).unwrap();
+                assert_eq!(got, want, "{spec}");
+                assert_eq!(got_in.mesh, plain.mesh, "{spec}");
+            }
+        }
+        assert!(load_with(ascii.to_str().unwrap(), true).unwrap().welded);
+        assert!(!load_with(obj.to_str().unwrap(), true).unwrap().welded);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

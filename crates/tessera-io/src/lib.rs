@@ -116,6 +116,9 @@ pub struct Loaded {
     pub kind: Format,
     /// Triangles in the input after polygon triangulation, before any repair.
     pub input_triangles: usize,
+    /// Vertices as the file lists them, before any welding (for STL, every facet's corners:
+    /// so `vertices_read - mesh.positions.len()` is what a weld while reading merged).
+    pub vertices_read: usize,
     /// Quirks seen (e.g. "binary STL whose header starts with 'solid'", trailing bytes, zero
     /// normals, polygons triangulated).
     pub notes: Vec<String>,
@@ -197,6 +200,7 @@ fn read_3mf_loaded(bytes: &[u8]) -> Result<Loaded, IoError> {
     let mesh = threemf::read_3mf(bytes)?;
     Ok(Loaded {
         input_triangles: mesh.triangles.len(),
+        vertices_read: mesh.positions.len(),
         mesh,
         format: Format::ThreeMf.name().into(),
         kind: Format::ThreeMf,

@@ -206,6 +206,7 @@ pub fn read_obj(bytes: &[u8]) -> Result<Loaded, IoError> {
     }
     Ok(Loaded {
         input_triangles: mesh.triangles.len(),
+        vertices_read: mesh.positions.len(),
         mesh,
         format: Format::Obj.name().into(),
         kind: Format::Obj,

@@ -240,6 +240,7 @@ pub fn read_off(bytes: &[u8]) -> Result<Loaded, IoError> {
     let mesh = Mesh::new(positions, triangles);
     Ok(Loaded {
         input_triangles: mesh.triangles.len(),
+        vertices_read: mesh.positions.len(),
         mesh,
         format: Format::Off.name().into(),
         kind: Format::Off,

@@ -573,6 +573,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<Loaded, IoError> {
     let mesh = Mesh::new(positions, triangles);
     Ok(Loaded {
         input_triangles: mesh.triangles.len(),
+        vertices_read: mesh.positions.len(),
         mesh,
         format: format.into(),
         kind: Format::Ply,

@@ -169,6 +169,7 @@ pub fn read_binary(bytes: &[u8], weld_exact: bool) -> Result<Loaded, IoError> {
     }
     Ok(Loaded {
         input_triangles: mesh.triangles.len(),
+        vertices_read: 3 * n,
         mesh,
         format: Format::StlBinary.name().into(),
         kind: Format::StlBinary,
@@ -685,6 +686,7 @@ pub fn read_ascii(bytes: &[u8], weld_exact: bool) -> Result<Loaded, IoError> {
     };
     Ok(Loaded {
         input_triangles: mesh.triangles.len(),
+        vertices_read: corners.len(),
         mesh,
         format: Format::StlAscii.name().into(),
         kind: Format::StlAscii,
