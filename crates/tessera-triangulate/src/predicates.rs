@@ -189,11 +189,19 @@ fn scale_expansion_zeroelim(e: &[f64], b: f64, h: &mut [f64]) -> usize {
         q = new_q;
         push_nonzero(h, &mut n, hh);
     }
+    finish(h, n, q)
+}
+
+/// Ends an expansion being built with its last (largest) component `q`: kept when non-zero,
+/// or when it is all there is (an expansion has at least one component). Returns the length.
+#[inline]
+fn finish(h: &mut [f64], n: usize, q: f64) -> usize {
     if q != 0.0 || n == 0 {
         h[n] = q;
-        n += 1;
+        n + 1
+    } else {
+        n
     }
-    n
 }
 
 /// Appends a non-zero component to an expansion being built (zero elimination).
@@ -210,40 +218,26 @@ fn push_nonzero(h: &mut [f64], n: &mut usize, x: f64) {
 #[inline]
 fn fast_expansion_sum_zeroelim(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
     let (elen, flen) = (e.len(), f.len());
-    let mut enow = e[0];
-    let mut fnow = f[0];
+    // the smaller in magnitude of the next components of e and f (e's on ties), taken
+    let next = |ei: &mut usize, fi: &mut usize| -> f64 {
+        let (enow, fnow) = (e[*ei], f[*fi]);
+        if (fnow > enow) == (fnow > -enow) {
+            *ei += 1;
+            enow
+        } else {
+            *fi += 1;
+            fnow
+        }
+    };
     let (mut ei, mut fi) = (0, 0);
-    let mut q;
-    if (fnow > enow) == (fnow > -enow) {
-        q = enow;
-        ei += 1;
-    } else {
-        q = fnow;
-        fi += 1;
-    }
+    let mut q = next(&mut ei, &mut fi);
     let mut n = 0;
     if ei < elen && fi < flen {
-        enow = e[ei];
-        fnow = f[fi];
-        let (qn, hh) = if (fnow > enow) == (fnow > -enow) {
-            ei += 1;
-            fast_two_sum(enow, q)
-        } else {
-            fi += 1;
-            fast_two_sum(fnow, q)
-        };
+        let (qn, hh) = fast_two_sum(next(&mut ei, &mut fi), q);
         q = qn;
         push_nonzero(h, &mut n, hh);
         while ei < elen && fi < flen {
-            enow = e[ei];
-            fnow = f[fi];
-            let (qn, hh) = if (fnow > enow) == (fnow > -enow) {
-                ei += 1;
-                two_sum(q, enow)
-            } else {
-                fi += 1;
-                two_sum(q, fnow)
-            };
+            let (qn, hh) = two_sum(q, next(&mut ei, &mut fi));
             q = qn;
             push_nonzero(h, &mut n, hh);
         }
@@ -253,11 +247,7 @@ fn fast_expansion_sum_zeroelim(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
         q = qn;
         push_nonzero(h, &mut n, hh);
     }
-    if q != 0.0 || n == 0 {
-        h[n] = q;
-        n += 1;
-    }
-    n
+    finish(h, n, q)
 }
 
 /// A floating-point approximation of an expansion's value (summed smallest first, as Shewchuk).
@@ -673,14 +663,10 @@ fn incircle_integer(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Optio
 /// `e` has at most 4 components, `h` at most 32. Returns the length of `h`.
 #[inline(always)]
 fn lift_times(e: &[f64; 4], dx: f64, dy: f64, h: &mut [f64; 32]) -> usize {
-    let mut ex = [0f64; 8];
-    let exlen = scale_expansion_zeroelim(e, dx, &mut ex);
     let mut exx = [0f64; 16];
-    let exxlen = scale_expansion_zeroelim(&ex[..exlen], dx, &mut exx);
-    let mut ey = [0f64; 8];
-    let eylen = scale_expansion_zeroelim(e, dy, &mut ey);
+    let exxlen = scale2(e, dx, dx, &mut exx);
     let mut eyy = [0f64; 16];
-    let eyylen = scale_expansion_zeroelim(&ey[..eylen], dy, &mut eyy);
+    let eyylen = scale2(e, dy, dy, &mut eyy);
     fast_expansion_sum_zeroelim(&exx[..exxlen], &eyy[..eyylen], h)
 }
 
@@ -758,30 +744,29 @@ fn stage_d<const CAP: usize>(fin: &[f64], p: [Diff; 3], cross: [[f64; 4]; 3]) ->
     let mut t48 = [0f64; 48];
     let mut t64 = [0f64; 64];
 
-    // Per role: qr * pdxt and qr * pdyt, reused by the second-order terms.
-    let mut xt_qr = [[0f64; 8]; 3];
-    let mut xt_qr_len = [0usize; 3];
-    let mut yt_qr = [[0f64; 8]; 3];
-    let mut yt_qr_len = [0usize; 3];
+    // Per role and axis (x, then y): qr * pdxt and qr * pdyt, reused by the second-order terms.
+    let mut t_qr = [[[0f64; 8]; 3]; 2];
+    let mut t_qr_len = [[0usize; 3]; 2];
 
-    // First-order tail terms.
+    // First-order tail terms, x then y for each role (robust's order).
     for i in 0..3 {
         let (pi, qi, ri) = (i, (i + 1) % 3, (i + 2) % 3);
         let (pp, q, r) = (p[pi], p[qi], p[ri]);
-        if pp.dxt != 0.0 {
-            xt_qr_len[i] = scale_expansion_zeroelim(&cross[i], pp.dxt, &mut xt_qr[i]);
-            let la = scale_expansion_zeroelim(&xt_qr[i][..xt_qr_len[i]], 2.0 * pp.dx, &mut t16a);
-            let lb = scale2(&lift[ri], pp.dxt, q.dy, &mut t16b);
-            let lc = scale2(&lift[qi], pp.dxt, -r.dy, &mut t16c);
-            let l32 = fast_expansion_sum_zeroelim(&t16a[..la], &t16b[..lb], &mut t32a);
-            let l48 = fast_expansion_sum_zeroelim(&t16c[..lc], &t32a[..l32], &mut t48);
-            acc.add(&t48[..l48])?;
-        }
-        if pp.dyt != 0.0 {
-            yt_qr_len[i] = scale_expansion_zeroelim(&cross[i], pp.dyt, &mut yt_qr[i]);
-            let la = scale_expansion_zeroelim(&yt_qr[i][..yt_qr_len[i]], 2.0 * pp.dy, &mut t16a);
-            let lb = scale2(&lift[qi], pp.dyt, r.dx, &mut t16b);
-            let lc = scale2(&lift[ri], pp.dyt, -q.dx, &mut t16c);
+        // (tail, coordinate, then the two lifted points and the factors they take)
+        let axes = [
+            (pp.dxt, pp.dx, (ri, q.dy), (qi, -r.dy)),
+            (pp.dyt, pp.dy, (qi, r.dx), (ri, -q.dx)),
+        ];
+        for (axis, (dt, dd, (lb_at, sb), (lc_at, sc))) in axes.into_iter().enumerate() {
+            if dt == 0.0 {
+                continue;
+            }
+            let tqr = &mut t_qr[axis][i];
+            let n = scale_expansion_zeroelim(&cross[i], dt, tqr);
+            t_qr_len[axis][i] = n;
+            let la = scale_expansion_zeroelim(&tqr[..n], 2.0 * dd, &mut t16a);
+            let lb = scale2(&lift[lb_at], dt, sb, &mut t16b);
+            let lc = scale2(&lift[lc_at], dt, sc, &mut t16c);
             let l32 = fast_expansion_sum_zeroelim(&t16a[..la], &t16b[..lb], &mut t32a);
             let l48 = fast_expansion_sum_zeroelim(&t16c[..lc], &t32a[..l32], &mut t48);
             acc.add(&t48[..l48])?;
@@ -818,8 +803,8 @@ fn stage_d<const CAP: usize>(fin: &[f64], p: [Diff; 3], cross: [[f64; 4]; 3]) ->
         }
 
         for (dt, dd, tqr, tqrlen, is_x) in [
-            (pp.dxt, pp.dx, &xt_qr[i], xt_qr_len[i], true),
-            (pp.dyt, pp.dy, &yt_qr[i], yt_qr_len[i], false),
+            (pp.dxt, pp.dx, &t_qr[0][i], t_qr_len[0][i], true),
+            (pp.dyt, pp.dy, &t_qr[1][i], t_qr_len[1][i], false),
         ] {
             if dt == 0.0 {
                 continue;
