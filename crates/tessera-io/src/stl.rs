@@ -334,20 +334,25 @@ impl Welder {
         self.slots[(h >> self.shift) as usize][3]
     }
 
-    /// Index of the vertex with key `k`, if it is in the table.
-    fn find(&self, k: [u32; 3]) -> Option<u32> {
+    /// The slot of key `k` (hash `h`): the one holding it, or else the free slot where it
+    /// would go (linear probing).
+    #[inline(always)]
+    fn slot_of(&self, k: [u32; 3], h: u64) -> usize {
         let mask = self.slots.len() - 1;
-        let mut i = (hash_key(k) >> self.shift) as usize;
+        let mut i = (h >> self.shift) as usize;
         loop {
             let s = self.slots[i];
-            if s[3] == EMPTY {
-                return None;
-            }
-            if s[0] == k[0] && s[1] == k[1] && s[2] == k[2] {
-                return Some(s[3] - 1);
+            if s[3] == EMPTY || (s[0] == k[0] && s[1] == k[1] && s[2] == k[2]) {
+                return i;
             }
             i = (i + 1) & mask;
         }
+    }
+
+    /// Index of the vertex with key `k`, if it is in the table.
+    fn find(&self, k: [u32; 3]) -> Option<u32> {
+        let s = self.slots[self.slot_of(k, hash_key(k))];
+        (s[3] != EMPTY).then(|| s[3] - 1)
     }
 
     /// Index of the vertex `(x, y, z)`, adding it when new.
@@ -359,17 +364,9 @@ impl Welder {
 
     #[inline]
     fn index_hashed(&mut self, k: [u32; 3], h: u64, p: [f32; 3]) -> u32 {
-        let mask = self.slots.len() - 1;
-        let mut i = (h >> self.shift) as usize;
-        loop {
-            let s = self.slots[i];
-            if s[3] == EMPTY {
-                break;
-            }
-            if s[0] == k[0] && s[1] == k[1] && s[2] == k[2] {
-                return s[3] - 1;
-            }
-            i = (i + 1) & mask;
+        let i = self.slot_of(k, h);
+        if self.slots[i][3] != EMPTY {
+            return self.slots[i][3] - 1;
         }
         let idx = self.positions.len() as u32;
         self.slots[i] = [k[0], k[1], k[2], idx + 1];
@@ -412,9 +409,8 @@ fn parse_binary_welded_with(body: &[u8], parallel_min: usize) -> Result<Mesh, Io
         });
         merge_halves(first, second)
     } else {
-        Some(weld_records(body, Vec::with_capacity(n)))
-            .filter(|w| w.2)
-            .map(|(w, t, _)| Mesh::new(w.positions, t))
+        let (w, tris, finite) = weld_records(body, Vec::with_capacity(n));
+        finite.then(|| Mesh::new(w.positions, tris))
     };
     welded.ok_or_else(|| non_finite_error(body))
 }

@@ -432,11 +432,7 @@ pub fn norm(a: [f64; 3]) -> f64 {
 /// e.g. one component), about the bounding-box centre of `positions`: what
 /// [`Mesh::volume`] computes for a whole mesh.
 pub fn volume_of(positions: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
-    let mut b = Aabb::EMPTY;
-    for p in positions {
-        b.include(*p);
-    }
-    let c = b.center();
+    let c = Aabb::of_points(positions).center();
     let c = if c.iter().all(|x| x.is_finite()) {
         c
     } else {
