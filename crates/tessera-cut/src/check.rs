@@ -121,7 +121,8 @@ fn defects_by_blocks(mesh: &Mesh, block: usize, pairing: Option<Pairing>) -> Inp
         for (i, w) in start.windows(2).enumerate() {
             let (s0, s1) = ((w[0] - base) as usize, (w[1] - base) as usize);
             if let Some(paired) = pairing {
-                if s1 - s0 <= LANES && paired(&list[s0..s0 + LANES], s1 - s0) {
+                // (false for lists longer than LANES, which are sorted)
+                if paired(&list[s0..s0 + LANES], s1 - s0) {
                     continue;
                 }
             }
@@ -366,10 +367,13 @@ mod tests {
     fn pairing_test_agrees_with_the_definition() {
         let mut rng = xorshift(0x2545_f491_4f6c_dd1d);
         let mut next = move |n: u32| (rng() % u64::from(n)) as u32;
-        let tests: Vec<(&str, Pairing)> = {
-            let mut t: Vec<(&str, Pairing)> =
-                vec![("8 lanes", all_paired::<8>), ("16 lanes", all_paired::<16>)];
-            t.extend(pairing_test().map(|p| ("detected", p)));
+        // (name, longest list it takes, test)
+        let tests: Vec<(&str, usize, Pairing)> = {
+            let mut t: Vec<(&str, usize, Pairing)> = vec![
+                ("8 lanes", 8, all_paired::<8>),
+                ("16 lanes", 16, all_paired::<16>),
+            ];
+            t.extend(pairing_test().map(|p| ("detected", LANES, p)));
             t
         };
         let (mut passed, mut failed) = (0, 0);
@@ -409,8 +413,7 @@ mod tests {
             let k = l.len();
             let mut window = l.clone();
             window.extend((0..LANES).map(|_| next(40)));
-            for (name, test) in &tests {
-                let n = if *name == "8 lanes" { 8 } else { 16 };
+            for &(name, n, test) in &tests {
                 let got = test(&window, k);
                 if k <= n {
                     assert_eq!(got, want, "{name}: {l:?}");

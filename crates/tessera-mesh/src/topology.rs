@@ -275,8 +275,10 @@ impl TopologyReport {
             // edge and its cycles counted in one walk. Any other edge (boundary, non-manifold,
             // inconsistent) sends the count to a corner union-find instead (a second walk).
             const NO: u32 = u32::MAX;
-            let mut next = vec![NO; 3 * nt];
-            crate::memory::advise_huge_pages(&next);
+            // advised before the fill touches the pages (vec![NO; n] would fill them at once)
+            let mut next = Vec::with_capacity(3 * nt);
+            crate::memory::advise_huge_capacity(&next);
+            next.resize(3 * nt, NO);
             let mut simple = true;
             // Corner of the smaller / larger endpoint of an edge entry.
             let lo_corner = |e: u32| -> u32 {
