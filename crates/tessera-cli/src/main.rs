@@ -4,8 +4,8 @@
 //! and exit codes (0 success, 1 failure on valid usage, 2 usage error).
 
 mod commands;
-mod input;
-mod pipeline;
+mod progress;
+mod usage;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
@@ -91,7 +91,7 @@ fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::from(1)
+            ExitCode::from(usage::exit_code(&e))
         }
     }
 }

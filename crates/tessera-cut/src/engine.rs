@@ -753,8 +753,6 @@ pub(crate) fn cut_family(
     // even level 2s belongs to cell s alone, which records its local number there (flagged);
     // vertices on a surface and cut vertices are shared by two cells and mapped per cell.
     let local: Vec<AtomicU32> = levels.into_iter().map(AtomicU32::new).collect();
-    // the pieces are about to be allocated: return the pages of the temporaries freed so far
-    tessera_mesh::memory::release_free_memory();
     let tags = mesh.face_tags.as_ref();
     // (each cell consumes its split faces, so they are freed as the cells are built)
     let slabs: Vec<Option<Work>> = split

@@ -329,8 +329,6 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
             || {
                 let mut prof = engine::Prof::new();
                 let d = check::input_defects(mesh);
-                // its edge lists are gone: give their pages back before the pieces are built
-                tessera_mesh::memory::release_free_memory();
                 prof.lap("input check (beside the cut)");
                 Some(d)
             },

@@ -4,7 +4,6 @@
 //! earlier ones, and the pieces' cells are numbered per set in that order.
 
 use crate::commands::repair::RepairFlags;
-use crate::pipeline;
 use anyhow::{Context, Result};
 use clap::{ArgMatches, Args};
 use std::io::Write;
@@ -21,6 +20,7 @@ pub struct CutArgs {
     /// One plane: `z=12.5` (axis and offset) or `X,Y,Z:NX,NY,NZ` (a point and a normal).
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "PLANE",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -28,6 +28,7 @@ pub struct CutArgs {
     /// N equal slabs over the model's extent: `z:7`, or any direction `0,1,1:5`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "DIR:N",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -35,6 +36,7 @@ pub struct CutArgs {
     /// Planes every STEP mm: `z:5`, with an offset `z:5@2.5`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "DIR:STEP[@OFFSET]",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -42,6 +44,7 @@ pub struct CutArgs {
     /// Planes at explicit offsets along a direction: `z:10,20,35`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "DIR:D1,D2,..",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -50,6 +53,7 @@ pub struct CutArgs {
     /// start angle `z:8@15`, through a point `10,0,0:z:5`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "AXIS:N[@DEG]",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -57,6 +61,7 @@ pub struct CutArgs {
     /// Equal slabs along two or three axes at once: `x:3,y:2`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "AXIS:N,AXIS:N",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -64,6 +69,7 @@ pub struct CutArgs {
     /// The fewest grid cuts so every piece fits a build volume: `180,180,180` (mm).
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "X,Y,Z",
         help_heading = "Cutting sets (repeatable, in order)"
     )]
@@ -72,6 +78,7 @@ pub struct CutArgs {
     /// point `10,0,0:z:r=5`; any direction `0,1,1:r=5`; evenly `z:count=3`, `z:step=5`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "AXIS:r=R1,R2",
         help_heading = "Curved cutting sets (repeatable, in order)"
     )]
@@ -80,6 +87,7 @@ pub struct CutArgs {
     /// evenly `count=4`, `step=10`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "[CENTER:]r=R1,R2",
         help_heading = "Curved cutting sets (repeatable, in order)"
     )]
@@ -88,6 +96,7 @@ pub struct CutArgs {
     /// (N + 1 equally thick shells).
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "cylinder:AXIS:N|sphere:N",
         help_heading = "Curved cutting sets (repeatable, in order)"
     )]
@@ -97,12 +106,13 @@ pub struct CutArgs {
     /// the axis, default the centre), `phase=` (degrees), `direction=x|y|z`.
     #[arg(
         long,
+        allow_hyphen_values = true,
         value_name = "AXIS:amplitude=A,wavelength=L",
         help_heading = "Curved cutting sets (repeatable, in order)"
     )]
     pub wave: Vec<String>,
     /// Curved cuts: largest deviation from the true surface, in mm (default 0.05).
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub chord_tolerance: Option<f64>,
     /// Output: a folder (per-piece STL + summary.json), or NAME.3mf / .obj / .ply / .glb / .stl
     /// (with summary.json beside it).
@@ -140,7 +150,12 @@ pub struct DesignFlags {
     #[arg(long, value_name = "MODE", help_heading = "Paint and layout")]
     pub layout: Option<String>,
     /// Exploded layout: gap between pieces (mm).
-    #[arg(long, value_name = "MM", help_heading = "Paint and layout")]
+    #[arg(
+        long,
+        value_name = "MM",
+        allow_hyphen_values = true,
+        help_heading = "Paint and layout"
+    )]
     pub gap: Option<f64>,
     /// Plates layout: bed size X,Y,Z (mm).
     #[arg(long, value_name = "X,Y,Z", help_heading = "Paint and layout")]
@@ -161,7 +176,7 @@ impl DesignFlags {
     pub fn apply(&self, r: &mut Recipe) -> Result<()> {
         let set = |key: &str, value: &str| -> Result<toml::Value> {
             let doc: toml::Table = toml::from_str(&format!("{key} = {value}"))
-                .map_err(|e| anyhow::anyhow!("--{key} {value}: {e}"))?;
+                .map_err(|e| crate::usage!("--{key} {value}: {e}"))?;
             Ok(doc[key].clone())
         };
         if let Some(p) = &self.palette {
@@ -173,17 +188,17 @@ impl DesignFlags {
             };
             r.paint.palette = v
                 .try_into()
-                .map_err(|e| anyhow::anyhow!("--palette {p}: {e}"))?;
+                .map_err(|e| crate::usage!("--palette {p}: {e}"))?;
         }
         if let Some(x) = &self.rule {
             r.paint.rule = toml::Value::String(x.clone()).try_into().map_err(|_| {
-                anyhow::anyhow!("--rule {x}: allowed: cycle, neighbors-differ, gradient, explicit")
+                crate::usage!("--rule {x}: allowed: cycle, neighbors-differ, gradient, explicit")
             })?;
         }
         if let Some(x) = &self.layout {
-            r.layout.mode = toml::Value::String(x.clone()).try_into().map_err(|_| {
-                anyhow::anyhow!("--layout {x}: allowed: assembled, exploded, plates")
-            })?;
+            r.layout.mode = toml::Value::String(x.clone())
+                .try_into()
+                .map_err(|_| crate::usage!("--layout {x}: allowed: assembled, exploded, plates"))?;
         }
         if let Some(g) = self.gap {
             r.layout.gap = g;
@@ -193,10 +208,8 @@ impl DesignFlags {
                 .split(',')
                 .map(|t| t.trim().parse::<f64>())
                 .collect::<Result<_, _>>()
-                .map_err(|_| {
-                    anyhow::anyhow!("--bed {b}: expected X,Y,Z in mm, e.g. 220,220,250")
-                })?;
-            anyhow::ensure!(
+                .map_err(|_| crate::usage!("--bed {b}: expected X,Y,Z in mm, e.g. 220,220,250"))?;
+            crate::ensure_usage!(
                 v.len() == 3,
                 "--bed {b}: expected three numbers X,Y,Z in mm"
             );
@@ -205,7 +218,7 @@ impl DesignFlags {
         if let Some(f) = &self.flavor {
             r.output.flavor = toml::Value::String(f.clone())
                 .try_into()
-                .map_err(|_| anyhow::anyhow!("--flavor {f}: allowed: standard, prusa"))?;
+                .map_err(|_| crate::usage!("--flavor {f}: allowed: standard, prusa"))?;
         }
         if let Some(d) = self.density {
             r.output.density = d;
@@ -261,7 +274,7 @@ pub fn ordered_sets(m: &ArgMatches) -> Vec<(String, String)> {
 /// Runs `tessera cut`.
 pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     let sets = ordered_sets(matches);
-    anyhow::ensure!(
+    crate::ensure_usage!(
         !sets.is_empty(),
         "no cutting set given: add e.g. --plane z=12.5 or --slabs z:5 (see tessera cut --help)"
     );
@@ -269,7 +282,7 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     recipe.repair = Some(args.repair.options()?);
     for (kind, text) in &sets {
         let k = CutKind::from_name(kind)
-            .ok_or_else(|| anyhow::anyhow!("unknown cutting set kind {kind}"))?;
+            .ok_or_else(|| crate::usage!("unknown cutting set kind {kind}"))?;
         recipe.cuts.push(CutEntry::new(k, text.clone()));
     }
     recipe.cut_options.allow_open = args.allow_open;
@@ -288,13 +301,9 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     if let Some(path) = &args.save_recipe {
         save_recipe(&recipe, path)?;
     }
-    let summary = pipeline::run(&recipe, args.design.palette.is_some(), quiet)?;
+    let summary = crate::commands::run::run_recipe(&recipe, args.design.palette.is_some(), quiet)?;
     if args.json {
-        writeln!(
-            std::io::stdout().lock(),
-            "{}",
-            serde_json::to_string_pretty(&summary)?
-        )?;
+        writeln!(std::io::stdout().lock(), "{}", summary.to_json_string()?)?;
     }
     Ok(())
 }
@@ -316,6 +325,6 @@ pub fn save_recipe(recipe: &Recipe, path: &std::path::Path) -> Result<()> {
         r.output.path = here.join(&r.output.path).display().to_string();
     }
     let text = r.to_toml_string()?;
-    crate::pipeline::write_text(path, &text)?;
+    tessera_pipeline::write_text(path, &text)?;
     Ok(())
 }

@@ -1,7 +1,6 @@
 //! `tessera info FILE... [--json]`: the topology report of each mesh.
 
-use crate::input;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 use std::io::Write;
@@ -58,7 +57,7 @@ pub fn report_json(
 /// Runs `tessera info`.
 pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
     if let Some(t) = args.weld_tolerance {
-        anyhow::ensure!(
+        crate::ensure_usage!(
             t.is_finite() && t >= 0.0,
             "--weld-tolerance {t}: expected a distance in mm, 0 or more"
         );
@@ -94,8 +93,7 @@ pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
 
 fn one(file: &str, tol: Option<f64>) -> Result<Value> {
     // an exact weld is done while an STL is parsed (faster); other formats weld here
-    let mut inp =
-        input::load_with(file, tol.is_none()).with_context(|| format!("cannot read {file}"))?;
+    let mut inp = tessera_pipeline::input::load_with(file, tol.is_none())?;
     if !inp.welded {
         tessera_mesh::weld::weld(&mut inp.mesh, tol);
     }

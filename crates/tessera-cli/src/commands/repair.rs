@@ -1,7 +1,6 @@
 //! `tessera repair INPUT -o OUTPUT`: run the repair steps and write the result.
 
-use crate::input;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 use tessera_mesh::RepairOptions;
@@ -10,7 +9,7 @@ use tessera_mesh::RepairOptions;
 #[derive(Args, Debug, Clone, Default)]
 pub struct RepairFlags {
     /// Weld vertices within this distance (mm) instead of exactly (closes cracked CAD exports).
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub weld_tolerance: Option<f64>,
     /// Do not weld vertices.
     #[arg(long)]
@@ -39,7 +38,7 @@ impl RepairFlags {
     /// The library options these flags describe.
     pub fn options(&self) -> Result<RepairOptions> {
         if let Some(t) = self.weld_tolerance {
-            anyhow::ensure!(
+            crate::ensure_usage!(
                 (0.0..1e3).contains(&t),
                 "--weld-tolerance {t}: expected a distance in mm from 0 to 1000"
             );
@@ -75,9 +74,11 @@ pub struct RepairArgs {
 /// Runs `tessera repair`.
 pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
     let opts = args.repair.options()?;
-    tessera_io::ensure_not_input(&args.output, &input::file_inputs([args.input.as_str()]))?;
-    let (inp, report) = input::load_repaired(&args.input, &opts)
-        .with_context(|| format!("cannot read {}", args.input))?;
+    tessera_io::ensure_not_input(
+        &args.output,
+        &tessera_pipeline::input::file_inputs([args.input.as_str()]),
+    )?;
+    let (inp, report) = tessera_pipeline::input::load_repaired(&args.input, &opts)?;
     tessera_io::write_path(
         &args.output,
         &inp.mesh,

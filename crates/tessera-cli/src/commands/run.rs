@@ -1,11 +1,12 @@
 //! `tessera run RECIPE`: run a recipe file end to end.
 
 use crate::commands::cut::DesignFlags;
-use crate::pipeline;
+use crate::progress::TermProgress;
 use anyhow::{Context, Result};
 use clap::Args;
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::Arc;
 use tessera_design::Recipe;
 
 /// Arguments of `tessera run`.
@@ -32,14 +33,37 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
         recipe.output.path = std::env::current_dir()?.join(o).display().to_string();
     }
     args.design.apply(&mut recipe)?;
-    let summary = pipeline::run(&recipe, true, quiet)
+    let summary = run_recipe(&recipe, true, quiet)
         .with_context(|| format!("recipe {}", args.recipe.display()))?;
     if args.json {
-        writeln!(
-            std::io::stdout().lock(),
-            "{}",
-            serde_json::to_string_pretty(&summary)?
-        )?;
+        writeln!(std::io::stdout().lock(), "{}", summary.to_json_string()?)?;
     }
     Ok(())
+}
+
+/// Runs a recipe through the pipeline with terminal progress and prints the closing line.
+/// `color_names_in_files`: per-piece STL names carry the colour.
+pub fn run_recipe(
+    recipe: &Recipe,
+    color_names_in_files: bool,
+    quiet: bool,
+) -> Result<tessera_pipeline::Summary> {
+    let progress = Arc::new(TermProgress::new(quiet));
+    let ctx = tessera_pipeline::Context::new(progress.clone());
+    let opts = tessera_pipeline::RunOptions {
+        write: tessera_pipeline::WriteOptions {
+            color_names_in_files,
+        },
+    };
+    let out = tessera_pipeline::run(recipe, &opts, &ctx);
+    progress.finish();
+    let out = out?;
+    progress.say(&format!(
+        "{} piece(s), {} colour(s) → {} ({:.2} s)",
+        out.product.cut.pieces.len(),
+        out.written.summary.colors.len(),
+        recipe.output_path().display(),
+        progress.elapsed()
+    ));
+    Ok(out.written.summary)
 }

@@ -1,6 +1,6 @@
 //! `tessera delaunay` and `tessera voronoi`: a thin layer over `tessera_triangulate`.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use tessera_triangulate::points_io::{delaunay_json, parse_points, random_points, voronoi_json};
 use tessera_triangulate::svg::{delaunay_svg, steps_svgs, voronoi_svg};
@@ -23,7 +23,12 @@ pub struct PointsSource {
     #[arg(long = "box", value_name = "W[,H]", default_value = "100")]
     pub box_size: String,
     /// Points closer than D to an accepted point are merged into it.
-    #[arg(long, value_name = "D", default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
     pub tolerance: f64,
     /// Write one SVG per construction stage into DIR.
     #[arg(long, value_name = "DIR")]
@@ -49,7 +54,7 @@ pub struct VoronoiArgs {
     #[arg(short = 'o', long = "output", value_name = "OUT")]
     pub output: PathBuf,
     /// Clip box `x0,y0,x1,y1` (default: the points' bounding box with a 10% margin).
-    #[arg(long, value_name = "x0,y0,x1,y1")]
+    #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
     pub clip: Option<String>,
     /// Lloyd relaxation iterations before the final diagram.
     #[arg(long, value_name = "N", default_value_t = 0)]
@@ -74,15 +79,15 @@ fn load(src: &PointsSource) -> Result<Vec<[f64; 2]>> {
         let (w, h) = match b.as_slice() {
             [w] => (*w, *w),
             [w, h] => (*w, *h),
-            _ => bail!("--box expects W or W,H"),
+            _ => return Err(crate::usage!("--box expects W or W,H")),
         };
         if !(w > 0.0 && h > 0.0) {
-            bail!("--box sizes must be positive");
+            return Err(crate::usage!("--box sizes must be positive"));
         }
         return Ok(random_points(n, src.seed, w, h));
     }
     let Some(path) = &src.points else {
-        bail!("give a POINTS file or --random N");
+        return Err(crate::usage!("give a POINTS file or --random N"));
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read points file {}", path.display()))?;
@@ -143,7 +148,10 @@ fn format_of(path: &Path) -> Result<Format> {
     {
         Some(e) if e == "json" => Ok(Format::Json),
         Some(e) if e == "svg" => Ok(Format::Svg),
-        _ => bail!("{}: output must end in .json or .svg", path.display()),
+        _ => Err(crate::usage!(
+            "{}: output must end in .json or .svg",
+            path.display()
+        )),
     }
 }
 
@@ -187,7 +195,7 @@ pub fn run_voronoi(args: &VoronoiArgs, quiet: bool) -> Result<()> {
     let clip = match &args.clip {
         Some(s) => match numbers(s, "--clip")?.as_slice() {
             [x0, y0, x1, y1] => Clip::Rect([*x0, *y0, *x1, *y1]),
-            _ => bail!("--clip expects x0,y0,x1,y1"),
+            _ => return Err(crate::usage!("--clip expects x0,y0,x1,y1")),
         },
         None => Clip::around(&pts, 0.1),
     };

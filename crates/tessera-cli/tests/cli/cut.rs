@@ -185,6 +185,10 @@ fn a_miss_is_an_error_and_nothing_is_written() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn open_input_is_refused_with_the_defect_named() {
     let f = corpus().join("teapot.stl").display().to_string();
     let dir = tempdir("open").join("out");
@@ -210,11 +214,11 @@ fn bad_cutting_specs_are_usage_errors_named() {
         ("--grid", "x"),
     ] {
         let o = tessera(&["cut", "demo:cube", flag, text, "-o", "/tmp/never-written"]);
-        assert_eq!(o.status.code(), Some(1), "{flag} {text}");
+        assert_eq!(o.status.code(), Some(2), "{flag} {text}");
         assert!(stderr(&o).contains(text), "{flag} {text}: {}", stderr(&o));
     }
     let o = tessera(&["cut", "demo:cube", "-o", "/tmp/never-written"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no cutting set"));
 }
 
@@ -267,12 +271,17 @@ fn curved_spellings() {
 
 #[test]
 fn curved_errors_are_named() {
-    for (args, needle) in [
-        (vec!["--cylinder", "z:r=-3"], "radius"),
-        (vec!["--sphere", "r=500"], "miss"),
-        (vec!["--wave", "z:amplitude=2"], "wavelength"),
-        (vec!["--shells", "cone:3"], "cylinder:AXIS:N"),
-        (vec!["--sphere", "r=5", "--chord-tolerance", "0"], "chord"),
+    // Bad values are usage errors (exit 2); a surface that misses the model is not (exit 1).
+    for (args, needle, code) in [
+        (vec!["--cylinder", "z:r=-3"], "radius", 2),
+        (vec!["--sphere", "r=500"], "miss", 1),
+        (vec!["--wave", "z:amplitude=2"], "wavelength", 2),
+        (vec!["--shells", "cone:3"], "cylinder:AXIS:N", 2),
+        (
+            vec!["--sphere", "r=5", "--chord-tolerance", "0"],
+            "chord",
+            2,
+        ),
     ] {
         let dir = tempdir("curved-err").join("out");
         let out = dir.display().to_string();
@@ -280,7 +289,7 @@ fn curved_errors_are_named() {
         all.extend_from_slice(&args);
         all.extend_from_slice(&["-o", &out, "--quiet"]);
         let o = tessera(&all);
-        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert_eq!(o.status.code(), Some(code), "{args:?}");
         let e = stderr(&o);
         assert!(e.contains(needle), "{args:?}: {e}");
         assert!(!e.contains("panicked"), "{e}");

@@ -186,7 +186,7 @@ fn neighbours_differ_and_a_small_palette_is_an_error() {
         &out,
         "--quiet",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     // Four stacked slabs need two colours; the palette has one.
     assert!(stderr(&o).contains('2'), "{}", stderr(&o));
 }
@@ -262,7 +262,7 @@ fn recipes_run_and_round_trip() {
     )
     .unwrap();
     let o = tessera(&["run", &bad.display().to_string()]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("colour"), "{}", stderr(&o));
 }
 
@@ -310,5 +310,5 @@ fn render_writes_a_png_of_the_asked_size() {
         "--view",
         "sideways",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
 }

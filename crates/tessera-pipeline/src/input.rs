@@ -1,8 +1,11 @@
-//! Resolving a mesh argument: a file path or `demo:NAME?params`.
+//! Resolving a mesh argument — a file path or `demo:NAME?params` — and reading it, welded
+//! and repaired as the recipe asks.
 
-use anyhow::{Context, Result};
+use crate::PipelineError;
 use std::path::Path;
 use tessera_mesh::Mesh;
+
+type Result<T> = std::result::Result<T, PipelineError>;
 
 /// A loaded input mesh.
 pub struct Input {
@@ -29,8 +32,9 @@ pub fn load(spec: &str) -> Result<Input> {
 /// than welding afterwards, and the same result), and [`Input::welded`] says so.
 pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
     if let Some(demo) = spec.strip_prefix("demo:") {
-        let mesh = tessera_mesh::demo::build(demo).with_context(|| {
-            format!("{spec}: cannot build the demo model (see `tessera demo list`)")
+        let mesh = tessera_mesh::demo::build(demo).map_err(|source| PipelineError::Demo {
+            input: spec.to_string(),
+            source,
         })?;
         return Ok(Input {
             input_triangles: mesh.triangles.len(),
@@ -42,7 +46,11 @@ pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
         });
     }
     let path = Path::new(spec);
-    let loaded = tessera_io::read_path_with(path, &tessera_io::ReadOptions { weld_exact })?;
+    let loaded = tessera_io::read_path_with(path, &tessera_io::ReadOptions { weld_exact })
+        .map_err(|source| PipelineError::Read {
+            input: spec.to_string(),
+            source,
+        })?;
     let welded = weld_exact
         && matches!(
             loaded.kind,

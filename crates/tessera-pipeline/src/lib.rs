@@ -1,0 +1,75 @@
+//! Tessera's product pipeline as a library: **load → repair → cut → paint → layout → write →
+//! preview**, the one place these stages are chained. The CLI (`tessera cut`, `tessera run`,
+//! `tessera render`), the batch runner and the web server all drive it, so they give the same
+//! product and the same bytes for the same recipe.
+//!
+//! - [`load_input`] reads and repairs a mesh once; [`build_from`] cuts, paints and places it
+//!   (again and again, for an interactive front end); [`build`] is both.
+//! - [`write()`] writes the recipe's output and `summary.json`; [`preview()`] draws it.
+//! - [`run`] is the whole job, as `tessera run` does it.
+//!
+//! Front ends see progress through the [`Progress`] trait and stop a job with a
+//! [`CancelToken`]; failures are typed ([`PipelineError`], with [`ErrorKind`] for exit and
+//! status codes). The pipeline prints nothing and changes no process-wide state.
+//!
+//! ```
+//! use tessera_pipeline::{build, Context};
+//! let mut recipe = tessera_design::Recipe::new("demo:vase");
+//! recipe.cuts.push(tessera_design::recipe::CutEntry::new(
+//!     tessera_design::recipe::CutKind::Slabs,
+//!     "z:3",
+//! ));
+//! let product = build(&recipe, &Context::quiet()).unwrap();
+//! assert_eq!(product.cut.pieces.len(), 3);
+//! ```
+
+mod build;
+mod context;
+mod error;
+pub mod input;
+mod preview;
+pub mod summary;
+mod write;
+
+pub use build::{build, build_from, input_spec, load_input, validate, LoadedInput, Product};
+pub use context::{CancelToken, Context, Level, Progress, Silent, Stage};
+pub use error::{ErrorKind, PipelineError};
+pub use preview::{preview, write_png, PreviewOptions};
+pub use summary::Summary;
+pub use write::{recipe_inputs, safe_name, write, write_bytes, write_text, WriteOptions, Written};
+
+/// Options of a whole [`run`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// How files are named.
+    pub write: WriteOptions,
+}
+
+/// What a whole [`run`] produced.
+#[derive(Clone, Debug)]
+pub struct RunOutput {
+    /// The product in memory.
+    pub product: Product,
+    /// The files written and the summary.
+    pub written: Written,
+}
+
+/// Runs a recipe end to end: build, write, and (if the recipe asks) the previews
+/// `preview.png` and `assembly.png` beside the summary.
+pub fn run(recipe: &Recipe, opts: &RunOptions, ctx: &Context) -> Result<RunOutput, PipelineError> {
+    let product = build(recipe, ctx)?;
+    let written = write(recipe, &product, &opts.write, ctx)?;
+    if recipe.output.preview {
+        ctx.enter(Stage::Preview)?;
+        let img = preview(&product, &PreviewOptions::layout())?;
+        write_png(&written.dir.join("preview.png"), &img)?;
+        ctx.progress.count(Stage::Preview, 1, 2);
+        ctx.check()?;
+        let sheet = preview(&product, &PreviewOptions::assembly(recipe.layout.gap))?;
+        write_png(&written.dir.join("assembly.png"), &sheet)?;
+        ctx.progress.count(Stage::Preview, 2, 2);
+    }
+    Ok(RunOutput { product, written })
+}
+
+use tessera_design::Recipe;

@@ -1,0 +1,180 @@
+//! The typed summary of a job: what was read, what was cut, what each piece is and where it
+//! went, per-colour totals. Serialized as `summary.json` (keys in sorted order, so the file
+//! is stable whatever the field order here).
+
+use serde::Serialize;
+use tessera_mesh::RepairReport;
+
+/// Everything a job produced, as written to `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The input and what repair did.
+    pub input: InputSummary,
+    /// The output file and format.
+    pub output: OutputSummary,
+    /// The cutting sets in order.
+    pub sets: Vec<SetSummary>,
+    /// Sum of the pieces' volumes (mm³).
+    pub total_volume: f64,
+    /// Every piece, in order (numbered from 1).
+    pub pieces: Vec<PieceSummary>,
+    /// Totals per colour, in filament-slot order.
+    pub colors: Vec<ColorSummary>,
+    /// Filament density used for the masses (g/cm³).
+    pub density_g_cm3: f64,
+    /// The layout.
+    pub layout: LayoutSummary,
+    /// Every cap made.
+    pub caps: Vec<CapSummary>,
+    /// Warnings, one line each.
+    pub warnings: Vec<String>,
+}
+
+/// The input of a job.
+#[derive(Clone, Debug, Serialize)]
+pub struct InputSummary {
+    /// As the user named it.
+    pub file: String,
+    /// Format name.
+    pub format: String,
+    /// Triangles in the file.
+    pub triangles: usize,
+    /// Volume after repair (mm³).
+    pub volume: f64,
+    /// What repair did.
+    pub repair: RepairReport,
+}
+
+/// The output of a job.
+#[derive(Clone, Debug, Serialize)]
+pub struct OutputSummary {
+    /// The output file's name (none for a folder of pieces).
+    pub file: Option<String>,
+    /// Its format (`Folder`, `ThreeMf`, ...).
+    pub format: String,
+    /// The 3MF flavour.
+    pub flavor: String,
+    /// Files written besides the pieces (plates).
+    pub extra_files: Vec<String>,
+}
+
+/// One cutting set as given.
+#[derive(Clone, Debug, Serialize)]
+pub struct SetSummary {
+    /// Its kind (`slabs`, `plane`, ...).
+    pub kind: String,
+    /// Its spelling.
+    pub spec: String,
+}
+
+/// One piece.
+#[derive(Clone, Debug, Serialize)]
+pub struct PieceSummary {
+    /// Number (1-based).
+    pub id: usize,
+    /// Its STL file in a folder output (empty otherwise).
+    pub file: String,
+    /// Its cell index per cutting set.
+    pub cell: Vec<u32>,
+    /// Triangles as written (f32, slivers collapsed).
+    pub triangles: usize,
+    /// Cap triangles.
+    pub cap_triangles: usize,
+    /// Volume of the exact piece (mm³).
+    pub volume: f64,
+    /// Area of the exact piece (mm²).
+    pub area: f64,
+    /// Closed: every edge on exactly two faces in opposite directions.
+    pub closed: bool,
+    /// Bounding box where it was cut.
+    pub bbox: BoxSummary,
+    /// Bounding box where the layout put it.
+    pub placed_bbox: BoxSummary,
+    /// Plate number (1-based).
+    pub plate: usize,
+    /// Pieces it shares a cap with (1-based).
+    pub neighbors: Vec<u32>,
+    /// Colour name.
+    pub color: String,
+    /// `#rrggbb`.
+    pub color_hex: String,
+    /// Group.
+    pub group: String,
+    /// Filament slot (1-based).
+    pub slot: u32,
+}
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct BoxSummary {
+    /// Lowest corner.
+    pub min: [f64; 3],
+    /// Highest corner.
+    pub max: [f64; 3],
+}
+
+impl From<tessera_mesh::Aabb> for BoxSummary {
+    fn from(b: tessera_mesh::Aabb) -> Self {
+        BoxSummary {
+            min: b.min,
+            max: b.max,
+        }
+    }
+}
+
+/// Totals of one colour.
+#[derive(Clone, Debug, Serialize)]
+pub struct ColorSummary {
+    /// Colour name.
+    pub name: String,
+    /// `#rrggbb`.
+    pub hex: String,
+    /// Filament slot (1-based).
+    pub slot: u32,
+    /// Its pieces (1-based).
+    pub pieces: Vec<usize>,
+    /// Total volume (mm³).
+    pub volume: f64,
+    /// Filament mass (g).
+    pub mass_g: f64,
+}
+
+/// The layout.
+#[derive(Clone, Debug, Serialize)]
+pub struct LayoutSummary {
+    /// `assembled`, `exploded` or `plates`.
+    pub mode: String,
+    /// The plates.
+    pub plates: Vec<tessera_design::layout::Plate>,
+}
+
+/// One cap.
+#[derive(Clone, Debug, Serialize)]
+pub struct CapSummary {
+    /// Cutting set index (0-based, as in the cut's data).
+    pub set: usize,
+    /// Surface index within the set.
+    pub plane: u32,
+    /// The cell it cut.
+    pub cell: Vec<u32>,
+    /// Unit normal.
+    pub normal: [f64; 3],
+    /// Area (mm²).
+    pub area: f64,
+    /// Triangles (each side).
+    pub triangles: usize,
+    /// Cross-section loops.
+    pub loops: usize,
+}
+
+impl Summary {
+    /// The summary as `summary.json` holds it (pretty, keys sorted).
+    pub fn to_json_string(&self) -> Result<String, serde_json::Error> {
+        // Through a Value: its maps are sorted, so the file doesn't depend on field order.
+        serde_json::to_string_pretty(&serde_json::to_value(self)?)
+    }
+    /// The summary as a JSON value (keys sorted).
+    pub fn to_json_value(&self) -> Result<serde_json::Value, serde_json::Error> {
+        serde_json::to_value(self)
+    }
+}

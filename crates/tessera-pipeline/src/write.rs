@@ -1,0 +1,293 @@
+//! The write stage: the recipe's output (a folder of STL pieces, or one 3MF / OBJ / PLY /
+//! GLB / STL file) and `summary.json` beside it. Every file goes through a temporary name
+//! and a rename, so nothing is ever half-written.
+
+use crate::summary::{
+    BoxSummary, CapSummary, ColorSummary, InputSummary, LayoutSummary, OutputSummary, PieceSummary,
+    SetSummary, Summary,
+};
+use crate::{Context, PipelineError, Product, Stage};
+use std::path::{Path, PathBuf};
+use tessera_design::recipe::{Flavor, InputSource, LayoutMode, OutputFormat};
+use tessera_design::summary::color_totals;
+use tessera_design::Recipe;
+use tessera_io::colored::ColoredPart;
+use tessera_mesh::topology::TopologyReport;
+use tessera_mesh::Mesh;
+
+/// How [`write`] names files.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WriteOptions {
+    /// Per-piece STL names carry the colour (`piece-001-red.stl`).
+    pub color_names_in_files: bool,
+}
+
+/// What [`write`] wrote.
+#[derive(Clone, Debug)]
+pub struct Written {
+    /// The folder holding `summary.json` (and the previews).
+    pub dir: PathBuf,
+    /// The summary.
+    pub summary: Summary,
+}
+
+/// A file or folder name made of lowercase letters, digits and '-' (never empty).
+pub fn safe_name(s: &str) -> String {
+    let s: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    let s = s.trim_matches('-').to_string();
+    if s.is_empty() {
+        "colour".into()
+    } else {
+        s
+    }
+}
+
+/// The input files of a recipe (outputs must never overwrite them).
+pub fn recipe_inputs(recipe: &Recipe) -> Vec<PathBuf> {
+    match recipe.input_source() {
+        InputSource::File(f) => vec![f],
+        InputSource::Demo(_) => vec![],
+    }
+}
+
+/// Writes the product as the recipe's output says, with `summary.json` beside it.
+pub fn write(
+    recipe: &Recipe,
+    prod: &Product,
+    opts: &WriteOptions,
+    ctx: &Context,
+) -> Result<Written, PipelineError> {
+    ctx.enter(Stage::Write)?;
+    let out = recipe.output_path();
+    let format = recipe.output_format();
+    let inputs = recipe_inputs(recipe);
+    let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    tessera_io::ensure_not_input(&out, &refs)?;
+    let dir = match format {
+        OutputFormat::Folder => out.clone(),
+        _ => out
+            .parent()
+            .map(Path::to_path_buf)
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or_else(|| PathBuf::from(".")),
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        tessera_io::IoError::os(dir.display().to_string(), "cannot create the folder", &e)
+    })?;
+    let parts: Vec<ColoredPart> = prod
+        .placed
+        .iter()
+        .zip(&prod.assignments)
+        .enumerate()
+        .map(|(i, (m, a))| ColoredPart {
+            // The group travels in the part name (3MF objects, OBJ objects, GLB nodes).
+            name: format!("piece_{:03}-{}", i + 1, safe_name(&a.group)),
+            // Files hold f32 coordinates: round first so no sliver becomes degenerate there.
+            mesh: m.quantized_f32().0,
+            color: a.rgb,
+            color_name: a.color_name.clone(),
+            slot: a.slot,
+        })
+        .collect();
+    // "closed" is decided on the meshes exactly as the files will hold them (f32, welded by
+    // position, as a slicer reads them back), and a piece that is not closed is never
+    // written unless the job allows open pieces.
+    let written: Vec<TopologyReport> = parts.iter().map(|p| TopologyReport::of(&p.mesh)).collect();
+    if !recipe.cut_options.allow_open {
+        if let Some((i, r)) = written.iter().enumerate().find(|(_, r)| !r.closed) {
+            return Err(PipelineError::NotClosedAsWritten {
+                piece: i + 1,
+                boundary_edges: r.boundary_edges,
+                nonmanifold_edges: r.nonmanifold_edges,
+                inconsistent_edges: r.inconsistent_edges,
+            });
+        }
+    }
+    let mut files: Vec<String> = vec![String::new(); parts.len()];
+    let mut extra_files = Vec::new();
+    match format {
+        OutputFormat::Folder => {
+            let total = parts.len() as u64;
+            for (i, part) in parts.iter().enumerate() {
+                ctx.check()?;
+                let name = if opts.color_names_in_files {
+                    format!("piece-{:03}-{}.stl", i + 1, safe_name(&part.color_name))
+                } else {
+                    format!("piece-{:03}.stl", i + 1)
+                };
+                tessera_io::write_path(&dir.join(&name), &part.mesh, &Default::default())?;
+                files[i] = name;
+                ctx.progress.count(Stage::Write, i as u64 + 1, total);
+            }
+            if recipe.layout.mode == LayoutMode::Plates {
+                for (k, plate) in prod.layout.plates.iter().enumerate() {
+                    ctx.check()?;
+                    let mut m = Mesh::default();
+                    for (i, pl) in prod.layout.placements.iter().enumerate() {
+                        if pl.plate == k {
+                            m.append(&prod.placed[i]);
+                        }
+                    }
+                    let name = format!(
+                        "plate-{:02}-{}-{}.stl",
+                        k + 1,
+                        safe_name(&plate.group),
+                        plate.number
+                    );
+                    tessera_io::write_path(&dir.join(&name), &m, &Default::default())?;
+                    extra_files.push(name);
+                }
+            }
+        }
+        OutputFormat::Stl => {
+            let mut m = Mesh::default();
+            for part in &parts {
+                m.append(&part.mesh);
+            }
+            tessera_io::write_path(&out, &m, &Default::default())?;
+        }
+        OutputFormat::ThreeMf => {
+            let flavor = match recipe.output.flavor {
+                Flavor::Standard => tessera_io::threemf::Flavor::Standard,
+                Flavor::Prusa => tessera_io::threemf::Flavor::Prusa,
+            };
+            let title = Path::new(&prod.input_name)
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_else(|| "tessera".into());
+            tessera_io::threemf::write_3mf(&out, &parts, flavor, &title)?;
+        }
+        OutputFormat::Obj => tessera_io::colored::write_obj_mtl(&out, &parts)?,
+        OutputFormat::Ply => tessera_io::colored::write_ply_colored(&out, &parts)?,
+        OutputFormat::Glb => tessera_io::glb::write_glb(&out, &parts)?,
+    }
+    let summary = summarize(recipe, prod, &parts, &written, &files, extra_files)?;
+    write_text(&dir.join("summary.json"), &summary.to_json_string()?)?;
+    Ok(Written { dir, summary })
+}
+
+/// The summary of a product written as `parts` (the meshes as the files hold them).
+fn summarize(
+    recipe: &Recipe,
+    prod: &Product,
+    parts: &[ColoredPart],
+    written: &[TopologyReport],
+    files: &[String],
+    extra_files: Vec<String>,
+) -> Result<Summary, PipelineError> {
+    let format = recipe.output_format();
+    let out = recipe.output_path();
+    let volumes: Vec<f64> = prod.cut.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let totals = color_totals(&volumes, &prod.assignments, recipe.output.density)
+        .map_err(PipelineError::Design)?;
+    let mut pieces = Vec::new();
+    let mut total = 0.0;
+    for (i, piece) in prod.cut.pieces.iter().enumerate() {
+        let r = TopologyReport::of(&piece.mesh);
+        total += r.volume;
+        let a = &prod.assignments[i];
+        pieces.push(PieceSummary {
+            id: i + 1,
+            file: files[i].clone(),
+            cell: piece.cell.clone(),
+            triangles: parts[i].mesh.triangles.len(),
+            cap_triangles: piece.cap_faces(),
+            volume: r.volume,
+            area: r.area,
+            closed: written[i].closed,
+            bbox: r.bbox.into(),
+            placed_bbox: BoxSummary::from(prod.placed[i].bbox()),
+            plate: prod.layout.placements[i].plate + 1,
+            neighbors: piece.neighbors.iter().map(|n| n + 1).collect(),
+            color: a.color_name.clone(),
+            color_hex: a.hex(),
+            group: a.group.clone(),
+            slot: a.slot,
+        });
+    }
+    let output_file = match format {
+        OutputFormat::Folder => None,
+        _ => out.file_name().map(|f| f.to_string_lossy().to_string()),
+    };
+    Ok(Summary {
+        input: InputSummary {
+            file: prod.input_name.clone(),
+            format: prod.input_format.clone(),
+            triangles: prod.input_triangles,
+            volume: prod.input_volume,
+            repair: prod.repair.clone(),
+        },
+        output: OutputSummary {
+            file: output_file,
+            format: format!("{format:?}"),
+            flavor: format!("{:?}", recipe.output.flavor).to_lowercase(),
+            extra_files,
+        },
+        sets: recipe
+            .cuts
+            .iter()
+            .map(|c| SetSummary {
+                kind: c.kind.key().to_string(),
+                spec: c.text.clone(),
+            })
+            .collect(),
+        total_volume: total,
+        pieces,
+        colors: totals
+            .iter()
+            .map(|t| ColorSummary {
+                name: t.color_name.clone(),
+                hex: t.hex.clone(),
+                slot: t.slot,
+                pieces: t.pieces.clone(),
+                volume: t.volume_mm3,
+                mass_g: t.mass_g,
+            })
+            .collect(),
+        density_g_cm3: recipe.output.density,
+        layout: LayoutSummary {
+            mode: format!("{:?}", recipe.layout.mode).to_lowercase(),
+            plates: prod.layout.plates.clone(),
+        },
+        caps: prod
+            .cut
+            .caps
+            .iter()
+            .map(|c| CapSummary {
+                set: c.set,
+                plane: c.plane,
+                cell: c.cell.clone(),
+                normal: c.normal,
+                area: c.area,
+                triangles: c.triangles,
+                loops: c.loops.len(),
+            })
+            .collect(),
+        warnings: prod.cut.warnings.iter().map(|w| w.to_string()).collect(),
+    })
+}
+
+/// Writes a text file atomically (temporary name in the same folder, then rename).
+pub fn write_text(path: &Path, text: &str) -> Result<(), PipelineError> {
+    write_bytes(path, text.as_bytes())
+}
+
+/// Writes bytes atomically (temporary name in the same folder, then rename).
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
+    let shown = path.display().to_string();
+    tessera_io::atomic_write(path, |w| {
+        use std::io::Write;
+        w.write_all(bytes)
+            .map_err(|e| tessera_io::IoError::os(&shown, "cannot write", &e))
+    })?;
+    Ok(())
+}

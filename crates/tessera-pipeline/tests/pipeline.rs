@@ -1,0 +1,156 @@
+//! The pipeline library as front ends use it: stages in order, cancellation, re-cutting a
+//! loaded input, typed errors, and the files a run writes.
+
+use std::sync::{Arc, Mutex};
+use tessera_design::recipe::{CutEntry, CutKind};
+use tessera_design::Recipe;
+use tessera_pipeline::{
+    build, build_from, load_input, run, CancelToken, Context, ErrorKind, Level, PipelineError,
+    Progress, RunOptions, Stage,
+};
+
+#[derive(Default)]
+struct Record {
+    stages: Mutex<Vec<Stage>>,
+    messages: Mutex<Vec<(Level, String)>>,
+    cancel_at: Option<(Stage, CancelToken)>,
+}
+
+impl Progress for Record {
+    fn stage(&self, stage: Stage) {
+        self.stages.lock().unwrap().push(stage);
+        if let Some((at, token)) = &self.cancel_at {
+            if *at == stage {
+                token.cancel();
+            }
+        }
+    }
+    fn message(&self, level: Level, text: &str) {
+        self.messages
+            .lock()
+            .unwrap()
+            .push((level, text.to_string()));
+    }
+}
+
+fn recipe(mesh: &str, out: &std::path::Path, slabs: &str) -> Recipe {
+    let mut r = Recipe::new(mesh);
+    r.cuts.push(CutEntry::new(CutKind::Slabs, slabs));
+    r.output.path = out.display().to_string();
+    r
+}
+
+fn tempdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("tessera-pipeline-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_run_reports_every_stage_in_order_and_writes_its_files() {
+    let dir = tempdir("stages");
+    let r = recipe("demo:vase", &dir.join("vase.3mf"), "z:3");
+    let rec = Arc::new(Record::default());
+    let out = run(&r, &RunOptions::default(), &Context::new(rec.clone())).unwrap();
+    assert_eq!(*rec.stages.lock().unwrap(), Stage::ALL.to_vec());
+    assert_eq!(out.written.summary.pieces.len(), 3);
+    assert!(out.written.summary.pieces.iter().all(|p| p.closed));
+    for f in ["vase.3mf", "summary.json", "preview.png", "assembly.png"] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["pieces"].as_array().unwrap().len(), 3);
+    assert_eq!(v, out.written.summary.to_json_value().unwrap());
+}
+
+#[test]
+fn cancelling_stops_at_the_next_stage_and_writes_nothing() {
+    for at in [Stage::Cut, Stage::Paint, Stage::Write] {
+        let dir = tempdir(&format!("cancel-{at:?}"));
+        let r = recipe("demo:vase", &dir.join("out"), "z:4");
+        let token = CancelToken::new();
+        let rec = Arc::new(Record {
+            cancel_at: Some((at, token.clone())),
+            ..Default::default()
+        });
+        let ctx = Context {
+            progress: rec.clone(),
+            cancel: token,
+        };
+        let err = run(&r, &RunOptions::default(), &ctx).unwrap_err();
+        assert!(matches!(err, PipelineError::Cancelled), "{at:?}: {err}");
+        assert_eq!(err.kind(), ErrorKind::Cancelled);
+        let stages = rec.stages.lock().unwrap();
+        assert_eq!(stages.last(), Some(&at), "{at:?}: {stages:?}");
+        // Cancelled during the write stage's start: before the first file.
+        assert!(!dir.join("out/summary.json").exists(), "{at:?}");
+    }
+}
+
+#[test]
+fn an_input_loaded_once_cuts_like_a_fresh_build() {
+    let dir = tempdir("reuse");
+    let ctx = Context::quiet();
+    let loaded = load_input("demo:totem", &Default::default(), &ctx).unwrap();
+    for slabs in ["z:2", "z:5", "x:3"] {
+        let r = recipe("demo:totem", &dir.join("o"), slabs);
+        let a = build(&r, &ctx).unwrap();
+        let b = build_from(&r, &loaded, &ctx).unwrap();
+        assert_eq!(a.cut.pieces.len(), b.cut.pieces.len(), "{slabs}");
+        for (p, q) in a.cut.pieces.iter().zip(&b.cut.pieces) {
+            assert_eq!(p.mesh, q.mesh, "{slabs}");
+        }
+        assert_eq!(a.assignments, b.assignments);
+    }
+}
+
+#[test]
+fn failures_are_typed() {
+    let dir = tempdir("errors");
+    let ctx = Context::quiet();
+    let missing = recipe(
+        &dir.join("nope.stl").display().to_string(),
+        &dir.join("o"),
+        "z:2",
+    );
+    let e = build(&missing, &ctx).unwrap_err();
+    assert!(matches!(e, PipelineError::Read { .. }), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Input);
+    let e = build(&recipe("demo:nosuch", &dir.join("o"), "z:2"), &ctx).unwrap_err();
+    assert!(matches!(e, PipelineError::Demo { .. }), "{e}");
+    let mut none = recipe("demo:cube", &dir.join("o"), "z:2");
+    none.cuts.clear();
+    let e = build(&none, &ctx).unwrap_err();
+    assert!(matches!(e, PipelineError::NoCuttingSet), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Usage);
+    let e = build(&recipe("demo:cube", &dir.join("o"), "z:0"), &ctx).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Usage, "{e}");
+    // A plane that misses the model is about the input, not the spelling.
+    let mut miss = Recipe::new("demo:cube");
+    miss.cuts.push(CutEntry::new(CutKind::Plane, "z=500"));
+    let e = build(&miss, &ctx).unwrap_err();
+    assert!(matches!(e, PipelineError::Cut { .. }), "{e}");
+}
+
+#[test]
+fn repair_steps_and_warnings_arrive_as_messages() {
+    let dir = tempdir("messages");
+    // An STL with every triangle twice: repair drops the duplicates and says so.
+    let cube = tessera_mesh::demo::build("cube").unwrap();
+    let mut doubled = cube.clone();
+    doubled.append(&cube);
+    let path = dir.join("doubled.stl");
+    tessera_io::write_path(&path, &doubled, &Default::default()).unwrap();
+    let rec = Arc::new(Record::default());
+    let ctx = Context::new(rec.clone());
+    let loaded = load_input(&path.display().to_string(), &Default::default(), &ctx).unwrap();
+    assert_eq!(loaded.mesh.triangles.len(), cube.triangles.len());
+    let msgs = rec.messages.lock().unwrap();
+    assert!(
+        msgs.iter()
+            .any(|(l, m)| *l == Level::Info && m.starts_with("repair:") && m.contains("duplicate")),
+        "{msgs:?}"
+    );
+}
