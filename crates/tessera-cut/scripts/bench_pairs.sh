@@ -6,7 +6,7 @@
 # Run from the repository root.
 set -euo pipefail
 m=${1:?mesh}; k=${2:-1}; n=${3:-6}; peer=${4:-cut_trimesh}
-py=${5:-/work/helpers/venv-peers/bin/python}
+py=${5:-.venv-peers/bin/python}
 peers=$(dirname "$0")/../../../../shared/peers
 cargo build --release -p tessera-cut --example cut_stl >/dev/null
 bin=${CARGO_TARGET_DIR:-target}/release/examples/cut_stl

@@ -4,7 +4,7 @@
 # Usage: scripts/bench_peers.sh MESH_DIR [PYTHON]   (run from the repository root)
 set -euo pipefail
 dir=${1:?mesh dir}
-py=${2:-/work/helpers/venv-peers/bin/python}
+py=${2:-.venv-peers/bin/python}
 peers=$(dirname "$0")/../../../../shared/peers
 cargo build --release -p tessera-cut --example cut_stl >/dev/null
 bin=${CARGO_TARGET_DIR:-target}/release/examples/cut_stl

@@ -12,10 +12,9 @@ const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpu
 /// Closed corpus meshes after default repair, at most `max_tris` triangles.
 fn closed_corpus(max_tris: usize) -> Vec<(String, Mesh)> {
     let mut out = Vec::new();
-    let Ok(rd) = std::fs::read_dir(CORPUS) else {
-        eprintln!("corpus not found at {CORPUS}");
-        return out;
-    };
+    // The tests calling this are ignored without the corpus; a corpus that is there but
+    // unreadable fails them.
+    let rd = std::fs::read_dir(CORPUS).unwrap_or_else(|e| panic!("{CORPUS}: {e}"));
     let mut paths: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
     paths.sort();
     for p in paths {
@@ -133,8 +132,17 @@ fn cut_checked(m: &Mesh, sets: &[CutSet]) {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn corpus_random_planes_and_families() {
     let meshes = closed_corpus(80_000);
+    assert!(
+        meshes.len() >= 5,
+        "only {} closed corpus meshes",
+        meshes.len()
+    );
     assert!(
         meshes.len() >= 5,
         "only {} closed corpus meshes",
@@ -157,6 +165,10 @@ fn corpus_random_planes_and_families() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn corpus_piece_volumes_do_not_depend_on_placement() {
     let meshes = closed_corpus(20_000);
     for (name, m) in meshes.iter().take(4) {

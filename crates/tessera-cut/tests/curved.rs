@@ -260,6 +260,10 @@ fn waves() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn corpus_models_with_spheres_and_cylinders() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
     let mut done = 0;

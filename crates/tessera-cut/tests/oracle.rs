@@ -1,6 +1,7 @@
 //! Differential test against manifold3d's `split_by_plane` (peer script in
-//! `../shared/peers/cut_manifold.py`). Runs only with `TESSERA_ORACLE=1`; the Python comes
-//! from `TESSERA_PEERS_PY` (default `/work/helpers/venv-peers/bin/python`).
+//! `../shared/peers/cut_manifold.py`), with the Python the build probe found
+//! (`$TESSERA_PEERS_PY`, else the project-local `.venv-peers`; see tools/probe). Ignored when
+//! the peers or `../shared` are missing.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -17,13 +18,16 @@ fn peers_dir() -> PathBuf {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared beside the repo (its peer scripts)"
+)]
+#[cfg_attr(
+    tessera_missing_peers,
+    ignore = "needs manifold3d in .venv-peers: sh tools/interop/install.sh --peers"
+)]
 fn piece_volumes_match_manifold3d() {
-    if std::env::var("TESSERA_ORACLE").as_deref() != Ok("1") {
-        eprintln!("skipped: set TESSERA_ORACLE=1 to run the manifold3d oracle");
-        return;
-    }
-    let py = std::env::var("TESSERA_PEERS_PY")
-        .unwrap_or_else(|_| "/work/helpers/venv-peers/bin/python".into());
+    let py = env!("TESSERA_PEERS_PYTHON");
     let dir = std::env::temp_dir().join(format!("tessera-cut-oracle-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let models = [
@@ -38,7 +42,7 @@ fn piece_volumes_match_manifold3d() {
         let mut m = tessera_io::read_path(&path).unwrap().mesh;
         tessera_mesh::weld::weld(&mut m, None);
         for planes in [1usize, 9] {
-            let out = Command::new(&py)
+            let out = Command::new(py)
                 .arg(peers_dir().join("cut_manifold.py"))
                 .arg(&path)
                 .arg("--planes")

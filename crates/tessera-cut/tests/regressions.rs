@@ -30,6 +30,10 @@ fn sets(list: &[(&str, &str)]) -> Vec<CutSet> {
 /// start plane) crosses it: the cross-section doubles back along z = 0, so a loop vertex lies
 /// on a loop edge. The fold is closed with zero-area cap triangles instead of refusing.
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn benchy_fold_on_the_symmetry_plane() {
     let m = corpus_mesh("3DBenchy.stl");
     assert!(tessera_mesh::topology::check_closed(&m).is_ok());
@@ -51,6 +55,10 @@ fn benchy_fold_on_the_symmetry_plane() {
 /// cross-section's walk back rounds to points off the line and the loop crosses itself
 /// (z = 9.6 of `slabs z:5`; y = −5.17 of `grid x:3,y:3`).
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn benchy_crossing_folds() {
     let m = corpus_mesh("3DBenchy.stl");
     for list in [
@@ -65,6 +73,10 @@ fn benchy_crossing_folds() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn odd_radial_counts_on_a_corpus_model() {
     let m = corpus_mesh("rear_case.stl");
     for n in [3u32, 5, 7] {
@@ -88,6 +100,10 @@ fn odd_radial_counts_on_a_corpus_model() {
 /// there: the pieces written to STL / 3MF must still be closed after rounding (collapsed
 /// edges leave opposite triangle pairs, which cancel).
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn tray_wedges_stay_closed_in_f32() {
     let m = corpus_mesh("1002_tray_bottom.STL");
     let r = cut(

@@ -1,4 +1,4 @@
-//! Times `render` on a 1M-triangle sphere: `cargo run --release -p tessera-render --example timing`.
+//! Times `render` on a 1M-triangle sphere: `cargo run --release -p tessera-render --example render_timing`.
 use std::time::Instant;
 
 use tessera_render::{render, RenderOptions, SceneObject};

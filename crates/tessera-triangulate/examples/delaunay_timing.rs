@@ -1,5 +1,5 @@
 //! Quick wall-clock timing of the benchmark shapes (the criterion bench is the reference):
-//! `cargo run --release -p tessera-triangulate --example timing [n]`.
+//! `cargo run --release -p tessera-triangulate --example delaunay_timing [n]`.
 
 use std::time::Instant;
 

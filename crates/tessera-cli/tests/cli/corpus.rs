@@ -32,6 +32,10 @@ fn count_after(text: &str, prefix: &str) -> Option<u64> {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn info_agrees_with_manifest() {
     let rows = manifest();
     assert!(rows.len() >= 20, "manifest has {} rows", rows.len());
@@ -125,6 +129,10 @@ fn info_agrees_with_manifest() {
 /// Manifest rows that say "N duplicate vertex positions (welded; before welding K boundary
 /// edges)" and "near-coincident vertices: N merge at 1e-6*bbox (then 0 boundary ...)".
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn welding_agrees_with_manifest() {
     for row in manifest() {
         let d = &row["known_defects"];
@@ -171,6 +179,10 @@ fn welding_agrees_with_manifest() {
 /// Every corpus mesh whose edges all pair up after welding (and dropping degenerate
 /// triangles) comes out of repair closed with positive volume.
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn repair_closes_what_welding_closes() {
     let mut repaired = 0;
     for row in manifest() {
@@ -213,6 +225,10 @@ fn repair_closes_what_welding_closes() {
 
 /// The cracked CAD export closes with a tolerance weld.
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn tolerance_weld_repairs_cracked_cad_export() {
     let path = corpus().join("featuretype.STL");
     let mut mesh = tessera_io::read_path(&path).unwrap().mesh;
@@ -229,6 +245,10 @@ fn tolerance_weld_repairs_cracked_cad_export() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn hole_filling_closes_the_teapot_holes_it_can() {
     let mut mesh = tessera_io::read_path(&corpus().join("teapot.stl"))
         .unwrap()

@@ -10,39 +10,10 @@ use tessera_io::threemf::{read_3mf_parts, write_3mf, Flavor};
 
 use crate::models::*;
 
-const INSTALL: &str = "run `sh tools/interop/install.sh` (Debian: apt-get install prusa-slicer \
-                       python3-savitar; pip install lib3mf numpy)";
-
-/// True when the tool is missing and `TESSERA_SKIP_INTEROP=1`: the caller returns. Panics
-/// (fails the test) when it is missing otherwise.
-fn missing(tool: &str, how: &str) -> bool {
-    if std::env::var("TESSERA_SKIP_INTEROP").as_deref() == Ok("1") {
-        // Straight to the file descriptor: the test harness would capture `eprintln!`.
-        let _ = std::io::Write::write_all(
-            &mut std::io::stderr(),
-            format!(
-                "\n!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!\n\
-                 !!! SKIPPED interop check: {tool} is not installed ({how}).\n\
-                 !!! TESSERA_SKIP_INTEROP=1 is set, so this test passes WITHOUT checking.\n\
-                 !!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!\n"
-            )
-            .as_bytes(),
-        );
-        return true;
-    }
-    panic!(
-        "{tool} is not installed ({how}); {INSTALL} — or set TESSERA_SKIP_INTEROP=1 to skip \
-         the real-client checks"
-    );
-}
-
-/// The Python with lib3mf: `$TESSERA_PYTHON`, else `python3`.
+/// The Python with lib3mf, as the build probe found it (`$TESSERA_PYTHON`, else the
+/// project-local `.venv-interop`; see tools/probe/build_probe.rs).
 fn python() -> String {
-    std::env::var("TESSERA_PYTHON").unwrap_or_else(|_| "python3".into())
-}
-
-fn run(cmd: &mut Command) -> Option<Output> {
-    cmd.output().ok()
+    env!("TESSERA_INTEROP_PYTHON").to_string()
 }
 
 fn text(o: &Output) -> String {
@@ -51,19 +22,6 @@ fn text(o: &Output) -> String {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     )
-}
-
-fn have_lib3mf() -> bool {
-    run(Command::new(python()).args(["-c", "import lib3mf"])).is_some_and(|o| o.status.success())
-}
-
-fn have_prusaslicer() -> bool {
-    run(Command::new("prusa-slicer").arg("--help")).is_some()
-}
-
-fn have_savitar() -> bool {
-    run(Command::new("/usr/bin/python3").args(["-c", "import Savitar"]))
-        .is_some_and(|o| o.status.success())
 }
 
 fn write(parts: &[ColoredPart], flavor: Flavor, name: &str) -> PathBuf {
@@ -120,15 +78,15 @@ fn closed(o: &Value) -> bool {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared beside the repo (its checker scripts; see tools/probe)"
+)]
+#[cfg_attr(
+    tessera_missing_lib3mf,
+    ignore = "needs lib3mf in .venv-interop: sh tools/interop/install.sh"
+)]
 fn lib3mf_reads_both_flavours_with_right_objects_counts_and_colours() {
-    if !have_lib3mf()
-        && missing(
-            "lib3mf (Python)",
-            &format!("`{} -c 'import lib3mf'` failed", python()),
-        )
-    {
-        return;
-    }
     for (k, parts) in [three_parts(), four_slabs(), demo_parts()]
         .into_iter()
         .enumerate()
@@ -223,15 +181,15 @@ fn lib3mf_reads_both_flavours_with_right_objects_counts_and_colours() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
+#[cfg_attr(
+    tessera_missing_lib3mf,
+    ignore = "needs lib3mf in .venv-interop: sh tools/interop/install.sh"
+)]
 fn lib3mf_and_our_reader_agree_on_the_corpus() {
-    if !have_lib3mf()
-        && missing(
-            "lib3mf (Python)",
-            &format!("`{} -c 'import lib3mf'` failed", python()),
-        )
-    {
-        return;
-    }
     // Differential test of components and build transforms: for every corpus file lib3mf
     // reads, the total triangle count of the build and its world bounding box must agree.
     let files: Vec<PathBuf> = [
@@ -362,10 +320,15 @@ fn probe_prusaslicer(path: &Path) -> (usize, Vec<usize>, Vec<(String, String)>, 
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared beside the repo (its checker scripts; see tools/probe)"
+)]
+#[cfg_attr(
+    tessera_missing_prusaslicer,
+    ignore = "needs prusa-slicer: sh tools/interop/install.sh --apt"
+)]
 fn prusaslicer_loads_the_prusa_flavour_as_one_object_with_parts_and_extruders() {
-    if !have_prusaslicer() && missing("PrusaSlicer", "no `prusa-slicer` on PATH") {
-        return;
-    }
     for (k, parts) in [three_parts(), four_slabs(), demo_parts()]
         .into_iter()
         .enumerate()
@@ -405,10 +368,15 @@ fn multi_extruder_config(dir: &Path, n: usize) -> PathBuf {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared beside the repo (its checker scripts; see tools/probe)"
+)]
+#[cfg_attr(
+    tessera_missing_prusaslicer,
+    ignore = "needs prusa-slicer: sh tools/interop/install.sh --apt"
+)]
 fn prusaslicer_slices_the_prusa_flavour_with_a_tool_change_per_colour() {
-    if !have_prusaslicer() && missing("PrusaSlicer", "no `prusa-slicer` on PATH") {
-        return;
-    }
     // Both models are stacked in part order, so the tools must follow the parts' slots
     // bottom-up: T0 T1 T2 for three colours, T0 T1 T0 T2 for red/white/red/blue slabs.
     for parts in [three_parts(), four_slabs()] {
@@ -455,15 +423,15 @@ fn prusaslicer_slices_the_prusa_flavour_with_a_tool_change_per_colour() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared beside the repo (its checker scripts; see tools/probe)"
+)]
+#[cfg_attr(
+    tessera_missing_savitar,
+    ignore = "needs python3-savitar: sh tools/interop/install.sh --apt"
+)]
 fn cura_savitar_reads_the_standard_flavour_as_one_group_with_extruders() {
-    if !have_savitar()
-        && missing(
-            "libSavitar (python3-savitar)",
-            "`/usr/bin/python3 -c 'import Savitar'` failed",
-        )
-    {
-        return;
-    }
     for (k, parts) in [three_parts(), four_slabs(), demo_parts()]
         .into_iter()
         .enumerate()

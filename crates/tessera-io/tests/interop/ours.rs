@@ -130,6 +130,10 @@ fn expected_to_fail(p: &Path) -> bool {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn corpus_files_load_or_fail_cleanly() {
     let mut files = Vec::new();
     all_3mf(&corpus(""), &mut files);
@@ -180,6 +184,10 @@ fn corpus_files_load_or_fail_cleanly() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn corpus_layouts_read_as_the_slicers_do() {
     // The PrusaSlicer layout: one mesh object, 4 volumes → 4 parts with extruders 1,2,1,3.
     let bytes = std::fs::read(corpus("handmade/assembly_prusa.3mf")).unwrap();
@@ -218,6 +226,10 @@ fn corpus_layouts_read_as_the_slicers_do() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn corpus_components_and_build_transforms() {
     // WagonWithWheels: item 1 = components (body scaled 0.5 in z + 4 rotated wheels), item 2 =
     // a wheel flipped upside down by a rotation. Five instances of the 56-triangle wheel

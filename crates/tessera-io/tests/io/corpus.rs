@@ -38,6 +38,10 @@ fn manifest() -> Vec<Row> {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn every_corpus_file_reads_with_the_manifest_count() {
     let rows = manifest();
     assert!(rows.len() >= 20, "manifest has {} rows", rows.len());
@@ -82,6 +86,10 @@ fn every_corpus_file_reads_with_the_manifest_count() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn welding_while_parsing_equals_welding_afterwards_on_corpus_stls() {
     for r in manifest().iter().filter(|r| r.format.starts_with("STL")) {
         let path = corpus(&r.file);
@@ -101,6 +109,10 @@ fn welding_while_parsing_equals_welding_afterwards_on_corpus_stls() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn ascii_and_binary_half_donut_are_the_same_mesh() {
     let a = read_path(&corpus("HalfDonut-ascii.stl")).expect("ascii");
     let b = read_path(&corpus("HalfDonut-binary.stl")).expect("binary");
@@ -110,6 +122,10 @@ fn ascii_and_binary_half_donut_are_the_same_mesh() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn three_mf_is_dispatched_by_content() {
     let src = corpus("3mf/3mf-samples/examples/core/box.3mf");
     let l = read_path(&src).expect("3mf");

@@ -9,6 +9,10 @@ use crate::common::{binary_stl, corpus, temp_dir};
 const TRI: [[[f32; 3]; 3]; 1] = [[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]];
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn truncated_binary_stl() {
     let b = std::fs::read(corpus("teapot.stl")).expect("corpus");
     let e = read_bytes(&b[..1000], "teapot.stl").unwrap_err();
@@ -265,6 +269,10 @@ fn unsupported_and_malformed() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn outputs_never_overwrite_inputs() {
     let d = temp_dir("overwrite");
     let input = d.join("in.stl");

@@ -153,6 +153,10 @@ fn off_variants() {
 }
 
 #[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
 fn sniffing_ignores_wrong_extensions() {
     let d = temp_dir("sniff");
     let src = std::fs::read(corpus("bunny00.off")).expect("corpus");

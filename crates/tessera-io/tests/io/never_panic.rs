@@ -126,6 +126,7 @@ proptest! {
     }
 
     #[test]
+    #[cfg_attr(tessera_missing_corpus, ignore = "needs ../shared/corpus beside the repo (see tools/probe)")]
     fn mutated_corpus_files_never_panic(
         which in 0usize..SEEDS.len() + 1,
         muts in prop::collection::vec(mutation(), 1..4),
