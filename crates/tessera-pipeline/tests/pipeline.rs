@@ -62,7 +62,10 @@ fn a_run_reports_every_stage_in_order_and_writes_its_files() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(v["pieces"].as_array().unwrap().len(), 3);
-    assert_eq!(v, out.written.summary.to_json_value().unwrap());
+    // (compared as parsed text: serde_json's float parsing is not bit-exact both ways)
+    let again: serde_json::Value =
+        serde_json::from_str(&out.written.summary.to_json_string().unwrap()).unwrap();
+    assert_eq!(v, again);
 }
 
 #[test]
