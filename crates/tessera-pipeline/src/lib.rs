@@ -36,7 +36,10 @@ pub use context::{CancelToken, Context, Level, Progress, Silent, Stage};
 pub use error::{ErrorKind, PipelineError};
 pub use preview::{preview, write_png, PreviewOptions};
 pub use summary::Summary;
-pub use write::{recipe_inputs, safe_name, write, write_bytes, write_text, WriteOptions, Written};
+pub use write::{
+    recipe_inputs, safe_name, side_files, write, write_bytes, write_text, SideFiles, WriteOptions,
+    Written,
+};
 
 /// Options of a whole [`run`].
 #[derive(Clone, Copy, Debug, Default)]
@@ -54,19 +57,19 @@ pub struct RunOutput {
     pub written: Written,
 }
 
-/// Runs a recipe end to end: build, write, and (if the recipe asks) the previews
-/// `preview.png` and `assembly.png` beside the summary.
+/// Runs a recipe end to end: build, write, and (if the recipe asks) the previews beside the
+/// summary (see [`SideFiles`]).
 pub fn run(recipe: &Recipe, opts: &RunOptions, ctx: &Context) -> Result<RunOutput, PipelineError> {
     let product = build(recipe, ctx)?;
     let written = write(recipe, &product, &opts.write, ctx)?;
     if recipe.output.preview {
         ctx.enter(Stage::Preview)?;
         let img = preview(&product, &PreviewOptions::layout())?;
-        write_png(&written.dir.join("preview.png"), &img)?;
+        write_png(&written.side.preview, &img)?;
         ctx.progress.count(Stage::Preview, 1, 2);
         ctx.check()?;
         let sheet = preview(&product, &PreviewOptions::assembly(recipe.layout.gap))?;
-        write_png(&written.dir.join("assembly.png"), &sheet)?;
+        write_png(&written.side.assembly, &sheet)?;
         ctx.progress.count(Stage::Preview, 2, 2);
     }
     Ok(RunOutput { product, written })

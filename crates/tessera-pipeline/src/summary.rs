@@ -56,6 +56,9 @@ pub struct OutputSummary {
     pub flavor: String,
     /// Files written besides the pieces (plates).
     pub extra_files: Vec<String>,
+    /// Every file this job wrote into the output folder (names): outputs, side files,
+    /// previews. A re-run into the same folder removes those it does not write again.
+    pub files: Vec<String>,
 }
 
 /// One cutting set as given.

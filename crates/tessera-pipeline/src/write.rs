@@ -25,10 +25,99 @@ pub struct WriteOptions {
 /// What [`write`] wrote.
 #[derive(Clone, Debug)]
 pub struct Written {
-    /// The folder holding `summary.json` (and the previews).
+    /// The folder holding the output and its side files.
     pub dir: PathBuf,
+    /// Where the summary and the previews go.
+    pub side: SideFiles,
     /// The summary.
     pub summary: Summary,
+}
+
+/// The files a job writes beside its output. A folder output holds `summary.json`,
+/// `preview.png` and `assembly.png`; a file output `NAME.EXT` gets `NAME.summary.json`,
+/// `NAME.preview.png` and `NAME.assembly.png` beside it, so two jobs writing into one folder
+/// never overwrite each other's.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SideFiles {
+    /// The summary.
+    pub summary: PathBuf,
+    /// The layout preview.
+    pub preview: PathBuf,
+    /// The assembly sheet.
+    pub assembly: PathBuf,
+}
+
+/// The folder and side files of a recipe's output.
+pub fn side_files(recipe: &Recipe) -> (PathBuf, SideFiles) {
+    let out = recipe.output_path();
+    match recipe.output_format() {
+        OutputFormat::Folder => (
+            out.clone(),
+            SideFiles {
+                summary: out.join("summary.json"),
+                preview: out.join("preview.png"),
+                assembly: out.join("assembly.png"),
+            },
+        ),
+        _ => {
+            let dir = out
+                .parent()
+                .map(Path::to_path_buf)
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or_else(|| PathBuf::from("."));
+            let stem = out
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_else(|| "tessera".into());
+            let side = SideFiles {
+                summary: dir.join(format!("{stem}.summary.json")),
+                preview: dir.join(format!("{stem}.preview.png")),
+                assembly: dir.join(format!("{stem}.assembly.png")),
+            };
+            (dir, side)
+        }
+    }
+}
+
+/// The file names (in the output folder) a previous Tessera job listed in its summary at
+/// `summary`: what a re-run may remove. Nothing if there is no such summary or it is not
+/// ours; only plain names (no folders, no `..`).
+fn previous_files(summary: &Path) -> Vec<String> {
+    let Ok(text) = std::fs::read_to_string(summary) else {
+        return Vec::new();
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Vec::new();
+    };
+    let names = |x: &serde_json::Value| -> Vec<String> {
+        x.as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|f| f.as_str().map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let mut files = names(&v["output"]["files"]);
+    if files.is_empty() {
+        // A summary from before `output.files`: its piece files and plates.
+        if let Some(pieces) = v["pieces"].as_array() {
+            files.extend(
+                pieces
+                    .iter()
+                    .filter_map(|p| p["file"].as_str().map(str::to_string)),
+            );
+        }
+        files.extend(names(&v["output"]["extra_files"]));
+    }
+    files.retain(|f| {
+        !f.is_empty()
+            && Path::new(f).components().count() == 1
+            && !f.contains(['/', '\\'])
+            && f != ".."
+            && f != "."
+    });
+    files
 }
 
 /// A file or folder name made of lowercase letters, digits and '-' (never empty).
@@ -72,14 +161,8 @@ pub fn write(
     let inputs = recipe_inputs(recipe);
     let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     tessera_io::ensure_not_input(&out, &refs)?;
-    let dir = match format {
-        OutputFormat::Folder => out.clone(),
-        _ => out
-            .parent()
-            .map(Path::to_path_buf)
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or_else(|| PathBuf::from(".")),
-    };
+    let (dir, side) = side_files(recipe);
+    let stale = previous_files(&side.summary);
     std::fs::create_dir_all(&dir).map_err(|e| {
         tessera_io::IoError::os(dir.display().to_string(), "cannot create the folder", &e)
     })?;
@@ -170,9 +253,36 @@ pub fn write(
         OutputFormat::Ply => tessera_io::colored::write_ply_colored(&out, &parts)?,
         OutputFormat::Glb => tessera_io::glb::write_glb(&out, &parts)?,
     }
-    let summary = summarize(recipe, prod, &parts, &written, &files, extra_files)?;
-    write_text(&dir.join("summary.json"), &summary.to_json_string()?)?;
-    Ok(Written { dir, summary })
+    // Every file this job leaves in the folder, for the next run's clean-up.
+    let file_name = |p: &Path| {
+        p.file_name()
+            .map(|f| f.to_string_lossy().to_string())
+            .unwrap_or_default()
+    };
+    let mut all_files: Vec<String> = files.iter().filter(|f| !f.is_empty()).cloned().collect();
+    all_files.extend(extra_files.iter().cloned());
+    if format != OutputFormat::Folder {
+        all_files.push(file_name(&out));
+        if format == OutputFormat::Obj {
+            all_files.push(file_name(&out.with_extension("mtl")));
+        }
+    }
+    all_files.push(file_name(&side.summary));
+    if recipe.output.preview {
+        all_files.push(file_name(&side.preview));
+        all_files.push(file_name(&side.assembly));
+    }
+    let mut summary = summarize(recipe, prod, &parts, &written, &files, extra_files)?;
+    summary.output.files = all_files;
+    write_text(&side.summary, &summary.to_json_string()?)?;
+    // A re-run into the same folder removes what the previous run listed and this one did
+    // not write (piece-004.stl of a five-piece cut re-cut in three), and nothing else.
+    for f in stale {
+        if !summary.output.files.contains(&f) {
+            let _ = std::fs::remove_file(dir.join(&f));
+        }
+    }
+    Ok(Written { dir, side, summary })
 }
 
 /// The summary of a product written as `parts` (the meshes as the files hold them).
@@ -231,6 +341,7 @@ fn summarize(
             format: format!("{format:?}"),
             flavor: format!("{:?}", recipe.output.flavor).to_lowercase(),
             extra_files,
+            files: Vec::new(),
         },
         sets: recipe
             .cuts

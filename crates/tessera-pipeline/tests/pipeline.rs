@@ -56,11 +56,17 @@ fn a_run_reports_every_stage_in_order_and_writes_its_files() {
     assert_eq!(*rec.stages.lock().unwrap(), Stage::ALL.to_vec());
     assert_eq!(out.written.summary.pieces.len(), 3);
     assert!(out.written.summary.pieces.iter().all(|p| p.closed));
-    for f in ["vase.3mf", "summary.json", "preview.png", "assembly.png"] {
+    for f in [
+        "vase.3mf",
+        "vase.summary.json",
+        "vase.preview.png",
+        "vase.assembly.png",
+    ] {
         assert!(dir.join(f).is_file(), "{f}");
     }
     let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("vase.summary.json")).unwrap())
+            .unwrap();
     assert_eq!(v["pieces"].as_array().unwrap().len(), 3);
     // (compared as parsed text: serde_json's float parsing is not bit-exact both ways)
     let again: serde_json::Value =

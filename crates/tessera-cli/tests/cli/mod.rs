@@ -2,5 +2,6 @@ mod common;
 mod corpus;
 mod cut;
 mod errors;
+mod files;
 mod hyphens;
 mod product;

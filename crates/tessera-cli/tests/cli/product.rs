@@ -65,7 +65,11 @@ fn every_format_keeps_pieces_and_colours() {
         let slots: Vec<u64> = pieces.iter().map(|p| p["slot"].as_u64().unwrap()).collect();
         assert_eq!(slots, vec![1, 2, 3, 1]);
         let dir = out.parent().unwrap();
-        assert!(dir.join("summary.json").exists() || out.join("summary.json").exists());
+        // A file output's side files are named after it; a folder holds summary.json.
+        let stem = out.file_stem().unwrap().to_string_lossy().to_string();
+        assert!(
+            dir.join(format!("{stem}.summary.json")).exists() || out.join("summary.json").exists()
+        );
         match out.extension().and_then(|e| e.to_str()) {
             Some("3mf") => {
                 let bytes = std::fs::read(&out).unwrap();
@@ -241,7 +245,7 @@ fn recipes_run_and_round_trip() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let first: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert!(dir.join("preview.png").exists() && dir.join("assembly.png").exists());
+    assert!(dir.join("a.preview.png").exists() && dir.join("a.assembly.png").exists());
     let out2 = dir.join("b.3mf");
     let o = tessera(&[
         "run",
