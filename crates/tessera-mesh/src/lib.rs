@@ -22,7 +22,28 @@ pub mod weld;
 
 pub use mesh::{Aabb, Mesh};
 pub use repair::{repair, RepairOptions, RepairReport};
-pub use topology::TopologyReport;
+pub use topology::{TopologyReport, WrittenCheck};
+
+/// A point for messages: `(x, y, z)` in mm, each coordinate in the shortest form that reads
+/// back to the same `f64` (`1.5`, `-12`, `3.4e-7`), never a debug dump like `Some([..])`.
+///
+/// ```
+/// assert_eq!(tessera_mesh::fmt_point([1.5, -12.0, 3.4e-7]), "(1.5, -12, 3.4e-7)");
+/// ```
+pub fn fmt_point(p: [f64; 3]) -> String {
+    format!("({}, {}, {})", fmt_num(p[0]), fmt_num(p[1]), fmt_num(p[2]))
+}
+
+/// A number for messages: plain for ordinary magnitudes, exponent notation below 1e-4 or from
+/// 1e9 on (shortest round-trip digits either way).
+pub fn fmt_num(x: f64) -> String {
+    let a = x.abs();
+    if x != 0.0 && a.is_finite() && !(1e-4..1e9).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
 
 /// Errors of the mesh crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

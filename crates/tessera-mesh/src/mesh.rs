@@ -330,6 +330,15 @@ impl Mesh {
     /// mesh vertex collapse onto it this way instead of leaving zero-area slivers in the file.
     /// Returns the mesh and the number of triangles dropped.
     pub fn quantized_f32(&self) -> (Mesh, usize) {
+        let (m, kept) = self.quantized_f32_kept();
+        let dropped = self.triangles.len() - kept.len();
+        (m, dropped)
+    }
+
+    /// [`Mesh::quantized_f32`] with, for each triangle of the result, the index of the
+    /// triangle of `self` it comes from (increasing; the triangles missing from the list are
+    /// the ones rounding dropped).
+    pub fn quantized_f32_kept(&self) -> (Mesh, Vec<usize>) {
         let mut m = self.clone();
         for p in &mut m.positions {
             for c in p.iter_mut() {
@@ -382,10 +391,10 @@ impl Mesh {
         }
         let keep: Vec<usize> = (0..m.triangles.len()).filter(|&t| !drop[t]).collect();
         if keep.len() == before {
-            return (m, 0);
+            return (m, keep);
         }
         let out = m.submesh(&keep);
-        (out, before - keep.len())
+        (out, keep)
     }
 
     /// The sub-mesh made of the given triangles (vertices compacted, tags carried).

@@ -648,6 +648,206 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), String> {
     }
 }
 
+/// The topology of a mesh **as a file with `f32` coordinates holds it** (STL, 3MF, GLB): the
+/// check behind every `closed` flag Tessera reports for a written piece.
+///
+/// The mesh is first turned into what the writers write ([`Mesh::quantized_f32`]): positions
+/// rounded to `f32`, vertices welded by exact `f32` position (whatever their indices were),
+/// triangles that rounding collapsed dropped (counted in
+/// [`collapsed_triangles`](Self::collapsed_triangles)). Then every undirected edge is
+/// counted: it is sound when exactly two triangles use it, in opposite directions. So two
+/// sheets of a piece that touch along an edge (four triangles on it once the file is read
+/// back and welded) make the piece not closed, even when the sheets have separate vertex
+/// indices in memory.
+///
+/// Invariant: `closed` ⇔ at least one triangle is written and `bad_edges == 0`;
+/// `manifold` ⇔ `closed` and no written vertex is pinched (its triangles form one fan).
+/// Complexity: O(n) expected for n triangles (one copy, one hash weld, one edge table).
+///
+/// ```
+/// use tessera_mesh::{demo, topology::WrittenCheck, Mesh};
+/// assert!(WrittenCheck::of(&demo::cube(10.0)).closed);
+/// // two cubes sharing an edge, with separate vertex indices: closed in memory, but the
+/// // written file has four triangles on the shared edge
+/// let mut m = demo::cube(10.0);
+/// let mut b = demo::cube(10.0);
+/// let s = b.bbox().size();
+/// b.translate([s[0], s[1], 0.0]);
+/// m.append(&b);
+/// assert!(tessera_mesh::topology::check_closed(&m).is_ok());
+/// let w = WrittenCheck::of(&m);
+/// assert!(!w.closed);
+/// assert!(w.nonmanifold_edges > 0 && w.bad_edges >= w.nonmanifold_edges);
+/// ```
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct WrittenCheck {
+    /// Every written edge is used by exactly two triangles in opposite directions (and at
+    /// least one triangle is written).
+    pub closed: bool,
+    /// `closed`, and no written vertex is pinched (a 2-manifold surface).
+    pub manifold: bool,
+    /// Triangles written (after rounding dropped the collapsed ones).
+    pub triangles: usize,
+    /// Written edges not used exactly once in each direction (the sum of the three kinds
+    /// below).
+    pub bad_edges: usize,
+    /// Written edges used by one triangle.
+    pub boundary_edges: usize,
+    /// Written edges used by more than two triangles (sheets touching along an edge).
+    pub nonmanifold_edges: usize,
+    /// Written edges used by two triangles in the same direction.
+    pub inconsistent_edges: usize,
+    /// Triangles that `f32` rounding collapsed (a repeated vertex once welded, or a pair of
+    /// opposite triangles on the same three vertices): left out of the file.
+    pub collapsed_triangles: usize,
+    /// Written triangles with three distinct but exactly collinear corners.
+    pub zero_area_triangles: usize,
+    /// Written vertices whose triangles form more than one edge-connected fan (sheets
+    /// touching at a vertex).
+    pub pinched_vertices: usize,
+    /// One bad edge's endpoints (as written), to say where.
+    pub sample_bad_edge: Option<[[f64; 3]; 2]>,
+    /// One pinched vertex (as written).
+    pub sample_pinched_vertex: Option<[f64; 3]>,
+}
+
+impl WrittenCheck {
+    /// Checks `mesh` as the `f32` writers will write it (see the type's docs).
+    pub fn of(mesh: &Mesh) -> WrittenCheck {
+        let (written, kept) = mesh.quantized_f32_kept();
+        WrittenCheck::of_written(&written, mesh.triangles.len() - kept.len())
+    }
+
+    /// Checks a mesh that already is in written form (positions exactly representable in
+    /// `f32`, welded by position); `collapsed` is carried into the report.
+    pub fn of_written(written: &Mesh, collapsed: usize) -> WrittenCheck {
+        let edges = EdgeTable::new(written);
+        let (mut boundary, mut nonmanifold, mut inconsistent) = (0usize, 0usize, 0usize);
+        let mut sample_bad_edge = None;
+        let nt = written.triangles.len();
+        // corner fans: corners at the same vertex joined across the edges they share
+        let mut fans = UnionFind::new(3 * nt);
+        let corner = |e: u32, at_lo: bool| -> u32 {
+            let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
+            // edge k runs from corner k to corner k + 1; `rev` when it runs hi -> lo
+            let lo_slot = if rev == 0 { k } else { (k + 1) % 3 };
+            let hi_slot = if rev == 0 { (k + 1) % 3 } else { k };
+            3 * t + if at_lo { lo_slot } else { hi_slot }
+        };
+        edges.for_each_edge(|lo, hi, uses| {
+            let bad = match uses.len() {
+                1 => {
+                    boundary += 1;
+                    true
+                }
+                2 if (uses[0].1 & 1) == (uses[1].1 & 1) => {
+                    inconsistent += 1;
+                    true
+                }
+                2 => false,
+                _ => {
+                    nonmanifold += 1;
+                    true
+                }
+            };
+            if bad && sample_bad_edge.is_none() {
+                sample_bad_edge = Some([
+                    written.positions[lo as usize],
+                    written.positions[hi as usize],
+                ]);
+            }
+            for w in uses.windows(2) {
+                fans.union(corner(w[0].1, true), corner(w[1].1, true));
+                fans.union(corner(w[0].1, false), corner(w[1].1, false));
+            }
+        });
+        // fans per vertex: distinct corner roots
+        let mut first_root = vec![u32::MAX; written.positions.len()];
+        let mut pinched_flag = vec![false; written.positions.len()];
+        for (t, tri) in written.triangles.iter().enumerate() {
+            if is_degenerate(tri) {
+                continue;
+            }
+            for (k, &v) in tri.iter().enumerate() {
+                let r = fans.find((3 * t + k) as u32);
+                let f = &mut first_root[v as usize];
+                if *f == u32::MAX {
+                    *f = r;
+                } else if *f != r {
+                    pinched_flag[v as usize] = true;
+                }
+            }
+        }
+        let pinched_vertices = pinched_flag.iter().filter(|&&p| p).count();
+        let sample_pinched_vertex = pinched_flag
+            .iter()
+            .position(|&p| p)
+            .map(|v| written.positions[v]);
+        let degenerate = written
+            .triangles
+            .iter()
+            .filter(|t| is_degenerate(t))
+            .count();
+        let zero_area_triangles = written
+            .triangles
+            .iter()
+            .filter(|t| !is_degenerate(t))
+            .filter(|t| {
+                let [a, b, c] = t.map(|v| written.positions[v as usize]);
+                is_collinear(a, b, c)
+            })
+            .count();
+        let bad_edges = boundary + nonmanifold + inconsistent;
+        let closed = nt > degenerate && bad_edges == 0;
+        WrittenCheck {
+            closed,
+            manifold: closed && pinched_vertices == 0,
+            triangles: nt - degenerate,
+            bad_edges,
+            boundary_edges: boundary,
+            nonmanifold_edges: nonmanifold,
+            inconsistent_edges: inconsistent,
+            collapsed_triangles: collapsed + degenerate,
+            zero_area_triangles,
+            pinched_vertices,
+            sample_bad_edge,
+            sample_pinched_vertex,
+        }
+    }
+
+    /// A one-line list of what keeps the written mesh from being closed ("" when closed).
+    pub fn defects(&self) -> String {
+        let mut d = Vec::new();
+        if self.triangles == 0 {
+            d.push("no triangles written".to_string());
+        }
+        if self.nonmanifold_edges > 0 {
+            d.push(format!(
+                "{} edge(s) on more than two triangles (sheets touching along an edge)",
+                self.nonmanifold_edges
+            ));
+        }
+        if self.boundary_edges > 0 {
+            d.push(format!("{} boundary edge(s)", self.boundary_edges));
+        }
+        if self.inconsistent_edges > 0 {
+            d.push(format!(
+                "{} edge(s) used twice in the same direction",
+                self.inconsistent_edges
+            ));
+        }
+        let mut s = d.join("; ");
+        if let Some([a, b]) = self.sample_bad_edge {
+            s.push_str(&format!(
+                " (e.g. the edge {} - {})",
+                crate::fmt_point(a),
+                crate::fmt_point(b)
+            ));
+        }
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
 
@@ -773,6 +973,62 @@ mod tests {
             ],
             vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
         )
+    }
+
+    #[test]
+    fn written_check_sees_what_the_file_holds() {
+        let cube = demo::cube(10.0);
+        let w = WrittenCheck::of(&cube);
+        assert!(w.closed && w.manifold, "{w:?}");
+        assert_eq!(w.triangles, cube.triangles.len());
+        let s = cube.bbox().size();
+        let pair = |shift: [f64; 3]| {
+            let mut m = cube.clone();
+            let mut b = cube.clone();
+            b.translate(shift);
+            m.append(&b);
+            m
+        };
+        // sharing an edge (separate indices in memory): four triangles on it once written
+        let edge = pair([s[0], s[1], 0.0]);
+        assert!(check_closed(&edge).is_ok());
+        let w = WrittenCheck::of(&edge);
+        assert!(!w.closed && !w.manifold, "{w:?}");
+        assert!(w.nonmanifold_edges >= 1 && w.boundary_edges == 0, "{w:?}");
+        assert!(w.sample_bad_edge.is_some());
+        assert!(
+            w.defects().contains("touching along an edge"),
+            "{}",
+            w.defects()
+        );
+        // sharing a vertex: closed (every edge sound) but pinched
+        let vertex = pair(s);
+        let w = WrittenCheck::of(&vertex);
+        assert!(w.closed && !w.manifold, "{w:?}");
+        assert_eq!(w.pinched_vertices, 1);
+        // apart: fine
+        assert!(WrittenCheck::of(&pair([2.0 * s[0], 0.0, 0.0])).manifold);
+        // a vertex a hair off another (same f32): welded when written, so a cube whose top
+        // corner is split into two copies 1e-12 apart is still closed as written ...
+        let mut hair = cube.clone();
+        let v = hair.triangles[0][0];
+        let mut p = hair.positions[v as usize];
+        p[0] += 1e-12;
+        hair.positions.push(p);
+        let copy = hair.positions.len() as u32 - 1;
+        hair.triangles[0][0] = copy;
+        assert!(check_closed(&hair).is_err());
+        assert!(WrittenCheck::of(&hair).closed);
+        // ... and an open mesh is open
+        let mut open = cube.clone();
+        open.triangles.pop();
+        let w = WrittenCheck::of(&open);
+        assert!(!w.closed && w.boundary_edges == 3, "{w:?}");
+        // a flipped face: inconsistent
+        let mut flipped = cube.clone();
+        flipped.triangles[0].swap(1, 2);
+        assert_eq!(WrittenCheck::of(&flipped).inconsistent_edges, 3);
+        assert!(!WrittenCheck::of(&Mesh::default()).closed);
     }
 
     #[test]
