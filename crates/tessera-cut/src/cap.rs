@@ -240,6 +240,111 @@ pub fn triangulate_cap_folds(
         .collect())
 }
 
+/// Loops with vertex copies replaced ([`alias_loop_copies`]), and the replacement.
+pub type AliasedLoops = (Vec<Vec<u32>>, FxHashMap<u32, u32>);
+
+/// Loop vertices at bit-identical positions under different ids (an input touching itself at
+/// a point of the cut, with separate vertex copies per sheet there): the loops with every
+/// copy replaced by the first id at its position, and that replacement (copy → first id; only
+/// copies listed). `None` when no two loop vertices share a position. The triangulator then
+/// sees loops touching at one vertex; [`restore_loop_copies`] gives the cap triangles their
+/// copies back. O(L) expected for L loop vertices.
+pub fn alias_loop_copies(loops: &[Vec<u32>], at: impl Fn(u32) -> [f64; 3]) -> Option<AliasedLoops> {
+    let key = |p: [f64; 3]| p.map(|c| (c + 0.0).to_bits());
+    let mut first: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+    let mut alias: FxHashMap<u32, u32> = FxHashMap::default();
+    for &v in loops.iter().flatten() {
+        let f = *first.entry(key(at(v))).or_insert(v);
+        if f != v {
+            alias.insert(v, f);
+        }
+    }
+    if alias.is_empty() {
+        return None;
+    }
+    let canon = loops
+        .iter()
+        .map(|l| l.iter().map(|v| *alias.get(v).unwrap_or(v)).collect())
+        .collect();
+    Some((canon, alias))
+}
+
+/// Undoes [`alias_loop_copies`] on cap triangles: around each shared position the cap
+/// triangles form fans (joined across cap edges that are no loop edge), and each fan is
+/// bounded by the loop edges of one copy, which its corners get. A fan bounded by loop edges
+/// of two copies (the copies' loops share an edge: the cut runs along an edge where the model
+/// touches itself) is an error naming the edge. O(C + d²) for C cap triangles, d the
+/// triangles around a shared position.
+pub fn restore_loop_copies(
+    tris: &mut [[u32; 3]],
+    loops: &[Vec<u32>],
+    alias: &FxHashMap<u32, u32>,
+) -> Result<(), (u32, u32)> {
+    let c = |v: u32| *alias.get(&v).unwrap_or(&v);
+    let shared: FxHashSet<u32> = alias.values().copied().collect();
+    // loop edges by canonical undirected key, with their original ids
+    let mut loop_edges: FxHashMap<(u32, u32), Vec<(u32, u32)>> = FxHashMap::default();
+    for l in loops {
+        for i in 0..l.len() {
+            let (u, v) = (l[i], l[(i + 1) % l.len()]);
+            let (cu, cv) = (c(u), c(v));
+            loop_edges
+                .entry((cu.min(cv), cu.max(cv)))
+                .or_default()
+                .push((u, v));
+        }
+    }
+    let mut corners: FxHashMap<u32, Vec<(usize, usize)>> = FxHashMap::default();
+    for (t, tri) in tris.iter().enumerate() {
+        for (k, v) in tri.iter().enumerate() {
+            if shared.contains(v) {
+                corners.entry(*v).or_default().push((t, k));
+            }
+        }
+    }
+    let mut assign: Vec<(usize, usize, u32)> = Vec::new();
+    for (&p, cs) in &corners {
+        let others = |&(t, k): &(usize, usize)| [tris[t][(k + 1) % 3], tris[t][(k + 2) % 3]];
+        let is_loop = |x: u32| loop_edges.contains_key(&(p.min(x), p.max(x)));
+        let mut fan = tessera_mesh::topology::UnionFind::new(cs.len());
+        for i in 0..cs.len() {
+            for j in i + 1..cs.len() {
+                let (a, b) = (others(&cs[i]), others(&cs[j]));
+                if a.iter().any(|x| !is_loop(*x) && b.contains(x)) {
+                    fan.union(i as u32, j as u32);
+                }
+            }
+        }
+        let mut copy_of_fan: FxHashMap<u32, u32> = FxHashMap::default();
+        for (i, cr) in cs.iter().enumerate() {
+            let root = fan.find(i as u32);
+            for x in others(cr) {
+                let Some(uses) = loop_edges.get(&(p.min(x), p.max(x))) else {
+                    continue;
+                };
+                for &(u, v) in uses {
+                    let copy = if c(u) == p { u } else { v };
+                    match copy_of_fan.get(&root) {
+                        Some(&other) if other != copy => return Err((u, v)),
+                        _ => {
+                            copy_of_fan.insert(root, copy);
+                        }
+                    }
+                }
+            }
+        }
+        for (i, &(t, k)) in cs.iter().enumerate() {
+            if let Some(&copy) = copy_of_fan.get(&fan.find(i as u32)) {
+                assign.push((t, k, copy));
+            }
+        }
+    }
+    for (t, k, v) in assign {
+        tris[t][k] = v;
+    }
+    Ok(())
+}
+
 /// A cap on a curved surface: triangles over loop vertex ids and new Steiner points
 /// (`ids >= base` refer to `points[id − base]`), oriented like [`triangulate_cap`].
 pub struct CurvedCap {

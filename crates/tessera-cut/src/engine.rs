@@ -31,7 +31,10 @@
 /// counts as landing on an edge endpoint (see the promotion step).
 pub const SNAP: f64 = 1e-12;
 
-use crate::cap::{chain_loops, triangulate_cap_folds, triangulate_curved_cap};
+use crate::cap::{
+    alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_folds,
+    triangulate_curved_cap,
+};
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
 use crate::{CapInfo, CutError};
@@ -666,17 +669,35 @@ pub(crate) fn cut_family(
             if loops.closed.is_empty() {
                 return Ok((Vec::new(), Vec::new(), None, open));
             }
-            let (tris, extra) = if surf.curved().is_some() {
-                let c = triangulate_curved_cap(surf, &loops.closed, at, base, names.chord)
+            // Loops touching through separate vertex copies at one position (the model
+            // touches itself there): triangulated as touching at one vertex, each cap fan
+            // then gets its loop's copy back.
+            let aliased = alias_loop_copies(&loops.closed, at);
+            let tri_loops = aliased.as_ref().map_or(&loops.closed, |a| &a.0);
+            let (mut tris, extra) = if surf.curved().is_some() {
+                let c = triangulate_curved_cap(surf, tri_loops, at, base, names.chord)
                     .map_err(|m| cap_err(k, m))?;
                 (c.tris, c.points)
             } else {
                 // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
                 let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
-                let t = triangulate_cap_folds(surf, &loops.closed, at, foldable)
+                let t = triangulate_cap_folds(surf, tri_loops, at, foldable)
                     .map_err(|m| cap_err(k, m))?;
                 (t, Vec::new())
             };
+            if let Some((_, alias)) = &aliased {
+                restore_loop_copies(&mut tris, &loops.closed, alias).map_err(|(u, v)| {
+                    cap_err(
+                        k,
+                        format!(
+                            "the surface runs along an edge where the model touches itself \
+                             ({} - {}); shift it slightly",
+                            tessera_mesh::fmt_point(at(u)),
+                            tessera_mesh::fmt_point(at(v))
+                        ),
+                    )
+                })?;
+            }
             let at2 = |v: u32| -> [f64; 3] {
                 if v >= base {
                     extra[(v - base) as usize]

@@ -67,6 +67,25 @@ pub enum CutError {
         /// The triangulator's message.
         message: String,
     },
+    /// A piece would not be closed as written (after `f32` rounding and welding by
+    /// position), and no split into pieces makes it so: one connected sheet of it touches
+    /// itself along an edge (usually the input does, with separate vertex copies there), or
+    /// rounding opened it. Never written. How to fix: repair the input where it touches
+    /// itself (`tessera info` shows it after a weld), or move the cut.
+    #[error(
+        "the piece in cell {cell:?} (box {lo} to {hi}) cannot be written as a closed solid: \
+         {defect}"
+    )]
+    PieceNotClosed {
+        /// The piece's cell index per cutting set.
+        cell: Vec<u32>,
+        /// Its bounding box' smallest corner, formatted.
+        lo: String,
+        /// Its bounding box' largest corner, formatted.
+        hi: String,
+        /// What is wrong, and where.
+        defect: Box<crate::written::PieceDefect>,
+    },
     /// The request is valid but not supported yet.
     #[error("not supported: {0}")]
     Unsupported(String),

@@ -83,9 +83,18 @@
 //!   triangle of the fold's own size). A vertex on a loop edge or a crossing anywhere else
 //!   (self-contact, self-intersecting input) is still refused.
 //! - Pieces are connected through shared vertices, except that a vertex on a cut with more
-//!   than one fan is split first: parts touching only at a cut vertex are separate pieces
-//!   (a pinch the input already had elsewhere stays). A component with negative volume (a cavity, e.g.
-//!   left by a sphere inside the model) belongs to the smallest piece around it.
+//!   than one fan is split first: parts touching only at a cut vertex are separate pieces.
+//!   A component with negative volume (a cavity, e.g. left by a sphere inside the model)
+//!   belongs to the smallest piece around it.
+//! - Closed as written: every piece is checked as an `f32` file will hold it
+//!   ([`tessera_mesh::WrittenCheck`]: rounded, welded by position). Sheets that touch along an
+//!   edge or at a vertex there (an input touching itself with separate vertex copies, or cut
+//!   vertices rounding together) become separate pieces ([`written`]); a piece that still is
+//!   not closed — one connected sheet touching itself along an edge — fails the cut with
+//!   [`CutError::PieceNotClosed`] naming its cell, box and edge, and is never returned (unless
+//!   `allow_open`). Cap loops touching through separate vertex copies at one position are
+//!   triangulated as touching at one vertex and get their copies back
+//!   ([`cap::alias_loop_copies`]).
 //!
 //! ## Complexity
 //! O(n) for n triangles per family (parallel classification and assembly), plus
@@ -116,6 +125,7 @@ pub mod predicates;
 pub mod spec;
 pub mod subdivide;
 pub mod surface;
+pub mod written;
 
 pub use error::CutError;
 pub use origin::{FaceOrigin, OriginCode};
@@ -519,7 +529,7 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
         })
         .collect();
     prof.lap("steps");
-    let mut pieces = finalize(works, &step_cells, sets.len());
+    let mut pieces = finalize(works, &step_cells, sets.len(), opts.allow_open)?;
     prof.lap("finalize");
     // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
     let before = pieces.len();
@@ -765,11 +775,20 @@ fn join_odd_wedge(
 
 /// Splits cells into connected pieces, combines cell indices per set, orders the pieces and
 /// finds their neighbours.
-fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece> {
+///
+/// Unless `allow_open`, every piece is then made closed as written
+/// ([`written::split_for_writing`]: sheets touching along an edge or at a vertex become
+/// separate pieces), or the cut fails with [`CutError::PieceNotClosed`].
+fn finalize(
+    works: Vec<Work>,
+    steps: &[(usize, u32)],
+    nsets: usize,
+    allow_open: bool,
+) -> Result<Vec<Piece>, CutError> {
     let mut prof = engine::Prof::new();
-    let mut pieces: Vec<Piece> = works
+    let per_cell: Vec<Result<Vec<Piece>, CutError>> = works
         .into_par_iter()
-        .flat_map_iter(|w| {
+        .map(|w| {
             // mixed radix, first family of a set varying fastest
             let mut per_set = vec![0u32; nsets];
             let mut mult = vec![1u32; nsets];
@@ -777,16 +796,35 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
                 per_set[s] = per_set[s].saturating_add(c.saturating_mul(mult[s]));
                 mult[s] = mult[s].saturating_mul(cells);
             }
-            split_components(w)
-                .into_iter()
-                .map(move |(mesh, origins)| Piece {
+            let mut out = Vec::new();
+            for (mesh, origins) in split_components(w) {
+                let parts = if allow_open {
+                    vec![(mesh, origins)]
+                } else {
+                    let b = mesh.bbox();
+                    written::split_for_writing(mesh, origins).map_err(|defect| {
+                        CutError::PieceNotClosed {
+                            cell: per_set.clone(),
+                            lo: tessera_mesh::fmt_point(b.min),
+                            hi: tessera_mesh::fmt_point(b.max),
+                            defect: Box::new(defect),
+                        }
+                    })?
+                };
+                out.extend(parts.into_iter().map(|(mesh, origins)| Piece {
                     mesh,
                     origins,
                     cell: per_set.clone(),
                     neighbors: Vec::new(),
-                })
+                }));
+            }
+            Ok(out)
         })
         .collect();
+    let mut pieces: Vec<Piece> = Vec::new();
+    for r in per_cell {
+        pieces.extend(r?);
+    }
     prof.lap("  components");
     let keyed: Vec<([f64; 3], [f64; 3])> = pieces
         .par_iter()
@@ -876,7 +914,7 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
         p.neighbors.dedup();
     }
     prof.lap("  neighbours");
-    pieces
+    Ok(pieces)
 }
 
 /// True when every triangle is exactly collinear or has coincident corners.

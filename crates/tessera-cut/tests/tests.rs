@@ -12,3 +12,4 @@ mod oracle;
 mod provenance;
 mod regressions;
 mod sets;
+mod written;

@@ -45,6 +45,8 @@ pub fn check_pieces(input: &Mesh, r: &CutResult) {
         if let Err(e) = tessera_mesh::topology::check_closed(&p.mesh) {
             panic!("piece {i} not closed: {e}");
         }
+        let w = tessera_mesh::WrittenCheck::of(&p.mesh);
+        assert!(w.closed, "piece {i} not closed as written: {}", w.defects());
         let v = p.mesh.volume();
         assert!(v > 0.0, "piece {i} has volume {v}");
         assert_eq!(p.origins.len(), p.mesh.triangles.len());
