@@ -200,15 +200,18 @@ pub fn triangulate_cap_folds(
     };
     let tris = tris.map_err(|e| {
         // Name the 3D positions of the points involved.
-        let p = |i: u32| ids.get(i as usize).map(|&v| pos(v));
+        let p = |i: u32| {
+            ids.get(i as usize)
+                .map_or_else(|| "?".to_string(), |&v| tessera_mesh::fmt_point(pos(v)))
+        };
         match e {
             tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
-                "two cut vertices coincide in the cap's chart at {:?} and {:?}",
+                "two cut vertices coincide in the cap's chart at {} and {}",
                 p(a),
                 p(b)
             ),
             tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
-                "cross-section loops cross (self-intersecting input?) near {:?}-{:?} and {:?}-{:?}",
+                "cross-section loops cross (self-intersecting input?) near {} - {} and {} - {}",
                 p(seg_a.0),
                 p(seg_a.1),
                 p(seg_b.0),
@@ -216,7 +219,7 @@ pub fn triangulate_cap_folds(
             ),
             tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
                 format!(
-                    "a cross-section vertex {:?} lies on the loop edge {:?}-{:?}: the model \
+                    "a cross-section vertex {} lies on the loop edge {} - {}: the model \
                      touches itself there (self-contact); shift the plane slightly",
                     p(point),
                     p(seg.0),
@@ -354,6 +357,46 @@ pub struct CurvedCap {
     pub points: Vec<[f64; 3]>,
 }
 
+/// Why a cap could not be triangulated. The cut decides what to do next on `kind` (a finer
+/// model for [`CapFailureKind::LoopsCross`] and [`CapFailureKind::RefineFailed`] on curved
+/// surfaces), never on the message text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CapFailure {
+    /// What went wrong.
+    pub kind: CapFailureKind,
+    /// For the user, with positions as numbers.
+    pub message: String,
+}
+
+/// The kinds of [`CapFailure`] (and of [`crate::CutError::Cap`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CapFailureKind {
+    /// Cross-section loops cross in the cap's chart (boundary chords too coarse for the
+    /// loops' separation, or self-intersecting input).
+    LoopsCross,
+    /// A curved cap could not be refined to the chord tolerance from its boundary.
+    RefineFailed,
+    /// Anything else: coincident cut vertices, self-contact, inconsistent orientation, open
+    /// chains.
+    Other,
+}
+
+impl From<String> for CapFailure {
+    fn from(message: String) -> Self {
+        CapFailure {
+            kind: CapFailureKind::Other,
+            message,
+        }
+    }
+}
+
+impl From<&str> for CapFailure {
+    fn from(message: &str) -> Self {
+        message.to_string().into()
+    }
+}
+
 /// Start of the message of a curved cap whose loops cross in the chart (the cut retries with a
 /// finer model-side refinement before reporting it).
 pub const CROSSING: &str = "cross-section loops cross";
@@ -485,10 +528,10 @@ pub fn triangulate_curved_cap(
     pos: impl Fn(u32) -> [f64; 3],
     base: u32,
     tol: f64,
-) -> Result<CurvedCap, String> {
+) -> Result<CurvedCap, CapFailure> {
     use tessera_triangulate::refine::{triangulate_loops_refined_by, RefineOptions};
     let Some(cv) = surface.curved() else {
-        return Err("internal: curved cap on a plane".into());
+        return Err("internal: curved cap on a plane".to_string().into());
     };
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut ids: Vec<u32> = Vec::new();
@@ -511,33 +554,43 @@ pub fn triangulate_curved_cap(
         .find(|l| l.len() >= 2)
         .map(|l| (l[0], l[1]))
         .ok_or("a cap loop with fewer than two vertices")?;
-    let name = |e: tessera_triangulate::TriangulateError| -> String {
-        let p = |i: u32| p3.get(i as usize).copied();
+    let name = |e: tessera_triangulate::TriangulateError| -> CapFailure {
+        let p = |i: u32| {
+            p3.get(i as usize)
+                .map_or_else(|| "?".to_string(), |&q| tessera_mesh::fmt_point(q))
+        };
         match e {
             tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
-                "two cut vertices coincide in the cap's chart at {:?} and {:?}",
+                "two cut vertices coincide in the cap's chart at {} and {}",
                 p(a),
                 p(b)
-            ),
-            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
-                "{CROSSING} on the curved surface near {:?}-{:?} and {:?}-{:?} \
-                 (the surface nearly touches a wall of the model there, or the input \
-                 intersects itself: move or resize the surface slightly)",
-                p(seg_a.0),
-                p(seg_a.1),
-                p(seg_b.0),
-                p(seg_b.1)
-            ),
+            )
+            .into(),
+            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => {
+                CapFailure {
+                    kind: CapFailureKind::LoopsCross,
+                    message: format!(
+                        "{CROSSING} on the curved surface near {} - {} and {} - {} \
+                         (the surface nearly touches a wall of the model there, or the input \
+                         intersects itself: move or resize the surface slightly)",
+                        p(seg_a.0),
+                        p(seg_a.1),
+                        p(seg_b.0),
+                        p(seg_b.1)
+                    ),
+                }
+            }
             tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
                 format!(
-                    "a cross-section vertex {:?} lies on the loop edge {:?}-{:?} in the cap's \
+                    "a cross-section vertex {} lies on the loop edge {} - {} in the cap's \
                      chart (self-contact); shift the surface slightly",
                     p(point),
                     p(seg.0),
                     p(seg.1)
                 )
+                .into()
             }
-            other => other.to_string(),
+            other => other.to_string().into(),
         }
     };
     let mut pole: Option<[f64; 3]> = None;
@@ -579,10 +632,11 @@ pub fn triangulate_curved_cap(
                 continue;
             }
             return Err(format!(
-                "the cap of the curved surface near {:?} has inconsistent orientation \
+                "the cap of the curved surface near {} has inconsistent orientation \
                  (self-intersecting input?)",
-                p3[0]
-            ));
+                tessera_mesh::fmt_point(p3[0])
+            )
+            .into());
         }
         prof.lap("    cap: plain CDT + orientation");
         // 2. refinement to the chord tolerance
@@ -664,11 +718,15 @@ pub fn triangulate_curved_cap(
             .fold(0.0, f64::max);
         prof.lap("    cap: lift + check");
         if worst > tol {
-            return Err(format!(
-                "{REFINE_FAILED} (a cap triangle lies {worst:.3} mm off the curved surface near \
-                 {:?}; the model's triangles there are too coarse for the chord tolerance)",
-                p3[0]
-            ));
+            return Err(CapFailure {
+                kind: CapFailureKind::RefineFailed,
+                message: format!(
+                    "{REFINE_FAILED} (a cap triangle lies {worst:.3} mm off the curved surface \
+                     near {}; the model's triangles there are too coarse for the chord \
+                     tolerance)",
+                    tessera_mesh::fmt_point(p3[0])
+                ),
+            });
         }
         let g = |i: u32| -> u32 {
             if (i as usize) < n0 {
@@ -684,9 +742,10 @@ pub fn triangulate_curved_cap(
         return Ok(CurvedCap { tris, points });
     }
     Err(format!(
-        "no projection pole outside the cap of the sphere near {:?} was found",
-        p3[0]
-    ))
+        "no projection pole outside the cap of the sphere near {} was found",
+        tessera_mesh::fmt_point(p3[0])
+    )
+    .into())
 }
 
 /// The cap of loops in which a vertex lies exactly on a loop edge or two loop edges cross, in

@@ -33,7 +33,7 @@ pub const SNAP: f64 = 1e-12;
 
 use crate::cap::{
     alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_folds,
-    triangulate_curved_cap,
+    triangulate_curved_cap, CapFailure,
 };
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
@@ -590,10 +590,11 @@ pub(crate) fn cut_family(
         Option<CapInfo>,
         Option<(usize, [f64; 3], usize)>,
     );
-    let cap_err = |k: usize, message: String| CutError::Cap {
+    let cap_err = |k: usize, f: CapFailure| CutError::Cap {
         set: names.set as usize,
         plane: names.plane_ids[k],
-        message,
+        kind: f.kind,
+        message: f.message,
     };
     let caps: Vec<Result<CapOut, CutError>> = onplane
         .into_par_iter()
@@ -640,6 +641,7 @@ pub(crate) fn cut_family(
                                     k,
                                     "cannot decide whether the sphere lies inside the model \
                                      (every probe ray grazes an edge); change its radius slightly"
+                                        .to_string()
                                         .into(),
                                 ))
                             }
@@ -660,10 +662,11 @@ pub(crate) fn cut_family(
                 return Err(cap_err(
                     k,
                     format!(
-                        "{} cross-section chain(s) do not close (first at {:?}); the input is open",
+                        "{} cross-section chain(s) do not close (first at {}); the input is open",
                         loops.open.len(),
-                        open.map(|o| o.1).unwrap_or_default()
-                    ),
+                        tessera_mesh::fmt_point(open.map(|o| o.1).unwrap_or_default())
+                    )
+                    .into(),
                 ));
             }
             if loops.closed.is_empty() {
@@ -682,7 +685,7 @@ pub(crate) fn cut_family(
                 // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
                 let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
                 let t = triangulate_cap_folds(surf, tri_loops, at, foldable)
-                    .map_err(|m| cap_err(k, m))?;
+                    .map_err(|m| cap_err(k, m.into()))?;
                 (t, Vec::new())
             };
             if let Some((_, alias)) = &aliased {
@@ -694,7 +697,8 @@ pub(crate) fn cut_family(
                              ({} - {}); shift it slightly",
                             tessera_mesh::fmt_point(at(u)),
                             tessera_mesh::fmt_point(at(v))
-                        ),
+                        )
+                        .into(),
                     )
                 })?;
             }
@@ -711,11 +715,12 @@ pub(crate) fn cut_family(
                     k,
                     format!(
                         "the surface runs along an edge where the model touches itself \
-                         ({:?}-{:?}, e.g. the inner corner of an L or U cut diagonally through \
+                         ({} - {}, e.g. the inner corner of an L or U cut diagonally through \
                          the corner); shift it slightly",
-                        at2(u),
-                        at2(v)
-                    ),
+                        tessera_mesh::fmt_point(at2(u)),
+                        tessera_mesh::fmt_point(at2(v))
+                    )
+                    .into(),
                 ));
             }
             let area: f64 = tris

@@ -64,6 +64,8 @@ pub enum CutError {
         set: usize,
         /// Plane index within the set.
         plane: u32,
+        /// What kind of failure (what the cut's retries decide on).
+        kind: crate::cap::CapFailureKind,
         /// The triangulator's message.
         message: String,
     },

@@ -238,7 +238,8 @@ impl std::fmt::Display for CutWarning {
                 at,
             } => write!(
                 f,
-                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {at:?}"
+                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {}",
+                tessera_mesh::fmt_point(*at)
             ),
             CutWarning::DroppedFlat { count } => {
                 write!(f, "{count} piece(s) of zero-area triangles only were dropped")
@@ -359,7 +360,11 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
                 " (e.g. edges {})",
                 d.examples
                     .iter()
-                    .map(|e| format!("{:?}-{:?}", e[0], e[1]))
+                    .map(|e| format!(
+                        "{} - {}",
+                        tessera_mesh::fmt_point(e[0]),
+                        tessera_mesh::fmt_point(e[1])
+                    ))
                     .collect::<Vec<_>>()
                     .join(", ")
             )
@@ -620,11 +625,10 @@ fn cut_step(
                     None => cut_family(mesh, origins, cells, f, &names, allow_open),
                 };
                 match r {
-                    Err(CutError::Cap { ref message, .. })
-                        if attempt < 2
-                            && (message.starts_with(cap::CROSSING)
-                                || message.starts_with(cap::REFINE_FAILED)) =>
-                    {
+                    Err(CutError::Cap {
+                        kind: cap::CapFailureKind::LoopsCross | cap::CapFailureKind::RefineFailed,
+                        ..
+                    }) if attempt < 2 => {
                         attempt += 1;
                         max_edge /= 3.0;
                     }
@@ -728,6 +732,7 @@ fn join_odd_wedge(
                 return Err(CutError::Cap {
                     set: step.set,
                     plane,
+                    kind: cap::CapFailureKind::Other,
                     message: format!(
                         "the two halves of wedge {m} (an odd wedge count) do not join into a \
                          closed piece ({e}); use an even count or another start angle"

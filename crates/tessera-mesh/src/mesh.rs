@@ -326,7 +326,8 @@ impl Mesh {
     /// The mesh as a file with `f32` coordinates (STL, 3MF, GLB) will hold it: positions
     /// rounded to `f32`, bit-identical vertices welded, and the triangles that rounding made
     /// degenerate (a repeated vertex) dropped, and pairs of opposite triangles on the same
-    /// three vertices that such a collapse leaves cancelled. Cut points a hair away from a
+    /// three vertices that such a collapse leaves cancelled (only at vertices that rounding
+    /// welded: a pair the mesh already had stays). Cut points a hair away from a
     /// mesh vertex collapse onto it this way instead of leaving zero-area slivers in the file.
     /// Returns the mesh and the number of triangles dropped.
     pub fn quantized_f32(&self) -> (Mesh, usize) {
@@ -339,13 +340,32 @@ impl Mesh {
     /// triangle of `self` it comes from (increasing; the triangles missing from the list are
     /// the ones rounding dropped).
     pub fn quantized_f32_kept(&self) -> (Mesh, Vec<usize>) {
-        let mut m = self.clone();
-        for p in &mut m.positions {
-            for c in p.iter_mut() {
-                *c = *c as f32 as f64;
+        let rounded: Vec<[f64; 3]> = self
+            .positions
+            .iter()
+            .map(|p| p.map(|c| c as f32 as f64))
+            .collect();
+        let (map, nkept) = crate::weld::weld_map_exact(&rounded);
+        let merged = self.positions.len() - nkept;
+        let mut positions = vec![[0.0; 3]; nkept];
+        let mut set = vec![false; nkept];
+        for (i, &m) in map.iter().enumerate() {
+            if !set[m as usize] {
+                set[m as usize] = true;
+                positions[m as usize] = rounded[i];
             }
         }
-        let merged = crate::weld::weld(&mut m, None);
+        drop(set);
+        drop(rounded);
+        let m = Mesh {
+            positions,
+            triangles: self
+                .triangles
+                .iter()
+                .map(|t| t.map(|v| map[v as usize]))
+                .collect(),
+            face_tags: self.face_tags.clone(),
+        };
         let before = m.triangles.len();
         let mut drop: Vec<bool> = m
             .triangles
@@ -355,10 +375,16 @@ impl Mesh {
         if merged > 0 {
             // Collapsing a short edge can leave two triangles on the same three vertices with
             // opposite orientation (a zero-volume fin): they cancel, which keeps the mesh closed.
+            // Only triangles at a welded vertex (one that several vertices rounded onto) can
+            // have become such a pair, so only they are looked at.
+            let mut members = vec![0u8; nkept];
+            for &v in &map {
+                members[v as usize] = members[v as usize].saturating_add(1);
+            }
             let mut seen: rustc_hash::FxHashMap<[u32; 3], Vec<(usize, bool)>> =
                 rustc_hash::FxHashMap::default();
             for (t, tri) in m.triangles.iter().enumerate() {
-                if drop[t] {
+                if drop[t] || tri.iter().all(|&v| members[v as usize] < 2) {
                     continue;
                 }
                 let mut k = *tri;

@@ -1156,3 +1156,27 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod written_bench {
+    #[test]
+    #[ignore = "timing only: cargo test -p tessera-mesh --release --lib written_bench -- --ignored --nocapture"]
+    fn written_check_timing() {
+        let m = crate::demo::build("sphere?triangles=1400000").unwrap();
+        let t = std::time::Instant::now();
+        let (q, kept) = m.quantized_f32_kept();
+        let t1 = t.elapsed();
+        let w = super::WrittenCheck::of_written(&q, m.triangles.len() - kept.len());
+        let t2 = t.elapsed();
+        let r = super::TopologyReport::of(&m);
+        let t3 = t.elapsed();
+        eprintln!(
+            "{} tris: quantize {t1:?}, check {:?}, topology report {:?} ({} {})",
+            m.triangles.len(),
+            t2 - t1,
+            t3 - t2,
+            w.closed,
+            r.closed
+        );
+    }
+}
