@@ -13,6 +13,7 @@
 //! side) have every edge used twice in opposite directions.
 //! Complexity: O(e log e) for e boundary edges plus the triangulation.
 
+use crate::engine::tri_area;
 use crate::surface::Surface;
 use rustc_hash::{FxHashMap, FxHashSet};
 
@@ -377,6 +378,12 @@ pub enum CapFailureKind {
     LoopsCross,
     /// A curved cap could not be refined to the chord tolerance from its boundary.
     RefineFailed,
+    /// Following the surface within the tolerance would take about `triangles` cap
+    /// triangles, more than the cut allows (refused, not retried).
+    RefinementLimit {
+        /// The estimate.
+        triangles: usize,
+    },
     /// Anything else: coincident cut vertices, self-contact, inconsistent orientation, open
     /// chains.
     Other,
@@ -528,6 +535,7 @@ pub fn triangulate_curved_cap(
     pos: impl Fn(u32) -> [f64; 3],
     base: u32,
     tol: f64,
+    max_triangles: usize,
 ) -> Result<CurvedCap, CapFailure> {
     use tessera_triangulate::refine::{triangulate_loops_refined_by, RefineOptions};
     let Some(cv) = surface.curved() else {
@@ -639,6 +647,26 @@ pub fn triangulate_curved_cap(
             .into());
         }
         prof.lap("    cap: plain CDT + orientation");
+        // The cap's size decides its cost: about one lattice point per hexagonal cell of the
+        // lattice below, two triangles per point. Estimated from the plain CDT's area (the
+        // loops' chords), refused before any work when over the limit.
+        {
+            let spacing = (6.0 * LATTICE * tol / cv.curvature().max(1e-300)).sqrt();
+            let area: f64 = plain
+                .iter()
+                .map(|t| tri_area(p3[t[0] as usize], p3[t[1] as usize], p3[t[2] as usize]))
+                .sum();
+            let cell = 0.5 * 3f64.sqrt() * spacing * spacing;
+            let estimate = 2.0 * area / cell.max(1e-300) + plain.len() as f64;
+            if estimate > max_triangles as f64 {
+                return Err(CapFailure {
+                    kind: CapFailureKind::RefinementLimit {
+                        triangles: estimate.min(usize::MAX as f64 / 2.0) as usize,
+                    },
+                    message: String::new(),
+                });
+            }
+        }
         // 2. refinement to the chord tolerance
         let half = LIMIT * tol;
         let split = |t: &[[f64; 2]; 3], constrained: [bool; 3]| -> bool {
@@ -683,10 +711,11 @@ pub fn triangulate_curved_cap(
             None => Vec::new(),
         };
         prof.lap("    cap: lattice");
+        let max_points = MAX_CAP_POINTS.min(max_triangles / 2 + 1);
         let opts = RefineOptions {
             max_edge: None,
             min_angle_deg: Some(20.0),
-            max_points: MAX_CAP_POINTS,
+            max_points,
             steiner,
         };
         let (all, tris) =
@@ -717,6 +746,15 @@ pub fn triangulate_curved_cap(
             })
             .fold(0.0, f64::max);
         prof.lap("    cap: lift + check");
+        if worst > tol && points.len() >= max_points {
+            // the refinement stopped at its budget: a finer model would only cost more
+            return Err(CapFailure {
+                kind: CapFailureKind::RefinementLimit {
+                    triangles: 2 * tris.len(),
+                },
+                message: String::new(),
+            });
+        }
         if worst > tol {
             return Err(CapFailure {
                 kind: CapFailureKind::RefineFailed,

@@ -33,7 +33,7 @@ pub const SNAP: f64 = 1e-12;
 
 use crate::cap::{
     alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_folds,
-    triangulate_curved_cap, CapFailure,
+    triangulate_curved_cap, CapFailure, CapFailureKind,
 };
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
@@ -155,6 +155,8 @@ pub(crate) struct CapNames<'a> {
     pub plane_ids: &'a [u32],
     /// Chord tolerance of curved caps (mm).
     pub chord: f64,
+    /// The most triangles a curved cap may get ([`crate::CutOptions::max_curved_triangles`]).
+    pub max_triangles: usize,
 }
 
 /// Cuts `mesh` (with provenance `origins`, `None` = identity) by every surface of `fam`.
@@ -590,11 +592,21 @@ pub(crate) fn cut_family(
         Option<CapInfo>,
         Option<(usize, [f64; 3], usize)>,
     );
-    let cap_err = |k: usize, f: CapFailure| CutError::Cap {
-        set: names.set as usize,
-        plane: names.plane_ids[k],
-        kind: f.kind,
-        message: f.message,
+    let cap_err = |k: usize, f: CapFailure| match f.kind {
+        CapFailureKind::RefinementLimit { triangles } => CutError::RefinementLimit {
+            set: names.set as usize,
+            surface: names.plane_ids[k],
+            part: "cap",
+            triangles,
+            limit: names.max_triangles,
+            chord_tolerance: names.chord,
+        },
+        kind => CutError::Cap {
+            set: names.set as usize,
+            plane: names.plane_ids[k],
+            kind,
+            message: f.message,
+        },
     };
     let caps: Vec<Result<CapOut, CutError>> = onplane
         .into_par_iter()
@@ -678,8 +690,15 @@ pub(crate) fn cut_family(
             let aliased = alias_loop_copies(&loops.closed, at);
             let tri_loops = aliased.as_ref().map_or(&loops.closed, |a| &a.0);
             let (mut tris, extra) = if surf.curved().is_some() {
-                let c = triangulate_curved_cap(surf, tri_loops, at, base, names.chord)
-                    .map_err(|m| cap_err(k, m))?;
+                let c = triangulate_curved_cap(
+                    surf,
+                    tri_loops,
+                    at,
+                    base,
+                    names.chord,
+                    names.max_triangles,
+                )
+                .map_err(|m| cap_err(k, m))?;
                 (c.tris, c.points)
             } else {
                 // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).

@@ -88,6 +88,33 @@ pub enum CutError {
         /// What is wrong, and where.
         defect: Box<crate::written::PieceDefect>,
     },
+    /// A curved cut would need more triangles than allowed to follow its surface within the
+    /// chord tolerance (the model refined near it, or its cap): refused before the work, with
+    /// the estimate. The count grows with the surface's area inside the model over the
+    /// tolerance (and its curvature). How to fix: a larger chord tolerance (the message says
+    /// about which), a longer wavelength, fewer or smaller surfaces, or a larger
+    /// [`crate::CutOptions::max_curved_triangles`].
+    #[error(
+        "cutting set {set}, surface {surface}: following it within the chord tolerance of \
+         {chord_tolerance} mm would take about {triangles} triangles ({part}), over the limit of \
+         {limit}; use a larger chord tolerance (about {} mm would fit), a longer wavelength or \
+         fewer surfaces",
+        suggest_tolerance(*chord_tolerance, *triangles, *limit)
+    )]
+    RefinementLimit {
+        /// Index of the set.
+        set: usize,
+        /// Surface index within the set.
+        surface: u32,
+        /// What would grow: `"model"` (refinement near the surface) or `"cap"`.
+        part: &'static str,
+        /// The estimated (or reached) triangle count.
+        triangles: usize,
+        /// The limit.
+        limit: usize,
+        /// The chord tolerance asked for (mm).
+        chord_tolerance: f64,
+    },
     /// The request is valid but not supported yet.
     #[error("not supported: {0}")]
     Unsupported(String),
@@ -97,4 +124,17 @@ pub enum CutError {
     /// An option of the cut is out of range (e.g. a chord tolerance that is not positive).
     #[error("bad cut option: {0}")]
     BadOption(String),
+}
+
+/// A chord tolerance under which about `limit` triangles would do, when `triangles` are
+/// needed at `tol` (cap triangles grow as 1 / tol), rounded up to two significant digits.
+fn suggest_tolerance(tol: f64, triangles: usize, limit: usize) -> String {
+    let t = tol * (triangles as f64 / (limit.max(1) as f64)).max(1.0) * 1.2;
+    if !(t.is_finite() && t > 0.0) {
+        return "a larger value".into();
+    }
+    let mag = t.log10().floor() as i32 - 1;
+    let e = 10f64.powi(mag);
+    let v = (t / e).ceil() * e;
+    format!("{:.*}", (-mag).max(0) as usize, v)
 }

@@ -154,7 +154,15 @@ pub struct CutOptions {
     /// near curved surfaces and their caps get Steiner points until both are within it
     /// (default 0.05 mm). Planar cuts are exact and ignore it.
     pub chord_tolerance: f64,
+    /// The most triangles one curved surface's cut of one cell may take (the model refined
+    /// near the surface, and each cap): beyond it the cut is refused with
+    /// [`CutError::RefinementLimit`] naming the estimate (default
+    /// [`DEFAULT_MAX_CURVED_TRIANGLES`]).
+    pub max_curved_triangles: usize,
 }
+
+/// Default [`CutOptions::max_curved_triangles`]: 4 million (about 200 MB of binary STL).
+pub const DEFAULT_MAX_CURVED_TRIANGLES: usize = 4_000_000;
 
 impl Default for CutOptions {
     fn default() -> Self {
@@ -163,6 +171,7 @@ impl Default for CutOptions {
             allow_miss: false,
             check_input: true,
             chord_tolerance: DEFAULT_CHORD_TOLERANCE,
+            max_curved_triangles: DEFAULT_MAX_CURVED_TRIANGLES,
         }
     }
 }
@@ -599,6 +608,7 @@ fn cut_step(
                 set: set16,
                 plane_ids: &ids,
                 chord,
+                max_triangles: opts.max_curved_triangles,
             };
             let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
             let w = warn(r.open, &ids);
@@ -610,8 +620,9 @@ fn cut_step(
                 set: set16,
                 plane_ids: &ids,
                 chord,
+                max_triangles: opts.max_curved_triangles,
             };
-            let limit = (mesh.triangles.len().saturating_mul(20) + 2_000_000).min(60_000_000);
+            let limit = mesh.triangles.len() + opts.max_curved_triangles;
             // Loops that cross in the cap's chart come from boundary chords whose sagitta
             // exceeds the loops' separation, and a cap that cannot be refined to the tolerance
             // from boundary chords too long for it: refine the model finer (sagitta / 9) and
@@ -619,7 +630,20 @@ fn cut_step(
             let mut max_edge = f.max_edge(chord);
             let mut attempt = 0;
             let r = loop {
-                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit)?;
+                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit).map_err(
+                    |e| match e {
+                        // named here: the family's first surface, this set, this tolerance
+                        CutError::RefinementLimit { triangles, .. } => CutError::RefinementLimit {
+                            set: step.set,
+                            surface: step.plane_base,
+                            part: "model near the surface",
+                            triangles,
+                            limit,
+                            chord_tolerance: chord,
+                        },
+                        other => other,
+                    },
+                )?;
                 let r = match &refined {
                     Some((m, o)) => cut_family(m, Some(o), cells, f, &names, allow_open),
                     None => cut_family(mesh, origins, cells, f, &names, allow_open),
@@ -655,6 +679,7 @@ fn cut_step(
                     set: set16,
                     plane_ids: &ids,
                     chord,
+                    max_triangles: opts.max_curved_triangles,
                 };
                 let r = cut_family(m, o, cells, &fam, &names, allow_open)?;
                 caps.extend(r.caps);

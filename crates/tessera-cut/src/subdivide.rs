@@ -86,10 +86,15 @@ pub(crate) fn refine_near(
         marked.sort_unstable();
         marked.dedup();
         if tris.len() + 2 * marked.len() > max_triangles {
-            return Err(CutError::TooLarge(format!(
-                "refining the model to the chord tolerance would exceed {max_triangles} \
-                 triangles; use a larger chord tolerance"
-            )));
+            // named by the caller (set and surface); the count is what this pass would make
+            return Err(CutError::RefinementLimit {
+                set: 0,
+                surface: 0,
+                part: "model near the surface",
+                triangles: tris.len() + 2 * marked.len(),
+                limit: max_triangles,
+                chord_tolerance: f64::NAN,
+            });
         }
         let n_tris = tris.len();
         // From here on the working copy is edited in place: made once (the result owns it),

@@ -504,3 +504,36 @@ fn shells_of_a_torus_go_through_the_tube() {
         }
     }
 }
+
+/// Runaway refinement is refused by name, fast, with the estimate and a tolerance that fits;
+/// the same cut within the limit succeeds with output proportional to the surface.
+#[test]
+fn refinement_limit_is_named() {
+    let cube = tessera_mesh::demo::cube(20.0);
+    let wave = CutSet::parse("wave", "z:amplitude=2,wavelength=5").unwrap();
+    let opts = CutOptions {
+        max_curved_triangles: 20_000,
+        ..CutOptions::default()
+    };
+    let t = std::time::Instant::now();
+    let e = cut(&cube, std::slice::from_ref(&wave), &opts).unwrap_err();
+    assert!(t.elapsed().as_secs_f64() < 20.0);
+    match &e {
+        CutError::RefinementLimit {
+            triangles, limit, ..
+        } => assert!(*triangles > *limit && *limit >= 20_000, "{e}"),
+        other => panic!("{other}"),
+    }
+    let msg = e.to_string();
+    eprintln!("{msg}");
+    assert!(
+        msg.contains("chord tolerance") && msg.contains("would fit"),
+        "{msg}"
+    );
+    // a larger tolerance as suggested fits under a larger limit, and the output is about the
+    // estimate (proportional to area / tolerance), not explosive
+    let r = cut(&cube, &[wave], &CutOptions::default()).unwrap();
+    let tris: usize = r.pieces.iter().map(|p| p.mesh.triangles.len()).sum();
+    assert!(tris < 400_000, "{tris}");
+    crate::util::check_pieces(&cube, &r);
+}
