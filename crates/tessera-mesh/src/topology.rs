@@ -63,6 +63,17 @@ pub struct TopologyReport {
     pub bbox: Aabb,
     /// Every edge used by exactly two triangles in opposite directions, no degenerate triangle.
     pub closed: bool,
+    /// Every edge used by exactly two triangles (in either direction), at least one triangle
+    /// and no degenerate triangle: watertight, whatever the orientation. This is "closed" as
+    /// `tessera info` reports it (and as `../shared/corpus/README.md` defines it); a closed but
+    /// mis-oriented upload is `paired` and not `oriented`.
+    pub paired: bool,
+    /// No edge is used twice in the same direction and no shell is inside out (a cavity
+    /// counts as right).
+    pub oriented: bool,
+    /// `closed` (paired and consistently oriented), no inside-out shell and a positive
+    /// volume: what a slicer reads as a solid.
+    pub solid: bool,
     /// Up to 5 boundary edges (endpoint positions), to say where the holes are.
     pub sample_boundary_edges: Vec<[[f64; 3]; 2]>,
     /// Up to 5 non-manifold edges (endpoint positions).
@@ -454,6 +465,15 @@ impl TopologyReport {
                 && nonmanifold == 0
                 && inconsistent == 0
                 && degenerate == 0,
+            paired: nt > 0 && boundary.is_empty() && nonmanifold == 0 && degenerate == 0,
+            oriented: inconsistent == 0 && inside_out == 0,
+            solid: nt > 0
+                && boundary.is_empty()
+                && nonmanifold == 0
+                && inconsistent == 0
+                && degenerate == 0
+                && inside_out == 0
+                && shell_volume.iter().sum::<f64>() > 0.0,
             sample_boundary_edges: boundary
                 .iter()
                 .take(5)
@@ -1107,6 +1127,20 @@ mod tests {
         let r = TopologyReport::of(&m);
         assert_eq!(r.inconsistent_edges, 3);
         assert!(!r.closed);
+        // watertight, but not oriented: not "open"
+        assert!(r.paired && !r.oriented && !r.solid, "{r:?}");
+        let good = TopologyReport::of(&tetra());
+        assert!(good.paired && good.oriented && good.solid);
+        // inside out: closed and paired, consistently wound, but not oriented outward
+        let mut inv = tetra();
+        inv.flip();
+        let r = TopologyReport::of(&inv);
+        assert!(r.closed && r.paired && !r.oriented && !r.solid, "{r:?}");
+        // open: not paired, still oriented
+        let mut open = tetra();
+        open.triangles.pop();
+        let r = TopologyReport::of(&open);
+        assert!(!r.paired && r.oriented && !r.solid);
     }
 
     #[test]

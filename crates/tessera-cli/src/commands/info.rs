@@ -37,7 +37,11 @@ pub fn report_json(
         "vertex_positions": r.vertices,
         "unreferenced_vertices": r.unreferenced_vertices,
         "shells": r.shells,
-        "closed": r.closed,
+        // every edge on exactly two triangles, whatever their orientation (a mis-oriented
+        // upload is closed and not oriented, not "open")
+        "closed": r.paired,
+        "oriented": r.oriented,
+        "solid": r.solid,
         "boundary_edges": r.boundary_edges,
         "boundary_loops": r.boundary_loops,
         "nonmanifold_edges": r.nonmanifold_edges,
@@ -117,9 +121,11 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
         v["file"].as_str().unwrap_or(""),
         v["format"].as_str().unwrap_or("")
     )?;
-    let closed = if v["closed"] == true { "yes" } else { "no" };
-    let rows: [(&str, String); 15] = [
-        ("closed", closed.to_string()),
+    let yes = |k: &str| if v[k] == true { "yes" } else { "no" }.to_string();
+    let rows: [(&str, String); 17] = [
+        ("closed", yes("closed")),
+        ("oriented", yes("oriented")),
+        ("solid", yes("solid")),
         ("triangles", g("triangles")),
         ("vertices (welded)", g("vertices")),
         ("shells", g("shells")),
