@@ -12,4 +12,5 @@ mod oracle;
 mod provenance;
 mod regressions;
 mod sets;
+mod sweep;
 mod written;
