@@ -89,6 +89,13 @@ pub fn split_for_writing(
     mesh: Mesh,
     origins: Vec<OriginCode>,
 ) -> Result<Vec<(Mesh, Vec<OriginCode>)>, PieceDefect> {
+    if !tessera_mesh::topology::rounding_welds(&mesh) {
+        // the file's topology is the piece's own: check it without building the file's mesh
+        let check = WrittenCheck::of_written(&mesh, 0);
+        if check.manifold {
+            return Ok(vec![(mesh, origins)]);
+        }
+    }
     let (q, kept) = mesh.quantized_f32_kept();
     let check = WrittenCheck::of_written(&q, mesh.triangles.len() - kept.len());
     if check.manifold {

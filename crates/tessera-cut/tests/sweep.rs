@@ -97,6 +97,9 @@ fn thingi_dev_sweep() {
                     if s.contains("Some(") {
                         failures.push(format!("{name} {kind}: message shows Some(..): {s}"));
                     }
+                    if !matches!(e, CutError::NotClosed { .. }) {
+                        eprintln!("  {name} {kind}: {}", &s[..s.len().min(240)]);
+                    }
                     *refused.entry(reason(&e)).or_default() += 1;
                     entry.1 += 1;
                 }

@@ -734,6 +734,10 @@ pub struct WrittenCheck {
 impl WrittenCheck {
     /// Checks `mesh` as the `f32` writers will write it (see the type's docs).
     pub fn of(mesh: &Mesh) -> WrittenCheck {
+        if !rounding_welds(mesh) {
+            // no two vertices round onto one f32 point: the file's topology is the mesh's own
+            return WrittenCheck::of_written(mesh, 0);
+        }
         let (written, kept) = mesh.quantized_f32_kept();
         WrittenCheck::of_written(&written, mesh.triangles.len() - kept.len())
     }
@@ -836,6 +840,8 @@ impl WrittenCheck {
     }
 
     /// A one-line list of what keeps the written mesh from being closed ("" when closed).
+    ///
+    /// (Positions in the sample are the mesh's own when rounding welded nothing.)
     pub fn defects(&self) -> String {
         let mut d = Vec::new();
         if self.triangles == 0 {
@@ -866,6 +872,18 @@ impl WrittenCheck {
         }
         s
     }
+}
+
+/// True when rounding to `f32` makes two vertices of `mesh` one (bit-identical f32 point,
+/// `-0.0 == +0.0`): only then does the file's topology differ from the mesh's. One hash pass
+/// over the vertices.
+pub fn rounding_welds(mesh: &Mesh) -> bool {
+    let rounded: Vec<[f64; 3]> = mesh
+        .positions
+        .iter()
+        .map(|p| p.map(|c| c as f32 as f64))
+        .collect();
+    crate::weld::weld_map_exact(&rounded).1 < mesh.positions.len()
 }
 
 #[cfg(test)]
