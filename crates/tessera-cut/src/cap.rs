@@ -13,6 +13,7 @@
 //! side) have every edge used twice in opposite directions.
 //! Complexity: O(e log e) for e boundary edges plus the triangulation.
 
+use crate::engine::tri_area;
 use crate::surface::Surface;
 use rustc_hash::{FxHashMap, FxHashSet};
 
@@ -200,15 +201,18 @@ pub fn triangulate_cap_folds(
     };
     let tris = tris.map_err(|e| {
         // Name the 3D positions of the points involved.
-        let p = |i: u32| ids.get(i as usize).map(|&v| pos(v));
+        let p = |i: u32| {
+            ids.get(i as usize)
+                .map_or_else(|| "?".to_string(), |&v| tessera_mesh::fmt_point(pos(v)))
+        };
         match e {
             tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
-                "two cut vertices coincide in the cap's chart at {:?} and {:?}",
+                "two cut vertices coincide in the cap's chart at {} and {}",
                 p(a),
                 p(b)
             ),
             tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
-                "cross-section loops cross (self-intersecting input?) near {:?}-{:?} and {:?}-{:?}",
+                "cross-section loops cross (self-intersecting input?) near {} - {} and {} - {}",
                 p(seg_a.0),
                 p(seg_a.1),
                 p(seg_b.0),
@@ -216,7 +220,7 @@ pub fn triangulate_cap_folds(
             ),
             tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
                 format!(
-                    "a cross-section vertex {:?} lies on the loop edge {:?}-{:?}: the model \
+                    "a cross-section vertex {} lies on the loop edge {} - {}: the model \
                      touches itself there (self-contact); shift the plane slightly",
                     p(point),
                     p(seg.0),
@@ -240,6 +244,111 @@ pub fn triangulate_cap_folds(
         .collect())
 }
 
+/// Loops with vertex copies replaced ([`alias_loop_copies`]), and the replacement.
+pub type AliasedLoops = (Vec<Vec<u32>>, FxHashMap<u32, u32>);
+
+/// Loop vertices at bit-identical positions under different ids (an input touching itself at
+/// a point of the cut, with separate vertex copies per sheet there): the loops with every
+/// copy replaced by the first id at its position, and that replacement (copy → first id; only
+/// copies listed). `None` when no two loop vertices share a position. The triangulator then
+/// sees loops touching at one vertex; [`restore_loop_copies`] gives the cap triangles their
+/// copies back. O(L) expected for L loop vertices.
+pub fn alias_loop_copies(loops: &[Vec<u32>], at: impl Fn(u32) -> [f64; 3]) -> Option<AliasedLoops> {
+    let key = |p: [f64; 3]| p.map(|c| (c + 0.0).to_bits());
+    let mut first: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+    let mut alias: FxHashMap<u32, u32> = FxHashMap::default();
+    for &v in loops.iter().flatten() {
+        let f = *first.entry(key(at(v))).or_insert(v);
+        if f != v {
+            alias.insert(v, f);
+        }
+    }
+    if alias.is_empty() {
+        return None;
+    }
+    let canon = loops
+        .iter()
+        .map(|l| l.iter().map(|v| *alias.get(v).unwrap_or(v)).collect())
+        .collect();
+    Some((canon, alias))
+}
+
+/// Undoes [`alias_loop_copies`] on cap triangles: around each shared position the cap
+/// triangles form fans (joined across cap edges that are no loop edge), and each fan is
+/// bounded by the loop edges of one copy, which its corners get. A fan bounded by loop edges
+/// of two copies (the copies' loops share an edge: the cut runs along an edge where the model
+/// touches itself) is an error naming the edge. O(C + d²) for C cap triangles, d the
+/// triangles around a shared position.
+pub fn restore_loop_copies(
+    tris: &mut [[u32; 3]],
+    loops: &[Vec<u32>],
+    alias: &FxHashMap<u32, u32>,
+) -> Result<(), (u32, u32)> {
+    let c = |v: u32| *alias.get(&v).unwrap_or(&v);
+    let shared: FxHashSet<u32> = alias.values().copied().collect();
+    // loop edges by canonical undirected key, with their original ids
+    let mut loop_edges: FxHashMap<(u32, u32), Vec<(u32, u32)>> = FxHashMap::default();
+    for l in loops {
+        for i in 0..l.len() {
+            let (u, v) = (l[i], l[(i + 1) % l.len()]);
+            let (cu, cv) = (c(u), c(v));
+            loop_edges
+                .entry((cu.min(cv), cu.max(cv)))
+                .or_default()
+                .push((u, v));
+        }
+    }
+    let mut corners: FxHashMap<u32, Vec<(usize, usize)>> = FxHashMap::default();
+    for (t, tri) in tris.iter().enumerate() {
+        for (k, v) in tri.iter().enumerate() {
+            if shared.contains(v) {
+                corners.entry(*v).or_default().push((t, k));
+            }
+        }
+    }
+    let mut assign: Vec<(usize, usize, u32)> = Vec::new();
+    for (&p, cs) in &corners {
+        let others = |&(t, k): &(usize, usize)| [tris[t][(k + 1) % 3], tris[t][(k + 2) % 3]];
+        let is_loop = |x: u32| loop_edges.contains_key(&(p.min(x), p.max(x)));
+        let mut fan = tessera_mesh::topology::UnionFind::new(cs.len());
+        for i in 0..cs.len() {
+            for j in i + 1..cs.len() {
+                let (a, b) = (others(&cs[i]), others(&cs[j]));
+                if a.iter().any(|x| !is_loop(*x) && b.contains(x)) {
+                    fan.union(i as u32, j as u32);
+                }
+            }
+        }
+        let mut copy_of_fan: FxHashMap<u32, u32> = FxHashMap::default();
+        for (i, cr) in cs.iter().enumerate() {
+            let root = fan.find(i as u32);
+            for x in others(cr) {
+                let Some(uses) = loop_edges.get(&(p.min(x), p.max(x))) else {
+                    continue;
+                };
+                for &(u, v) in uses {
+                    let copy = if c(u) == p { u } else { v };
+                    match copy_of_fan.get(&root) {
+                        Some(&other) if other != copy => return Err((u, v)),
+                        _ => {
+                            copy_of_fan.insert(root, copy);
+                        }
+                    }
+                }
+            }
+        }
+        for (i, &(t, k)) in cs.iter().enumerate() {
+            if let Some(&copy) = copy_of_fan.get(&fan.find(i as u32)) {
+                assign.push((t, k, copy));
+            }
+        }
+    }
+    for (t, k, v) in assign {
+        tris[t][k] = v;
+    }
+    Ok(())
+}
+
 /// A cap on a curved surface: triangles over loop vertex ids and new Steiner points
 /// (`ids >= base` refer to `points[id − base]`), oriented like [`triangulate_cap`].
 pub struct CurvedCap {
@@ -247,6 +356,52 @@ pub struct CurvedCap {
     pub tris: Vec<[u32; 3]>,
     /// New interior points, on the surface.
     pub points: Vec<[f64; 3]>,
+}
+
+/// Why a cap could not be triangulated. The cut decides what to do next on `kind` (a finer
+/// model for [`CapFailureKind::LoopsCross`] and [`CapFailureKind::RefineFailed`] on curved
+/// surfaces), never on the message text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CapFailure {
+    /// What went wrong.
+    pub kind: CapFailureKind,
+    /// For the user, with positions as numbers.
+    pub message: String,
+}
+
+/// The kinds of [`CapFailure`] (and of [`crate::CutError::Cap`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CapFailureKind {
+    /// Cross-section loops cross in the cap's chart (boundary chords too coarse for the
+    /// loops' separation, or self-intersecting input).
+    LoopsCross,
+    /// A curved cap could not be refined to the chord tolerance from its boundary.
+    RefineFailed,
+    /// Following the surface within the tolerance would take about `triangles` cap
+    /// triangles, more than the cut allows (refused, not retried).
+    RefinementLimit {
+        /// The estimate.
+        triangles: usize,
+    },
+    /// Anything else: coincident cut vertices, self-contact, inconsistent orientation, open
+    /// chains.
+    Other,
+}
+
+impl From<String> for CapFailure {
+    fn from(message: String) -> Self {
+        CapFailure {
+            kind: CapFailureKind::Other,
+            message,
+        }
+    }
+}
+
+impl From<&str> for CapFailure {
+    fn from(message: &str) -> Self {
+        message.to_string().into()
+    }
 }
 
 /// Start of the message of a curved cap whose loops cross in the chart (the cut retries with a
@@ -380,10 +535,11 @@ pub fn triangulate_curved_cap(
     pos: impl Fn(u32) -> [f64; 3],
     base: u32,
     tol: f64,
-) -> Result<CurvedCap, String> {
+    max_triangles: usize,
+) -> Result<CurvedCap, CapFailure> {
     use tessera_triangulate::refine::{triangulate_loops_refined_by, RefineOptions};
     let Some(cv) = surface.curved() else {
-        return Err("internal: curved cap on a plane".into());
+        return Err("internal: curved cap on a plane".to_string().into());
     };
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut ids: Vec<u32> = Vec::new();
@@ -406,33 +562,43 @@ pub fn triangulate_curved_cap(
         .find(|l| l.len() >= 2)
         .map(|l| (l[0], l[1]))
         .ok_or("a cap loop with fewer than two vertices")?;
-    let name = |e: tessera_triangulate::TriangulateError| -> String {
-        let p = |i: u32| p3.get(i as usize).copied();
+    let name = |e: tessera_triangulate::TriangulateError| -> CapFailure {
+        let p = |i: u32| {
+            p3.get(i as usize)
+                .map_or_else(|| "?".to_string(), |&q| tessera_mesh::fmt_point(q))
+        };
         match e {
             tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
-                "two cut vertices coincide in the cap's chart at {:?} and {:?}",
+                "two cut vertices coincide in the cap's chart at {} and {}",
                 p(a),
                 p(b)
-            ),
-            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
-                "{CROSSING} on the curved surface near {:?}-{:?} and {:?}-{:?} \
-                 (the surface nearly touches a wall of the model there, or the input \
-                 intersects itself: move or resize the surface slightly)",
-                p(seg_a.0),
-                p(seg_a.1),
-                p(seg_b.0),
-                p(seg_b.1)
-            ),
+            )
+            .into(),
+            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => {
+                CapFailure {
+                    kind: CapFailureKind::LoopsCross,
+                    message: format!(
+                        "{CROSSING} on the curved surface near {} - {} and {} - {} \
+                         (the surface nearly touches a wall of the model there, or the input \
+                         intersects itself: move or resize the surface slightly)",
+                        p(seg_a.0),
+                        p(seg_a.1),
+                        p(seg_b.0),
+                        p(seg_b.1)
+                    ),
+                }
+            }
             tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
                 format!(
-                    "a cross-section vertex {:?} lies on the loop edge {:?}-{:?} in the cap's \
+                    "a cross-section vertex {} lies on the loop edge {} - {} in the cap's \
                      chart (self-contact); shift the surface slightly",
                     p(point),
                     p(seg.0),
                     p(seg.1)
                 )
+                .into()
             }
-            other => other.to_string(),
+            other => other.to_string().into(),
         }
     };
     let mut pole: Option<[f64; 3]> = None;
@@ -474,12 +640,33 @@ pub fn triangulate_curved_cap(
                 continue;
             }
             return Err(format!(
-                "the cap of the curved surface near {:?} has inconsistent orientation \
+                "the cap of the curved surface near {} has inconsistent orientation \
                  (self-intersecting input?)",
-                p3[0]
-            ));
+                tessera_mesh::fmt_point(p3[0])
+            )
+            .into());
         }
         prof.lap("    cap: plain CDT + orientation");
+        // The cap's size decides its cost: about one lattice point per hexagonal cell of the
+        // lattice below, two triangles per point. Estimated from the plain CDT's area (the
+        // loops' chords), refused before any work when over the limit.
+        {
+            let spacing = (6.0 * LATTICE * tol / cv.curvature().max(1e-300)).sqrt();
+            let area: f64 = plain
+                .iter()
+                .map(|t| tri_area(p3[t[0] as usize], p3[t[1] as usize], p3[t[2] as usize]))
+                .sum();
+            let cell = 0.5 * 3f64.sqrt() * spacing * spacing;
+            let estimate = 2.0 * area / cell.max(1e-300) + plain.len() as f64;
+            if estimate > max_triangles as f64 {
+                return Err(CapFailure {
+                    kind: CapFailureKind::RefinementLimit {
+                        triangles: estimate.min(usize::MAX as f64 / 2.0) as usize,
+                    },
+                    message: String::new(),
+                });
+            }
+        }
         // 2. refinement to the chord tolerance
         let half = LIMIT * tol;
         let split = |t: &[[f64; 2]; 3], constrained: [bool; 3]| -> bool {
@@ -524,10 +711,11 @@ pub fn triangulate_curved_cap(
             None => Vec::new(),
         };
         prof.lap("    cap: lattice");
+        let max_points = MAX_CAP_POINTS.min(max_triangles / 2 + 1);
         let opts = RefineOptions {
             max_edge: None,
             min_angle_deg: Some(20.0),
-            max_points: MAX_CAP_POINTS,
+            max_points,
             steiner,
         };
         let (all, tris) =
@@ -558,12 +746,25 @@ pub fn triangulate_curved_cap(
             })
             .fold(0.0, f64::max);
         prof.lap("    cap: lift + check");
+        if worst > tol && points.len() >= max_points {
+            // the refinement stopped at its budget: a finer model would only cost more
+            return Err(CapFailure {
+                kind: CapFailureKind::RefinementLimit {
+                    triangles: 2 * tris.len(),
+                },
+                message: String::new(),
+            });
+        }
         if worst > tol {
-            return Err(format!(
-                "{REFINE_FAILED} (a cap triangle lies {worst:.3} mm off the curved surface near \
-                 {:?}; the model's triangles there are too coarse for the chord tolerance)",
-                p3[0]
-            ));
+            return Err(CapFailure {
+                kind: CapFailureKind::RefineFailed,
+                message: format!(
+                    "{REFINE_FAILED} (a cap triangle lies {worst:.3} mm off the curved surface \
+                     near {}; the model's triangles there are too coarse for the chord \
+                     tolerance)",
+                    tessera_mesh::fmt_point(p3[0])
+                ),
+            });
         }
         let g = |i: u32| -> u32 {
             if (i as usize) < n0 {
@@ -579,9 +780,10 @@ pub fn triangulate_curved_cap(
         return Ok(CurvedCap { tris, points });
     }
     Err(format!(
-        "no projection pole outside the cap of the sphere near {:?} was found",
-        p3[0]
-    ))
+        "no projection pole outside the cap of the sphere near {} was found",
+        tessera_mesh::fmt_point(p3[0])
+    )
+    .into())
 }
 
 /// The cap of loops in which a vertex lies exactly on a loop edge or two loop edges cross, in
