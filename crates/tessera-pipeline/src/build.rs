@@ -125,6 +125,7 @@ pub fn build_from(
         .resolve()
         .map_err(PipelineError::Recipe)?;
     ctx.enter(Stage::Cut)?;
+    check_slab_thickness(recipe, &sets, &input.mesh, ctx)?;
     let mut cut_options = recipe.cut_options();
     // Repair has just found the mesh closed and manifold (its report's `closed` is the cut's
     // input condition): the cut need not check it again. Otherwise the cut's own check names
@@ -162,4 +163,63 @@ pub fn build_from(
         layout,
         placed,
     })
+}
+
+/// Parallel planes closer than this (mm) are refused before cutting: nothing prints that
+/// thin, and a cut into so many slabs only exhausts time and memory (`--slabs z:100000` on an
+/// 80 mm model).
+pub const MIN_SLAB_MM: f64 = 0.01;
+
+/// Parallel planes closer than this (mm, about two FDM layers) get a warning: such slabs may
+/// not print.
+pub const THIN_SLAB_MM: f64 = 0.2;
+
+/// The thinnest slab of each parallel family, against [`MIN_SLAB_MM`] and [`THIN_SLAB_MM`].
+fn check_slab_thickness(
+    recipe: &Recipe,
+    sets: &[tessera_cut::CutSet],
+    mesh: &Mesh,
+    ctx: &Context,
+) -> Result<(), PipelineError> {
+    for (i, set) in sets.iter().enumerate() {
+        // A set that cannot be resolved is reported by the cut itself.
+        let Ok(families) = set.resolve(mesh, i) else {
+            continue;
+        };
+        for fam in families {
+            let tessera_cut::spec::ResolvedFamily::Parallel(planes) = fam else {
+                continue;
+            };
+            let offsets: Vec<f64> = planes.planes().iter().map(|p| p.offset).collect();
+            let thinnest = offsets
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .fold(f64::INFINITY, f64::min);
+            if !thinnest.is_finite() {
+                continue;
+            }
+            let (kind, text) = recipe
+                .cuts
+                .get(i)
+                .map(|c| (c.kind.key().to_string(), c.text.clone()))
+                .unwrap_or_default();
+            if thinnest < MIN_SLAB_MM {
+                return Err(PipelineError::SlabsTooThin {
+                    set: i + 1,
+                    kind,
+                    text,
+                    thickness: thinnest,
+                    limit: MIN_SLAB_MM,
+                });
+            }
+            if thinnest < THIN_SLAB_MM {
+                ctx.warn(&format!(
+                    "cutting set {} ({kind} {text}): slabs {thinnest:.3} mm thick, thinner \
+                     than {THIN_SLAB_MM} mm (about two layers) — they may not print",
+                    i + 1,
+                ));
+            }
+        }
+    }
+    Ok(())
 }

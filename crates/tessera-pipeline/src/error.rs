@@ -16,6 +16,24 @@ pub enum PipelineError {
     /// The recipe has no cutting set.
     #[error("the recipe has no cutting set: add a [[cut]] table (e.g. slabs = \"z:5\")")]
     NoCuttingSet,
+    /// A cutting set's parallel planes are closer than the named limit
+    /// [`crate::MIN_SLAB_MM`].
+    #[error(
+        "cutting set {set} ({kind} {text}): slabs {thickness:.4} mm thick, below the limit of \
+         {limit} mm (nothing prints that thin); use fewer slabs or a larger spacing"
+    )]
+    SlabsTooThin {
+        /// Set number (1-based).
+        set: usize,
+        /// Its kind.
+        kind: String,
+        /// Its spelling.
+        text: String,
+        /// The thinnest slab (mm).
+        thickness: f64,
+        /// The limit (mm).
+        limit: f64,
+    },
     /// The input file cannot be read as a mesh.
     #[error("cannot read {input}")]
     Read {
@@ -95,7 +113,9 @@ impl PipelineError {
     /// The kind of this failure.
     pub fn kind(&self) -> ErrorKind {
         match self {
-            PipelineError::Recipe(_) | PipelineError::NoCuttingSet => ErrorKind::Usage,
+            PipelineError::Recipe(_)
+            | PipelineError::NoCuttingSet
+            | PipelineError::SlabsTooThin { .. } => ErrorKind::Usage,
             PipelineError::Read { .. } | PipelineError::Demo { .. } => ErrorKind::Input,
             PipelineError::Cut { source, .. } => match source {
                 CutError::Spec { .. } | CutError::BadSet { .. } | CutError::BadOption(_) => {

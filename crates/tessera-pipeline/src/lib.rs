@@ -31,7 +31,10 @@ mod preview;
 pub mod summary;
 mod write;
 
-pub use build::{build, build_from, input_spec, load_input, validate, LoadedInput, Product};
+pub use build::{
+    build, build_from, input_spec, load_input, validate, LoadedInput, Product, MIN_SLAB_MM,
+    THIN_SLAB_MM,
+};
 pub use context::{CancelToken, Context, Level, Progress, Silent, Stage};
 pub use error::{ErrorKind, PipelineError};
 pub use preview::{preview, write_png, PreviewOptions};

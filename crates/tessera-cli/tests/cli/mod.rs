@@ -4,4 +4,5 @@ mod cut;
 mod errors;
 mod files;
 mod hyphens;
+mod limits;
 mod product;
