@@ -16,7 +16,7 @@ pub enum CutError {
     },
     /// A cutting set is well-formed but unusable for this mesh (zero count, zero step, too
     /// many planes, …). How to fix: change the numbers as the message says.
-    #[error("cutting set {set}: {message}")]
+    #[error("cutting set {}: {message}", .set + 1)]
     BadSet {
         /// Index of the set (0-based).
         set: usize,
@@ -48,9 +48,9 @@ pub enum CutError {
     },
     /// A cutting set does not meet the model (no cross-section at all, or everything stays on
     /// one side). How to fix: move the plane inside the model's extent, or pass `allow_miss`.
-    #[error("cutting set {set} misses the model: {message}")]
+    #[error("cutting set {} misses the model: {message}", .set + 1)]
     Miss {
-        /// Index of the set (0-based).
+        /// Index of the set (0-based; messages number sets from 1).
         set: usize,
         /// Which planes and why.
         message: String,
@@ -58,7 +58,7 @@ pub enum CutError {
     /// The cross-section loops on a plane could not be triangulated (crossing loops from a
     /// self-intersecting input, or two cut vertices at identical coordinates).
     /// How to fix: repair self-intersections, or shift the plane slightly.
-    #[error("cap of set {set}, plane {plane}: {message}")]
+    #[error("cutting set {}, surface {}: {message}", .set + 1, .plane + 1)]
     Cap {
         /// Index of the set.
         set: usize,
@@ -95,10 +95,12 @@ pub enum CutError {
     /// about which), a longer wavelength, fewer or smaller surfaces, or a larger
     /// [`crate::CutOptions::max_curved_triangles`].
     #[error(
-        "cutting set {set}, surface {surface}: following it within the chord tolerance of \
+        "cutting set {}, surface {}: following it within the chord tolerance of \
          {chord_tolerance} mm would take about {triangles} triangles ({part}), over the limit of \
          {limit}; use a larger chord tolerance (about {} mm would fit), a longer wavelength or \
          fewer surfaces",
+        .set + 1,
+        .surface + 1,
         suggest_tolerance(*chord_tolerance, *triangles, *limit)
     )]
     RefinementLimit {

@@ -511,17 +511,26 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
                 *h = *h || h0;
             }
         }
+        // Numbered from 1, as the user counts them.
         let missing: Vec<String> = (0..np as usize)
             .filter(|&i| !hit[i])
-            .map(|i| i.to_string())
+            .map(|i| (i + 1).to_string())
             .collect();
         if !missing.is_empty() {
-            let message = format!(
-                "{} {} of {np} meet no cross-section (outside the model, tangent to it, \
-                 or lying on a flat face)",
-                if curved_set { "surface(s)" } else { "plane(s)" },
-                missing.join(", ")
-            );
+            let what = if curved_set { "surface" } else { "plane" };
+            let message = if missing.len() == 1 {
+                format!(
+                    "{what} {} of {np} meets no cross-section (outside the model, tangent to \
+                     it, or lying on a flat face)",
+                    missing[0]
+                )
+            } else {
+                format!(
+                    "{what}s {} of {np} meet no cross-section (outside the model, tangent to \
+                     it, or lying on a flat face)",
+                    missing.join(", ")
+                )
+            };
             if !opts.allow_miss {
                 return Err(CutError::Miss { set, message });
             }

@@ -772,7 +772,13 @@ impl OutputFormat {
             Some("ply") => Some(OutputFormat::Ply),
             Some("glb") => Some(OutputFormat::Glb),
             Some("stl") => Some(OutputFormat::Stl),
-            Some(_) => None,
+            // `-o run.v2` is a folder named so, not an unknown file type; image and other
+            // well-known file extensions stay errors (they would never be a folder on purpose).
+            Some(
+                "png" | "jpg" | "jpeg" | "svg" | "gif" | "json" | "toml" | "zip" | "txt" | "gcode"
+                | "step" | "stp" | "off",
+            ) => None,
+            Some(_) => Some(OutputFormat::Folder),
         }
     }
 }
@@ -1004,7 +1010,8 @@ impl Recipe {
             return Err(DesignError::invalid(
                 "output.path",
                 format!("{:?}", o.path),
-                "a folder (per-piece STL) or a file ending in .3mf, .obj, .ply, .glb or .stl",
+                "a folder (per-piece STL) or a file ending in .3mf, .obj, .ply, .glb or .stl (not a \
+                 picture, archive or text file)",
             ));
         }
         if !(o.density.is_finite() && o.density > 0.0 && o.density < 100.0) {
@@ -1379,6 +1386,9 @@ mod tests {
             ("x.glb", Some(OutputFormat::Glb)),
             ("x.stl", Some(OutputFormat::Stl)),
             ("x.zip", None),
+            ("x.png", None),
+            ("run.v2", Some(OutputFormat::Folder)),
+            ("out/2026.12.22", Some(OutputFormat::Folder)),
         ] {
             assert_eq!(OutputFormat::of_path(p), f, "{p}");
         }

@@ -4,7 +4,7 @@
 //! earlier ones, and the pieces' cells are numbered per set in that order.
 
 use crate::commands::repair::RepairFlags;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{ArgMatches, Args};
 use std::io::Write;
 use std::path::PathBuf;
@@ -230,6 +230,25 @@ impl DesignFlags {
     }
 }
 
+/// Options given that cannot change this job are warnings, not silence.
+pub fn warn_ineffective(d: &DesignFlags, recipe: &Recipe, quiet: bool) {
+    use tessera_design::recipe::{LayoutMode, OutputFormat};
+    let warn = |m: &str| {
+        if !quiet {
+            eprintln!("warning: {m}");
+        }
+    };
+    if d.gap.is_some() && recipe.layout.mode != LayoutMode::Exploded {
+        warn("--gap only moves pieces apart with --layout exploded; ignored");
+    }
+    if d.bed.is_some() && recipe.layout.mode != LayoutMode::Plates {
+        warn("--bed only sizes plates with --layout plates; ignored");
+    }
+    if d.flavor.is_some() && recipe.output_format() != OutputFormat::ThreeMf {
+        warn("--flavor only applies to a .3mf output; ignored");
+    }
+}
+
 /// Examples shown by `tessera cut --help`.
 pub const CUT_EXAMPLES: &str = "\
 Examples:
@@ -293,10 +312,17 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     recipe.output.path = args.output.display().to_string();
     args.design.apply(&mut recipe)?;
     // Validate the cutting sets before anything is read or written.
+    // Said once, in the option's own spelling.
     for (i, c) in recipe.cuts.iter().enumerate() {
-        c.to_cut_set(i)
-            .with_context(|| format!("--{} {}", c.kind.cli_name(), c.text))?;
+        if let Err(e) = c.to_cut_set(i) {
+            let why = match &e {
+                tessera_design::DesignError::Cut { message, .. } => message.clone(),
+                other => other.to_string(),
+            };
+            return Err(crate::usage!("--{} {}: {why}", c.kind.cli_name(), c.text));
+        }
     }
+    warn_ineffective(&args.design, &recipe, quiet);
     recipe.validate()?;
     if let Some(path) = &args.save_recipe {
         save_recipe(&recipe, path)?;

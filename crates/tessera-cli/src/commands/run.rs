@@ -33,6 +33,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
         recipe.output.path = std::env::current_dir()?.join(o).display().to_string();
     }
     args.design.apply(&mut recipe)?;
+    crate::commands::cut::warn_ineffective(&args.design, &recipe, quiet);
     let summary = run_recipe(&recipe, true, quiet)
         .with_context(|| format!("recipe {}", args.recipe.display()))?;
     if args.json {

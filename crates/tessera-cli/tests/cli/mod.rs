@@ -5,4 +5,5 @@ mod errors;
 mod files;
 mod hyphens;
 mod limits;
+mod messages;
 mod product;
