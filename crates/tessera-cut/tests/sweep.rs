@@ -125,3 +125,43 @@ fn thingi_dev_sweep() {
         "untyped refusals: {refused:?}"
     );
 }
+
+/// 449816 (Thingi10K, "non-manifold": coplanar overlapping faces on an internal wall): cut by
+/// `shells cylinder:z:2` or a wave, the cutter used to return a piece whose STL has edges on
+/// four triangles while reporting it closed (issue 12's "closed that lies"). Now the piece is
+/// refused by name — or, if a later change resolves the overlap, closed as written.
+#[test]
+#[cfg_attr(
+    tessera_no_corpus,
+    ignore = "../shared/corpus/thingi-dev is not beside the repository"
+)]
+fn overlapping_wall_is_never_written_open() {
+    let path = std::path::Path::new(THINGI).join("449816.stl");
+    let mut m = tessera_io::read_path(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .mesh;
+    tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+    m.compact();
+    for (k, t) in [
+        ("shells", "cylinder:z:2"),
+        ("wave", "z:amplitude=2,wavelength=10"),
+    ] {
+        let set = CutSet::parse(k, t).unwrap();
+        match cut(&m, &[set], &CutOptions::default()) {
+            Ok(r) => {
+                for p in &r.pieces {
+                    let w = WrittenCheck::of(&p.mesh);
+                    assert!(w.closed, "{k} {t}: {}", w.defects());
+                }
+            }
+            Err(CutError::PieceNotClosed { defect, cell, .. }) => {
+                assert_eq!(
+                    defect.kind,
+                    tessera_cut::written::PieceDefectKind::SelfContact
+                );
+                assert_eq!(cell.len(), 1);
+            }
+            Err(e) => panic!("{k} {t}: {e}"),
+        }
+    }
+}
