@@ -627,34 +627,46 @@ fn cut_step(
             // exceeds the loops' separation, and a cap that cannot be refined to the tolerance
             // from boundary chords too long for it: refine the model finer (sagitta / 9) and
             // retry.
+            // A retry whose finer model would pass the refinement limit reports the failure
+            // that asked for it (crossing loops usually mean self-intersecting input, which no
+            // refinement fixes), not the limit.
             let mut max_edge = f.max_edge(chord);
             let mut attempt = 0;
+            let mut retried_for: Option<CutError> = None;
             let r = loop {
-                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit).map_err(
-                    |e| match e {
-                        // named here: the family's first surface, this set, this tolerance
-                        CutError::RefinementLimit { triangles, .. } => CutError::RefinementLimit {
-                            set: step.set,
-                            surface: step.plane_base,
-                            part: "model near the surface",
-                            triangles,
-                            limit,
-                            chord_tolerance: chord,
-                        },
-                        other => other,
+                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit);
+                if matches!(refined, Err(CutError::RefinementLimit { .. })) {
+                    if let Some(first) = retried_for.take() {
+                        return Err(first);
+                    }
+                }
+                let refined = refined.map_err(|e| match e {
+                    // named here: the family's first surface, this set, this tolerance
+                    CutError::RefinementLimit { triangles, .. } => CutError::RefinementLimit {
+                        set: step.set,
+                        surface: step.plane_base,
+                        part: "model near the surface",
+                        triangles,
+                        limit,
+                        chord_tolerance: chord,
                     },
-                )?;
+                    other => other,
+                })?;
                 let r = match &refined {
                     Some((m, o)) => cut_family(m, Some(o), cells, f, &names, allow_open),
                     None => cut_family(mesh, origins, cells, f, &names, allow_open),
                 };
                 match r {
-                    Err(CutError::Cap {
-                        kind: cap::CapFailureKind::LoopsCross | cap::CapFailureKind::RefineFailed,
-                        ..
-                    }) if attempt < 2 => {
+                    Err(
+                        e @ CutError::Cap {
+                            kind:
+                                cap::CapFailureKind::LoopsCross | cap::CapFailureKind::RefineFailed,
+                            ..
+                        },
+                    ) if attempt < 2 => {
                         attempt += 1;
                         max_edge /= 3.0;
+                        retried_for.get_or_insert(e);
                     }
                     other => break other?,
                 }
