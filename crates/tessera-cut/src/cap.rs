@@ -275,9 +275,10 @@ pub fn alias_loop_copies(loops: &[Vec<u32>], at: impl Fn(u32) -> [f64; 3]) -> Op
 
 /// Undoes [`alias_loop_copies`] on cap triangles: around each shared position the cap
 /// triangles form fans (joined across cap edges that are no loop edge), and each fan is
-/// bounded by the loop edges of one copy, which its corners get. A fan bounded by loop edges
-/// of two copies (the copies' loops share an edge: the cut runs along an edge where the model
-/// touches itself) is an error naming the edge. O(C + d²) for C cap triangles, d the
+/// bounded by the loop edges of one copy, which its corners get. Where two copies' loops share
+/// an edge (the cut runs along an edge where two sheets touch), the cap triangle's direction
+/// along it picks the loop (cap triangles run their boundary against the loops). A fan still
+/// bounded by loop edges of two copies is an error naming the edge. O(C + d²) for C cap triangles, d the
 /// triangles around a shared position.
 pub fn restore_loop_copies(
     tris: &mut [[u32; 3]],
@@ -322,11 +323,22 @@ pub fn restore_loop_copies(
         let mut copy_of_fan: FxHashMap<u32, u32> = FxHashMap::default();
         for (i, cr) in cs.iter().enumerate() {
             let root = fan.find(i as u32);
+            let (t, k) = *cr;
             for x in others(cr) {
                 let Some(uses) = loop_edges.get(&(p.min(x), p.max(x))) else {
                     continue;
                 };
-                for &(u, v) in uses {
+                // The cap triangle runs its boundary edge against the loop (cap triangles face
+                // the positive side, loops run clockwise seen from it): where two copies' loops
+                // share the edge (sheets touching along it), the direction picks the copy.
+                let fwd = tris[t][(k + 1) % 3] == x; // the triangle runs p -> x
+                let against = |&&(u, _): &&(u32, u32)| (c(u) == p) != fwd;
+                let matching: Vec<&(u32, u32)> = if uses.len() > 1 {
+                    uses.iter().filter(against).collect()
+                } else {
+                    uses.iter().collect()
+                };
+                for &&(u, v) in &matching {
                     let copy = if c(u) == p { u } else { v };
                     match copy_of_fan.get(&root) {
                         Some(&other) if other != copy => return Err((u, v)),

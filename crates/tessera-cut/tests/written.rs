@@ -232,6 +232,19 @@ fn touching_sheets_are_separate_pieces_or_refused() {
     .unwrap();
     check_pieces(m, &r);
     assert_eq!(r.pieces.len(), 3);
+    // ... and cut by the plane through the shared edge, diagonally across both boxes: the
+    // cross-sections touch along the edge, each piece closed on its own
+    let r = cut(
+        m,
+        &[spelled(
+            "plane",
+            format!("{},{},0:1,-1,0", o[0] + 2.0 * s, o[1] + 2.0 * s),
+        )],
+        &CutOptions::default(),
+    )
+    .unwrap();
+    check_pieces(m, &r);
+    assert_eq!(r.pieces.len(), 4);
     // cubes touching at a vertex: separate pieces
     let m = &by_name["cubes at a vertex"];
     let r = cut(
