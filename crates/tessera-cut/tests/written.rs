@@ -4,6 +4,8 @@
 //! divides the box, a cylinder through a row of vertices). Every cut either succeeds with
 //! every piece closed after f32 rounding and welding by position
 //! ([`tessera_mesh::WrittenCheck`]) and the volume conserved, or is refused with a typed error.
+//! `TESSERA_WRITTEN_STATS=1 ... -- --nocapture` prints each outcome of the property test;
+//! `TESSERA_PROPTEST_CASES=N` sets its case count (default 24).
 
 use crate::util::check_pieces;
 use proptest::prelude::*;
