@@ -4,6 +4,8 @@
 //! divides the box, a cylinder through a row of vertices). Every cut either succeeds with
 //! every piece closed after f32 rounding and welding by position
 //! ([`tessera_mesh::WrittenCheck`]) and the volume conserved, or is refused with a typed error.
+//! `TESSERA_WRITTEN_STATS=1 ... -- --nocapture` prints each outcome of the property test;
+//! `TESSERA_PROPTEST_CASES=N` sets its case count (default 24).
 
 use crate::util::check_pieces;
 use proptest::prelude::*;
@@ -232,6 +234,19 @@ fn touching_sheets_are_separate_pieces_or_refused() {
     .unwrap();
     check_pieces(m, &r);
     assert_eq!(r.pieces.len(), 3);
+    // ... and cut by the plane through the shared edge, diagonally across both boxes: the
+    // cross-sections touch along the edge, each piece closed on its own
+    let r = cut(
+        m,
+        &[spelled(
+            "plane",
+            format!("{},{},0:1,-1,0", o[0] + 2.0 * s, o[1] + 2.0 * s),
+        )],
+        &CutOptions::default(),
+    )
+    .unwrap();
+    check_pieces(m, &r);
+    assert_eq!(r.pieces.len(), 4);
     // cubes touching at a vertex: separate pieces
     let m = &by_name["cubes at a vertex"];
     let r = cut(
