@@ -16,6 +16,8 @@
 //! - [`layout`]: assembled, exploded and print-plate layouts ([`layout()`](layout::layout)),
 //!   place-on-cut, rectangle packing; [`Placement`]s applied with [`layout::apply`].
 //! - [`summary`]: per-colour volume and filament mass ([`summary::color_totals`]).
+//! - [`variants`]: variant tables for `tessera batch` (CSV, JSON lines, OpenSCAD parameter
+//!   sets), overrides by dotted key and `${NAME}` parameters, seeds, shards.
 //! - [`DesignError`]: the one error type; every message names the key, value and choices.
 //!
 //! ## Pipeline
@@ -44,6 +46,7 @@ pub mod paint;
 pub mod palette;
 pub mod recipe;
 pub mod summary;
+pub mod variants;
 
 pub use error::DesignError;
 pub use layout::{Layout, Placement, Plate};
