@@ -41,6 +41,8 @@ enum Command {
     Delaunay(commands::triangulate::DelaunayArgs),
     /// 2D Voronoi diagram of points, as JSON or SVG.
     Voronoi(commands::triangulate::VoronoiArgs),
+    /// Run a recipe over a table of variants (CSV, JSON lines, OpenSCAD parameter sets).
+    Batch(Box<commands::batch::BatchArgs>),
     /// Built-in demo models.
     #[command(subcommand)]
     Demo(commands::demo::DemoCommand),
@@ -80,6 +82,7 @@ fn main() -> ExitCode {
         Command::Delaunay(a) => commands::triangulate::run_delaunay(&a, quiet),
         Command::Voronoi(a) => commands::triangulate::run_voronoi(&a, quiet),
         Command::Demo(c) => commands::demo::run(&c, quiet),
+        Command::Batch(a) => commands::batch::run(&a, quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

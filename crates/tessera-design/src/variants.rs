@@ -794,7 +794,7 @@ fn typed_value(ty: KeyType, cell: &Cell) -> Result<toml::Value, String> {
         KeyType::Palette => {
             if t.starts_with('[') || t.starts_with('{') {
                 toml_literal(t)
-            } else if t.contains([',', '|']) {
+            } else if t.contains([',', '|', '#']) {
                 Ok(T::Array(
                     t.split([',', '|'])
                         .map(|c| T::String(c.trim().to_string()))
@@ -1153,6 +1153,15 @@ pub fn expand(
         .collect())
 }
 
+/// A reader's message on one line (TOML messages end with `\nin `KEY``).
+fn one_line(s: &str) -> String {
+    s.split('\n')
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn check_param_value(row: usize, column: &str, v: &str) -> Result<(), RowError> {
     if v.chars().any(|c| c == '"' || c == '\\' || c.is_control()) {
         return Err(RowError::BadValue {
@@ -1242,7 +1251,7 @@ fn apply_row(
                             .find(|(s, _, c)| c.is_some() && line_of(*s) == l)
                             .and_then(|(_, _, c)| c.clone())
                     });
-                    let message = format!("{}: {}", template.origin, e.to_string().trim_end());
+                    let message = format!("{}: {}", template.origin, one_line(&e.to_string()));
                     return Err(match column {
                         Some(c) => RowError::BadValue {
                             row: r,
@@ -1263,7 +1272,7 @@ fn apply_row(
         }
         let mut recipe: Recipe = toml::Value::Table(t)
             .try_into()
-            .map_err(|e: toml::de::Error| Err(e.to_string().trim_end().to_string()))?;
+            .map_err(|e: toml::de::Error| Err(one_line(&e.to_string())))?;
         recipe.base_dir = template.base_dir.clone();
         recipe.validate().map_err(|e| Err(e.to_string()))?;
         Ok(recipe)

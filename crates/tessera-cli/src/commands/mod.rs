@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod batch;
 pub mod cut;
 pub mod demo;
 pub mod info;

@@ -1,3 +1,4 @@
+mod batch;
 mod common;
 mod corpus;
 mod cut;
