@@ -56,6 +56,10 @@ pub struct BatchArgs {
     /// Print the recipe of one variant (by name, or row number) as TOML, and stop.
     #[arg(long, value_name = "NAME")]
     pub emit_recipe: Option<String>,
+    /// Exit 0 even when variants failed (they are in the manifest; `tessera batch merge`
+    /// reports them). For cluster jobs whose retries would fail the same rows again.
+    #[arg(long)]
+    pub allow_failures: bool,
     /// Print the run's report as JSON to stdout.
     #[arg(long)]
     pub json: bool,
@@ -180,7 +184,7 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
             serde_json::to_string_pretty(&report)?
         )?;
     }
-    if !report.failed.is_empty() {
+    if !report.failed.is_empty() && !args.allow_failures {
         bail!(
             "{} variant(s) failed: {}",
             report.failed.len(),
