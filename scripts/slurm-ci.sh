@@ -3,7 +3,7 @@
 # temporary folder), the example batch (examples/batch) submitted as a 4-task job array, and the
 # check that the union of the shards' outputs equals an unsharded run byte for byte.
 #
-#   scripts/slurm-ci.sh                 # uses target/release/tessera (built if missing)
+#   scripts/slurm-ci.sh                 # target/release/tessera, or target/debug/tessera, or a build
 #   TESSERA=/path/to/tessera ROWS=40 scripts/slurm-ci.sh
 #
 # Needs root (the daemons run as root here, and apt-get installs slurm-wlm and munge when they
@@ -13,7 +13,12 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-TESSERA=${TESSERA:-$ROOT/target/release/tessera}
+# The binary: $TESSERA, else target/release/tessera, else target/debug/tessera (what
+# `cargo test` builds), else a release build.
+if [ -z "${TESSERA:-}" ]; then
+    TESSERA=$ROOT/target/release/tessera
+    [ -x "$TESSERA" ] || [ ! -x "$ROOT/target/debug/tessera" ] || TESSERA=$ROOT/target/debug/tessera
+fi
 ROWS=${ROWS:-100}          # the first ROWS variants of examples/batch/variants.csv
 TASKS=${TASKS:-4}          # array tasks
 PORT=${PORT:-16817}        # slurmctld's port; slurmd uses PORT+1

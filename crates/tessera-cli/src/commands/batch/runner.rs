@@ -636,3 +636,110 @@ pub fn merge(out_dir: &Path) -> Result<MergeReport, String> {
         merged,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tessera_design::variants::{expand, Template, VariantTable};
+
+    const RECIPE: &str = "[input]\nmesh = \"demo:cube\"\n[[cut]]\nslabs = \"z:2\"\n[output]\npath = \"out/x.3mf\"\npreview = false\n";
+
+    fn variants(csv: &str) -> Vec<Variant> {
+        let t = Template::new(RECIPE, ".", "r.toml").unwrap();
+        let tab = VariantTable::parse(csv, "v.csv").unwrap();
+        expand(&t, &tab, &|_: &Path| true).unwrap()
+    }
+
+    /// Writes the recipe's text as its output; `mono` panics, `earth` fails.
+    fn fake(r: &Recipe) -> Result<Vec<PathBuf>, String> {
+        match &r.paint.palette {
+            tessera_design::recipe::PaletteSpec::Named(n) if n == "mono" => panic!("boom"),
+            tessera_design::recipe::PaletteSpec::Named(n) if n == "earth" => {
+                return Err("no earth today".into())
+            }
+            _ => {}
+        }
+        let out = r.output_path();
+        std::fs::create_dir_all(out.parent().unwrap()).unwrap();
+        std::fs::write(&out, r.to_toml_string().unwrap()).unwrap();
+        Ok(vec![out])
+    }
+
+    fn opts(dir: &Path) -> BatchOptions {
+        BatchOptions {
+            out_dir: dir.to_path_buf(),
+            dir_template: "{name}".into(),
+            jobs: 2,
+            shard: Shard::WHOLE,
+            force: false,
+            recipe_file: "r.toml".into(),
+            variants_file: "v.csv".into(),
+        }
+    }
+
+    #[test]
+    fn failures_and_panics_are_recorded_and_torn_lines_skipped() {
+        let dir = std::env::temp_dir().join(format!("tessera-runner-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let vs = variants("name,paint.palette\na,bauhaus\nb,mono\nc,earth\nd,ocean\ne,nope\n");
+        let rep = run_batch(&vs, &opts(&dir), &fake, &NoBar).unwrap();
+        assert_eq!(rep.ok, 2);
+        let failed: Vec<(&str, Option<&str>)> = rep
+            .failed
+            .iter()
+            .map(|r| (r.name.as_str(), r.error_kind.as_deref()))
+            .collect();
+        assert_eq!(
+            failed,
+            [
+                ("b", Some("run")),
+                ("c", Some("run")),
+                ("e", Some("bad-value"))
+            ]
+        );
+        assert!(rep.failed[0].error.as_deref().unwrap().contains("boom"));
+        // A kill mid-append leaves a torn line: it is skipped, and the next record starts on
+        // a line of its own.
+        let m = dir.join("manifest.jsonl");
+        let mut f = OpenOptions::new().append(true).open(&m).unwrap();
+        f.write_all(b"{\"name\":\"a\",\"ro").unwrap();
+        drop(f);
+        let rep = run_batch(&vs, &opts(&dir), &fake, &NoBar).unwrap();
+        assert_eq!((rep.ok, rep.skipped, rep.failed.len()), (0, 2, 3));
+        let text = std::fs::read_to_string(&m).unwrap();
+        assert_eq!(
+            text.lines()
+                .filter(|l| l.starts_with("{\"name\":\"a\",\"ro"))
+                .count(),
+            1
+        );
+        assert_eq!(read_manifests(&dir).len(), 5 + 3);
+        let merged = merge(&dir).unwrap();
+        assert_eq!(
+            (merged.ok, merged.failed.len(), merged.missing.len()),
+            (2, 3, 0)
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    struct NoBar;
+    impl BatchProgress for NoBar {}
+
+    #[test]
+    fn dir_templates_stay_inside_outdir() {
+        let vs = variants("name\nanna\n");
+        assert_eq!(variant_dir("{row}-{name}", &vs[0]).unwrap(), "0001-anna");
+        assert_eq!(variant_dir("orders/{name}", &vs[0]).unwrap(), "orders/anna");
+        for bad in ["../{name}", "/abs/{name}", "{nme}", "", "a//b"] {
+            assert!(variant_dir(bad, &vs[0]).is_err(), "{bad}");
+        }
+        let dir = std::env::temp_dir().join(format!("tessera-runner-t-{}", std::process::id()));
+        let two = variants("name\nanna\nbob\n");
+        let mut o = opts(&dir);
+        o.dir_template = "same".into();
+        assert!(run_batch(&two, &o, &fake, &NoBar)
+            .unwrap_err()
+            .contains("both"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
