@@ -1,17 +1,13 @@
 //! `tessera batch RECIPE VARIANTS -o OUTDIR`: one recipe over a table of variants (see
 //! docs/batch.md); `tessera batch merge OUTDIR`; `tessera batch --emit-recipe NAME …`.
 
-pub mod runner;
-
-use crate::pipeline;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use runner::{BatchOptions, BatchProgress, Record, Status};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use tessera_design::recipe::OutputFormat;
 use tessera_design::variants::{expand, Shard, ShardSource, Template, Variant, VariantTable};
 use tessera_design::Recipe;
+use tessera_pipeline::batch::{self as runner, BatchOptions, BatchProgress, Record, Status};
 
 /// Arguments of `tessera batch`.
 #[derive(Args, Debug)]
@@ -144,6 +140,7 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
         force: args.force,
         recipe_file: recipe.display().to_string(),
         variants_file: variants_file.display().to_string(),
+        cancel: tessera_pipeline::CancelToken::new(),
     };
     let progress = Bar::new(quiet);
     if !quiet && source != ShardSource::Whole {
@@ -195,42 +192,6 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-    }
-    Ok(())
-}
-
-/// Runs one variant's recipe like `tessera run` and lists the files in its folder.
-fn run_recipe(r: &Recipe) -> Result<Vec<PathBuf>, String> {
-    pipeline::run(r, true, true).map_err(|e| {
-        let mut s = e.to_string();
-        for c in e.chain().skip(1) {
-            s.push_str(": ");
-            s.push_str(&c.to_string());
-        }
-        s
-    })?;
-    let out = r.output_path();
-    let dir = match r.output_format() {
-        OutputFormat::Folder => out,
-        _ => out.parent().map(Path::to_path_buf).unwrap_or_default(),
-    };
-    let mut files = Vec::new();
-    list_files(&dir, &mut files).map_err(|e| format!("cannot list {}: {e}", dir.display()))?;
-    Ok(files)
-}
-
-fn list_files(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    for e in std::fs::read_dir(dir)? {
-        let e = e?;
-        let p = e.path();
-        if e.file_name().to_string_lossy().starts_with('.') {
-            continue;
-        }
-        if e.file_type()?.is_dir() {
-            list_files(&p, out)?;
-        } else {
-            out.push(p);
-        }
     }
     Ok(())
 }

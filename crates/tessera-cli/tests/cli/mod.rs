@@ -3,4 +3,5 @@ mod common;
 mod corpus;
 mod cut;
 mod errors;
+mod hyphens;
 mod product;

@@ -1,8 +1,9 @@
 //! The batch runner: one recipe over many variants, in parallel, resumable, sharded.
 //!
-//! Library code (no clap, anyhow or indicatif; meant for `tessera_pipeline::batch`): the caller
-//! gives the variants ([`tessera_design::variants::expand`]), the options and a function that
-//! runs one recipe end to end and returns the files it wrote.
+//! The caller gives the variants ([`tessera_design::variants::expand`]), the options and a
+//! function that runs one recipe end to end and returns the files it wrote — normally
+//! [`run_recipe`], which is [`crate::run`], exactly what `tessera run` does, so a variant's
+//! files are byte-identical to `tessera run` of its recipe ([`variant_recipe`]).
 //!
 //! - Variant `k` (table order, from 0) is run when the shard contains `k`; its outputs go to
 //!   `OUTDIR/{name}/` ([`BatchOptions::dir_template`]).
@@ -29,6 +30,8 @@ use tessera_design::recipe::{InputSource, OutputFormat};
 use tessera_design::variants::{Shard, Variant};
 use tessera_design::Recipe;
 
+use crate::{CancelToken, Context, RunOptions, WriteOptions};
+
 /// What a batch run needs besides the variants.
 #[derive(Clone, Debug)]
 pub struct BatchOptions {
@@ -47,6 +50,9 @@ pub struct BatchOptions {
     pub recipe_file: String,
     /// The variants file (recorded in `batch.json`).
     pub variants_file: String,
+    /// Once cancelled, no further variant starts (running ones finish, or stop if the
+    /// run function watches the same token); the rest stay missing for a rerun.
+    pub cancel: CancelToken,
 }
 
 /// How a variant ended.
@@ -139,6 +145,56 @@ pub struct BatchReport {
 
 /// Runs one recipe end to end and returns the files it wrote.
 pub type RunOne<'a> = dyn Fn(&Recipe) -> Result<Vec<PathBuf>, String> + Sync + 'a;
+
+/// Runs a recipe with [`crate::run`] as `tessera run` does (colour names in per-piece file
+/// names, no progress, `cancel` watched) and returns every file it wrote: the output (and an
+/// OBJ's `.mtl`), per-piece and plate STL files, `summary.json` and the previews.
+pub fn run_recipe(recipe: &Recipe, cancel: &CancelToken) -> Result<Vec<PathBuf>, String> {
+    let ctx = Context {
+        cancel: cancel.clone(),
+        ..Context::quiet()
+    };
+    let opts = RunOptions {
+        write: WriteOptions {
+            color_names_in_files: true,
+        },
+    };
+    let out = crate::run(recipe, &opts, &ctx).map_err(|e| {
+        let mut s = e.to_string();
+        let mut src = std::error::Error::source(&e);
+        while let Some(c) = src {
+            s.push_str(": ");
+            s.push_str(&c.to_string());
+            src = c.source();
+        }
+        s
+    })?;
+    let dir = &out.written.dir;
+    let sum = &out.written.summary;
+    let mut files: Vec<PathBuf> = Vec::new();
+    if let Some(f) = &sum.output.file {
+        let p = dir.join(f);
+        if recipe.output_format() == OutputFormat::Obj {
+            files.push(p.with_extension("mtl"));
+        }
+        files.push(p);
+    }
+    files.extend(
+        sum.pieces
+            .iter()
+            .filter(|p| !p.file.is_empty())
+            .map(|p| dir.join(&p.file)),
+    );
+    files.extend(sum.output.extra_files.iter().map(|f| dir.join(f)));
+    files.push(dir.join("summary.json"));
+    if recipe.output.preview {
+        files.push(dir.join("preview.png"));
+        files.push(dir.join("assembly.png"));
+    }
+    files.sort();
+    files.dedup();
+    Ok(files)
+}
 
 /// The manifest file name of a shard.
 pub fn manifest_name(shard: Shard) -> String {
@@ -438,6 +494,9 @@ pub fn run_batch(
     let records: Mutex<Vec<Record>> = Mutex::new(Vec::new());
     let append_error: Mutex<Option<String>> = Mutex::new(None);
     let worker = || loop {
+        if opts.cancel.is_cancelled() {
+            break;
+        }
         let i = next.fetch_add(1, Ordering::Relaxed);
         let Some((k, key)) = todo.get(i) else {
             break;
@@ -674,6 +733,7 @@ mod tests {
             force: false,
             recipe_file: "r.toml".into(),
             variants_file: "v.csv".into(),
+            cancel: CancelToken::new(),
         }
     }
 
