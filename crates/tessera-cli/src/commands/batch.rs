@@ -143,6 +143,7 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
         cancel: tessera_pipeline::CancelToken::new(),
     };
     let progress = Bar::new(quiet);
+    let run_one = |r: &Recipe| runner::run_recipe(r, &opts.cancel);
     if !quiet && source != ShardSource::Whole {
         progress.say(&format!(
             "shard {} ({})",
@@ -156,7 +157,7 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
         ));
     }
     let report =
-        runner::run_batch(&variants, &opts, &run_recipe, &progress).map_err(anyhow::Error::msg)?;
+        runner::run_batch(&variants, &opts, &run_one, &progress).map_err(anyhow::Error::msg)?;
     progress.finish();
     if !quiet {
         eprintln!(
