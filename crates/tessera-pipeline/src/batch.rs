@@ -769,7 +769,7 @@ mod tests {
         let text = std::fs::read_to_string(&m).unwrap();
         assert_eq!(
             text.lines()
-                .filter(|l| l.starts_with("{\"name\":\"a\",\"ro"))
+                .filter(|l| *l == "{\"name\":\"a\",\"ro")
                 .count(),
             1
         );
