@@ -922,6 +922,12 @@ fn scan_placeholders(text: &str, origin: &str) -> Result<Vec<Placeholder>, Desig
     let mut from = 0;
     while let Some(i) = text[from..].find("${") {
         let start = from + i;
+        // Comment lines are left as they are (they may mention ${NAME} to document it).
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        if text[line_start..start].trim_start().starts_with('#') {
+            from = start + 2;
+            continue;
+        }
         let Some(j) = text[start..].find('}') else {
             return Err(DesignError::Toml {
                 origin: origin.to_string(),
@@ -1590,6 +1596,10 @@ mod tests {
         );
         let tp = Template::new(t, ".", "r").unwrap();
         assert_eq!(tp.parameters(), ["seg", "bands", "gap"]);
+        // A comment line may mention a parameter without a default.
+        let commented = format!("# fills ${{bands}} and ${{other}}\n{t}");
+        let v = run(&commented, "name,bands\nx,4\n", "v.csv");
+        assert_eq!(v[0].recipe.as_ref().unwrap().cuts[0].text, "z:4");
     }
 
     #[test]
