@@ -83,9 +83,18 @@
 //!   triangle of the fold's own size). A vertex on a loop edge or a crossing anywhere else
 //!   (self-contact, self-intersecting input) is still refused.
 //! - Pieces are connected through shared vertices, except that a vertex on a cut with more
-//!   than one fan is split first: parts touching only at a cut vertex are separate pieces
-//!   (a pinch the input already had elsewhere stays). A component with negative volume (a cavity, e.g.
-//!   left by a sphere inside the model) belongs to the smallest piece around it.
+//!   than one fan is split first: parts touching only at a cut vertex are separate pieces.
+//!   A component with negative volume (a cavity, e.g. left by a sphere inside the model)
+//!   belongs to the smallest piece around it.
+//! - Closed as written: every piece is checked as an `f32` file will hold it
+//!   ([`tessera_mesh::WrittenCheck`]: rounded, welded by position). Sheets that touch along an
+//!   edge or at a vertex there (an input touching itself with separate vertex copies, or cut
+//!   vertices rounding together) become separate pieces ([`written`]); a piece that still is
+//!   not closed — one connected sheet touching itself along an edge — fails the cut with
+//!   [`CutError::PieceNotClosed`] naming its cell, box and edge, and is never returned (unless
+//!   `allow_open`). Cap loops touching through separate vertex copies at one position are
+//!   triangulated as touching at one vertex and get their copies back
+//!   ([`cap::alias_loop_copies`]).
 //!
 //! ## Complexity
 //! O(n) for n triangles per family (parallel classification and assembly), plus
@@ -116,6 +125,7 @@ pub mod predicates;
 pub mod spec;
 pub mod subdivide;
 pub mod surface;
+pub mod written;
 
 pub use error::CutError;
 pub use origin::{FaceOrigin, OriginCode};
@@ -144,7 +154,15 @@ pub struct CutOptions {
     /// near curved surfaces and their caps get Steiner points until both are within it
     /// (default 0.05 mm). Planar cuts are exact and ignore it.
     pub chord_tolerance: f64,
+    /// The most triangles one curved surface's cut of one cell may take (the model refined
+    /// near the surface, and each cap): beyond it the cut is refused with
+    /// [`CutError::RefinementLimit`] naming the estimate (default
+    /// [`DEFAULT_MAX_CURVED_TRIANGLES`]).
+    pub max_curved_triangles: usize,
 }
+
+/// Default [`CutOptions::max_curved_triangles`]: 4 million (about 200 MB of binary STL).
+pub const DEFAULT_MAX_CURVED_TRIANGLES: usize = 4_000_000;
 
 impl Default for CutOptions {
     fn default() -> Self {
@@ -153,6 +171,7 @@ impl Default for CutOptions {
             allow_miss: false,
             check_input: true,
             chord_tolerance: DEFAULT_CHORD_TOLERANCE,
+            max_curved_triangles: DEFAULT_MAX_CURVED_TRIANGLES,
         }
     }
 }
@@ -228,7 +247,8 @@ impl std::fmt::Display for CutWarning {
                 at,
             } => write!(
                 f,
-                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {at:?}"
+                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {}",
+                tessera_mesh::fmt_point(*at)
             ),
             CutWarning::DroppedFlat { count } => {
                 write!(f, "{count} piece(s) of zero-area triangles only were dropped")
@@ -347,7 +367,11 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
                 " (e.g. edges {})",
                 d.examples
                     .iter()
-                    .map(|e| format!("{:?}-{:?}", e[0], e[1]))
+                    .map(|e| format!(
+                        "{} - {}",
+                        tessera_mesh::fmt_point(e[0]),
+                        tessera_mesh::fmt_point(e[1])
+                    ))
                     .collect::<Vec<_>>()
                     .join(", ")
             )
@@ -517,7 +541,7 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
         })
         .collect();
     prof.lap("steps");
-    let mut pieces = finalize(works, &step_cells, sets.len());
+    let mut pieces = finalize(works, &step_cells, sets.len(), opts.allow_open)?;
     prof.lap("finalize");
     // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
     let before = pieces.len();
@@ -582,6 +606,7 @@ fn cut_step(
                 set: set16,
                 plane_ids: &ids,
                 chord,
+                max_triangles: opts.max_curved_triangles,
             };
             let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
             let w = warn(r.open, &ids);
@@ -593,8 +618,9 @@ fn cut_step(
                 set: set16,
                 plane_ids: &ids,
                 chord,
+                max_triangles: opts.max_curved_triangles,
             };
-            let limit = (mesh.triangles.len().saturating_mul(20) + 2_000_000).min(60_000_000);
+            let limit = mesh.triangles.len() + opts.max_curved_triangles;
             // Loops that cross in the cap's chart come from boundary chords whose sagitta
             // exceeds the loops' separation, and a cap that cannot be refined to the tolerance
             // from boundary chords too long for it: refine the model finer (sagitta / 9) and
@@ -602,17 +628,29 @@ fn cut_step(
             let mut max_edge = f.max_edge(chord);
             let mut attempt = 0;
             let r = loop {
-                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit)?;
+                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit).map_err(
+                    |e| match e {
+                        // named here: the family's first surface, this set, this tolerance
+                        CutError::RefinementLimit { triangles, .. } => CutError::RefinementLimit {
+                            set: step.set,
+                            surface: step.plane_base,
+                            part: "model near the surface",
+                            triangles,
+                            limit,
+                            chord_tolerance: chord,
+                        },
+                        other => other,
+                    },
+                )?;
                 let r = match &refined {
                     Some((m, o)) => cut_family(m, Some(o), cells, f, &names, allow_open),
                     None => cut_family(mesh, origins, cells, f, &names, allow_open),
                 };
                 match r {
-                    Err(CutError::Cap { ref message, .. })
-                        if attempt < 2
-                            && (message.starts_with(cap::CROSSING)
-                                || message.starts_with(cap::REFINE_FAILED)) =>
-                    {
+                    Err(CutError::Cap {
+                        kind: cap::CapFailureKind::LoopsCross | cap::CapFailureKind::RefineFailed,
+                        ..
+                    }) if attempt < 2 => {
                         attempt += 1;
                         max_edge /= 3.0;
                     }
@@ -639,6 +677,7 @@ fn cut_step(
                     set: set16,
                     plane_ids: &ids,
                     chord,
+                    max_triangles: opts.max_curved_triangles,
                 };
                 let r = cut_family(m, o, cells, &fam, &names, allow_open)?;
                 caps.extend(r.caps);
@@ -716,6 +755,7 @@ fn join_odd_wedge(
                 return Err(CutError::Cap {
                     set: step.set,
                     plane,
+                    kind: cap::CapFailureKind::Other,
                     message: format!(
                         "the two halves of wedge {m} (an odd wedge count) do not join into a \
                          closed piece ({e}); use an even count or another start angle"
@@ -763,11 +803,20 @@ fn join_odd_wedge(
 
 /// Splits cells into connected pieces, combines cell indices per set, orders the pieces and
 /// finds their neighbours.
-fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece> {
+///
+/// Unless `allow_open`, every piece is then made closed as written
+/// ([`written::split_for_writing`]: sheets touching along an edge or at a vertex become
+/// separate pieces), or the cut fails with [`CutError::PieceNotClosed`].
+fn finalize(
+    works: Vec<Work>,
+    steps: &[(usize, u32)],
+    nsets: usize,
+    allow_open: bool,
+) -> Result<Vec<Piece>, CutError> {
     let mut prof = engine::Prof::new();
-    let mut pieces: Vec<Piece> = works
+    let per_cell: Vec<Result<Vec<Piece>, CutError>> = works
         .into_par_iter()
-        .flat_map_iter(|w| {
+        .map(|w| {
             // mixed radix, first family of a set varying fastest
             let mut per_set = vec![0u32; nsets];
             let mut mult = vec![1u32; nsets];
@@ -775,16 +824,35 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
                 per_set[s] = per_set[s].saturating_add(c.saturating_mul(mult[s]));
                 mult[s] = mult[s].saturating_mul(cells);
             }
-            split_components(w)
-                .into_iter()
-                .map(move |(mesh, origins)| Piece {
+            let mut out = Vec::new();
+            for (mesh, origins) in split_components(w) {
+                let parts = if allow_open {
+                    vec![(mesh, origins)]
+                } else {
+                    let b = mesh.bbox();
+                    written::split_for_writing(mesh, origins).map_err(|defect| {
+                        CutError::PieceNotClosed {
+                            cell: per_set.clone(),
+                            lo: tessera_mesh::fmt_point(b.min),
+                            hi: tessera_mesh::fmt_point(b.max),
+                            defect: Box::new(defect),
+                        }
+                    })?
+                };
+                out.extend(parts.into_iter().map(|(mesh, origins)| Piece {
                     mesh,
                     origins,
                     cell: per_set.clone(),
                     neighbors: Vec::new(),
-                })
+                }));
+            }
+            Ok(out)
         })
         .collect();
+    let mut pieces: Vec<Piece> = Vec::new();
+    for r in per_cell {
+        pieces.extend(r?);
+    }
     prof.lap("  components");
     let keyed: Vec<([f64; 3], [f64; 3])> = pieces
         .par_iter()
@@ -874,7 +942,7 @@ fn finalize(works: Vec<Work>, steps: &[(usize, u32)], nsets: usize) -> Vec<Piece
         p.neighbors.dedup();
     }
     prof.lap("  neighbours");
-    pieces
+    Ok(pieces)
 }
 
 /// True when every triangle is exactly collinear or has coincident corners.
