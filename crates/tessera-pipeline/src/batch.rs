@@ -147,8 +147,9 @@ pub struct BatchReport {
 pub type RunOne<'a> = dyn Fn(&Recipe) -> Result<Vec<PathBuf>, String> + Sync + 'a;
 
 /// Runs a recipe with [`crate::run`] as `tessera run` does (colour names in per-piece file
-/// names, no progress, `cancel` watched) and returns every file it wrote: the output (and an
-/// OBJ's `.mtl`), per-piece and plate STL files, `summary.json` and the previews.
+/// names, no progress, `cancel` watched) and returns every file it wrote (the summary's
+/// `output.files`: the output, an OBJ's `.mtl`, per-piece and plate STL files, the summary
+/// and the previews).
 pub fn run_recipe(recipe: &Recipe, cancel: &CancelToken) -> Result<Vec<PathBuf>, String> {
     let ctx = Context {
         cancel: cancel.clone(),
@@ -170,27 +171,14 @@ pub fn run_recipe(recipe: &Recipe, cancel: &CancelToken) -> Result<Vec<PathBuf>,
         s
     })?;
     let dir = &out.written.dir;
-    let sum = &out.written.summary;
-    let mut files: Vec<PathBuf> = Vec::new();
-    if let Some(f) = &sum.output.file {
-        let p = dir.join(f);
-        if recipe.output_format() == OutputFormat::Obj {
-            files.push(p.with_extension("mtl"));
-        }
-        files.push(p);
-    }
-    files.extend(
-        sum.pieces
-            .iter()
-            .filter(|p| !p.file.is_empty())
-            .map(|p| dir.join(&p.file)),
-    );
-    files.extend(sum.output.extra_files.iter().map(|f| dir.join(f)));
-    files.push(dir.join("summary.json"));
-    if recipe.output.preview {
-        files.push(dir.join("preview.png"));
-        files.push(dir.join("assembly.png"));
-    }
+    let mut files: Vec<PathBuf> = out
+        .written
+        .summary
+        .output
+        .files
+        .iter()
+        .map(|f| dir.join(f))
+        .collect();
     files.sort();
     files.dedup();
     Ok(files)

@@ -103,7 +103,7 @@ fn shards_union_is_the_unsharded_run_byte_for_byte() {
     }
     let a = outputs(&d.join("whole"));
     let b = outputs(&d.join("sharded"));
-    assert_eq!(a.len(), 22, "a 3MF and a summary.json per variant");
+    assert_eq!(a.len(), 22, "a 3MF and its summary per variant");
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     for (k, v) in &a {
         assert!(
@@ -468,7 +468,7 @@ fn emit_recipe_runs_to_the_same_bytes() {
         std::fs::write(&file, stdout(&e)).unwrap();
         let r = tessera(&["run", &file.display().to_string()]);
         assert!(r.status.success(), "{}", stderr(&r));
-        for f in ["vase.3mf", "summary.json"] {
+        for f in ["vase.3mf", "vase.summary.json"] {
             assert_eq!(
                 std::fs::read(d.join(format!("out/{name}/{f}"))).unwrap(),
                 std::fs::read(d.join(format!("again/{name}/{f}"))).unwrap(),
