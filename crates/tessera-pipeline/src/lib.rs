@@ -7,6 +7,7 @@
 //!   (again and again, for an interactive front end); [`build`] is both.
 //! - [`write()`] writes the recipe's output and `summary.json`; [`preview()`] draws it.
 //! - [`run`] is the whole job, as `tessera run` does it.
+//! - [`batch`] runs one recipe over a table of variants: parallel, resumable, sharded.
 //!
 //! Front ends see progress through the [`Progress`] trait and stop a job with a
 //! [`CancelToken`]; failures are typed ([`PipelineError`], with [`ErrorKind`] for exit and
@@ -23,6 +24,7 @@
 //! assert_eq!(product.cut.pieces.len(), 3);
 //! ```
 
+pub mod batch;
 mod build;
 mod context;
 mod error;
