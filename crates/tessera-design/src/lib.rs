@@ -50,5 +50,6 @@ pub use layout::{Layout, Placement, Plate};
 pub use paint::{Assignment, PieceInfo};
 pub use palette::{Color, Palette};
 pub use recipe::{
-    CutEntry, CutKind, LayoutMode, LayoutSpec, OutputFormat, PaintSpec, Recipe, Rule,
+    CutEntry, CutKind, Flavor, LayoutMode, LayoutSpec, OutputFormat, PaintSpec, Recipe, Rule,
+    Slicer,
 };

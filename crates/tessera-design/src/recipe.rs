@@ -731,11 +731,51 @@ impl LayoutSpec {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Flavor {
-    /// Bambu Studio, OrcaSlicer, Cura: one object per piece plus an assembly (default).
-    #[default]
+    /// Bambu Studio, OrcaSlicer, Cura: one object per piece plus an assembly.
     Standard,
-    /// PrusaSlicer: one object with per-piece volumes.
+    /// The universal file (default; `"universal"` is the same): PrusaSlicer's layout, one
+    /// object with per-piece volumes and extruders, which Bambu Studio and OrcaSlicer read
+    /// too (see docs/slicers.md).
+    #[default]
+    #[serde(alias = "universal")]
     Prusa,
+}
+
+/// `output.slicer`: the slicer the 3MF is for; picks [`Flavor`] (see [`Slicer::flavor`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Slicer {
+    /// PrusaSlicer: the universal file.
+    Prusa,
+    /// Bambu Studio: its own layout (standard).
+    Bambu,
+    /// OrcaSlicer: its own layout (standard).
+    Orca,
+    /// Cura: standard (components with `cura:extruder_nr`).
+    Cura,
+    /// Any 3MF reader: standard (one mesh object per piece).
+    Generic,
+}
+
+impl Slicer {
+    /// The flavour written for this slicer.
+    pub fn flavor(self) -> Flavor {
+        match self {
+            Slicer::Prusa => Flavor::Prusa,
+            Slicer::Bambu | Slicer::Orca | Slicer::Cura | Slicer::Generic => Flavor::Standard,
+        }
+    }
+
+    /// The spelling in recipes and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Slicer::Prusa => "prusa",
+            Slicer::Bambu => "bambu",
+            Slicer::Orca => "orca",
+            Slicer::Cura => "cura",
+            Slicer::Generic => "generic",
+        }
+    }
 }
 
 /// What `output.path` asks for, by its form.
@@ -783,8 +823,12 @@ impl OutputFormat {
 pub struct OutputSpec {
     /// Output file or folder, relative to the recipe's folder (default `out/model.3mf`).
     pub path: String,
-    /// 3MF flavour (default `standard`).
+    /// 3MF flavour (default `prusa`, the universal file); `slicer` sets it when given.
     pub flavor: Flavor,
+    /// The slicer the 3MF is for (`prusa`, `bambu`, `orca`, `cura`, `generic`); sets
+    /// `flavor`. Not given: the universal file (PrusaSlicer, Bambu Studio, OrcaSlicer).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slicer: Option<Slicer>,
     /// Write `preview.png` beside the output (default true).
     pub preview: bool,
     /// Filament density in g/cm³ for the mass estimate (default 1.24, PLA).
@@ -795,7 +839,8 @@ impl Default for OutputSpec {
     fn default() -> Self {
         OutputSpec {
             path: "out/model.3mf".into(),
-            flavor: Flavor::Standard,
+            flavor: Flavor::Prusa,
+            slicer: None,
             preview: true,
             density: 1.24,
         }
@@ -833,6 +878,20 @@ impl Recipe {
             message: e.to_string().trim_end().to_string(),
         })?;
         r.base_dir = base_dir.as_ref().to_path_buf();
+        if let Some(slicer) = r.output.slicer {
+            let flavor_given = toml::from_str::<toml::Table>(text)
+                .ok()
+                .and_then(|t| t.get("output")?.get("flavor").cloned())
+                .is_some();
+            if flavor_given && r.output.flavor != slicer.flavor() {
+                return Err(DesignError::invalid(
+                    "output.slicer",
+                    format!("\"{}\"", slicer.name()),
+                    "either output.slicer or output.flavor (output.slicer alone is enough)",
+                ));
+            }
+            r.output.flavor = slicer.flavor();
+        }
         r.validate()?;
         Ok(r)
     }
@@ -1199,6 +1258,40 @@ mod tests {
     }
 
     const MIN: &str = "[input]\nmesh = \"demo:cube\"\n";
+
+    #[test]
+    fn slicer_picks_the_flavour_and_the_default_is_universal() {
+        // The bug: the default file was the standard flavour (PrusaSlicer: loose objects,
+        // no extruders). The default is now the universal file.
+        assert_eq!(parse(MIN).unwrap().output.flavor, Flavor::Prusa);
+        for (s, f) in [
+            ("prusa", Flavor::Prusa),
+            ("bambu", Flavor::Standard),
+            ("orca", Flavor::Standard),
+            ("cura", Flavor::Standard),
+            ("generic", Flavor::Standard),
+        ] {
+            let r = parse(&format!("{MIN}[output]\nslicer = \"{s}\"\n")).unwrap();
+            assert_eq!(r.output.flavor, f, "{s}");
+            assert_eq!(r.output.slicer.map(Slicer::name), Some(s));
+        }
+        let r = parse(&format!("{MIN}[output]\nflavor = \"universal\"\n")).unwrap();
+        assert_eq!(r.output.flavor, Flavor::Prusa);
+        // flavor keeps working; agreeing with slicer is fine, disagreeing is an error.
+        let r = parse(&format!("{MIN}[output]\nflavor = \"standard\"\n")).unwrap();
+        assert_eq!(r.output.flavor, Flavor::Standard);
+        assert!(parse(&format!(
+            "{MIN}[output]\nflavor = \"standard\"\nslicer = \"cura\"\n"
+        ))
+        .is_ok());
+        let e = parse(&format!(
+            "{MIN}[output]\nflavor = \"standard\"\nslicer = \"prusa\"\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("output.slicer"), "{e}");
+        assert!(parse(&format!("{MIN}[output]\nslicer = \"simplify3d\"\n")).is_err());
+    }
 
     #[test]
     fn minimal_defaults() {

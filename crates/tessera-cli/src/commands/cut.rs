@@ -145,7 +145,12 @@ pub struct DesignFlags {
     /// Plates layout: bed size X,Y,Z (mm).
     #[arg(long, value_name = "X,Y,Z", help_heading = "Paint and layout")]
     pub bed: Option<String>,
-    /// 3MF flavour: standard (Bambu Studio, OrcaSlicer, Cura) or prusa (PrusaSlicer).
+    /// The slicer the 3MF is for: prusa, bambu, orca, cura, generic [default: one file for
+    /// PrusaSlicer, Bambu Studio and OrcaSlicer].
+    #[arg(long, value_name = "SLICER", help_heading = "Paint and layout")]
+    pub slicer: Option<String>,
+    /// 3MF flavour: universal (PrusaSlicer, Bambu Studio, OrcaSlicer; prusa is the same) or
+    /// standard (Bambu Studio, OrcaSlicer, Cura) [default: universal].
     #[arg(long, value_name = "FLAVOR", help_heading = "Paint and layout")]
     pub flavor: Option<String>,
     /// Filament density for the mass estimate (g/cm³; default 1.24, PLA).
@@ -205,7 +210,20 @@ impl DesignFlags {
         if let Some(f) = &self.flavor {
             r.output.flavor = toml::Value::String(f.clone())
                 .try_into()
-                .map_err(|_| anyhow::anyhow!("--flavor {f}: allowed: standard, prusa"))?;
+                .map_err(|_| anyhow::anyhow!("--flavor {f}: allowed: universal, standard"))?;
+        }
+        if let Some(x) = &self.slicer {
+            let s: tessera_design::Slicer = toml::Value::String(x.trim().to_ascii_lowercase())
+                .try_into()
+                .map_err(|_| {
+                    anyhow::anyhow!("--slicer {x}: allowed: prusa, bambu, orca, cura, generic")
+                })?;
+            anyhow::ensure!(
+                self.flavor.is_none() || r.output.flavor == s.flavor(),
+                "--slicer {x} and --flavor disagree: --slicer alone is enough"
+            );
+            r.output.slicer = Some(s);
+            r.output.flavor = s.flavor();
         }
         if let Some(d) = self.density {
             r.output.density = d;

@@ -166,9 +166,151 @@ fn coordinates_round_trip_f32_and_placement_lifts_to_the_bed() {
 fn flavour_names_parse() {
     assert_eq!("standard".parse::<Flavor>(), Ok(Flavor::Standard));
     assert_eq!(" Prusa".parse::<Flavor>(), Ok(Flavor::Prusa));
+    assert_eq!("universal".parse::<Flavor>(), Ok(Flavor::Universal));
     let e = "bambu".parse::<Flavor>().unwrap_err();
-    assert!(e.contains("standard") && e.contains("prusa"));
-    assert_eq!(Flavor::default().name(), "standard");
+    assert!(e.contains("standard") && e.contains("universal"));
+    assert_eq!(Flavor::default().name(), "universal");
+    for s in Slicer::ALL {
+        assert_eq!(s.name().parse::<Slicer>(), Ok(s));
+    }
+    assert_eq!("PrusaSlicer".parse::<Slicer>(), Ok(Slicer::Prusa));
+    assert!("simplify3d".parse::<Slicer>().unwrap_err().contains("cura"));
+    assert_eq!(Slicer::Prusa.flavor(), Flavor::Universal);
+    assert_eq!(Slicer::Cura.flavor(), Flavor::Standard);
+}
+
+/// What Bambu Studio's and OrcaSlicer's `PrusaFileParser::check_3mf_from_prusa` decides:
+/// no `3D/_rels/3dmodel.model.rels`, and after a `<metadata>` whose name contains
+/// "Application", some character data containing "PrusaSlicer" (the flag is never reset).
+fn routed_to_prusa_importer(bytes: &[u8]) -> bool {
+    let mut z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    if z.by_name("3D/_rels/3dmodel.model.rels").is_ok() {
+        return false;
+    }
+    let m = entry(bytes, "3D/3dmodel.model");
+    let Some(at) = m.find("name=\"Application\"") else {
+        return false;
+    };
+    // Character data only: the text between '>' and the next '<'.
+    m[at..]
+        .split('>')
+        .filter_map(|t| t.split('<').next())
+        .any(|t| t.contains("PrusaSlicer"))
+}
+
+#[test]
+fn the_universal_file_routes_bambu_and_orca_to_their_prusaslicer_importer() {
+    // The bug: the default file was the standard flavour, which PrusaSlicer loads as loose
+    // objects without extruders, and the prusa flavour gave Bambu Studio / OrcaSlicer a single
+    // part. The default is now PrusaSlicer's layout, routed so that Bambu Studio and
+    // OrcaSlicer read it with the same (PrusaSlicer) importer.
+    let u = write_3mf_to_vec(&parts(), Flavor::default(), "vase").unwrap();
+    assert!(routed_to_prusa_importer(&u));
+    let cfg = entry(&u, "Metadata/Slic3r_PE_model.config");
+    assert_eq!(cfg.matches("<volume ").count(), 4);
+    assert_eq!(
+        cfg.matches("key=\"extruder\" value=").count(),
+        5,
+        "object + 4 volumes"
+    );
+    let m = entry(&u, "3D/3dmodel.model");
+    // PrusaSlicer itself only parses a version from an Application starting "PrusaSlicer-".
+    assert!(!m.contains(">PrusaSlicer-"));
+    assert!(m.contains("slic3rpe:Version3mf\">1<"));
+    // The standard flavour must not be routed (its parts come from model_settings.config).
+    let s = write_3mf_to_vec(&parts(), Flavor::Standard, "vase PrusaSlicer").unwrap();
+    assert!(!routed_to_prusa_importer(&s));
+}
+
+#[test]
+fn slicer_hint_names_the_slicers_and_the_other_choice() {
+    let u = slicer_hint(Flavor::Universal, "--slicer");
+    assert!(
+        u.contains("PrusaSlicer, Bambu Studio and OrcaSlicer"),
+        "{u}"
+    );
+    assert!(u.ends_with("for Cura use --slicer cura"), "{u}");
+    let s = slicer_hint(Flavor::Standard, "output.slicer =");
+    assert!(s.contains("Bambu Studio, OrcaSlicer and Cura"), "{s}");
+    assert!(
+        s.ends_with("for PrusaSlicer use output.slicer = \"prusa\""),
+        "{s}"
+    );
+}
+
+/// Boxes in plate coordinates: `n` per plate, side by side, each plate starting at x = 10.
+fn plate_parts(plates: usize, n: usize) -> (Vec<ColoredPart>, Vec<usize>) {
+    let mut parts = Vec::new();
+    let mut plate_of = Vec::new();
+    for k in 0..plates {
+        for j in 0..n {
+            let x = 10.0 + 30.0 * j as f64;
+            parts.push(ColoredPart {
+                name: format!("p{k}_{j}"),
+                mesh: boxed([x, 10.0, 0.0], [x + 20.0, 40.0, 15.0]),
+                color: [[200, 16, 46], [0, 51, 160]][k % 2],
+                color_name: ["red", "blue"][k % 2].into(),
+                slot: 1 + (k % 2) as u32,
+            });
+            plate_of.push(k);
+        }
+    }
+    (parts, plate_of)
+}
+
+#[test]
+fn plates_are_separate_build_items_placed_apart_and_on_their_bed() {
+    // The bug: `--layout plates` with a .3mf output superimposed every plate's pieces in one
+    // object (all plates share plate coordinates).
+    let bed = [100.0, 60.0];
+    let (parts, plate_of) = plate_parts(3, 3);
+    for flavor in [Flavor::Universal, Flavor::Standard] {
+        let path = std::env::temp_dir().join(format!(
+            "tessera-plates-{}-{}.3mf",
+            flavor.name(),
+            std::process::id()
+        ));
+        write_3mf_plates(&path, &parts, &plate_of, bed, flavor, "plates").unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let back = read_3mf_parts(&bytes).unwrap();
+        assert_eq!(back.len(), parts.len(), "{flavor:?}");
+        let m = entry(&bytes, "3D/3dmodel.model");
+        assert_eq!(m.matches("<item ").count(), parts.len(), "{flavor:?}");
+        // Read back by name: which plate each part is on, and where it is.
+        let boxes: Vec<(usize, tessera_mesh::Aabb)> = back
+            .iter()
+            .map(|p| {
+                let i = parts.iter().position(|q| q.name == p.name).unwrap();
+                (plate_of[i], p.mesh.bbox())
+            })
+            .collect();
+        for (k, a) in &boxes {
+            let o = plate_origin(*k, bed);
+            for d in 0..2 {
+                assert!(a.min[d] >= o[d] - 1e-4 && a.max[d] <= o[d] + bed[d] + 1e-4);
+            }
+            assert!(a.min[2].abs() < 1e-4);
+            for (l, b) in &boxes {
+                if k != l {
+                    let apart = (0..2).any(|d| a.max[d] < b.min[d] || b.max[d] < a.min[d]);
+                    assert!(apart, "{flavor:?}: plates {k} and {l} overlap");
+                }
+            }
+        }
+        if flavor == Flavor::Standard {
+            let cfg = entry(&bytes, "Metadata/model_settings.config");
+            assert_eq!(cfg.matches("<plate>").count(), 3);
+            assert_eq!(cfg.matches("<model_instance>").count(), 9);
+        } else {
+            let cfg = entry(&bytes, "Metadata/Slic3r_PE_model.config");
+            assert_eq!(cfg.matches("<object ").count(), 9);
+        }
+    }
+    let mut bad = plate_of.clone();
+    bad.pop();
+    let path = std::env::temp_dir().join("tessera-never-written.3mf");
+    assert!(write_3mf_plates(&path, &parts, &bad, bed, Flavor::Universal, "x").is_err());
 }
 
 #[test]

@@ -77,6 +77,106 @@ pub fn write_3mf_to_vec(
     title: &str,
 ) -> Result<Vec<u8>, IoError> {
     check_parts(parts, "3MF")?;
+    let object = ThreeMfObject {
+        name: title_or_default(title).to_string(),
+        parts: (0..parts.len()).collect(),
+        translation: placement(parts),
+        plate: 0,
+    };
+    write_3mf_objects_to_vec(parts, &[object], flavor, title)
+}
+
+/// One build item of [`write_3mf_objects`]: an object made of some of the parts, moved by a
+/// translation, on a plate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThreeMfObject {
+    /// The object's name in the slicer.
+    pub name: String,
+    /// Indices into the parts (each part in exactly one object, none empty).
+    pub parts: Vec<usize>,
+    /// The build item's translation (the parts' coordinates are kept as given inside it).
+    pub translation: [f64; 3],
+    /// 0-based plate (Bambu Studio's plate list in `model_settings.config`).
+    pub plate: usize,
+}
+
+/// Where plate `k` (0-based) starts in a file with several plates of `bed` (x, y in mm):
+/// plates in a row along x, one fifth of a bed apart — the gap Bambu Studio and OrcaSlicer
+/// leave between their plates (`LOGICAL_PART_PLATE_GAP`), so pieces placed in plate
+/// coordinates land on their own plate; on PrusaSlicer's one bed they lie side by side, apart.
+pub fn plate_origin(k: usize, bed: [f64; 2]) -> [f64; 3] {
+    [k as f64 * bed[0] * 1.2, 0.0, 0.0]
+}
+
+/// Writes pieces laid out on plates: every part its own object and build item, plate
+/// `plate_of[i]`'s parts moved by [`plate_origin`] (parts given in plate coordinates: each
+/// inside `[0, bed]` in x and y, on z = 0), plus the plate list for Bambu Studio in the
+/// standard flavour. Nothing of two plates overlaps.
+pub fn write_3mf_plates(
+    path: &Path,
+    parts: &[ColoredPart],
+    plate_of: &[usize],
+    bed: [f64; 2],
+    flavor: Flavor,
+    title: &str,
+) -> Result<(), IoError> {
+    let file = path.display().to_string();
+    if plate_of.len() != parts.len() {
+        return Err(IoError::Unsupported {
+            file,
+            what: format!("{} plate numbers for {} parts", plate_of.len(), parts.len()),
+        });
+    }
+    if !(bed[0].is_finite() && bed[0] > 0.0 && bed[1].is_finite() && bed[1] > 0.0) {
+        return Err(IoError::Unsupported {
+            file,
+            what: format!("bed size {} x {} mm", bed[0], bed[1]),
+        });
+    }
+    let mut order: Vec<usize> = (0..parts.len()).collect();
+    order.sort_by_key(|&i| (plate_of[i], i));
+    let objects: Vec<ThreeMfObject> = order
+        .into_iter()
+        .map(|i| ThreeMfObject {
+            name: part_name(&parts[i], i),
+            parts: vec![i],
+            translation: plate_origin(plate_of[i], bed),
+            plate: plate_of[i],
+        })
+        .collect();
+    write_3mf_objects(path, parts, &objects, flavor, title)
+}
+
+/// Writes `parts` grouped into `objects` (one build item each) at `path`, atomically.
+pub fn write_3mf_objects(
+    path: &Path,
+    parts: &[ColoredPart],
+    objects: &[ThreeMfObject],
+    flavor: Flavor,
+    title: &str,
+) -> Result<(), IoError> {
+    let file = path.display().to_string();
+    let bytes =
+        write_3mf_objects_to_vec(parts, objects, flavor, title).map_err(|e| e.with_file(&file))?;
+    atomic_write_path(path, |w| w.write_all(&bytes))
+}
+
+fn title_or_default(title: &str) -> &str {
+    if title.trim().is_empty() {
+        "model"
+    } else {
+        title
+    }
+}
+
+/// Builds the package of [`write_3mf_objects`] in memory.
+pub fn write_3mf_objects_to_vec(
+    parts: &[ColoredPart],
+    objects: &[ThreeMfObject],
+    flavor: Flavor,
+    title: &str,
+) -> Result<Vec<u8>, IoError> {
+    check_parts(parts, "3MF")?;
     if let Some((i, p)) = parts.iter().enumerate().find(|(_, p)| p.slot == 0) {
         return Err(IoError::Unsupported {
             file: String::new(),
@@ -86,19 +186,46 @@ pub fn write_3mf_to_vec(
             ),
         });
     }
-    let title = if title.trim().is_empty() {
-        "model"
-    } else {
-        title
-    };
+    let mut used = vec![false; parts.len()];
+    for (j, o) in objects.iter().enumerate() {
+        if o.parts.is_empty() || o.translation.iter().any(|t| !t.is_finite()) {
+            return Err(IoError::Unsupported {
+                file: String::new(),
+                what: format!("3MF object {j} \"{}\" without parts or placement", o.name),
+            });
+        }
+        for &i in &o.parts {
+            if i >= parts.len() || std::mem::replace(&mut used[i], true) {
+                return Err(IoError::Unsupported {
+                    file: String::new(),
+                    what: format!("part index {i} of 3MF object {j} (missing or used twice)"),
+                });
+            }
+        }
+    }
+    if objects.is_empty() {
+        return Err(IoError::Unsupported {
+            file: String::new(),
+            what: "a 3MF without objects".into(),
+        });
+    }
+    let title = title_or_default(title);
     let palette = Palette::of(parts);
-    let translation = placement(parts);
 
-    let total_tris: u64 = parts.iter().map(|p| p.mesh.triangles.len() as u64).sum();
-    if flavor == Flavor::Prusa && total_tris > u64::from(u32::MAX) {
+    let max_tris: u64 = objects
+        .iter()
+        .map(|o| {
+            o.parts
+                .iter()
+                .map(|&i| parts[i].mesh.triangles.len() as u64)
+                .sum::<u64>()
+        })
+        .max()
+        .unwrap_or(0);
+    if flavor == Flavor::Universal && max_tris > u64::from(u32::MAX) {
         return Err(IoError::TooLarge {
             file: String::new(),
-            what: format!("{total_tris} triangles in one 3MF mesh object"),
+            what: format!("{max_tris} triangles in one 3MF mesh object"),
         });
     }
     // Rough uncompressed size of the model part; ZIP64 only when it is needed.
@@ -131,8 +258,8 @@ pub fn write_3mf_to_vec(
     {
         let mut w = std::io::BufWriter::with_capacity(1 << 16, &mut zip);
         match flavor {
-            Flavor::Standard => model_standard(&mut w, parts, &palette, title, translation),
-            Flavor::Prusa => model_prusa(&mut w, parts, &palette, title, translation),
+            Flavor::Standard => model_standard(&mut w, parts, objects, &palette, title),
+            Flavor::Universal => model_prusa(&mut w, parts, objects, &palette, title),
         }
         .map_err(ioerr)?;
         w.flush().map_err(ioerr)?;
@@ -141,13 +268,13 @@ pub fn write_3mf_to_vec(
         Flavor::Standard => {
             zip.start_file("Metadata/model_settings.config", small)
                 .map_err(zerr)?;
-            zip.write_all(model_settings(parts, title).as_bytes())
+            zip.write_all(model_settings(parts, objects).as_bytes())
                 .map_err(ioerr)?;
         }
-        Flavor::Prusa => {
+        Flavor::Universal => {
             zip.start_file("Metadata/Slic3r_PE_model.config", small)
                 .map_err(zerr)?;
-            zip.write_all(slic3r_pe_model(parts, title).as_bytes())
+            zip.write_all(slic3r_pe_model(parts, objects).as_bytes())
                 .map_err(ioerr)?;
         }
     }
@@ -220,23 +347,31 @@ fn vertices(w: &mut dyn Write, p: &ColoredPart, b: &VertexBlock) -> std::io::Res
     Ok(())
 }
 
-fn item(w: &mut dyn Write, id: usize, t: [f64; 3]) -> std::io::Result<()> {
+fn items(w: &mut dyn Write, ids: &[usize], objects: &[ThreeMfObject]) -> std::io::Result<()> {
     writeln!(w, " <build>")?;
-    writeln!(
-        w,
-        r#"  <item objectid="{id}" transform="1 0 0 0 1 0 0 0 1 {} {} {}"/>"#,
-        t[0] as f32, t[1] as f32, t[2] as f32
-    )?;
+    for (&id, o) in ids.iter().zip(objects) {
+        let t = o.translation;
+        writeln!(
+            w,
+            r#"  <item objectid="{id}" transform="1 0 0 0 1 0 0 0 1 {} {} {}"/>"#,
+            t[0] as f32, t[1] as f32, t[2] as f32
+        )?;
+    }
     writeln!(w, " </build>")?;
     writeln!(w, "</model>")
+}
+
+/// Id of the components object of object `j` in the standard flavour.
+fn assembly_id(parts: usize, j: usize) -> usize {
+    part_id(parts) + j
 }
 
 fn model_standard(
     w: &mut dyn Write,
     parts: &[ColoredPart],
+    objects: &[ThreeMfObject],
     palette: &Palette,
     title: &str,
-    t: [f64; 3],
 ) -> std::io::Result<()> {
     header(w, &format!(r#"xmlns:cura="{}""#, ns::CURA))?;
     // Title before Application: Bambu/Orca scan every text node after `Application` for the
@@ -277,129 +412,177 @@ fn model_standard(
         }
         writeln!(w, "    </triangles>\n   </mesh>\n  </object>")?;
     }
-    let asm = part_id(parts.len());
-    writeln!(
-        w,
-        r#"  <object id="{asm}" type="model" name="{}">"#,
-        esc(title)
-    )?;
-    writeln!(w, "   <components>")?;
-    for i in 0..parts.len() {
-        writeln!(w, r#"    <component objectid="{}"/>"#, part_id(i))?;
+    let mut ids = Vec::with_capacity(objects.len());
+    for (j, o) in objects.iter().enumerate() {
+        let asm = assembly_id(parts.len(), j);
+        ids.push(asm);
+        writeln!(
+            w,
+            r#"  <object id="{asm}" type="model" name="{}">"#,
+            esc(&o.name)
+        )?;
+        writeln!(w, "   <components>")?;
+        for &i in &o.parts {
+            writeln!(w, r#"    <component objectid="{}"/>"#, part_id(i))?;
+        }
+        writeln!(w, "   </components>\n  </object>")?;
     }
-    writeln!(w, "   </components>\n  </object>")?;
     writeln!(w, " </resources>")?;
-    item(w, asm, t)
+    items(w, &ids, objects)
+}
+
+/// The `Application` text of the universal flavour: names the layout, and the word
+/// "PrusaSlicer" in it sends the file to Bambu Studio's and OrcaSlicer's PrusaSlicer importer
+/// (`PrusaFileParser::check_3mf_from_prusa`).
+fn application_universal() -> String {
+    format!("{} (PrusaSlicer 3MF layout)", application())
 }
 
 fn model_prusa(
     w: &mut dyn Write,
     parts: &[ColoredPart],
+    objects: &[ThreeMfObject],
     palette: &Palette,
     title: &str,
-    t: [f64; 3],
 ) -> std::io::Result<()> {
     header(w, &format!(r#"xmlns:slic3rpe="{}""#, ns::SLIC3RPE))?;
     writeln!(
         w,
         r#" <metadata name="Application">{}</metadata>"#,
-        application()
+        application_universal()
     )?;
     writeln!(w, r#" <metadata name="slic3rpe:Version3mf">1</metadata>"#)?;
     writeln!(w, r#" <metadata name="Title">{}</metadata>"#, esc(title))?;
     writeln!(w, " <resources>")?;
     basematerials(w, palette)?;
-    let default_color = palette.part_color[0];
-    writeln!(
-        w,
-        r#"  <object id="2" type="model" name="{}" pid="1" pindex="{default_color}">"#,
-        esc(title)
-    )?;
-    writeln!(w, "   <mesh>\n    <vertices>")?;
     let mut b = VertexBlock::default();
-    for p in parts {
-        b.build(&p.mesh);
-        vertices(w, p, &b)?;
-    }
-    writeln!(w, "    </vertices>\n    <triangles>")?;
-    let mut base = 0u64;
-    for (i, p) in parts.iter().enumerate() {
-        b.build(&p.mesh);
-        let c = palette.part_color[i];
-        let prop = if c == default_color {
-            String::new()
-        } else {
-            format!(r#" pid="1" p1="{c}""#)
-        };
-        for tri in &b.triangles {
-            writeln!(
-                w,
-                r#"     <triangle v1="{}" v2="{}" v3="{}"{prop}/>"#,
-                base + u64::from(tri[0]),
-                base + u64::from(tri[1]),
-                base + u64::from(tri[2])
-            )?;
+    let mut ids = Vec::with_capacity(objects.len());
+    for (j, o) in objects.iter().enumerate() {
+        let id = j + 2;
+        ids.push(id);
+        let default_color = palette.part_color[o.parts[0]];
+        writeln!(
+            w,
+            r#"  <object id="{id}" type="model" name="{}" pid="1" pindex="{default_color}">"#,
+            esc(&o.name)
+        )?;
+        writeln!(w, "   <mesh>\n    <vertices>")?;
+        for &i in &o.parts {
+            let p = &parts[i];
+            b.build(&p.mesh);
+            vertices(w, p, &b)?;
         }
-        base += b.order.len() as u64;
+        writeln!(w, "    </vertices>\n    <triangles>")?;
+        let mut base = 0u64;
+        for &i in &o.parts {
+            let p = &parts[i];
+            b.build(&p.mesh);
+            let c = palette.part_color[i];
+            let prop = if c == default_color {
+                String::new()
+            } else {
+                format!(r#" pid="1" p1="{c}""#)
+            };
+            for tri in &b.triangles {
+                writeln!(
+                    w,
+                    r#"     <triangle v1="{}" v2="{}" v3="{}"{prop}/>"#,
+                    base + u64::from(tri[0]),
+                    base + u64::from(tri[1]),
+                    base + u64::from(tri[2])
+                )?;
+            }
+            base += b.order.len() as u64;
+        }
+        writeln!(w, "    </triangles>\n   </mesh>\n  </object>")?;
     }
-    writeln!(w, "    </triangles>\n   </mesh>\n  </object>")?;
     writeln!(w, " </resources>")?;
-    item(w, 2, t)
+    items(w, &ids, objects)
 }
 
-/// `Metadata/model_settings.config` (Bambu Studio / OrcaSlicer): object = the components
-/// object (the build item's), parts = the mesh objects, `extruder` 1-based.
-fn model_settings(parts: &[ColoredPart], title: &str) -> String {
+/// `Metadata/model_settings.config` (Bambu Studio / OrcaSlicer): one object per build item
+/// (the components object), parts = its mesh objects, `extruder` 1-based; with more than one
+/// plate, the plate list (`plater_id` 1-based, one `model_instance` per object).
+fn model_settings(parts: &[ColoredPart], objects: &[ThreeMfObject]) -> String {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<config>\n");
-    s += &format!("  <object id=\"{}\">\n", part_id(parts.len()));
-    s += &format!("    <metadata key=\"name\" value=\"{}\"/>\n", esc(title));
-    s += &format!(
-        "    <metadata key=\"extruder\" value=\"{}\"/>\n",
-        parts[0].slot
-    );
-    for (i, p) in parts.iter().enumerate() {
-        s += &format!("    <part id=\"{}\" subtype=\"normal_part\">\n", part_id(i));
+    for (j, o) in objects.iter().enumerate() {
+        s += &format!("  <object id=\"{}\">\n", assembly_id(parts.len(), j));
+        s += &format!("    <metadata key=\"name\" value=\"{}\"/>\n", esc(&o.name));
         s += &format!(
-            "      <metadata key=\"name\" value=\"{}\"/>\n",
-            esc(&part_name(p, i))
+            "    <metadata key=\"extruder\" value=\"{}\"/>\n",
+            parts[o.parts[0]].slot
         );
-        s += &format!("      <metadata key=\"extruder\" value=\"{}\"/>\n", p.slot);
-        s += "    </part>\n";
+        for &i in &o.parts {
+            let p = &parts[i];
+            s += &format!("    <part id=\"{}\" subtype=\"normal_part\">\n", part_id(i));
+            s += &format!(
+                "      <metadata key=\"name\" value=\"{}\"/>\n",
+                esc(&part_name(p, i))
+            );
+            s += &format!("      <metadata key=\"extruder\" value=\"{}\"/>\n", p.slot);
+            s += "    </part>\n";
+        }
+        s += "  </object>\n";
     }
-    s += "  </object>\n</config>\n";
+    let plates = objects.iter().map(|o| o.plate).max().unwrap_or(0) + 1;
+    if plates > 1 {
+        for k in 0..plates {
+            s += "  <plate>\n";
+            s += &format!("    <metadata key=\"plater_id\" value=\"{}\"/>\n", k + 1);
+            s += &format!(
+                "    <metadata key=\"plater_name\" value=\"plate {}\"/>\n",
+                k + 1
+            );
+            s += "    <metadata key=\"locked\" value=\"false\"/>\n";
+            for (j, _) in objects.iter().enumerate().filter(|(_, o)| o.plate == k) {
+                let id = assembly_id(parts.len(), j);
+                s += "    <model_instance>\n";
+                s += &format!("      <metadata key=\"object_id\" value=\"{id}\"/>\n");
+                s += "      <metadata key=\"instance_id\" value=\"0\"/>\n";
+                s += &format!("      <metadata key=\"identify_id\" value=\"{id}\"/>\n");
+                s += "    </model_instance>\n";
+            }
+            s += "  </plate>\n";
+        }
+    }
+    s += "</config>\n";
     s
 }
 
-/// `Metadata/Slic3r_PE_model.config` (PrusaSlicer): one `<volume>` per part with its
-/// inclusive triangle range and `extruder`.
-fn slic3r_pe_model(parts: &[ColoredPart], title: &str) -> String {
+/// `Metadata/Slic3r_PE_model.config` (PrusaSlicer's layout): per mesh object one `<volume>`
+/// per part with its inclusive triangle range and `extruder`.
+fn slic3r_pe_model(parts: &[ColoredPart], objects: &[ThreeMfObject]) -> String {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<config>\n");
-    s += " <object id=\"2\" instances_count=\"1\">\n";
-    s += &format!(
-        "  <metadata type=\"object\" key=\"name\" value=\"{}\"/>\n",
-        esc(title)
-    );
-    s += &format!(
-        "  <metadata type=\"object\" key=\"extruder\" value=\"{}\"/>\n",
-        parts[0].slot
-    );
-    let mut first = 0u64;
-    for (i, p) in parts.iter().enumerate() {
-        let last = first + p.mesh.triangles.len() as u64 - 1;
-        s += &format!("  <volume firstid=\"{first}\" lastid=\"{last}\">\n");
+    for (j, o) in objects.iter().enumerate() {
+        s += &format!(" <object id=\"{}\" instances_count=\"1\">\n", j + 2);
         s += &format!(
-            "   <metadata type=\"volume\" key=\"name\" value=\"{}\"/>\n",
-            esc(&part_name(p, i))
+            "  <metadata type=\"object\" key=\"name\" value=\"{}\"/>\n",
+            esc(&o.name)
         );
-        s += "   <metadata type=\"volume\" key=\"volume_type\" value=\"ModelPart\"/>\n";
         s += &format!(
-            "   <metadata type=\"volume\" key=\"extruder\" value=\"{}\"/>\n",
-            p.slot
+            "  <metadata type=\"object\" key=\"extruder\" value=\"{}\"/>\n",
+            parts[o.parts[0]].slot
         );
-        s += "  </volume>\n";
-        first = last + 1;
+        let mut first = 0u64;
+        for &i in &o.parts {
+            let p = &parts[i];
+            let last = first + p.mesh.triangles.len() as u64 - 1;
+            s += &format!("  <volume firstid=\"{first}\" lastid=\"{last}\">\n");
+            s += &format!(
+                "   <metadata type=\"volume\" key=\"name\" value=\"{}\"/>\n",
+                esc(&part_name(p, i))
+            );
+            s += "   <metadata type=\"volume\" key=\"volume_type\" value=\"ModelPart\"/>\n";
+            s += &format!(
+                "   <metadata type=\"volume\" key=\"extruder\" value=\"{}\"/>\n",
+                p.slot
+            );
+            s += "  </volume>\n";
+            first = last + 1;
+        }
+        s += " </object>\n";
     }
-    s += " </object>\n</config>\n";
+    s += "</config>\n";
     s
 }
 
