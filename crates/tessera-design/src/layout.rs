@@ -7,7 +7,11 @@
 //!   pushes each piece by `gap / 2` along the plane's normal, away from the plane on the side
 //!   the piece lies. Two pieces that share a cap are thus `gap` further apart across that cap;
 //!   slabs spread symmetrically about the middle, radial wedges move outwards along their
-//!   bisectors, grid cells spread diagonally. Curved caps do not push (yet).
+//!   bisectors, grid cells spread diagonally. Every curved cap (cylinder, sphere, wave) pushes
+//!   its piece by `gap / 2` against the cap's mean outward normal (a wave joint opens across
+//!   the wave, a sphere cap or a cylinder cap that is only part of a ring moves outward); a
+//!   cap whose normals cancel (a whole ring or ball) pushes the piece away from the model's
+//!   centre instead, when the piece is off-centre.
 //! - **plates**: for single-colour printers. Each piece is turned to rest on its largest flat
 //!   cap (*place on cut*: the cap's outward normal rotated to −z, the piece lifted to z = 0);
 //!   if it does not fit the bed that way, the next largest cap is tried (pieces without a cap
@@ -465,6 +469,12 @@ pub fn exploded(pieces: &[LayoutPiece], gap: f64) -> Vec<Placement> {
             }
         }
     }
+    // The model's centre: the middle of all pieces' bounding boxes.
+    let mut all = tessera_mesh::Aabb::EMPTY;
+    for p in pieces {
+        all = all.union(&p.mesh.bbox());
+    }
+    let centre = all.center();
     pieces
         .iter()
         .map(|p| {
@@ -480,7 +490,64 @@ pub fn exploded(pieces: &[LayoutPiece], gap: f64) -> Vec<Placement> {
                     t[i] += k * n[i];
                 }
             }
+            for (mean, ratio) in curved_caps(p.mesh, p.origins) {
+                let dir = if ratio >= 0.25 {
+                    scale(mean, -1.0)
+                } else {
+                    let away = [c[0] - centre[0], c[1] - centre[1], c[2] - centre[2]];
+                    let len = norm(away);
+                    if len <= 1e-3 * diag.max(1.0) {
+                        continue;
+                    }
+                    scale(away, 1.0 / len)
+                };
+                for i in 0..3 {
+                    t[i] += 0.5 * gap * dir[i];
+                }
+            }
             Placement::from_parts([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], t, 0)
+        })
+        .collect()
+}
+
+/// The piece's curved caps (cap faces of one set and surface that are not one flat,
+/// supporting plane): per cap the unit mean outward normal (area-weighted) and how much the
+/// normals agree (|Σ n·a| / Σ a: 1 for a flat cap, 0 for a whole ring or ball).
+fn curved_caps(mesh: &Mesh, origins: &[OriginCode]) -> Vec<([f64; 3], f64)> {
+    let flat: Vec<(u16, u32, Side)> = flat_caps(mesh, origins)
+        .iter()
+        .map(|c| (c.set, c.plane, c.side))
+        .collect();
+    let mut accs: Vec<((u16, u32, Side), [f64; 3], f64)> = Vec::new();
+    for (f, o) in origins.iter().enumerate().take(mesh.triangles.len()) {
+        if let FaceOrigin::Cap { set, plane, side } = o.unpack() {
+            let key = (set, plane, side);
+            if flat.contains(&key) {
+                continue;
+            }
+            let n = mesh.triangle_normal(f);
+            let i = match accs.iter().position(|a| a.0 == key) {
+                Some(i) => i,
+                None => {
+                    accs.push((key, [0.0; 3], 0.0));
+                    accs.len() - 1
+                }
+            };
+            let a = &mut accs[i];
+            a.1 = [a.1[0] + n[0], a.1[1] + n[1], a.1[2] + n[2]];
+            a.2 += norm(n);
+        }
+    }
+    accs.into_iter()
+        .filter(|a| a.2 > 0.0)
+        .map(|(_, sum, area)| {
+            let len = norm(sum);
+            let unit = if len > 0.0 {
+                scale(sum, 1.0 / len)
+            } else {
+                [0.0; 3]
+            };
+            (unit, len / area)
         })
         .collect()
 }

@@ -47,9 +47,9 @@ pub mod summary;
 
 pub use error::DesignError;
 pub use layout::{Layout, Placement, Plate};
-pub use paint::{Assignment, PieceInfo};
+pub use paint::{Assignment, PaintWarning, PieceInfo};
 pub use palette::{Color, Palette};
 pub use recipe::{
-    CutEntry, CutKind, Flavor, LayoutMode, LayoutSpec, OutputFormat, PaintSpec, Recipe, Rule,
-    Slicer,
+    CutEntry, CutKind, Flavor, LayoutMode, LayoutSpec, LayoutWarning, OutputFormat, PaintSpec,
+    Recipe, Rule, Slicer,
 };

@@ -158,6 +158,46 @@ pub struct Painting {
     /// Remarks (e.g. how many colours neighbours-differ needed, and whether that is proven
     /// minimal).
     pub notes: Vec<String>,
+    /// Things the user should act on (print them as warnings).
+    pub warnings: Vec<PaintWarning>,
+}
+
+/// A warning from painting.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum PaintWarning {
+    /// The job needs more filaments than the colour budget (`paint.max_colors`).
+    OverBudget {
+        /// Distinct colours (filaments) the job uses.
+        needed: usize,
+        /// The budget.
+        budget: usize,
+    },
+    /// Neighbouring pieces share a colour because the budget has too few colours for
+    /// neighbours-differ.
+    NeighborsShare {
+        /// Colours neighbours-differ needs.
+        needed: usize,
+        /// The budget.
+        budget: usize,
+    },
+}
+
+impl std::fmt::Display for PaintWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PaintWarning::OverBudget { needed, budget } => write!(
+                f,
+                "the job needs {needed} filaments, more than the colour budget of {budget} \
+                 (raise max_colors, or use fewer colours)"
+            ),
+            PaintWarning::NeighborsShare { needed, budget } => write!(
+                f,
+                "neighbouring pieces need {needed} colours to differ but the colour budget is \
+                 {budget}: some neighbours share a colour"
+            ),
+        }
+    }
 }
 
 /// Paints pieces (see the module docs for the rules). Same as [`paint_detailed`] without
@@ -201,6 +241,7 @@ pub fn paint_detailed(
         count: n,
     };
     let mut notes = Vec::new();
+    let mut warnings = Vec::new();
 
     // Fixed colours: group colours, then explicit pieces.
     let mut fixed: Vec<Option<Color>> = vec![None; n];
@@ -246,13 +287,59 @@ pub fn paint_detailed(
                     "at least one colour",
                 ));
             }
-            (0..n)
-                .map(|i| {
-                    fixed[i].clone().unwrap_or_else(|| {
-                        palette.colors[(pieces[i].id.max(1) - 1) % palette.len()].clone()
+            // The budget's colours: the first `budget` of the palette.
+            let budget = spec.color_budget().map(|b| b.clamp(1, palette.len()));
+            let pal = match budget {
+                Some(b) if b < palette.len() => Palette {
+                    name: palette.name.clone(),
+                    colors: palette.colors[..b].to_vec(),
+                },
+                _ => palette.clone(),
+            };
+            let cycle = |fixed: &[Option<Color>]| -> Vec<Color> {
+                (0..n)
+                    .map(|i| {
+                        fixed[i].clone().unwrap_or_else(|| {
+                            pal.colors[(pieces[i].id.max(1) - 1) % pal.len()].clone()
+                        })
                     })
-                })
-                .collect()
+                    .collect()
+            };
+            let free = fixed.iter().filter(|f| f.is_none()).count();
+            let cyc = cycle(&fixed);
+            // Neighbouring free pieces the cycle gives one colour.
+            let clash = pieces.iter().enumerate().any(|(i, p)| {
+                fixed[i].is_none()
+                    && p.neighbors.iter().any(|&q| {
+                        pieces
+                            .iter()
+                            .position(|x| x.id == q)
+                            .is_some_and(|j| j != i && fixed[j].is_none() && cyc[j] == cyc[i])
+                    })
+            });
+            match budget {
+                // More pieces than colours and the cycle puts one colour on neighbours:
+                // neighbours-differ within the budget.
+                Some(b) if free > b && clash => {
+                    let mut nd_notes = Vec::new();
+                    match neighbors_differ(pieces, &fixed, &pal, &mut nd_notes) {
+                        Ok(c) => {
+                            notes.push(format!(
+                                "{n} pieces, colour budget {b}: neighbouring pieces get \
+                                 different colours (neighbours-differ)"
+                            ));
+                            notes.extend(nd_notes);
+                            c
+                        }
+                        Err(DesignError::NotEnoughColors { needed, .. }) => {
+                            warnings.push(PaintWarning::NeighborsShare { needed, budget: b });
+                            cyc
+                        }
+                        Err(e) => return Err(e),
+                    }
+                }
+                _ => cyc,
+            }
         }
         Rule::Gradient => {
             let g = spec.gradient.as_ref().ok_or_else(|| {
@@ -308,11 +395,20 @@ pub fn paint_detailed(
             slot: slot as u32,
         });
     }
+    if let Some(b) = spec.color_budget() {
+        if distinct.len() > b {
+            warnings.push(PaintWarning::OverBudget {
+                needed: distinct.len(),
+                budget: b,
+            });
+        }
+    }
     Ok(Painting {
         assignments,
         colors: distinct,
         groups,
         notes,
+        warnings,
     })
 }
 
@@ -699,7 +795,7 @@ impl Search<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::recipe::{Axis, GradientSpec, GroupSpec};
+    use crate::recipe::{Axis, GradientSpec, GroupSpec, PaletteSpec};
     use proptest::prelude::*;
 
     fn infos(n: usize, edges: &[(usize, usize)]) -> Vec<PieceInfo> {
@@ -719,6 +815,58 @@ mod tests {
                 p
             })
             .collect()
+    }
+
+    #[test]
+    fn default_palette_keeps_to_a_four_colour_budget() {
+        // The bug: a 32-piece cut without --palette cycled the 10-colour palette and asked
+        // for 10 filaments (an AMS holds 4, an MMU3 5), without a word.
+        let mut e = Vec::new();
+        for z in 0..8 {
+            for w in 0..4 {
+                let id = 1 + z * 4 + w;
+                e.push((id, 1 + z * 4 + (w + 1) % 4)); // ring of 4 wedges
+                if z + 1 < 8 {
+                    e.push((id, id + 4)); // the band above
+                }
+            }
+        }
+        let p = infos(32, &e);
+        let pal = Palette::builtin("filament-basic").unwrap();
+        let spec = PaintSpec::default();
+        assert_eq!(spec.color_budget(), Some(4));
+        let r = paint_detailed(&p, &spec, &pal).unwrap();
+        assert!(r.colors.len() <= 4, "{} colours", r.colors.len());
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        for x in &p {
+            for &q in &x.neighbors {
+                assert_ne!(r.assignments[x.id - 1].rgb, r.assignments[q - 1].rgb);
+            }
+        }
+        // A palette given explicitly is the user's choice: cycled as before, no budget.
+        let spec = PaintSpec {
+            palette: PaletteSpec::Named("bauhaus".into()),
+            ..PaintSpec::default()
+        };
+        assert_eq!(spec.color_budget(), None);
+        let bauhaus = Palette::builtin("bauhaus").unwrap();
+        let r = paint_detailed(&p, &spec, &bauhaus).unwrap();
+        assert_eq!(r.colors.len(), bauhaus.len());
+        // A budget of 2 on a ring of 4 that also has explicit third colour: a typed warning.
+        let mut spec = PaintSpec {
+            max_colors: Some(2),
+            ..PaintSpec::default()
+        };
+        spec.pieces.insert("1".into(), "#800080".into());
+        let r = paint_detailed(&p[..4], &spec, &pal).unwrap();
+        assert!(
+            r.warnings
+                .iter()
+                .any(|w| matches!(w, PaintWarning::OverBudget { budget: 2, .. })),
+            "{:?}",
+            r.warnings
+        );
+        assert!(r.warnings[0].to_string().contains("colour budget of 2"));
     }
 
     fn proper(adj: &[Vec<usize>], c: &[usize]) -> bool {
@@ -760,7 +908,11 @@ mod tests {
     fn cycle_and_slots() {
         let p = infos(7, &[]);
         let pal = Palette::builtin("bauhaus").unwrap();
-        let a = paint(&p, &PaintSpec::default(), &pal).unwrap();
+        let spec = PaintSpec {
+            palette: PaletteSpec::Named("bauhaus".into()),
+            ..PaintSpec::default()
+        };
+        let a = paint(&p, &spec, &pal).unwrap();
         let names: Vec<&str> = a.iter().map(|x| x.color_name.as_str()).collect();
         assert_eq!(
             names,

@@ -591,9 +591,31 @@ pub struct PaintSpec {
     /// Named groups (`[[paint.group]]`).
     #[serde(rename = "group", skip_serializing_if = "Vec::is_empty")]
     pub group: Vec<GroupSpec>,
+    /// The colour budget: at most this many filaments (`max_colors`; default 4 with the
+    /// default palette — what an AMS holds — and no limit when a palette is given).
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        alias = "max_colours",
+        alias = "max-colors"
+    )]
+    pub max_colors: Option<usize>,
 }
 
+/// The colour budget when neither `max_colors` nor a palette is given: an AMS unit's four
+/// slots (an MMU3 holds five, an XL five heads).
+pub const DEFAULT_MAX_COLORS: usize = 4;
+
 impl PaintSpec {
+    /// The colour budget in force: `max_colors`, else [`DEFAULT_MAX_COLORS`] with the default
+    /// palette, else none (a palette given explicitly is the user's choice of colours).
+    pub fn color_budget(&self) -> Option<usize> {
+        match self.max_colors {
+            Some(m) => Some(m),
+            None if self.palette == PaletteSpec::default() => Some(DEFAULT_MAX_COLORS),
+            None => None,
+        }
+    }
+
     /// The explicit per-piece colours of `paint.pieces`, expanded (piece number → colour
     /// text), in key order. Errors name the key.
     pub fn explicit_pieces(&self) -> Result<Vec<(usize, &str)>, DesignError> {
@@ -666,6 +688,10 @@ pub struct LayoutSpec {
     /// Plates: least distance (mm) between two pieces (default: the margin).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spacing: Option<f64>,
+    /// Exploded: also write the print file exploded (default false: exploded is a picture,
+    /// the print file is assembled; see [`LayoutSpec::for_print`]).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub print_exploded: bool,
 }
 
 impl Default for LayoutSpec {
@@ -676,11 +702,58 @@ impl Default for LayoutSpec {
             bed: [220.0, 220.0, 250.0],
             margin: 5.0,
             spacing: None,
+            print_exploded: false,
+        }
+    }
+}
+
+/// Why a print file's layout is not the one asked for, or is one to think twice about.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LayoutWarning {
+    /// `mode = "exploded"` without `print_exploded`: previews are exploded, the print file
+    /// assembled.
+    ExplodedIsAPicture,
+    /// `print_exploded = true`: the print file has pieces floating apart (they print as
+    /// separate objects dropped to the bed, or with supports).
+    ExplodedPrintFile,
+}
+
+impl std::fmt::Display for LayoutWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LayoutWarning::ExplodedIsAPicture => write!(
+                f,
+                "exploded is for pictures: the print file is assembled (to print it exploded \
+                 anyway, ask for it: layout.print_exploded = true)"
+            ),
+            LayoutWarning::ExplodedPrintFile => write!(
+                f,
+                "the print file is exploded as asked: its pieces float apart, so a slicer \
+                 drops them to the bed or needs supports"
+            ),
         }
     }
 }
 
 impl LayoutSpec {
+    /// The layout for the print file (3MF, STL, per-piece files) and what to tell the user:
+    /// assembled and plates as they are; exploded becomes assembled (previews stay
+    /// exploded) unless `print_exploded` asks for an exploded print file, with a warning
+    /// either way.
+    pub fn for_print(&self) -> (LayoutSpec, Option<LayoutWarning>) {
+        match self.mode {
+            LayoutMode::Exploded if !self.print_exploded => (
+                LayoutSpec {
+                    mode: LayoutMode::Assembled,
+                    ..self.clone()
+                },
+                Some(LayoutWarning::ExplodedIsAPicture),
+            ),
+            LayoutMode::Exploded => (self.clone(), Some(LayoutWarning::ExplodedPrintFile)),
+            _ => (self.clone(), None),
+        }
+    }
+
     /// The distance between pieces on a plate (`spacing`, or the margin).
     pub fn piece_spacing(&self) -> f64 {
         self.spacing.unwrap_or(self.margin)
@@ -989,6 +1062,13 @@ impl Recipe {
         let palette = self.paint.palette.resolve()?;
         for (p, c) in self.paint.explicit_pieces()? {
             palette.resolve(c, &format!("paint.pieces.{p}"))?;
+        }
+        if self.paint.max_colors == Some(0) {
+            return Err(DesignError::invalid(
+                "paint.max_colors",
+                "0",
+                "at least 1 (the number of filaments the printer holds)",
+            ));
         }
         if let Some(g) = &self.paint.gradient {
             palette.resolve(&g.from, "paint.gradient.from")?;

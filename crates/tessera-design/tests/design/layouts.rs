@@ -256,3 +256,75 @@ fn assembled_is_identity() {
         assert_eq!(apply(&p.mesh, pl), p.mesh);
     }
 }
+
+#[test]
+fn exploded_moves_pieces_apart_across_waves_and_spheres() {
+    // The bug: exploded only reacted to planar caps, so a wave joint (examples/totem-wave.toml)
+    // or a sphere cut did not move at all.
+    let spec = LayoutSpec {
+        mode: LayoutMode::Exploded,
+        gap: 10.0,
+        ..LayoutSpec::default()
+    };
+    let totem = tessera_mesh::demo::totem(48);
+    let cube = tessera_mesh::demo::cube(20.0);
+    let lo = cube.bbox().min;
+    // A sphere around a corner of the cube: a corner ball and the rest (a partial cap).
+    let corner = format!("{},{},{}:r=10", lo[0], lo[1], lo[2]);
+    for sets in [
+        vec![("wave", "z:amplitude=3,wavelength=20")],
+        vec![("sphere", corner.as_str())],
+    ] {
+        let mesh = if sets[0].0 == "wave" {
+            totem.clone()
+        } else {
+            cube.clone()
+        };
+        let r = cut_pieces(&mesh, &sets);
+        assert!(r.pieces.len() >= 2, "{sets:?}");
+        let l = layout::layout(&items_of(&r), &spec).unwrap();
+        let moved: Vec<f64> = l
+            .placements
+            .iter()
+            .map(|p| {
+                let t = p.translation();
+                (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt()
+            })
+            .collect();
+        assert!(
+            moved.iter().filter(|&&m| m > 1.0).count() >= r.pieces.len() - 1,
+            "{sets:?}: moves {moved:?}"
+        );
+        if sets[0].0 == "wave" {
+            // Across the wave (z): the lower piece down, the upper piece up, `gap` apart.
+            let dz: Vec<f64> = l.placements.iter().map(|p| p.translation()[2]).collect();
+            let lo = dz.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = dz.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            assert!(hi - lo > 0.8 * spec.gap, "{dz:?}");
+        }
+    }
+}
+
+#[test]
+fn exploded_is_a_picture_unless_printing_it_is_asked_for() {
+    let spec = LayoutSpec {
+        mode: LayoutMode::Exploded,
+        ..LayoutSpec::default()
+    };
+    let (print, w) = spec.for_print();
+    assert_eq!(print.mode, LayoutMode::Assembled);
+    assert_eq!(w, Some(tessera_design::LayoutWarning::ExplodedIsAPicture));
+    assert!(w.unwrap().to_string().contains("print_exploded"));
+    let asked = LayoutSpec {
+        print_exploded: true,
+        ..spec.clone()
+    };
+    let (print, w) = asked.for_print();
+    assert_eq!(print.mode, LayoutMode::Exploded);
+    assert_eq!(w, Some(tessera_design::LayoutWarning::ExplodedPrintFile));
+    let plates = LayoutSpec {
+        mode: LayoutMode::Plates,
+        ..LayoutSpec::default()
+    };
+    assert_eq!(plates.for_print(), (plates.clone(), None));
+}
