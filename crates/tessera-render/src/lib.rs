@@ -16,8 +16,10 @@
 //! 4. **Shade and outline** ([`shade`]): flat, two-sided Lambert shading (headlight + key light +
 //!    ambient), then silhouette, piece-boundary and crease lines found by comparing neighbouring
 //!    pixels' depth, object and normal; box-filtered down when supersampling.
-//! 5. **Labels** ([`font`]): each labelled object's text (its piece number) drawn at its projected
-//!    centre with a built-in 5×7 bitmap font on a white rounded box.
+//! 5. **Labels** ([`labels`], [`font`]): each labelled object that can be seen gets its text (its
+//!    piece number) at the centre of its visible pixels, in a built-in 5×7 bitmap font on a
+//!    white rounded box; boxes never overlap (moved ones get a leader line). Objects hidden
+//!    behind others are drawn alone in a framed inset ("inside").
 //! 6. **Encode** ([`image`]): [`Image::encode_png`] / [`Image::write_png`].
 //!
 //! Output is deterministic: the same scene and options give the same bytes, whatever the number
@@ -42,13 +44,15 @@
 
 pub mod font;
 pub mod image;
+pub mod labels;
 pub mod raster;
 pub mod scene;
 pub mod shade;
 pub mod view;
 
 pub use image::Image;
-pub use scene::{render, RenderOptions, SceneObject, MAX_SAMPLES, MAX_SIDE};
+pub use labels::PlacedLabel;
+pub use scene::{render, render_with_labels, RenderOptions, SceneObject, MAX_SAMPLES, MAX_SIDE};
 pub use view::{parse_view, View};
 
 /// Errors of the render crate.

@@ -3,7 +3,9 @@
 //! **Shading.** Flat, two-sided Lambert on the face normal in camera space: ambient +
 //! headlight (`n·v`) + a key light from the upper left + a faint specular highlight. Back faces
 //! (seen from inside an open mesh) are lit with the flipped normal and darkened by
-//! [`BACK_FACE`].
+//! [`BACK_FACE`]. Dark colours (brightest channel below [`DARK_LUMINANCE`]) are lifted towards grey in
+//! proportion to the light ([`dark_lift`]) and drawn with light lines, so a black piece shows
+//! its facets and its borders instead of a flat silhouette.
 //!
 //! **Outlines.** A post-process on the buffers, comparing each sample `p` with the samples `q`
 //! 1..=s away along the axes (s = supersampling, so lines are about one output pixel wide):
@@ -53,6 +55,26 @@ pub const SLOPE_TOLERANCE: f32 = 0.5;
 pub const LINE_COLOR: [u8; 3] = [38, 38, 44];
 /// Crease lines: the face colour times this.
 pub const CREASE_DARKEN: f32 = 0.58;
+/// Colours whose brightest channel is below this (0..1) are lifted towards grey by the light
+/// (see [`dark_lift`]) and get light lines instead of dark ones; saturated reds and blues
+/// are not dark.
+pub const DARK_LUMINANCE: f32 = 0.3;
+/// How much of the light a black face shows as grey (so its facets stay readable).
+pub const DARK_LIFT: f32 = 0.42;
+/// Lines on dark pieces (piece boundaries, creases): a light grey.
+pub const DARK_LINE_COLOR: [u8; 3] = [168, 168, 176];
+
+/// Brightness (0..1) of an sRGB colour: its brightest channel (HSV value).
+pub fn luminance(c: [u8; 3]) -> f32 {
+    f32::from(c[0].max(c[1]).max(c[2])) / 255.0
+}
+
+/// For a dark colour, the share of white that the light adds (0 for colours at or above
+/// [`DARK_LUMINANCE`], up to [`DARK_LIFT`] for black): a black piece's faces then range from
+/// near black (in shadow) to dark grey (lit), instead of one flat silhouette.
+pub fn dark_lift(c: [u8; 3]) -> f32 {
+    DARK_LIFT * (1.0 - luminance(c) / DARK_LUMINANCE).max(0.0)
+}
 
 #[derive(Clone, Copy, PartialEq)]
 enum Line {
@@ -99,18 +121,35 @@ pub fn resolve(objects: &[SceneObject<'_>], buf: &Buffers, opts: &RenderOptions)
                 .get(t.object as usize)
                 .map(|o| o.color)
                 .unwrap_or([128; 3]);
+            // Dark colours: the light also adds grey, stronger where it is brighter (the
+            // ambient part excluded, so shadowed faces stay near the colour).
+            let lift = dark_lift(base);
+            let lit = (lum - AMBIENT * 0.5).max(0.0) * 1.6;
             let mut c = [0u8; 3];
             for k in 0..3 {
-                let v = f32::from(base[k]) * lum + 255.0 * spec;
+                let v = f32::from(base[k]) * lum + 255.0 * (spec + lift * lit);
                 // Saturating cast: rounds and clamps to 0..=255 (no libm call).
                 c[k] = (v + 0.5) as u8;
             }
+            let dark = lift > 0.0;
             *px = match line {
                 Line::None => [c[0], c[1], c[2], 255],
+                Line::Crease if dark => [
+                    c[0].max(DARK_LINE_COLOR[0] / 2),
+                    c[1].max(DARK_LINE_COLOR[1] / 2),
+                    c[2].max(DARK_LINE_COLOR[2] / 2),
+                    255,
+                ],
                 Line::Crease => [
                     (f32::from(c[0]) * CREASE_DARKEN) as u8,
                     (f32::from(c[1]) * CREASE_DARKEN) as u8,
                     (f32::from(c[2]) * CREASE_DARKEN) as u8,
+                    255,
+                ],
+                Line::Strong if dark => [
+                    DARK_LINE_COLOR[0],
+                    DARK_LINE_COLOR[1],
+                    DARK_LINE_COLOR[2],
                     255,
                 ],
                 Line::Strong => [LINE_COLOR[0], LINE_COLOR[1], LINE_COLOR[2], 255],
