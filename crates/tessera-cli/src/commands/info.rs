@@ -100,13 +100,8 @@ fn one(file: &str, tol: Option<f64>) -> Result<Value> {
         tessera_mesh::weld::weld(&mut inp.mesh, tol);
     }
     let r = TopologyReport::of(&inp.mesh);
-    Ok(report_json(
-        file,
-        &inp.format,
-        inp.input_triangles,
-        &r,
-        &inp.notes,
-    ))
+    let v = report_json(file, &inp.format, inp.input_triangles, &r, &inp.notes);
+    super::parts::with_parts(file, tol, v)
 }
 
 fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
@@ -177,5 +172,5 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
             writeln!(w, "  note: {}", n.as_str().unwrap_or(""))?;
         }
     }
-    Ok(())
+    super::parts::print_parts(w, v)
 }

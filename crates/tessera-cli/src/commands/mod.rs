@@ -3,6 +3,7 @@
 pub mod cut;
 pub mod demo;
 pub mod info;
+pub mod parts;
 pub mod render;
 pub mod repair;
 pub mod run;

@@ -47,6 +47,15 @@ fn parse_size(s: &str) -> Result<(u32, u32)> {
 
 /// Runs `tessera render`.
 pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
+    let ext = args
+        .output
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase());
+    anyhow::ensure!(
+        ext.as_deref() == Some("png"),
+        "-o {}: tessera render writes PNG images only; use a name ending in .png",
+        args.output.display()
+    );
     let view = tessera_render::parse_view(&args.view)?;
     let size = parse_size(&args.size)?;
     let inputs = crate::input::file_inputs([args.input.as_str()]);
@@ -67,7 +76,37 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
                 labels: args.labels,
             },
         )?
+    } else if let Some(parts) = super::parts::read_parts(&args.input)? {
+        // A multi-part 3MF (ours or a slicer's): each part in its own colour.
+        let objects: Vec<tessera_render::SceneObject> = parts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let o =
+                    tessera_render::SceneObject::new(&p.mesh, p.color.unwrap_or([200, 170, 120]));
+                o.with_label((i + 1).to_string())
+            })
+            .collect();
+        if args.exploded && !quiet {
+            eprintln!("warning: --exploded applies to recipes only; the 3MF is drawn as it is");
+        }
+        tessera_render::render(
+            &objects,
+            &tessera_render::RenderOptions {
+                width: size.0,
+                height: size.1,
+                view,
+                labels: args.labels,
+                supersample: 2,
+                ..Default::default()
+            },
+        )?
     } else {
+        if (args.exploded || args.labels) && !quiet {
+            eprintln!(
+                "warning: --exploded and --labels apply to recipes and multi-part 3MF files only"
+            );
+        }
         let mut inp = crate::input::load(&args.input)
             .with_context(|| format!("cannot read {}", args.input))?;
         tessera_mesh::weld::weld(&mut inp.mesh, None);

@@ -2,4 +2,5 @@ mod common;
 mod corpus;
 mod cut;
 mod errors;
+mod firsthour;
 mod product;
