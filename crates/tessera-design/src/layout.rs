@@ -121,6 +121,25 @@ pub struct Layout {
     pub plates: Vec<Plate>,
 }
 
+impl Layout {
+    /// The 0-based plate of every piece, in piece order (for
+    /// `tessera_io::threemf::write_3mf_plates`).
+    pub fn plate_of(&self) -> Vec<usize> {
+        self.placements.iter().map(|p| p.plate).collect()
+    }
+
+    /// The pieces (0-based indices) on each plate, plates in order (one preview per plate).
+    pub fn plate_members(&self) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new(); self.plates.len()];
+        for (i, p) in self.placements.iter().enumerate() {
+            if let Some(m) = out.get_mut(p.plate) {
+                m.push(i);
+            }
+        }
+        out
+    }
+}
+
 /// What layout needs to know about a piece.
 #[derive(Clone, Copy, Debug)]
 pub struct LayoutPiece<'a> {

@@ -328,3 +328,20 @@ fn exploded_is_a_picture_unless_printing_it_is_asked_for() {
     };
     assert_eq!(plates.for_print(), (plates.clone(), None));
 }
+
+#[test]
+fn plate_members_partition_the_pieces() {
+    let cube = tessera_mesh::demo::cube(20.0);
+    let r = cut_pieces(&cube, &[("grid", "x:2,y:3")]);
+    let spec = plates_spec([50.0, 50.0, 50.0], 2.0, 2.0);
+    let l = layout::layout(&items_of(&r), &spec).unwrap();
+    let members = l.plate_members();
+    assert_eq!(members.len(), l.plates.len());
+    let mut all: Vec<usize> = members.concat();
+    all.sort_unstable();
+    assert_eq!(all, (0..r.pieces.len()).collect::<Vec<_>>());
+    assert_eq!(l.plate_of().len(), r.pieces.len());
+    for (k, m) in members.iter().enumerate() {
+        assert!(m.iter().all(|&i| l.plate_of()[i] == k));
+    }
+}

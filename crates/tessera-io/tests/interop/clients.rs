@@ -500,3 +500,86 @@ fn cura_savitar_reads_the_standard_flavour_as_one_group_with_extruders() {
         }
     }
 }
+
+/// Four slabs laid out on two plates of a 100 x 100 bed (plate coordinates), two per plate.
+fn two_plates() -> (Vec<ColoredPart>, Vec<usize>) {
+    let mut parts = four_slabs();
+    let mut plate_of = Vec::new();
+    for (i, p) in parts.iter_mut().enumerate() {
+        let bb = p.mesh.bbox();
+        let dx = 10.0 + 40.0 * (i % 2) as f64 - bb.min[0];
+        let dz = -bb.min[2];
+        for q in &mut p.mesh.positions {
+            q[0] += dx;
+            q[1] += 10.0 - bb.min[1];
+            q[2] += dz;
+        }
+        plate_of.push(i / 2);
+    }
+    (parts, plate_of)
+}
+
+#[test]
+fn plates_files_are_clean_for_lib3mf_and_separate_objects_in_prusaslicer() {
+    if !have_lib3mf()
+        && missing(
+            "lib3mf (Python)",
+            &format!("`{} -c 'import lib3mf'` failed", python()),
+        )
+    {
+        return;
+    }
+    let (parts, plate_of) = two_plates();
+    let mut files = Vec::new();
+    for flavor in [Flavor::Universal, Flavor::Standard] {
+        let path = out_dir("clients").join(format!("plates_{}.3mf", flavor.name()));
+        tessera_io::threemf::write_3mf_plates(
+            &path,
+            &parts,
+            &plate_of,
+            [100.0, 100.0],
+            flavor,
+            "plates",
+        )
+        .unwrap();
+        files.push(path);
+    }
+    let refs: Vec<&Path> = files.iter().map(|p| p.as_path()).collect();
+    for r in check3mf(&refs) {
+        assert_clean(&r);
+        let build = r["build"].as_array().unwrap();
+        assert_eq!(build.len(), 4, "{}", r["file"]);
+        // World boxes of the two plates never overlap.
+        let bx = |b: &Value, k: usize, d: usize| b["world_bbox_mm"][k][d].as_f64().unwrap();
+        for (i, a) in build.iter().enumerate() {
+            for b in &build[i + 1..] {
+                let apart = (0..2).any(|d| bx(a, 1, d) < bx(b, 0, d) || bx(b, 1, d) < bx(a, 0, d));
+                assert!(apart, "{}: items overlap", r["file"]);
+            }
+        }
+    }
+    if !have_prusaslicer() && missing("PrusaSlicer", "no `prusa-slicer` on PATH") {
+        return;
+    }
+    let (objects, nparts, _, s) = probe_prusaslicer(&files[0]);
+    assert_eq!(objects, 4, "{s}");
+    assert_eq!(nparts, vec![1; 4], "{s}");
+    // (volume name, volume extruder) from PrusaSlicer's own re-export.
+    fn value(l: &str) -> Option<&str> {
+        l.split("value=\"").nth(1).and_then(|v| v.split('"').next())
+    }
+    let mut name = "";
+    let mut got = Vec::new();
+    for l in s.lines() {
+        if l.contains("type=\"volume\" key=\"name\"") {
+            name = value(l).unwrap_or("");
+        } else if l.contains("type=\"volume\" key=\"extruder\"") {
+            got.push((name.to_string(), value(l).unwrap_or("").to_string()));
+        }
+    }
+    let want: Vec<(String, String)> = parts
+        .iter()
+        .map(|p| (p.name.clone(), p.slot.to_string()))
+        .collect();
+    assert_eq!(got, want, "{s}");
+}
