@@ -3,4 +3,5 @@ mod corpus;
 mod cut;
 mod errors;
 mod firsthour;
+mod hyphens;
 mod product;
