@@ -537,7 +537,9 @@ fn curved_caps(mesh: &Mesh, origins: &[OriginCode]) -> Vec<([f64; 3], f64)> {
         .iter()
         .map(|c| (c.set, c.plane, c.side))
         .collect();
-    let mut accs: Vec<((u16, u32, Side), [f64; 3], f64)> = Vec::new();
+    // (cap key, Σ face normal (twice the area-weighted normal), Σ |face normal|)
+    type Acc = ((u16, u32, Side), [f64; 3], f64);
+    let mut accs: Vec<Acc> = Vec::new();
     for (f, o) in origins.iter().enumerate().take(mesh.triangles.len()) {
         if let FaceOrigin::Cap { set, plane, side } = o.unpack() {
             let key = (set, plane, side);
