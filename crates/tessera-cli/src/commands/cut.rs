@@ -146,6 +146,9 @@ pub struct DesignFlags {
     /// Colouring rule: cycle, neighbors-differ, gradient, explicit.
     #[arg(long, value_name = "RULE", help_heading = "Paint and layout")]
     pub rule: Option<String>,
+    /// Colour budget: at most N filaments [default: 4 without --palette, no limit with one].
+    #[arg(long, value_name = "N", help_heading = "Paint and layout")]
+    pub max_colors: Option<usize>,
     /// Layout: assembled, exploded, plates.
     #[arg(long, value_name = "MODE", help_heading = "Paint and layout")]
     pub layout: Option<String>,
@@ -194,6 +197,14 @@ impl DesignFlags {
             r.paint.palette = v
                 .try_into()
                 .map_err(|e| crate::usage!("--palette {p}: {e}"))?;
+        }
+        if let Some(n) = self.max_colors {
+            if n == 0 {
+                return Err(crate::usage!(
+                    "--max-colors 0: give the number of filaments the printer holds (1 or more)"
+                ));
+            }
+            r.paint.max_colors = Some(n);
         }
         if let Some(x) = &self.rule {
             r.paint.rule = toml::Value::String(x.clone()).try_into().map_err(|_| {

@@ -137,3 +137,62 @@ fn render_uses_a_3mfs_colours_and_refuses_other_image_formats() {
         "red {reddish}, blue {bluish}"
     );
 }
+
+#[test]
+fn without_a_palette_a_many_piece_cut_keeps_to_four_filaments() {
+    // The bug: a 32-piece cut without --palette cycled 10 colours (10 filaments).
+    let dir = tempdir("budget");
+    let out = dir.join("t.3mf");
+    let o = tessera(&[
+        "cut",
+        "demo:totem",
+        "--radial",
+        "z:4",
+        "--slabs",
+        "z:8",
+        "-o",
+        &out.display().to_string(),
+        "--json",
+        "--quiet",
+        "--no-preview",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let pieces = s["pieces"].as_array().unwrap();
+    assert_eq!(pieces.len(), 32);
+    let colours: std::collections::BTreeSet<&str> = pieces
+        .iter()
+        .map(|p| p["color"].as_str().unwrap())
+        .collect();
+    assert!(colours.len() <= 4, "{colours:?}");
+    // and neighbours still differ
+    for p in pieces {
+        for n in p["neighbors"].as_array().unwrap() {
+            let q = &pieces[n.as_u64().unwrap() as usize - 1];
+            assert_ne!(p["color"], q["color"], "pieces {} and {}", p["id"], q["id"]);
+        }
+    }
+    // --max-colors lowers the budget; a palette given explicitly is cycled as asked.
+    let o = tessera(&[
+        "cut",
+        "demo:totem",
+        "--slabs",
+        "z:6",
+        "--max-colors",
+        "2",
+        "-o",
+        &dir.join("m.3mf").display().to_string(),
+        "--json",
+        "--quiet",
+        "--no-preview",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let colours: std::collections::BTreeSet<&str> = s["pieces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["color"].as_str().unwrap())
+        .collect();
+    assert_eq!(colours.len(), 2, "{colours:?}");
+}
