@@ -31,7 +31,10 @@
 /// counts as landing on an edge endpoint (see the promotion step).
 pub const SNAP: f64 = 1e-12;
 
-use crate::cap::{chain_loops, triangulate_cap_folds, triangulate_curved_cap};
+use crate::cap::{
+    alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_folds,
+    triangulate_curved_cap, CapFailure, CapFailureKind,
+};
 use crate::origin::{FaceOrigin, OriginCode};
 use crate::surface::{Family, Side};
 use crate::{CapInfo, CutError};
@@ -152,6 +155,8 @@ pub(crate) struct CapNames<'a> {
     pub plane_ids: &'a [u32],
     /// Chord tolerance of curved caps (mm).
     pub chord: f64,
+    /// The most triangles a curved cap may get ([`crate::CutOptions::max_curved_triangles`]).
+    pub max_triangles: usize,
 }
 
 /// Cuts `mesh` (with provenance `origins`, `None` = identity) by every surface of `fam`.
@@ -587,10 +592,21 @@ pub(crate) fn cut_family(
         Option<CapInfo>,
         Option<(usize, [f64; 3], usize)>,
     );
-    let cap_err = |k: usize, message: String| CutError::Cap {
-        set: names.set as usize,
-        plane: names.plane_ids[k],
-        message,
+    let cap_err = |k: usize, f: CapFailure| match f.kind {
+        CapFailureKind::RefinementLimit { triangles } => CutError::RefinementLimit {
+            set: names.set as usize,
+            surface: names.plane_ids[k],
+            part: "cap",
+            triangles,
+            limit: names.max_triangles,
+            chord_tolerance: names.chord,
+        },
+        kind => CutError::Cap {
+            set: names.set as usize,
+            plane: names.plane_ids[k],
+            kind,
+            message: f.message,
+        },
     };
     let caps: Vec<Result<CapOut, CutError>> = onplane
         .into_par_iter()
@@ -637,6 +653,7 @@ pub(crate) fn cut_family(
                                     k,
                                     "cannot decide whether the sphere lies inside the model \
                                      (every probe ray grazes an edge); change its radius slightly"
+                                        .to_string()
                                         .into(),
                                 ))
                             }
@@ -657,26 +674,53 @@ pub(crate) fn cut_family(
                 return Err(cap_err(
                     k,
                     format!(
-                        "{} cross-section chain(s) do not close (first at {:?}); the input is open",
+                        "{} cross-section chain(s) do not close (first at {}); the input is open",
                         loops.open.len(),
-                        open.map(|o| o.1).unwrap_or_default()
-                    ),
+                        tessera_mesh::fmt_point(open.map(|o| o.1).unwrap_or_default())
+                    )
+                    .into(),
                 ));
             }
             if loops.closed.is_empty() {
                 return Ok((Vec::new(), Vec::new(), None, open));
             }
-            let (tris, extra) = if surf.curved().is_some() {
-                let c = triangulate_curved_cap(surf, &loops.closed, at, base, names.chord)
-                    .map_err(|m| cap_err(k, m))?;
+            // Loops touching through separate vertex copies at one position (the model
+            // touches itself there): triangulated as touching at one vertex, each cap fan
+            // then gets its loop's copy back.
+            let aliased = alias_loop_copies(&loops.closed, at);
+            let tri_loops = aliased.as_ref().map_or(&loops.closed, |a| &a.0);
+            let (mut tris, extra) = if surf.curved().is_some() {
+                let c = triangulate_curved_cap(
+                    surf,
+                    tri_loops,
+                    at,
+                    base,
+                    names.chord,
+                    names.max_triangles,
+                )
+                .map_err(|m| cap_err(k, m))?;
                 (c.tris, c.points)
             } else {
                 // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
                 let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
-                let t = triangulate_cap_folds(surf, &loops.closed, at, foldable)
-                    .map_err(|m| cap_err(k, m))?;
+                let t = triangulate_cap_folds(surf, tri_loops, at, foldable)
+                    .map_err(|m| cap_err(k, m.into()))?;
                 (t, Vec::new())
             };
+            if let Some((_, alias)) = &aliased {
+                restore_loop_copies(&mut tris, &loops.closed, alias).map_err(|(u, v)| {
+                    cap_err(
+                        k,
+                        format!(
+                            "the surface runs along an edge where the model touches itself \
+                             ({} - {}); shift it slightly",
+                            tessera_mesh::fmt_point(at(u)),
+                            tessera_mesh::fmt_point(at(v))
+                        )
+                        .into(),
+                    )
+                })?;
+            }
             let at2 = |v: u32| -> [f64; 3] {
                 if v >= base {
                     extra[(v - base) as usize]
@@ -690,11 +734,12 @@ pub(crate) fn cut_family(
                     k,
                     format!(
                         "the surface runs along an edge where the model touches itself \
-                         ({:?}-{:?}, e.g. the inner corner of an L or U cut diagonally through \
+                         ({} - {}, e.g. the inner corner of an L or U cut diagonally through \
                          the corner); shift it slightly",
-                        at2(u),
-                        at2(v)
-                    ),
+                        tessera_mesh::fmt_point(at2(u)),
+                        tessera_mesh::fmt_point(at2(v))
+                    )
+                    .into(),
                 ));
             }
             let area: f64 = tris

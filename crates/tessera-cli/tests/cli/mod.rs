@@ -2,6 +2,8 @@ mod common;
 mod corpus;
 mod cut;
 mod errors;
+mod files;
 mod firsthour;
 mod hyphens;
+mod limits;
 mod product;
