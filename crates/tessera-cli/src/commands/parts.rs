@@ -27,7 +27,8 @@ pub fn read_parts(file: &str) -> Result<Option<Vec<ThreeMfPart>>> {
 
 /// For a multi-part 3MF: the file's report `v` with a `parts` array (one topology report per
 /// part, each welded on its own: name, extruder, colour, closed, counts, volume, area, bbox)
-/// and the file-level fields replaced by the parts' totals (`closed` = every part closed).
+/// and the file-level fields replaced by the parts' totals (`closed`, `oriented`, `solid`:
+/// every part is).
 /// Other files: `v` unchanged.
 pub fn with_parts(file: &str, tol: Option<f64>, mut v: Value) -> Result<Value> {
     let Some(parts) = read_parts(file)? else {
@@ -56,7 +57,13 @@ pub fn with_parts(file: &str, tol: Option<f64>, mut v: Value) -> Result<Value> {
     }
     let sum = |f: fn(&TopologyReport) -> usize| reports.iter().map(f).sum::<usize>();
     let set = |v: &mut Value, k: &str, x: Value| v[k] = x;
-    set(&mut v, "closed", json!(reports.iter().all(|r| r.closed)));
+    set(&mut v, "closed", json!(reports.iter().all(|r| r.paired)));
+    set(
+        &mut v,
+        "oriented",
+        json!(reports.iter().all(|r| r.oriented)),
+    );
+    set(&mut v, "solid", json!(reports.iter().all(|r| r.solid)));
     set(&mut v, "shells", json!(sum(|r| r.shells)));
     set(&mut v, "boundary_edges", json!(sum(|r| r.boundary_edges)));
     set(&mut v, "boundary_loops", json!(sum(|r| r.boundary_loops)));

@@ -78,6 +78,8 @@ fn info_on_our_multi_part_3mf_reports_each_part_closed() {
         let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
         let r = &v[0];
         assert_eq!(r["closed"], true, "{flavor}: {r}");
+        assert_eq!(r["oriented"], true, "{flavor}: {r}");
+        assert_eq!(r["solid"], true, "{flavor}: {r}");
         assert_eq!(r["nonmanifold_edges"], 0, "{flavor}");
         let parts = r["parts"].as_array().unwrap();
         assert_eq!(parts.len(), 4);
