@@ -50,8 +50,9 @@ pub mod variants;
 
 pub use error::DesignError;
 pub use layout::{Layout, Placement, Plate};
-pub use paint::{Assignment, PieceInfo};
+pub use paint::{Assignment, PaintWarning, PieceInfo};
 pub use palette::{Color, Palette};
 pub use recipe::{
-    CutEntry, CutKind, LayoutMode, LayoutSpec, OutputFormat, PaintSpec, Recipe, Rule,
+    CutEntry, CutKind, Flavor, LayoutMode, LayoutSpec, LayoutWarning, OutputFormat, PaintSpec,
+    Recipe, Rule, Slicer,
 };

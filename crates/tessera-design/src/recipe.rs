@@ -591,9 +591,31 @@ pub struct PaintSpec {
     /// Named groups (`[[paint.group]]`).
     #[serde(rename = "group", skip_serializing_if = "Vec::is_empty")]
     pub group: Vec<GroupSpec>,
+    /// The colour budget: at most this many filaments (`max_colors`; default 4 with the
+    /// default palette — what an AMS holds — and no limit when a palette is given).
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        alias = "max_colours",
+        alias = "max-colors"
+    )]
+    pub max_colors: Option<usize>,
 }
 
+/// The colour budget when neither `max_colors` nor a palette is given: an AMS unit's four
+/// slots (an MMU3 holds five, an XL five heads).
+pub const DEFAULT_MAX_COLORS: usize = 4;
+
 impl PaintSpec {
+    /// The colour budget in force: `max_colors`, else [`DEFAULT_MAX_COLORS`] with the default
+    /// palette, else none (a palette given explicitly is the user's choice of colours).
+    pub fn color_budget(&self) -> Option<usize> {
+        match self.max_colors {
+            Some(m) => Some(m),
+            None if self.palette == PaletteSpec::default() => Some(DEFAULT_MAX_COLORS),
+            None => None,
+        }
+    }
+
     /// The explicit per-piece colours of `paint.pieces`, expanded (piece number → colour
     /// text), in key order. Errors name the key.
     pub fn explicit_pieces(&self) -> Result<Vec<(usize, &str)>, DesignError> {
@@ -666,6 +688,10 @@ pub struct LayoutSpec {
     /// Plates: least distance (mm) between two pieces (default: the margin).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spacing: Option<f64>,
+    /// Exploded: also write the print file exploded (default false: exploded is a picture,
+    /// the print file is assembled; see [`LayoutSpec::for_print`]).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub print_exploded: bool,
 }
 
 impl Default for LayoutSpec {
@@ -676,11 +702,58 @@ impl Default for LayoutSpec {
             bed: [220.0, 220.0, 250.0],
             margin: 5.0,
             spacing: None,
+            print_exploded: false,
+        }
+    }
+}
+
+/// Why a print file's layout is not the one asked for, or is one to think twice about.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LayoutWarning {
+    /// `mode = "exploded"` without `print_exploded`: previews are exploded, the print file
+    /// assembled.
+    ExplodedIsAPicture,
+    /// `print_exploded = true`: the print file has pieces floating apart (they print as
+    /// separate objects dropped to the bed, or with supports).
+    ExplodedPrintFile,
+}
+
+impl std::fmt::Display for LayoutWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LayoutWarning::ExplodedIsAPicture => write!(
+                f,
+                "exploded is for pictures: the print file is assembled (to print it exploded \
+                 anyway, ask for it: layout.print_exploded = true)"
+            ),
+            LayoutWarning::ExplodedPrintFile => write!(
+                f,
+                "the print file is exploded as asked: its pieces float apart, so a slicer \
+                 drops them to the bed or needs supports"
+            ),
         }
     }
 }
 
 impl LayoutSpec {
+    /// The layout for the print file (3MF, STL, per-piece files) and what to tell the user:
+    /// assembled and plates as they are; exploded becomes assembled (previews stay
+    /// exploded) unless `print_exploded` asks for an exploded print file, with a warning
+    /// either way.
+    pub fn for_print(&self) -> (LayoutSpec, Option<LayoutWarning>) {
+        match self.mode {
+            LayoutMode::Exploded if !self.print_exploded => (
+                LayoutSpec {
+                    mode: LayoutMode::Assembled,
+                    ..self.clone()
+                },
+                Some(LayoutWarning::ExplodedIsAPicture),
+            ),
+            LayoutMode::Exploded => (self.clone(), Some(LayoutWarning::ExplodedPrintFile)),
+            _ => (self.clone(), None),
+        }
+    }
+
     /// The distance between pieces on a plate (`spacing`, or the margin).
     pub fn piece_spacing(&self) -> f64 {
         self.spacing.unwrap_or(self.margin)
@@ -731,11 +804,51 @@ impl LayoutSpec {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Flavor {
-    /// Bambu Studio, OrcaSlicer, Cura: one object per piece plus an assembly (default).
-    #[default]
+    /// Bambu Studio, OrcaSlicer, Cura: one object per piece plus an assembly.
     Standard,
-    /// PrusaSlicer: one object with per-piece volumes.
+    /// The universal file (default; `"universal"` is the same): PrusaSlicer's layout, one
+    /// object with per-piece volumes and extruders, which Bambu Studio and OrcaSlicer read
+    /// too (see docs/slicers.md).
+    #[default]
+    #[serde(alias = "universal")]
     Prusa,
+}
+
+/// `output.slicer`: the slicer the 3MF is for; picks [`Flavor`] (see [`Slicer::flavor`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Slicer {
+    /// PrusaSlicer: the universal file.
+    Prusa,
+    /// Bambu Studio: its own layout (standard).
+    Bambu,
+    /// OrcaSlicer: its own layout (standard).
+    Orca,
+    /// Cura: standard (components with `cura:extruder_nr`).
+    Cura,
+    /// Any 3MF reader: standard (one mesh object per piece).
+    Generic,
+}
+
+impl Slicer {
+    /// The flavour written for this slicer.
+    pub fn flavor(self) -> Flavor {
+        match self {
+            Slicer::Prusa => Flavor::Prusa,
+            Slicer::Bambu | Slicer::Orca | Slicer::Cura | Slicer::Generic => Flavor::Standard,
+        }
+    }
+
+    /// The spelling in recipes and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Slicer::Prusa => "prusa",
+            Slicer::Bambu => "bambu",
+            Slicer::Orca => "orca",
+            Slicer::Cura => "cura",
+            Slicer::Generic => "generic",
+        }
+    }
 }
 
 /// What `output.path` asks for, by its form.
@@ -789,8 +902,12 @@ impl OutputFormat {
 pub struct OutputSpec {
     /// Output file or folder, relative to the recipe's folder (default `out/model.3mf`).
     pub path: String,
-    /// 3MF flavour (default `standard`).
+    /// 3MF flavour (default `prusa`, the universal file); `slicer` sets it when given.
     pub flavor: Flavor,
+    /// The slicer the 3MF is for (`prusa`, `bambu`, `orca`, `cura`, `generic`); sets
+    /// `flavor`. Not given: the universal file (PrusaSlicer, Bambu Studio, OrcaSlicer).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slicer: Option<Slicer>,
     /// Write `preview.png` beside the output (default true).
     pub preview: bool,
     /// Filament density in g/cm³ for the mass estimate (default 1.24, PLA).
@@ -801,7 +918,8 @@ impl Default for OutputSpec {
     fn default() -> Self {
         OutputSpec {
             path: "out/model.3mf".into(),
-            flavor: Flavor::Standard,
+            flavor: Flavor::Prusa,
+            slicer: None,
             preview: true,
             density: 1.24,
         }
@@ -839,6 +957,20 @@ impl Recipe {
             message: e.to_string().trim_end().to_string(),
         })?;
         r.base_dir = base_dir.as_ref().to_path_buf();
+        if let Some(slicer) = r.output.slicer {
+            let flavor_given = toml::from_str::<toml::Table>(text)
+                .ok()
+                .and_then(|t| t.get("output")?.get("flavor").cloned())
+                .is_some();
+            if flavor_given && r.output.flavor != slicer.flavor() {
+                return Err(DesignError::invalid(
+                    "output.slicer",
+                    format!("\"{}\"", slicer.name()),
+                    "either output.slicer or output.flavor (output.slicer alone is enough)",
+                ));
+            }
+            r.output.flavor = slicer.flavor();
+        }
         r.validate()?;
         Ok(r)
     }
@@ -936,6 +1068,13 @@ impl Recipe {
         let palette = self.paint.palette.resolve()?;
         for (p, c) in self.paint.explicit_pieces()? {
             palette.resolve(c, &format!("paint.pieces.{p}"))?;
+        }
+        if self.paint.max_colors == Some(0) {
+            return Err(DesignError::invalid(
+                "paint.max_colors",
+                "0",
+                "at least 1 (the number of filaments the printer holds)",
+            ));
         }
         if let Some(g) = &self.paint.gradient {
             palette.resolve(&g.from, "paint.gradient.from")?;
@@ -1206,6 +1345,40 @@ mod tests {
     }
 
     const MIN: &str = "[input]\nmesh = \"demo:cube\"\n";
+
+    #[test]
+    fn slicer_picks_the_flavour_and_the_default_is_universal() {
+        // The bug: the default file was the standard flavour (PrusaSlicer: loose objects,
+        // no extruders). The default is now the universal file.
+        assert_eq!(parse(MIN).unwrap().output.flavor, Flavor::Prusa);
+        for (s, f) in [
+            ("prusa", Flavor::Prusa),
+            ("bambu", Flavor::Standard),
+            ("orca", Flavor::Standard),
+            ("cura", Flavor::Standard),
+            ("generic", Flavor::Standard),
+        ] {
+            let r = parse(&format!("{MIN}[output]\nslicer = \"{s}\"\n")).unwrap();
+            assert_eq!(r.output.flavor, f, "{s}");
+            assert_eq!(r.output.slicer.map(Slicer::name), Some(s));
+        }
+        let r = parse(&format!("{MIN}[output]\nflavor = \"universal\"\n")).unwrap();
+        assert_eq!(r.output.flavor, Flavor::Prusa);
+        // flavor keeps working; agreeing with slicer is fine, disagreeing is an error.
+        let r = parse(&format!("{MIN}[output]\nflavor = \"standard\"\n")).unwrap();
+        assert_eq!(r.output.flavor, Flavor::Standard);
+        assert!(parse(&format!(
+            "{MIN}[output]\nflavor = \"standard\"\nslicer = \"cura\"\n"
+        ))
+        .is_ok());
+        let e = parse(&format!(
+            "{MIN}[output]\nflavor = \"standard\"\nslicer = \"prusa\"\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("output.slicer"), "{e}");
+        assert!(parse(&format!("{MIN}[output]\nslicer = \"simplify3d\"\n")).is_err());
+    }
 
     #[test]
     fn minimal_defaults() {

@@ -146,6 +146,9 @@ pub struct DesignFlags {
     /// Colouring rule: cycle, neighbors-differ, gradient, explicit.
     #[arg(long, value_name = "RULE", help_heading = "Paint and layout")]
     pub rule: Option<String>,
+    /// Colour budget: at most N filaments [default: 4 without --palette, no limit with one].
+    #[arg(long, value_name = "N", help_heading = "Paint and layout")]
+    pub max_colors: Option<usize>,
     /// Layout: assembled, exploded, plates.
     #[arg(long, value_name = "MODE", help_heading = "Paint and layout")]
     pub layout: Option<String>,
@@ -160,7 +163,12 @@ pub struct DesignFlags {
     /// Plates layout: bed size X,Y,Z (mm).
     #[arg(long, value_name = "X,Y,Z", help_heading = "Paint and layout")]
     pub bed: Option<String>,
-    /// 3MF flavour: standard (Bambu Studio, OrcaSlicer, Cura) or prusa (PrusaSlicer).
+    /// The slicer the 3MF is for: prusa, bambu, orca, cura, generic [default: one file for
+    /// PrusaSlicer, Bambu Studio and OrcaSlicer].
+    #[arg(long, value_name = "SLICER", help_heading = "Paint and layout")]
+    pub slicer: Option<String>,
+    /// 3MF flavour: universal (PrusaSlicer, Bambu Studio, OrcaSlicer; prusa is the same) or
+    /// standard (Bambu Studio, OrcaSlicer, Cura) [default: universal].
     #[arg(long, value_name = "FLAVOR", help_heading = "Paint and layout")]
     pub flavor: Option<String>,
     /// Filament density for the mass estimate (g/cm³; default 1.24, PLA).
@@ -190,6 +198,14 @@ impl DesignFlags {
                 .try_into()
                 .map_err(|e| crate::usage!("--palette {p}: {e}"))?;
         }
+        if let Some(n) = self.max_colors {
+            if n == 0 {
+                return Err(crate::usage!(
+                    "--max-colors 0: give the number of filaments the printer holds (1 or more)"
+                ));
+            }
+            r.paint.max_colors = Some(n);
+        }
         if let Some(x) = &self.rule {
             r.paint.rule = toml::Value::String(x.clone()).try_into().map_err(|_| {
                 crate::usage!("--rule {x}: allowed: cycle, neighbors-differ, gradient, explicit")
@@ -218,7 +234,21 @@ impl DesignFlags {
         if let Some(f) = &self.flavor {
             r.output.flavor = toml::Value::String(f.clone())
                 .try_into()
-                .map_err(|_| crate::usage!("--flavor {f}: allowed: standard, prusa"))?;
+                .map_err(|_| crate::usage!("--flavor {f}: allowed: universal, standard"))?;
+        }
+        if let Some(x) = &self.slicer {
+            let s: tessera_design::Slicer = toml::Value::String(x.trim().to_ascii_lowercase())
+                .try_into()
+                .map_err(|_| {
+                    crate::usage!("--slicer {x}: allowed: prusa, bambu, orca, cura, generic")
+                })?;
+            if self.flavor.is_some() && r.output.flavor != s.flavor() {
+                return Err(crate::usage!(
+                    "--slicer {x} and --flavor disagree: --slicer alone is enough"
+                ));
+            }
+            r.output.slicer = Some(s);
+            r.output.flavor = s.flavor();
         }
         if let Some(d) = self.density {
             r.output.density = d;

@@ -4,6 +4,7 @@ pub mod batch;
 pub mod cut;
 pub mod demo;
 pub mod info;
+pub mod parts;
 pub mod render;
 pub mod repair;
 pub mod run;

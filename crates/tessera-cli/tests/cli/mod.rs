@@ -4,6 +4,7 @@ mod corpus;
 mod cut;
 mod errors;
 mod files;
+mod firsthour;
 mod hyphens;
 mod limits;
 mod messages;
