@@ -41,6 +41,8 @@ enum Command {
     Delaunay(commands::triangulate::DelaunayArgs),
     /// 2D Voronoi diagram of points, as JSON or SVG.
     Voronoi(commands::triangulate::VoronoiArgs),
+    /// Tessera Studio: a local web page to cut, colour and export interactively.
+    Serve(commands::serve::ServeArgs),
     /// Built-in demo models.
     #[command(subcommand)]
     Demo(commands::demo::DemoCommand),
@@ -79,6 +81,7 @@ fn main() -> ExitCode {
         Command::Render(a) => commands::render::run(&a, quiet),
         Command::Delaunay(a) => commands::triangulate::run_delaunay(&a, quiet),
         Command::Voronoi(a) => commands::triangulate::run_voronoi(&a, quiet),
+        Command::Serve(a) => commands::serve::run(&a, quiet),
         Command::Demo(c) => commands::demo::run(&c, quiet),
     };
     match result {

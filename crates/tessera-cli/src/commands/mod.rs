@@ -6,4 +6,5 @@ pub mod info;
 pub mod render;
 pub mod repair;
 pub mod run;
+pub mod serve;
 pub mod triangulate;

@@ -1,0 +1,209 @@
+//! What a cut answer carries: the piece list (JSON) and the geometry (binary).
+//!
+//! A *frame* (`application/x-tessera-frame`, little-endian throughout):
+//!
+//! ```text
+//! "TSR1"  u32 json_len  json (UTF-8, padded with spaces to a multiple of 4)
+//! then, when json.geometry == true:
+//! "TSG1"  u32 piece_count
+//! per piece:  u32 vertex_count  u32 triangle_count
+//!             f32[vertex_count * 3]   positions (mm, the layout applied)
+//!             u32[triangle_count * 3] corner indices (counter-clockwise from outside)
+//!             i32[triangle_count]     cap index per triangle (into json.caps), -1 for
+//!                                     the model's own surface
+//! ```
+//!
+//! Every section starts on a 4-byte boundary, so the page views it as typed arrays without
+//! copying. Geometry is sent only when the cut or the layout changed (a new colour sends
+//! the JSON alone).
+
+use crate::engine::{self, EngineError, Product};
+use serde_json::{json, Value};
+use std::collections::HashMap;
+use tessera_cut::FaceOrigin;
+use tessera_design::Recipe;
+
+/// Cap index per triangle of each piece (-1: surface).
+pub fn cap_ids(product: &Product) -> Vec<Vec<i32>> {
+    let cut = &product.cut;
+    let mut by_key: HashMap<(usize, u32, &[u32]), i32> = HashMap::new();
+    let mut by_plane: HashMap<(usize, u32), Vec<i32>> = HashMap::new();
+    for (i, c) in cut.caps.iter().enumerate() {
+        by_key.insert((c.set, c.plane, c.cell.as_slice()), i as i32);
+        by_plane.entry((c.set, c.plane)).or_default().push(i as i32);
+    }
+    cut.pieces
+        .iter()
+        .map(|p| {
+            p.origins
+                .iter()
+                .map(|o| match o.unpack() {
+                    FaceOrigin::Surface { .. } => -1,
+                    FaceOrigin::Cap { set, plane, .. } => {
+                        let set = set as usize;
+                        let prefix = &p.cell[..set.min(p.cell.len())];
+                        by_key
+                            .get(&(set, plane, prefix))
+                            .copied()
+                            .or_else(|| {
+                                by_plane
+                                    .get(&(set, plane))
+                                    .and_then(|v| (v.len() == 1).then(|| v[0]))
+                            })
+                            .unwrap_or(-1)
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The piece list and colour totals for the page (and the `summary` export).
+pub fn summary(
+    product: &Product,
+    recipe: &Recipe,
+    rev: u64,
+    geometry: bool,
+) -> Result<Value, EngineError> {
+    let density = recipe.output.density;
+    let totals = engine::totals(product, density)?;
+    let pieces: Vec<Value> = product
+        .cut
+        .pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let a = &product.assignments[i];
+            let bb = product.placed[i].bbox();
+            let v = product.volumes[i];
+            json!({
+                "id": i + 1,
+                "volume": v,
+                "mass_g": v / 1000.0 * density,
+                "color": a.color_name,
+                "color_hex": a.hex(),
+                "group": a.group,
+                "slot": a.slot,
+                "triangles": p.mesh.triangles.len(),
+                "cap_triangles": p.cap_faces(),
+                "neighbors": p.neighbors.iter().map(|n| n + 1).collect::<Vec<_>>(),
+                "cell": p.cell,
+                "bbox": {"min": bb.min, "max": bb.max},
+                "plate": product.layout.placements[i].plate + 1,
+            })
+        })
+        .collect();
+    let total_volume: f64 = product.volumes.iter().sum();
+    Ok(json!({
+        "rev": rev,
+        "geometry": geometry,
+        "pieces": pieces,
+        "total_volume": total_volume,
+        "colors": totals.iter().map(|t| json!({
+            "name": t.color_name, "hex": t.hex, "slot": t.slot, "pieces": t.pieces,
+            "volume": t.volume_mm3, "mass_g": t.mass_g,
+        })).collect::<Vec<_>>(),
+        "density_g_cm3": density,
+        "caps": product.cut.caps.iter().map(|c| json!({
+            "set": c.set, "plane": c.plane, "normal": c.normal, "area": c.area,
+            "triangles": c.triangles, "loops": c.loops.len(),
+        })).collect::<Vec<_>>(),
+        "plates": product.layout.plates.iter().map(|p| json!({"group": p.group, "number": p.number, "bed": p.bed})).collect::<Vec<_>>(),
+        "warnings": product.cut.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+    }))
+}
+
+fn put_u32(out: &mut Vec<u8>, v: u32) {
+    out.extend_from_slice(&v.to_le_bytes());
+}
+
+/// Builds a frame: the JSON, then the geometry when given.
+pub fn frame(meta: &Value, product: Option<&Product>) -> Vec<u8> {
+    let mut text = meta.to_string().into_bytes();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let tris: usize = product
+        .map(|p| p.placed.iter().map(|m| m.triangles.len()).sum())
+        .unwrap_or(0);
+    let verts: usize = product
+        .map(|p| p.placed.iter().map(|m| m.positions.len()).sum())
+        .unwrap_or(0);
+    let mut out = Vec::with_capacity(16 + text.len() + verts * 12 + tris * 16);
+    out.extend_from_slice(b"TSR1");
+    put_u32(&mut out, text.len() as u32);
+    out.extend_from_slice(&text);
+    if let Some(p) = product {
+        let caps = cap_ids(p);
+        out.extend_from_slice(b"TSG1");
+        put_u32(&mut out, p.placed.len() as u32);
+        for (m, ids) in p.placed.iter().zip(&caps) {
+            put_u32(&mut out, m.positions.len() as u32);
+            put_u32(&mut out, m.triangles.len() as u32);
+            for q in &m.positions {
+                for c in q {
+                    out.extend_from_slice(&(*c as f32).to_le_bytes());
+                }
+            }
+            for t in &m.triangles {
+                for c in t {
+                    put_u32(&mut out, *c);
+                }
+            }
+            for id in ids {
+                out.extend_from_slice(&id.to_le_bytes());
+            }
+        }
+    }
+    out
+}
+
+/// Reads a frame back (the tests use it): the JSON and per piece (positions, triangles, caps).
+pub type Pieces = Vec<(Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<i32>)>;
+
+/// Parses a frame; `None` when it is malformed.
+pub fn parse_frame(bytes: &[u8]) -> Option<(Value, Pieces)> {
+    let u32_at = |o: usize| -> Option<u32> {
+        Some(u32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?))
+    };
+    if bytes.get(0..4)? != b"TSR1" {
+        return None;
+    }
+    let n = u32_at(4)? as usize;
+    let meta: Value = serde_json::from_slice(bytes.get(8..8 + n)?).ok()?;
+    let mut o = 8 + n;
+    let mut pieces = Vec::new();
+    if o < bytes.len() {
+        if bytes.get(o..o + 4)? != b"TSG1" {
+            return None;
+        }
+        let count = u32_at(o + 4)? as usize;
+        o += 8;
+        for _ in 0..count {
+            let nv = u32_at(o)? as usize;
+            let nt = u32_at(o + 4)? as usize;
+            o += 8;
+            let mut pos = Vec::with_capacity(nv);
+            for _ in 0..nv {
+                let mut p = [0f32; 3];
+                for c in &mut p {
+                    *c = f32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?);
+                    o += 4;
+                }
+                pos.push(p);
+            }
+            let mut tri = Vec::with_capacity(nt);
+            for _ in 0..nt {
+                tri.push([u32_at(o)?, u32_at(o + 4)?, u32_at(o + 8)?]);
+                o += 12;
+            }
+            let mut caps = Vec::with_capacity(nt);
+            for _ in 0..nt {
+                caps.push(u32_at(o)? as i32);
+                o += 4;
+            }
+            pieces.push((pos, tri, caps));
+        }
+    }
+    Some((meta, pieces))
+}

@@ -1,0 +1,104 @@
+// The server's API (crates/tessera-web): JSON in, JSON or binary frames out.
+
+export class ApiError extends Error {
+  constructor(message, code, status) {
+    super(message);
+    this.code = code;
+    this.status = status;
+  }
+}
+
+async function fail(res) {
+  let msg = `${res.status} ${res.statusText}`;
+  let code = 'http';
+  try {
+    const j = await res.json();
+    if (j.error) msg = j.error;
+    if (j.code) code = j.code;
+  } catch { /* not JSON */ }
+  throw new ApiError(msg, code, res.status);
+}
+
+async function call(method, url, body, headers = {}) {
+  let res;
+  try {
+    res = await fetch(url, { method, body, headers });
+  } catch (e) {
+    throw new ApiError('the Tessera server does not answer: is `tessera serve` still running?', 'offline', 0);
+  }
+  if (!res.ok) await fail(res);
+  return res;
+}
+
+export class Api {
+  constructor() { this.id = null; }
+
+  async info() { return (await call('GET', '/api/info')).json(); }
+
+  async newSession() {
+    const j = await (await call('POST', '/api/sessions')).json();
+    this.id = j.id;
+    return j.id;
+  }
+
+  base() { return `/api/sessions/${this.id}`; }
+
+  async upload(file) {
+    const name = encodeURIComponent(file.name);
+    return (await call('POST', `${this.base()}/upload?name=${name}`, file,
+      { 'content-type': 'application/octet-stream' })).json();
+  }
+
+  async demo(name) {
+    return (await call('POST', `${this.base()}/demo`, JSON.stringify({ name }),
+      { 'content-type': 'application/json' })).json();
+  }
+
+  async loadRecipe(text) {
+    return (await call('POST', `${this.base()}/recipe`, text, { 'content-type': 'application/toml' })).json();
+  }
+
+  /** Sends the recipe; returns { meta, pieces } where pieces (when the geometry changed) hold typed arrays. */
+  async cut(recipe) {
+    const res = await call('POST', `${this.base()}/cut`, JSON.stringify(recipe),
+      { 'content-type': 'application/json' });
+    return parseFrame(await res.arrayBuffer());
+  }
+
+  async exportBlob(kind) {
+    const res = await call('GET', `${this.base()}/export/${kind}`);
+    const cd = res.headers.get('content-disposition') || '';
+    const m = /filename="([^"]+)"/.exec(cd);
+    return { blob: await res.blob(), filename: m ? m[1] : `tessera-${kind}` };
+  }
+
+  async capSvg(n) {
+    return (await call('GET', `${this.base()}/caps/${n}`)).text();
+  }
+}
+
+/** Parses a TSR1 frame (see crates/tessera-web/src/geometry.rs). */
+export function parseFrame(buf) {
+  const dv = new DataView(buf);
+  const magic = String.fromCharCode(...new Uint8Array(buf, 0, 4));
+  if (magic !== 'TSR1') throw new ApiError('the server sent an unreadable answer', 'frame', 0);
+  const n = dv.getUint32(4, true);
+  const meta = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 8, n)));
+  let o = 8 + n;
+  let pieces = null;
+  if (o < buf.byteLength) {
+    o += 4; // TSG1
+    const count = dv.getUint32(o, true); o += 4;
+    pieces = [];
+    for (let i = 0; i < count; i++) {
+      const nv = dv.getUint32(o, true);
+      const nt = dv.getUint32(o + 4, true);
+      o += 8;
+      const positions = new Float32Array(buf, o, nv * 3); o += nv * 12;
+      const index = new Uint32Array(buf, o, nt * 3); o += nt * 12;
+      const caps = new Int32Array(buf, o, nt); o += nt * 4;
+      pieces.push({ positions, index, caps });
+    }
+  }
+  return { meta, pieces };
+}

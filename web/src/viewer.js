@@ -1,0 +1,233 @@
+// The 3D view: pieces in their colours, a gizmo for the selected cutting surface, picking.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
+
+export class Viewer {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    container.prepend(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0xe9ecf0);
+    // Z up, as in slicers.
+    THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.1, 100000);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(200, -250, 180);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(1, -1.5, 2);
+    this.scene.add(sun);
+    this.sun = sun;
+    this.grid = new THREE.GridHelper(220, 22, 0x99a3ad, 0xc5ccd3);
+    this.grid.rotation.x = Math.PI / 2;
+    this.scene.add(this.grid);
+    this.orbit = new OrbitControls(this.camera, this.renderer.domElement);
+    this.orbit.enableDamping = false;
+    this.group = new THREE.Group();
+    this.scene.add(this.group);
+    this.meshes = [];
+    this.pieceCaps = [];
+
+    // The gizmo: a handle whose +Z is the selected plane's normal.
+    this.handle = new THREE.Object3D();
+    this.scene.add(this.handle);
+    this.planeVis = new THREE.Mesh(
+      new THREE.PlaneGeometry(1, 1),
+      new THREE.MeshBasicMaterial({ color: 0x2f6fd6, transparent: true, opacity: 0.18, side: THREE.DoubleSide, depthWrite: false }));
+    this.planeEdge = new THREE.LineSegments(
+      new THREE.EdgesGeometry(new THREE.PlaneGeometry(1, 1)),
+      new THREE.LineBasicMaterial({ color: 0x1b3a6b }));
+    this.planeVis.add(this.planeEdge);
+    this.handle.add(this.planeVis);
+    this.sphereVis = new THREE.Mesh(new THREE.SphereGeometry(1, 32, 16),
+      new THREE.MeshBasicMaterial({ color: 0x2f6fd6, wireframe: true, transparent: true, opacity: 0.25 }));
+    this.handle.add(this.sphereVis);
+    this.cylVis = new THREE.Mesh(new THREE.CylinderGeometry(1, 1, 1, 48, 1, true),
+      new THREE.MeshBasicMaterial({ color: 0x2f6fd6, wireframe: true, transparent: true, opacity: 0.25 }));
+    this.cylVis.rotation.x = Math.PI / 2; // cylinder axis along the handle's +Z
+    this.handle.add(this.cylVis);
+    this.handle.visible = false;
+
+    this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
+    this.gizmo.setSpace('local');
+    this.gizmo.setSize(1.1);
+    this.gizmoHelper = this.gizmo.getHelper();
+    this.scene.add(this.gizmoHelper);
+    this.gizmo.addEventListener('dragging-changed', (e) => {
+      this.orbit.enabled = !e.value;
+      if (e.value) this.onGizmoStart?.();
+      else this.onGizmoEnd?.();
+    });
+    this.gizmo.addEventListener('objectChange', () => this.onGizmoChange?.(this.gizmoState()));
+    this.gizmoKind = null;
+
+    this.raycaster = new THREE.Raycaster();
+    this.selected = -1;
+    let down = null;
+    const el = this.renderer.domElement;
+    el.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+    el.addEventListener('pointerup', (e) => {
+      if (!down || this.gizmo.dragging) return;
+      const moved = Math.hypot(e.clientX - down[0], e.clientY - down[1]);
+      down = null;
+      if (moved > 4 || this.gizmo.axis) return;
+      this.onPick?.(this.pick(e.clientX, e.clientY));
+    });
+
+    this.frames = 0;
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+    const loop = () => {
+      this.frames++;
+      this.renderer.render(this.scene, this.camera);
+      requestAnimationFrame(loop);
+    };
+    requestAnimationFrame(loop);
+  }
+
+  resize() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / Math.max(h, 1);
+    this.camera.updateProjectionMatrix();
+  }
+
+  /** Replaces the pieces' geometry (typed arrays straight from the frame). */
+  setPieces(pieces, colors) {
+    for (const m of this.meshes) { m.geometry.dispose(); m.material.dispose(); this.group.remove(m); }
+    this.meshes = [];
+    this.pieceCaps = [];
+    pieces.forEach((p, i) => {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(p.positions, 3));
+      g.setIndex(new THREE.BufferAttribute(p.index, 1));
+      g.computeBoundingBox();
+      g.computeBoundingSphere();
+      const mat = new THREE.MeshStandardMaterial({ color: colors[i] || '#cccccc', flatShading: true, roughness: 0.65, metalness: 0.0 });
+      const mesh = new THREE.Mesh(g, mat);
+      mesh.userData.piece = i;
+      this.group.add(mesh);
+      this.meshes.push(mesh);
+      this.pieceCaps.push(p.caps);
+    });
+    this.setSelected(this.selected);
+  }
+
+  setColors(colors) {
+    this.meshes.forEach((m, i) => m.material.color.set(colors[i] || '#cccccc'));
+  }
+
+  setSelected(i) {
+    this.selected = i;
+    this.meshes.forEach((m, k) => m.material.emissive.set(k === i ? 0x333333 : 0x000000));
+  }
+
+  pick(x, y) {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((x - r.left) / r.width) * 2 - 1, -((y - r.top) / r.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    const hit = this.raycaster.intersectObjects(this.meshes, false)[0];
+    if (!hit) return null;
+    const piece = hit.object.userData.piece;
+    const cap = this.pieceCaps[piece]?.[hit.faceIndex] ?? -1;
+    return { piece, cap };
+  }
+
+  bounds() {
+    const b = new THREE.Box3();
+    for (const m of this.meshes) b.expandByObject(m);
+    return b;
+  }
+
+  frame(box) {
+    const b = box || this.bounds();
+    if (b.isEmpty()) return;
+    const c = b.getCenter(new THREE.Vector3());
+    const r = b.getSize(new THREE.Vector3()).length() / 2;
+    const d = r / Math.sin((this.camera.fov * Math.PI) / 360) * 1.05;
+    const dir = new THREE.Vector3(0.55, -0.7, 0.45).normalize();
+    this.camera.position.copy(c).addScaledVector(dir, d);
+    this.camera.near = d / 100; this.camera.far = d * 100;
+    this.camera.updateProjectionMatrix();
+    this.orbit.target.copy(c);
+    this.orbit.update();
+    const s = Math.max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.6;
+    this.grid.scale.setScalar(Math.max(s, 10) / 220);
+    this.grid.position.set(c.x, c.y, b.min.z);
+  }
+
+  setBed(bed, show) {
+    if (show) {
+      this.grid.scale.setScalar(1);
+      this.grid.scale.set(bed[0] / 220, 1, bed[1] / 220);
+      this.grid.position.set(bed[0] / 2, bed[1] / 2, 0);
+    }
+  }
+
+  /**
+   * Shows the gizmo for a cutting surface: kind 'plane' (point + normal: move along it, rotate
+   * it), 'point' (a centre: move freely), with a visual of the given size.
+   */
+  showGizmo(g) {
+    if (!g) {
+      this.gizmo.detach();
+      this.handle.visible = false;
+      this.gizmoKind = null;
+      return;
+    }
+    this.gizmoKind = g.kind;
+    this.handle.visible = true;
+    this.handle.position.set(...g.point);
+    const n = new THREE.Vector3(...(g.normal || [0, 0, 1])).normalize();
+    this.handle.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), n);
+    this.planeVis.visible = g.kind === 'plane';
+    this.sphereVis.visible = g.shape === 'sphere';
+    this.cylVis.visible = g.shape === 'cylinder';
+    const size = g.size || 100;
+    this.planeVis.scale.set(size, size, 1);
+    const r = g.radius || size / 4;
+    this.sphereVis.scale.setScalar(r);
+    this.cylVis.scale.set(r, size, r);
+    if (this.gizmo.object !== this.handle) this.gizmo.attach(this.handle);
+    this.applyMode();
+  }
+
+  setMode(mode) { this.mode = mode; this.applyMode(); }
+
+  applyMode() {
+    const mode = this.gizmoKind === 'plane' ? (this.mode || 'translate') : 'translate';
+    this.gizmo.setMode(mode);
+    if (this.gizmoKind === 'plane') {
+      this.gizmo.setSpace('local');
+      this.gizmo.showX = mode === 'rotate';
+      this.gizmo.showY = mode === 'rotate';
+      this.gizmo.showZ = mode === 'translate';
+    } else {
+      this.gizmo.setSpace('world');
+      this.gizmo.showX = this.gizmo.showY = this.gizmo.showZ = true;
+    }
+  }
+
+  gizmoState() {
+    const n = new THREE.Vector3(0, 0, 1).applyQuaternion(this.handle.quaternion).normalize();
+    const p = this.handle.position;
+    return { point: [p.x, p.y, p.z], normal: [n.x, n.y, n.z] };
+  }
+
+  /** Screen points of the gizmo (for tests): its centre and a point on its normal's arrow. */
+  gizmoScreen() {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const toScreen = (v) => {
+      const q = v.clone().project(this.camera);
+      return [r.left + (q.x + 1) / 2 * r.width, r.top + (1 - q.y) / 2 * r.height];
+    };
+    const p = this.handle.position.clone();
+    const n = new THREE.Vector3(0, 0, 1).applyQuaternion(this.handle.quaternion).normalize();
+    const dist = p.distanceTo(this.camera.position);
+    const factor = dist * Math.min(1.9 * Math.tan(Math.PI * this.camera.fov / 360) / this.camera.zoom, 7) / 7 * this.gizmo.size;
+    return { center: toScreen(p), arrow: toScreen(p.clone().addScaledVector(n, 0.45 * factor)), tip: toScreen(p.clone().addScaledVector(n, 1.2 * factor)) };
+  }
+}

@@ -1,0 +1,210 @@
+// End-to-end test of Tessera Studio in headless Chromium (playwright-core + Debian's chromium).
+//
+//   STUDIO_URL=http://127.0.0.1:PORT/ node tests/e2e.mjs
+//
+// Opens the page, loads the demo vase, adds `slabs z:5` (five pieces), adds a plane and drags
+// its gizmo with pointer events (the volumes change), sets a colour, downloads the 3MF and
+// checks it, and saves screenshots to docs/screenshots/ (each checked not blank / one colour).
+import { chromium } from 'playwright-core';
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const repo = path.resolve(here, '../..');
+const url = process.env.STUDIO_URL || 'http://127.0.0.1:7878/';
+const shots = process.env.SCREENSHOT_DIR || path.join(repo, 'docs/screenshots');
+const exe = process.env.CHROMIUM || '/usr/bin/chromium';
+fs.mkdirSync(shots, { recursive: true });
+
+let failures = 0;
+function check(cond, what) {
+  if (cond) console.log(`ok - ${what}`);
+  else { console.log(`not ok - ${what}`); failures++; }
+}
+
+const browser = await chromium.launch({
+  executablePath: exe,
+  headless: true,
+  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync',
+    '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+});
+const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
+const page = await context.newPage();
+const pageErrors = [];
+page.on('pageerror', (e) => pageErrors.push(e.message));
+page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+
+/** Distinct colours (quantised) in a PNG of the canvas, decoded in the page. */
+async function canvasColours(png) {
+  const b64 = png.toString('base64');
+  return page.evaluate(async (data) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${data}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let i = 0; i < d.length; i += 4 * 7) seen.add(((d[i] >> 4) << 8) | ((d[i + 1] >> 4) << 4) | (d[i + 2] >> 4));
+    return seen.size;
+  }, b64);
+}
+
+async function shot(name) {
+  const file = path.join(shots, `${name}.png`);
+  await page.screenshot({ path: file });
+  const canvas = await page.locator('#view canvas').screenshot();
+  const n = await canvasColours(canvas);
+  check(n >= 8, `screenshot ${name}: the 3D view shows ${n} distinct colours (not blank)`);
+  return file;
+}
+
+async function volumes() {
+  return page.$$eval('#pieces tbody td.vol', (tds) => tds.map((t) => Number(t.textContent)));
+}
+async function settle() {
+  await page.evaluate(() => window.__studio.idle());
+  await page.waitForTimeout(150);
+}
+
+try {
+  await page.goto(url);
+  await page.waitForSelector('#demo option');
+  check(await page.title() === 'Tessera Studio', 'the page opens');
+
+  // Open the demo vase.
+  await page.selectOption('#demo', 'vase');
+  await page.click('#open-demo');
+  await page.waitForFunction(() => window.__studio.result?.pieces.length === 1);
+  const info = await page.textContent('#input-info');
+  check(/Repair/.test(info) && /triangles/.test(info), 'the repair report is shown in words');
+  await settle();
+  await shot('01-open-vase');
+
+  // Add slabs z:5.
+  await page.selectOption('#add-kind', 'slabs');
+  await page.click('#add-set');
+  const spec = page.locator('#sets li input.spec').last();
+  await spec.fill('z:5');
+  await spec.press('Enter');
+  await page.waitForFunction(() => window.__studio.result?.pieces.length === 5);
+  await settle();
+  const rows = await page.$$eval('#pieces tbody tr', (r) => r.length);
+  check(rows === 5, `slabs z:5 lists five pieces (got ${rows})`);
+  await shot('02-slabs-z5');
+
+  // Add a plane and drag its gizmo along the normal with pointer events.
+  await page.selectOption('#add-kind', 'plane');
+  await page.click('#add-set');
+  await page.waitForFunction(() => window.__studio.result?.pieces.length === 6);
+  await settle();
+  const before = await volumes();
+  const specBefore = await page.locator('#sets li input.spec').last().inputValue();
+  const g = await page.evaluate(() => window.__studio.gizmoScreen());
+  const [ax, ay] = g.arrow;
+  const dir = [g.tip[0] - g.center[0], g.tip[1] - g.center[1]];
+  const len = Math.hypot(...dir) || 1;
+  await page.mouse.move(ax, ay);
+  await page.mouse.down();
+  for (let k = 1; k <= 12; k++) {
+    await page.mouse.move(ax + (dir[0] / len) * 6 * k, ay + (dir[1] / len) * 6 * k);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+  await settle();
+  const specAfter = await page.locator('#sets li input.spec').last().inputValue();
+  const after = await volumes();
+  check(specAfter !== specBefore, `dragging the gizmo moved the plane (${specBefore} → ${specAfter})`);
+  const changed = after.length !== before.length || after.some((v, i) => Math.abs(v - before[i]) > 0.005);
+  check(changed, `the piece volumes changed after the drag (${before.join(' ')} → ${after.join(' ')})`);
+  await shot('03-plane-dragged');
+
+  // Set a colour: click the first piece's row, pick a palette swatch.
+  await page.click('#pieces tbody tr >> nth=0');
+  const beforeHex = await page.evaluate(() => window.__studio.result.pieces[0].color_hex);
+  const swatches = page.locator('#piece-editor .swatches button');
+  const count = await swatches.count();
+  let target = null;
+  for (let k = 0; k < count; k++) {
+    const name = await swatches.nth(k).getAttribute('data-color');
+    const hex = await swatches.nth(k).evaluate((b) => getComputedStyle(b).backgroundColor);
+    if (hex && name) { target = { k, name }; if (name === 'purple') break; }
+  }
+  await swatches.nth(target.k).click();
+  await page.waitForFunction((h) => window.__studio.result.pieces[0].color_hex !== h, beforeHex);
+  await settle();
+  const newColor = await page.evaluate(() => window.__studio.result.pieces[0].color);
+  check(newColor === target.name, `piece 1 is now ${newColor} (asked ${target.name})`);
+
+  // Exploded layout.
+  await page.check('input[name=layout][value=exploded]');
+  await settle();
+  await shot('04-coloured-exploded');
+
+  // Cap view.
+  await page.keyboard.press('c');
+  await page.waitForSelector('#cap-svg svg polygon');
+  const svg = await page.innerHTML('#cap-svg');
+  check(/class="delaunay"/.test(svg) && /class="voronoi"/.test(svg), 'the cap view shows a Delaunay triangulation and a Voronoi diagram');
+  await page.screenshot({ path: path.join(shots, '05-cap-view.png') });
+  await page.click('#cap-close');
+
+  // Back to assembled; download the 3MF and check it.
+  await page.check('input[name=layout][value=assembled]');
+  await settle();
+  const [download] = await Promise.all([
+    page.waitForEvent('download'),
+    page.click('[data-export="3mf"]'),
+  ]);
+  const file = path.join(shots, '..', '..', 'target', 'studio-e2e.3mf');
+  fs.mkdirSync(path.dirname(file), { recursive: true });
+  await download.saveAs(file);
+  const py = `
+import sys, zipfile, re
+z = zipfile.ZipFile(sys.argv[1])
+m = z.read('3D/3dmodel.model').decode()
+objs = len(re.findall(r'<object ', m))
+cols = len(set(re.findall(r'displaycolor="(#[0-9A-Fa-f]{6,8})"', m)))
+print(objs, cols)`;
+  const [objs, cols] = execFileSync('python3', ['-c', py, file]).toString().trim().split(' ').map(Number);
+  const pieces = await page.evaluate(() => window.__studio.result.pieces.length);
+  const colours = await page.evaluate(() => window.__studio.result.colors.length);
+  check(objs >= pieces, `the 3MF holds ${objs} objects for ${pieces} pieces`);
+  check(cols === colours, `the 3MF has ${cols} colours (the page lists ${colours})`);
+  if (process.env.TESSERA_BIN) {
+    const out = execFileSync(process.env.TESSERA_BIN, ['info', file, '--json']).toString();
+    check(/"volume"/.test(out), 'tessera info reads the downloaded 3MF');
+  }
+
+  // Undo brings back the previous colour.
+  await page.click('#undo');
+  await settle();
+  await page.click('#undo');
+  await settle();
+  const undone = await page.evaluate(() => window.__studio.result.pieces[0].color_hex);
+  check(undone === beforeHex, `undo restores piece 1's colour (${undone})`);
+
+  // A bad spec is an error in words, and the page lives on.
+  const last = page.locator('#sets li input.spec').last();
+  await last.fill('z=nonsense');
+  await page.waitForFunction(() => document.querySelector('#status').className === 'error');
+  const err = await page.textContent('#status');
+  check(err.length > 10, `a bad cutting set is reported in words: "${err.slice(0, 100)}"`);
+
+  const fps = await page.evaluate(() => window.__studio.fps(2000));
+  console.log(`# viewer fps (headless, software GL): ${fps.toFixed(1)}`);
+  check(pageErrors.length === 0, `no script errors in the page${pageErrors.length ? `: ${pageErrors.join(' | ')}` : ''}`);
+} catch (e) {
+  console.log(`not ok - the test stopped: ${e.stack || e}`);
+  failures++;
+  await page.screenshot({ path: path.join(shots, 'failure.png') }).catch(() => {});
+} finally {
+  await browser.close();
+}
+console.log(failures ? `# ${failures} failure(s)` : '# all passed');
+process.exit(failures ? 1 : 0);
