@@ -633,7 +633,9 @@ $('#cap-close').addEventListener('click', () => { $('#cap-view').hidden = true; 
 
 // ---------- keyboard ----------
 window.addEventListener('keydown', (e) => {
-  const typing = ['INPUT', 'SELECT', 'TEXTAREA'].includes(document.activeElement?.tagName);
+  const a = document.activeElement;
+  const typing = ['SELECT', 'TEXTAREA'].includes(a?.tagName)
+    || (a?.tagName === 'INPUT' && !['radio', 'checkbox', 'range', 'button', 'color', 'file'].includes(a.type));
   const mod = e.ctrlKey || e.metaKey;
   if (mod && e.key.toLowerCase() === 'z' && !typing) { e.preventDefault(); if (e.shiftKey) redo(); else undo(); return; }
   if (mod && e.key.toLowerCase() === 'y' && !typing) { e.preventDefault(); redo(); return; }
@@ -691,8 +693,13 @@ window.__studio = {
   timing,
   idle,
   gizmoScreen: () => viewer.gizmoScreen(),
+  /** Frames per second while the camera turns continuously for `ms`. */
   fps: (ms = 2000) => new Promise((res) => {
+    viewer.continuous = true;
     const f0 = viewer.frames; const t0 = performance.now();
-    setTimeout(() => res((viewer.frames - f0) * 1000 / (performance.now() - t0)), ms);
+    setTimeout(() => {
+      viewer.continuous = false;
+      res((viewer.frames - f0) * 1000 / (performance.now() - t0));
+    }, ms);
   }),
 };

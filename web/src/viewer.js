@@ -6,7 +6,9 @@ import { TransformControls } from 'three/examples/jsm/controls/TransformControls
 export class Viewer {
   constructor(container) {
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // ?aa=0 turns multisampling off (software GL renders much faster without it).
+    const aa = new URLSearchParams(location.search).get('aa') !== '0';
+    this.renderer = new THREE.WebGLRenderer({ antialias: aa, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     container.prepend(this.renderer.domElement);
     this.scene = new THREE.Scene();
@@ -77,15 +79,36 @@ export class Viewer {
       this.onPick?.(this.pick(e.clientX, e.clientY));
     });
 
+    // Render on demand (software GL is slow: a busy loop would starve the page), or
+    // continuously while `continuous` is set (the fps measurement).
     this.frames = 0;
-    new ResizeObserver(() => this.resize()).observe(container);
+    this.continuous = false;
+    this.dirty = true;
+    this.orbit.addEventListener('change', () => this.requestRender());
+    this.gizmo.addEventListener('change', () => this.requestRender());
+    new ResizeObserver(() => { this.resize(); this.requestRender(); }).observe(container);
     this.resize();
     const loop = () => {
-      this.frames++;
-      this.renderer.render(this.scene, this.camera);
+      if (this.dirty || this.continuous) {
+        this.dirty = false;
+        this.frames++;
+        if (this.continuous) this.orbitStep();
+        this.renderer.render(this.scene, this.camera);
+      }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  requestRender() { this.dirty = true; }
+
+  /** Turns the camera a little about the target (used while measuring fps). */
+  orbitStep() {
+    const t = this.orbit.target;
+    const v = this.camera.position.clone().sub(t);
+    v.applyAxisAngle(new THREE.Vector3(0, 0, 1), 0.01);
+    this.camera.position.copy(t).add(v);
+    this.camera.lookAt(t);
   }
 
   resize() {
@@ -114,15 +137,18 @@ export class Viewer {
       this.pieceCaps.push(p.caps);
     });
     this.setSelected(this.selected);
+    this.requestRender();
   }
 
   setColors(colors) {
     this.meshes.forEach((m, i) => m.material.color.set(colors[i] || '#cccccc'));
+    this.requestRender();
   }
 
   setSelected(i) {
     this.selected = i;
     this.meshes.forEach((m, k) => m.material.emissive.set(k === i ? 0x333333 : 0x000000));
+    this.requestRender();
   }
 
   pick(x, y) {
@@ -157,6 +183,7 @@ export class Viewer {
     const s = Math.max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.6;
     this.grid.scale.setScalar(Math.max(s, 10) / 220);
     this.grid.position.set(c.x, c.y, b.min.z);
+    this.requestRender();
   }
 
   setBed(bed, show) {
@@ -176,6 +203,7 @@ export class Viewer {
       this.gizmo.detach();
       this.handle.visible = false;
       this.gizmoKind = null;
+      this.requestRender();
       return;
     }
     this.gizmoKind = g.kind;
@@ -193,9 +221,10 @@ export class Viewer {
     this.cylVis.scale.set(r, size, r);
     if (this.gizmo.object !== this.handle) this.gizmo.attach(this.handle);
     this.applyMode();
+    this.requestRender();
   }
 
-  setMode(mode) { this.mode = mode; this.applyMode(); }
+  setMode(mode) { this.mode = mode; this.applyMode(); this.requestRender(); }
 
   applyMode() {
     const mode = this.gizmoKind === 'plane' ? (this.mode || 'translate') : 'translate';

@@ -35,7 +35,8 @@ const context = await browser.newContext({ viewport: { width: 1400, height: 900 
 const page = await context.newPage();
 const pageErrors = [];
 page.on('pageerror', (e) => pageErrors.push(e.message));
-page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+// Console errors other than failed requests (the test makes a bad request on purpose).
+page.on('console', (m) => { if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) pageErrors.push(m.text()); });
 
 /** Distinct colours (quantised) in a PNG of the canvas, decoded in the page. */
 async function canvasColours(png) {
@@ -74,7 +75,7 @@ async function settle() {
 
 try {
   await page.goto(url);
-  await page.waitForSelector('#demo option');
+  await page.waitForSelector('#demo option', { state: 'attached' });
   check(await page.title() === 'Tessera Studio', 'the page opens');
 
   // Open the demo vase.
@@ -141,6 +142,16 @@ try {
   const newColor = await page.evaluate(() => window.__studio.result.pieces[0].color);
   check(newColor === target.name, `piece 1 is now ${newColor} (asked ${target.name})`);
 
+  // Undo brings back the rule's colour, redo the chosen one.
+  await page.click('#undo');
+  await settle();
+  const undone = await page.evaluate(() => window.__studio.result.pieces[0].color_hex);
+  check(undone === beforeHex, `undo restores piece 1's colour (${undone})`);
+  await page.keyboard.press('Control+y');
+  await settle();
+  const redone = await page.evaluate(() => window.__studio.result.pieces[0].color);
+  check(redone === target.name, `redo (Ctrl+Y) sets it again (${redone})`);
+
   // Exploded layout.
   await page.check('input[name=layout][value=exploded]');
   await settle();
@@ -148,7 +159,7 @@ try {
 
   // Cap view.
   await page.keyboard.press('c');
-  await page.waitForSelector('#cap-svg svg polygon');
+  await page.waitForSelector('#cap-svg svg polygon', { state: 'attached' });
   const svg = await page.innerHTML('#cap-svg');
   check(/class="delaunay"/.test(svg) && /class="voronoi"/.test(svg), 'the cap view shows a Delaunay triangulation and a Voronoi diagram');
   await page.screenshot({ path: path.join(shots, '05-cap-view.png') });
@@ -180,14 +191,6 @@ print(objs, cols)`;
     const out = execFileSync(process.env.TESSERA_BIN, ['info', file, '--json']).toString();
     check(/"volume"/.test(out), 'tessera info reads the downloaded 3MF');
   }
-
-  // Undo brings back the previous colour.
-  await page.click('#undo');
-  await settle();
-  await page.click('#undo');
-  await settle();
-  const undone = await page.evaluate(() => window.__studio.result.pieces[0].color_hex);
-  check(undone === beforeHex, `undo restores piece 1's colour (${undone})`);
 
   // A bad spec is an error in words, and the page lives on.
   const last = page.locator('#sets li input.spec').last();

@@ -1,0 +1,14 @@
+import { chromium } from 'playwright-core';
+const url = process.argv[2]; const demo = process.argv[3] || 'vase';
+const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true,
+  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', ...(process.env.EXTRA ? process.env.EXTRA.split(' ') : [])] });
+const page = await (await browser.newContext({ viewport: { width: +(process.env.W||1400), height: +(process.env.H||900) } })).newPage();
+await page.goto(url);
+await page.waitForSelector('#demo option', { state: 'attached' });
+await page.evaluate(async (d) => { document.querySelector('#demo').innerHTML += `<option value="${d}">${d}</option>`; document.querySelector('#demo').value = d; }, demo);
+await page.click('#open-demo');
+await page.waitForFunction(() => window.__studio.result?.pieces.length >= 1, null, { timeout: 120000 });
+await page.evaluate(() => window.__studio.idle());
+console.log('renderer', await page.evaluate(() => { const gl = window.__studio.viewer.renderer.getContext(); const e = gl.getExtension('WEBGL_debug_renderer_info'); return e ? gl.getParameter(e.UNMASKED_RENDERER_WEBGL) : '?'; }));
+console.log('fps', (await page.evaluate(() => window.__studio.fps(3000))).toFixed(2));
+await browser.close();
