@@ -120,7 +120,7 @@ fn put_u32(out: &mut Vec<u8>, v: u32) {
 /// Builds a frame: the JSON, then the geometry when given.
 pub fn frame(meta: &Value, product: Option<&Product>) -> Vec<u8> {
     let mut text = meta.to_string().into_bytes();
-    while text.len() % 4 != 0 {
+    while text.len() & 3 != 0 {
         text.push(b' ');
     }
     let tris: usize = product

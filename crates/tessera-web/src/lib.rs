@@ -655,10 +655,11 @@ async fn upload(
             "'{name}' is not a mesh file this app reads: open an .stl, .obj, .ply, .off or .3mf file"
         )));
     }
-    // A binary STL's header gives its triangle count: refuse a huge one before parsing.
-    if ext == "stl" && body.len() >= 84 && !body.starts_with(b"solid") {
+    // A binary STL's header gives its triangle count: refuse a huge one before parsing (when
+    // the size agrees with it; otherwise the reader says what is wrong with the file).
+    if ext == "stl" && body.len() >= 84 {
         let n = u32::from_le_bytes([body[80], body[81], body[82], body[83]]) as usize;
-        if n > st.opts.max_triangles {
+        if n > st.opts.max_triangles && body.len() as u64 == 84 + 50 * n as u64 {
             return Err(too_many(n, st.opts.max_triangles));
         }
     }

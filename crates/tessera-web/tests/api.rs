@@ -1,0 +1,527 @@
+//! API tests against a real server on an ephemeral port: upload, cut, paint, export (the
+//! 3MF read back with tessera-io's reader), bad inputs, concurrent sessions, cancellation,
+//! temp-file hygiene. The client is a few lines of HTTP/1.1 over a TcpStream.
+
+use serde_json::{json, Value};
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::PathBuf;
+use std::time::Duration;
+use tessera_web::geometry::parse_frame;
+use tessera_web::{ServeOptions, Server};
+
+struct Running {
+    rt: tokio::runtime::Runtime,
+    server: Option<Server>,
+    addr: SocketAddr,
+    temp: PathBuf,
+}
+
+impl Running {
+    fn new(opts: ServeOptions) -> Running {
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .unwrap();
+        let server = rt.block_on(tessera_web::start(opts)).unwrap();
+        let addr = server.addr;
+        let temp = server.temp_dir().to_path_buf();
+        Running {
+            rt,
+            server: Some(server),
+            addr,
+            temp,
+        }
+    }
+    fn default() -> Running {
+        Running::new(ServeOptions {
+            port: 0,
+            ..Default::default()
+        })
+    }
+    fn stop(mut self) -> PathBuf {
+        let s = self.server.take().unwrap();
+        self.rt.block_on(s.stop());
+        self.temp.clone()
+    }
+}
+
+struct Reply {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn json(&self) -> Value {
+        serde_json::from_slice(&self.body).unwrap_or_else(|_| {
+            panic!(
+                "not JSON ({}): {}",
+                self.status,
+                String::from_utf8_lossy(&self.body)
+            )
+        })
+    }
+    fn header(&self, k: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(h, _)| h.eq_ignore_ascii_case(k))
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+fn request(addr: SocketAddr, method: &str, path: &str, ctype: &str, body: &[u8]) -> Reply {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
+    let head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    );
+    s.write_all(head.as_bytes()).unwrap();
+    // The server may answer (413) before reading a big body: ignore a broken pipe then.
+    let _ = s.write_all(body);
+    let mut raw = Vec::new();
+    let _ = s.read_to_end(&mut raw);
+    let end = raw
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("no HTTP head");
+    let head = String::from_utf8_lossy(&raw[..end]).to_string();
+    let mut lines = head.lines();
+    let status: u16 = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let headers: Vec<(String, String)> = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .collect();
+    let mut body = raw[end + 4..].to_vec();
+    let chunked = headers
+        .iter()
+        .any(|(k, v)| k.eq_ignore_ascii_case("transfer-encoding") && v.contains("chunked"));
+    if chunked {
+        let mut out = Vec::new();
+        let mut rest = &body[..];
+        loop {
+            let nl = rest.windows(2).position(|w| w == b"\r\n").unwrap();
+            let n = usize::from_str_radix(std::str::from_utf8(&rest[..nl]).unwrap().trim(), 16)
+                .unwrap();
+            if n == 0 {
+                break;
+            }
+            out.extend_from_slice(&rest[nl + 2..nl + 2 + n]);
+            rest = &rest[nl + 2 + n + 2..];
+        }
+        body = out;
+    }
+    Reply {
+        status,
+        headers,
+        body,
+    }
+}
+
+fn get(addr: SocketAddr, path: &str) -> Reply {
+    request(addr, "GET", path, "text/plain", b"")
+}
+fn post_json(addr: SocketAddr, path: &str, v: &Value) -> Reply {
+    request(
+        addr,
+        "POST",
+        path,
+        "application/json",
+        v.to_string().as_bytes(),
+    )
+}
+fn session(addr: SocketAddr) -> String {
+    let r = request(addr, "POST", "/api/sessions", "text/plain", b"");
+    assert_eq!(r.status, 200);
+    r.json()["id"].as_str().unwrap().to_string()
+}
+
+fn stl_bytes(spec: &str) -> Vec<u8> {
+    let m = tessera_mesh::demo::build(spec).unwrap();
+    let mut out = Vec::new();
+    tessera_io::write_to(
+        &mut out,
+        &m,
+        tessera_io::Format::StlBinary,
+        &Default::default(),
+    )
+    .unwrap();
+    out
+}
+
+fn recipe(cuts: Value, paint: Value) -> Value {
+    json!({ "input": {"mesh": "model"}, "cut": cuts, "paint": paint })
+}
+
+fn cut(addr: SocketAddr, id: &str, r: &Value) -> (u16, Value, tessera_web::geometry::Pieces) {
+    let rep = post_json(addr, &format!("/api/sessions/{id}/cut"), r);
+    if rep.status != 200 {
+        return (rep.status, rep.json(), Vec::new());
+    }
+    assert_eq!(
+        rep.header("content-type"),
+        Some("application/x-tessera-frame")
+    );
+    let (meta, pieces) = parse_frame(&rep.body).expect("a well-formed frame");
+    (200, meta, pieces)
+}
+
+#[test]
+fn upload_cut_paint_export() {
+    let srv = Running::default();
+    let a = srv.addr;
+    assert_eq!(get(a, "/api/health").json()["ok"], true);
+    let page = get(a, "/");
+    assert_eq!(page.status, 200);
+    assert!(String::from_utf8_lossy(&page.body).contains("Tessera Studio"));
+    let id = session(a);
+    let up = request(
+        a,
+        "POST",
+        &format!("/api/sessions/{id}/upload?name=totem.stl"),
+        "application/octet-stream",
+        &stl_bytes("totem?segments=48"),
+    );
+    assert_eq!(up.status, 200, "{}", String::from_utf8_lossy(&up.body));
+    let info = up.json();
+    assert_eq!(info["name"], "totem.stl");
+    assert_eq!(info["closed"], true);
+    // STL is welded by repair: the report says so in words.
+    assert!(
+        !info["repair_lines"].as_array().unwrap().is_empty(),
+        "{info}"
+    );
+    let input_volume = info["volume"].as_f64().unwrap();
+
+    let r = recipe(
+        json!([{"slabs": "z:3"}]),
+        json!({"palette": "bauhaus", "pieces": {"2": "#00aa88"}}),
+    );
+    let (status, meta, pieces) = cut(a, &id, &r);
+    assert_eq!(status, 200, "{meta}");
+    assert_eq!(meta["geometry"], true);
+    assert_eq!(pieces.len(), 3);
+    let ps = meta["pieces"].as_array().unwrap();
+    assert_eq!(ps.len(), 3);
+    assert_eq!(ps[1]["color_hex"], "#00aa88");
+    assert_eq!(ps[0]["color"], "red");
+    let total: f64 = ps.iter().map(|p| p["volume"].as_f64().unwrap()).sum();
+    assert!((total - input_volume).abs() < 1e-6 * input_volume);
+    for p in ps {
+        let v = p["volume"].as_f64().unwrap();
+        assert!((p["mass_g"].as_f64().unwrap() - v / 1000.0 * 1.24).abs() < 1e-9);
+    }
+    // Every piece's geometry: indices in range, cap ids in range, some caps.
+    let ncaps = meta["caps"].as_array().unwrap().len() as i32;
+    assert_eq!(ncaps, 2);
+    for (pos, tri, caps) in &pieces {
+        assert!(tri.iter().flatten().all(|&i| (i as usize) < pos.len()));
+        assert_eq!(caps.len(), tri.len());
+        assert!(caps.iter().all(|&c| c >= -1 && c < ncaps));
+        assert!(caps.iter().any(|&c| c >= 0), "every slab has a cap face");
+    }
+    // A colour change re-uses the cut and sends no geometry.
+    let r2 = recipe(
+        json!([{"slabs": "z:3"}]),
+        json!({"palette": "bauhaus", "pieces": {"2": "red"}}),
+    );
+    let (status, meta2, pieces2) = cut(a, &id, &r2);
+    assert_eq!(status, 200);
+    assert_eq!(meta2["geometry"], false);
+    assert!(pieces2.is_empty());
+    assert_eq!(meta2["timing_ms"]["cut_cached"], true);
+    assert_eq!(meta2["pieces"][1]["color"], "red");
+
+    // Exports.
+    let base = format!("/api/sessions/{id}/export");
+    let m3 = get(a, &format!("{base}/3mf"));
+    assert_eq!(m3.status, 200);
+    assert!(m3
+        .header("content-disposition")
+        .unwrap()
+        .contains("totem.3mf"));
+    let parts = tessera_io::threemf::read_3mf_parts(&m3.body).unwrap();
+    assert_eq!(parts.len(), 3);
+    assert_eq!(parts[1].color, Some([0xc1, 0x27, 0x2d]));
+    for p in &parts {
+        assert!(tessera_mesh::topology::TopologyReport::of(&p.mesh).closed);
+    }
+    let prusa = get(a, &format!("{base}/3mf-prusa"));
+    assert_eq!(prusa.status, 200);
+    assert_eq!(
+        tessera_io::threemf::read_3mf_parts(&prusa.body)
+            .unwrap()
+            .len(),
+        3
+    );
+    let z = get(a, &format!("{base}/stl-zip"));
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(z.body)).unwrap();
+    assert_eq!(zip.len(), 3);
+    let mut first = Vec::new();
+    zip.by_index(0).unwrap().read_to_end(&mut first).unwrap();
+    assert!(zip.file_names().any(|n| n == "piece-001-red.stl"));
+    let back = tessera_io::read_bytes(&first, "p.stl").unwrap();
+    assert!(!back.mesh.triangles.is_empty());
+    let obj = get(a, &format!("{base}/obj"));
+    let zip = zip::ZipArchive::new(std::io::Cursor::new(obj.body)).unwrap();
+    assert!(zip.file_names().any(|n| n == "model.obj"));
+    assert!(zip.file_names().any(|n| n == "model.mtl"));
+    assert!(get(a, &format!("{base}/glb")).body.starts_with(b"glTF"));
+    assert!(get(a, &format!("{base}/png")).body.starts_with(b"\x89PNG"));
+    let toml = String::from_utf8(get(a, &format!("{base}/recipe")).body).unwrap();
+    let back = tessera_design::Recipe::from_toml_str(&toml, ".").unwrap();
+    assert_eq!(back.input.mesh, "totem.stl");
+    assert_eq!(back.cuts.len(), 1);
+    assert_eq!(back.cuts[0].text, "z:3");
+    assert_eq!(back.paint.pieces.get("2").map(String::as_str), Some("red"));
+    assert_eq!(get(a, &format!("{base}/nope")).status, 404);
+    // The cap figure.
+    let svg = get(a, &format!("/api/sessions/{id}/caps/0"));
+    assert_eq!(svg.status, 200);
+    let text = String::from_utf8(svg.body).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("delaunay") && text.contains("voronoi"));
+    assert!(get(a, &format!("/api/sessions/{id}/caps/99")).status == 404);
+
+    // The recipe TOML loads back into a session (and a file input is asked for, not read).
+    let id2 = session(a);
+    let r = request(
+        a,
+        "POST",
+        &format!("/api/sessions/{id2}/recipe"),
+        "application/toml",
+        toml.as_bytes(),
+    );
+    assert_eq!(r.status, 200);
+    assert_eq!(r.json()["needs_model"], "totem.stl");
+    let temp = srv.stop();
+    assert!(!temp.exists(), "the server's temp folder is removed");
+}
+
+#[test]
+fn bad_inputs_leave_the_server_running() {
+    let srv = Running::new(ServeOptions {
+        port: 0,
+        max_upload_bytes: 200_000,
+        max_triangles: 5_000,
+        ..Default::default()
+    });
+    let a = srv.addr;
+    let id = session(a);
+    let up = |name: &str, body: &[u8]| {
+        request(
+            a,
+            "POST",
+            &format!("/api/sessions/{id}/upload?name={name}"),
+            "application/octet-stream",
+            body,
+        )
+    };
+    // Cut before anything is open.
+    let (s, e, _) = cut(a, &id, &recipe(json!([{"slabs": "z:2"}]), json!({})));
+    assert_eq!((s, e["code"].as_str()), (409, Some("no_model")));
+    let cases: Vec<(&str, Vec<u8>, u16, &str)> = vec![
+        ("empty.stl", vec![], 422, "empty"),
+        (
+            "garbage.stl",
+            b"\x00\x01garbage that is no mesh at all".repeat(5),
+            422,
+            "",
+        ),
+        ("text.obj", b"this is not an obj file\n".to_vec(), 422, ""),
+        ("model.docx", b"PK\x03\x04".to_vec(), 422, "not a mesh file"),
+        ("big.stl", vec![0u8; 300_000], 413, "larger"),
+    ];
+    for (name, body, status, words) in cases {
+        let r = up(name, &body);
+        assert_eq!(
+            r.status,
+            status,
+            "{name}: {}",
+            String::from_utf8_lossy(&r.body)
+        );
+        let msg = r.json()["error"].as_str().unwrap().to_string();
+        assert!(msg.contains(words), "{name}: {msg}");
+        assert!(!msg.contains(&*srv.temp.to_string_lossy()), "{name}: {msg}");
+    }
+    // A binary STL claiming a huge triangle count, and a truncated one.
+    let mut huge = vec![0u8; 84];
+    huge[80..84].copy_from_slice(&4_000_000_000u32.to_le_bytes());
+    let r = up("huge.stl", &huge);
+    assert_eq!(r.status, 422);
+    assert!(r.json()["error"].as_str().unwrap().contains("huge.stl"));
+    let mut cut_short = stl_bytes("sphere?segments=16");
+    cut_short.truncate(cut_short.len() / 2);
+    let r = up("short.stl", &cut_short);
+    assert_eq!(r.status, 422, "{}", String::from_utf8_lossy(&r.body));
+    // A real model over the triangle limit.
+    let r = up("many.stl", &stl_bytes("sphere?segments=96"));
+    assert!(r.status == 413, "{}", String::from_utf8_lossy(&r.body));
+    // Demo over the limit, unknown demo.
+    let d = |name: &str| {
+        post_json(
+            a,
+            &format!("/api/sessions/{id}/demo"),
+            &json!({"name": name}),
+        )
+    };
+    assert_eq!(d("vase?triangles=1000000").status, 413);
+    assert_eq!(d("teapot").status, 422);
+    assert_eq!(d("sphere?segments=24").status, 200);
+    // Bad recipes: in words.
+    let (s, e, _) = cut(a, &id, &recipe(json!([{"slabs": "q:5"}]), json!({})));
+    assert_eq!(s, 422);
+    assert!(e["error"].as_str().unwrap().contains("q:5"), "{e}");
+    let (s, e, _) = cut(a, &id, &json!({"cut": 5}));
+    assert_eq!(s, 422, "{e}");
+    let r = request(
+        a,
+        "POST",
+        &format!("/api/sessions/{id}/cut"),
+        "application/json",
+        b"{not json",
+    );
+    assert_eq!(r.status, 422);
+    let (s, e, _) = cut(
+        a,
+        &id,
+        &recipe(json!([{"plane": "z=1000"}]), json!({"palette": "nope"})),
+    );
+    assert_eq!(s, 422, "{e}");
+    let r = request(
+        a,
+        "POST",
+        &format!("/api/sessions/{id}/recipe"),
+        "application/toml",
+        b"[input]\nmesh = \"/etc/passwd\"\n[[cut]]\nslabs = \"z:2\"\n",
+    );
+    assert_eq!(
+        r.json()["needs_model"],
+        "passwd",
+        "a path in a recipe is never read"
+    );
+    assert_eq!(get(a, "/api/sessions/nope/export/3mf").status, 404);
+    // An upload name with a path in it is stored inside the session's folder.
+    let r = up("..%2F..%2F..%2Fescape.stl", &stl_bytes("cube"));
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    assert_eq!(r.json()["name"], "escape.stl");
+    assert!(!srv.temp.parent().unwrap().join("escape.stl").exists());
+    // Still alive, still cutting.
+    let (s, meta, _) = cut(a, &id, &recipe(json!([{"slabs": "z:2"}]), json!({})));
+    assert_eq!(s, 200, "{meta}");
+    assert_eq!(meta["pieces"].as_array().unwrap().len(), 2);
+    // Every file the server made is under its temp folder; a deleted session's folder goes.
+    let dirs: Vec<_> = std::fs::read_dir(&srv.temp).unwrap().flatten().collect();
+    assert_eq!(dirs.len(), 1);
+    assert_eq!(
+        request(
+            a,
+            "DELETE",
+            &format!("/api/sessions/{id}"),
+            "text/plain",
+            b""
+        )
+        .status,
+        200
+    );
+    assert_eq!(std::fs::read_dir(&srv.temp).unwrap().count(), 0);
+    srv.stop();
+}
+
+#[test]
+fn sessions_are_isolated_and_run_concurrently() {
+    let srv = Running::default();
+    let a = srv.addr;
+    let ids = [session(a), session(a)];
+    let demos = ["vase?segments=64", "torus?segments=48"];
+    for (id, d) in ids.iter().zip(demos) {
+        let r = post_json(a, &format!("/api/sessions/{id}/demo"), &json!({"name": d}));
+        assert_eq!(r.status, 200);
+    }
+    let handles: Vec<_> = ids
+        .iter()
+        .enumerate()
+        .map(|(k, id)| {
+            let id = id.clone();
+            std::thread::spawn(move || {
+                let sets = if k == 0 {
+                    json!([{"slabs": "z:4"}])
+                } else {
+                    json!([{"grid": "x:2,y:3"}])
+                };
+                cut(a, &id, &recipe(sets, json!({})))
+            })
+        })
+        .collect();
+    let out: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+    assert_eq!(out[0].0, 200);
+    assert_eq!(out[1].0, 200);
+    assert_eq!(out[0].1["pieces"].as_array().unwrap().len(), 4);
+    assert_eq!(out[1].1["pieces"].as_array().unwrap().len(), 6);
+    assert_eq!(out[0].1["input"]["name"], "demo:vase?segments=64");
+    assert_eq!(out[1].1["input"]["name"], "demo:torus?segments=48");
+    // Each session exports its own product.
+    let n0 = tessera_io::threemf::read_3mf_parts(
+        &get(a, &format!("/api/sessions/{}/export/3mf", ids[0])).body,
+    )
+    .unwrap()
+    .len();
+    let n1 = tessera_io::threemf::read_3mf_parts(
+        &get(a, &format!("/api/sessions/{}/export/3mf", ids[1])).body,
+    )
+    .unwrap()
+    .len();
+    assert_eq!((n0, n1), (4, 6));
+    srv.stop();
+}
+
+#[test]
+fn the_newest_cut_request_wins() {
+    let srv = Running::default();
+    let a = srv.addr;
+    let id = session(a);
+    let r = post_json(
+        a,
+        &format!("/api/sessions/{id}/demo"),
+        &json!({"name": "vase?segments=384"}),
+    );
+    assert_eq!(r.status, 200);
+    // A slow first request, then a burst; only the last must be answered with pieces.
+    let mut handles = Vec::new();
+    for k in 0..6 {
+        let id = id.clone();
+        let sets = if k == 0 {
+            json!([{"slabs": "z:9"}, {"radial": "z:12"}])
+        } else {
+            json!([{"slabs": format!("z:{}", k + 1)}])
+        };
+        handles.push(std::thread::spawn(move || {
+            cut(a, &id, &recipe(sets, json!({})))
+        }));
+        std::thread::sleep(Duration::from_millis(if k == 0 { 60 } else { 15 }));
+    }
+    let out: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+    let last = out.last().unwrap();
+    assert_eq!(last.0, 200, "{}", last.1);
+    assert_eq!(last.1["pieces"].as_array().unwrap().len(), 6);
+    let superseded = out[..5]
+        .iter()
+        .filter(|(s, e, _)| *s == 409 && e["code"] == "superseded")
+        .count();
+    for (s, e, _) in &out[..5] {
+        assert!(*s == 200 || *s == 409, "{s}: {e}");
+    }
+    assert!(
+        superseded >= 3,
+        "stale requests are cancelled: {superseded} of 5"
+    );
+    srv.stop();
+}
