@@ -79,7 +79,9 @@ let cutTimer = null;
 let inFlight = false;
 let pending = false;
 let idleWaiters = [];
-const timing = { lastMs: null, serverMs: null, history: [] };
+const timing = { lastMs: null, serverMs: null, history: [], lastPointer: 0, appliedAt: 0, shownAt: 0 };
+// For the latency measurement: when the user last moved the pointer over the view.
+document.querySelector('#view').addEventListener('pointermove', () => { timing.lastPointer = performance.now(); }, true);
 
 function scheduleCut(delay = 40) {
   if (!input) return;
@@ -127,6 +129,8 @@ function idle() {
 
 function applyResult(meta, pieces) {
   result = meta;
+  timing.appliedAt = performance.now();
+  requestAnimationFrame(() => requestAnimationFrame(() => { timing.shownAt = performance.now(); }));
   markSetErrors(null);
   const colors = meta.pieces.map((p) => p.color_hex);
   if (pieces) {
