@@ -3,13 +3,30 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 
+/** Whether WebGL runs on a software rasterizer. */
+function softwareGL() {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    const ext = gl && gl.getExtension('WEBGL_debug_renderer_info');
+    const name = ext ? String(gl.getParameter(ext.UNMASKED_RENDERER_WEBGL)) : '';
+    gl?.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+}
+
 export class Viewer {
   constructor(container) {
     this.container = container;
     // ?aa=0 turns multisampling off (software GL renders much faster without it).
-    const aa = new URLSearchParams(location.search).get('aa') !== '0';
+    this.params = new URLSearchParams(location.search);
+    // Software GL (SwiftShader, llvmpipe: headless Chromium, VMs) is fill-bound: no
+    // multisampling there, and half resolution while dragging.
+    this.software = softwareGL();
+    const aa = this.params.get('aa') ? this.params.get('aa') !== '0' : !this.software;
     this.renderer = new THREE.WebGLRenderer({ antialias: aa, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.setPixelRatio(Number(this.params.get('pr')) || Math.min(window.devicePixelRatio, 2));
     container.prepend(this.renderer.domElement);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xe9ecf0);
@@ -58,7 +75,17 @@ export class Viewer {
     this.gizmo.setSize(1.1);
     this.gizmoHelper = this.gizmo.getHelper();
     this.scene.add(this.gizmoHelper);
+    this.basePixelRatio = this.renderer.getPixelRatio();
+    const lowRes = (on) => {
+      if (!this.software) return;
+      this.renderer.setPixelRatio(on ? this.basePixelRatio * 0.5 : this.basePixelRatio);
+      this.resize();
+      this.requestRender();
+    };
+    this.orbit.addEventListener('start', () => lowRes(true));
+    this.orbit.addEventListener('end', () => lowRes(false));
     this.gizmo.addEventListener('dragging-changed', (e) => {
+      lowRes(e.value);
       this.orbit.enabled = !e.value;
       if (e.value) this.onGizmoStart?.();
       else this.onGizmoEnd?.();
@@ -129,7 +156,7 @@ export class Viewer {
       g.setIndex(new THREE.BufferAttribute(p.index, 1));
       g.computeBoundingBox();
       g.computeBoundingSphere();
-      const mat = new THREE.MeshStandardMaterial({ color: colors[i] || '#cccccc', flatShading: true, roughness: 0.65, metalness: 0.0 });
+      const mat = this.material(colors[i]);
       const mesh = new THREE.Mesh(g, mat);
       mesh.userData.piece = i;
       this.group.add(mesh);
@@ -138,6 +165,14 @@ export class Viewer {
     });
     this.setSelected(this.selected);
     this.requestRender();
+  }
+
+  /** Lambert shading: per-pixel PBR is several times slower in software GL, for little gain here. */
+  material(color) {
+    const o = { color: color || '#cccccc', flatShading: true };
+    return this.params.get('mat') === 'standard'
+      ? new THREE.MeshStandardMaterial({ ...o, roughness: 0.65, metalness: 0 })
+      : new THREE.MeshLambertMaterial(o);
   }
 
   setColors(colors) {

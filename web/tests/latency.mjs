@@ -37,9 +37,9 @@ for (let r = 0; r < rounds; r++) {
   const t = await page.evaluate(() => window.__studio.timing);
   const sent = t.history.length - n0;
   const last = t.history[t.history.length - 1];
-  lat.push({ ms: t.shownAt - t.lastPointer, server: last.server.total, compute: last.server.compute, cuts: sent });
+  lat.push({ ms: t.shownAt - t.lastPointer, applied: t.appliedAt - t.lastPointer, server: last.server.total, compute: last.server.compute, cuts: sent });
 }
 console.log(JSON.stringify({ demo, triangles: tris, rounds: lat }, null, 1));
 const med = (a) => a.slice().sort((x, y) => x - y)[Math.floor(a.length / 2)];
-console.log(`# ${tris} triangles: last pointer event -> pieces on screen, median ${med(lat.map((x) => x.ms)).toFixed(0)} ms (server ${med(lat.map((x) => x.server)).toFixed(0)} ms)`);
+console.log(`# ${tris} triangles: last pointer event -> pieces on screen, median ${med(lat.map((x) => x.ms)).toFixed(0)} ms (answer parsed and meshes replaced: ${med(lat.map((x) => x.applied)).toFixed(0)} ms; server ${med(lat.map((x) => x.server)).toFixed(0)} ms)`);
 await browser.close();
