@@ -59,8 +59,9 @@ export class Api {
   }
 
   /** Sends the recipe; returns { meta, pieces } where pieces (when the geometry changed) hold typed arrays. */
-  async cut(recipe) {
-    const res = await call('POST', `${this.base()}/cut`, JSON.stringify(recipe),
+  async cut(recipe, haveRev = null) {
+    const q = haveRev === null ? '' : `?have=${haveRev}`;
+    const res = await call('POST', `${this.base()}/cut${q}`, JSON.stringify(recipe),
       { 'content-type': 'application/json' });
     return parseFrame(await res.arrayBuffer());
   }

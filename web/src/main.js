@@ -79,6 +79,7 @@ let cutTimer = null;
 let inFlight = false;
 let pending = false;
 let idleWaiters = [];
+let haveRev = null; // the geometry revision on screen (the server sends geometry when it differs)
 const timing = { lastMs: null, serverMs: null, history: [], lastPointer: 0, appliedAt: 0, shownAt: 0 };
 // For the latency measurement: when the user last moved the pointer over the view.
 document.querySelector('#view').addEventListener('pointermove', () => { timing.lastPointer = performance.now(); }, true);
@@ -103,7 +104,12 @@ async function runCut() {
   const sent = snapshot();
   const t0 = performance.now();
   try {
-    const { meta, pieces } = await api.cut(JSON.parse(sent));
+    const { meta, pieces } = await api.cut(JSON.parse(sent), haveRev);
+    // A newer edit is already waiting: skip showing this answer's geometry unless the view
+    // has not changed for a while (slow, software-rendered views would fall behind).
+    if (pending && pieces && performance.now() - timing.appliedAt < 250) {
+      return;
+    }
     applyResult(meta, pieces);
     const ms = performance.now() - t0;
     timing.lastMs = ms;
@@ -134,6 +140,7 @@ function applyResult(meta, pieces) {
   markSetErrors(null);
   const colors = meta.pieces.map((p) => p.color_hex);
   if (pieces) {
+    haveRev = meta.rev;
     viewer.setPieces(pieces, colors);
     if (lastLayoutMode !== recipe.layout.mode || !viewer.framed) {
       viewer.frame();

@@ -33,7 +33,7 @@ for (let r = 0; r < rounds; r++) {
   }
   await page.mouse.up();
   await page.evaluate(() => window.__studio.idle());
-  await page.waitForTimeout(100);
+  await page.waitForFunction(() => window.__studio.timing.shownAt > window.__studio.timing.appliedAt, null, { timeout: 60000 });
   const t = await page.evaluate(() => window.__studio.timing);
   const sent = t.history.length - n0;
   const last = t.history[t.history.length - 1];

@@ -763,9 +763,16 @@ fn recipe_from_json(v: Value, s: &Session) -> ApiResult<Recipe> {
 }
 
 /// `POST /cut`: the recipe in, the pieces out (see [`geometry::frame`]).
+#[derive(Deserialize)]
+struct CutQuery {
+    /// The geometry revision the page shows: geometry is sent when the current one differs.
+    have: Option<u64>,
+}
+
 async fn cut(
     State(st): State<Arc<AppState>>,
     UrlPath(id): UrlPath<String>,
+    Query(q): Query<CutQuery>,
     body: Result<Json<Value>, axum::extract::rejection::JsonRejection>,
 ) -> ApiResult<Response> {
     let t0 = Instant::now();
@@ -778,13 +785,14 @@ async fn cut(
         return Err(EngineError::Cancelled.into());
     }
     let waited = t0.elapsed();
-    let (input, source, cached, last_geometry_key) = {
+    let (input, source, cached, last_geometry_key, last_rev) = {
         let state = s.state.lock().unwrap();
         (
             state.input.clone(),
             state.source.clone(),
             state.cut_cache.clone(),
             state.geometry_key.clone(),
+            state.geometry_rev,
         )
     };
     let (Some(mut input), Some(source)) = (input, source) else {
@@ -836,7 +844,8 @@ async fn cut(
         "{key}|{}",
         serde_json::to_string(&recipe.layout).unwrap_or_default()
     );
-    let send_geometry = geometry_key != last_geometry_key || reloaded.is_some();
+    let page_is_behind = q.have.is_some_and(|h| h != last_rev);
+    let send_geometry = geometry_key != last_geometry_key || reloaded.is_some() || page_is_behind;
     let product = Arc::new(product);
     let rev = {
         let mut state = s.state.lock().unwrap();

@@ -240,6 +240,14 @@ fn upload_cut_paint_export() {
     assert!(pieces2.is_empty());
     assert_eq!(meta2["timing_ms"]["cut_cached"], true);
     assert_eq!(meta2["pieces"][1]["color"], "red");
+    // A page that skipped a geometry (it says which revision it shows) gets it again.
+    let rep = post_json(a, &format!("/api/sessions/{id}/cut?have=0"), &r2);
+    let (meta3, pieces3) = parse_frame(&rep.body).unwrap();
+    assert_eq!(meta3["geometry"], true);
+    assert_eq!(pieces3.len(), 3);
+    let rev = meta3["rev"].as_u64().unwrap();
+    let rep = post_json(a, &format!("/api/sessions/{id}/cut?have={rev}"), &r2);
+    assert_eq!(parse_frame(&rep.body).unwrap().0["geometry"], false);
 
     // Exports.
     let base = format!("/api/sessions/{id}/export");
