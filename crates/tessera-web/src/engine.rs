@@ -1,24 +1,30 @@
-//! The adapter between the server and the pipeline: load + repair an input once, cut it
-//! again on every edit, paint and lay out, export.
+//! The server's one door to the pipeline (`tessera-pipeline`): load + repair an input once,
+//! cut it again on every edit, paint and lay out, export — so the Studio, the CLI and
+//! recipes give the same product and the same files.
 //!
-//! This is the one module that knows how the library crates chain; everything above it works
-//! with [`Input`], [`Product`] and [`CancelToken`]. It splits the pipeline in two so a change
-//! of colours or layout does not cut again: [`cut_stage`] (the expensive part, cached by the
-//! session under [`cut_key`]) and [`finish`] (paint + layout, milliseconds).
+//! - [`load`] is [`tessera_pipeline::load_input`]; [`build`] is
+//!   [`tessera_pipeline::build_from`] (cut → paint → layout).
+//! - A change of colours or layout only does not cut again: [`repaint`] paints and lays out
+//!   the session's cached cut with the same calls `build_from` makes after its cut (the one
+//!   place the chain is repeated here; a `build_on_cut` in the pipeline would remove it).
+//! - With no cutting set the model is one piece ([`whole`]), so the page shows it before the
+//!   first cut (the pipeline refuses a recipe without sets, as `tessera run` should).
+//! - Exports go through [`tessera_pipeline::write`] into a folder of the session's, and are
+//!   read back: the bytes `tessera run` would write for the same recipe.
 //!
-//! Cancellation is checked between stages (the cutter itself cannot be interrupted yet).
+//! Cancellation is the pipeline's [`CancelToken`], checked between stages (the cutter itself
+//! is not interrupted).
 
-use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use tessera_cut::{cut, CutResult};
-use tessera_design::layout::{apply, exploded, layout_cut, layout_pieces};
+use tessera_cut::CutResult;
+use tessera_design::layout::{apply, layout_cut};
 use tessera_design::paint::{paint, PieceInfo};
 use tessera_design::recipe::Flavor;
-use tessera_design::summary::color_totals;
 use tessera_design::{Assignment, Layout, Recipe};
-use tessera_io::colored::ColoredPart;
-use tessera_mesh::{Mesh, RepairOptions, RepairReport};
+use tessera_mesh::{Mesh, RepairOptions};
+pub use tessera_pipeline::CancelToken;
+use tessera_pipeline::{Context, LoadedInput, PipelineError, Silent};
 
 /// Why a stage did not produce its result.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,71 +44,66 @@ impl std::fmt::Display for EngineError {
     }
 }
 
-fn failed(e: impl std::fmt::Display) -> EngineError {
-    EngineError::Failed(e.to_string())
+/// The error and its causes in one line ("cannot read x.stl: file ends early: …").
+fn words(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        cur = c.source();
+    }
+    s
 }
 
-/// A cheap, clonable cancellation flag.
-#[derive(Clone, Debug, Default)]
-pub struct CancelToken(Arc<AtomicBool>);
-
-impl CancelToken {
-    /// A fresh, not cancelled token.
-    pub fn new() -> Self {
-        Self::default()
-    }
-    /// Cancels every clone.
-    pub fn cancel(&self) {
-        self.0.store(true, Ordering::SeqCst);
-    }
-    /// Whether [`CancelToken::cancel`] was called on any clone.
-    pub fn is_cancelled(&self) -> bool {
-        self.0.load(Ordering::SeqCst)
-    }
-    fn check(&self) -> Result<(), EngineError> {
-        if self.is_cancelled() {
-            Err(EngineError::Cancelled)
-        } else {
-            Ok(())
+impl From<PipelineError> for EngineError {
+    fn from(e: PipelineError) -> Self {
+        match e {
+            PipelineError::Cancelled => EngineError::Cancelled,
+            e => EngineError::Failed(words(&e)),
         }
+    }
+}
+
+fn failed(e: impl std::error::Error + 'static) -> EngineError {
+    EngineError::Failed(words(&e))
+}
+
+fn context(cancel: &CancelToken) -> Context {
+    Context {
+        progress: Arc::new(Silent),
+        cancel: cancel.clone(),
     }
 }
 
 /// A loaded and repaired input.
 pub struct Input {
-    /// The repaired mesh.
-    pub mesh: Mesh,
-    /// Format name ("STL-binary", …, "demo").
-    pub format: String,
-    /// Triangles as read (before repair).
-    pub input_triangles: usize,
-    /// What repair did and what is left.
-    pub repair: RepairReport,
+    /// The pipeline's loaded input (the repaired mesh, format, repair report).
+    pub loaded: LoadedInput,
     /// The repair options used (the input is repaired again when the recipe's differ).
     pub repair_options: RepairOptions,
 }
 
+impl Input {
+    /// The repaired mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.loaded.mesh
+    }
+}
+
 /// Loads `spec` (`demo:NAME?…` or a path the server chose) and repairs it.
 pub fn load(spec: &str, repair: &RepairOptions) -> Result<Input, EngineError> {
-    let (mut mesh, format, input_triangles) = if let Some(demo) = spec.strip_prefix("demo:") {
-        let m = tessera_mesh::demo::build(demo).map_err(failed)?;
-        let n = m.triangles.len();
-        (m, "demo".to_string(), n)
-    } else {
-        let loaded = tessera_io::read_path(Path::new(spec)).map_err(failed)?;
-        (loaded.mesh, loaded.format, loaded.input_triangles)
-    };
-    if mesh.triangles.is_empty() {
+    let loaded = tessera_pipeline::load_input(spec, repair, &Context::quiet())?;
+    if loaded.mesh.triangles.is_empty() {
         return Err(EngineError::Failed(
             "the file holds no triangles (is it a mesh?)".into(),
         ));
     }
-    let report = tessera_mesh::repair(&mut mesh, repair);
     Ok(Input {
-        mesh,
-        format,
-        input_triangles,
-        repair: report,
+        loaded,
         repair_options: repair.clone(),
     })
 }
@@ -110,44 +111,6 @@ pub fn load(spec: &str, repair: &RepairOptions) -> Result<Input, EngineError> {
 /// What decides the cut: the cutting sets and cut options (JSON text; equal keys, equal cut).
 pub fn cut_key(recipe: &Recipe) -> String {
     serde_json::json!({ "cuts": recipe.cuts, "options": recipe.cut_options }).to_string()
-}
-
-/// Cuts the input with the recipe's sets.
-pub fn cut_stage(
-    recipe: &Recipe,
-    input: &Input,
-    cancel: &CancelToken,
-) -> Result<CutResult, EngineError> {
-    cancel.check()?;
-    let sets = recipe.cut_sets().map_err(failed)?;
-    if sets.is_empty() {
-        // No set: the whole model is one piece (the page starts this way).
-        return Ok(whole(&input.mesh));
-    }
-    let mut opts = recipe.cut_options();
-    if input.repair.remaining.is_empty() {
-        opts.check_input = false;
-    }
-    let r = cut(&input.mesh, &sets, &opts).map_err(failed)?;
-    cancel.check()?;
-    Ok(r)
-}
-
-/// The uncut model as one piece.
-fn whole(mesh: &Mesh) -> CutResult {
-    let origins = (0..mesh.triangles.len() as u32)
-        .map(|f| tessera_cut::OriginCode::pack(tessera_cut::FaceOrigin::Surface { source_face: f }))
-        .collect();
-    CutResult {
-        pieces: vec![tessera_cut::Piece {
-            mesh: mesh.clone(),
-            origins,
-            cell: Vec::new(),
-            neighbors: Vec::new(),
-        }],
-        caps: Vec::new(),
-        warnings: Vec::new(),
-    }
 }
 
 /// A painted, laid-out product.
@@ -164,14 +127,49 @@ pub struct Product {
     pub volumes: Vec<f64>,
 }
 
-/// Paints and lays out a cut.
-pub fn finish(
+/// Cuts, paints and lays out: [`tessera_pipeline::build_from`] (or [`whole`] without sets).
+pub fn build(recipe: &Recipe, input: &Input, cancel: &CancelToken) -> Result<Product, EngineError> {
+    if recipe.cuts.is_empty() {
+        return repaint(recipe, Arc::new(whole(input.mesh())), cancel);
+    }
+    let p = tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel))?;
+    let volumes = p.cut.pieces.iter().map(|q| q.mesh.volume()).collect();
+    Ok(Product {
+        cut: Arc::new(p.cut),
+        assignments: p.assignments,
+        layout: p.layout,
+        placed: p.placed,
+        volumes,
+    })
+}
+
+/// The uncut model as one piece.
+pub fn whole(mesh: &Mesh) -> CutResult {
+    let origins = (0..mesh.triangles.len() as u32)
+        .map(|f| tessera_cut::OriginCode::pack(tessera_cut::FaceOrigin::Surface { source_face: f }))
+        .collect();
+    CutResult {
+        pieces: vec![tessera_cut::Piece {
+            mesh: mesh.clone(),
+            origins,
+            cell: Vec::new(),
+            neighbors: Vec::new(),
+        }],
+        caps: Vec::new(),
+        warnings: Vec::new(),
+    }
+}
+
+/// Paints and lays out an existing cut (what `build_from` does after cutting).
+pub fn repaint(
     recipe: &Recipe,
     cut: Arc<CutResult>,
     cancel: &CancelToken,
 ) -> Result<Product, EngineError> {
-    cancel.check()?;
-    recipe.layout.validate().map_err(failed)?;
+    if cancel.is_cancelled() {
+        return Err(EngineError::Cancelled);
+    }
+    recipe.validate().map_err(failed)?;
     let palette = recipe.paint.palette.resolve().map_err(failed)?;
     let infos = PieceInfo::from_cut(&cut);
     let assignments = paint(&infos, &recipe.paint, &palette).map_err(failed)?;
@@ -192,135 +190,123 @@ pub fn finish(
     })
 }
 
-fn safe_name(s: &str) -> String {
-    let s: String = s
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect();
-    let s = s.trim_matches('-').to_string();
-    if s.is_empty() {
-        "colour".into()
-    } else {
-        s
+/// The pipeline's product for this one (a copy of the cut: exports are rare).
+fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeline::Product {
+    tessera_pipeline::Product {
+        input_name: name.to_string(),
+        input_format: input.loaded.format.clone(),
+        input_triangles: input.loaded.input_triangles,
+        input_volume: input.mesh().volume(),
+        repair: input.loaded.repair.clone(),
+        cut: (*prod.cut).clone(),
+        assignments: prod.assignments.clone(),
+        layout: prod.layout.clone(),
+        placed: prod.placed.clone(),
     }
 }
 
-/// The product as coloured parts for the writers (names carry the group, as the CLI's).
-pub fn parts(prod: &Product) -> Vec<ColoredPart> {
-    prod.placed
-        .iter()
-        .zip(&prod.assignments)
-        .enumerate()
-        .map(|(i, (m, a))| ColoredPart {
-            name: format!("piece_{:03}-{}", i + 1, safe_name(&a.group)),
-            mesh: m.quantized_f32().0,
-            color: a.rgb,
-            color_name: a.color_name.clone(),
-            slot: a.slot,
-        })
-        .collect()
-}
-
-/// Per-colour totals: (name, hex, slot, pieces, volume mm³, mass g).
+/// Per-colour totals.
 pub fn totals(
     prod: &Product,
     density: f64,
 ) -> Result<Vec<tessera_design::summary::ColorTotal>, EngineError> {
-    color_totals(&prod.volumes, &prod.assignments, density).map_err(failed)
+    tessera_design::summary::color_totals(&prod.volumes, &prod.assignments, density).map_err(failed)
 }
 
-/// The 3MF package.
-pub fn export_3mf(prod: &Product, flavor: Flavor, title: &str) -> Result<Vec<u8>, EngineError> {
-    let f = match flavor {
-        Flavor::Standard => tessera_io::threemf::Flavor::Standard,
-        Flavor::Prusa => tessera_io::threemf::Flavor::Prusa,
+/// What to export.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Export {
+    /// A 3MF of this flavour.
+    ThreeMf(Flavor),
+    /// One STL per piece (+ plates in plates layout), zipped with `summary.json`.
+    StlFolder,
+    /// OBJ + MTL (+ summary), zipped.
+    Obj,
+    /// GLB.
+    Glb,
+}
+
+/// Writes `what` with the pipeline into a fresh folder under `dir`, returns every file it
+/// wrote (name, bytes) and removes the folder. `title` names the files.
+pub fn export(
+    what: Export,
+    prod: &Product,
+    recipe: &Recipe,
+    input: &Input,
+    input_name: &str,
+    title: &str,
+    dir: &Path,
+) -> Result<Vec<(String, Vec<u8>)>, EngineError> {
+    let work = dir.join(format!("export-{}", std::process::id() ^ rand_u32()));
+    let _ = std::fs::remove_dir_all(&work);
+    std::fs::create_dir_all(&work)
+        .map_err(|e| EngineError::Failed(format!("cannot make the export folder: {e}")))?;
+    let mut r = recipe.clone();
+    r.base_dir = work.clone();
+    r.output.preview = false;
+    let (path, flavor) = match what {
+        Export::ThreeMf(f) => (format!("{title}.3mf"), f),
+        Export::StlFolder => (format!("{title}-pieces"), r.output.flavor),
+        Export::Obj => (format!("{title}.obj"), r.output.flavor),
+        Export::Glb => (format!("{title}.glb"), r.output.flavor),
     };
-    tessera_io::threemf::write_3mf_to_vec(&parts(prod), f, title).map_err(failed)
+    r.output.path = path;
+    r.output.flavor = flavor;
+    let pp = pipeline_product(prod, input, input_name);
+    let opts = tessera_pipeline::WriteOptions {
+        color_names_in_files: true,
+    };
+    let result =
+        tessera_pipeline::write(&r, &pp, &opts, &Context::quiet()).map_err(EngineError::from);
+    let mut files = Vec::new();
+    if result.is_ok() {
+        collect(&work, &work, &mut files);
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    result?;
+    files.sort();
+    Ok(files)
 }
 
-/// The GLB file.
-pub fn export_glb(prod: &Product) -> Result<Vec<u8>, EngineError> {
-    tessera_io::glb::glb_bytes(&parts(prod)).map_err(failed)
-}
-
-/// One binary STL per piece, named `piece-001-red.stl` (as `tessera run` names them).
-pub fn export_stls(prod: &Product) -> Result<Vec<(String, Vec<u8>)>, EngineError> {
-    parts(prod)
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let mut bytes = Vec::new();
-            tessera_io::write_to(
-                &mut bytes,
-                &p.mesh,
-                tessera_io::Format::StlBinary,
-                &Default::default(),
-            )
-            .map_err(failed)?;
-            Ok((
-                format!("piece-{:03}-{}.stl", i + 1, safe_name(&p.color_name)),
-                bytes,
-            ))
-        })
-        .collect()
-}
-
-/// OBJ + MTL, written into `dir` (a folder of the session's) and read back.
-pub fn export_obj(prod: &Product, dir: &Path) -> Result<Vec<(String, Vec<u8>)>, EngineError> {
-    let obj = dir.join("model.obj");
-    tessera_io::colored::write_obj_mtl(&obj, &parts(prod)).map_err(failed)?;
-    let mut out = Vec::new();
-    for name in ["model.obj", "model.mtl"] {
-        let p = dir.join(name);
-        if let Ok(bytes) = std::fs::read(&p) {
-            out.push((name.to_string(), bytes));
-            let _ = std::fs::remove_file(&p);
+fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in rd.flatten() {
+        let p: PathBuf = e.path();
+        if p.is_dir() {
+            collect(root, &p, out);
+        } else if let Ok(bytes) = std::fs::read(&p) {
+            let rel = p
+                .strip_prefix(root)
+                .unwrap_or(&p)
+                .to_string_lossy()
+                .replace('\\', "/");
+            out.push((rel, bytes));
         }
     }
-    Ok(out)
 }
 
-/// A PNG preview (the layout, or the exploded assembly with numbers).
+fn rand_u32() -> u32 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u8(0);
+    h.finish() as u32
+}
+
+/// A PNG preview through the pipeline (the layout, or the exploded assembly with numbers).
 pub fn preview_png(
     prod: &Product,
+    input: &Input,
+    recipe: &Recipe,
     exploded_view: bool,
-    gap: f64,
-    size: (u32, u32),
 ) -> Result<Vec<u8>, EngineError> {
-    let meshes: Vec<Mesh> = if exploded_view {
-        let items = layout_pieces(&prod.cut.pieces, &prod.assignments);
-        let placements = exploded(&items, gap);
-        prod.cut
-            .pieces
-            .iter()
-            .zip(&placements)
-            .map(|(p, pl)| apply(&p.mesh, pl))
-            .collect()
+    let pp = pipeline_product(prod, input, &recipe.input.mesh);
+    let o = if exploded_view {
+        tessera_pipeline::PreviewOptions::assembly(recipe.layout.gap.max(1.0))
     } else {
-        prod.placed.clone()
+        tessera_pipeline::PreviewOptions::layout()
     };
-    let objects: Vec<tessera_render::SceneObject> = meshes
-        .iter()
-        .zip(&prod.assignments)
-        .enumerate()
-        .map(|(i, (m, a))| {
-            tessera_render::SceneObject::new(m, a.rgb).with_label(format!("{}", i + 1))
-        })
-        .collect();
-    let opts = tessera_render::RenderOptions {
-        width: size.0,
-        height: size.1,
-        view: tessera_render::View::Iso,
-        labels: exploded_view,
-        supersample: 2,
-        ..Default::default()
-    };
-    let img = tessera_render::render(&objects, &opts).map_err(failed)?;
+    let img = tessera_pipeline::preview(&pp, &o)?;
     img.encode_png().map_err(failed)
 }

@@ -539,19 +539,21 @@ async fn delete_session(
 
 /// The input's description for the page.
 fn input_json(src: &Source, inp: &Input) -> Value {
-    let bb = inp.mesh.bbox();
-    let lines = inp.repair.lines();
+    let m = inp.mesh();
+    let bb = m.bbox();
+    let rep = &inp.loaded.repair;
     json!({
         "name": src.recipe_name(),
-        "format": inp.format,
-        "triangles_read": inp.input_triangles,
-        "triangles": inp.mesh.triangles.len(),
-        "vertices": inp.mesh.positions.len(),
-        "volume": inp.mesh.volume(),
+        "format": inp.loaded.format,
+        "triangles_read": inp.loaded.input_triangles,
+        "triangles": m.triangles.len(),
+        "vertices": m.positions.len(),
+        "volume": m.volume(),
         "bbox": {"min": bb.min, "max": bb.max},
-        "repair": inp.repair,
-        "repair_lines": lines,
-        "closed": inp.repair.remaining.is_empty(),
+        "repair": rep,
+        "repair_lines": rep.lines(),
+        "notes": inp.loaded.notes,
+        "closed": rep.remaining.is_empty(),
     })
 }
 
@@ -573,8 +575,8 @@ async fn open_source(
         .map_err(|e| ApiError::bad(format!("the model could not be read: {e}")))?
         // Name the user's file, not where the server keeps it.
         .map_err(|e| ApiError::from(e).renamed(&spec, &shown))?;
-    if inp.input_triangles > max {
-        return Err(too_many(inp.input_triangles, max));
+    if inp.loaded.input_triangles > max {
+        return Err(too_many(inp.loaded.input_triangles, max));
     }
     let info = input_json(&src, &inp);
     let mut state = s.state.lock().unwrap();
@@ -824,11 +826,11 @@ async fn cut(
     let cut_was_cached = hit.is_some();
     let t1 = Instant::now();
     let (product, cut_arc) = tokio::task::spawn_blocking(move || -> Result<_, EngineError> {
-        let c = match hit {
-            Some(c) => c,
-            None => Arc::new(engine::cut_stage(&recipe2, &inp2, &tok)?),
+        let p = match hit {
+            Some(c) => engine::repaint(&recipe2, c, &tok)?,
+            None => engine::build(&recipe2, &inp2, &tok)?,
         };
-        let p = engine::finish(&recipe2, c.clone(), &tok)?;
+        let c = p.cut.clone();
         Ok((p, c))
     })
     .await
@@ -922,6 +924,14 @@ async fn load_recipe(
     ))
 }
 
+/// Files of a folder export without the folder's name.
+fn strip_folder(files: Vec<(String, Vec<u8>)>) -> Vec<(String, Vec<u8>)> {
+    files
+        .into_iter()
+        .map(|(n, b)| (n.rsplit('/').next().unwrap_or(&n).to_string(), b))
+        .collect()
+}
+
 fn zip_files(files: &[(String, Vec<u8>)]) -> ApiResult<Vec<u8>> {
     use std::io::Write;
     let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
@@ -943,15 +953,17 @@ async fn export(
     UrlPath((id, kind)): UrlPath<(String, String)>,
 ) -> ApiResult<Response> {
     let s = session(&st, &id)?;
-    let (product, recipe, source) = {
+    let (product, recipe, source, input) = {
         let state = s.state.lock().unwrap();
         (
             state.product.clone(),
             state.recipe.clone(),
             state.source.clone(),
+            state.input.clone(),
         )
     };
-    let (Some(product), Some(recipe), Some(source)) = (product, recipe, source) else {
+    let (Some(product), Some(recipe), Some(source), Some(input)) = (product, recipe, source, input)
+    else {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
             "nothing_to_export",
@@ -962,6 +974,15 @@ async fn export(
     let dir = s.dir.clone();
     let kind2 = kind.clone();
     let out = tokio::task::spawn_blocking(move || -> ApiResult<(Vec<u8>, &'static str, String)> {
+        let name = source.recipe_name();
+        let run = |what| engine::export(what, &product, &recipe, &input, &name, &title, &dir);
+        let only = |files: Vec<(String, Vec<u8>)>, ext: &str| {
+            files
+                .into_iter()
+                .find(|(n, _)| n.ends_with(ext))
+                .map(|(_, b)| b)
+                .ok_or_else(|| ApiError::bad(format!("the {ext} file was not written")))
+        };
         Ok(match kind2.as_str() {
             "3mf" | "3mf-prusa" => {
                 let flavor = if kind2 == "3mf-prusa" {
@@ -971,39 +992,28 @@ async fn export(
                 };
                 let suffix = if flavor == Flavor::Prusa { "-prusa" } else { "" };
                 (
-                    engine::export_3mf(&product, flavor, &title)?,
+                    only(run(engine::Export::ThreeMf(flavor))?, ".3mf")?,
                     "model/3mf",
                     format!("{title}{suffix}.3mf"),
                 )
             }
             "glb" => (
-                engine::export_glb(&product)?,
+                only(run(engine::Export::Glb)?, ".glb")?,
                 "model/gltf-binary",
                 format!("{title}.glb"),
             ),
             "stl-zip" => (
-                zip_files(&engine::export_stls(&product)?)?,
+                zip_files(&strip_folder(run(engine::Export::StlFolder)?))?,
                 "application/zip",
                 format!("{title}-pieces.zip"),
             ),
-            "obj" => {
-                let work = dir.join(format!("obj-{}", &random_hex()[..8]));
-                std::fs::create_dir_all(&work).map_err(|e| ApiError::bad(e.to_string()))?;
-                let files = engine::export_obj(&product, &work);
-                let _ = std::fs::remove_dir_all(&work);
-                (
-                    zip_files(&files?)?,
-                    "application/zip",
-                    format!("{title}-obj.zip"),
-                )
-            }
+            "obj" => (
+                zip_files(&run(engine::Export::Obj)?)?,
+                "application/zip",
+                format!("{title}-obj.zip"),
+            ),
             "png" | "png-exploded" => (
-                engine::preview_png(
-                    &product,
-                    kind2 == "png-exploded",
-                    recipe.layout.gap.max(1.0),
-                    (1024, 768),
-                )?,
+                engine::preview_png(&product, &input, &recipe, kind2 == "png-exploded")?,
                 "image/png",
                 format!("{title}-preview.png"),
             ),

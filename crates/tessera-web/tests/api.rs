@@ -273,16 +273,20 @@ fn upload_cut_paint_export() {
     );
     let z = get(a, &format!("{base}/stl-zip"));
     let mut zip = zip::ZipArchive::new(std::io::Cursor::new(z.body)).unwrap();
-    assert_eq!(zip.len(), 3);
+    // What `tessera run` writes for a folder output: one STL per piece and summary.json.
+    assert_eq!(zip.file_names().filter(|n| n.ends_with(".stl")).count(), 3);
+    assert!(zip.file_names().any(|n| n == "summary.json"));
     let mut first = Vec::new();
-    zip.by_index(0).unwrap().read_to_end(&mut first).unwrap();
-    assert!(zip.file_names().any(|n| n == "piece-001-red.stl"));
+    zip.by_name("piece-001-red.stl")
+        .unwrap()
+        .read_to_end(&mut first)
+        .unwrap();
     let back = tessera_io::read_bytes(&first, "p.stl").unwrap();
     assert!(!back.mesh.triangles.is_empty());
     let obj = get(a, &format!("{base}/obj"));
     let zip = zip::ZipArchive::new(std::io::Cursor::new(obj.body)).unwrap();
-    assert!(zip.file_names().any(|n| n == "model.obj"));
-    assert!(zip.file_names().any(|n| n == "model.mtl"));
+    assert!(zip.file_names().any(|n| n == "totem.obj"));
+    assert!(zip.file_names().any(|n| n == "totem.mtl"));
     assert!(get(a, &format!("{base}/glb")).body.starts_with(b"glTF"));
     assert!(get(a, &format!("{base}/png")).body.starts_with(b"\x89PNG"));
     let toml = String::from_utf8(get(a, &format!("{base}/recipe")).body).unwrap();
@@ -531,5 +535,53 @@ fn the_newest_cut_request_wins() {
         superseded >= 3,
         "stale requests are cancelled: {superseded} of 5"
     );
+    srv.stop();
+}
+
+/// The Studio's 3MF is the one `tessera run` writes for the recipe the Studio exports.
+#[test]
+fn exported_recipe_runs_to_the_same_3mf() {
+    let srv = Running::default();
+    let a = srv.addr;
+    let id = session(a);
+    let r = post_json(
+        a,
+        &format!("/api/sessions/{id}/demo"),
+        &json!({"name": "totem?segments=64"}),
+    );
+    assert_eq!(r.status, 200);
+    let rec = json!({
+        "input": {"mesh": "ignored: the server names the session's model"},
+        "cut": [{"radial": "z:4@10"}, {"spacing": "z:50"}],
+        "paint": {"palette": "earth", "rule": "neighbors-differ", "pieces": {"3": "#112233"},
+                  "group": [{"name": "base", "pieces": [1, 2]}]},
+        "layout": {"mode": "exploded", "gap": 12.0},
+        "output": {"path": "/etc/should-not-matter.3mf", "flavor": "prusa"},
+    });
+    let (s, meta, _) = cut(a, &id, &rec);
+    assert_eq!(s, 200, "{meta}");
+    let studio = get(a, &format!("/api/sessions/{id}/export/3mf-prusa")).body;
+    let toml =
+        String::from_utf8(get(a, &format!("/api/sessions/{id}/export/recipe")).body).unwrap();
+    assert!(toml.contains("mesh = \"demo:totem?segments=64\""), "{toml}");
+    let dir = std::env::temp_dir().join(format!("tessera-web-roundtrip-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let recipe = tessera_design::Recipe::from_toml_str(&toml, &dir).unwrap();
+    assert_eq!(recipe.output.flavor, tessera_design::recipe::Flavor::Prusa);
+    let mut recipe = recipe;
+    recipe.output.preview = false;
+    let out = tessera_pipeline::run(
+        &recipe,
+        &tessera_pipeline::RunOptions::default(),
+        &tessera_pipeline::Context::quiet(),
+    )
+    .unwrap();
+    let cli = std::fs::read(recipe.output_path()).unwrap();
+    assert_eq!(
+        out.product.cut.pieces.len(),
+        meta["pieces"].as_array().unwrap().len()
+    );
+    assert!(cli == studio, "the Studio's 3MF differs from tessera run's");
+    std::fs::remove_dir_all(&dir).unwrap();
     srv.stop();
 }
