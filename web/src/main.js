@@ -411,6 +411,18 @@ function setGizmoMode(m) {
   $('#mode-rotate').classList.toggle('on', m === 'rotate');
 }
 
+for (const [id, key] of [['#allow-miss', 'allow_miss'], ['#allow-open', 'allow_open']]) {
+  $(id).addEventListener('change', () => {
+    commit();
+    recipe.cut_options = { ...(recipe.cut_options || {}), [key]: $(id).checked };
+    scheduleCut(0);
+  });
+}
+function renderCutOptions() {
+  $('#allow-miss').checked = !!recipe.cut_options?.allow_miss;
+  $('#allow-open').checked = !!recipe.cut_options?.allow_open;
+}
+
 // ---------- paint ----------
 function currentPaletteColors() {
   const p = recipe.paint.palette;
@@ -673,6 +685,7 @@ $('#help-btn').addEventListener('click', () => { $('#help').hidden = !$('#help')
 
 function renderAll() {
   renderSets();
+  renderCutOptions();
   renderPaint();
   renderLayout();
   renderPieceEditor();

@@ -94,9 +94,11 @@ impl Input {
     }
 }
 
-/// Loads `spec` (`demo:NAME?…` or a path the server chose) and repairs it.
-pub fn load(spec: &str, repair: &RepairOptions) -> Result<Input, EngineError> {
-    let loaded = tessera_pipeline::load_input(spec, repair, &Context::quiet())?;
+/// Loads `spec` (`demo:NAME?…` or a path the server chose) and repairs it; messages and
+/// exports name it `shown` (the user's file name, never the server's path).
+pub fn load(spec: &str, shown: &str, repair: &RepairOptions) -> Result<Input, EngineError> {
+    let mut loaded = tessera_pipeline::load_input(spec, repair, &Context::quiet())?;
+    loaded.name = shown.to_string();
     if loaded.mesh.triangles.is_empty() {
         return Err(EngineError::Failed(
             "the file holds no triangles (is it a mesh?)".into(),

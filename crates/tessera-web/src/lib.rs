@@ -570,7 +570,8 @@ async fn open_source(
     let max = st.opts.max_triangles;
     let shown = src.recipe_name();
     let spec2 = spec.clone();
-    let inp = tokio::task::spawn_blocking(move || engine::load(&spec2, &repair))
+    let shown2 = shown.clone();
+    let inp = tokio::task::spawn_blocking(move || engine::load(&spec2, &shown2, &repair))
         .await
         .map_err(|e| ApiError::bad(format!("the model could not be read: {e}")))?
         // Name the user's file, not where the server keeps it.
@@ -809,8 +810,9 @@ async fn cut(
     let mut reloaded = None;
     if repair != input.repair_options {
         let spec = source.spec();
+        let shown = source.recipe_name();
         let r2 = repair.clone();
-        let inp = tokio::task::spawn_blocking(move || engine::load(&spec, &r2))
+        let inp = tokio::task::spawn_blocking(move || engine::load(&spec, &shown, &r2))
             .await
             .map_err(|e| ApiError::bad(e.to_string()))??;
         input = Arc::new(inp);

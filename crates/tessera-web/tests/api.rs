@@ -426,6 +426,12 @@ fn bad_inputs_leave_the_server_running() {
     assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
     assert_eq!(r.json()["name"], "escape.stl");
     assert!(!srv.temp.parent().unwrap().join("escape.stl").exists());
+    // Errors name the user's file, never where the server keeps it.
+    let (s, e, _) = cut(a, &id, &recipe(json!([{"plane": "z=1000"}]), json!({})));
+    assert_eq!(s, 422);
+    let msg = e["error"].as_str().unwrap();
+    assert!(msg.contains("escape.stl") && msg.contains("misses"), "{msg}");
+    assert!(!msg.contains(&*srv.temp.to_string_lossy()), "{msg}");
     // Still alive, still cutting.
     let (s, meta, _) = cut(a, &id, &recipe(json!([{"slabs": "z:2"}]), json!({})));
     assert_eq!(s, 200, "{meta}");
