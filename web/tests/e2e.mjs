@@ -65,6 +65,33 @@ async function shot(name) {
   return file;
 }
 
+const py = `
+import sys, zipfile, re
+z = zipfile.ZipFile(sys.argv[1])
+m = z.read('3D/3dmodel.model').decode()
+objs = len(re.findall(r'<object ', m))
+if 'Metadata/Slic3r_PE_model.config' in z.namelist():
+    # PrusaSlicer flavour: one object, one volume (with its extruder) per piece.
+    objs = len(re.findall(r'<volume ', z.read('Metadata/Slic3r_PE_model.config').decode()))
+cols = len(set(re.findall(r'displaycolor="(#[0-9A-Fa-f]{6,8})"', m)))
+print(objs, cols)`;
+
+/** Drags the gizmo's arrow by `px` pixels along its screen direction (pointer events). */
+async function drag(px) {
+  const g = await page.evaluate(() => window.__studio.gizmoScreen());
+  const [ax, ay] = g.arrow;
+  const d = [g.tip[0] - g.center[0], g.tip[1] - g.center[1]];
+  const l = Math.hypot(...d) || 1;
+  await page.mouse.move(ax, ay);
+  await page.mouse.down();
+  const steps = 10;
+  for (let k = 1; k <= steps; k++) {
+    await page.mouse.move(ax + (d[0] / l) * px * k / steps, ay + (d[1] / l) * px * k / steps);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+}
+
 async function volumes() {
   return page.$$eval('#pieces tbody td.vol', (tds) => tds.map((t) => Number(t.textContent)));
 }
@@ -175,13 +202,6 @@ try {
   const file = path.join(shots, '..', '..', 'target', 'studio-e2e.3mf');
   fs.mkdirSync(path.dirname(file), { recursive: true });
   await download.saveAs(file);
-  const py = `
-import sys, zipfile, re
-z = zipfile.ZipFile(sys.argv[1])
-m = z.read('3D/3dmodel.model').decode()
-objs = len(re.findall(r'<object ', m))
-cols = len(set(re.findall(r'displaycolor="(#[0-9A-Fa-f]{6,8})"', m)))
-print(objs, cols)`;
   const [objs, cols] = execFileSync('python3', ['-c', py, file]).toString().trim().split(' ').map(Number);
   const pieces = await page.evaluate(() => window.__studio.result.pieces.length);
   const colours = await page.evaluate(() => window.__studio.result.colors.length);
@@ -198,6 +218,54 @@ print(objs, cols)`;
   await page.waitForFunction(() => document.querySelector('#status').className === 'error');
   const err = await page.textContent('#status');
   check(err.length > 10, `a bad cutting set is reported in words: "${err.slice(0, 100)}"`);
+
+  // The issue's whole story on a real model: open a Thingiverse file, place three planes by
+  // dragging and a radial cut, recolour two pieces, download the PrusaSlicer 3MF.
+  const benchy = process.env.STUDIO_MODEL || path.join(repo, '../shared/corpus/3DBenchy.stl');
+  if (fs.existsSync(benchy)) {
+    await page.reload();
+    await page.waitForSelector('#demo option', { state: 'attached' });
+    await page.setInputFiles('#file', benchy);
+    await page.waitForFunction(() => window.__studio.result?.pieces.length === 1, null, { timeout: 120000 });
+    await settle();
+    const name = path.basename(benchy);
+    check((await page.textContent('#input-info')).includes(name), `${name} opened, repair report shown`);
+    for (const [k, px] of [[0, 50], [1, -40], [2, 20]]) {
+      await page.keyboard.press('p'); // add a plane through the centre
+      await page.waitForFunction((n) => window.__studio.recipe.cut.length === n, k + 1);
+      await drag(px);
+      await settle();
+    }
+    const planes = await page.evaluate(() => window.__studio.recipe.cut.map((c) => c.plane));
+    check(new Set(planes).size === 3, `three planes placed by dragging: ${planes.join(' | ')}`);
+    await page.selectOption('#add-kind', 'radial');
+    await page.click('#add-set');
+    await page.locator('#sets li input.spec').last().fill('z:4');
+    await settle();
+    await page.check('#allow-miss');
+    await settle();
+    const n = await page.evaluate(() => window.__studio.result.pieces.length);
+    check(n >= 12, `three planes and a radial cut give ${n} pieces`);
+    for (const [row, colour] of [[0, 'red'], [1, 'blue']]) {
+      await page.click(`#pieces tbody tr >> nth=${row}`);
+      await page.click(`#piece-editor .swatches button[data-color="${colour}"]`);
+      await page.waitForFunction(([r, c]) => window.__studio.result.pieces[r].color === c, [row, colour]);
+    }
+    await settle();
+    await shot('06-benchy-cut');
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-export="3mf-prusa"]')]);
+    const f2 = path.join(repo, 'target', 'studio-e2e-benchy-prusa.3mf');
+    await dl.saveAs(f2);
+    const [o2, c2] = execFileSync('python3', ['-c', py, f2]).toString().trim().split(' ').map(Number);
+    const want = await page.evaluate(() => window.__studio.result.colors.length);
+    check(o2 === n && c2 === want, `the PrusaSlicer 3MF holds ${o2} parts in ${c2} colours (page: ${n} pieces, ${want} colours)`);
+    if (process.env.TESSERA_BIN) {
+      const out = execFileSync(process.env.TESSERA_BIN, ['info', f2, '--json']).toString();
+      check(/"volume"/.test(out), 'tessera info reads the PrusaSlicer 3MF');
+    }
+  } else {
+    console.log(`# skipped the real-model story: ${benchy} is missing`);
+  }
 
   const fps = await page.evaluate(() => window.__studio.fps(2000));
   console.log(`# viewer fps (headless, software GL): ${fps.toFixed(1)}`);
