@@ -1,7 +1,7 @@
 import { chromium } from 'playwright-core';
 const url = process.argv[2]; const demo = process.argv[3] || 'vase';
 const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true,
-  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', ...(process.env.EXTRA ? process.env.EXTRA.split(' ') : [])] });
+  args: [...(process.env.GPU ? [] : ['--disable-gpu']), '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', ...(process.env.EXTRA ? process.env.EXTRA.split(' ') : [])] });
 const page = await (await browser.newContext({ viewport: { width: +(process.env.W||1400), height: +(process.env.H||900) } })).newPage();
 await page.goto(url);
 await page.waitForSelector('#demo option', { state: 'attached' });
