@@ -564,7 +564,8 @@ async fn open_source(
     src: Source,
     repair: tessera_mesh::RepairOptions,
 ) -> ApiResult<Value> {
-    let (gen, _token) = s.begin();
+    // Opening a model supersedes any cut still running on the old one.
+    let _ = s.begin();
     let _guard = s.compute.lock().await;
     let spec = src.spec();
     let max = st.opts.max_triangles;
@@ -591,7 +592,6 @@ async fn open_source(
     state.cut_cache = None;
     state.product = None;
     state.geometry_key.clear();
-    let _ = gen;
     Ok(info)
 }
 

@@ -430,7 +430,10 @@ fn bad_inputs_leave_the_server_running() {
     let (s, e, _) = cut(a, &id, &recipe(json!([{"plane": "z=1000"}]), json!({})));
     assert_eq!(s, 422);
     let msg = e["error"].as_str().unwrap();
-    assert!(msg.contains("escape.stl") && msg.contains("misses"), "{msg}");
+    assert!(
+        msg.contains("escape.stl") && msg.contains("misses"),
+        "{msg}"
+    );
     assert!(!msg.contains(&*srv.temp.to_string_lossy()), "{msg}");
     // Still alive, still cutting.
     let (s, meta, _) = cut(a, &id, &recipe(json!([{"slabs": "z:2"}]), json!({})));
