@@ -43,6 +43,8 @@ enum Command {
     Voronoi(commands::triangulate::VoronoiArgs),
     /// Run a recipe over a table of variants (CSV, JSON lines, OpenSCAD parameter sets).
     Batch(Box<commands::batch::BatchArgs>),
+    /// Tessera Studio: a local web page to cut, colour and export interactively.
+    Serve(commands::serve::ServeArgs),
     /// Built-in demo models.
     #[command(subcommand)]
     Demo(commands::demo::DemoCommand),
@@ -81,6 +83,7 @@ fn main() -> ExitCode {
         Command::Render(a) => commands::render::run(&a, quiet),
         Command::Delaunay(a) => commands::triangulate::run_delaunay(&a, quiet),
         Command::Voronoi(a) => commands::triangulate::run_voronoi(&a, quiet),
+        Command::Serve(a) => commands::serve::run(&a, quiet),
         Command::Demo(c) => commands::demo::run(&c, quiet),
         Command::Batch(a) => commands::batch::run(&a, quiet),
     };

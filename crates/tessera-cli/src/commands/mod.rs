@@ -8,4 +8,5 @@ pub mod parts;
 pub mod render;
 pub mod repair;
 pub mod run;
+pub mod serve;
 pub mod triangulate;

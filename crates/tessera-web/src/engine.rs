@@ -1,0 +1,314 @@
+//! The server's one door to the pipeline (`tessera-pipeline`): load + repair an input once,
+//! cut it again on every edit, paint and lay out, export — so the Studio, the CLI and
+//! recipes give the same product and the same files.
+//!
+//! - [`load`] is [`tessera_pipeline::load_input`]; [`build`] is
+//!   [`tessera_pipeline::build_from`] (cut → paint → layout).
+//! - A change of colours or layout only does not cut again: [`repaint`] paints and lays out
+//!   the session's cached cut with the same calls `build_from` makes after its cut (the one
+//!   place the chain is repeated here; a `build_on_cut` in the pipeline would remove it).
+//! - With no cutting set the model is one piece ([`whole`]), so the page shows it before the
+//!   first cut (the pipeline refuses a recipe without sets, as `tessera run` should).
+//! - Exports go through [`tessera_pipeline::write`] into a folder of the session's, and are
+//!   read back: the bytes `tessera run` would write for the same recipe.
+//!
+//! Cancellation is the pipeline's [`CancelToken`], checked between stages (the cutter itself
+//! is not interrupted).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use tessera_cut::CutResult;
+use tessera_design::layout::{apply, layout_cut};
+use tessera_design::paint::{paint, PieceInfo};
+use tessera_design::recipe::Flavor;
+use tessera_design::{Assignment, Layout, Recipe};
+use tessera_mesh::{Mesh, RepairOptions};
+pub use tessera_pipeline::CancelToken;
+use tessera_pipeline::{Context, LoadedInput, PipelineError, Silent};
+
+/// Why a stage did not produce its result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EngineError {
+    /// A newer request superseded this one.
+    Cancelled,
+    /// The user's input or recipe cannot be used; the message says why, in words.
+    Failed(String),
+}
+
+impl std::fmt::Display for EngineError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EngineError::Cancelled => write!(f, "cancelled by a newer request"),
+            EngineError::Failed(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+/// The error and its causes in one line ("cannot read x.stl: file ends early: …").
+fn words(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        cur = c.source();
+    }
+    s
+}
+
+impl From<PipelineError> for EngineError {
+    fn from(e: PipelineError) -> Self {
+        match e {
+            PipelineError::Cancelled => EngineError::Cancelled,
+            e => EngineError::Failed(words(&e)),
+        }
+    }
+}
+
+fn failed(e: impl std::error::Error + 'static) -> EngineError {
+    EngineError::Failed(words(&e))
+}
+
+fn context(cancel: &CancelToken) -> Context {
+    Context {
+        progress: Arc::new(Silent),
+        cancel: cancel.clone(),
+    }
+}
+
+/// A loaded and repaired input.
+pub struct Input {
+    /// The pipeline's loaded input (the repaired mesh, format, repair report).
+    pub loaded: LoadedInput,
+    /// The repair options used (the input is repaired again when the recipe's differ).
+    pub repair_options: RepairOptions,
+}
+
+impl Input {
+    /// The repaired mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.loaded.mesh
+    }
+}
+
+/// Loads `spec` (`demo:NAME?…` or a path the server chose) and repairs it; messages and
+/// exports name it `shown` (the user's file name, never the server's path).
+pub fn load(spec: &str, shown: &str, repair: &RepairOptions) -> Result<Input, EngineError> {
+    let mut loaded = tessera_pipeline::load_input(spec, repair, &Context::quiet())?;
+    loaded.name = shown.to_string();
+    if loaded.mesh.triangles.is_empty() {
+        return Err(EngineError::Failed(
+            "the file holds no triangles (is it a mesh?)".into(),
+        ));
+    }
+    Ok(Input {
+        loaded,
+        repair_options: repair.clone(),
+    })
+}
+
+/// What decides the cut: the cutting sets and cut options (JSON text; equal keys, equal cut).
+pub fn cut_key(recipe: &Recipe) -> String {
+    serde_json::json!({ "cuts": recipe.cuts, "options": recipe.cut_options }).to_string()
+}
+
+/// A painted, laid-out product.
+pub struct Product {
+    /// The cut (shared with the session's cache).
+    pub cut: Arc<CutResult>,
+    /// One colour per piece.
+    pub assignments: Vec<Assignment>,
+    /// Placements.
+    pub layout: Layout,
+    /// The pieces with the layout applied.
+    pub placed: Vec<Mesh>,
+    /// Exact piece volumes (mm³).
+    pub volumes: Vec<f64>,
+}
+
+/// Cuts, paints and lays out: [`tessera_pipeline::build_from`] (or [`whole`] without sets).
+pub fn build(recipe: &Recipe, input: &Input, cancel: &CancelToken) -> Result<Product, EngineError> {
+    if recipe.cuts.is_empty() {
+        return repaint(recipe, Arc::new(whole(input.mesh())), cancel);
+    }
+    let p = tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel))?;
+    let volumes = p.cut.pieces.iter().map(|q| q.mesh.volume()).collect();
+    Ok(Product {
+        cut: Arc::new(p.cut),
+        assignments: p.assignments,
+        layout: p.layout,
+        placed: p.placed,
+        volumes,
+    })
+}
+
+/// The uncut model as one piece.
+pub fn whole(mesh: &Mesh) -> CutResult {
+    let origins = (0..mesh.triangles.len() as u32)
+        .map(|f| tessera_cut::OriginCode::pack(tessera_cut::FaceOrigin::Surface { source_face: f }))
+        .collect();
+    CutResult {
+        pieces: vec![tessera_cut::Piece {
+            mesh: mesh.clone(),
+            origins,
+            cell: Vec::new(),
+            neighbors: Vec::new(),
+        }],
+        caps: Vec::new(),
+        warnings: Vec::new(),
+    }
+}
+
+/// Paints and lays out an existing cut (what `build_from` does after cutting).
+pub fn repaint(
+    recipe: &Recipe,
+    cut: Arc<CutResult>,
+    cancel: &CancelToken,
+) -> Result<Product, EngineError> {
+    if cancel.is_cancelled() {
+        return Err(EngineError::Cancelled);
+    }
+    recipe.validate().map_err(failed)?;
+    let palette = recipe.paint.palette.resolve().map_err(failed)?;
+    let infos = PieceInfo::from_cut(&cut);
+    let assignments = paint(&infos, &recipe.paint, &palette).map_err(failed)?;
+    let layout = layout_cut(&cut.pieces, &assignments, &recipe.layout).map_err(failed)?;
+    let placed = cut
+        .pieces
+        .iter()
+        .zip(&layout.placements)
+        .map(|(p, pl)| apply(&p.mesh, pl))
+        .collect();
+    let volumes = cut.pieces.iter().map(|p| p.mesh.volume()).collect();
+    Ok(Product {
+        cut,
+        assignments,
+        layout,
+        placed,
+        volumes,
+    })
+}
+
+/// The pipeline's product for this one (a copy of the cut: exports are rare).
+fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeline::Product {
+    tessera_pipeline::Product {
+        input_name: name.to_string(),
+        input_format: input.loaded.format.clone(),
+        input_triangles: input.loaded.input_triangles,
+        input_volume: input.mesh().volume(),
+        repair: input.loaded.repair.clone(),
+        cut: (*prod.cut).clone(),
+        assignments: prod.assignments.clone(),
+        layout: prod.layout.clone(),
+        placed: prod.placed.clone(),
+    }
+}
+
+/// Per-colour totals.
+pub fn totals(
+    prod: &Product,
+    density: f64,
+) -> Result<Vec<tessera_design::summary::ColorTotal>, EngineError> {
+    tessera_design::summary::color_totals(&prod.volumes, &prod.assignments, density).map_err(failed)
+}
+
+/// What to export.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Export {
+    /// A 3MF of this flavour.
+    ThreeMf(Flavor),
+    /// One STL per piece (+ plates in plates layout), zipped with `summary.json`.
+    StlFolder,
+    /// OBJ + MTL (+ summary), zipped.
+    Obj,
+    /// GLB.
+    Glb,
+}
+
+/// Writes `what` with the pipeline into a fresh folder under `dir`, returns every file it
+/// wrote (name, bytes) and removes the folder. `title` names the files.
+pub fn export(
+    what: Export,
+    prod: &Product,
+    recipe: &Recipe,
+    input: &Input,
+    input_name: &str,
+    title: &str,
+    dir: &Path,
+) -> Result<Vec<(String, Vec<u8>)>, EngineError> {
+    let work = dir.join(format!("export-{}", std::process::id() ^ rand_u32()));
+    let _ = std::fs::remove_dir_all(&work);
+    std::fs::create_dir_all(&work)
+        .map_err(|e| EngineError::Failed(format!("cannot make the export folder: {e}")))?;
+    let mut r = recipe.clone();
+    r.base_dir = work.clone();
+    r.output.preview = false;
+    let (path, flavor) = match what {
+        Export::ThreeMf(f) => (format!("{title}.3mf"), f),
+        Export::StlFolder => (format!("{title}-pieces"), r.output.flavor),
+        Export::Obj => (format!("{title}.obj"), r.output.flavor),
+        Export::Glb => (format!("{title}.glb"), r.output.flavor),
+    };
+    r.output.path = path;
+    r.output.flavor = flavor;
+    let pp = pipeline_product(prod, input, input_name);
+    let opts = tessera_pipeline::WriteOptions {
+        color_names_in_files: true,
+    };
+    let result =
+        tessera_pipeline::write(&r, &pp, &opts, &Context::quiet()).map_err(EngineError::from);
+    let mut files = Vec::new();
+    if result.is_ok() {
+        collect(&work, &work, &mut files);
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    result?;
+    files.sort();
+    Ok(files)
+}
+
+fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in rd.flatten() {
+        let p: PathBuf = e.path();
+        if p.is_dir() {
+            collect(root, &p, out);
+        } else if let Ok(bytes) = std::fs::read(&p) {
+            let rel = p
+                .strip_prefix(root)
+                .unwrap_or(&p)
+                .to_string_lossy()
+                .replace('\\', "/");
+            out.push((rel, bytes));
+        }
+    }
+}
+
+fn rand_u32() -> u32 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u8(0);
+    h.finish() as u32
+}
+
+/// A PNG preview through the pipeline (the layout, or the exploded assembly with numbers).
+pub fn preview_png(
+    prod: &Product,
+    input: &Input,
+    recipe: &Recipe,
+    exploded_view: bool,
+) -> Result<Vec<u8>, EngineError> {
+    let pp = pipeline_product(prod, input, &recipe.input.mesh);
+    let o = if exploded_view {
+        tessera_pipeline::PreviewOptions::assembly(recipe.layout.gap.max(1.0))
+    } else {
+        tessera_pipeline::PreviewOptions::layout()
+    };
+    let img = tessera_pipeline::preview(&pp, &o)?;
+    img.encode_png().map_err(failed)
+}
