@@ -8,7 +8,7 @@ use crate::input::{self, Input};
 use crate::{Context, PipelineError, Stage};
 use tessera_cut::{cut, CutResult};
 use tessera_design::layout::{apply, layout_cut};
-use tessera_design::paint::{paint, PieceInfo};
+use tessera_design::paint::{paint_detailed, PieceInfo};
 use tessera_design::recipe::InputSource;
 use tessera_design::{Assignment, Layout, Recipe};
 use tessera_mesh::{Mesh, RepairOptions, RepairReport};
@@ -142,10 +142,21 @@ pub fn build_from(
     }
     ctx.enter(Stage::Paint)?;
     let infos = PieceInfo::from_cut(&result);
-    let assignments = paint(&infos, &recipe.paint, &palette).map_err(PipelineError::Design)?;
+    let painting =
+        paint_detailed(&infos, &recipe.paint, &palette).map_err(PipelineError::Design)?;
+    for w in &painting.warnings {
+        ctx.warn(&w.to_string());
+    }
+    let assignments = painting.assignments;
     ctx.enter(Stage::Layout)?;
+    // Exploded is a picture: the print file is assembled unless the recipe asks for an
+    // exploded print explicitly (then with a warning); previews stay exploded.
+    let (print_layout, layout_warning) = recipe.layout.for_print();
+    if let Some(w) = layout_warning {
+        ctx.warn(&w.to_string());
+    }
     let layout =
-        layout_cut(&result.pieces, &assignments, &recipe.layout).map_err(PipelineError::Design)?;
+        layout_cut(&result.pieces, &assignments, &print_layout).map_err(PipelineError::Design)?;
     let placed = result
         .pieces
         .iter()

@@ -53,6 +53,21 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
             .zip(&placements)
             .map(|(p, pl)| apply(&p.mesh, pl))
             .collect()
+    } else if prod.layout.plates.len() > 1 {
+        // Plates side by side, as the 3MF places them, instead of stacked on one another.
+        prod.placed
+            .iter()
+            .zip(&prod.layout.placements)
+            .map(|(m, pl)| {
+                let bed = prod.layout.plates[pl.plate].bed;
+                let mut m = m.clone();
+                m.translate(tessera_io::threemf::plate_origin(
+                    pl.plate,
+                    [bed[0], bed[1]],
+                ));
+                m
+            })
+            .collect()
     } else {
         prod.placed.clone()
     };

@@ -29,8 +29,21 @@ pub struct Written {
     pub dir: PathBuf,
     /// Where the summary and the previews go.
     pub side: SideFiles,
+    /// For a 3MF output, the slicers it opens in as one object with a filament per part, and
+    /// how to get the others (`how` is the option's spelling: `--slicer` or `output.slicer =`):
+    /// see [`Written::slicer_hint`].
+    pub flavor: Option<tessera_io::threemf::Flavor>,
     /// The summary.
     pub summary: Summary,
+}
+
+impl Written {
+    /// "this 3MF opens as one object with a filament per part in …; for Cura use
+    /// `how` cura", for a 3MF output.
+    pub fn slicer_hint(&self, how: &str) -> Option<String> {
+        self.flavor
+            .map(|f| tessera_io::threemf::slicer_hint(f, how))
+    }
 }
 
 /// The files a job writes beside its output. A folder output holds `summary.json`,
@@ -118,6 +131,14 @@ fn previous_files(summary: &Path) -> Vec<String> {
             && f != "."
     });
     files
+}
+
+/// The 3MF dialect written for a recipe's flavour.
+pub fn io_flavor(f: Flavor) -> tessera_io::threemf::Flavor {
+    match f {
+        Flavor::Standard => tessera_io::threemf::Flavor::Standard,
+        Flavor::Prusa => tessera_io::threemf::Flavor::Universal,
+    }
 }
 
 /// A file or folder name made of lowercase letters, digits and '-' (never empty).
@@ -239,15 +260,26 @@ pub fn write(
             tessera_io::write_path(&out, &m, &Default::default())?;
         }
         OutputFormat::ThreeMf => {
-            let flavor = match recipe.output.flavor {
-                Flavor::Standard => tessera_io::threemf::Flavor::Standard,
-                Flavor::Prusa => tessera_io::threemf::Flavor::Prusa,
-            };
+            let flavor = io_flavor(recipe.output.flavor);
             let title = Path::new(&prod.input_name)
                 .file_stem()
                 .map(|s| s.to_string_lossy().to_string())
                 .unwrap_or_else(|| "tessera".into());
-            tessera_io::threemf::write_3mf(&out, &parts, flavor, &title)?;
+            if recipe.layout.mode == LayoutMode::Plates {
+                // Every plate a real arrangement: its pieces as separate build items, the
+                // plates side by side (and listed for Bambu Studio in the standard flavour).
+                let bed = [recipe.layout.bed[0], recipe.layout.bed[1]];
+                tessera_io::threemf::write_3mf_plates(
+                    &out,
+                    &parts,
+                    &prod.layout.plate_of(),
+                    bed,
+                    flavor,
+                    &title,
+                )?;
+            } else {
+                tessera_io::threemf::write_3mf(&out, &parts, flavor, &title)?;
+            }
         }
         OutputFormat::Obj => tessera_io::colored::write_obj_mtl(&out, &parts)?,
         OutputFormat::Ply => tessera_io::colored::write_ply_colored(&out, &parts)?,
@@ -282,7 +314,13 @@ pub fn write(
             let _ = std::fs::remove_file(dir.join(&f));
         }
     }
-    Ok(Written { dir, side, summary })
+    let flavor = (format == OutputFormat::ThreeMf).then(|| io_flavor(recipe.output.flavor));
+    Ok(Written {
+        dir,
+        side,
+        flavor,
+        summary,
+    })
 }
 
 /// The summary of a product written as `parts` (the meshes as the files hold them).

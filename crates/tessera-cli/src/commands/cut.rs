@@ -357,7 +357,12 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     if let Some(path) = &args.save_recipe {
         save_recipe(&recipe, path)?;
     }
-    let summary = crate::commands::run::run_recipe(&recipe, args.design.palette.is_some(), quiet)?;
+    let summary = crate::commands::run::run_recipe(
+        &recipe,
+        args.design.palette.is_some(),
+        "--slicer",
+        quiet,
+    )?;
     if args.json {
         writeln!(std::io::stdout().lock(), "{}", summary.to_json_string()?)?;
     }

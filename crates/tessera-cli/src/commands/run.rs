@@ -34,7 +34,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
     }
     args.design.apply(&mut recipe)?;
     crate::commands::cut::warn_ineffective(&args.design, &recipe, quiet);
-    let summary = run_recipe(&recipe, true, quiet)
+    let summary = run_recipe(&recipe, true, "output.slicer =", quiet)
         .with_context(|| format!("recipe {}", args.recipe.display()))?;
     if args.json {
         writeln!(std::io::stdout().lock(), "{}", summary.to_json_string()?)?;
@@ -43,10 +43,12 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
 }
 
 /// Runs a recipe through the pipeline with terminal progress and prints the closing line.
-/// `color_names_in_files`: per-piece STL names carry the colour.
+/// `color_names_in_files`: per-piece STL names carry the colour; `slicer_option`: how the
+/// user picks a slicer where the job came from (`--slicer`, `output.slicer =`).
 pub fn run_recipe(
     recipe: &Recipe,
     color_names_in_files: bool,
+    slicer_option: &str,
     quiet: bool,
 ) -> Result<tessera_pipeline::Summary> {
     let progress = Arc::new(TermProgress::new(quiet));
@@ -66,5 +68,8 @@ pub fn run_recipe(
         recipe.output_path().display(),
         progress.elapsed()
     ));
+    if let Some(hint) = out.written.slicer_hint(slicer_option) {
+        progress.say(&hint);
+    }
     Ok(out.written.summary)
 }

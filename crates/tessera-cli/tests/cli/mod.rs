@@ -8,4 +8,5 @@ mod firsthour;
 mod hyphens;
 mod limits;
 mod messages;
+mod plates;
 mod product;
