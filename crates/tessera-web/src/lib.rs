@@ -366,7 +366,8 @@ pub async fn start(opts: ServeOptions) -> Result<Server, WebError> {
     })
 }
 
-/// Runs the server until Ctrl-C. `ready` gets the page's address once it is listening.
+/// Runs the server until Ctrl-C (or SIGTERM), then removes its temporary folder. `ready`
+/// gets the page's address once it is listening.
 pub fn serve(opts: ServeOptions, ready: impl FnOnce(&str)) -> Result<(), WebError> {
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
@@ -375,7 +376,22 @@ pub fn serve(opts: ServeOptions, ready: impl FnOnce(&str)) -> Result<(), WebErro
     rt.block_on(async move {
         let server = start(opts).await?;
         ready(&server.url());
-        let _ = tokio::signal::ctrl_c().await;
+        #[cfg(unix)]
+        let term = async {
+            use tokio::signal::unix::{signal, SignalKind};
+            match signal(SignalKind::terminate()) {
+                Ok(mut s) => {
+                    s.recv().await;
+                }
+                Err(_) => std::future::pending::<()>().await,
+            }
+        };
+        #[cfg(not(unix))]
+        let term = std::future::pending::<()>();
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => {}
+            _ = term => {}
+        }
         server.stop().await;
         Ok(())
     })
