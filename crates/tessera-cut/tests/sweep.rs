@@ -132,7 +132,7 @@ fn thingi_dev_sweep() {
 /// refused by name — or, if a later change resolves the overlap, closed as written.
 #[test]
 #[cfg_attr(
-    tessera_no_corpus,
+    tessera_missing_corpus,
     ignore = "../shared/corpus/thingi-dev is not beside the repository"
 )]
 fn overlapping_wall_is_never_written_open() {

@@ -119,11 +119,6 @@ pub fn build_from(
 ) -> Result<Product, PipelineError> {
     validate(recipe)?;
     let sets = recipe.cut_sets().map_err(PipelineError::Recipe)?;
-    let palette = recipe
-        .paint
-        .palette
-        .resolve()
-        .map_err(PipelineError::Recipe)?;
     ctx.enter(Stage::Cut)?;
     check_slab_thickness(recipe, &sets, &input.mesh, ctx)?;
     let mut cut_options = recipe.cut_options();
@@ -140,29 +135,11 @@ pub fn build_from(
     for w in &result.warnings {
         ctx.warn(&w.to_string());
     }
-    ctx.enter(Stage::Paint)?;
-    let infos = PieceInfo::from_cut(&result);
-    let painting =
-        paint_detailed(&infos, &recipe.paint, &palette).map_err(PipelineError::Design)?;
-    for w in &painting.warnings {
-        ctx.warn(&w.to_string());
-    }
-    let assignments = painting.assignments;
-    ctx.enter(Stage::Layout)?;
-    // Exploded is a picture: the print file is assembled unless the recipe asks for an
-    // exploded print explicitly (then with a warning); previews stay exploded.
-    let (print_layout, layout_warning) = recipe.layout.for_print();
-    if let Some(w) = layout_warning {
-        ctx.warn(&w.to_string());
-    }
-    let layout =
-        layout_cut(&result.pieces, &assignments, &print_layout).map_err(PipelineError::Design)?;
-    let placed = result
-        .pieces
-        .iter()
-        .zip(&layout.placements)
-        .map(|(piece, pl)| apply(&piece.mesh, pl))
-        .collect();
+    let Placed {
+        assignments,
+        layout,
+        placed,
+    } = paint_and_place(recipe, &result, ctx)?;
     Ok(Product {
         input_name: input.name.clone(),
         input_format: input.format.clone(),
@@ -233,4 +210,58 @@ fn check_slab_thickness(
         }
     }
     Ok(())
+}
+
+/// What painting and placing a cut gives.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    /// One colour per piece.
+    pub assignments: Vec<Assignment>,
+    /// Where each piece goes in the print file.
+    pub layout: Layout,
+    /// The pieces with the layout applied.
+    pub placed: Vec<Mesh>,
+}
+
+/// The paint and layout stages on an existing cut: what [`build_from`] does after cutting,
+/// for a front end that changes only colours or the layout (no new cut). Paint warnings
+/// (the colour budget) and the layout rule (exploded is a picture) arrive as messages.
+pub fn paint_and_place(
+    recipe: &Recipe,
+    cut: &CutResult,
+    ctx: &Context,
+) -> Result<Placed, PipelineError> {
+    let palette = recipe
+        .paint
+        .palette
+        .resolve()
+        .map_err(PipelineError::Recipe)?;
+    ctx.enter(Stage::Paint)?;
+    let infos = PieceInfo::from_cut(cut);
+    let painting =
+        paint_detailed(&infos, &recipe.paint, &palette).map_err(PipelineError::Design)?;
+    for w in &painting.warnings {
+        ctx.warn(&w.to_string());
+    }
+    let assignments = painting.assignments;
+    ctx.enter(Stage::Layout)?;
+    // Exploded is a picture: the print file is assembled unless the recipe asks for an
+    // exploded print explicitly (then with a warning); previews stay exploded.
+    let (print_layout, layout_warning) = recipe.layout.for_print();
+    if let Some(w) = layout_warning {
+        ctx.warn(&w.to_string());
+    }
+    let layout =
+        layout_cut(&cut.pieces, &assignments, &print_layout).map_err(PipelineError::Design)?;
+    let placed = cut
+        .pieces
+        .iter()
+        .zip(&layout.placements)
+        .map(|(piece, pl)| apply(&piece.mesh, pl))
+        .collect();
+    Ok(Placed {
+        assignments,
+        layout,
+        placed,
+    })
 }

@@ -18,8 +18,6 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tessera_cut::CutResult;
-use tessera_design::layout::{apply, layout_cut};
-use tessera_design::paint::{paint, PieceInfo};
 use tessera_design::recipe::Flavor;
 use tessera_design::{Assignment, Layout, Recipe};
 use tessera_mesh::{Mesh, RepairOptions};
@@ -172,16 +170,14 @@ pub fn repaint(
         return Err(EngineError::Cancelled);
     }
     recipe.validate().map_err(failed)?;
-    let palette = recipe.paint.palette.resolve().map_err(failed)?;
-    let infos = PieceInfo::from_cut(&cut);
-    let assignments = paint(&infos, &recipe.paint, &palette).map_err(failed)?;
-    let layout = layout_cut(&cut.pieces, &assignments, &recipe.layout).map_err(failed)?;
-    let placed = cut
-        .pieces
-        .iter()
-        .zip(&layout.placements)
-        .map(|(p, pl)| apply(&p.mesh, pl))
-        .collect();
+    // The pipeline's own paint and layout stages, so the Studio colours and places exactly
+    // as `tessera run` does.
+    let tessera_pipeline::Placed {
+        assignments,
+        layout,
+        placed,
+    } = tessera_pipeline::paint_and_place(recipe, &cut, &tessera_pipeline::Context::quiet())
+        .map_err(failed)?;
     let volumes = cut.pieces.iter().map(|p| p.mesh.volume()).collect();
     Ok(Product {
         cut,
