@@ -888,8 +888,9 @@ impl OutputFormat {
             // `-o run.v2` is a folder named so, not an unknown file type; image and other
             // well-known file extensions stay errors (they would never be a folder on purpose).
             Some(
-                "png" | "jpg" | "jpeg" | "svg" | "gif" | "json" | "toml" | "zip" | "txt" | "gcode"
-                | "step" | "stp" | "off",
+                "png" | "jpg" | "jpeg" | "svg" | "gif" | "webp" | "json" | "toml" | "zip" | "txt"
+                | "md" | "csv" | "xml" | "html" | "pdf" | "doc" | "docx" | "gcode" | "bgcode"
+                | "step" | "stp" | "off" | "amf",
             ) => None,
             Some(_) => Some(OutputFormat::Folder),
         }

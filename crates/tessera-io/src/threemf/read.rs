@@ -63,11 +63,22 @@ pub struct ThreeMfPart {
 /// with `face_tags` = the part index (0-based, document order).
 ///
 /// ```
-/// let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"),
-///     "/../../../shared/corpus/3mf/handmade/assembly_standard.3mf")).unwrap();
-/// let mesh = tessera_io::threemf::read_3mf(&bytes).unwrap();
-/// assert_eq!(mesh.triangles.len(), 48);
-/// assert_eq!(mesh.face_tags.as_ref().unwrap()[47], 3);
+/// use tessera_io::colored::ColoredPart;
+/// use tessera_io::threemf::{read_3mf, write_3mf, Flavor};
+/// let part = |k: u32| ColoredPart {
+///     name: format!("cube_{k}"),
+///     mesh: tessera_mesh::demo::build("cube").unwrap(),
+///     color: [200, 40 * k as u8, 0],
+///     color_name: format!("c{k}"),
+///     slot: k + 1,
+/// };
+/// let path = std::env::temp_dir().join(format!("read_3mf_doc_{}.3mf", std::process::id()));
+/// write_3mf(&path, &[part(0), part(1)], Flavor::Standard, "doc").unwrap();
+/// let mesh = read_3mf(&std::fs::read(&path).unwrap()).unwrap();
+/// let per_cube = tessera_mesh::demo::build("cube").unwrap().triangles.len();
+/// assert_eq!(mesh.triangles.len(), 2 * per_cube);
+/// assert_eq!(mesh.face_tags.as_ref().unwrap()[2 * per_cube - 1], 1);
+/// std::fs::remove_file(&path).unwrap();
 /// ```
 pub fn read_3mf(bytes: &[u8]) -> Result<Mesh, IoError> {
     let parts = read_3mf_parts(bytes)?;
