@@ -67,6 +67,14 @@ fn report(o: &std::process::Output) -> serde_json::Value {
     })
 }
 
+/// `tessera batch D/vase.toml D/v.csv -o D/out EXTRA...`.
+fn run_batch(d: &Path, extra: &[&str]) -> std::process::Output {
+    let (recipe, table, out) = (p(d, "vase.toml"), p(d, "v.csv"), p(d, "out"));
+    let mut args = vec!["batch", recipe.as_str(), table.as_str(), "-o", out.as_str()];
+    args.extend_from_slice(extra);
+    tessera(&args)
+}
+
 #[test]
 fn shards_union_is_the_unsharded_run_byte_for_byte() {
     let d = setup("batch-shards", 11);
@@ -130,25 +138,9 @@ fn merge_reports_missing_and_failed() {
     csv.push_str("broken,zero,,\n");
     std::fs::write(d.join("v.csv"), csv).unwrap();
     // The broken row 7 (position 6) is in shard 1 of 2: that shard fails, shard 2 does not.
-    let o = tessera(&[
-        "batch",
-        &p(&d, "vase.toml"),
-        &p(&d, "v.csv"),
-        "-o",
-        &p(&d, "out"),
-        "--shard",
-        "1/2",
-    ]);
+    let o = run_batch(&d, &["--shard", "1/2"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    let o = tessera(&[
-        "batch",
-        &p(&d, "vase.toml"),
-        &p(&d, "v.csv"),
-        "-o",
-        &p(&d, "out"),
-        "--shard",
-        "2/2",
-    ]);
+    let o = run_batch(&d, &["--shard", "2/2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let m = tessera(&["batch", "merge", &p(&d, "out"), "--json"]);
     assert!(!m.status.success());
@@ -157,15 +149,7 @@ fn merge_reports_missing_and_failed() {
     assert_eq!(r["failed"][0]["name"], "broken");
     // A third of the variants never ran: merge names them.
     let d2 = setup("batch-merge-missing", 6);
-    let o = tessera(&[
-        "batch",
-        &p(&d2, "vase.toml"),
-        &p(&d2, "v.csv"),
-        "-o",
-        &p(&d2, "out"),
-        "--shard",
-        "1/3",
-    ]);
+    let o = run_batch(&d2, &["--shard", "1/3"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let m = tessera(&["batch", "merge", &p(&d2, "out"), "--json"]);
     assert!(!m.status.success());
@@ -314,14 +298,7 @@ fn a_killed_run_resumes_where_it_stopped() {
         .filter(|l| l.contains("\"status\":\"ok\""))
         .count();
     let killed = !status.success();
-    let o = tessera(&[
-        "batch",
-        &p(&d, "vase.toml"),
-        &p(&d, "v.csv"),
-        "-o",
-        &p(&d, "out"),
-        "--json",
-    ]);
+    let o = run_batch(&d, &["--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let r = report(&o);
     let (ok, skipped) = (r["ok"].as_u64().unwrap(), r["skipped"].as_u64().unwrap());
@@ -369,14 +346,7 @@ fn bad_rows_are_named_and_the_others_run() {
         "[input]\nmesh = \"demo:vase?segments=32\"\n[[cut]]\nslabs = \"z:${bands}\"\n[output]\npreview = false\n",
     )
     .unwrap();
-    let o = tessera(&[
-        "batch",
-        &p(&d, "vase.toml"),
-        &p(&d, "v.csv"),
-        "-o",
-        &p(&d, "out"),
-        "--json",
-    ]);
+    let o = run_batch(&d, &["--json"]);
     assert_eq!(o.status.code(), Some(1), "a failed variant fails the run");
     let err = stderr(&o);
     for needle in [
@@ -445,13 +415,7 @@ fn bad_rows_are_named_and_the_others_run() {
 #[test]
 fn emit_recipe_runs_to_the_same_bytes() {
     let d = setup("batch-emit", 4);
-    let o = tessera(&[
-        "batch",
-        &p(&d, "vase.toml"),
-        &p(&d, "v.csv"),
-        "-o",
-        &p(&d, "out"),
-    ]);
+    let o = run_batch(&d, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     for name in ["v00", "v03"] {
         let e = tessera(&[
