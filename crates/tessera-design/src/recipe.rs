@@ -814,39 +814,16 @@ pub enum Flavor {
     Prusa,
 }
 
-/// `output.slicer`: the slicer the 3MF is for; picks [`Flavor`] (see [`Slicer::flavor`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Slicer {
-    /// PrusaSlicer: the universal file.
-    Prusa,
-    /// Bambu Studio: its own layout (standard).
-    Bambu,
-    /// OrcaSlicer: its own layout (standard).
-    Orca,
-    /// Cura: standard (components with `cura:extruder_nr`).
-    Cura,
-    /// Any 3MF reader: standard (one mesh object per piece).
-    Generic,
-}
+/// `output.slicer`: the slicer the 3MF is for (tessera-io's list); picks [`Flavor`] (see
+/// [`Flavor::for_slicer`]).
+pub use tessera_io::threemf::Slicer;
 
-impl Slicer {
-    /// The flavour written for this slicer.
-    pub fn flavor(self) -> Flavor {
-        match self {
-            Slicer::Prusa => Flavor::Prusa,
-            Slicer::Bambu | Slicer::Orca | Slicer::Cura | Slicer::Generic => Flavor::Standard,
-        }
-    }
-
-    /// The spelling in recipes and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Slicer::Prusa => "prusa",
-            Slicer::Bambu => "bambu",
-            Slicer::Orca => "orca",
-            Slicer::Cura => "cura",
-            Slicer::Generic => "generic",
+impl Flavor {
+    /// The flavour written for a slicer: the recipe's name for tessera-io's choice.
+    pub fn for_slicer(slicer: Slicer) -> Flavor {
+        match slicer.flavor() {
+            tessera_io::threemf::Flavor::Universal => Flavor::Prusa,
+            tessera_io::threemf::Flavor::Standard => Flavor::Standard,
         }
     }
 }
@@ -963,14 +940,14 @@ impl Recipe {
                 .ok()
                 .and_then(|t| t.get("output")?.get("flavor").cloned())
                 .is_some();
-            if flavor_given && r.output.flavor != slicer.flavor() {
+            if flavor_given && r.output.flavor != Flavor::for_slicer(slicer) {
                 return Err(DesignError::invalid(
                     "output.slicer",
                     format!("\"{}\"", slicer.name()),
                     "either output.slicer or output.flavor (output.slicer alone is enough)",
                 ));
             }
-            r.output.flavor = slicer.flavor();
+            r.output.flavor = Flavor::for_slicer(slicer);
         }
         r.validate()?;
         Ok(r)

@@ -107,7 +107,7 @@ pub fn build(recipe: &Recipe, ctx: &Context) -> Result<Product, PipelineError> {
     let mut loaded = load_input(&input_spec(recipe), &repair, ctx)?;
     // Messages and the summary name the input as the recipe wrote it.
     loaded.name = recipe.input.mesh.clone();
-    build_from(recipe, &loaded, ctx)
+    cut_paint_place(recipe, &loaded, ctx)
 }
 
 /// Computes the product of a recipe on an input already read and repaired (the recipe's
@@ -118,6 +118,15 @@ pub fn build_from(
     ctx: &Context,
 ) -> Result<Product, PipelineError> {
     validate(recipe)?;
+    cut_paint_place(recipe, input, ctx)
+}
+
+/// [`build_from`] on a recipe already [`validate`]d (by [`build`], before reading).
+fn cut_paint_place(
+    recipe: &Recipe,
+    input: &LoadedInput,
+    ctx: &Context,
+) -> Result<Product, PipelineError> {
     let sets = recipe.cut_sets().map_err(PipelineError::Recipe)?;
     ctx.enter(Stage::Cut)?;
     check_slab_thickness(recipe, &sets, &input.mesh, ctx)?;

@@ -242,13 +242,15 @@ impl DesignFlags {
                 .map_err(|_| {
                     crate::usage!("--slicer {x}: allowed: prusa, bambu, orca, cura, generic")
                 })?;
-            if self.flavor.is_some() && r.output.flavor != s.flavor() {
+            if self.flavor.is_some()
+                && r.output.flavor != tessera_design::recipe::Flavor::for_slicer(s)
+            {
                 return Err(crate::usage!(
                     "--slicer {x} and --flavor disagree: --slicer alone is enough"
                 ));
             }
             r.output.slicer = Some(s);
-            r.output.flavor = s.flavor();
+            r.output.flavor = tessera_design::recipe::Flavor::for_slicer(s);
         }
         if let Some(d) = self.density {
             r.output.density = d;

@@ -105,7 +105,8 @@ impl std::str::FromStr for Flavor {
 }
 
 /// The slicer a 3MF is meant for (`--slicer`, `output.slicer`): picks the [`Flavor`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Slicer {
     /// PrusaSlicer (2.4 and later read the Slic3r_PE_model.config volumes).
     Prusa,
