@@ -1,10 +1,11 @@
-//! Named limits instead of hangs: slabs thinner than anything prints are refused at once,
+//! Named limits instead of hangs: slabs thinner than anything prints are refused (exit 2,
+//! the limit named, nothing written) instead of cut for minutes;
 //! thin ones are warned about.
 
 use super::common::*;
 
 #[test]
-fn absurdly_thin_slabs_are_refused_before_cutting() {
+fn absurdly_thin_slabs_are_refused_with_the_limit_named() {
     let dir = tempdir("thin").join("out");
     let out = dir.display().to_string();
     let o = tessera(&["cut", "demo:torus", "--slabs", "z:100000", "-o", &out]);
