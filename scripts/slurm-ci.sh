@@ -19,6 +19,11 @@ if [ -z "${TESSERA:-}" ]; then
     TESSERA=$ROOT/target/release/tessera
     [ -x "$TESSERA" ] || [ ! -x "$ROOT/target/debug/tessera" ] || TESSERA=$ROOT/target/debug/tessera
 fi
+# The jobs run in the cluster's own folder: a relative path must be made absolute here.
+case "$TESSERA" in
+    /*) ;;
+    *) TESSERA=$PWD/$TESSERA ;;
+esac
 ROWS=${ROWS:-100}          # the first ROWS variants of examples/batch/variants.csv
 TASKS=${TASKS:-4}          # array tasks
 PORT=${PORT:-16817}        # slurmctld's port; slurmd uses PORT+1
