@@ -27,14 +27,7 @@
 use crate::predicates::quadric::{cylinder_side, sphere_side};
 use crate::predicates::Sign;
 use crate::surface::{sorted_distinct, unit, Family, Side, Surface};
-use tessera_mesh::mesh::{cross, dot, norm, sub};
-
-fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
+use tessera_mesh::vec3::{add, cross, dot, lerp, norm, scale, sub};
 
 /// A unit vector perpendicular to the unit vector `a` (deterministic).
 pub(crate) fn perpendicular(a: [f64; 3]) -> [f64; 3] {
@@ -254,14 +247,6 @@ fn quadratic_root(qa: f64, qb: f64, qc: f64) -> f64 {
 fn radius_crossing(a: [f64; 3], b: [f64; 3], d0: [f64; 3], e: [f64; 3], r: f64) -> [f64; 3] {
     let t = quadratic_root(dot(e, e), 2.0 * dot(d0, e), dot(d0, d0) - r * r);
     lerp(a, b, t)
-}
-
-fn lerp(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
-    [
-        a[0] + t * (b[0] - a[0]),
-        a[1] + t * (b[1] - a[1]),
-        a[2] + t * (b[2] - a[2]),
-    ]
 }
 
 /// A circular cylinder around the line through `point` along `axis`.

@@ -15,9 +15,10 @@
 //! - [`curved`]: cylinders, spheres and waves with their charts (log-polar, stereographic,
 //!   base plane), lattices and concentric / parallel families ([`curved::CurvedFamily`]).
 //! - [`subdivide`]: refinement of the model near a curved surface to the chord tolerance.
-//! - [`predicates`]: the exact sign of `n·p − d`, of the sphere and cylinder side functions,
-//!   2D and 3D orientation; the only place a sign decides topology (no epsilon anywhere else;
-//!   waves evaluate their side once per vertex in f64, see [`curved`]).
+//! - [`predicates`]: the workspace's exact predicates kernel ([`tessera_predicates`],
+//!   re-exported): the sign of `n·p − d`, of the sphere and cylinder side functions, 2D and 3D
+//!   orientation; the only place a sign decides topology (waves evaluate their side once per
+//!   vertex in f64, see [`curved`]).
 //! - [`engine`]: the one-pass cut of a mesh by a whole family.
 //! - [`cap`]: loops from boundary half-edges, triangulated by
 //!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
@@ -63,10 +64,14 @@
 //! - Topology comes only from exact signs ([`predicates`]); positions of cut vertices are
 //!   computed afterwards and never feed back into a decision of the same family.
 //! - Rounding can still make symbolically distinct points coincide. Two rules keep the output
-//!   free of duplicate coordinates: a vertex whose edge's computed crossing point rounds
-//!   exactly onto it is *promoted* onto the surface (treated as on-plane), and cut vertices of
-//!   one surface with identical chart coordinates are one vertex (a zero-length edge
-//!   collapse; the degenerate sliver faces vanish).
+//!   free of duplicate and near-duplicate coordinates, and they are the one place a distance
+//!   enters: a vertex that an edge's computed crossing point lands within
+//!   [`engine::SNAP`] (1e-12) × the model's bounding-box diagonal of is *promoted* onto the
+//!   surface (treated as on it, so the cut reuses the vertex instead of making a second one a
+//!   rounding error away; the threshold is far below any printer's resolution and far above
+//!   the rounding of a crossing computed near a vertex), and cut vertices of one surface with
+//!   identical chart coordinates are one vertex (a zero-length edge collapse; the degenerate
+//!   sliver faces vanish). After promotion every side decision is again an exact sign.
 //! - Degenerate input is refused, never silently mis-capped: crossing loops (self-intersecting
 //!   input), a vertex lying on another loop's edge, or a plane running along an edge where the
 //!   solid touches itself (the inner corner of an L or U cut diagonally through the corner)
@@ -121,7 +126,7 @@ pub mod engine;
 mod error;
 mod merge;
 pub mod origin;
-pub mod predicates;
+pub use tessera_predicates as predicates;
 pub mod spec;
 pub mod subdivide;
 pub mod surface;

@@ -232,22 +232,7 @@ pub fn layout(pieces: &[LayoutPiece], spec: &LayoutSpec) -> Result<Layout, Desig
     }
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
+use tessera_mesh::vec3::{cross, dot, norm, scale};
 
 /// A planar cap of a piece: its cap faces of one (set, plane, side).
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -1,7 +1,7 @@
 //! Point-in-solid test for closed meshes: the parity of exact ray–triangle crossings.
 //!
 //! A ray from `q` to a far point is tested against every triangle with exact orientation
-//! predicates (`robust::orient3d`): a crossing needs `q` and the far point
+//! predicates ([`tessera_predicates::orient3d`]): a crossing needs `q` and the far point
 //! strictly on opposite sides of the triangle's plane and the ray's line strictly inside the
 //! triangle's three edges. A ray that touches an edge, a vertex or lies in a triangle's plane
 //! is degenerate and another direction is tried; after several degenerate directions the
@@ -10,30 +10,7 @@
 //! Complexity: O(n) exact predicates per direction tried.
 
 use crate::Mesh;
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Sign {
-    Negative,
-    Zero,
-    Positive,
-}
-
-/// Exact orientation of `d` against the plane through `a`, `b`, `c`.
-fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
-    let p = |v: [f64; 3]| robust::Coord3D {
-        x: v[0],
-        y: v[1],
-        z: v[2],
-    };
-    let o = robust::orient3d(p(a), p(b), p(c), p(d));
-    if o > 0.0 {
-        Sign::Positive
-    } else if o < 0.0 {
-        Sign::Negative
-    } else {
-        Sign::Zero
-    }
-}
+use tessera_predicates::{orient3d, Sign};
 
 /// Ray directions tried in turn (irrational-looking, pairwise far apart).
 const DIRS: [[f64; 3]; 6] = [

@@ -18,6 +18,7 @@ pub mod memory;
 pub mod mesh;
 pub mod repair;
 pub mod topology;
+pub mod vec3;
 pub mod weld;
 
 pub use mesh::{Aabb, Mesh};

@@ -17,6 +17,7 @@ use crate::mesh::{cross, dot, sub};
 use crate::topology::{is_degenerate, shell_labels, EdgeTable, TopologyReport};
 use crate::Mesh;
 use rustc_hash::FxHashMap;
+use tessera_predicates::Sign;
 
 /// Which repair steps run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -581,13 +582,7 @@ fn ear_clip(pos: &[[f64; 3]], lp: &[u32]) -> Option<Vec<[u32; 3]>> {
             [dot(p, u), dot(p, v)]
         })
         .collect();
-    let orient = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-        robust::orient2d(
-            robust::Coord { x: a[0], y: a[1] },
-            robust::Coord { x: b[0], y: b[1] },
-            robust::Coord { x: c[0], y: c[1] },
-        )
-    };
+    let orient = tessera_predicates::orient2d;
     // The Newell normal makes the loop counter-clockwise in (u, v) when u × v = n.
     let mut idx: Vec<usize> = (0..lp.len()).collect();
     let mut out = Vec::with_capacity(lp.len() - 2);
@@ -601,16 +596,16 @@ fn ear_clip(pos: &[[f64; 3]], lp: &[u32]) -> Option<Vec<[u32; 3]>> {
         let mut cut = None;
         for i in 0..m {
             let (a, b, c) = (idx[(i + m - 1) % m], idx[i], idx[(i + 1) % m]);
-            if orient(p2[a], p2[b], p2[c]) <= 0.0 {
+            if orient(p2[a], p2[b], p2[c]) != Sign::Positive {
                 continue;
             }
             let inside = idx.iter().any(|&o| {
                 o != a
                     && o != b
                     && o != c
-                    && orient(p2[a], p2[b], p2[o]) >= 0.0
-                    && orient(p2[b], p2[c], p2[o]) >= 0.0
-                    && orient(p2[c], p2[a], p2[o]) >= 0.0
+                    && orient(p2[a], p2[b], p2[o]) != Sign::Negative
+                    && orient(p2[b], p2[c], p2[o]) != Sign::Negative
+                    && orient(p2[c], p2[a], p2[o]) != Sign::Negative
             });
             if !inside {
                 cut = Some(i);
@@ -623,7 +618,7 @@ fn ear_clip(pos: &[[f64; 3]], lp: &[u32]) -> Option<Vec<[u32; 3]>> {
         out.push([lp[a], lp[b], lp[c]]);
         idx.remove(i);
     }
-    if orient(p2[idx[0]], p2[idx[1]], p2[idx[2]]) <= 0.0 {
+    if orient(p2[idx[0]], p2[idx[1]], p2[idx[2]]) != Sign::Positive {
         return None;
     }
     out.push([lp[idx[0]], lp[idx[1]], lp[idx[2]]]);

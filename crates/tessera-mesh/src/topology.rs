@@ -169,11 +169,8 @@ pub fn is_collinear(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
         return false;
     }
     let o = |i: usize, j: usize| {
-        robust::orient2d(
-            robust::Coord { x: a[i], y: a[j] },
-            robust::Coord { x: b[i], y: b[j] },
-            robust::Coord { x: c[i], y: c[j] },
-        ) == 0.0
+        tessera_predicates::orient2d([a[i], a[j]], [b[i], b[j]], [c[i], c[j]])
+            == tessera_predicates::Sign::Zero
     };
     o(0, 1) && o(1, 2) && o(2, 0)
 }

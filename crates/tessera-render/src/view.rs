@@ -266,15 +266,7 @@ impl Fit {
     }
 }
 
-#[inline]
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-pub(crate) fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
+pub(crate) use tessera_mesh::vec3::{add, dot};
 
 #[cfg(test)]
 mod tests {

@@ -23,7 +23,7 @@
 
 use crate::delaunay::{build, check_points, InsertionOrder, Triangulation};
 use crate::error::{Result, TriangulateError};
-use crate::predicates::{incircle, orient2d};
+use crate::predicates::{incircle, orient2d, Sign};
 use crate::topology::{nxt, prv, Core, CONSTRAINED, NONE, TOGGLE};
 
 /// Builder of a constrained Delaunay triangulation.
@@ -269,9 +269,9 @@ pub(crate) fn loops_core(points: &[[f64; 2]], loops: &[Vec<u32>], fast: bool) ->
     // Fast path: a single triangle.
     if fast && local_loops.len() == 1 && local_loops[0].len() == 3 {
         let o = orient2d(pts[0], pts[1], pts[2]);
-        if o > 0.0 {
+        if o == Sign::Positive {
             return Ok(LoopsCore::Triangle([global[0], global[1], global[2]]));
-        } else if o < 0.0 {
+        } else if o == Sign::Negative {
             return Ok(LoopsCore::Triangle([global[0], global[2], global[1]]));
         }
     }
@@ -368,19 +368,19 @@ fn find_start(core: &Core, vtri: &[u32], a: u32, b: u32) -> Result<Start> {
             }
             let op = orient2d(pa, core.p(p), pb);
             let oq = orient2d(pa, core.p(q), pb);
-            if op == 0.0 && dot(core.p(p)) > 0.0 {
+            if op == Sign::Zero && dot(core.p(p)) > 0.0 {
                 return Err(TriangulateError::ConstraintThroughPoint {
                     seg: (a, b),
                     point: p,
                 });
             }
-            if oq == 0.0 && dot(core.p(q)) > 0.0 {
+            if oq == Sign::Zero && dot(core.p(q)) > 0.0 {
                 return Err(TriangulateError::ConstraintThroughPoint {
                     seg: (a, b),
                     point: q,
                 });
             }
-            if op > 0.0 && oq < 0.0 {
+            if op == Sign::Positive && oq == Sign::Negative {
                 return Ok(Start::Cross(t, i));
             }
             let nt = if dir == 0 {
@@ -464,13 +464,13 @@ fn insert_one(core: &mut Core, vtri: &mut [u32], ws: &mut Workspace, a: u32, b: 
             break;
         }
         let o = orient2d(pa, pb, core.p(w));
-        if o == 0.0 {
+        if o == Sign::Zero {
             return Err(TriangulateError::ConstraintThroughPoint {
                 seg: (a, b),
                 point: w,
             });
         }
-        if o > 0.0 {
+        if o == Sign::Positive {
             ws.left.push(w);
             lq = w;
             ck = nxt(j);
@@ -593,7 +593,7 @@ fn anglada(core: &Core, ws: &mut Workspace, a: u32, b: u32, chain: &[u32]) {
         let (pa, pb) = (core.p(a), core.p(b));
         let mut c = s;
         for j in s + 1..e {
-            if incircle(pa, pb, core.p(chain[c]), core.p(chain[j])) > 0.0 {
+            if incircle(pa, pb, core.p(chain[c]), core.p(chain[j])) == Sign::Positive {
                 c = j;
             }
         }

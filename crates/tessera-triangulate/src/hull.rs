@@ -15,7 +15,7 @@
 //! selection ever produced a non-convex vertex, the hull is recomputed exactly by a monotone
 //! chain over the hull vertices).
 
-use crate::predicates::orient2d;
+use crate::predicates::{orient2d, Sign};
 
 /// Distinct extreme points in CCW order, reduced to a strictly convex polygon (1 to 4 vertices).
 pub(crate) fn initial_hull(pts: &[[f64; 2]], cand: &[u32]) -> Vec<u32> {
@@ -88,7 +88,7 @@ pub(crate) fn strict_hull(pts: &[[f64; 2]], idx: &[u32]) -> Vec<u32> {
         for &i in it {
             while h.len() >= base + 2 {
                 let (p, q) = (h[h.len() - 2], h[h.len() - 1]);
-                if orient2d(pts[p as usize], pts[q as usize], pts[i as usize]) <= 0.0 {
+                if orient2d(pts[p as usize], pts[q as usize], pts[i as usize]) != Sign::Positive {
                     h.pop();
                 } else {
                     break;
@@ -123,7 +123,7 @@ pub(crate) fn grow_hull(pts: &[[f64; 2]], cand: &[u32], init: &[u32]) -> (Vec<u3
         let mut g = 4u8;
         for e in 0..m {
             let (u, v) = (init[e], init[(e + 1) % m]);
-            if orient2d(pts[u as usize], pts[v as usize], p) < 0.0 {
+            if orient2d(pts[u as usize], pts[v as usize], p) == Sign::Negative {
                 g = e as u8;
                 break;
             }
@@ -180,10 +180,10 @@ pub(crate) fn grow_hull(pts: &[[f64; 2]], cand: &[u32], init: &[u32]) -> (Vec<u3
             }
             let i = buf[k];
             let p = pts[i as usize];
-            if orient2d(pu, pf, p) < 0.0 {
+            if orient2d(pu, pf, p) == Sign::Negative {
                 buf[na] = i;
                 na += 1;
-            } else if orient2d(pf, pv, p) < 0.0 {
+            } else if orient2d(pf, pv, p) == Sign::Negative {
                 scratch.push(i);
             } else {
                 interior.push(i);
@@ -199,7 +199,7 @@ pub(crate) fn grow_hull(pts: &[[f64; 2]], cand: &[u32], init: &[u32]) -> (Vec<u3
     if h >= 3 {
         let convex = (0..h).all(|i| {
             let (a, b, c) = (hull[(i + h - 1) % h], hull[i], hull[(i + 1) % h]);
-            orient2d(pts[a as usize], pts[b as usize], pts[c as usize]) > 0.0
+            orient2d(pts[a as usize], pts[b as usize], pts[c as usize]) == Sign::Positive
         });
         if !convex {
             let fixed = strict_hull(pts, &hull);

@@ -4,7 +4,9 @@
 //! stands on this crate.
 //!
 //! ## Catalogue
-//! - [`predicates`]: exact `orient2d` / `incircle` (the only place a sign decides topology).
+//! - [`predicates`]: the workspace's exact predicates kernel ([`tessera_predicates`], re-exported):
+//!   `orient2d` and `incircle`, answering a [`predicates::Sign`], are the only place a sign decides
+//!   topology.
 //! - [`delaunay`](mod@delaunay): the paper's Delaunay construction (extreme-point hull, quickhull
 //!   growth, ear clipping, BRIO insertion with Lawson flips), proximity merging, recorded steps.
 //! - [`cdt`]: constrained Delaunay triangulation ([`Cdt`] builder) and [`triangulate_loops`] for
@@ -25,7 +27,7 @@ pub mod delaunay;
 pub mod error;
 mod hull;
 pub mod points_io;
-pub mod predicates;
+pub use tessera_predicates as predicates;
 pub mod refine;
 pub mod svg;
 mod topology;

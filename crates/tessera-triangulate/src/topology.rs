@@ -16,7 +16,7 @@
 //! spatially coherent insertion order.
 
 use crate::error::{Result, TriangulateError};
-use crate::predicates::{incircle, orient2d};
+use crate::predicates::{incircle, orient2d, Sign};
 
 /// "No triangle" (hull side) marker in neighbour arrays.
 pub const NONE: u32 = u32::MAX;
@@ -146,7 +146,7 @@ impl Core {
                     continue;
                 }
                 let o = orient2d(self.p(v[nxt(k)]), self.p(v[prv(k)]), p);
-                if o < 0.0 {
+                if o == Sign::Negative {
                     if n[k] == NONE {
                         return Err(TriangulateError::Internal(
                             "point location left the triangulated domain",
@@ -156,7 +156,7 @@ impl Core {
                     t = n[k];
                     continue 'walk;
                 }
-                if o == 0.0 {
+                if o == Sign::Zero {
                     zeros[nz] = k;
                     nz += 1;
                 }
@@ -178,11 +178,11 @@ impl Core {
             let mut inside = true;
             for k in 0..3 {
                 let o = orient2d(self.p(v[nxt(k)]), self.p(v[prv(k)]), p);
-                if o < 0.0 {
+                if o == Sign::Negative {
                     inside = false;
                     break;
                 }
-                if o == 0.0 {
+                if o == Sign::Zero {
                     zeros[nz] = k;
                     nz += 1;
                 }
@@ -362,7 +362,7 @@ impl Core {
         let j = self.back_index(n, t);
         let v = self.tris[t as usize];
         let d = self.tris[n as usize][j];
-        if incircle(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(d)) > 0.0 {
+        if incircle(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(d)) == Sign::Positive {
             Some((n, j))
         } else {
             None
@@ -437,7 +437,7 @@ impl Core {
     #[cfg(test)]
     pub fn check(&self) -> std::result::Result<(), String> {
         for (t, v) in self.tris.iter().enumerate() {
-            if orient2d(self.p(v[0]), self.p(v[1]), self.p(v[2])) <= 0.0 {
+            if orient2d(self.p(v[0]), self.p(v[1]), self.p(v[2])) != Sign::Positive {
                 return Err(format!("triangle {t} {v:?} not CCW"));
             }
             for k in 0..3 {

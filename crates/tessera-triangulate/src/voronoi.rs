@@ -47,7 +47,8 @@ impl Clip {
                 let convex = n >= 3
                     && p.iter().all(|q| q[0].is_finite() && q[1].is_finite())
                     && (0..n).all(|i| {
-                        crate::predicates::orient2d(p[i], p[(i + 1) % n], p[(i + 2) % n]) > 0.0
+                        crate::predicates::orient2d(p[i], p[(i + 1) % n], p[(i + 2) % n])
+                            == crate::predicates::Sign::Positive
                     });
                 if !convex {
                     return Err(TriangulateError::InvalidOption(

@@ -3,6 +3,7 @@
 //! paper's figures), drawn as one SVG by our own triangulator.
 
 use tessera_cut::CapInfo;
+use tessera_mesh::vec3::{cross, dot, normalize};
 use tessera_triangulate::{triangulate_loops, voronoi, Clip};
 
 /// Most loop vertices drawn (bigger caps are thinned evenly for the figure).
@@ -15,18 +16,7 @@ fn frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     } else {
         [0.0, 1.0, 0.0]
     };
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
-    let norm = |v: [f64; 3]| {
-        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-300);
-        [v[0] / l, v[1] / l, v[2] / l]
-    };
-    let u = norm(cross(a, n));
+    let u = normalize(cross(a, n)).unwrap_or(a);
     let v = cross(n, u);
     (u, v)
 }
@@ -47,7 +37,6 @@ pub struct CapFigure {
 /// caps; for curved caps a projection of the surface).
 pub fn figure(cap: &CapInfo, title: &str) -> Result<CapFigure, String> {
     let (u, v) = frame(cap.normal);
-    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let total: usize = cap.loops.iter().map(Vec::len).sum();
     let step = total.div_ceil(MAX_POINTS).max(1);
     let mut pts: Vec<[f64; 2]> = Vec::new();
@@ -56,7 +45,7 @@ pub fn figure(cap: &CapInfo, title: &str) -> Result<CapFigure, String> {
         let mut l = Vec::new();
         for p in lp.iter().step_by(step) {
             l.push(pts.len() as u32);
-            pts.push([dot(p, &u), -dot(p, &v)]);
+            pts.push([dot(*p, u), -dot(*p, v)]);
         }
         if l.len() >= 3 {
             loops.push(l);

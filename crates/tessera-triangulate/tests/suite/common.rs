@@ -1,7 +1,7 @@
 //! Shared generators and invariant checkers.
 #![allow(dead_code)]
 
-use tessera_triangulate::predicates::{incircle, orient2d};
+use tessera_triangulate::predicates::{incircle, orient2d, Sign};
 use tessera_triangulate::Triangulation;
 
 /// Small deterministic PRNG (xorshift64*).
@@ -41,7 +41,7 @@ pub fn loop_area(pts: &[[f64; 2]], lp: &[u32]) -> f64 {
 pub fn all_ccw(pts: &[[f64; 2]], tris: &[[u32; 3]]) {
     for t in tris {
         let o = orient2d(pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-        assert!(o > 0.0, "triangle {t:?} not strictly CCW");
+        assert!(o == Sign::Positive, "triangle {t:?} not strictly CCW");
     }
 }
 
@@ -87,7 +87,10 @@ pub fn check_delaunay(t: &Triangulation) {
                 p[tri[2] as usize],
                 p[d as usize],
             );
-            assert!(ic <= 0.0, "edge opposite {k} of triangle {i} not Delaunay");
+            assert!(
+                ic != Sign::Positive,
+                "edge opposite {k} of triangle {i} not Delaunay"
+            );
         }
     }
     // Euler: T = 2V - 2 - H (H hull vertices) for the kept points

@@ -1,60 +1,17 @@
-//! Exact geometric predicates: the only place in the crate where a sign decides topology.
+//! The exact side of a point with respect to a plane: the sign of `n·p − d`.
 //!
-//! - [`plane_side`]: the exact sign of `n·p − d` for f64 inputs. A fast f64 evaluation with a
-//!   conservative forward error bound answers almost every call; when the value is too close to
-//!   zero to trust, the expression is re-evaluated exactly with error-free transformations
-//!   (TwoProduct via `f64::mul_add`, TwoSum) summed into a non-overlapping expansion, whose sign
-//!   is that of its most significant non-zero component.
-//! - [`orient2d`]: the exact 2D orientation (the `robust` crate, Shewchuk's adaptive predicate).
-//! - [`quadric`]: the exact sides of spheres and cylinders (`|p − c|² − r²` and
-//!   `|(p − a) × u|² − r²|u|²`), filtered, with an expansion-arithmetic fallback.
+//! A fast f64 evaluation with a conservative forward error bound (the *filter*) answers almost
+//! every call; when the value is too close to zero to trust, the expression is re-evaluated
+//! exactly with error-free transformations summed into a non-overlapping expansion
+//! ([`crate::expansion`]), whose sign is that of its most significant non-zero component.
 //!
-//! Invariant: for finite inputs whose products neither overflow nor underflow, the returned
-//! signs are the signs of the real-number expressions, so every decision built on them is
-//! consistent (e.g. a family of parallel planes with increasing offsets classifies a point
-//! monotonically). Complexity: O(1) per call; the exact path costs a few dozen flops.
+//! Invariant: for finite inputs whose products neither overflow nor underflow, the sign is the
+//! sign of the real-number expression, so every decision built on it is consistent (a family of
+//! parallel planes with increasing offsets classifies a point monotonically). Complexity: O(1);
+//! the exact path costs a few dozen flops and never allocates.
 
-#[path = "quadric.rs"]
-pub mod quadric;
-
-/// The sign of a real number.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Sign {
-    /// Strictly below zero.
-    Negative,
-    /// Exactly zero.
-    Zero,
-    /// Strictly above zero.
-    Positive,
-}
-
-impl Sign {
-    /// The sign of an f64 (`NaN` counts as zero).
-    #[inline]
-    pub fn of(x: f64) -> Sign {
-        if x > 0.0 {
-            Sign::Positive
-        } else if x < 0.0 {
-            Sign::Negative
-        } else {
-            Sign::Zero
-        }
-    }
-}
-
-#[inline]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let x = a + b;
-    let bv = x - a;
-    let av = x - bv;
-    (x, (a - av) + (b - bv))
-}
-
-#[inline]
-fn two_product(a: f64, b: f64) -> (f64, f64) {
-    let x = a * b;
-    (x, a.mul_add(b, -x))
-}
+use crate::expansion::{two_product, two_sum};
+use crate::Sign;
 
 /// Adds `b` to the non-overlapping expansion `e` (Shewchuk's Grow-Expansion); `e` stays
 /// non-overlapping with increasing magnitude (zeros kept).
@@ -89,7 +46,7 @@ pub fn plane_side_exact(n: [f64; 3], p: [f64; 3], d: f64) -> Sign {
 /// Exact sign of `n·p − d`: negative below the plane `n·p = d`, positive above.
 ///
 /// ```
-/// use tessera_cut::predicates::{plane_side, Sign};
+/// use tessera_predicates::{plane_side, Sign};
 /// // 0.1 + 0.2 != 0.3 in f64, but the sign is still exact for the given f64 values.
 /// assert_eq!(plane_side([1.0, 1.0, 0.0], [0.1, 0.2, 5.0], 0.3), Sign::Positive);
 /// assert_eq!(plane_side([0.0, 0.0, 1.0], [3.0, 4.0, 12.5], 12.5), Sign::Zero);
@@ -107,17 +64,6 @@ pub fn plane_side(n: [f64; 3], p: [f64; 3], d: f64) -> Sign {
     } else {
         plane_side_exact(n, p, d)
     }
-}
-
-/// Exact sign of the 2D orientation of `a, b, c` (positive for counter-clockwise).
-#[inline]
-pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
-    let r = robust::orient2d(
-        robust::Coord { x: a[0], y: a[1] },
-        robust::Coord { x: b[0], y: b[1] },
-        robust::Coord { x: c[0], y: c[1] },
-    );
-    Sign::of(r)
 }
 
 #[cfg(test)]
@@ -182,11 +128,5 @@ mod tests {
             d = f64::from_bits(d.to_bits() + 1);
         }
         assert_eq!(last, Sign::Negative);
-    }
-
-    #[test]
-    fn orient() {
-        assert_eq!(orient2d([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]), Sign::Positive);
-        assert_eq!(orient2d([0.0, 0.0], [1.0, 1.0], [2.0, 2.0]), Sign::Zero);
     }
 }

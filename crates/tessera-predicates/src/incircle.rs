@@ -1,7 +1,6 @@
-//! Exact geometric predicates: the single place where a sign decides topology.
+//! The exact in-circle test of four points in the plane.
 //!
-//! `orient2d` is a thin wrapper over the `robust` crate (Shewchuk's adaptive-precision
-//! predicates). `incircle` is built for the inputs loops produce: evenly spaced points on
+//! [`incircle`] is built for the inputs loops produce: evenly spaced points on
 //! opposite sides of a cap form exactly co-circular trapezoids, where Shewchuk's filter fails
 //! on many calls (about one in six on a square with 100k collinear boundary points, nearly all
 //! of them then decided by stage B's exact expansion arithmetic). So `incircle` is:
@@ -19,13 +18,17 @@
 //!    256-component buffers used alternately, and in the rare case its running sum could
 //!    exceed them the call falls back to `robust::incircle` itself.
 //!
-//! Invariant: every orientation and in-circle decision of this crate goes through here; the
-//! results' signs are exact for all finite `f64` inputs whose intermediate products neither
+//! Invariant: the sign is exact for all finite `f64` inputs whose intermediate products neither
 //! overflow nor underflow (no epsilon anywhere), and the sign of [`incircle`] always equals
 //! that of `robust::incircle` (the integer stage is only used where `robust` is exact too).
 //! Each call is O(1): a fast floating-point filter, with exact arithmetic (fixed-width
 //! integers, or expansions of at most 1152 components) only for nearly degenerate inputs.
 
+use crate::expansion::{
+    cross, estimate, fast_expansion_sum_zeroelim, scale_expansion_zeroelim, square, two_diff_tail,
+    two_product, two_two_diff, two_two_sum, EPSILON,
+};
+use crate::Sign;
 use robust::Coord;
 
 #[inline(always)]
@@ -33,243 +36,38 @@ fn c(p: [f64; 2]) -> Coord<f64> {
     Coord { x: p[0], y: p[1] }
 }
 
-/// Twice the signed area of triangle `a b c`, with the exact sign:
-/// `> 0` if `a b c` turn counter-clockwise (c left of the directed line a→b), `< 0` if clockwise,
-/// `0` if exactly collinear.
-#[inline(always)]
-pub fn orient2d(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
-    robust::orient2d(c(a), c(b), c(p))
-}
-
-// ---------------------------------------------------------------------------------------------
 // Error bounds (Shewchuk, "Adaptive precision floating-point arithmetic and fast robust
 // geometric predicates", 1997), written exactly as in `robust` so every bound is the same f64.
-
-/// `2^-53`, half an ulp of 1: the relative rounding error of one operation.
-const EPSILON: f64 = 0.000_000_000_000_000_111_022_302_462_515_65;
-/// `2^27 + 1`: Dekker's splitter for f64 (53-bit significand).
-const SPLITTER: f64 = 134_217_729f64;
 const RESULTERRBOUND: f64 = (3.0 + 8.0 * EPSILON) * EPSILON;
 const ICCERRBOUND_A: f64 = (10.0 + 96.0 * EPSILON) * EPSILON;
 const ICCERRBOUND_B: f64 = (4.0 + 48.0 * EPSILON) * EPSILON;
 const ICCERRBOUND_C: f64 = (44.0 + 576.0 * EPSILON) * EPSILON * EPSILON;
 
 // ---------------------------------------------------------------------------------------------
-// Error-free transformations. An *expansion* is a slice of f64 components, nonoverlapping and
-// in increasing order of magnitude, whose exact sum is the value it represents; its sign is
-// the sign of its last (largest) component.
-
-/// Dekker's split: `a = hi + lo` exactly, each half with at most 26 significant bits.
-#[inline(always)]
-fn split(a: f64) -> (f64, f64) {
-    let c = SPLITTER * a;
-    let abig = c - a;
-    let hi = c - abig;
-    (hi, a - hi)
-}
-
-/// `a * b = x + y` exactly with `x = fl(a * b)` (Dekker; no FMA, so the tail is the same as
-/// `robust`'s even where the product underflows).
-#[inline(always)]
-fn two_product(a: f64, b: f64) -> (f64, f64) {
-    let (bhi, blo) = split(b);
-    two_product_presplit(a, b, bhi, blo)
-}
-
-/// [`two_product`] with `b` already split into `bhi + blo`.
-#[inline(always)]
-fn two_product_presplit(a: f64, b: f64, bhi: f64, blo: f64) -> (f64, f64) {
-    let x = a * b;
-    let (ahi, alo) = split(a);
-    let err1 = x - ahi * bhi;
-    let err2 = err1 - alo * bhi;
-    let err3 = err2 - ahi * blo;
-    (x, alo * blo - err3)
-}
-
-/// `a * a = x + y` exactly with `x = fl(a * a)`.
-#[inline(always)]
-fn square(a: f64) -> (f64, f64) {
-    let x = a * a;
-    let (hi, lo) = split(a);
-    let err1 = x - hi * hi;
-    let err3 = err1 - (hi + hi) * lo;
-    (x, lo * lo - err3)
-}
-
-/// Knuth's two-sum: `a + b = x + y` exactly with `x = fl(a + b)`, for any `a`, `b`.
-#[inline(always)]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let x = a + b;
-    let bvirt = x - a;
-    let avirt = x - bvirt;
-    let bround = b - bvirt;
-    let around = a - avirt;
-    (x, around + bround)
-}
-
-/// Dekker's fast two-sum: `a + b = x + y` exactly, valid when `|a| >= |b|` (or `a` is zero).
-#[inline(always)]
-fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
-    let x = a + b;
-    let bvirt = x - a;
-    (x, b - bvirt)
-}
-
-/// The rounding error of `x = fl(a - b)`: `a - b = x + two_diff_tail(a, b, x)` exactly.
-#[inline(always)]
-fn two_diff_tail(a: f64, b: f64, x: f64) -> f64 {
-    let bvirt = a - x;
-    let avirt = x + bvirt;
-    let bround = bvirt - b;
-    let around = a - avirt;
-    around + bround
-}
-
-/// `a - b = x + y` exactly with `x = fl(a - b)`.
-#[inline(always)]
-fn two_diff(a: f64, b: f64) -> (f64, f64) {
-    let x = a - b;
-    (x, two_diff_tail(a, b, x))
-}
-
-/// `(a1 + a0) + b` as a three-component expansion `(x2, x1, x0)`, largest first.
-#[inline(always)]
-fn two_one_sum(a1: f64, a0: f64, b: f64) -> (f64, f64, f64) {
-    let (i, x0) = two_sum(a0, b);
-    let (x2, x1) = two_sum(a1, i);
-    (x2, x1, x0)
-}
-
-/// `(a1 + a0) - b` as a three-component expansion `(x2, x1, x0)`, largest first.
-#[inline(always)]
-fn two_one_diff(a1: f64, a0: f64, b: f64) -> (f64, f64, f64) {
-    let (i, x0) = two_diff(a0, b);
-    let (x2, x1) = two_sum(a1, i);
-    (x2, x1, x0)
-}
-
-/// `(a1 + a0) + (b1 + b0)` as the expansion `[x0, x1, x2, x3]` (increasing order).
-#[inline(always)]
-fn two_two_sum(a1: f64, a0: f64, b1: f64, b0: f64) -> [f64; 4] {
-    let (j, r0, x0) = two_one_sum(a1, a0, b0);
-    let (x3, x2, x1) = two_one_sum(j, r0, b1);
-    [x0, x1, x2, x3]
-}
-
-/// `(a1 + a0) - (b1 + b0)` as the expansion `[x0, x1, x2, x3]` (increasing order).
-#[inline(always)]
-fn two_two_diff(a1: f64, a0: f64, b1: f64, b0: f64) -> [f64; 4] {
-    let (j, r0, x0) = two_one_diff(a1, a0, b0);
-    let (x3, x2, x1) = two_one_diff(j, r0, b1);
-    [x0, x1, x2, x3]
-}
-
-/// `a1 * b1 - a2 * b2` exactly, as a four-component expansion.
-#[inline(always)]
-fn cross(a1: f64, b1: f64, a2: f64, b2: f64) -> [f64; 4] {
-    let (p1, p0) = two_product(a1, b1);
-    let (q1, q0) = two_product(a2, b2);
-    two_two_diff(p1, p0, q1, q0)
-}
-
-/// `h = e * b` exactly, zero components eliminated; returns the length of `h`
-/// (at most `2 * e.len()`, at least 1). `e` must not be empty.
-#[inline]
-fn scale_expansion_zeroelim(e: &[f64], b: f64, h: &mut [f64]) -> usize {
-    let (bhi, blo) = split(b);
-    let (mut q, hh) = two_product_presplit(e[0], b, bhi, blo);
-    let mut n = 0;
-    push_nonzero(h, &mut n, hh);
-    for &enow in &e[1..] {
-        let (product1, product0) = two_product_presplit(enow, b, bhi, blo);
-        let (sum, hh) = two_sum(q, product0);
-        push_nonzero(h, &mut n, hh);
-        let (new_q, hh) = fast_two_sum(product1, sum);
-        q = new_q;
-        push_nonzero(h, &mut n, hh);
-    }
-    finish(h, n, q)
-}
-
-/// Ends an expansion being built with its last (largest) component `q`: kept when non-zero,
-/// or when it is all there is (an expansion has at least one component). Returns the length.
-#[inline]
-fn finish(h: &mut [f64], n: usize, q: f64) -> usize {
-    if q != 0.0 || n == 0 {
-        h[n] = q;
-        n + 1
-    } else {
-        n
-    }
-}
-
-/// Appends a non-zero component to an expansion being built (zero elimination).
-#[inline]
-fn push_nonzero(h: &mut [f64], n: &mut usize, x: f64) {
-    if x != 0.0 {
-        h[*n] = x;
-        *n += 1;
-    }
-}
-
-/// `h = e + f` exactly (Shewchuk's fast expansion sum), zero components eliminated; returns
-/// the length of `h` (at most `e.len() + f.len()`, at least 1). Neither input may be empty.
-#[inline]
-fn fast_expansion_sum_zeroelim(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
-    let (elen, flen) = (e.len(), f.len());
-    // the smaller in magnitude of the next components of e and f (e's on ties), taken
-    let next = |ei: &mut usize, fi: &mut usize| -> f64 {
-        let (enow, fnow) = (e[*ei], f[*fi]);
-        if (fnow > enow) == (fnow > -enow) {
-            *ei += 1;
-            enow
-        } else {
-            *fi += 1;
-            fnow
-        }
-    };
-    let (mut ei, mut fi) = (0, 0);
-    let mut q = next(&mut ei, &mut fi);
-    let mut n = 0;
-    if ei < elen && fi < flen {
-        let (qn, hh) = fast_two_sum(next(&mut ei, &mut fi), q);
-        q = qn;
-        push_nonzero(h, &mut n, hh);
-        while ei < elen && fi < flen {
-            let (qn, hh) = two_sum(q, next(&mut ei, &mut fi));
-            q = qn;
-            push_nonzero(h, &mut n, hh);
-        }
-    }
-    for &x in e[ei..].iter().chain(&f[fi..]) {
-        let (qn, hh) = two_sum(q, x);
-        q = qn;
-        push_nonzero(h, &mut n, hh);
-    }
-    finish(h, n, q)
-}
-
-/// A floating-point approximation of an expansion's value (summed smallest first, as Shewchuk).
-#[inline]
-fn estimate(e: &[f64]) -> f64 {
-    let mut q = e[0];
-    for &x in &e[1..] {
-        q += x;
-    }
-    q
-}
-
-// ---------------------------------------------------------------------------------------------
 // In-circle.
 
-/// Exact in-circle test: `> 0` if `d` lies strictly inside the circle through the
-/// counter-clockwise triangle `a b c`, `< 0` if strictly outside, `0` if exactly co-circular.
+/// Exact in-circle test: `Positive` if `d` lies strictly inside the circle through the
+/// counter-clockwise triangle `a b c`, `Negative` if strictly outside, `Zero` if exactly
+/// co-circular (for a clockwise `a b c` the signs swap).
 ///
-/// The sign is always that of `robust::incircle(a, b, c, d)`; the value is an approximation of
-/// the determinant (see the module documentation for the stages).
+/// The sign is always that of `robust::incircle(a, b, c, d)` (see the module documentation for
+/// the stages).
+///
+/// ```
+/// use tessera_predicates::{incircle, Sign};
+/// let (a, b, c) = ([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]);
+/// assert_eq!(incircle(a, b, c, [0.5, 0.5]), Sign::Positive);
+/// assert_eq!(incircle(a, b, c, [1.0, 1.0]), Sign::Zero); // the square's fourth corner
+/// assert_eq!(incircle(a, b, c, [2.0, 2.0]), Sign::Negative);
+/// ```
 #[inline(always)]
-pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
+    Sign::of(incircle_value(a, b, c, d))
+}
+
+/// [`incircle`]'s determinant: its sign is exact, its value an approximation.
+#[inline(always)]
+pub(crate) fn incircle_value(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
     incircle_capped::<FIN_CAP, true>(a, b, c, d)
 }
 
@@ -853,7 +651,7 @@ mod tests {
 
     /// Ours against `robust` on `q` and on all its orderings that matter (the three cyclic
     /// rotations of the circle triangle, its reflection, and `d` swapped into the triangle):
-    /// [`incircle`] and the integer stage alone (wherever it applies, even where the filter
+    /// [`incircle_value`] and the integer stage alone (wherever it applies, even where the filter
     /// would decide) must give `robust`'s sign; the port of Shewchuk's stages (integer stage
     /// off) must give `robust`'s value bit for bit, with every buffer capacity.
     fn check(q: [[f64; 2]; 4]) {
@@ -868,11 +666,11 @@ mod tests {
         ] {
             let theirs = robust_incircle(a, b, c_, d);
             let sign = theirs.partial_cmp(&0.0);
-            let ours = incircle(a, b, c_, d);
+            let ours = incircle_value(a, b, c_, d);
             assert_eq!(
                 ours.partial_cmp(&0.0),
                 sign,
-                "incircle({a:?}, {b:?}, {c_:?}, {d:?}) = {ours:e}, robust: {theirs:e}"
+                "incircle_value({a:?}, {b:?}, {c_:?}, {d:?}) = {ours:e}, robust: {theirs:e}"
             );
             if let Some(v) = incircle_integer(a, b, c_, d) {
                 assert_eq!(
@@ -947,29 +745,21 @@ mod tests {
 
     #[test]
     fn signs() {
-        assert!(orient2d([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]) > 0.0);
-        assert!(orient2d([0.0, 0.0], [1.0, 0.0], [0.0, -1.0]) < 0.0);
-        assert_eq!(orient2d([0.0, 0.0], [1.0, 1.0], [3.0, 3.0]), 0.0);
-        // Nearly collinear: naive evaluation gets this wrong, the exact one must not.
-        let a = [0.5, 0.5];
-        let b = [12.0, 12.0];
-        let p = [24.0, 24.0 + f64::EPSILON * 32.0];
-        assert!(orient2d(a, b, p) > 0.0);
-        assert!(incircle([0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [1.0, 1.0]) > 0.0);
+        assert!(incircle_value([0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [1.0, 1.0]) > 0.0);
         assert_eq!(
-            incircle([0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]),
+            incircle_value([0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]),
             0.0
         );
-        assert!(incircle([0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [3.0, 3.0]) < 0.0);
+        assert!(incircle_value([0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [3.0, 3.0]) < 0.0);
     }
 
     #[test]
     fn near_cocircular_signs_are_exact() {
         // d one ulp inside / outside the unit circle through three exact points.
         let (a, b, c_) = ([1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]);
-        assert_eq!(incircle(a, b, c_, [0.0, -1.0]), 0.0);
-        assert!(incircle(a, b, c_, [0.0, -1.0 + f64::EPSILON / 2.0]) > 0.0);
-        assert!(incircle(a, b, c_, [0.0, -1.0 - f64::EPSILON]) < 0.0);
+        assert_eq!(incircle_value(a, b, c_, [0.0, -1.0]), 0.0);
+        assert!(incircle_value(a, b, c_, [0.0, -1.0 + f64::EPSILON / 2.0]) > 0.0);
+        assert!(incircle_value(a, b, c_, [0.0, -1.0 - f64::EPSILON]) < 0.0);
         // The same far from the origin, where the differences are rounded (stage D).
         let o = [1e15 + 0.5, 3.0e15 + 0.25];
         let m = |p: [f64; 2]| [p[0] + o[0], p[1] + o[1]];
