@@ -28,7 +28,7 @@ fn closed_corpus(max_tris: usize) -> Vec<(String, Mesh)> {
             continue;
         }
         let mut m = l.mesh;
-        tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+        tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         m.compact();
         if tessera_mesh::topology::check_closed(&m).is_ok() && m.volume() > 0.0 {
             out.push((p.file_name().unwrap().to_string_lossy().into_owned(), m));

@@ -280,7 +280,7 @@ fn corpus_models_with_spheres_and_cylinders() {
             continue;
         }
         let mut m = l.mesh;
-        tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+        tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         m.compact();
         if tessera_mesh::topology::check_closed(&m).is_err() || m.volume() <= 0.0 {
             continue;

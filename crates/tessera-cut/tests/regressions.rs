@@ -14,7 +14,7 @@ fn corpus_mesh(name: &str) -> Mesh {
     let l = tessera_io::read_path(&path)
         .unwrap_or_else(|e| panic!("corpus file {}: {e}", path.display()));
     let mut m = l.mesh;
-    tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+    tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
     m.compact();
     m
 }

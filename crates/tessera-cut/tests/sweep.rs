@@ -63,7 +63,7 @@ fn thingi_dev_sweep() {
         let name = path.file_name().unwrap_or_default().to_string_lossy();
         let l = tessera_io::read_path(path).unwrap_or_else(|e| panic!("{name}: {e}"));
         let mut m: Mesh = l.mesh;
-        tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+        tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         m.compact();
         let vin = m.volume();
         for (kind, set) in cut_kinds(m.bbox().center()) {
@@ -140,7 +140,7 @@ fn overlapping_wall_is_never_written_open() {
     let mut m = tessera_io::read_path(&path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .mesh;
-    tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+    tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
     m.compact();
     for (k, t) in [
         ("shells", "cylinder:z:2"),

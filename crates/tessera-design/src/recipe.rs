@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use tessera_cut::{CutError, CutOptions, CutSet};
-use tessera_mesh::RepairOptions;
+use tessera_repair::RepairOptions;
 
 /// A whole recipe.
 ///
@@ -1298,7 +1298,7 @@ mod tests {
                 r.output.preview = flags.2;
                 r.output.density = nums.2;
                 r.repair = flags.0.then(|| RepairOptions {
-                    fill_holes: flags.3,
+                    fill_holes: Some(flags.3),
                     weld_tolerance: nums.3,
                     ..RepairOptions::default()
                 });

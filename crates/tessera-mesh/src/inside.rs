@@ -57,6 +57,20 @@ pub fn contains(mesh: &Mesh, q: [f64; 3]) -> Option<bool> {
     contains_in(&mesh.positions, &mesh.triangles, q)
 }
 
+/// Is `p` inside the shell made of the triangles `tris` of `mesh` (exact ray parity;
+/// undecidable probes count as outside)? For a closed shell this is the magnitude of its
+/// winding number at `p`.
+///
+/// ```
+/// let cube = tessera_mesh::demo::cube(10.0);
+/// let all: Vec<usize> = (0..cube.triangles.len()).collect();
+/// assert!(tessera_mesh::inside::shell_contains(&cube, &all, cube.bbox().center()));
+/// ```
+pub fn shell_contains(mesh: &Mesh, tris: &[usize], p: [f64; 3]) -> bool {
+    let sub: Vec<[u32; 3]> = tris.iter().map(|&t| mesh.triangles[t]).collect();
+    contains_in(&mesh.positions, &sub, p) == Some(true)
+}
+
 /// [`contains`] for the triangles `tris` over `pos` (a part of a bigger vertex array).
 pub fn contains_in(pos: &[[f64; 3]], tris: &[[u32; 3]], q: [f64; 3]) -> Option<bool> {
     let mut b = crate::Aabb::EMPTY;

@@ -7,7 +7,10 @@
 //! - [`weld`]: merging vertices — exact (bit-identical, `-0.0 == +0.0`) or within a tolerance.
 //! - [`topology`]: the [`TopologyReport`] — shells, boundary loops, non-manifold edges and
 //!   vertices, orientation, degenerate and duplicate triangles, and `closed`.
-//! - [`repair`]: the switchable repair steps run before any processing, with a report.
+//! - [`inside`]: exact point-in-solid (ray parity), for whole meshes and single shells.
+//!
+//! Repair (welding plus the clean-up, hole filling and orientation steps) lives in the
+//! `tessera-repair` crate, which builds on this one and on `tessera-triangulate`.
 //! - [`components`]: connected components (shells) of a mesh.
 //! - [`demo`]: procedurally generated closed demo models (`demo:vase?segments=512`).
 
@@ -16,12 +19,10 @@ pub mod demo;
 pub mod inside;
 pub mod memory;
 pub mod mesh;
-pub mod repair;
 pub mod topology;
 pub mod weld;
 
 pub use mesh::{Aabb, Mesh};
-pub use repair::{repair, RepairOptions, RepairReport};
 pub use topology::{TopologyReport, WrittenCheck};
 
 /// A point for messages: `(x, y, z)` in mm, each coordinate in the shortest form that reads

@@ -433,7 +433,7 @@ impl TopologyReport {
                 .filter(|&s| {
                     let p = mesh.positions[mesh.triangles[tris[s][0]][0] as usize];
                     let depth = (0..shells)
-                        .filter(|&o| o != s && crate::repair::contains(mesh, &tris[o], p))
+                        .filter(|&o| o != s && crate::inside::shell_contains(mesh, &tris[o], p))
                         .count();
                     depth % 2 == 0
                 })

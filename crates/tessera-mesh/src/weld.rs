@@ -7,7 +7,7 @@
 //!
 //! Invariant: kept vertices are numbered in order of their first occurrence in `positions`;
 //! triangles are remapped, nothing else is removed (degenerate triangles that welding creates
-//! are left for [`crate::repair`] to drop). Complexity: O(n) expected (hashing).
+//! are left for `tessera-repair` to drop). Complexity: O(n) expected (hashing).
 
 use crate::Mesh;
 use rustc_hash::FxHashMap;

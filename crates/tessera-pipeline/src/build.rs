@@ -11,7 +11,8 @@ use tessera_design::layout::{apply, layout_cut};
 use tessera_design::paint::{paint_detailed, PieceInfo};
 use tessera_design::recipe::InputSource;
 use tessera_design::{Assignment, Layout, Recipe};
-use tessera_mesh::{Mesh, RepairOptions, RepairReport};
+use tessera_mesh::Mesh;
+use tessera_repair::{RepairOptions, RepairReport};
 
 /// An input mesh read and repaired, ready to be cut any number of times.
 #[derive(Clone, Debug)]

@@ -43,6 +43,15 @@ pub enum PipelineError {
         #[source]
         source: IoError,
     },
+    /// `strict` repair was asked for and the input is not a closed, oriented solid as given.
+    #[error("{input}: {source}")]
+    Strict {
+        /// The input as the user named it.
+        input: String,
+        /// The defects that strict mode refuses to repair.
+        #[source]
+        source: tessera_repair::RepairError,
+    },
     /// A `demo:NAME` input cannot be built.
     #[error("{input}: cannot build the demo model (see `tessera demo list`)")]
     Demo {
@@ -116,7 +125,9 @@ impl PipelineError {
             PipelineError::Recipe(_)
             | PipelineError::NoCuttingSet
             | PipelineError::SlabsTooThin { .. } => ErrorKind::Usage,
-            PipelineError::Read { .. } | PipelineError::Demo { .. } => ErrorKind::Input,
+            PipelineError::Read { .. }
+            | PipelineError::Demo { .. }
+            | PipelineError::Strict { .. } => ErrorKind::Input,
             PipelineError::Cut { source, .. } => match source {
                 CutError::Spec { .. } | CutError::BadSet { .. } | CutError::BadOption(_) => {
                     ErrorKind::Usage

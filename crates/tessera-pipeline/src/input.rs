@@ -69,24 +69,28 @@ pub fn load_with(spec: &str, weld_exact: bool) -> Result<Input> {
 /// Loads `spec` and repairs it with `opts`. The exact weld `opts` asks for is done while an
 /// STL is parsed (faster: both halves of a big file at once) and counted in the report as if
 /// repair had done it (the vertices merged are those the file listed minus those left); the
-/// other steps run as [`tessera_mesh::repair`] runs them. The same mesh and report either
+/// other steps run as [`tessera_repair::repair`] runs them. The same mesh and report either
 /// way.
 pub fn load_repaired(
     spec: &str,
-    opts: &tessera_mesh::RepairOptions,
-) -> Result<(Input, tessera_mesh::RepairReport)> {
+    opts: &tessera_repair::RepairOptions,
+) -> Result<(Input, tessera_repair::RepairReport)> {
     let exact = opts.weld && opts.weld_tolerance.is_none();
     let mut inp = load_with(spec, exact)?;
+    let strict = |e| PipelineError::Strict {
+        input: spec.to_string(),
+        source: e,
+    };
     if !inp.welded {
-        let report = tessera_mesh::repair(&mut inp.mesh, opts);
+        let report = tessera_repair::try_repair(&mut inp.mesh, opts).map_err(strict)?;
         return Ok((inp, report));
     }
     let merged = inp.vertices_read.saturating_sub(inp.mesh.positions.len());
-    let rest = tessera_mesh::RepairOptions {
+    let rest = tessera_repair::RepairOptions {
         weld: false,
         ..opts.clone()
     };
-    let mut report = tessera_mesh::repair(&mut inp.mesh, &rest);
+    let mut report = tessera_repair::try_repair(&mut inp.mesh, &rest).map_err(strict)?;
     report.welded_vertices = merged;
     Ok((inp, report))
 }
@@ -140,14 +144,14 @@ mod tests {
         for path in [&ascii, &binary, &obj] {
             let spec = path.to_str().unwrap();
             for opts in [
-                tessera_mesh::RepairOptions::default(),
-                tessera_mesh::RepairOptions {
+                tessera_repair::RepairOptions::default(),
+                tessera_repair::RepairOptions {
                     weld_tolerance: Some(1e-3),
                     ..Default::default()
                 },
             ] {
                 let mut plain = load(spec).unwrap();
-                let want = tessera_mesh::repair(&mut plain.mesh, &opts);
+                let want = tessera_repair::repair(&mut plain.mesh, &opts);
                 let (got_in, got) = load_repaired(spec, &opts).unwrap();
                 assert_eq!(got, want, "{spec}");
                 assert_eq!(got_in.mesh, plain.mesh, "{spec}");

@@ -3,7 +3,7 @@
 //! is stable whatever the field order here).
 
 use serde::Serialize;
-use tessera_mesh::RepairReport;
+use tessera_repair::RepairReport;
 
 /// Everything a job produced, as written to `summary.json`.
 #[derive(Clone, Debug, Serialize)]

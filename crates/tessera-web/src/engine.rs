@@ -20,7 +20,8 @@ use std::sync::Arc;
 use tessera_cut::CutResult;
 use tessera_design::recipe::Flavor;
 use tessera_design::{Assignment, Layout, Recipe};
-use tessera_mesh::{Mesh, RepairOptions};
+use tessera_mesh::Mesh;
+use tessera_repair::RepairOptions;
 pub use tessera_pipeline::CancelToken;
 use tessera_pipeline::{Context, LoadedInput, PipelineError, Silent};
 

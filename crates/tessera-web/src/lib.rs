@@ -578,7 +578,7 @@ async fn open_source(
     st: &AppState,
     s: &Arc<Session>,
     src: Source,
-    repair: tessera_mesh::RepairOptions,
+    repair: tessera_repair::RepairOptions,
 ) -> ApiResult<Value> {
     // Opening a model supersedes any cut still running on the old one.
     let _ = s.begin();
@@ -704,7 +704,7 @@ async fn upload(
     }
 }
 
-fn current_repair(s: &Session) -> tessera_mesh::RepairOptions {
+fn current_repair(s: &Session) -> tessera_repair::RepairOptions {
     s.state
         .lock()
         .unwrap()

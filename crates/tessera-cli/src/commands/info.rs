@@ -102,8 +102,34 @@ fn one(file: &str, tol: Option<f64>) -> Result<Value> {
         tessera_mesh::weld::weld(&mut inp.mesh, tol);
     }
     let r = TopologyReport::of(&inp.mesh);
-    let v = report_json(file, &inp.format, inp.input_triangles, &r, &inp.notes);
+    let mut v = report_json(file, &inp.format, inp.input_triangles, &r, &inp.notes);
+    v["repair"] = repair_preview(&inp.mesh, &r);
     super::parts::with_parts(file, tol, v)
+}
+
+/// What `tessera repair` (default options) would do to this mesh: the same step lines it
+/// prints, and what would be left. A clean solid costs nothing (no repair is run).
+fn repair_preview(mesh: &tessera_mesh::Mesh, r: &TopologyReport) -> Value {
+    let clean = r.solid
+        && r.nonmanifold_vertices == 0
+        && r.duplicate_triangles == 0
+        && r.zero_area_triangles == 0
+        && r.unreferenced_vertices == 0;
+    if clean {
+        return json!({ "steps": [], "remaining": "", "solid_after": true });
+    }
+    let mut m = mesh.clone();
+    let opts = tessera_repair::RepairOptions {
+        weld: false,
+        ..Default::default()
+    };
+    let rep = tessera_repair::repair(&mut m, &opts);
+    let after = TopologyReport::of(&m);
+    json!({
+        "steps": rep.lines(),
+        "remaining": rep.remaining,
+        "solid_after": after.solid,
+    })
 }
 
 fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
@@ -175,6 +201,22 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
         for n in notes {
             writeln!(w, "  note: {}", n.as_str().unwrap_or(""))?;
         }
+    }
+    let rep = &v["repair"];
+    match rep["steps"].as_array() {
+        Some(steps) if !steps.is_empty() => {
+            writeln!(w, "  repair (as `tessera repair` would):")?;
+            for s in steps {
+                writeln!(w, "    {}", s.as_str().unwrap_or(""))?;
+            }
+            match rep["remaining"].as_str() {
+                Some("") if rep["solid_after"] == true => writeln!(w, "    then: a solid")?,
+                Some("") => writeln!(w, "    then: closed")?,
+                Some(left) => writeln!(w, "    still not closed: {left}")?,
+                None => {}
+            }
+        }
+        _ => writeln!(w, "  repair: nothing to do")?,
     }
     super::parts::print_parts(w, v)
 }

@@ -3,7 +3,7 @@
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
-use tessera_mesh::RepairOptions;
+use tessera_repair::RepairOptions;
 
 /// Repair switches shared by every command that processes a mesh.
 #[derive(Args, Debug, Clone, Default)]
@@ -29,9 +29,20 @@ pub struct RepairFlags {
     /// Do not flip inside-out shells.
     #[arg(long)]
     pub no_flip: bool,
-    /// Fill holes whose boundary has at most N edges.
-    #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "64")]
+    /// Fill only holes whose boundary has at most N edges (0: fill none). By default every
+    /// hole is filled, whatever its size.
+    #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "18446744073709551615")]
     pub fill_holes: Option<usize>,
+    /// Do not close cracks by the automatic tolerance weld of boundary vertices.
+    #[arg(long)]
+    pub no_crack_weld: bool,
+    /// Keep non-manifold edges and vertices (do not split them into sheets).
+    #[arg(long)]
+    pub keep_nonmanifold: bool,
+    /// Refuse instead of repairing: fail, naming the defects, unless the mesh is already a
+    /// closed, oriented solid.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 impl RepairFlags {
@@ -51,7 +62,11 @@ impl RepairFlags {
             orient: !self.no_orient,
             flip_zero_area: !self.keep_zero_area,
             flip_inside_out: !self.no_flip,
-            fill_holes: self.fill_holes.unwrap_or(0),
+            fill_holes: self.fill_holes.filter(|&n| n != usize::MAX),
+            close_cracks: !self.no_crack_weld,
+            split_nonmanifold: !self.keep_nonmanifold,
+            strict: self.strict,
+            ..RepairOptions::default()
         })
     }
 }
@@ -89,7 +104,9 @@ pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
         for l in report.lines() {
             eprintln!("  {l}");
         }
-        if report.remaining.is_empty() {
+        if report.strict {
+            eprintln!("  strict: nothing to repair");
+        } else if report.remaining.is_empty() {
             eprintln!("  closed: yes");
         } else {
             eprintln!("  still not closed: {}", report.remaining);

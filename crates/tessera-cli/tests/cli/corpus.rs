@@ -4,7 +4,7 @@
 use super::common::*;
 use serde_json::Value;
 use tessera_mesh::topology::TopologyReport;
-use tessera_mesh::{repair, RepairOptions};
+use tessera_repair::{repair, RepairOptions};
 
 /// The first integer in `text` right before `suffix` (e.g. "448 duplicate triangles").
 fn count_before(text: &str, suffix: &str) -> Option<u64> {
