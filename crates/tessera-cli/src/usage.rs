@@ -54,7 +54,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
             return match c {
                 tessera_cut::CutError::Spec { .. }
                 | tessera_cut::CutError::BadSet { .. }
-                | tessera_cut::CutError::BadOption(_) => 2,
+                | tessera_cut::CutError::BadOption(_)
+                | tessera_cut::CutError::SetLimit { .. } => 2,
                 _ => 1,
             };
         }

@@ -117,6 +117,28 @@ pub enum CutError {
         /// The chord tolerance asked for (mm).
         chord_tolerance: f64,
     },
+    /// A cutting set would cost more than a named limit allows (it would run for hours or
+    /// exhaust memory): a wave whose wavelength is far below the chord tolerance or the
+    /// model's size, or a radial count whose cost explodes on this model. Refused before any
+    /// cutting. How to fix: what `hint` says.
+    #[error(
+        "cutting set {}: {what} is {}, beyond the limit of {} ({hint})",
+        .set + 1,
+        tessera_mesh::fmt_num(*value),
+        tessera_mesh::fmt_num(*limit)
+    )]
+    SetLimit {
+        /// Index of the set.
+        set: usize,
+        /// The quantity limited, in words.
+        what: &'static str,
+        /// Its value for this cut.
+        value: f64,
+        /// The limit.
+        limit: f64,
+        /// What to change.
+        hint: &'static str,
+    },
     /// The request is valid but not supported yet.
     #[error("not supported: {0}")]
     Unsupported(String),

@@ -120,6 +120,17 @@ fn thingi_dev_sweep() {
         eprintln!("  refused: {r}: {n}");
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Default repair closes every thingi-dev upload but two (42722: non-manifold edges whose
+    // sheets cannot be oriented, 49888: a fin whose sheets share both ends), 6 cuts each;
+    // before repair finished the job (issue 12) it was 17 uploads, 102 cuts.
+    let open_after_repair = refused
+        .get("input not closed after repair")
+        .copied()
+        .unwrap_or(0);
+    assert!(
+        open_after_repair <= 12,
+        "{open_after_repair} cuts refused as open after repair (at most 12 expected)"
+    );
     assert!(
         !refused.keys().any(|r| r.starts_with("other")),
         "untyped refusals: {refused:?}"

@@ -129,7 +129,10 @@ impl PipelineError {
             | PipelineError::Demo { .. }
             | PipelineError::Strict { .. } => ErrorKind::Input,
             PipelineError::Cut { source, .. } => match source {
-                CutError::Spec { .. } | CutError::BadSet { .. } | CutError::BadOption(_) => {
+                CutError::Spec { .. }
+                | CutError::BadSet { .. }
+                | CutError::BadOption(_)
+                | CutError::SetLimit { .. } => {
                     ErrorKind::Usage
                 }
                 _ => ErrorKind::Input,

@@ -51,6 +51,10 @@ pub fn parse_points(text: &str) -> Result<Vec<[f64; 2]>> {
     Ok(out)
 }
 
+/// Named limit of `tessera delaunay --random N` / `voronoi --random N`: ten million points
+/// (about 1.5 GB while triangulating). Beyond it the command would exhaust memory.
+pub const MAX_RANDOM_POINTS: usize = 10_000_000;
+
 /// `n` deterministic pseudo-random points, uniform in `[0, w) x [0, h)`.
 pub fn random_points(n: usize, seed: u64, w: f64, h: f64) -> Vec<[f64; 2]> {
     let mut s = seed;

@@ -84,6 +84,13 @@ fn load(src: &PointsSource) -> Result<Vec<[f64; 2]>> {
         if !(w > 0.0 && h > 0.0) {
             return Err(crate::usage!("--box sizes must be positive"));
         }
+        let limit = tessera_triangulate::points_io::MAX_RANDOM_POINTS;
+        if n > limit {
+            return Err(crate::usage!(
+                "--random {n}: more than the limit of {limit} points (the triangulation would \
+                 exhaust memory); use fewer points"
+            ));
+        }
         return Ok(random_points(n, src.seed, w, h));
     }
     let Some(path) = &src.points else {

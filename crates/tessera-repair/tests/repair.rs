@@ -1,0 +1,204 @@
+//! Repair end to end: the defects real downloads have, each repaired by the default options
+//! into a closed, oriented, outward solid, and property tests that punch random holes into
+//! the demo solids.
+
+use proptest::prelude::*;
+use tessera_mesh::topology::{TopologyReport, WrittenCheck};
+use tessera_mesh::{demo, Mesh};
+use tessera_repair::{repair, try_repair, RepairError, RepairOptions};
+
+fn solid(m: &Mesh) -> TopologyReport {
+    let r = TopologyReport::of(m);
+    assert!(r.solid, "not a solid: {} ({r:?})", r.defects());
+    assert_eq!(r.nonmanifold_vertices, 0);
+    r
+}
+
+/// The mesh as triangle soup (every triangle its own three vertices), as STL stores it.
+fn soup(m: &Mesh) -> Mesh {
+    let mut s = Mesh::default();
+    for t in 0..m.triangles.len() {
+        let b = s.positions.len() as u32;
+        s.positions.extend(m.corners(t));
+        s.triangles.push([b, b + 1, b + 2]);
+    }
+    s
+}
+
+#[test]
+fn cube_with_a_missing_face() {
+    let mut m = demo::cube(10.0);
+    let top: Vec<usize> = (0..12)
+        .filter(|&t| !m.corners(t).iter().all(|p| p[2] == 10.0))
+        .collect();
+    m = soup(&m.submesh(&top));
+    let r = repair(&mut m, &RepairOptions::default());
+    assert_eq!(r.holes_filled, 1, "{:?}", r.lines());
+    assert!(r.remaining.is_empty());
+    solid(&m);
+    assert!((m.volume() - 1000.0).abs() < 1e-9);
+}
+
+#[test]
+fn two_cubes_sharing_an_edge_become_two_closed_sheets() {
+    let mut m = demo::cube(10.0);
+    let mut b = demo::cube(10.0);
+    b.translate([10.0, 10.0, 0.0]);
+    m.append(&b);
+    let mut m = soup(&m);
+    let r = repair(&mut m, &RepairOptions::default());
+    assert_eq!(r.nonmanifold_edges_split, 1, "{:?}", r.lines());
+    let t = solid(&m);
+    assert_eq!(t.shells, 2);
+    assert!((m.volume() - 2000.0).abs() < 1e-9);
+    // as a file the two cubes still touch along the edge: the written check sees it
+    assert!(!WrittenCheck::of(&m).closed);
+}
+
+#[test]
+fn two_cubes_sharing_a_vertex() {
+    let mut m = demo::cube(10.0);
+    let mut b = demo::cube(10.0);
+    b.translate([10.0, 10.0, 10.0]);
+    m.append(&b);
+    let mut m = soup(&m);
+    let r = repair(&mut m, &RepairOptions::default());
+    assert_eq!(r.vertices_split, 1, "{:?}", r.lines());
+    assert_eq!(solid(&m).shells, 2);
+}
+
+#[test]
+fn a_cracked_mesh_is_closed_by_a_tolerance_weld_and_the_tolerance_reported() {
+    // a sphere whose upper half's vertices are all moved by 1e-7 of its size: an exact
+    // weld leaves a crack around the equator
+    let s = demo::sphere(10.0, 48);
+    let mut m = soup(&s);
+    for t in 0..m.triangles.len() {
+        if m.corners(t).iter().map(|p| p[2]).sum::<f64>() > 30.0 {
+            for k in 0..3 {
+                let v = m.triangles[t][k] as usize;
+                m.positions[v][0] += 2e-6;
+            }
+        }
+    }
+    let r = repair(&mut m, &RepairOptions::default());
+    let tol = r.crack_tolerance.expect("a crack weld");
+    assert!(tol > 2e-6 && tol < 1e-3, "{tol}");
+    assert!(r.crack_vertices_welded > 0 && r.holes_filled == 0, "{:?}", r.lines());
+    assert!(r.lines().iter().any(|l| l.contains("within")));
+    solid(&m);
+    assert!((m.volume() - s.volume()).abs() < 1e-6 * s.volume());
+}
+
+#[test]
+fn an_inverted_shell_is_turned_outward() {
+    let mut m = demo::torus(20.0, 5.0, 32);
+    let v = m.volume();
+    m.flip();
+    let mut m = soup(&m);
+    let r = repair(&mut m, &RepairOptions::default());
+    assert_eq!(r.shells_flipped, 1);
+    solid(&m);
+    assert!((m.volume() - v).abs() < 1e-9 * v);
+}
+
+#[test]
+fn strict_refuses_and_names_the_defects() {
+    let mut m = demo::cube(10.0);
+    m.triangles.pop();
+    let strict = RepairOptions {
+        strict: true,
+        ..Default::default()
+    };
+    let before = m.clone();
+    match try_repair(&mut m, &strict) {
+        Err(RepairError::Strict { defects }) => assert!(defects.contains("boundary"), "{defects}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(m, before, "strict repairs nothing");
+}
+
+#[test]
+fn limits_keep_working() {
+    // `fill_holes = N` still bounds the holes filled; 0 fills none
+    let mut m = demo::sphere(10.0, 64);
+    let keep: Vec<usize> = (0..m.triangles.len())
+        .filter(|&t| !m.corners(t).iter().all(|p| p[2] > 18.0))
+        .collect();
+    m = m.submesh(&keep);
+    for (limit, filled) in [(Some(0), 0), (Some(8), 0), (None, 1)] {
+        let mut c = m.clone();
+        let r = repair(
+            &mut c,
+            &RepairOptions {
+                fill_holes: limit,
+                ..Default::default()
+            },
+        );
+        assert_eq!(r.holes_filled, filled, "{limit:?}");
+    }
+}
+
+#[test]
+fn a_clean_mesh_is_reported_unchanged() {
+    let mut m = demo::build("vase").unwrap();
+    let before = m.clone();
+    let r = repair(&mut m, &RepairOptions::default());
+    assert!(r.lines().is_empty(), "{:?}", r.lines());
+    assert!(r.remaining.is_empty());
+    // the same surface (vertices may be renumbered in first-use order)
+    assert_eq!(m.triangles.len(), before.triangles.len());
+    assert_eq!(m.volume(), before.volume());
+}
+
+/// Removes the triangles within `radius` of `centre` (a random hole), as soup.
+fn punch(m: &Mesh, centre: [f64; 3], radius: f64) -> Mesh {
+    let keep: Vec<usize> = (0..m.triangles.len())
+        .filter(|&t| {
+            let c = m.corners(t);
+            let g = [0, 1, 2].map(|i| (c[0][i] + c[1][i] + c[2][i]) / 3.0);
+            let d2: f64 = (0..3).map(|i| (g[i] - centre[i]).powi(2)).sum();
+            d2 > radius * radius
+        })
+        .collect();
+    soup(&m.submesh(&keep))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Random holes (one to three, anywhere on the surface, small to large) punched into
+    /// demo solids: after the default repair the mesh is a closed, oriented, outward solid
+    /// whose volume is close to the original's.
+    #[test]
+    fn punched_demo_solids_come_back_solid(
+        model in 0usize..3,
+        holes in proptest::collection::vec((0usize..100_000, 0.05f64..0.25), 1..4),
+    ) {
+        let m = match model {
+            0 => demo::sphere(10.0, 40),
+            1 => demo::torus(20.0, 6.0, 40),
+            _ => demo::cube_grid(20.0, 6),
+        };
+        let v0 = m.volume();
+        let size = m.bbox().diagonal();
+        let mut cur = m.clone();
+        for &(v, r) in &holes {
+            let p = m.positions[v % m.positions.len()];
+            cur = punch(&cur, p, r * size * 0.5);
+        }
+        prop_assume!(!cur.triangles.is_empty());
+        // a hole smaller than the triangles removes nothing
+        prop_assume!(cur.triangles.len() < m.triangles.len());
+        let rep = repair(&mut cur, &RepairOptions::default());
+        let t = TopologyReport::of(&cur);
+        prop_assert!(t.solid, "{} / {:?}", t.defects(), rep.lines());
+        prop_assert_eq!(t.nonmanifold_vertices, 0);
+        prop_assert!(rep.holes_filled >= 1);
+        let v = cur.volume();
+        prop_assert!(v > 0.0);
+        // the fills are membranes across the holes: close to the original, never larger
+        // than what a hole can remove
+        prop_assert!((v - v0).abs() < 0.6 * v0, "volume {} vs {}", v, v0);
+    }
+}
