@@ -419,7 +419,9 @@ fn check_set_limits(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<(
     for (set, s) in sets.iter().enumerate() {
         match s {
             CutSet::Wave(w) => {
-                let l = w.wavelength2.map_or(w.wavelength, |l2| l2.min(w.wavelength));
+                let l = w
+                    .wavelength2
+                    .map_or(w.wavelength, |l2| l2.min(w.wavelength));
                 if l < MIN_WAVELENGTH_CHORDS * opts.chord_tolerance {
                     return Err(CutError::SetLimit {
                         set,

@@ -132,9 +132,7 @@ impl PipelineError {
                 CutError::Spec { .. }
                 | CutError::BadSet { .. }
                 | CutError::BadOption(_)
-                | CutError::SetLimit { .. } => {
-                    ErrorKind::Usage
-                }
+                | CutError::SetLimit { .. } => ErrorKind::Usage,
                 _ => ErrorKind::Input,
             },
             // The paint and layout options cannot be met for these pieces (too few colours,

@@ -242,5 +242,4 @@ mod tests {
         }
         assert!(seen > 1000, "duplicates must occur: {seen}");
     }
-
 }

@@ -119,7 +119,7 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
         // The fill runs opposite to the boundary.
         lp.reverse();
         let filled = fill_loop(&mesh.positions, &lp, &existing, refine);
-        let Some((tris, new_points, method)) = filled else {
+        let Some(((tris, new_points), method)) = filled else {
             out.left_open += 1;
             continue;
         };
@@ -148,7 +148,7 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
             let tag = tag_tri
                 .and_then(|t| tags.get(t as usize).copied())
                 .unwrap_or(0);
-            tags.extend(std::iter::repeat_n(tag, tris.len()));
+            tags.extend(std::iter::repeat(tag).take(tris.len()));
         }
         mesh.triangles.extend(tris);
     }
@@ -157,6 +157,10 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
 
 /// New vertices of a fill are numbered from here until they are appended to the mesh.
 const FRESH: u32 = 1 << 31;
+
+/// A fill: triangles (loop vertices as mesh indices, new points as `FRESH + i`) and the
+/// new points.
+type Fill = (Vec<[u32; 3]>, Vec<[f64; 3]>);
 
 enum Method {
     Cdt,
@@ -171,7 +175,7 @@ fn fill_loop(
     lp: &[u32],
     existing: &FxHashSet<(u32, u32)>,
     refine: bool,
-) -> Option<(Vec<[u32; 3]>, Vec<[f64; 3]>, Method)> {
+) -> Option<(Fill, Method)> {
     let admissible = |tris: &[[u32; 3]]| {
         let n = lp.len();
         let on_loop: FxHashSet<(u32, u32)> = (0..n)
@@ -195,19 +199,19 @@ fn fill_loop(
     };
     if lp.len() == 3 {
         let t = vec![[lp[0], lp[1], lp[2]]];
-        return Some((t, Vec::new(), Method::MinArea));
+        return Some(((t, Vec::new()), Method::MinArea));
     }
     if let Some((tris, pts)) = cdt_fill(pos, lp, refine) {
         if admissible(&tris) {
-            return Some((tris, pts, Method::Cdt));
+            return Some(((tris, pts), Method::Cdt));
         }
     }
     if lp.len() <= MAX_DP_LOOP {
         if let Some(tris) = min_area_fill(pos, lp, existing) {
-            return Some((tris, Vec::new(), Method::MinArea));
+            return Some(((tris, Vec::new()), Method::MinArea));
         }
     }
-    front_fill(pos, lp, existing).map(|t| (t, Vec::new(), Method::Front))
+    front_fill(pos, lp, existing).map(|t| ((t, Vec::new()), Method::Front))
 }
 
 /// The Newell normal of a loop (its length is twice the projected area).
@@ -271,7 +275,12 @@ fn simple_ccw(p: &[[f64; 2]]) -> bool {
     }
     let bb = |i: usize| {
         let (a, b) = (p[i], p[(i + 1) % n]);
-        [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])]
+        [
+            a[0].min(b[0]),
+            a[1].min(b[1]),
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+        ]
     };
     let boxes: Vec<[f64; 4]> = (0..n).map(bb).collect();
     for i in 0..n {
@@ -323,7 +332,7 @@ fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Method 1: the CDT of the loop's projection (refined, with harmonic heights).
-fn cdt_fill(pos: &[[f64; 3]], lp: &[u32], refine: bool) -> Option<(Vec<[u32; 3]>, Vec<[f64; 3]>)> {
+fn cdt_fill(pos: &[[f64; 3]], lp: &[u32], refine: bool) -> Option<Fill> {
     let (u, v, n) = frame(newell(pos, lp))?;
     let p2: Vec<[f64; 2]> = lp
         .iter()
@@ -416,7 +425,15 @@ fn cdt_fill(pos: &[[f64; 3]], lp: &[u32], refine: bool) -> Option<(Vec<[u32; 3]>
     }
     let tris = tris
         .iter()
-        .map(|t| t.map(|i| if (i as usize) < nb { lp[i as usize] } else { fresh[i as usize] }))
+        .map(|t| {
+            t.map(|i| {
+                if (i as usize) < nb {
+                    lp[i as usize]
+                } else {
+                    fresh[i as usize]
+                }
+            })
+        })
         .collect();
     Some((tris, points))
 }
@@ -428,7 +445,11 @@ fn tri_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
 
 /// Method 2: least total area over all triangulations of the loop's vertices whose chords
 /// are not mesh edges.
-fn min_area_fill(pos: &[[f64; 3]], lp: &[u32], existing: &FxHashSet<(u32, u32)>) -> Option<Vec<[u32; 3]>> {
+fn min_area_fill(
+    pos: &[[f64; 3]],
+    lp: &[u32],
+    existing: &FxHashSet<(u32, u32)>,
+) -> Option<Vec<[u32; 3]>> {
     let n = lp.len();
     let p = |i: usize| pos[lp[i] as usize];
     let chord_ok = |i: usize, j: usize| {
@@ -480,7 +501,11 @@ fn min_area_fill(pos: &[[f64; 3]], lp: &[u32], existing: &FxHashSet<(u32, u32)>)
 
 /// Method 3: advancing front, the ear with the smallest turning angle about the loop's
 /// normal first; ears whose chord is a mesh edge are skipped.
-fn front_fill(pos: &[[f64; 3]], lp: &[u32], existing: &FxHashSet<(u32, u32)>) -> Option<Vec<[u32; 3]>> {
+fn front_fill(
+    pos: &[[f64; 3]],
+    lp: &[u32],
+    existing: &FxHashSet<(u32, u32)>,
+) -> Option<Vec<[u32; 3]>> {
     let nrm = newell(pos, lp);
     let mut ring: Vec<u32> = lp.to_vec();
     let mut out = Vec::with_capacity(lp.len() - 2);
@@ -615,7 +640,12 @@ mod tests {
     #[test]
     fn fills_never_duplicate_a_mesh_edge() {
         // a square loop whose diagonal 0–2 is already an edge elsewhere
-        let pos = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+        let pos = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
         let existing: FxHashSet<(u32, u32)> = [(0, 2)].into_iter().collect();
         let t = min_area_fill(&pos, &[0, 1, 2, 3], &existing).unwrap();
         assert!(t.iter().all(|t| !(t.contains(&0) && t.contains(&2))));

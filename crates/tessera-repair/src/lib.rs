@@ -317,7 +317,11 @@ pub fn try_repair(mesh: &mut Mesh, opts: &RepairOptions) -> Result<RepairReport,
 pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
     let mut r = RepairReport::default();
     if opts.weld || opts.weld_tolerance.is_some() {
-        let tol = if opts.strict { None } else { opts.weld_tolerance };
+        let tol = if opts.strict {
+            None
+        } else {
+            opts.weld_tolerance
+        };
         r.welded_vertices = tessera_mesh::weld::weld(mesh, tol);
     }
     if opts.strict {

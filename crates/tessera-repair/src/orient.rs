@@ -160,7 +160,9 @@ fn outward_shells(mesh: &mut Mesh, edges: &EdgeTable, labels: &[u32], n: usize) 
             })
             .sum::<f64>()
     };
-    let closed: Vec<usize> = (0..n).filter(|&s| !open[s] && !tris[s].is_empty()).collect();
+    let closed: Vec<usize> = (0..n)
+        .filter(|&s| !open[s] && !tris[s].is_empty())
+        .collect();
     let volumes: Vec<f64> = closed.iter().map(|&s| vol(&tris[s])).collect();
     // innermost container of each closed shell (index into `closed`)
     let mut container: Vec<Option<usize>> = vec![None; closed.len()];

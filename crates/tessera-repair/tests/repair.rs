@@ -84,7 +84,11 @@ fn a_cracked_mesh_is_closed_by_a_tolerance_weld_and_the_tolerance_reported() {
     let r = repair(&mut m, &RepairOptions::default());
     let tol = r.crack_tolerance.expect("a crack weld");
     assert!(tol > 2e-6 && tol < 1e-3, "{tol}");
-    assert!(r.crack_vertices_welded > 0 && r.holes_filled == 0, "{:?}", r.lines());
+    assert!(
+        r.crack_vertices_welded > 0 && r.holes_filled == 0,
+        "{:?}",
+        r.lines()
+    );
     assert!(r.lines().iter().any(|l| l.contains("within")));
     solid(&m);
     assert!((m.volume() - s.volume()).abs() < 1e-6 * s.volume());

@@ -21,9 +21,9 @@ use tessera_cut::CutResult;
 use tessera_design::recipe::Flavor;
 use tessera_design::{Assignment, Layout, Recipe};
 use tessera_mesh::Mesh;
-use tessera_repair::RepairOptions;
 pub use tessera_pipeline::CancelToken;
 use tessera_pipeline::{Context, LoadedInput, PipelineError, Silent};
+use tessera_repair::RepairOptions;
 
 /// Why a stage did not produce its result.
 #[derive(Debug, Clone, PartialEq)]

@@ -20,6 +20,10 @@ pub struct RunArgs {
     /// Also print the summary JSON to stdout.
     #[arg(long)]
     pub json: bool,
+    /// Refuse instead of repairing: fail, naming the defects, unless the input is already a
+    /// closed, oriented solid (the recipe's `repair.strict = true`).
+    #[arg(long)]
+    pub strict: bool,
     #[command(flatten)]
     pub design: DesignFlags,
 }
@@ -33,6 +37,9 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
         recipe.output.path = std::env::current_dir()?.join(o).display().to_string();
     }
     args.design.apply(&mut recipe)?;
+    if args.strict {
+        recipe.repair.get_or_insert_with(Default::default).strict = true;
+    }
     crate::commands::cut::warn_ineffective(&args.design, &recipe, quiet);
     let summary = run_recipe(&recipe, true, "output.slicer =", quiet)
         .with_context(|| format!("recipe {}", args.recipe.display()))?;

@@ -253,18 +253,19 @@ fn hole_filling_closes_the_teapot_holes_it_can() {
     let mut mesh = tessera_io::read_path(&corpus().join("teapot.stl"))
         .unwrap()
         .mesh;
+    // without hole filling, then with the default (every hole, any size)
     let before = {
         let mut m = mesh.clone();
-        repair(&mut m, &RepairOptions::default());
+        repair(
+            &mut m,
+            &RepairOptions {
+                fill_holes: Some(0),
+                ..Default::default()
+            },
+        );
         TopologyReport::of(&m).boundary_edges
     };
-    let r = repair(
-        &mut mesh,
-        &RepairOptions {
-            fill_holes: 64,
-            ..Default::default()
-        },
-    );
+    let r = repair(&mut mesh, &RepairOptions::default());
     let after = TopologyReport::of(&mesh);
     assert!(r.holes_filled > 0);
     assert!(
