@@ -63,7 +63,7 @@ fn thingi_dev_sweep() {
         let name = path.file_name().unwrap_or_default().to_string_lossy();
         let l = tessera_io::read_path(path).unwrap_or_else(|e| panic!("{name}: {e}"));
         let mut m: Mesh = l.mesh;
-        tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+        tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         m.compact();
         let vin = m.volume();
         for (kind, set) in cut_kinds(m.bbox().center()) {
@@ -120,6 +120,17 @@ fn thingi_dev_sweep() {
         eprintln!("  refused: {r}: {n}");
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Default repair closes every thingi-dev upload but two (42722: non-manifold edges whose
+    // sheets cannot be oriented, 49888: a fin whose sheets share both ends), 6 cuts each;
+    // before repair finished the job (issue 12) it was 17 uploads, 102 cuts.
+    let open_after_repair = refused
+        .get("input not closed after repair")
+        .copied()
+        .unwrap_or(0);
+    assert!(
+        open_after_repair <= 12,
+        "{open_after_repair} cuts refused as open after repair (at most 12 expected)"
+    );
     assert!(
         !refused.keys().any(|r| r.starts_with("other")),
         "untyped refusals: {refused:?}"
@@ -140,7 +151,7 @@ fn overlapping_wall_is_never_written_open() {
     let mut m = tessera_io::read_path(&path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .mesh;
-    tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+    tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
     m.compact();
     for (k, t) in [
         ("shells", "cylinder:z:2"),

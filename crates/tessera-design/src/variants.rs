@@ -637,6 +637,10 @@ pub const KEYS: &[(&str, KeyType)] = &[
     ("repair.flip_zero_area", KeyType::Bool),
     ("repair.flip_inside_out", KeyType::Bool),
     ("repair.fill_holes", KeyType::Count),
+    ("repair.close_cracks", KeyType::Bool),
+    ("repair.split_nonmanifold", KeyType::Bool),
+    ("repair.refine_fills", KeyType::Bool),
+    ("repair.strict", KeyType::Bool),
     ("cut_options.allow_open", KeyType::Bool),
     ("cut_options.allow_miss", KeyType::Bool),
     ("cut_options.chord_tolerance", KeyType::Number),
@@ -1558,7 +1562,7 @@ mod tests {
         assert_eq!(a.layout.mode, crate::LayoutMode::Exploded);
         assert_eq!(a.layout.gap, 4.0);
         assert_eq!(a.layout.bed, [200.0; 3]);
-        assert_eq!(a.repair.as_ref().unwrap().fill_holes, 12);
+        assert_eq!(a.repair.as_ref().unwrap().fill_holes, Some(12));
         assert!(a.output.preview);
         assert_eq!(a.output.flavor, crate::recipe::Flavor::Prusa);
         let b = v[1].recipe.as_ref().unwrap();

@@ -20,9 +20,10 @@ use std::sync::Arc;
 use tessera_cut::CutResult;
 use tessera_design::recipe::Flavor;
 use tessera_design::{Assignment, Layout, Recipe};
-use tessera_mesh::{Mesh, RepairOptions};
+use tessera_mesh::Mesh;
 pub use tessera_pipeline::CancelToken;
 use tessera_pipeline::{Context, LoadedInput, PipelineError, Silent};
+use tessera_repair::RepairOptions;
 
 /// Why a stage did not produce its result.
 #[derive(Debug, Clone, PartialEq)]
