@@ -1,0 +1,350 @@
+//! The arrangement: every intersected triangle (or coplanar cluster of overlapping triangles)
+//! re-triangulated in its own plane with the intersection segments as constraints.
+//!
+//! Input: the shared points (one id per point key, see [`crate::intersect`]), the points
+//! registered on each input edge, and per face the segments it has with other faces. For a
+//! cluster (one triangle, or coplanar triangles whose interiors overlap, all in the plane of
+//! its representative, the smallest face index):
+//!
+//! 1. points: the members' corners, the points on their edges, the segments' endpoints and
+//!    the triple points (where two curves cross inside the cluster), projected exactly onto
+//!    the dominant coordinate plane (a coordinate dropped, orientation kept);
+//! 2. constraints: each member edge split at its points (in order along the edge), and the
+//!    intersection curve of each other plane (segments from one external cluster lie on one
+//!    line: their union is split at every point on it);
+//! 3. tessera-triangulate's constrained Delaunay triangulation of the points, then a flood
+//!    fill from the hull that toggles membership of member `m` at each sub-edge of m's
+//!    boundary: each triangle knows exactly which members cover it (no centroid test);
+//! 4. output: covered triangles, oriented like the representative, with their cover (the
+//!    signed count of members over them, a member facing the other way counting −1).
+//!
+//! Because a point on an input edge is registered on the edge (not on a face), the
+//! neighbour across the edge splits it at the same vertex: the arrangement is conforming.
+//!
+//! Failure: constraints that still cross after the triple points are added, or two distinct
+//! points rounding to one 2D position, are reported as [`crate::UnionError::Arrangement`];
+//! clusters with more than [`MAX_CLUSTER`] coplanar overlapping triangles are refused.
+//!
+//! Complexity: per cluster with k points and c curve constraints, O(k log k) for the CDT plus
+//! O(c²) for the curve crossing search (clusters are small: a few segments each).
+
+use crate::intersect::{edge, Edge};
+use crate::predicates::{orient2, project, projection};
+use crate::UnionError;
+use rustc_hash::{FxHashMap, FxHashSet};
+use tessera_mesh::mesh::{cross, dot, sub};
+use tessera_triangulate::Cdt;
+
+/// The most triangles one coplanar cluster may hold (their coverage is a 64-bit set).
+pub const MAX_CLUSTER: usize = 64;
+
+/// One segment a face has with another face.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SegRef {
+    pub other: u32,
+    pub p: u32,
+    pub q: u32,
+    /// The segment lies along this edge of the face.
+    pub along: Option<Edge>,
+}
+
+/// What the clusters read.
+pub(crate) struct Ctx<'a> {
+    pub pos: &'a [[f64; 3]],
+    pub tris: &'a [[u32; 3]],
+    /// Shared point positions (input vertices first).
+    pub points: &'a [[f64; 3]],
+    pub edge_pts: &'a FxHashMap<Edge, Vec<u32>>,
+    pub segs: &'a FxHashMap<u32, Vec<SegRef>>,
+    /// Coplanar cluster representative of each face.
+    pub rep: &'a [u32],
+}
+
+/// A cluster's output.
+#[derive(Debug, Default)]
+pub(crate) struct ClusterOut {
+    pub members: Vec<u32>,
+    pub faces: Vec<[u32; 3]>,
+    /// Signed count of members covering each face.
+    pub cover: Vec<i32>,
+    /// Bit set of the members (indices into `members`) covering each face.
+    pub covered_by: Vec<u64>,
+    /// Edges (shared point ids) on intersection curves.
+    pub curve: Vec<Edge>,
+    /// Pairs of external cluster representatives whose curves cross inside this cluster.
+    pub crossings: Vec<(u32, u32)>,
+}
+
+fn plane_normal(pos: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
+    let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+    cross(sub(b, a), sub(c, a))
+}
+
+/// Arranges one cluster. `extra`: triple points `(g1, g2, id)` lying on the curves of
+/// external clusters `g1` and `g2` inside this cluster.
+pub(crate) fn arrange(
+    ctx: &Ctx,
+    members: &[u32],
+    extra: &[(u32, u32, u32)],
+) -> Result<ClusterOut, UnionError> {
+    let rep = members[0];
+    let rep_t = ctx.tris[rep as usize];
+    let where_ = ctx.pos[rep_t[0] as usize];
+    if members.len() > MAX_CLUSTER {
+        return Err(UnionError::ClusterTooLarge {
+            triangles: members.len(),
+            limit: MAX_CLUSTER,
+            point: where_,
+        });
+    }
+    let pr = projection(plane_normal(ctx.pos, rep_t));
+    let p2 = |id: u32| project(ctx.points[id as usize], pr);
+    let turn = |t: [u32; 3]| orient2(p2(t[0]), p2(t[1]), p2(t[2]));
+    let rep_turn = turn(rep_t);
+    let mut out = ClusterOut {
+        members: members.to_vec(),
+        ..Default::default()
+    };
+    if rep_turn == 0 {
+        // a zero-area representative: nothing to arrange, keep the members as they are
+        for (i, &m) in members.iter().enumerate() {
+            out.faces.push(ctx.tris[m as usize]);
+            out.cover.push(1);
+            out.covered_by.push(1 << i);
+        }
+        return Ok(out);
+    }
+    let mut lid: FxHashMap<u32, u32> = FxHashMap::default();
+    let mut gids: Vec<u32> = Vec::new();
+    let mut local = |g: u32, gids: &mut Vec<u32>| -> u32 {
+        *lid.entry(g).or_insert_with(|| {
+            gids.push(g);
+            (gids.len() - 1) as u32
+        })
+    };
+    let mut cons: FxHashSet<(u32, u32)> = FxHashSet::default();
+    let mut toggles: FxHashMap<(u32, u32), u64> = FxHashMap::default();
+    let mut member_sign = Vec::with_capacity(members.len());
+    let mut edge_lists: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    for (i, &m) in members.iter().enumerate() {
+        let t = ctx.tris[m as usize];
+        let s = turn(t) * rep_turn;
+        member_sign.push(s as i32);
+        if s == 0 {
+            continue;
+        }
+        for k in 0..3 {
+            let e = edge(t[k], t[(k + 1) % 3]);
+            let list = edge_lists
+                .entry(e)
+                .or_insert_with(|| sorted_on_edge(ctx, e))
+                .clone();
+            for w in list.windows(2) {
+                let (a, b) = (local(w[0], &mut gids), local(w[1], &mut gids));
+                let key = (a.min(b), a.max(b));
+                cons.insert(key);
+                *toggles.entry(key).or_insert(0) ^= 1 << i;
+            }
+        }
+    }
+    // curves, grouped by the external cluster they come from
+    let mut groups: FxHashMap<u32, Vec<(u32, u32)>> = FxHashMap::default();
+    let mut along: Vec<(Edge, u32, u32)> = Vec::new();
+    for &m in members {
+        if let Some(list) = ctx.segs.get(&m) {
+            for s in list {
+                if let Some(e) = s.along {
+                    along.push((e, s.p, s.q));
+                } else {
+                    groups.entry(ctx.rep[s.other as usize]).or_default().push((s.p, s.q));
+                }
+            }
+        }
+    }
+    let mut extra_on: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+    for &(g1, g2, id) in extra {
+        if groups.contains_key(&g1) && groups.contains_key(&g2) {
+            extra_on.entry(g1).or_default().push(id);
+            extra_on.entry(g2).or_default().push(id);
+        }
+    }
+    let mut curve_cons: Vec<(u32, u32, u32)> = Vec::new(); // (lid a, lid b, group)
+    let mut group_keys: Vec<u32> = groups.keys().copied().collect();
+    group_keys.sort_unstable();
+    for g in group_keys {
+        let segs = &groups[&g];
+        let (o, d) = {
+            let (p, q) = segs[0];
+            let (a, b) = (ctx.points[p as usize], ctx.points[q as usize]);
+            (a, sub(b, a))
+        };
+        let mut ids: Vec<u32> = segs.iter().flat_map(|&(p, q)| [p, q]).collect();
+        if let Some(x) = extra_on.get(&g) {
+            ids.extend(x);
+        }
+        ids.sort_unstable();
+        ids.dedup();
+        let t = |id: u32| dot(sub(ctx.points[id as usize], o), d);
+        ids.sort_by(|&a, &b| t(a).total_cmp(&t(b)).then(a.cmp(&b)));
+        let at: FxHashMap<u32, usize> = ids.iter().enumerate().map(|(i, &x)| (x, i)).collect();
+        let mut covered = vec![false; ids.len().saturating_sub(1)];
+        for &(p, q) in segs {
+            let (i, j) = (at[&p], at[&q]);
+            for c in covered.iter_mut().take(i.max(j)).skip(i.min(j)) {
+                *c = true;
+            }
+        }
+        for (i, &c) in covered.iter().enumerate() {
+            if c {
+                let (a, b) = (ids[i], ids[i + 1]);
+                out.curve.push(edge(a, b));
+                let (la, lb) = (local(a, &mut gids), local(b, &mut gids));
+                curve_cons.push((la, lb, g));
+                cons.insert((la.min(lb), la.max(lb)));
+            }
+        }
+    }
+    for (e, p, q) in along {
+        if let Some(list) = edge_lists.get(&e) {
+            let (i, j) = (
+                list.iter().position(|&x| x == p),
+                list.iter().position(|&x| x == q),
+            );
+            if let (Some(i), Some(j)) = (i, j) {
+                for w in list[i.min(j)..=i.max(j)].windows(2) {
+                    out.curve.push(edge(w[0], w[1]));
+                }
+            }
+        }
+    }
+    let pts2: Vec<[f64; 2]> = gids.iter().map(|&g| p2(g)).collect();
+    // curves of different planes crossing: a triple point is missing
+    if !extra.is_empty() || groups.len() > 1 {
+        for i in 0..curve_cons.len() {
+            for j in i + 1..curve_cons.len() {
+                let (a, b, g) = curve_cons[i];
+                let (c, d, h) = curve_cons[j];
+                if g == h || a == c || a == d || b == c || b == d {
+                    continue;
+                }
+                let (pa, pb, pc, pd) = (
+                    pts2[a as usize],
+                    pts2[b as usize],
+                    pts2[c as usize],
+                    pts2[d as usize],
+                );
+                if orient2(pa, pb, pc) * orient2(pa, pb, pd) < 0
+                    && orient2(pc, pd, pa) * orient2(pc, pd, pb) < 0
+                {
+                    out.crossings.push((g.min(h), g.max(h)));
+                }
+            }
+        }
+        if !out.crossings.is_empty() {
+            out.crossings.sort_unstable();
+            out.crossings.dedup();
+            return Ok(out);
+        }
+    }
+    let mut cdt = Cdt::new(&pts2);
+    let mut cl: Vec<(u32, u32)> = cons.iter().copied().collect();
+    cl.sort_unstable();
+    for &(a, b) in &cl {
+        cdt.add_constraint(a, b);
+    }
+    let tri = cdt.build().map_err(|e| UnionError::Arrangement {
+        point: where_,
+        reason: e.to_string(),
+    })?;
+    let tr = &tri.triangulation;
+    if tr.merged.iter().enumerate().any(|(i, &m)| m as usize != i) {
+        return Err(UnionError::Arrangement {
+            point: where_,
+            reason: "two intersection points fall on one point of the face's plane".into(),
+        });
+    }
+    // flood the coverage from the hull
+    let nt = tr.triangles.len();
+    let mut cov: Vec<Option<u64>> = vec![None; nt];
+    let tog = |a: u32, b: u32| toggles.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
+    let mut stack = Vec::new();
+    for t in 0..nt {
+        if cov[t].is_some() {
+            continue;
+        }
+        let v = tr.triangles[t];
+        let Some(k) = (0..3).find(|&k| tr.neighbors[t][k] == u32::MAX) else {
+            continue;
+        };
+        cov[t] = Some(tog(v[(k + 1) % 3], v[(k + 2) % 3]));
+        stack.push(t);
+        while let Some(t) = stack.pop() {
+            let c = cov[t].unwrap_or(0);
+            let v = tr.triangles[t];
+            for k in 0..3 {
+                let n = tr.neighbors[t][k];
+                if n == u32::MAX || cov[n as usize].is_some() {
+                    continue;
+                }
+                cov[n as usize] = Some(c ^ tog(v[(k + 1) % 3], v[(k + 2) % 3]));
+                stack.push(n as usize);
+            }
+        }
+    }
+    for (t, c) in cov.iter().enumerate() {
+        let c = c.unwrap_or(0);
+        if c == 0 {
+            continue;
+        }
+        let v = tr.triangles[t];
+        let mut f = [gids[v[0] as usize], gids[v[1] as usize], gids[v[2] as usize]];
+        if rep_turn < 0 {
+            f.swap(1, 2);
+        }
+        let cover: i32 = (0..members.len())
+            .filter(|&i| c & (1 << i) != 0)
+            .map(|i| member_sign[i])
+            .sum();
+        out.faces.push(f);
+        out.cover.push(cover);
+        out.covered_by.push(c);
+    }
+    if members.len() > 1 {
+        for f in &out.faces {
+            for k in 0..3 {
+                out.curve.push(edge(f[k], f[(k + 1) % 3]));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The shared points on input edge `e`, endpoints included, in order from `e.0` to `e.1`.
+fn sorted_on_edge(ctx: &Ctx, e: Edge) -> Vec<u32> {
+    let mut v = vec![e.0, e.1];
+    if let Some(x) = ctx.edge_pts.get(&e) {
+        v.extend(x.iter().copied().filter(|&p| p != e.0 && p != e.1));
+    }
+    if v.len() > 2 {
+        let o = ctx.points[e.0 as usize];
+        let d = sub(ctx.points[e.1 as usize], o);
+        let t = |id: u32| dot(sub(ctx.points[id as usize], o), d);
+        v[1..].sort_by(|&a, &b| t(a).total_cmp(&t(b)).then(a.cmp(&b)));
+        v.dedup();
+        // e.1 has the largest parameter; keep it last
+        if let Some(i) = v.iter().position(|&x| x == e.1) {
+            let x = v.remove(i);
+            v.push(x);
+        }
+    }
+    v
+}
+
+/// The point where three planes (of faces `f, g, h`) meet, in f64.
+pub(crate) fn three_planes(pos: &[[f64; 3]], tris: &[[u32; 3]], f: [u32; 3]) -> [f64; 3] {
+    let n: [[f64; 3]; 3] = std::array::from_fn(|i| plane_normal(pos, tris[f[i] as usize]));
+    let d: [f64; 3] = std::array::from_fn(|i| dot(n[i], pos[tris[f[i] as usize][0] as usize]));
+    let (c12, c23, c31) = (cross(n[1], n[2]), cross(n[2], n[0]), cross(n[0], n[1]));
+    let det = dot(n[0], c12);
+    std::array::from_fn(|k| (d[0] * c12[k] + d[1] * c23[k] + d[2] * c31[k]) / det)
+}

@@ -1,0 +1,485 @@
+//! Narrow phase: the exact intersection of two triangles, as two shared point keys.
+//!
+//! Every sign comes from the exact predicates ([`crate::predicates`]); only the positions of
+//! new points are computed in `f64`, once per point *key*, so every triangle that needs a point
+//! gets the same vertex. A point key names what a point is, not where it is:
+//!
+//! - `V(v)`: an input vertex (a vertex lying on the other triangle);
+//! - `EF(e, f)`: input edge `e` crossing the interior of face `f`;
+//! - `EE(e, g)`: two input edges crossing each other (non-coplanar edges meeting at a point,
+//!   or coplanar edges crossing);
+//! - `FFF(f, g, h)`: three faces' planes meeting at one point (found later, in
+//!   [`crate::arrange`], where two intersection curves cross inside a face).
+//!
+//! For a pair `A, B` that is not coplanar, A's intersection with B's plane is a segment whose
+//! endpoints are vertices of A on the plane or edges of A crossing it (signs of `orient3d`);
+//! each endpoint lies inside, on the boundary of, or outside B (signs of `orient3d` of the edge
+//! against B's edges, or `orient2d` in B's plane for a vertex). The endpoints of both triangles
+//! that lie in the other one are the intersection segment's endpoints; an endpoint on the
+//! other's boundary gets the key both sides agree on (`EE` or `V`). Pairs touching on one side
+//! only (a vertex or an edge lying on the other face, with nothing crossing) are not split:
+//! the surfaces meet without crossing and every face stays as it is.
+//!
+//! Coplanar pairs: their interiors overlap unless an edge line of one separates them (exact
+//! `orient2d` in the shared plane); overlapping pairs join a *coplanar cluster* that
+//! [`crate::arrange`] triangulates jointly, and their crossing edges get `EE` points.
+//!
+//! Complexity: O(1) per pair (at most 9 edge–triangle tests, each three `orient3d`).
+
+use crate::predicates::{orient2, project, projection, side3};
+use tessera_mesh::mesh::{cross, dot, sub};
+
+/// An undirected input edge: its two vertex indices, smaller first.
+pub(crate) type Edge = (u32, u32);
+
+/// The edge `a - b`, smaller index first.
+#[inline]
+pub(crate) fn edge(a: u32, b: u32) -> Edge {
+    if a < b {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
+
+/// What a point is (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) enum Key {
+    V(u32),
+    EF(Edge, u32),
+    EE(Edge, Edge),
+    FFF(u32, u32, u32),
+}
+
+/// A point found by a pair test.
+#[derive(Clone, Debug)]
+pub(crate) struct PointRec {
+    pub key: Key,
+    pub pos: [f64; 3],
+    /// Input edges the point lies on (never an edge it is an endpoint of).
+    pub on_edges: Vec<Edge>,
+    /// `(e, f)`: the point is where edge `e` crosses the plane of face `f`.
+    pub plane: Option<(Edge, u32)>,
+    /// Edges of the pair's first / second triangle that contain the point (endpoints
+    /// included): to tell a segment lying along a triangle's edge.
+    in_a: Vec<Edge>,
+    in_b: Vec<Edge>,
+}
+
+/// The intersection of two triangles.
+#[derive(Clone, Debug)]
+pub(crate) enum PairOut {
+    /// They do not cross (disjoint, touching on one side, or adjacent).
+    None,
+    /// Coplanar with overlapping interiors; the points where their edges meet.
+    Coplanar(Vec<PointRec>),
+    /// A segment of positive length.
+    Segment {
+        p: PointRec,
+        q: PointRec,
+        /// The segment lies along this edge of the first / second triangle.
+        along_a: Option<Edge>,
+        along_b: Option<Edge>,
+    },
+}
+
+fn corners(pos: &[[f64; 3]], t: [u32; 3]) -> [[f64; 3]; 3] {
+    [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]]
+}
+
+fn edges_at(t: [u32; 3], v: u32) -> Vec<Edge> {
+    let k = t.iter().position(|&x| x == v).unwrap_or(0);
+    vec![edge(t[k], t[(k + 1) % 3]), edge(t[k], t[(k + 2) % 3])]
+}
+
+/// Classifies the pair `(fa, fb)`.
+pub(crate) fn intersect_pair(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    fa: u32,
+    fb: u32,
+) -> PairOut {
+    let (ta, tb) = (tris[fa as usize], tris[fb as usize]);
+    let (pa, pb) = (corners(pos, ta), corners(pos, tb));
+    let shared = ta.iter().filter(|v| tb.contains(v)).count();
+    let sb: [i8; 3] = std::array::from_fn(|i| side3(pa[0], pa[1], pa[2], pb[i]));
+    if shared == 3 {
+        return coplanar(pos, ta, tb, fa, fb);
+    }
+    if shared == 2 {
+        // adjacent: only a fold onto each other (coplanar, same side of the edge) overlaps
+        let k = (0..3).find(|&i| !ta.contains(&tb[i])).unwrap_or(0);
+        if sb[k] != 0 {
+            return PairOut::None;
+        }
+        return coplanar(pos, ta, tb, fa, fb);
+    }
+    if sb == [0, 0, 0] {
+        return coplanar(pos, ta, tb, fa, fb);
+    }
+    if !(sb.contains(&1) && sb.contains(&-1)) {
+        return PairOut::None;
+    }
+    let sa: [i8; 3] = std::array::from_fn(|i| side3(pb[0], pb[1], pb[2], pa[i]));
+    if !(sa.contains(&1) && sa.contains(&-1)) {
+        return PairOut::None;
+    }
+    let mut found: Vec<PointRec> = Vec::with_capacity(4);
+    side_points(pos, ta, tb, fb, &sa, false, &mut found);
+    side_points(pos, tb, ta, fa, &sb, true, &mut found);
+    // merge by key
+    let mut pts: Vec<PointRec> = Vec::with_capacity(2);
+    for r in found {
+        if let Some(o) = pts.iter_mut().find(|o| o.key == r.key) {
+            for e in r.on_edges {
+                if !o.on_edges.contains(&e) {
+                    o.on_edges.push(e);
+                }
+            }
+            for e in r.in_a {
+                if !o.in_a.contains(&e) {
+                    o.in_a.push(e);
+                }
+            }
+            for e in r.in_b {
+                if !o.in_b.contains(&e) {
+                    o.in_b.push(e);
+                }
+            }
+            if o.plane.is_none() {
+                o.plane = r.plane;
+            }
+        } else {
+            pts.push(r);
+        }
+    }
+    if pts.len() != 2 {
+        // 0 or 1: they touch at most at a point
+        return PairOut::None;
+    }
+    let q = pts.pop().unwrap_or_else(|| unreachable_point());
+    let p = pts.pop().unwrap_or_else(|| unreachable_point());
+    let along_a = p.in_a.iter().find(|e| q.in_a.contains(e)).copied();
+    let along_b = p.in_b.iter().find(|e| q.in_b.contains(e)).copied();
+    PairOut::Segment {
+        p,
+        q,
+        along_a,
+        along_b,
+    }
+}
+
+fn unreachable_point() -> PointRec {
+    PointRec {
+        key: Key::V(0),
+        pos: [0.0; 3],
+        on_edges: Vec::new(),
+        plane: None,
+        in_a: Vec::new(),
+        in_b: Vec::new(),
+    }
+}
+
+/// The points of triangle `tx` on the plane of `ty` that lie in `ty` (closed); `sx` are the
+/// signs of tx's vertices against ty's plane. `swapped`: tx is the pair's second triangle.
+fn side_points(
+    pos: &[[f64; 3]],
+    tx: [u32; 3],
+    ty: [u32; 3],
+    fy: u32,
+    sx: &[i8; 3],
+    swapped: bool,
+    out: &mut Vec<PointRec>,
+) {
+    let py = corners(pos, ty);
+    let push = |out: &mut Vec<PointRec>, key, p, on_edges, plane, in_x: Vec<Edge>, in_y: Vec<Edge>| {
+        let (in_a, in_b) = if swapped { (in_y, in_x) } else { (in_x, in_y) };
+        out.push(PointRec {
+            key,
+            pos: p,
+            on_edges,
+            plane,
+            in_a,
+            in_b,
+        });
+    };
+    for i in 0..3 {
+        let v = tx[i];
+        if sx[i] == 0 {
+            // a vertex on the plane: where in ty (exact, in ty's plane)?
+            let n = cross(sub(py[1], py[0]), sub(py[2], py[0]));
+            let pr = projection(n);
+            let q: [[f64; 2]; 3] = std::array::from_fn(|k| project(py[k], pr));
+            let turn = orient2(q[0], q[1], q[2]);
+            if turn == 0 {
+                continue;
+            }
+            let x = project(pos[v as usize], pr);
+            let o: [i8; 3] = std::array::from_fn(|k| turn * orient2(q[k], q[(k + 1) % 3], x));
+            if o.contains(&-1) {
+                continue;
+            }
+            let zeros: Vec<usize> = (0..3).filter(|&k| o[k] == 0).collect();
+            let (on, in_y) = match zeros.len() {
+                0 => (Vec::new(), Vec::new()),
+                1 => {
+                    let k = zeros[0];
+                    let e = edge(ty[k], ty[(k + 1) % 3]);
+                    (vec![e], vec![e])
+                }
+                _ => (Vec::new(), edges_at(ty, v)),
+            };
+            push(out, Key::V(v), pos[v as usize], on, None, edges_at(tx, v), in_y);
+        }
+        let j = (i + 1) % 3;
+        if sx[i] * sx[j] < 0 {
+            let e = edge(tx[i], tx[j]);
+            let (p, q) = (pos[e.0 as usize], pos[e.1 as usize]);
+            let o: [i8; 3] =
+                std::array::from_fn(|k| side3(p, q, py[k], py[(k + 1) % 3]));
+            let has_pos = o.contains(&1);
+            let has_neg = o.contains(&-1);
+            if has_pos && has_neg {
+                continue;
+            }
+            let zeros: Vec<usize> = (0..3).filter(|&k| o[k] == 0).collect();
+            let x = crossing(p, q, py);
+            match zeros.len() {
+                0 => push(out, Key::EF(e, fy), x, vec![e], Some((e, fy)), vec![e], vec![]),
+                1 => {
+                    let k = zeros[0];
+                    let g = edge(ty[k], ty[(k + 1) % 3]);
+                    let key = if e < g { Key::EE(e, g) } else { Key::EE(g, e) };
+                    push(out, key, x, vec![e, g], Some((e, fy)), vec![e], vec![g]);
+                }
+                _ => {
+                    // through a vertex of ty: the vertex shared by the two zero edges
+                    let k = if zeros.contains(&0) && zeros.contains(&1) {
+                        1
+                    } else if zeros.contains(&1) && zeros.contains(&2) {
+                        2
+                    } else {
+                        0
+                    };
+                    let y = ty[k];
+                    push(
+                        out,
+                        Key::V(y),
+                        pos[y as usize],
+                        vec![e],
+                        Some((e, fy)),
+                        vec![e],
+                        edges_at(ty, y),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Where the segment `p q` crosses the plane of `t` (f64; the caller knows it does).
+pub(crate) fn crossing(p: [f64; 3], q: [f64; 3], t: [[f64; 3]; 3]) -> [f64; 3] {
+    let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+    let dp = dot(n, sub(p, t[0]));
+    let dq = dot(n, sub(q, t[0]));
+    let s = dp / (dp - dq);
+    let s = if s.is_finite() { s.clamp(0.0, 1.0) } else { 0.5 };
+    [
+        p[0] + s * (q[0] - p[0]),
+        p[1] + s * (q[1] - p[1]),
+        p[2] + s * (q[2] - p[2]),
+    ]
+}
+
+/// A coplanar pair: overlap test and the points where their edges meet.
+fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> PairOut {
+    let pa = corners(pos, ta);
+    let n = cross(sub(pa[1], pa[0]), sub(pa[2], pa[0]));
+    let pr = projection(n);
+    let a: [[f64; 2]; 3] = std::array::from_fn(|k| project(pa[k], pr));
+    let b: [[f64; 2]; 3] = std::array::from_fn(|k| project(pos[tb[k] as usize], pr));
+    let (oa, ob) = (orient2(a[0], a[1], a[2]), orient2(b[0], b[1], b[2]));
+    if oa == 0 || ob == 0 {
+        return PairOut::None;
+    }
+    let separates = |t: &[[f64; 2]; 3], o: i8, u: &[[f64; 2]; 3]| {
+        (0..3).any(|k| {
+            let (p, q) = (t[k], t[(k + 1) % 3]);
+            u.iter().all(|&x| o * orient2(p, q, x) <= 0)
+        })
+    };
+    if separates(&a, oa, &b) || separates(&b, ob, &a) {
+        return PairOut::None;
+    }
+    let _ = (fa, fb);
+    let mut out = Vec::new();
+    for i in 0..3 {
+        let (a0, a1) = (ta[i], ta[(i + 1) % 3]);
+        let ea = edge(a0, a1);
+        for j in 0..3 {
+            let (b0, b1) = (tb[j], tb[(j + 1) % 3]);
+            let eb = edge(b0, b1);
+            if ea == eb {
+                continue;
+            }
+            let (p0, p1) = (a[i], a[(i + 1) % 3]);
+            let (q0, q1) = (b[j], b[(j + 1) % 3]);
+            let o1 = orient2(p0, p1, q0);
+            let o2 = orient2(p0, p1, q1);
+            let o3 = orient2(q0, q1, p0);
+            let o4 = orient2(q0, q1, p1);
+            if o1 * o2 < 0 && o3 * o4 < 0 {
+                // proper crossing
+                let d = [p1[0] - p0[0], p1[1] - p0[1]];
+                let e = [q1[0] - q0[0], q1[1] - q0[1]];
+                let w = [q0[0] - p0[0], q0[1] - p0[1]];
+                let den = d[0] * e[1] - d[1] * e[0];
+                let s = ((w[0] * e[1] - w[1] * e[0]) / den).clamp(0.0, 1.0);
+                let (x0, x1) = (pos[a0 as usize], pos[a1 as usize]);
+                let x = [
+                    x0[0] + s * (x1[0] - x0[0]),
+                    x0[1] + s * (x1[1] - x0[1]),
+                    x0[2] + s * (x1[2] - x0[2]),
+                ];
+                let key = if ea < eb { Key::EE(ea, eb) } else { Key::EE(eb, ea) };
+                out.push(PointRec {
+                    key,
+                    pos: x,
+                    on_edges: vec![ea, eb],
+                    plane: None,
+                    in_a: vec![],
+                    in_b: vec![],
+                });
+                continue;
+            }
+            // a vertex of one strictly inside the other's edge
+            let mut on = |v: u32, o: i8, oo: (i8, i8), e: Edge| {
+                if o == 0 && oo.0 * oo.1 < 0 && e.0 != v && e.1 != v {
+                    out.push(PointRec {
+                        key: Key::V(v),
+                        pos: pos[v as usize],
+                        on_edges: vec![e],
+                        plane: None,
+                        in_a: vec![],
+                        in_b: vec![],
+                    });
+                }
+            };
+            if o1 == 0 && o2 == 0 {
+                // collinear: endpoints strictly inside the other edge
+                let between = |x: [f64; 2], s: [f64; 2], t: [f64; 2]| {
+                    let k = if s[0] != t[0] { 0 } else { 1 };
+                    (x[k] - s[k]) * (x[k] - t[k]) < 0.0
+                };
+                for (v, x) in [(b0, q0), (b1, q1)] {
+                    if between(x, p0, p1) && !ta.contains(&v) {
+                        out.push(PointRec {
+                            key: Key::V(v),
+                            pos: pos[v as usize],
+                            on_edges: vec![ea],
+                            plane: None,
+                            in_a: vec![],
+                            in_b: vec![],
+                        });
+                    }
+                }
+                for (v, x) in [(a0, p0), (a1, p1)] {
+                    if between(x, q0, q1) && !tb.contains(&v) {
+                        out.push(PointRec {
+                            key: Key::V(v),
+                            pos: pos[v as usize],
+                            on_edges: vec![eb],
+                            plane: None,
+                            in_a: vec![],
+                            in_b: vec![],
+                        });
+                    }
+                }
+                continue;
+            }
+            // the sign test `oo.0 * oo.1 < 0` says the vertex lies strictly between the ends
+            on(b0, o1, (o3, o4), ea);
+            on(b1, o2, (o3, o4), ea);
+            on(a0, o3, (o1, o2), eb);
+            on(a1, o4, (o1, o2), eb);
+        }
+    }
+    PairOut::Coplanar(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossing_triangles_give_a_shared_segment() {
+        let pos = vec![
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [1.0, 1.0, -1.0],
+            [1.0, 1.0, 1.0],
+            [5.0, 1.0, 0.5],
+        ];
+        let tris = vec![[0, 1, 2], [3, 4, 5]];
+        match intersect_pair(&pos, &tris, 0, 1) {
+            PairOut::Segment { p, q, .. } => {
+                let keys = [p.key, q.key];
+                assert!(keys.contains(&Key::EF((3, 4), 0)), "{keys:?}");
+                // the other end: B's edge 4-5 or 3-5 leaving A through A's edge 1-2
+                assert!(keys.iter().any(|k| matches!(k, Key::EE(..) | Key::EF(..))));
+                for r in [&p, &q] {
+                    assert!(r.pos[2].abs() < 1e-12);
+                }
+            }
+            o => panic!("expected a segment, got {o:?}"),
+        }
+    }
+
+    #[test]
+    fn adjacent_and_disjoint_pairs_do_not_cross() {
+        let pos = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.5],
+            [5.0, 5.0, 5.0],
+            [6.0, 5.0, 5.0],
+            [5.0, 6.0, 5.0],
+        ];
+        let tris = vec![[0, 1, 2], [2, 1, 3], [4, 5, 6]];
+        assert!(matches!(intersect_pair(&pos, &tris, 0, 1), PairOut::None));
+        assert!(matches!(intersect_pair(&pos, &tris, 0, 2), PairOut::None));
+    }
+
+    #[test]
+    fn coplanar_overlap_finds_edge_crossings() {
+        let pos = vec![
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [1.0, -1.0, 0.0],
+            [1.0, 5.0, 0.0],
+            [-3.0, 2.0, 0.0],
+        ];
+        let tris = vec![[0, 1, 2], [3, 4, 5]];
+        match intersect_pair(&pos, &tris, 0, 1) {
+            PairOut::Coplanar(pts) => {
+                assert_eq!(pts.len(), 2, "{pts:?}");
+                assert!(pts.iter().all(|p| matches!(p.key, Key::EE(..))));
+            }
+            o => panic!("expected coplanar overlap, got {o:?}"),
+        }
+        // side by side, sharing only an edge line: no overlap
+        let pos2 = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+        ];
+        let tris2 = vec![[0, 1, 2], [3, 4, 5]];
+        assert!(matches!(intersect_pair(&pos2, &tris2, 0, 1), PairOut::None));
+    }
+}

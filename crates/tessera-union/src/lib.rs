@@ -1,0 +1,698 @@
+//! # tessera-union
+//!
+//! Exact self-union: a mesh whose shells overlap or whose triangles cut through each other
+//! becomes one solid — the boundary of the region where the input's winding number is at
+//! least 1 — before Tessera cuts it. Slicers fill by non-zero winding, so this is what a
+//! printer would make of the file; the cut then sees what will be printed.
+//!
+//! ## Catalogue
+//! - [`union`]: the whole operation, with a [`UnionReport`]; [`inspect`]: the intersection
+//!   test alone (what `tessera info` shows) with an [`Inspection`].
+//! - `broad`: candidate pairs from a uniform grid over triangle boxes.
+//! - `intersect`: exact triangle–triangle classification (orient3d) and the shared point keys.
+//! - `arrange`: intersected triangles (and coplanar clusters) re-triangulated with
+//!   tessera-triangulate's CDT, the intersection segments as constraints.
+//! - `winding`: generalized winding numbers (solid angles).
+//! - `predicates`: the local wrapper over the exact predicates.
+//!
+//! ## Algorithm (choices)
+//! 1. **Broad phase**: a uniform grid (cell ≈ 2 × the mean triangle extent); pairs of
+//!    triangles whose boxes overlap.
+//! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
+//!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
+//!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
+//!    f64 is the same vertex for every triangle using it. Pairs that touch without crossing
+//!    are left alone.
+//! 3. **Arrangement**: each intersected triangle, or each cluster of coplanar triangles with
+//!    overlapping interiors, is re-triangulated in its plane by constrained Delaunay with its
+//!    split edges and the intersection segments as constraints; where two intersection curves
+//!    cross inside a face the three faces' common point is added (a second pass).
+//! 4. **Labels**: faces are grouped into *patches* (joined across edges that are not on an
+//!    intersection curve); one generalized winding number query per patch, at a point of its
+//!    largest face with the sheet through it left out, gives the winding on both sides
+//!    (`w ± cover / 2`). A face is kept when one side has `w ≥ 1` and the other `w ≤ 0`,
+//!    turned so that it faces the `w ≤ 0` side; coplanar copies facing the same way become
+//!    one face (their cover is 2 and only one triangle exists per region), opposite copies
+//!    cancel. Patches whose winding is not an integer (within 0.2) lie on *flaps* of input that
+//!    is not closed: they are dropped and counted.
+//! 5. **Weld and check**: faces share point ids, so the result is welded by construction; it
+//!    is checked closed (every edge on two faces, opposite directions) or refused.
+//!
+//! Guarantees: on closed, consistently oriented (PWN) input whose intersections the
+//! arrangement resolves, the result is closed and consistently oriented, encloses exactly the
+//! region `w ≥ 1` (up to the f64 positions of new points), and faces keep their source face's
+//! tag. Otherwise a typed [`UnionError`] says where it failed. A mesh with no crossing pairs and
+//! no shell inside another is returned unchanged.
+//!
+//! Complexity: O(n) expected for the broad phase (n triangles), O(k) for k candidate pairs,
+//! O(Σ c log c) for the arrangement of the intersected triangles, and O(P · n) for the winding
+//! queries of P patches (P is small: about the number of shells and curve-bounded regions).
+
+mod arrange;
+mod broad;
+mod intersect;
+mod predicates;
+mod winding;
+
+pub use arrange::MAX_CLUSTER;
+
+use arrange::{arrange, three_planes, ClusterOut, Ctx, SegRef};
+use intersect::{edge, intersect_pair, Edge, Key, PairOut};
+use rayon::prelude::*;
+use rustc_hash::{FxHashMap, FxHashSet};
+use tessera_mesh::topology::UnionFind;
+use tessera_mesh::{Mesh, TopologyReport};
+
+/// Errors of the union.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UnionError {
+    /// The intersected triangles near `point` could not be re-triangulated (intersection
+    /// curves too close to each other for f64 positions, or crossing after the triple points
+    /// were added). How to fix: repair the model in a modelling tool around that point, or
+    /// cut with `repair.union = "never"` if the overlap does not matter.
+    #[error("could not resolve the self-intersections near {}: {reason}", tessera_mesh::fmt_point(*point))]
+    Arrangement {
+        /// A corner of the face that failed (mm).
+        point: [f64; 3],
+        /// What the triangulator reported.
+        reason: String,
+    },
+    /// More than [`MAX_CLUSTER`] coplanar triangles overlap in one place.
+    #[error("{triangles} coplanar triangles overlap near {} (the limit is {limit})", tessera_mesh::fmt_point(*point))]
+    ClusterTooLarge {
+        /// Triangles in the cluster.
+        triangles: usize,
+        /// The limit.
+        limit: usize,
+        /// A corner of one of them (mm).
+        point: [f64; 3],
+    },
+    /// More intersecting pairs than [`UnionOptions::max_pairs`].
+    #[error("{pairs} pairs of triangles intersect, more than the limit {limit}")]
+    TooManyPairs {
+        /// Intersecting pairs found.
+        pairs: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The result is not closed (the input was not PWN, or the arrangement lost an edge).
+    #[error("the union is not closed: {boundary_edges} open edges and {nonmanifold_edges} edges on more than two faces (the input has open or overlapping flaps the winding number cannot settle)")]
+    NotClosed {
+        /// Edges used once.
+        boundary_edges: usize,
+        /// Edges used more than twice.
+        nonmanifold_edges: usize,
+    },
+}
+
+/// Options of [`union`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnionOptions {
+    /// The most intersecting pairs to resolve (a named limit against runaway inputs).
+    pub max_pairs: usize,
+}
+
+/// The default limit of intersecting pairs.
+pub const MAX_PAIRS: usize = 2_000_000;
+
+impl Default for UnionOptions {
+    fn default() -> Self {
+        UnionOptions {
+            max_pairs: MAX_PAIRS,
+        }
+    }
+}
+
+/// What [`inspect`] found.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Inspection {
+    /// Pairs of triangles that cross (a segment of positive length in common).
+    pub intersecting_pairs: usize,
+    /// Pairs of coplanar triangles whose interiors overlap.
+    pub coplanar_overlaps: usize,
+    /// Shells (edge-connected components) that cross another shell or lie inside one.
+    pub overlapping_shells: usize,
+    /// Every edge is used as often in one direction as in the other: the winding number is
+    /// piecewise constant, so the winding-number union is well defined.
+    pub pwn: bool,
+}
+
+impl Inspection {
+    /// The union has something to do.
+    pub fn needs_union(&self) -> bool {
+        self.intersecting_pairs > 0 || self.coplanar_overlaps > 0 || self.overlapping_shells > 0
+    }
+}
+
+/// What [`union`] did.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct UnionReport {
+    /// The intersection test's findings on the input.
+    pub inspection: Inspection,
+    /// Input triangles re-triangulated along intersection curves.
+    pub triangles_split: usize,
+    /// Points where three faces meet (two curves crossing inside a face).
+    pub triple_points: usize,
+    /// Patches labelled (one winding-number query each).
+    pub patches: usize,
+    /// Faces dropped because they lie inside the solid (winding ≥ 1 on both sides) or between
+    /// cancelling copies.
+    pub faces_dropped: usize,
+    /// Faces dropped because their winding number is not an integer (flaps of non-PWN input).
+    pub flap_faces_trimmed: usize,
+    /// Input shells contributing no face to the result (inside another).
+    pub shells_swallowed: usize,
+    /// Triangles in / out.
+    pub triangles_in: usize,
+    /// Triangles written.
+    pub triangles_out: usize,
+    /// Whether the mesh changed.
+    pub changed: bool,
+}
+
+/// Everything the narrow phase found, merged into shared ids.
+struct Found {
+    points: Vec<[f64; 3]>,
+    edge_pts: FxHashMap<Edge, Vec<u32>>,
+    segs: FxHashMap<u32, Vec<SegRef>>,
+    rep: Vec<u32>,
+    intersecting_pairs: usize,
+    coplanar_overlaps: usize,
+    /// Pairs of faces that cross or overlap.
+    pairs: Vec<(u32, u32)>,
+}
+
+fn narrow(mesh: &Mesh) -> Found {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let cand = broad::candidate_pairs(pos, tris);
+    let outs: Vec<(u32, u32, PairOut)> = cand
+        .par_iter()
+        .filter_map(|&(a, b)| match intersect_pair(pos, tris, a, b) {
+            PairOut::None => None,
+            o => Some((a, b, o)),
+        })
+        .collect();
+    let nt = tris.len();
+    let mut cl = UnionFind::new(nt);
+    let mut coplanar_overlaps = 0;
+    for (a, b, o) in &outs {
+        if let PairOut::Coplanar(_) = o {
+            cl.union(*a, *b);
+            coplanar_overlaps += 1;
+        }
+    }
+    // representative: the smallest face of the cluster
+    let mut rep: Vec<u32> = (0..nt as u32).collect();
+    let mut root_min: FxHashMap<u32, u32> = FxHashMap::default();
+    if coplanar_overlaps > 0 {
+        for f in 0..nt as u32 {
+            let r = cl.find(f);
+            let m = root_min.entry(r).or_insert(f);
+            rep[f as usize] = *m;
+        }
+    }
+    let mut points: Vec<[f64; 3]> = pos.clone();
+    let mut ids: FxHashMap<Key, u32> = FxHashMap::default();
+    let mut alias_uf: Vec<u32> = Vec::new(); // over new points, offset by nv
+    let nv = pos.len() as u32;
+    let mut id_of = |k: Key, p: [f64; 3], points: &mut Vec<[f64; 3]>, alias_uf: &mut Vec<u32>| -> u32 {
+        if let Key::V(v) = k {
+            return v;
+        }
+        *ids.entry(k).or_insert_with(|| {
+            points.push(p);
+            alias_uf.push((points.len() - 1) as u32);
+            (points.len() - 1) as u32
+        })
+    };
+    fn root(uf: &[u32], nv: u32, mut x: u32) -> u32 {
+        while x >= nv && uf[(x - nv) as usize] != x {
+            x = uf[(x - nv) as usize];
+        }
+        x
+    }
+    let mut edge_pts: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    let mut segs: FxHashMap<u32, Vec<SegRef>> = FxHashMap::default();
+    let mut plane_alias: FxHashMap<(Edge, u32), u32> = FxHashMap::default();
+    let mut intersecting_pairs = 0;
+    let mut pairs = Vec::new();
+    for (a, b, o) in outs {
+        match o {
+            PairOut::None => {}
+            PairOut::Coplanar(pts) => {
+                pairs.push((a, b));
+                for p in pts {
+                    let id = id_of(p.key, p.pos, &mut points, &mut alias_uf);
+                    for e in p.on_edges {
+                        edge_pts.entry(e).or_default().push(id);
+                    }
+                }
+            }
+            PairOut::Segment {
+                p,
+                q,
+                along_a,
+                along_b,
+            } => {
+                intersecting_pairs += 1;
+                pairs.push((a, b));
+                let mut ends = [0u32; 2];
+                for (slot, r) in [p, q].into_iter().enumerate() {
+                    let mut id = id_of(r.key, r.pos, &mut points, &mut alias_uf);
+                    if let Some((e, f)) = r.plane {
+                        let k = (e, rep[f as usize]);
+                        match plane_alias.get(&k) {
+                            Some(&other) if other != id => {
+                                // the same crossing of edge e with one plane, keyed twice:
+                                // keep the first id (an input vertex wins)
+                                let (x, y) = (root(&alias_uf, nv, other), root(&alias_uf, nv, id));
+                                let (keep, drop) = if x < y { (x, y) } else { (y, x) };
+                                if drop >= nv {
+                                    alias_uf[(drop - nv) as usize] = keep;
+                                }
+                                id = keep;
+                            }
+                            Some(_) => {}
+                            None => {
+                                plane_alias.insert(k, id);
+                            }
+                        }
+                    }
+                    for e in r.on_edges {
+                        edge_pts.entry(e).or_default().push(id);
+                    }
+                    ends[slot] = id;
+                }
+                segs.entry(a).or_default().push(SegRef {
+                    other: b,
+                    p: ends[0],
+                    q: ends[1],
+                    along: along_a,
+                });
+                segs.entry(b).or_default().push(SegRef {
+                    other: a,
+                    p: ends[0],
+                    q: ends[1],
+                    along: along_b,
+                });
+            }
+        }
+    }
+    // resolve aliases
+    if !alias_uf.is_empty() {
+        let canon = |x: u32| root(&alias_uf, nv, x);
+        for v in edge_pts.values_mut() {
+            for x in v.iter_mut() {
+                *x = canon(*x);
+            }
+            v.sort_unstable();
+            v.dedup();
+        }
+        for v in segs.values_mut() {
+            for s in v.iter_mut() {
+                s.p = canon(s.p);
+                s.q = canon(s.q);
+            }
+            v.retain(|s| s.p != s.q);
+        }
+    }
+    Found {
+        points,
+        edge_pts,
+        segs,
+        rep,
+        intersecting_pairs,
+        coplanar_overlaps,
+        pairs,
+    }
+}
+
+/// Every edge used as often in each direction.
+fn is_pwn(mesh: &Mesh) -> bool {
+    let mut bal: FxHashMap<Edge, i32> = FxHashMap::default();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a == b {
+                continue;
+            }
+            *bal.entry(edge(a, b)).or_insert(0) += if a < b { 1 } else { -1 };
+        }
+    }
+    !mesh.triangles.is_empty() && bal.values().all(|&v| v == 0)
+}
+
+/// Shells (edge-connected) and, per shell, whether it crosses another or lies inside one
+/// (outward shell at winding ≥ 1 of the others, or an inward one at winding ≤ 0).
+fn shell_overlaps(mesh: &Mesh, found: &Found) -> (Vec<u32>, Vec<bool>) {
+    let comps = tessera_mesh::components::face_components(mesh);
+    let mut shell = vec![0u32; mesh.triangles.len()];
+    for (s, c) in comps.iter().enumerate() {
+        for &t in c {
+            shell[t as usize] = s as u32;
+        }
+    }
+    let mut over = vec![false; comps.len()];
+    for &(a, b) in &found.pairs {
+        let (sa, sb) = (shell[a as usize], shell[b as usize]);
+        if sa != sb {
+            over[sa as usize] = true;
+            over[sb as usize] = true;
+        }
+    }
+    if comps.len() > 1 {
+        let boxes: Vec<tessera_mesh::Aabb> = comps
+            .iter()
+            .map(|c| {
+                let mut b = tessera_mesh::Aabb::EMPTY;
+                for &t in c {
+                    for &v in &mesh.triangles[t as usize] {
+                        b.include(mesh.positions[v as usize]);
+                    }
+                }
+                b
+            })
+            .collect();
+        let flags: Vec<bool> = (0..comps.len())
+            .into_par_iter()
+            .map(|s| {
+                if over[s] {
+                    return true;
+                }
+                let t0 = mesh.triangles[comps[s][0] as usize];
+                let q = mesh.positions[t0[0] as usize];
+                let mut w = 0.0;
+                for (o, c) in comps.iter().enumerate() {
+                    if o == s || !inside_box(&boxes[o], q) {
+                        continue;
+                    }
+                    let tris: Vec<[u32; 3]> = c.iter().map(|&t| mesh.triangles[t as usize]).collect();
+                    w += winding::winding_number(&mesh.positions, &tris, q, &[]);
+                }
+                let own: Vec<usize> = comps[s].iter().map(|&t| t as usize).collect();
+                let vol = mesh.submesh(&own).volume();
+                let w = w.round();
+                (vol > 0.0 && w >= 1.0) || (vol < 0.0 && w <= 0.0 && w != 0.0)
+            })
+            .collect();
+        over = flags;
+    }
+    (shell, over)
+}
+
+fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
+    (0..3).all(|k| b.min[k] <= q[k] && q[k] <= b.max[k])
+}
+
+/// The intersection test alone: crossing pairs, coplanar overlaps, overlapping shells, PWN.
+///
+/// ```
+/// use tessera_mesh::demo;
+/// let mut two = demo::sphere(10.0, 24);
+/// let mut other = demo::sphere(10.0, 24);
+/// other.translate([8.0, 0.0, 0.0]);
+/// two.append(&other);
+/// let i = tessera_union::inspect(&two);
+/// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
+/// ```
+pub fn inspect(mesh: &Mesh) -> Inspection {
+    let found = narrow(mesh);
+    let (_, over) = shell_overlaps(mesh, &found);
+    Inspection {
+        intersecting_pairs: found.intersecting_pairs,
+        coplanar_overlaps: found.coplanar_overlaps,
+        overlapping_shells: over.iter().filter(|&&o| o).count(),
+        pwn: is_pwn(mesh),
+    }
+}
+
+/// The union of everything the mesh encloses (winding number ≥ 1), as one closed mesh.
+///
+/// ```
+/// use tessera_mesh::demo;
+/// let mut m = demo::cube(2.0);
+/// tessera_mesh::weld::weld(&mut m, None);
+/// let mut b = m.clone();
+/// b.translate([1.0, 1.0, 1.0]);
+/// m.append(&b);
+/// let (u, report) = tessera_union::union(&m, &Default::default()).unwrap();
+/// assert!((u.volume() - (8.0 + 8.0 - 1.0)).abs() < 1e-9);
+/// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
+/// ```
+pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
+    let found = narrow(mesh);
+    let (shell, over) = shell_overlaps(mesh, &found);
+    let inspection = Inspection {
+        intersecting_pairs: found.intersecting_pairs,
+        coplanar_overlaps: found.coplanar_overlaps,
+        overlapping_shells: over.iter().filter(|&&o| o).count(),
+        pwn: is_pwn(mesh),
+    };
+    let mut report = UnionReport {
+        inspection: inspection.clone(),
+        triangles_in: mesh.triangles.len(),
+        ..Default::default()
+    };
+    if !inspection.needs_union() {
+        report.triangles_out = mesh.triangles.len();
+        return Ok((mesh.clone(), report));
+    }
+    if found.intersecting_pairs > opts.max_pairs {
+        return Err(UnionError::TooManyPairs {
+            pairs: found.intersecting_pairs,
+            limit: opts.max_pairs,
+        });
+    }
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let nt = tris.len();
+    // affected faces, grouped by cluster representative
+    let mut affected = vec![false; nt];
+    for &(a, b) in &found.pairs {
+        affected[a as usize] = true;
+        affected[b as usize] = true;
+    }
+    for (t, tri) in tris.iter().enumerate() {
+        if !affected[t]
+            && (0..3).any(|k| found.edge_pts.contains_key(&edge(tri[k], tri[(k + 1) % 3])))
+        {
+            affected[t] = true;
+        }
+    }
+    let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+    for t in 0..nt {
+        if affected[t] {
+            clusters.entry(found.rep[t]).or_default().push(t as u32);
+        }
+    }
+    let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
+    for c in &mut cl_list {
+        c.sort_unstable();
+    }
+    cl_list.sort_unstable();
+    report.triangles_split = cl_list.iter().map(|c| c.len()).sum();
+    let mut points = found.points.clone();
+    let ctx = Ctx {
+        pos,
+        tris,
+        points: &points,
+        edge_pts: &found.edge_pts,
+        segs: &found.segs,
+        rep: &found.rep,
+    };
+    let mut outs: Vec<Result<ClusterOut, UnionError>> =
+        cl_list.par_iter().map(|c| arrange(&ctx, c, &[])).collect();
+    // triple points where curves cross
+    let mut triples: Vec<[u32; 3]> = Vec::new();
+    for (c, o) in cl_list.iter().zip(&outs) {
+        if let Ok(o) = o {
+            for &(g, h) in &o.crossings {
+                let mut k = [c[0], g, h];
+                k.sort_unstable();
+                triples.push(k);
+            }
+        }
+    }
+    triples.sort_unstable();
+    triples.dedup();
+    if !triples.is_empty() {
+        report.triple_points = triples.len();
+        let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
+        for k in &triples {
+            let _ = Key::FFF(k[0], k[1], k[2]);
+            let p = three_planes(pos, tris, *k);
+            points.push(p);
+            let id = (points.len() - 1) as u32;
+            by_rep.entry(k[0]).or_default().push((k[1], k[2], id));
+            by_rep.entry(k[1]).or_default().push((k[0], k[2], id));
+            by_rep.entry(k[2]).or_default().push((k[0], k[1], id));
+        }
+        let ctx = Ctx {
+            pos,
+            tris,
+            points: &points,
+            edge_pts: &found.edge_pts,
+            segs: &found.segs,
+            rep: &found.rep,
+        };
+        let redo: Vec<(usize, Result<ClusterOut, UnionError>)> = cl_list
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, c)| {
+                by_rep
+                    .get(&c[0])
+                    .map(|extra| (i, arrange(&ctx, c, extra)))
+            })
+            .collect();
+        for (i, o) in redo {
+            outs[i] = o;
+        }
+    }
+    // assemble the arranged faces
+    let mut faces: Vec<[u32; 3]> = Vec::new();
+    let mut cover: Vec<i32> = Vec::new();
+    let mut skip: Vec<Vec<u32>> = Vec::new(); // members covering each face (sorted)
+    let mut src: Vec<u32> = Vec::new();
+    let mut curve: FxHashSet<Edge> = FxHashSet::default();
+    for (t, tri) in tris.iter().enumerate() {
+        if !affected[t] {
+            faces.push(*tri);
+            cover.push(1);
+            skip.push(vec![t as u32]);
+            src.push(t as u32);
+        }
+    }
+    for o in outs {
+        let o = o?;
+        if !o.crossings.is_empty() {
+            return Err(UnionError::Arrangement {
+                point: pos[tris[o.members[0] as usize][0] as usize],
+                reason: "intersection curves still cross after adding their common points".into(),
+            });
+        }
+        for ((f, c), by) in o.faces.iter().zip(&o.cover).zip(&o.covered_by) {
+            let ms: Vec<u32> = (0..o.members.len())
+                .filter(|&i| by & (1 << i) != 0)
+                .map(|i| o.members[i])
+                .collect();
+            faces.push(*f);
+            cover.push(*c);
+            src.push(ms[0]);
+            skip.push(ms);
+        }
+        curve.extend(o.curve);
+    }
+    // patches: faces joined across non-curve edges with exactly two faces
+    let nf = faces.len();
+    let mut by_edge: FxHashMap<Edge, (u32, u32, u32)> = FxHashMap::default(); // first, second, count
+    for (i, f) in faces.iter().enumerate() {
+        for k in 0..3 {
+            let e = edge(f[k], f[(k + 1) % 3]);
+            let en = by_edge.entry(e).or_insert((i as u32, u32::MAX, 0));
+            if en.2 == 1 {
+                en.1 = i as u32;
+            }
+            en.2 += 1;
+        }
+    }
+    let mut uf = UnionFind::new(nf);
+    for (e, &(a, b, n)) in &by_edge {
+        if n == 2 && !curve.contains(e) {
+            uf.union(a, b);
+        }
+    }
+    let mut patch_of = vec![0u32; nf];
+    let mut patch_rep: FxHashMap<u32, (u32, f64)> = FxHashMap::default();
+    let area = |f: &[u32; 3]| {
+        let (a, b, c) = (points[f[0] as usize], points[f[1] as usize], points[f[2] as usize]);
+        tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(
+            tessera_mesh::mesh::sub(b, a),
+            tessera_mesh::mesh::sub(c, a),
+        ))
+    };
+    for (i, f) in faces.iter().enumerate() {
+        let r = uf.find(i as u32);
+        patch_of[i] = r;
+        let a = area(f);
+        let e = patch_rep.entry(r).or_insert((i as u32, a));
+        if a > e.1 {
+            *e = (i as u32, a);
+        }
+    }
+    let reps: Vec<(u32, u32)> = patch_rep.iter().map(|(&r, &(f, _))| (r, f)).collect();
+    report.patches = reps.len();
+    let labels: FxHashMap<u32, Label> = reps
+        .par_iter()
+        .map(|&(r, f)| {
+            let fc = faces[f as usize];
+            let (a, b, c) = (points[fc[0] as usize], points[fc[1] as usize], points[fc[2] as usize]);
+            let p = [
+                (a[0] + b[0] + c[0]) / 3.0,
+                (a[1] + b[1] + c[1]) / 3.0,
+                (a[2] + b[2] + c[2]) / 3.0,
+            ];
+            let w = winding::winding_number(pos, tris, p, &skip[f as usize]);
+            let half = cover[f as usize] as f64 / 2.0;
+            (r, Label::of(w - half, w + half))
+        })
+        .collect();
+    let mut out_tris = Vec::with_capacity(nf);
+    let mut out_src = Vec::with_capacity(nf);
+    for (i, f) in faces.iter().enumerate() {
+        match labels[&patch_of[i]] {
+            Label::Keep => {
+                out_tris.push(*f);
+                out_src.push(src[i]);
+            }
+            Label::Flip => {
+                out_tris.push([f[0], f[2], f[1]]);
+                out_src.push(src[i]);
+            }
+            Label::Drop => report.faces_dropped += 1,
+            Label::Flap => report.flap_faces_trimmed += 1,
+        }
+    }
+    // shells swallowed: input shells none of whose faces survive
+    let mut survives = vec![false; over.len()];
+    for &s in &out_src {
+        survives[shell[s as usize] as usize] = true;
+    }
+    report.shells_swallowed = survives.iter().filter(|&&s| !s).count();
+    let mut out = Mesh::new(points, out_tris);
+    if let Some(tags) = &mesh.face_tags {
+        out.face_tags = Some(out_src.iter().map(|&s| tags[s as usize]).collect());
+    }
+    out.compact();
+    report.triangles_out = out.triangles.len();
+    report.changed = true;
+    let topo = TopologyReport::of(&out);
+    if !topo.closed {
+        return Err(UnionError::NotClosed {
+            boundary_edges: topo.boundary_edges,
+            nonmanifold_edges: topo.nonmanifold_edges,
+        });
+    }
+    Ok((out, report))
+}
+
+/// What to do with a patch, from the winding numbers in front of and behind it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Label {
+    Keep,
+    Flip,
+    Drop,
+    Flap,
+}
+
+impl Label {
+    fn of(front: f64, back: f64) -> Label {
+        let (rf, rb) = (front.round(), back.round());
+        if (front - rf).abs() > 0.2 || (back - rb).abs() > 0.2 {
+            return Label::Flap;
+        }
+        match (rb >= 1.0, rf >= 1.0) {
+            (true, false) => Label::Keep,
+            (false, true) => Label::Flip,
+            _ => Label::Drop,
+        }
+    }
+}
