@@ -168,6 +168,18 @@ pub(crate) fn arrange(
             extra_on.entry(g2).or_default().push(id);
         }
     }
+    // which member edges each point lies on: a curve piece between two points of one member
+    // edge runs along that edge (another plane through a member's edge)
+    let mut on_member_edge: FxHashMap<u32, Vec<Edge>> = FxHashMap::default();
+    for (e, list) in &edge_lists {
+        for &x in list {
+            on_member_edge.entry(x).or_default().push(*e);
+        }
+    }
+    let common_edge = |a: u32, b: u32| -> Option<Edge> {
+        let (ea, eb) = (on_member_edge.get(&a)?, on_member_edge.get(&b)?);
+        ea.iter().find(|e| eb.contains(e)).copied()
+    };
     let mut curve_cons: Vec<(u32, u32, u32)> = Vec::new(); // (lid a, lid b, group)
     let mut group_keys: Vec<u32> = groups.keys().copied().collect();
     group_keys.sort_unstable();
@@ -186,6 +198,24 @@ pub(crate) fn arrange(
         ids.dedup();
         let t = |id: u32| dot(sub(ctx.points[id as usize], o), d);
         ids.sort_by(|&a, &b| t(a).total_cmp(&t(b)).then(a.cmp(&b)));
+        // member corners and edge points exactly on the curve's span (a member edge along
+        // part of it): the curve is split there, or it would pass through them
+        if let (Some(&first), Some(&last)) = (ids.first(), ids.last()) {
+            let (pf, pl) = (p2(first), p2(last));
+            let (tf, tl) = (t(first), t(last));
+            let mut more: Vec<u32> = on_member_edge
+                .keys()
+                .copied()
+                .filter(|&x| {
+                    let tx = t(x);
+                    tx > tf && tx < tl && orient2(pf, pl, p2(x)) == 0 && !ids.contains(&x)
+                })
+                .collect();
+            if !more.is_empty() {
+                ids.append(&mut more);
+                ids.sort_by(|&a, &b| t(a).total_cmp(&t(b)).then(a.cmp(&b)));
+            }
+        }
         let at: FxHashMap<u32, usize> = ids.iter().enumerate().map(|(i, &x)| (x, i)).collect();
         let mut covered = vec![false; ids.len().saturating_sub(1)];
         for &(p, q) in segs {
@@ -197,6 +227,10 @@ pub(crate) fn arrange(
         for (i, &c) in covered.iter().enumerate() {
             if c {
                 let (a, b) = (ids[i], ids[i + 1]);
+                if let Some(e) = common_edge(a, b) {
+                    along.push((e, a, b));
+                    continue;
+                }
                 out.curve.push(edge(a, b));
                 let (la, lb) = (local(a, &mut gids), local(b, &mut gids));
                 curve_cons.push((la, lb, g));
@@ -251,6 +285,13 @@ pub(crate) fn arrange(
     cl.sort_unstable();
     for &(a, b) in &cl {
         cdt.add_constraint(a, b);
+    }
+    if std::env::var("TESSERA_UNION_DEBUG").is_ok() && cdt.build().is_err() {
+        eprintln!("members {:?}", members.iter().map(|&m| ctx.tris[m as usize]).collect::<Vec<_>>());
+        for (i, g) in gids.iter().enumerate() { eprintln!("  l{i} g{g} {:?}", ctx.points[*g as usize]); }
+        eprintln!("  cons {cl:?}");
+        eprintln!("  curves {curve_cons:?}");
+        eprintln!("  groups {groups:?}");
     }
     let tri = cdt.build().map_err(|e| UnionError::Arrangement {
         point: where_,

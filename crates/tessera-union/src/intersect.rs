@@ -59,7 +59,7 @@ pub(crate) struct PointRec {
     /// Input edges the point lies on (never an edge it is an endpoint of).
     pub on_edges: Vec<Edge>,
     /// `(e, f)`: the point is where edge `e` crosses the plane of face `f`.
-    pub plane: Option<(Edge, u32)>,
+    pub plane: Vec<(Edge, u32)>,
     /// Edges of the pair's first / second triangle that contain the point (endpoints
     /// included): to tell a segment lying along a triangle's edge.
     in_a: Vec<Edge>,
@@ -73,6 +73,8 @@ pub(crate) enum PairOut {
     None,
     /// Coplanar with overlapping interiors; the points where their edges meet.
     Coplanar(Vec<PointRec>),
+    /// Coplanar, interiors apart, but a vertex of one lies inside an edge of the other.
+    Touch(Vec<PointRec>),
     /// A segment of positive length.
     Segment {
         p: PointRec,
@@ -125,8 +127,8 @@ pub(crate) fn intersect_pair(
         return PairOut::None;
     }
     let mut found: Vec<PointRec> = Vec::with_capacity(4);
-    side_points(pos, ta, tb, fb, &sa, false, &mut found);
-    side_points(pos, tb, ta, fa, &sb, true, &mut found);
+    side_points(pos, ta, tb, fa, fb, &sa, false, &mut found);
+    side_points(pos, tb, ta, fb, fa, &sb, true, &mut found);
     // merge by key
     let mut pts: Vec<PointRec> = Vec::with_capacity(2);
     for r in found {
@@ -146,8 +148,10 @@ pub(crate) fn intersect_pair(
                     o.in_b.push(e);
                 }
             }
-            if o.plane.is_none() {
-                o.plane = r.plane;
+            for x in r.plane {
+                if !o.plane.contains(&x) {
+                    o.plane.push(x);
+                }
             }
         } else {
             pts.push(r);
@@ -174,7 +178,7 @@ fn unreachable_point() -> PointRec {
         key: Key::V(0),
         pos: [0.0; 3],
         on_edges: Vec::new(),
-        plane: None,
+        plane: Vec::new(),
         in_a: Vec::new(),
         in_b: Vec::new(),
     }
@@ -186,6 +190,7 @@ fn side_points(
     pos: &[[f64; 3]],
     tx: [u32; 3],
     ty: [u32; 3],
+    fx: u32,
     fy: u32,
     sx: &[i8; 3],
     swapped: bool,
@@ -229,7 +234,7 @@ fn side_points(
                 }
                 _ => (Vec::new(), edges_at(ty, v)),
             };
-            push(out, Key::V(v), pos[v as usize], on, None, edges_at(tx, v), in_y);
+            push(out, Key::V(v), pos[v as usize], on, Vec::new(), edges_at(tx, v), in_y);
         }
         let j = (i + 1) % 3;
         if sx[i] * sx[j] < 0 {
@@ -245,12 +250,12 @@ fn side_points(
             let zeros: Vec<usize> = (0..3).filter(|&k| o[k] == 0).collect();
             let x = crossing(p, q, py);
             match zeros.len() {
-                0 => push(out, Key::EF(e, fy), x, vec![e], Some((e, fy)), vec![e], vec![]),
+                0 => push(out, Key::EF(e, fy), x, vec![e], vec![(e, fy)], vec![e], vec![]),
                 1 => {
                     let k = zeros[0];
                     let g = edge(ty[k], ty[(k + 1) % 3]);
                     let key = if e < g { Key::EE(e, g) } else { Key::EE(g, e) };
-                    push(out, key, x, vec![e, g], Some((e, fy)), vec![e], vec![g]);
+                    push(out, key, x, vec![e, g], vec![(e, fy), (g, fx)], vec![e], vec![g]);
                 }
                 _ => {
                     // through a vertex of ty: the vertex shared by the two zero edges
@@ -267,7 +272,7 @@ fn side_points(
                         Key::V(y),
                         pos[y as usize],
                         vec![e],
-                        Some((e, fy)),
+                        vec![(e, fy)],
                         vec![e],
                         edges_at(ty, y),
                     );
@@ -308,9 +313,7 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
             u.iter().all(|&x| o * orient2(p, q, x) <= 0)
         })
     };
-    if separates(&a, oa, &b) || separates(&b, ob, &a) {
-        return PairOut::None;
-    }
+    let overlap = !(separates(&a, oa, &b) || separates(&b, ob, &a));
     let _ = (fa, fb);
     let mut out = Vec::new();
     for i in 0..3 {
@@ -346,7 +349,7 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
                     key,
                     pos: x,
                     on_edges: vec![ea, eb],
-                    plane: None,
+                    plane: Vec::new(),
                     in_a: vec![],
                     in_b: vec![],
                 });
@@ -359,7 +362,7 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
                         key: Key::V(v),
                         pos: pos[v as usize],
                         on_edges: vec![e],
-                        plane: None,
+                        plane: Vec::new(),
                         in_a: vec![],
                         in_b: vec![],
                     });
@@ -377,7 +380,7 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
                             key: Key::V(v),
                             pos: pos[v as usize],
                             on_edges: vec![ea],
-                            plane: None,
+                            plane: Vec::new(),
                             in_a: vec![],
                             in_b: vec![],
                         });
@@ -389,7 +392,7 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
                             key: Key::V(v),
                             pos: pos[v as usize],
                             on_edges: vec![eb],
-                            plane: None,
+                            plane: Vec::new(),
                             in_a: vec![],
                             in_b: vec![],
                         });
@@ -404,7 +407,15 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
             on(a1, o4, (o1, o2), eb);
         }
     }
-    PairOut::Coplanar(out)
+    if overlap {
+        PairOut::Coplanar(out)
+    } else if out.is_empty() {
+        PairOut::None
+    } else {
+        // side by side in one plane, a vertex of one on the other's edge: that edge is split
+        // there so a cluster holding both stays conforming
+        PairOut::Touch(out)
+    }
 }
 
 #[cfg(test)]
@@ -482,4 +493,52 @@ mod tests {
         let tris2 = vec![[0, 1, 2], [3, 4, 5]];
         assert!(matches!(intersect_pair(&pos2, &tris2, 0, 1), PairOut::None));
     }
+}
+
+/// Pairs of edges (one of each triangle) on one straight line: collinear edges of coplanar
+/// triangles, or edges of both lying on the line where the two planes meet. Points where
+/// something crosses such a line are one point whichever of the edges names them.
+pub(crate) fn collinear_edges(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    fa: u32,
+    fb: u32,
+) -> Vec<(Edge, Edge)> {
+    let (ta, tb) = (tris[fa as usize], tris[fb as usize]);
+    let (pa, pb) = (corners(pos, ta), corners(pos, tb));
+    let sb: [i8; 3] = std::array::from_fn(|i| side3(pa[0], pa[1], pa[2], pb[i]));
+    let mut out = Vec::new();
+    if sb == [0, 0, 0] {
+        let n = cross(sub(pa[1], pa[0]), sub(pa[2], pa[0]));
+        let pr = projection(n);
+        let a: [[f64; 2]; 3] = std::array::from_fn(|k| project(pa[k], pr));
+        let b: [[f64; 2]; 3] = std::array::from_fn(|k| project(pb[k], pr));
+        for i in 0..3 {
+            for j in 0..3 {
+                let (ea, eb) = (edge(ta[i], ta[(i + 1) % 3]), edge(tb[j], tb[(j + 1) % 3]));
+                if ea != eb
+                    && orient2(a[i], a[(i + 1) % 3], b[j]) == 0
+                    && orient2(a[i], a[(i + 1) % 3], b[(j + 1) % 3]) == 0
+                {
+                    out.push((ea, eb));
+                }
+            }
+        }
+        return out;
+    }
+    let sa: [i8; 3] = std::array::from_fn(|i| side3(pb[0], pb[1], pb[2], pa[i]));
+    for i in 0..3 {
+        if sa[i] != 0 || sa[(i + 1) % 3] != 0 {
+            continue;
+        }
+        for j in 0..3 {
+            if sb[j] == 0 && sb[(j + 1) % 3] == 0 {
+                let (ea, eb) = (edge(ta[i], ta[(i + 1) % 3]), edge(tb[j], tb[(j + 1) % 3]));
+                if ea != eb {
+                    out.push((ea, eb));
+                }
+            }
+        }
+    }
+    out
 }

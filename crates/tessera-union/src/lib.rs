@@ -57,7 +57,7 @@ mod winding;
 pub use arrange::MAX_CLUSTER;
 
 use arrange::{arrange, three_planes, ClusterOut, Ctx, SegRef};
-use intersect::{edge, intersect_pair, Edge, Key, PairOut};
+use intersect::{collinear_edges, edge, intersect_pair, Edge, Key, PairOut};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
 use tessera_mesh::topology::UnionFind;
@@ -160,6 +160,9 @@ pub struct UnionReport {
     pub faces_dropped: usize,
     /// Faces dropped because their winding number is not an integer (flaps of non-PWN input).
     pub flap_faces_trimmed: usize,
+    /// Edges of the result on four (or more) faces: parts of the solid touching along an
+    /// edge (the result is still PWN; the cut's written check separates such sheets).
+    pub touching_edges: usize,
     /// Input shells contributing no face to the result (inside another).
     pub shells_swallowed: usize,
     /// Triangles in / out.
@@ -211,6 +214,52 @@ fn narrow(mesh: &Mesh) -> Found {
             rep[f as usize] = *m;
         }
     }
+    // edges on one line: a crossing of that line is one point whichever edge names it
+    let mut line_ix: FxHashMap<Edge, u32> = FxHashMap::default();
+    let mut line_pairs: Vec<(u32, u32)> = Vec::new();
+    for (a, b, _) in &outs {
+        for (e, g) in collinear_edges(pos, tris, *a, *b) {
+            let n = line_ix.len() as u32;
+            let i = *line_ix.entry(e).or_insert(n);
+            let n = line_ix.len() as u32;
+            let j = *line_ix.entry(g).or_insert(n);
+            line_pairs.push((i, j));
+        }
+    }
+    let mut line_of: FxHashMap<Edge, Edge> = FxHashMap::default();
+    if !line_pairs.is_empty() {
+        let mut luf = UnionFind::new(line_ix.len());
+        for &(i, j) in &line_pairs {
+            luf.union(i, j);
+        }
+        let mut by_root: FxHashMap<u32, Edge> = FxHashMap::default();
+        let mut edges: Vec<(Edge, u32)> = line_ix.iter().map(|(e, &i)| (*e, i)).collect();
+        edges.sort_unstable();
+        for (e, i) in edges {
+            let r = luf.find(i);
+            let first = *by_root.entry(r).or_insert(e);
+            line_of.insert(e, first);
+        }
+    }
+    if std::env::var("TESSERA_UNION_DEBUG").is_ok() {
+        eprintln!("lines {line_of:?}");
+        for (a, b, o) in &outs {
+            eprintln!("pair {a} {b} {o:?}");
+        }
+    }
+    let line = |e: Edge| line_of.get(&e).copied().unwrap_or(e);
+    let canon_key = |k: Key| match k {
+        Key::EF(e, f) => Key::EF(line(e), rep[f as usize]),
+        Key::EE(a, b) => {
+            let (a, b) = (line(a), line(b));
+            if a <= b {
+                Key::EE(a, b)
+            } else {
+                Key::EE(b, a)
+            }
+        }
+        k => k,
+    };
     let mut points: Vec<[f64; 3]> = pos.clone();
     let mut ids: FxHashMap<Key, u32> = FxHashMap::default();
     let mut alias_uf: Vec<u32> = Vec::new(); // over new points, offset by nv
@@ -219,7 +268,7 @@ fn narrow(mesh: &Mesh) -> Found {
         if let Key::V(v) = k {
             return v;
         }
-        *ids.entry(k).or_insert_with(|| {
+        *ids.entry(canon_key(k)).or_insert_with(|| {
             points.push(p);
             alias_uf.push((points.len() - 1) as u32);
             (points.len() - 1) as u32
@@ -236,13 +285,80 @@ fn narrow(mesh: &Mesh) -> Found {
     let mut plane_alias: FxHashMap<(Edge, u32), u32> = FxHashMap::default();
     let mut intersecting_pairs = 0;
     let mut pairs = Vec::new();
+    // faces around the edges of coplanar crossings: where another line crosses such an edge
+    // it crosses those faces' planes too (the same point as an edge-face crossing)
+    let mut around: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    for (_, _, o) in &outs {
+        if let PairOut::Coplanar(pts) | PairOut::Touch(pts) = o {
+            for p in pts {
+                if let Key::EE(..) = p.key {
+                    for &e in &p.on_edges {
+                        around.entry(e).or_default();
+                    }
+                }
+            }
+        }
+    }
+    if !around.is_empty() {
+        for (f, t) in tris.iter().enumerate() {
+            for k in 0..3 {
+                if let Some(v) = around.get_mut(&edge(t[k], t[(k + 1) % 3])) {
+                    v.push(f as u32);
+                }
+            }
+        }
+    }
+    let mut alias = |id: u32, planes: &[(Edge, u32)], alias_uf: &mut Vec<u32>| -> u32 {
+        let mut id = id;
+        for &(e, f) in planes {
+            let k = (line(e), rep[f as usize]);
+            match plane_alias.get(&k) {
+                Some(&other) => {
+                    // the same crossing of one line with one plane, keyed twice: one point
+                    // (the smaller id wins, so an input vertex wins)
+                    let (x, y) = (root(alias_uf, nv, other), root(alias_uf, nv, id));
+                    if x != y {
+                        let (keep, drop) = if x < y { (x, y) } else { (y, x) };
+                        if drop >= nv {
+                            alias_uf[(drop - nv) as usize] = keep;
+                        }
+                        id = keep;
+                    }
+                }
+                None => {
+                    plane_alias.insert(k, id);
+                }
+            }
+        }
+        id
+    };
     for (a, b, o) in outs {
+        let overlap = matches!(o, PairOut::Coplanar(_));
         match o {
             PairOut::None => {}
-            PairOut::Coplanar(pts) => {
-                pairs.push((a, b));
+            PairOut::Touch(pts) | PairOut::Coplanar(pts) => {
+                if overlap {
+                    pairs.push((a, b));
+                }
                 for p in pts {
-                    let id = id_of(p.key, p.pos, &mut points, &mut alias_uf);
+                    let mut id = id_of(p.key, p.pos, &mut points, &mut alias_uf);
+                    if let Key::EE(..) = p.key {
+                        let mut planes = Vec::new();
+                        for (i, &e) in p.on_edges.iter().enumerate() {
+                            let other = p.on_edges[1 - i.min(1)];
+                            for &f in around.get(&other).map(|v| v.as_slice()).unwrap_or(&[]) {
+                                // only a plane the edge crosses (not one it lies in)
+                                let t = tris[f as usize];
+                                let c = |v: u32| pos[v as usize];
+                                let s0 = predicates::side3(c(t[0]), c(t[1]), c(t[2]), c(e.0));
+                                let s1 = predicates::side3(c(t[0]), c(t[1]), c(t[2]), c(e.1));
+                                if s0 * s1 < 0 {
+                                    planes.push((e, f));
+                                }
+                            }
+                        }
+                        id = alias(id, &planes, &mut alias_uf);
+                    }
                     for e in p.on_edges {
                         edge_pts.entry(e).or_default().push(id);
                     }
@@ -258,26 +374,8 @@ fn narrow(mesh: &Mesh) -> Found {
                 pairs.push((a, b));
                 let mut ends = [0u32; 2];
                 for (slot, r) in [p, q].into_iter().enumerate() {
-                    let mut id = id_of(r.key, r.pos, &mut points, &mut alias_uf);
-                    if let Some((e, f)) = r.plane {
-                        let k = (e, rep[f as usize]);
-                        match plane_alias.get(&k) {
-                            Some(&other) if other != id => {
-                                // the same crossing of edge e with one plane, keyed twice:
-                                // keep the first id (an input vertex wins)
-                                let (x, y) = (root(&alias_uf, nv, other), root(&alias_uf, nv, id));
-                                let (keep, drop) = if x < y { (x, y) } else { (y, x) };
-                                if drop >= nv {
-                                    alias_uf[(drop - nv) as usize] = keep;
-                                }
-                                id = keep;
-                            }
-                            Some(_) => {}
-                            None => {
-                                plane_alias.insert(k, id);
-                            }
-                        }
-                    }
+                    let id = id_of(r.key, r.pos, &mut points, &mut alias_uf);
+                    let id = alias(id, &r.plane, &mut alias_uf);
                     for e in r.on_edges {
                         edge_pts.entry(e).or_default().push(id);
                     }
@@ -295,6 +393,28 @@ fn narrow(mesh: &Mesh) -> Found {
                     q: ends[1],
                     along: along_b,
                 });
+            }
+        }
+    }
+    // points whose f64 positions coincide are one vertex (two keys the exact tests tell apart
+    // but whose constructions round to the same place: keeping both would give the
+    // triangulator two points at one position)
+    let mut at: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+    for v in 0..nv {
+        at.entry(points[v as usize].map(f64::to_bits)).or_insert(v);
+    }
+    for id in nv..points.len() as u32 {
+        let b = points[id as usize].map(|x| (x + 0.0).to_bits());
+        match at.get(&b) {
+            Some(&o) => {
+                let (x, y) = (root(&alias_uf, nv, o), root(&alias_uf, nv, id));
+                let (keep, drop) = if x < y { (x, y) } else { (y, x) };
+                if drop >= nv && keep != drop {
+                    alias_uf[(drop - nv) as usize] = keep;
+                }
+            }
+            None => {
+                at.insert(b, id);
             }
         }
     }
@@ -635,6 +755,12 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             (r, Label::of(w - half, w + half))
         })
         .collect();
+    if std::env::var("TESSERA_UNION_DEBUG").is_ok() {
+        for (i, f) in faces.iter().enumerate() {
+            let p: Vec<_> = f.iter().map(|&v| points[v as usize]).collect();
+            eprintln!("face {i} {f:?} {p:?} cover {} skip {:?} label {:?}", cover[i], skip[i], labels[&patch_of[i]]);
+        }
+    }
     let mut out_tris = Vec::with_capacity(nf);
     let mut out_src = Vec::with_capacity(nf);
     for (i, f) in faces.iter().enumerate() {
@@ -665,7 +791,11 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     report.triangles_out = out.triangles.len();
     report.changed = true;
     let topo = TopologyReport::of(&out);
-    if !topo.closed {
+    if std::env::var("TESSERA_UNION_DEBUG").is_ok() && !topo.closed {
+        eprintln!("open: {:?}", topo.sample_boundary_edges);
+    }
+    report.touching_edges = topo.nonmanifold_edges;
+    if !topo.closed && !(topo.boundary_edges == 0 && is_pwn(&out)) {
         return Err(UnionError::NotClosed {
             boundary_edges: topo.boundary_edges,
             nonmanifold_edges: topo.nonmanifold_edges,
