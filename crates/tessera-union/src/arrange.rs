@@ -181,6 +181,19 @@ pub(crate) fn arrange(
         ea.iter().find(|e| eb.contains(e)).copied()
     };
     let mut curve_cons: Vec<(u32, u32, u32)> = Vec::new(); // (lid a, lid b, group)
+    // every point of the cluster: a curve passing exactly through one is split there
+    let mut candidates: Vec<u32> = on_member_edge.keys().copied().collect();
+    for segs in groups.values() {
+        for &(p, q) in segs {
+            candidates.push(p);
+            candidates.push(q);
+        }
+    }
+    for v in extra_on.values() {
+        candidates.extend(v);
+    }
+    candidates.sort_unstable();
+    candidates.dedup();
     let mut group_keys: Vec<u32> = groups.keys().copied().collect();
     group_keys.sort_unstable();
     for g in group_keys {
@@ -203,8 +216,8 @@ pub(crate) fn arrange(
         if let (Some(&first), Some(&last)) = (ids.first(), ids.last()) {
             let (pf, pl) = (p2(first), p2(last));
             let (tf, tl) = (t(first), t(last));
-            let mut more: Vec<u32> = on_member_edge
-                .keys()
+            let mut more: Vec<u32> = candidates
+                .iter()
                 .copied()
                 .filter(|&x| {
                     let tx = t(x);
@@ -285,13 +298,6 @@ pub(crate) fn arrange(
     cl.sort_unstable();
     for &(a, b) in &cl {
         cdt.add_constraint(a, b);
-    }
-    if std::env::var("TESSERA_UNION_DEBUG").is_ok() && cdt.build().is_err() {
-        eprintln!("members {:?}", members.iter().map(|&m| ctx.tris[m as usize]).collect::<Vec<_>>());
-        for (i, g) in gids.iter().enumerate() { eprintln!("  l{i} g{g} {:?}", ctx.points[*g as usize]); }
-        eprintln!("  cons {cl:?}");
-        eprintln!("  curves {curve_cons:?}");
-        eprintln!("  groups {groups:?}");
     }
     let tri = cdt.build().map_err(|e| UnionError::Arrangement {
         point: where_,

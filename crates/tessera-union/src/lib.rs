@@ -241,12 +241,6 @@ fn narrow(mesh: &Mesh) -> Found {
             line_of.insert(e, first);
         }
     }
-    if std::env::var("TESSERA_UNION_DEBUG").is_ok() {
-        eprintln!("lines {line_of:?}");
-        for (a, b, o) in &outs {
-            eprintln!("pair {a} {b} {o:?}");
-        }
-    }
     let line = |e: Edge| line_of.get(&e).copied().unwrap_or(e);
     let canon_key = |k: Key| match k {
         Key::EF(e, f) => Key::EF(line(e), rep[f as usize]),
@@ -755,12 +749,6 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             (r, Label::of(w - half, w + half))
         })
         .collect();
-    if std::env::var("TESSERA_UNION_DEBUG").is_ok() {
-        for (i, f) in faces.iter().enumerate() {
-            let p: Vec<_> = f.iter().map(|&v| points[v as usize]).collect();
-            eprintln!("face {i} {f:?} {p:?} cover {} skip {:?} label {:?}", cover[i], skip[i], labels[&patch_of[i]]);
-        }
-    }
     let mut out_tris = Vec::with_capacity(nf);
     let mut out_src = Vec::with_capacity(nf);
     for (i, f) in faces.iter().enumerate() {
@@ -791,9 +779,6 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     report.triangles_out = out.triangles.len();
     report.changed = true;
     let topo = TopologyReport::of(&out);
-    if std::env::var("TESSERA_UNION_DEBUG").is_ok() && !topo.closed {
-        eprintln!("open: {:?}", topo.sample_boundary_edges);
-    }
     report.touching_edges = topo.nonmanifold_edges;
     if !topo.closed && !(topo.boundary_edges == 0 && is_pwn(&out)) {
         return Err(UnionError::NotClosed {
