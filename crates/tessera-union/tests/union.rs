@@ -307,63 +307,6 @@ fn an_edge_rounding_onto_a_diagonal() {
     let want = boxes_union_volume(&boxes);
     assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
 }
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
-
-    /// Random overlapping boxes on a coarse integer grid (many coplanar faces, shared edges
-    /// and vertices lying on faces) or moved off it by irrational steps (general position):
-    /// exact volume, closed result.
-    #[test]
-    fn random_boxes(
-        raw in prop::collection::vec((0i32..6, 0i32..6, 0i32..6, 1i32..4, 1i32..4, 1i32..4), 2..5),
-        jitter in prop::bool::ANY,
-    ) {
-        let boxes: Vec<([f64; 3], [f64; 3])> = raw
-            .iter()
-            .enumerate()
-            .map(|(i, &(x, y, z, a, b, c))| {
-                // jitter: an irrational step per axis, so no two boxes share a plane
-                let j = if jitter { i as f64 } else { 0.0 };
-                let lo = [
-                    x as f64 + j * 0.1371 * std::f64::consts::SQRT_2,
-                    y as f64 + j * 0.0917 * 3f64.sqrt(),
-                    z as f64 + j * 0.0533 * std::f64::consts::PI,
-                ];
-                (lo, [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64])
-            })
-            .collect();
-        let m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
-        let (u, r) = union(&m, &UnionOptions::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let want = boxes_union_volume(&boxes);
-        prop_assert!((u.volume() - want).abs() < 1e-9 * want.max(1.0), "{} vs {}", u.volume(), want);
-        let t = TopologyReport::of(&u);
-        // boxes may touch along an edge (four faces there): PWN, never open or inconsistent
-        prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
-        prop_assert!(t.closed || t.nonmanifold_edges > 0, "{}", t.defects());
-        prop_assert!(r.touching_edges <= t.nonmanifold_edges);
-    }
-}
-
-/// Regression (proptest): box 2's vertical edge passes within 1e-16 of box 3's bottom
-/// diagonal; exact tests tell the two crossings apart, their f64 positions coincide.
-#[test]
-fn an_edge_rounding_onto_a_diagonal() {
-    let raw = [(0, 0, 0, 1, 1, 1), (0, 0, 0, 1, 1, 1), (4, 2, 0, 3, 2, 1), (2, 3, 0, 2, 1, 1)];
-    let boxes: Vec<([f64; 3], [f64; 3])> = raw
-        .iter()
-        .enumerate()
-        .map(|(i, &(x, y, z, a, b, c))| {
-            let j = 0.137 * i as f64;
-            let lo = [x as f64 + j, y as f64 + 0.5 * j, z as f64 + 0.25 * j];
-            (lo, [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64])
-        })
-        .collect();
-    let m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
-    let (u, _) = union_ok(&m);
-    check_solid(&u);
-    let want = boxes_union_volume(&boxes);
-    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
-}
 
 /// Integer-grid boxes the property test once failed on (each fixed a class of coincidence:
 /// a T-junction inside a coplanar cluster, a curve along part of a member edge, collinear
