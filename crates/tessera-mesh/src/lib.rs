@@ -21,7 +21,7 @@ pub mod topology;
 pub mod weld;
 
 pub use mesh::{Aabb, Mesh};
-pub use repair::{repair, RepairOptions, RepairReport};
+pub use repair::{repair, RepairOptions, RepairReport, UnionMode};
 pub use topology::{TopologyReport, WrittenCheck};
 
 /// A point for messages: `(x, y, z)` in mm, each coordinate in the shortest form that reads

@@ -40,6 +40,25 @@ pub struct RepairOptions {
     pub flip_inside_out: bool,
     /// Fill holes whose boundary has at most this many edges (default 0: off).
     pub fill_holes: usize,
+    /// When the exact self-union (tessera-union) runs before cutting (default `auto`).
+    /// Not a repair step: the pipeline runs it after repair.
+    pub union: UnionMode,
+}
+
+/// When the pipeline resolves self-intersections and overlapping shells (recipe key
+/// `repair.union`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UnionMode {
+    /// When the repaired mesh is closed and some of its triangles cross or a shell lies
+    /// inside another; if the union cannot be done the cut goes on without it, with a
+    /// warning.
+    #[default]
+    Auto,
+    /// Always (even on open input: flaps are trimmed); a failure stops the job.
+    Always,
+    /// Never: overlapping shells are cut as they are.
+    Never,
 }
 
 impl Default for RepairOptions {
@@ -53,6 +72,7 @@ impl Default for RepairOptions {
             flip_zero_area: true,
             flip_inside_out: true,
             fill_holes: 0,
+            union: UnionMode::Auto,
         }
     }
 }
@@ -69,6 +89,7 @@ impl RepairOptions {
             flip_zero_area: false,
             flip_inside_out: false,
             fill_holes: 0,
+            union: UnionMode::Never,
         }
     }
 }

@@ -26,6 +26,10 @@ pub struct LoadedInput {
     pub input_triangles: usize,
     /// What repair did and what is left.
     pub repair: RepairReport,
+    /// What the self-union did (`None`: it did not run).
+    pub union: Option<tessera_union::UnionReport>,
+    /// Why the self-union was skipped in `auto` mode (it failed; the mesh is cut as it is).
+    pub union_skipped: Option<String>,
     /// Quirks noticed while reading.
     pub notes: Vec<String>,
 }
@@ -43,6 +47,10 @@ pub struct Product {
     pub input_volume: f64,
     /// What repair did.
     pub repair: RepairReport,
+    /// What the self-union did (`None`: it did not run).
+    pub union: Option<tessera_union::UnionReport>,
+    /// Why the self-union was skipped (`auto` mode, it failed).
+    pub union_skipped: Option<String>,
     /// The cut.
     pub cut: CutResult,
     /// One colour per piece.
@@ -69,10 +77,31 @@ pub fn load_input(
     ctx: &Context,
 ) -> Result<LoadedInput, PipelineError> {
     ctx.enter(Stage::Read)?;
-    let (inp, report): (Input, RepairReport) = input::load_repaired(spec, repair)?;
+    let (mut inp, mut report): (Input, RepairReport) = input::load_repaired(spec, repair)?;
     ctx.progress.stage(Stage::Repair);
     for l in report.lines() {
         ctx.info(&format!("repair: {l}"));
+    }
+    ctx.check()?;
+    let (union, union_skipped) = match input::self_union(&mut inp.mesh, &mut report, repair.union)
+    {
+        Ok(u) => (u, None),
+        Err(source) if repair.union == tessera_mesh::UnionMode::Auto => {
+            let why = format!("self-intersections left as they are: {source}");
+            ctx.warn(&why);
+            (None, Some(why))
+        }
+        Err(source) => {
+            return Err(PipelineError::Union {
+                input: spec.to_string(),
+                source,
+            })
+        }
+    };
+    if let Some(u) = &union {
+        for l in u.lines() {
+            ctx.info(&l);
+        }
     }
     Ok(LoadedInput {
         name: spec.to_string(),
@@ -80,6 +109,8 @@ pub fn load_input(
         format: inp.format,
         input_triangles: inp.input_triangles,
         repair: report,
+        union,
+        union_skipped,
         notes: inp.notes,
     })
 }
@@ -155,6 +186,8 @@ fn cut_paint_place(
         input_triangles: input.input_triangles,
         input_volume: input.mesh.volume(),
         repair: input.repair.clone(),
+        union: input.union.clone(),
+        union_skipped: input.union_skipped.clone(),
         cut: result,
         assignments,
         layout,

@@ -52,6 +52,15 @@ pub enum PipelineError {
         #[source]
         source: MeshError,
     },
+    /// The self-union (`repair.union = "always"`) failed.
+    #[error("cannot resolve the self-intersections of {input}")]
+    Union {
+        /// The input as the user named it.
+        input: String,
+        /// Why.
+        #[source]
+        source: tessera_union::UnionError,
+    },
     /// The cut failed.
     #[error("cannot cut {input}")]
     Cut {
@@ -116,7 +125,9 @@ impl PipelineError {
             PipelineError::Recipe(_)
             | PipelineError::NoCuttingSet
             | PipelineError::SlabsTooThin { .. } => ErrorKind::Usage,
-            PipelineError::Read { .. } | PipelineError::Demo { .. } => ErrorKind::Input,
+            PipelineError::Read { .. }
+            | PipelineError::Demo { .. }
+            | PipelineError::Union { .. } => ErrorKind::Input,
             PipelineError::Cut { source, .. } => match source {
                 CutError::Spec { .. } | CutError::BadSet { .. } | CutError::BadOption(_) => {
                     ErrorKind::Usage

@@ -91,6 +91,38 @@ pub fn load_repaired(
     Ok((inp, report))
 }
 
+/// The self-union step (recipe key `repair.union`), run on a repaired mesh: resolves crossing
+/// triangles and overlapping shells into one solid by winding number (see tessera-union).
+///
+/// `Never` does nothing; `Auto` runs only when repair left the mesh closed (and the union
+/// itself returns at once, unchanged, when nothing crosses and no shell lies inside another);
+/// `Always` runs whatever repair left. When the mesh changes, `repair.remaining` is
+/// recomputed for it. Errors are the union's; the caller decides whether `Auto` goes on
+/// without it.
+pub fn self_union(
+    mesh: &mut Mesh,
+    repair: &mut tessera_mesh::RepairReport,
+    mode: tessera_mesh::UnionMode,
+) -> std::result::Result<Option<tessera_union::UnionReport>, tessera_union::UnionError> {
+    use tessera_mesh::UnionMode;
+    match mode {
+        UnionMode::Never => return Ok(None),
+        UnionMode::Auto if !repair.remaining.is_empty() => return Ok(None),
+        _ => {}
+    }
+    let (out, report) = tessera_union::union(mesh, &Default::default())?;
+    if report.changed {
+        *mesh = out;
+        let topo = tessera_mesh::TopologyReport::of(mesh);
+        repair.remaining = if topo.closed {
+            String::new()
+        } else {
+            topo.defects()
+        };
+    }
+    Ok(Some(report))
+}
+
 /// The input paths that are real files (for "never overwrite an input" checks).
 pub fn file_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<&'a Path> {
     specs

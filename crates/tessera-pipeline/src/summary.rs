@@ -43,6 +43,9 @@ pub struct InputSummary {
     pub volume: f64,
     /// What repair did.
     pub repair: RepairReport,
+    /// What the self-union did (absent: it did not run; `changed: false`: nothing crossed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub union: Option<tessera_union::UnionReport>,
 }
 
 /// The output of a job.

@@ -373,6 +373,7 @@ fn summarize(
             triangles: prod.input_triangles,
             volume: prod.input_volume,
             repair: prod.repair.clone(),
+            union: prod.union.clone(),
         },
         output: OutputSummary {
             file: output_file,
@@ -421,7 +422,12 @@ fn summarize(
                 loops: c.loops.len(),
             })
             .collect(),
-        warnings: prod.cut.warnings.iter().map(|w| w.to_string()).collect(),
+        warnings: prod
+            .union_skipped
+            .iter()
+            .cloned()
+            .chain(prod.cut.warnings.iter().map(|w| w.to_string()))
+            .collect(),
     })
 }
 

@@ -173,6 +173,38 @@ pub struct UnionReport {
     pub changed: bool,
 }
 
+impl UnionReport {
+    /// Lines describing what the union did, for people (empty when nothing changed).
+    pub fn lines(&self) -> Vec<String> {
+        let mut l = Vec::new();
+        if !self.changed {
+            return l;
+        }
+        let i = &self.inspection;
+        l.push(format!(
+            "self-union: {} crossing triangle pairs, {} coplanar overlaps, {} overlapping shells resolved",
+            i.intersecting_pairs, i.coplanar_overlaps, i.overlapping_shells
+        ));
+        l.push(format!(
+            "self-union: {} triangles split, {} inner faces dropped, {} shells inside others removed, {} -> {} triangles",
+            self.triangles_split, self.faces_dropped, self.shells_swallowed, self.triangles_in, self.triangles_out
+        ));
+        if self.flap_faces_trimmed > 0 {
+            l.push(format!(
+                "self-union: {} faces of open flaps trimmed (the input is not PWN)",
+                self.flap_faces_trimmed
+            ));
+        }
+        if self.touching_edges > 0 {
+            l.push(format!(
+                "self-union: {} edges where parts of the solid touch (four faces on one edge)",
+                self.touching_edges
+            ));
+        }
+        l
+    }
+}
+
 /// Everything the narrow phase found, merged into shared ids.
 struct Found {
     points: Vec<[f64; 3]>,

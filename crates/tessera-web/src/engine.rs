@@ -196,6 +196,8 @@ fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeli
         input_triangles: input.loaded.input_triangles,
         input_volume: input.mesh().volume(),
         repair: input.loaded.repair.clone(),
+        union: input.loaded.union.clone(),
+        union_skipped: input.loaded.union_skipped.clone(),
         cut: (*prod.cut).clone(),
         assignments: prod.assignments.clone(),
         layout: prod.layout.clone(),

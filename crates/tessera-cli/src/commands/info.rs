@@ -102,7 +102,13 @@ fn one(file: &str, tol: Option<f64>) -> Result<Value> {
         tessera_mesh::weld::weld(&mut inp.mesh, tol);
     }
     let r = TopologyReport::of(&inp.mesh);
-    let v = report_json(file, &inp.format, inp.input_triangles, &r, &inp.notes);
+    let mut v = report_json(file, &inp.format, inp.input_triangles, &r, &inp.notes);
+    // the self-union's intersection test: what `repair --union` / the cut's auto union resolve
+    let i = tessera_union::inspect(&inp.mesh);
+    v["self_intersecting_pairs"] = json!(i.intersecting_pairs);
+    v["coplanar_overlaps"] = json!(i.coplanar_overlaps);
+    v["overlapping_shells"] = json!(i.overlapping_shells);
+    v["pwn"] = json!(i.pwn);
     super::parts::with_parts(file, tol, v)
 }
 
@@ -115,10 +121,14 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
         v["format"].as_str().unwrap_or("")
     )?;
     let yes = |k: &str| if v[k] == true { "yes" } else { "no" }.to_string();
-    let rows: [(&str, String); 17] = [
+    let rows: [(&str, String); 21] = [
         ("closed", yes("closed")),
         ("oriented", yes("oriented")),
         ("solid", yes("solid")),
+        ("PWN", yes("pwn")),
+        ("self-intersecting pairs", g("self_intersecting_pairs")),
+        ("coplanar overlaps", g("coplanar_overlaps")),
+        ("overlapping shells", g("overlapping_shells")),
         ("triangles", g("triangles")),
         ("vertices (welded)", g("vertices")),
         ("shells", g("shells")),
@@ -151,7 +161,7 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
         ),
     ];
     for (k, val) in rows {
-        writeln!(w, "  {k:<22} {val}")?;
+        writeln!(w, "  {k:<23} {val}")?;
     }
     let b = &v["bbox"];
     let fmt = |p: &Value| {
@@ -166,7 +176,7 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
     };
     writeln!(
         w,
-        "  {:<22} [{}] .. [{}]",
+        "  {:<23} [{}] .. [{}]",
         "bounding box",
         fmt(&b["min"]),
         fmt(&b["max"])

@@ -3,7 +3,7 @@
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
-use tessera_mesh::RepairOptions;
+use tessera_mesh::{RepairOptions, UnionMode};
 
 /// Repair switches shared by every command that processes a mesh.
 #[derive(Args, Debug, Clone, Default)]
@@ -32,11 +32,43 @@ pub struct RepairFlags {
     /// Fill holes whose boundary has at most N edges.
     #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "64")]
     pub fill_holes: Option<usize>,
+    /// Resolve self-intersections and overlapping shells into one solid (exact self-union by
+    /// winding number): `auto` when the repaired mesh is closed and something crosses (the
+    /// default of cut and run), `always`, or `never` (the default of repair; `--union` alone
+    /// means `always`; a value needs `=`: `--union=never`).
+    #[arg(long, value_name = "WHEN", num_args = 0..=1, require_equals = true, default_missing_value = "always")]
+    pub union: Option<UnionWhen>,
+}
+
+/// When the self-union runs (`--union`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnionWhen {
+    /// When the repaired mesh is closed and has crossing triangles or nested shells.
+    Auto,
+    /// Always.
+    Always,
+    /// Never.
+    Never,
+}
+
+impl UnionWhen {
+    fn mode(self) -> UnionMode {
+        match self {
+            UnionWhen::Auto => UnionMode::Auto,
+            UnionWhen::Always => UnionMode::Always,
+            UnionWhen::Never => UnionMode::Never,
+        }
+    }
 }
 
 impl RepairFlags {
-    /// The library options these flags describe.
+    /// The library options these flags describe (the self-union `auto` unless asked).
     pub fn options(&self) -> Result<RepairOptions> {
+        self.options_union_default(UnionMode::Auto)
+    }
+
+    /// [`RepairFlags::options`] with `default` when `--union` is not given.
+    pub fn options_union_default(&self, default: UnionMode) -> Result<RepairOptions> {
         if let Some(t) = self.weld_tolerance {
             crate::ensure_usage!(
                 (0.0..1e3).contains(&t),
@@ -52,6 +84,7 @@ impl RepairFlags {
             flip_zero_area: !self.keep_zero_area,
             flip_inside_out: !self.no_flip,
             fill_holes: self.fill_holes.unwrap_or(0),
+            union: self.union.map(UnionWhen::mode).unwrap_or(default),
         })
     }
 }
@@ -73,12 +106,17 @@ pub struct RepairArgs {
 
 /// Runs `tessera repair`.
 pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
-    let opts = args.repair.options()?;
+    let opts = args.repair.options_union_default(UnionMode::Never)?;
     tessera_io::ensure_not_input(
         &args.output,
         &tessera_pipeline::input::file_inputs([args.input.as_str()]),
     )?;
-    let (inp, report) = tessera_pipeline::input::load_repaired(&args.input, &opts)?;
+    let (mut inp, mut report) = tessera_pipeline::input::load_repaired(&args.input, &opts)?;
+    let union = tessera_pipeline::input::self_union(&mut inp.mesh, &mut report, opts.union)
+        .map_err(|source| tessera_pipeline::PipelineError::Union {
+            input: args.input.clone(),
+            source,
+        })?;
     tessera_io::write_path(
         &args.output,
         &inp.mesh,
@@ -88,6 +126,18 @@ pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
         eprintln!("{}: {} triangles read", args.input, inp.input_triangles);
         for l in report.lines() {
             eprintln!("  {l}");
+        }
+        match &union {
+            Some(u) if u.changed => {
+                for l in u.lines() {
+                    eprintln!("  {l}");
+                }
+            }
+            Some(_) => eprintln!("  self-union: nothing crosses, no shell inside another"),
+            None if opts.union != UnionMode::Never => {
+                eprintln!("  self-union: not run (the repaired mesh is not closed)")
+            }
+            None => {}
         }
         if report.remaining.is_empty() {
             eprintln!("  closed: yes");
