@@ -39,7 +39,24 @@ impl Bx {
 }
 
 /// Candidate pairs `(i, j)`, `i < j`, sorted.
+#[cfg(test)]
 pub(crate) fn candidate_pairs(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
+    let mut v: Vec<(u32, u32)> = filter_pairs(positions, triangles, |a, b| Some((a, b)))
+        .into_iter()
+        .map(|(a, b, _)| (a, b))
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+/// Runs `test` on every candidate pair `(i, j)`, `i < j` (in parallel) and returns the pairs
+/// it keeps, sorted. Fusing the test into the grid walk saves materialising the candidates
+/// (most of them are neighbours sharing a vertex, which the test rejects at once).
+pub(crate) fn filter_pairs<T: Send>(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    test: impl Fn(u32, u32) -> Option<T> + Sync,
+) -> Vec<(u32, u32, T)> {
     let n = triangles.len();
     if n < 2 {
         return Vec::new();
@@ -64,22 +81,17 @@ pub(crate) fn candidate_pairs(positions: &[[f64; 3]], triangles: &[[u32; 3]]) ->
         }
     }
     let size: [f64; 3] = std::array::from_fn(|k| (all.max[k] - all.min[k]).max(0.0));
-    let mut cell = 2.0 * ext / (3.0 * n as f64);
+    let mut cell = ext / (3.0 * n as f64);
     let biggest = size.iter().cloned().fold(0.0, f64::max);
     if !(cell > 0.0) || !cell.is_finite() {
         cell = biggest.max(1.0);
     }
-    // cap the cell count at 4 per triangle
-    loop {
-        let cells: f64 = size.iter().map(|s| (s / cell).floor() + 1.0).product();
-        if cells <= 4.0 * n as f64 + 8.0 {
-            break;
-        }
-        cell *= 1.26;
-    }
+    // at most 2^20 cells per axis (the ids fit a u64)
+    cell = cell.max(biggest / (1u64 << 20) as f64);
     let dims: [u64; 3] = std::array::from_fn(|k| ((size[k] / cell).floor() as u64) + 1);
+    let inv = 1.0 / cell;
     let cell_of = |x: f64, k: usize| -> u64 {
-        let c = ((x - all.min[k]) / cell).floor();
+        let c = ((x - all.min[k]) * inv).floor();
         if c <= 0.0 {
             0
         } else {
@@ -87,62 +99,86 @@ pub(crate) fn candidate_pairs(positions: &[[f64; 3]], triangles: &[[u32; 3]]) ->
         }
     };
     let id = |c: [u64; 3]| -> u64 { (c[2] * dims[1] + c[1]) * dims[0] + c[0] };
-    let mut entries: Vec<(u64, u32)> = boxes
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(t, b)| {
-            let lo: [u64; 3] = std::array::from_fn(|k| cell_of(b.min[k], k));
-            let hi: [u64; 3] = std::array::from_fn(|k| cell_of(b.max[k], k));
-            let mut v = Vec::with_capacity(
-                ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1)) as usize,
-            );
-            for z in lo[2]..=hi[2] {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        v.push((id([x, y, z]), t as u32));
+    let range = |b: &Bx| -> ([u64; 3], [u64; 3]) {
+        (
+            std::array::from_fn(|k| cell_of(b.min[k], k)),
+            std::array::from_fn(|k| cell_of(b.max[k], k)),
+        )
+    };
+    // occupied cells only (a surface fills few cells of its box): compact indices by hash,
+    // then a counting sort of (cell, triangle)
+    let mut slot: rustc_hash::FxHashMap<u64, u32> = rustc_hash::FxHashMap::default();
+    let mut count: Vec<u32> = Vec::new();
+    let mut lows: Vec<[u32; 3]> = Vec::with_capacity(n);
+    for b in &boxes {
+        let (lo, hi) = range(b);
+        lows.push([lo[0] as u32, lo[1] as u32, lo[2] as u32]);
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                for x in lo[0]..=hi[0] {
+                    let k = id([x, y, z]);
+                    let next = count.len() as u32;
+                    let s = *slot.entry(k).or_insert(next);
+                    if s == next {
+                        count.push(0);
                     }
+                    count[s as usize] += 1;
                 }
             }
-            v.into_iter()
-        })
-        .collect();
-    entries.par_sort_unstable();
-    // cell runs
-    let mut runs: Vec<(usize, usize)> = Vec::new();
-    let mut s = 0;
-    for i in 1..=entries.len() {
-        if i == entries.len() || entries[i].0 != entries[s].0 {
-            if i - s > 1 {
-                runs.push((s, i));
-            }
-            s = i;
         }
     }
-    let mut pairs: Vec<(u32, u32)> = runs
+    let ncell = count.len();
+    let mut start = vec![0u32; ncell + 1];
+    for i in 0..ncell {
+        start[i + 1] = start[i] + count[i];
+    }
+    let mut fill = start.clone();
+    let mut entries = vec![0u32; start[ncell] as usize];
+    let mut cell_key = vec![0u64; ncell];
+    for (t, b) in boxes.iter().enumerate() {
+        let (lo, hi) = range(b);
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                for x in lo[0]..=hi[0] {
+                    let k = id([x, y, z]);
+                    let c = slot[&k] as usize;
+                    cell_key[c] = k;
+                    entries[fill[c] as usize] = t as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+    }
+    let busy: Vec<usize> = (0..ncell).filter(|&c| start[c + 1] - start[c] > 1).collect();
+    let mut out: Vec<(u32, u32, T)> = busy
         .par_iter()
-        .flat_map_iter(|&(s, e)| {
-            let c = entries[s].0;
+        .flat_map_iter(|&c| {
+            let run = &entries[start[c] as usize..start[c + 1] as usize];
+            let key = cell_key[c];
             let mut out = Vec::new();
-            for i in s..e {
-                let a = entries[i].1;
+            for (i, &a) in run.iter().enumerate() {
                 let ba = &boxes[a as usize];
-                for j in i + 1..e {
-                    let b = entries[j].1;
+                for &b in &run[i + 1..] {
                     let bb = &boxes[b as usize];
                     if !ba.overlaps(bb) {
                         continue;
                     }
-                    let m: [u64; 3] = std::array::from_fn(|k| cell_of(ba.min[k].max(bb.min[k]), k));
-                    if id(m) == c {
-                        out.push((a.min(b), a.max(b)));
+                    let (la, lb) = (&lows[a as usize], &lows[b as usize]);
+                    let m: [u64; 3] = std::array::from_fn(|k| la[k].max(lb[k]) as u64);
+                    if id(m) != key {
+                        continue;
+                    }
+                    let (x, y) = (a.min(b), a.max(b));
+                    if let Some(r) = test(x, y) {
+                        out.push((x, y, r));
                     }
                 }
             }
             out.into_iter()
         })
         .collect();
-    pairs.par_sort_unstable();
-    pairs
+    out.par_sort_unstable_by_key(|&(a, b, _)| (a, b));
+    out
 }
 
 #[cfg(test)]

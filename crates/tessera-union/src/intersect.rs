@@ -103,19 +103,40 @@ pub(crate) fn intersect_pair(
 ) -> PairOut {
     let (ta, tb) = (tris[fa as usize], tris[fb as usize]);
     let (pa, pb) = (corners(pos, ta), corners(pos, tb));
-    let shared = ta.iter().filter(|v| tb.contains(v)).count();
-    let sb: [i8; 3] = std::array::from_fn(|i| side3(pa[0], pa[1], pa[2], pb[i]));
+    let in_a = [ta.contains(&tb[0]), ta.contains(&tb[1]), ta.contains(&tb[2])];
+    let shared = in_a.iter().filter(|&&x| x).count();
     if shared == 3 {
         return coplanar(pos, ta, tb, fa, fb);
     }
+    // a vertex shared with A lies on A's plane: no predicate needed
+    let side = |i: usize| -> i8 {
+        if in_a[i] {
+            0
+        } else {
+            side3(pa[0], pa[1], pa[2], pb[i])
+        }
+    };
     if shared == 2 {
         // adjacent: only a fold onto each other (coplanar, same side of the edge) overlaps
-        let k = (0..3).find(|&i| !ta.contains(&tb[i])).unwrap_or(0);
-        if sb[k] != 0 {
+        let k = (0..3).find(|&i| !in_a[i]).unwrap_or(0);
+        if side(k) != 0 {
             return PairOut::None;
         }
         return coplanar(pos, ta, tb, fa, fb);
     }
+    if shared == 1 {
+        // B touches A's plane at the shared vertex; it crosses only if its other two vertices
+        // are on opposite sides (or on the plane)
+        let (i, j) = match in_a {
+            [true, _, _] => (1, 2),
+            [_, true, _] => (0, 2),
+            _ => (0, 1),
+        };
+        if side(i) * side(j) > 0 {
+            return PairOut::None;
+        }
+    }
+    let sb: [i8; 3] = std::array::from_fn(side);
     if sb == [0, 0, 0] {
         return coplanar(pos, ta, tb, fa, fb);
     }

@@ -219,14 +219,11 @@ struct Found {
 
 fn narrow(mesh: &Mesh) -> Found {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    let cand = broad::candidate_pairs(pos, tris);
-    let outs: Vec<(u32, u32, PairOut)> = cand
-        .par_iter()
-        .filter_map(|&(a, b)| match intersect_pair(pos, tris, a, b) {
+    let outs: Vec<(u32, u32, PairOut)> =
+        broad::filter_pairs(pos, tris, |a, b| match intersect_pair(pos, tris, a, b) {
             PairOut::None => None,
-            o => Some((a, b, o)),
-        })
-        .collect();
+            o => Some(o),
+        });
     let nt = tris.len();
     let mut cl = UnionFind::new(nt);
     let mut coplanar_overlaps = 0;
