@@ -163,6 +163,9 @@ pub struct UnionReport {
     /// Edges of the result on four (or more) faces: parts of the solid touching along an
     /// edge (the result is still PWN; the cut's written check separates such sheets).
     pub touching_edges: usize,
+    /// Inside-out shells crossing another shell, turned outward first (a shell crossing
+    /// another cannot be a cavity).
+    pub shells_turned_outward: usize,
     /// Input shells contributing no face to the result (inside another).
     pub shells_swallowed: usize,
     /// Triangles in / out.
@@ -543,6 +546,31 @@ fn shell_overlaps(mesh: &Mesh, found: &Found) -> (Vec<u32>, Vec<bool>) {
     (shell, over)
 }
 
+/// Shells with negative volume that cross another shell (sorted shell indices).
+fn outward_crossing_shells(mesh: &Mesh, found: &Found, shell: &[u32]) -> Vec<usize> {
+    let mut crossing: Vec<usize> = found
+        .pairs
+        .iter()
+        .filter(|&&(a, b)| shell[a as usize] != shell[b as usize])
+        .flat_map(|&(a, b)| [shell[a as usize] as usize, shell[b as usize] as usize])
+        .collect();
+    crossing.sort_unstable();
+    crossing.dedup();
+    crossing
+        .into_iter()
+        .filter(|&s| {
+            let tris: Vec<[u32; 3]> = mesh
+                .triangles
+                .iter()
+                .zip(shell)
+                .filter(|(_, &l)| l as usize == s)
+                .map(|(t, _)| *t)
+                .collect();
+            tessera_mesh::mesh::volume_of(&mesh.positions, &tris) < 0.0
+        })
+        .collect()
+}
+
 fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
     (0..3).all(|k| b.min[k] <= q[k] && q[k] <= b.max[k])
 }
@@ -583,8 +611,27 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
-    let found = narrow(mesh);
-    let (shell, over) = shell_overlaps(mesh, &found);
+    let mut found = narrow(mesh);
+    let (mut shell, mut over) = shell_overlaps(mesh, &found);
+    // A shell that crosses another cannot be a cavity (a cavity lies strictly inside its
+    // solid): if it is inside-out (repair takes a shell whose first vertex is inside another
+    // for a cavity), it is turned outward before the labels are read.
+    let flipped = outward_crossing_shells(mesh, &found, &shell);
+    let turned;
+    let mesh = if flipped.is_empty() {
+        mesh
+    } else {
+        let mut m = mesh.clone();
+        for (t, tri) in m.triangles.iter_mut().enumerate() {
+            if flipped.binary_search(&(shell[t] as usize)).is_ok() {
+                tri.swap(1, 2);
+            }
+        }
+        found = narrow(&m);
+        (shell, over) = shell_overlaps(&m, &found);
+        turned = m;
+        &turned
+    };
     let inspection = Inspection {
         intersecting_pairs: found.intersecting_pairs,
         coplanar_overlaps: found.coplanar_overlaps,
@@ -593,6 +640,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     };
     let mut report = UnionReport {
         inspection: inspection.clone(),
+        shells_turned_outward: flipped.len(),
         triangles_in: mesh.triangles.len(),
         ..Default::default()
     };

@@ -337,3 +337,27 @@ fn grid_box_regressions() {
         assert!((u.volume() - want).abs() < 1e-9 * want, "{raw:?}: {} vs {want}", u.volume());
     }
 }
+
+/// A small sphere poking out of a big one (the benchmark's dirty mesh): the union is the
+/// big sphere plus a bump.
+#[test]
+fn a_small_sphere_poking_out() {
+    for s in [200usize, 316] {
+        let big = demo::sphere(50.0, s);
+        let mut small = demo::sphere(8.0, 48);
+        small.translate([0.0, 0.0, 95.0]);
+        let (vb, vs) = (big.volume(), small.volume());
+        let m = join(&[big, small]);
+        let (u, r) = union_ok(&m);
+        check_solid(&u);
+        assert!(u.volume() > vb && u.volume() < vb + vs, "{s}: {} vs {vb} + {vs} ({r:?})", u.volume());
+        // repair takes the small sphere (its first vertex is inside the big one) for a cavity
+        // and turns it inward: the union turns a crossing shell outward again
+        let mut rep = m.clone();
+        tessera_mesh::repair(&mut rep, &tessera_mesh::RepairOptions::default());
+        let (u2, r2) = union_ok(&rep);
+        assert_eq!(r2.shells_turned_outward, 1, "{s}: {r2:?}");
+        check_solid(&u2);
+        assert!((u2.volume() - u.volume()).abs() < 1e-9 * vb, "{s}: {} vs {} ({r2:?})", u2.volume(), u.volume());
+    }
+}
