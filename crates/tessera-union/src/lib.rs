@@ -611,7 +611,7 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
-    let mut found = narrow(mesh);
+    let found = narrow(mesh);
     let (mut shell, mut over) = shell_overlaps(mesh, &found);
     // A shell that crosses another cannot be a cavity (a cavity lies strictly inside its
     // solid): if it is inside-out (repair takes a shell whose first vertex is inside another
@@ -627,7 +627,8 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
                 tri.swap(1, 2);
             }
         }
-        found = narrow(&m);
+        // the narrow phase's findings do not depend on orientation (point keys name edges
+        // by their sorted vertices); only the shells' nesting is read again
         (shell, over) = shell_overlaps(&m, &found);
         turned = m;
         &turned
