@@ -61,6 +61,15 @@ pub enum PipelineError {
         #[source]
         source: MeshError,
     },
+    /// The self-union (`repair.union = "always"`) failed.
+    #[error("cannot resolve the self-intersections of {input}")]
+    Union {
+        /// The input as the user named it.
+        input: String,
+        /// Why.
+        #[source]
+        source: tessera_union::UnionError,
+    },
     /// The cut failed.
     #[error("cannot cut {input}")]
     Cut {
@@ -127,7 +136,8 @@ impl PipelineError {
             | PipelineError::SlabsTooThin { .. } => ErrorKind::Usage,
             PipelineError::Read { .. }
             | PipelineError::Demo { .. }
-            | PipelineError::Strict { .. } => ErrorKind::Input,
+            | PipelineError::Strict { .. }
+            | PipelineError::Union { .. } => ErrorKind::Input,
             PipelineError::Cut { source, .. } => match source {
                 CutError::Spec { .. }
                 | CutError::BadSet { .. }

@@ -11,8 +11,8 @@
 //! Guarantee: no vertex moves; the boundary of the surface is unchanged by the flips.
 
 use rustc_hash::FxHashMap;
-use tessera_mesh::vec3::{dot, sub};
 use tessera_mesh::topology::is_degenerate;
+use tessera_mesh::vec3::{dot, sub};
 use tessera_mesh::Mesh;
 
 /// Drops triangles with a repeated vertex; returns how many went.

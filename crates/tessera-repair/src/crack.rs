@@ -10,8 +10,8 @@
 //! triangles that the weld makes degenerate are dropped (and counted). Complexity: O(n)
 //! expected (one edge table, a grid weld of the boundary vertices, one more edge table).
 
-use tessera_mesh::vec3::{dot, sub};
 use tessera_mesh::topology::{is_degenerate, EdgeTable};
+use tessera_mesh::vec3::{dot, sub};
 use tessera_mesh::Mesh;
 
 /// The tolerance [`close_cracks`] uses for `mesh`: 1e-5 of the bounding-box diagonal, at

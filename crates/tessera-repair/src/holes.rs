@@ -28,8 +28,8 @@
 //! (O(n log n) CDT and O(m log m) refinement with m new points, or O(n³) / O(n²)).
 
 use rustc_hash::{FxHashMap, FxHashSet};
-use tessera_mesh::vec3::{cross, dot, sub};
 use tessera_mesh::topology::EdgeTable;
+use tessera_mesh::vec3::{cross, dot, sub};
 use tessera_mesh::Mesh;
 
 /// Loops up to this many edges may be filled by the minimal-area programme.

@@ -73,6 +73,25 @@ pub struct RepairOptions {
     /// Repair nothing: refuse a mesh that is not already a closed, oriented solid
     /// ([`try_repair`]). Exact welding still runs (it only indexes the file's vertices).
     pub strict: bool,
+    /// When the exact self-union (tessera-union) runs before cutting (default `auto`).
+    /// Not a repair step: the pipeline runs it after repair.
+    pub union: UnionMode,
+}
+
+/// When the pipeline resolves self-intersections and overlapping shells (recipe key
+/// `repair.union`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UnionMode {
+    /// When the repaired mesh is closed and some of its triangles cross or a shell lies
+    /// inside another; if the union cannot be done the cut goes on without it, with a
+    /// warning.
+    #[default]
+    Auto,
+    /// Always (even on open input: flaps are trimmed); a failure stops the job.
+    Always,
+    /// Never: overlapping shells are cut as they are.
+    Never,
 }
 
 impl Default for RepairOptions {
@@ -90,6 +109,7 @@ impl Default for RepairOptions {
             fill_holes: None,
             refine_fills: true,
             strict: false,
+            union: UnionMode::Auto,
         }
     }
 }
@@ -110,6 +130,7 @@ impl RepairOptions {
             fill_holes: Some(0),
             refine_fills: false,
             strict: false,
+            union: UnionMode::Never,
         }
     }
 }

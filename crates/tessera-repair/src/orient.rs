@@ -17,8 +17,8 @@
 //! Guarantee: only triangle orientations change. Complexity: O(n) for the breadth-first
 //! pass; O(k·n) exact ray tests for k > 1 closed shells.
 
-use tessera_mesh::vec3::{cross, dot, sub};
 use tessera_mesh::topology::{shell_labels, EdgeTable};
+use tessera_mesh::vec3::{cross, dot, sub};
 use tessera_mesh::Mesh;
 
 /// At most this many closed shells are nested by ray tests; beyond, every shell is made

@@ -23,8 +23,8 @@
 //! non-manifold edge with m uses.
 
 use rustc_hash::FxHashMap;
-use tessera_mesh::vec3::{cross, dot, sub};
 use tessera_mesh::topology::{EdgeTable, UnionFind};
+use tessera_mesh::vec3::{cross, dot, sub};
 use tessera_mesh::Mesh;
 
 /// What [`split_sheets`] did.
