@@ -65,6 +65,12 @@ async function shot(name) {
   return file;
 }
 
+/** Whether the zip archive `file` has an entry `name`. */
+function zipHas(file, name) {
+  const code = 'import sys, zipfile; print(sys.argv[2] in zipfile.ZipFile(sys.argv[1]).namelist())';
+  return execFileSync('python3', ['-c', code, file, name]).toString().trim() === 'True';
+}
+
 const py = `
 import sys, zipfile, re
 z = zipfile.ZipFile(sys.argv[1])
@@ -205,8 +211,20 @@ try {
   const [objs, cols] = execFileSync('python3', ['-c', py, file]).toString().trim().split(' ').map(Number);
   const pieces = await page.evaluate(() => window.__studio.result.pieces.length);
   const colours = await page.evaluate(() => window.__studio.result.colors.length);
-  check(objs >= pieces, `the 3MF holds ${objs} objects for ${pieces} pieces`);
+  check(objs === pieces, `the 3MF holds ${objs} parts for ${pieces} pieces`);
   check(cols === colours, `the 3MF has ${cols} colours (the page lists ${colours})`);
+  const label = await page.textContent('[data-export="3mf"]');
+  check(/PrusaSlicer/.test(label) && /Bambu Studio/.test(label) && /OrcaSlicer/.test(label),
+    `the default 3MF button names the slicers of the universal file: "${label}"`);
+  check(zipHas(file, 'Metadata/Slic3r_PE_model.config'), 'the default 3MF is the universal file (PrusaSlicer layout, docs/slicers.md)');
+  const [curaDl] = await Promise.all([page.waitForEvent('download'), page.click('[data-export="3mf-cura"]')]);
+  const curaFile = path.join(shots, '..', '..', 'target', 'studio-e2e-cura.3mf');
+  await curaDl.saveAs(curaFile);
+  check(/Cura/.test(await page.textContent('[data-export="3mf-cura"]')), 'the second 3MF button is the one for Cura');
+  check(curaDl.suggestedFilename().endsWith('-cura.3mf'), `the Cura 3MF is named ${curaDl.suggestedFilename()}`);
+  check(!zipHas(curaFile, 'Metadata/Slic3r_PE_model.config'), 'the Cura 3MF is the standard file (no PrusaSlicer layout)');
+  const [curaObjs] = execFileSync('python3', ['-c', py, curaFile]).toString().trim().split(' ').map(Number);
+  check(curaObjs >= pieces, `the Cura 3MF holds ${curaObjs} objects for ${pieces} pieces`);
   if (process.env.TESSERA_BIN) {
     const out = execFileSync(process.env.TESSERA_BIN, ['info', file, '--json']).toString();
     check(/"volume"/.test(out), 'tessera info reads the downloaded 3MF');
@@ -220,7 +238,7 @@ try {
   check(err.length > 10, `a bad cutting set is reported in words: "${err.slice(0, 100)}"`);
 
   // The issue's whole story on a real model: open a Thingiverse file, place three planes by
-  // dragging and a radial cut, recolour two pieces, download the PrusaSlicer 3MF.
+  // dragging and a radial cut, recolour two pieces, download the universal 3MF.
   const benchy = process.env.STUDIO_MODEL || path.join(repo, '../shared/corpus/3DBenchy.stl');
   if (fs.existsSync(benchy)) {
     await page.reload();
@@ -253,7 +271,7 @@ try {
     }
     await settle();
     await shot('06-benchy-cut');
-    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-export="3mf-prusa"]')]);
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-export="3mf"]')]);
     const f2 = path.join(repo, 'target', 'studio-e2e-benchy-prusa.3mf');
     await dl.saveAs(f2);
     const [o2, c2] = execFileSync('python3', ['-c', py, f2]).toString().trim().split(' ').map(Number);

@@ -5,6 +5,7 @@
 
 mod commands;
 mod progress;
+mod terms;
 mod usage;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -93,9 +94,12 @@ fn main() -> ExitCode {
             if is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("tessera: error: {e}");
+            // Long diagnoses come on several lines: the first says what, the others
+            // (indented) where and what to try.
+            let indent = |t: String| t.replace('\n', "\n  ");
+            eprintln!("tessera: error: {}", indent(e.to_string()));
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                eprintln!("  caused by: {}", indent(cause.to_string()));
             }
             ExitCode::from(usage::exit_code(&e))
         }

@@ -35,6 +35,9 @@ macro_rules! ensure_usage {
 /// that cannot be read), 1 for everything else. Decided on the typed errors in the chain.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
+        if let Some(p) = cause.downcast_ref::<crate::terms::Phrased>() {
+            return p.code;
+        }
         if cause.downcast_ref::<UsageError>().is_some() {
             return 2;
         }

@@ -157,6 +157,8 @@ pub(crate) struct CapNames<'a> {
     pub chord: f64,
     /// The most triangles a curved cap may get ([`crate::CutOptions::max_curved_triangles`]).
     pub max_triangles: usize,
+    /// Progress and cancellation: each surface's cap is one surface cut.
+    pub watch: &'a crate::observe::Watch<'a>,
 }
 
 /// Cuts `mesh` (with provenance `origins`, `None` = identity) by every surface of `fam`.
@@ -613,6 +615,7 @@ pub(crate) fn cut_family(
         .zip(onplane_pos.into_par_iter())
         .enumerate()
         .map(|(k, (edges, edges_pos))| {
+            names.watch.check()?;
             let surf = fam.surface(k);
             if edges.is_empty() {
                 // A closed surface (sphere) meeting no edge is either outside the material or
@@ -760,6 +763,11 @@ pub(crate) fn cut_family(
                     .collect(),
             };
             Ok((tris, extra, Some(info), open))
+        })
+        .inspect(|r| {
+            if r.is_ok() {
+                names.watch.tick()
+            }
         })
         .collect();
     let mut cap_tris: Vec<Vec<[u32; 3]>> = Vec::with_capacity(np);

@@ -32,7 +32,8 @@ pub enum CutError {
     #[error(
         "the mesh cannot be capped: {boundary_edges} boundary edge(s), {nonmanifold_edges} \
          non-manifold or inconsistently oriented edge(s), {degenerate_triangles} degenerate \
-         triangle(s){where_}; {hint}"
+         triangle(s){}; {hint}",
+        fmt_edges(examples)
     )]
     NotClosed {
         /// Directed edges with no opposite twin.
@@ -41,8 +42,8 @@ pub enum CutError {
         nonmanifold_edges: usize,
         /// Triangles with a repeated vertex.
         degenerate_triangles: usize,
-        /// Where: the first few defective edges' coordinates, pre-formatted.
-        where_: String,
+        /// Where: the first few defective edges (their endpoints).
+        examples: Vec<[[f64; 3]; 2]>,
         /// The repair options that may help.
         hint: String,
     },
@@ -75,8 +76,9 @@ pub enum CutError {
     /// rounding opened it. Never written. How to fix: repair the input where it touches
     /// itself (`tessera info` shows it after a weld), or move the cut.
     #[error(
-        "the piece in cell {cell:?} (box {lo} to {hi}) cannot be written as a closed solid: \
-         {defect}"
+        "the piece in cell {} (box {lo} to {hi}) cannot be written as a closed solid: \
+         {defect}",
+        fmt_cell(cell)
     )]
     PieceNotClosed {
         /// The piece's cell index per cutting set.
@@ -126,6 +128,9 @@ pub enum CutError {
     /// An option of the cut is out of range (e.g. a chord tolerance that is not positive).
     #[error("bad cut option: {0}")]
     BadOption(String),
+    /// The [`crate::CutObserver`] asked the cut to stop (see [`crate::observe`]).
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// A chord tolerance under which about `limit` triangles would do, when `triangles` are
@@ -139,4 +144,28 @@ fn suggest_tolerance(tol: f64, triangles: usize, limit: usize) -> String {
     let e = 10f64.powi(mag);
     let v = (t / e).ceil() * e;
     format!("{:.*}", (-mag).max(0) as usize, v)
+}
+
+/// A piece's cell for messages, numbered from 1 per cutting set: `(1, 3)`.
+pub fn fmt_cell(cell: &[u32]) -> String {
+    let c: Vec<String> = cell.iter().map(|c| (*c as u64 + 1).to_string()).collect();
+    format!("({})", c.join(", "))
+}
+
+/// Example edges for messages: ` (e.g. edges (0, 0, 1) - (1, 0, 1), …)`, empty for none.
+pub fn fmt_edges(examples: &[[[f64; 3]; 2]]) -> String {
+    if examples.is_empty() {
+        return String::new();
+    }
+    let e: Vec<String> = examples
+        .iter()
+        .map(|e| {
+            format!(
+                "{} - {}",
+                tessera_mesh::fmt_point(e[0]),
+                tessera_mesh::fmt_point(e[1])
+            )
+        })
+        .collect();
+    format!(" (e.g. edges {})", e.join(", "))
 }

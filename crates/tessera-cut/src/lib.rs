@@ -120,6 +120,7 @@ pub mod curved;
 pub mod engine;
 mod error;
 mod merge;
+pub mod observe;
 pub mod origin;
 pub mod predicates;
 pub mod spec;
@@ -127,7 +128,8 @@ pub mod subdivide;
 pub mod surface;
 pub mod written;
 
-pub use error::CutError;
+pub use error::{fmt_cell, fmt_edges, CutError};
+pub use observe::{CutObserver, Unobserved};
 pub use origin::{FaceOrigin, OriginCode};
 pub use spec::{CutSet, Offsets, ResolvedFamily};
 pub use surface::{Family, Plane, PlaneFamily, Side, Surface};
@@ -316,6 +318,20 @@ struct Step<'a> {
 /// be resolved; a plane that meets no cross-section (unless `allow_miss`); a cap whose loops
 /// cannot be triangulated (crossing loops from self-intersecting input).
 pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
+    cut_observed(mesh, sets, opts, &Unobserved)
+}
+
+/// [`cut`], telling `observer` how far it is (surface cuts done per family) and stopping
+/// with [`CutError::Cancelled`] soon after [`CutObserver::cancelled`] turns true (see
+/// [`observe`]).
+pub fn cut_observed(
+    mesh: &Mesh,
+    sets: &[CutSet],
+    opts: &CutOptions,
+    observer: &dyn CutObserver,
+) -> Result<CutResult, CutError> {
+    let watch = observe::Watch::new(observer);
+    watch.check()?;
     mesh.validate()
         .map_err(|e| CutError::InvalidMesh(e.to_string()))?;
     if mesh.triangles.is_empty() {
@@ -352,47 +368,36 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
                 prof.lap("input check (beside the cut)");
                 Some(d)
             },
-            || cut_unchecked(mesh, sets, opts),
+            || cut_unchecked(mesh, sets, opts, &watch),
         );
         (d, r)
     } else {
-        (None, cut_unchecked(mesh, sets, opts))
+        (None, cut_unchecked(mesh, sets, opts, &watch))
     };
     let mut open_warning = None;
     if let Some(d) = defects.filter(|d| !d.is_clean()) {
-        let where_ = if d.examples.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " (e.g. edges {})",
-                d.examples
-                    .iter()
-                    .map(|e| format!(
-                        "{} - {}",
-                        tessera_mesh::fmt_point(e[0]),
-                        tessera_mesh::fmt_point(e[1])
-                    ))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        };
+        // Two examples are enough to find the place; more make the message unreadable.
+        let examples: Vec<[[f64; 3]; 2]> = d.examples.iter().take(2).copied().collect();
         let hint = "repair may help: weld near-coincident vertices with a tolerance (e.g. \
                     1e-6 of the bounding box), fill holes, remove degenerate and duplicate \
-                    triangles; or cut anyway with allow_open (--allow-open), leaving holes"
+                    triangles; or cut anyway with allow_open, leaving holes"
             .to_string();
         if !opts.allow_open {
             return Err(CutError::NotClosed {
                 boundary_edges: d.boundary_edges,
                 nonmanifold_edges: d.nonmanifold_edges,
                 degenerate_triangles: d.degenerate_triangles,
-                where_,
+                examples: examples.clone(),
                 hint,
             });
         }
         open_warning = Some(CutWarning::OpenInput {
             message: format!(
                 "{} boundary edge(s), {} non-manifold edge(s), {} degenerate triangle(s){}",
-                d.boundary_edges, d.nonmanifold_edges, d.degenerate_triangles, where_
+                d.boundary_edges,
+                d.nonmanifold_edges,
+                d.degenerate_triangles,
+                error::fmt_edges(&examples)
             ),
         });
     }
@@ -404,7 +409,12 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
 }
 
 /// [`cut`] after validation, without the input check.
-fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
+fn cut_unchecked(
+    mesh: &Mesh,
+    sets: &[CutSet],
+    opts: &CutOptions,
+    watch: &observe::Watch<'_>,
+) -> Result<CutResult, CutError> {
     let mut warnings = Vec::new();
     let mut prof = engine::Prof::new();
     // Resolve every set against the input (extents are those of the whole model).
@@ -463,9 +473,16 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
                 .map(|w| (&w.mesh, Some(w.origins.as_slice()), w.cells.clone()))
                 .collect(),
         };
+        watch.check()?;
+        let surfaces = match step.family {
+            ResolvedFamily::Parallel(f) => f.len() as u64,
+            ResolvedFamily::Radial(r) => r.count as u64,
+            ResolvedFamily::Curved(f) => f.len() as u64,
+        };
+        watch.begin(step.set, input.len() as u64 * surfaces);
         let outs: Vec<Result<StepOut, CutError>> = input
             .par_iter()
-            .map(|(m, o, c)| cut_step(m, *o, c, step, opts))
+            .map(|(m, o, c)| cut_step(m, *o, c, step, opts, watch))
             .collect();
         let mut next = Vec::new();
         for r in outs {
@@ -550,6 +567,7 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
         })
         .collect();
     prof.lap("steps");
+    watch.check()?;
     let mut pieces = finalize(works, &step_cells, sets.len(), opts.allow_open)?;
     prof.lap("finalize");
     // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
@@ -594,6 +612,7 @@ fn cut_step(
     cells: &[u32],
     step: &Step<'_>,
     opts: &CutOptions,
+    watch: &observe::Watch<'_>,
 ) -> Result<StepOut, CutError> {
     let allow_open = opts.allow_open;
     let chord = opts.chord_tolerance;
@@ -616,6 +635,7 @@ fn cut_step(
                 plane_ids: &ids,
                 chord,
                 max_triangles: opts.max_curved_triangles,
+                watch,
             };
             let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
             let w = warn(r.open, &ids);
@@ -628,6 +648,7 @@ fn cut_step(
                 plane_ids: &ids,
                 chord,
                 max_triangles: opts.max_curved_triangles,
+                watch,
             };
             let limit = mesh.triangles.len() + opts.max_curved_triangles;
             // Loops that cross in the cap's chart come from boundary chords whose sagitta
@@ -699,6 +720,7 @@ fn cut_step(
                     plane_ids: &ids,
                     chord,
                     max_triangles: opts.max_curved_triangles,
+                    watch,
                 };
                 let r = cut_family(m, o, cells, &fam, &names, allow_open)?;
                 caps.extend(r.caps);

@@ -4,7 +4,8 @@
 //! `color` > the rule:
 //! - `cycle`: piece `i` (1-based) gets palette colour `(i − 1) mod n`;
 //! - `gradient`: the piece centroid's position along the axis, scaled to 0..1 over all the
-//!   pieces' centroids, interpolates between two colours (componentwise in sRGB); `steps`
+//!   pieces' centroids, interpolates between two colours (componentwise in sRGB), or
+//!   piecewise through evenly spaced `via` stops between them; `steps`
 //!   quantises to that many colours, otherwise each distinct position is its own colour.
 //!   Gradient colours are named `gradient-1`, `gradient-2`, … in axis order;
 //! - `neighbors-differ`: pieces sharing a cap never share a colour, using the first `k`
@@ -351,7 +352,12 @@ pub fn paint_detailed(
             })?;
             let from = palette.resolve(&g.from, "paint.gradient.from")?;
             let to = palette.resolve(&g.to, "paint.gradient.to")?;
-            let grad = gradient_colors(pieces, g.axis.vector(), &from, &to, g.steps);
+            let mut stops = vec![from];
+            for (i, v) in g.via.iter().enumerate() {
+                stops.push(palette.resolve(v, &format!("paint.gradient.via[{}]", i + 1))?);
+            }
+            stops.push(to);
+            let grad = gradient_colors(pieces, g.axis.vector(), &stops, g.steps);
             (0..n)
                 .map(|i| fixed[i].clone().unwrap_or_else(|| grad[i].clone()))
                 .collect()
@@ -416,8 +422,7 @@ pub fn paint_detailed(
 fn gradient_colors(
     pieces: &[PieceInfo],
     axis: [f64; 3],
-    from: &Color,
-    to: &Color,
+    stops: &[Color],
     steps: Option<u32>,
 ) -> Vec<Color> {
     let pos: Vec<f64> = pieces.iter().map(|p| dot(p.centroid, axis)).collect();
@@ -434,11 +439,17 @@ fn gradient_colors(
             }
         })
         .collect();
+    // Piecewise linear through the stops, evenly spaced over 0..1.
     let lerp = |s: f64| -> [u8; 3] {
+        let segments = stops.len().saturating_sub(1).max(1);
+        let x = s.clamp(0.0, 1.0) * segments as f64;
+        let i = (x.floor() as usize).min(segments - 1);
+        let f = x - i as f64;
+        let a = &stops[i.min(stops.len() - 1)];
+        let b = &stops[(i + 1).min(stops.len() - 1)];
         std::array::from_fn(|k| {
-            let a = from.rgb[k] as f64;
-            let b = to.rgb[k] as f64;
-            (a + (b - a) * s).round().clamp(0.0, 255.0) as u8
+            let (a, b) = (a.rgb[k] as f64, b.rgb[k] as f64);
+            (a + (b - a) * f).round().clamp(0.0, 255.0) as u8
         })
     };
     match steps {
@@ -992,6 +1003,7 @@ mod tests {
                 axis: Axis::Z,
                 from: "#000000".into(),
                 to: "#ffffff".into(),
+                via: Vec::new(),
                 steps: None,
             }),
             ..PaintSpec::default()
@@ -1017,6 +1029,37 @@ mod tests {
         spec.gradient.as_mut().unwrap().axis = Axis::NegZ;
         let a = paint(&p, &spec, &pal).unwrap();
         assert_eq!(a[0].rgb, [255, 255, 255]);
+    }
+
+    #[test]
+    fn gradient_through_a_middle_stop() {
+        // red → white → blue over five pieces: the middle piece is white, the ends the ends,
+        // the quarter points halfway along each segment.
+        let p = infos(5, &[]);
+        let pal = Palette::builtin("bauhaus").unwrap();
+        let spec = PaintSpec {
+            rule: Rule::Gradient,
+            gradient: Some(GradientSpec {
+                axis: Axis::Z,
+                from: "#ff0000".into(),
+                to: "#0000ff".into(),
+                via: vec!["#ffffff".into()],
+                steps: None,
+            }),
+            ..PaintSpec::default()
+        };
+        let a = paint(&p, &spec, &pal).unwrap();
+        let rgb: Vec<[u8; 3]> = a.iter().map(|x| x.rgb).collect();
+        assert_eq!(
+            rgb,
+            [
+                [255, 0, 0],
+                [255, 128, 128],
+                [255, 255, 255],
+                [128, 128, 255],
+                [0, 0, 255]
+            ]
+        );
     }
 
     #[test]

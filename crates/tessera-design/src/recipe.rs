@@ -539,6 +539,10 @@ pub struct GradientSpec {
     pub from: String,
     /// Colour at the highest piece centroid.
     pub to: String,
+    /// Colours between `from` and `to`, evenly spaced in order (`via = ["white"]` makes
+    /// red → white → blue). Default none: a straight blend.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub via: Vec<String>,
     /// Number of distinct colours (≥ 2). Absent: one colour per distinct centroid position.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steps: Option<u32>,
@@ -974,13 +978,24 @@ impl Recipe {
             origin: "writing the recipe".into(),
             message: e.to_string(),
         })?;
-        // A blank line before each table header (outside multi-line strings) for reading.
+        // One blank line before each table header (outside multi-line strings) for reading,
+        // never two (the TOML writer puts one before some tables itself).
         let mut out = String::with_capacity(text.len() + 64);
         let mut in_string = false;
-        for (i, line) in text.lines().enumerate() {
-            if i > 0 && !in_string && line.starts_with('[') {
+        let mut blank_before = true;
+        for line in text.lines() {
+            if in_string {
+                blank_before = false;
+            } else if line.trim().is_empty() {
+                if !blank_before {
+                    out.push('\n');
+                }
+                blank_before = true;
+                continue;
+            } else if line.starts_with('[') && !blank_before {
                 out.push('\n');
             }
+            blank_before = false;
             let delimiters = line.matches("'''").count() + line.matches("\"\"\"").count();
             if delimiters & 1 == 1 {
                 in_string = !in_string;
@@ -1057,6 +1072,9 @@ impl Recipe {
         if let Some(g) = &self.paint.gradient {
             palette.resolve(&g.from, "paint.gradient.from")?;
             palette.resolve(&g.to, "paint.gradient.to")?;
+            for (i, v) in g.via.iter().enumerate() {
+                palette.resolve(v, &format!("paint.gradient.via[{}]", i + 1))?;
+            }
             if let Some(s) = g.steps {
                 if s < 2 {
                     return Err(DesignError::invalid(
@@ -1282,6 +1300,7 @@ mod tests {
                     axis: Axis::NegY,
                     from,
                     to,
+                    via: Vec::new(),
                     steps,
                 });
                 r.layout.gap = nums.0;

@@ -24,24 +24,52 @@ pub use mesh::{Aabb, Mesh};
 pub use repair::{repair, RepairOptions, RepairReport};
 pub use topology::{TopologyReport, WrittenCheck};
 
-/// A point for messages: `(x, y, z)` in mm, each coordinate in the shortest form that reads
-/// back to the same `f64` (`1.5`, `-12`, `3.4e-7`), never a debug dump like `Some([..])`.
+/// A point for messages: `(x, y, z)` in mm, each coordinate to 0.0001 mm and at most 6
+/// significant digits (`1.5`, `-12`, `0` for `3.4e-7`), never a debug dump like `Some([..])`.
 ///
 /// ```
-/// assert_eq!(tessera_mesh::fmt_point([1.5, -12.0, 3.4e-7]), "(1.5, -12, 3.4e-7)");
+/// assert_eq!(tessera_mesh::fmt_point([1.5, -12.0, 3.4e-7]), "(1.5, -12, 0)");
+/// assert_eq!(tessera_mesh::fmt_point([13.313812, 5.399981, 23.00021]), "(13.3138, 5.39998, 23.0002)");
 /// ```
 pub fn fmt_point(p: [f64; 3]) -> String {
-    format!("({}, {}, {})", fmt_num(p[0]), fmt_num(p[1]), fmt_num(p[2]))
+    let c = |x: f64| fmt_num(if x.abs() < 5e-5 { 0.0 } else { x });
+    format!("({}, {}, {})", c(p[0]), c(p[1]), c(p[2]))
 }
 
-/// A number for messages: plain for ordinary magnitudes, exponent notation below 1e-4 or from
-/// 1e9 on (shortest round-trip digits either way).
+/// A number for messages, rounded to 6 significant digits (no float noise such as
+/// `12.300000000000001`): plain for ordinary magnitudes, exponent notation below 1e-4 or from
+/// 1e9 on.
+///
+/// ```
+/// assert_eq!(tessera_mesh::fmt_num(12.300000000000001), "12.3");
+/// assert_eq!(tessera_mesh::fmt_num(-0.123456789), "-0.123457");
+/// assert_eq!(tessera_mesh::fmt_num(2.5e-7), "2.5e-7");
+/// ```
 pub fn fmt_num(x: f64) -> String {
     let a = x.abs();
     if x != 0.0 && a.is_finite() && !(1e-4..1e9).contains(&a) {
-        format!("{x:e}")
+        let s = format!("{x:.5e}");
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
+    } else if x == 0.0 || !a.is_finite() {
+        format!("{}", if x == 0.0 { 0.0 } else { x })
     } else {
-        format!("{x}")
+        let decimals = (5 - a.log10().floor() as i32).clamp(0, 9) as usize;
+        let s = format!("{x:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s
+        }
     }
 }
 

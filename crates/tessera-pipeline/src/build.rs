@@ -6,7 +6,7 @@
 
 use crate::input::{self, Input};
 use crate::{Context, PipelineError, Stage};
-use tessera_cut::{cut, CutResult};
+use tessera_cut::CutResult;
 use tessera_design::layout::{apply, layout_cut};
 use tessera_design::paint::{paint_detailed, PieceInfo};
 use tessera_design::recipe::InputSource;
@@ -121,6 +121,19 @@ pub fn build_from(
     cut_paint_place(recipe, input, ctx)
 }
 
+/// The cut's progress (surface cuts done of the current family) as [`Stage::Cut`] counts,
+/// and the job's cancellation as the cut's.
+struct CutWatch<'a>(&'a Context);
+
+impl tessera_cut::CutObserver for CutWatch<'_> {
+    fn progress(&self, _set: usize, done: u64, total: u64) {
+        self.0.progress.count(Stage::Cut, done, total);
+    }
+    fn cancelled(&self) -> bool {
+        self.0.cancel.is_cancelled()
+    }
+}
+
 /// [`build_from`] on a recipe already [`validate`]d (by [`build`], before reading).
 fn cut_paint_place(
     recipe: &Recipe,
@@ -137,10 +150,17 @@ fn cut_paint_place(
     if input.repair.remaining.is_empty() {
         cut_options.check_input = false;
     }
-    let result = cut(&input.mesh, &sets, &cut_options).map_err(|source| PipelineError::Cut {
-        input: input.name.clone(),
-        source,
-    })?;
+    let watch = CutWatch(ctx);
+    let result =
+        tessera_cut::cut_observed(&input.mesh, &sets, &cut_options, &watch).map_err(|source| {
+            match source {
+                tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
+                source => PipelineError::Cut {
+                    input: input.name.clone(),
+                    source,
+                },
+            }
+        })?;
     for w in &result.warnings {
         ctx.warn(&w.to_string());
     }

@@ -66,8 +66,8 @@ pub enum PipelineError {
     #[error(
         "piece {piece} would not be closed as written ({boundary_edges} open edge(s), \
          {nonmanifold_edges} edge(s) on more than two faces, {inconsistent_edges} edge(s) \
-         used twice in one direction); nothing was written (--allow-open writes it anyway, \
-         marked closed: false)"
+         used twice in one direction); nothing was written (allowing an open mesh writes it \
+         anyway, marked closed: false)"
     )]
     NotClosedAsWritten {
         /// Piece number (1-based).

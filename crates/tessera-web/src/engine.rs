@@ -12,8 +12,9 @@
 //! - Exports go through [`tessera_pipeline::write`] into a folder of the session's, and are
 //!   read back: the bytes `tessera run` would write for the same recipe.
 //!
-//! Cancellation is the pipeline's [`CancelToken`], checked between stages (the cutter itself
-//! is not interrupted).
+//! Cancellation is the pipeline's [`CancelToken`], checked between stages and, inside the
+//! cut, before each surface cut (the pipeline hands the token to the cutter as its
+//! [`tessera_cut::CutObserver`]): a superseded cut stops within one surface cut.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -1002,13 +1002,16 @@ async fn export(
                 .ok_or_else(|| ApiError::bad(format!("the {ext} file was not written")))
         };
         Ok(match kind2.as_str() {
-            "3mf" | "3mf-prusa" => {
-                let flavor = if kind2 == "3mf-prusa" {
-                    Flavor::Prusa
-                } else {
+            // The default 3MF is the universal file (PrusaSlicer, Bambu Studio, OrcaSlicer;
+            // docs/slicers.md); `3mf-cura` the standard one Cura splits into parts.
+            // `3mf-prusa` is an older name of the universal file.
+            "3mf" | "3mf-prusa" | "3mf-cura" => {
+                let flavor = if kind2 == "3mf-cura" {
                     Flavor::Standard
+                } else {
+                    Flavor::Prusa
                 };
-                let suffix = if flavor == Flavor::Prusa { "-prusa" } else { "" };
+                let suffix = if flavor == Flavor::Standard { "-cura" } else { "" };
                 (
                     only(run(engine::Export::ThreeMf(flavor))?, ".3mf")?,
                     "model/3mf",
@@ -1059,7 +1062,7 @@ async fn export(
                 return Err(ApiError::new(
                     StatusCode::NOT_FOUND,
                     "unknown_export",
-                    format!("unknown export '{other}'; available: 3mf, 3mf-prusa, stl-zip, obj, glb, png, png-exploded, recipe, summary"),
+                    format!("unknown export '{other}'; available: 3mf, 3mf-cura, stl-zip, obj, glb, png, png-exploded, recipe, summary"),
                 ))
             }
         })

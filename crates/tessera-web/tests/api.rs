@@ -263,14 +263,28 @@ fn upload_cut_paint_export() {
     for p in &parts {
         assert!(tessera_mesh::topology::TopologyReport::of(&p.mesh).closed);
     }
-    let prusa = get(a, &format!("{base}/3mf-prusa"));
-    assert_eq!(prusa.status, 200);
+    // The default 3MF is the universal file (docs/slicers.md): PrusaSlicer's layout with
+    // per-part extruders; the Cura one is the standard file without it.
+    let names = |b: &[u8]| -> Vec<String> {
+        let z = zip::ZipArchive::new(std::io::Cursor::new(b.to_vec())).unwrap();
+        z.file_names().map(str::to_string).collect()
+    };
+    assert!(names(&m3.body).contains(&"Metadata/Slic3r_PE_model.config".to_string()));
+    let cura = get(a, &format!("{base}/3mf-cura"));
+    assert_eq!(cura.status, 200);
+    assert!(cura
+        .header("content-disposition")
+        .unwrap()
+        .contains("totem-cura.3mf"));
+    assert!(!names(&cura.body).contains(&"Metadata/Slic3r_PE_model.config".to_string()));
     assert_eq!(
-        tessera_io::threemf::read_3mf_parts(&prusa.body)
+        tessera_io::threemf::read_3mf_parts(&cura.body)
             .unwrap()
             .len(),
         3
     );
+    // the older name of the universal file still answers with it
+    assert_eq!(get(a, &format!("{base}/3mf-prusa")).body, m3.body);
     let z = get(a, &format!("{base}/stl-zip"));
     let mut zip = zip::ZipArchive::new(std::io::Cursor::new(z.body)).unwrap();
     // What `tessera run` writes for a folder output: one STL per piece and summary.json.
@@ -569,7 +583,7 @@ fn exported_recipe_runs_to_the_same_3mf() {
     });
     let (s, meta, _) = cut(a, &id, &rec);
     assert_eq!(s, 200, "{meta}");
-    let studio = get(a, &format!("/api/sessions/{id}/export/3mf-prusa")).body;
+    let studio = get(a, &format!("/api/sessions/{id}/export/3mf")).body;
     let toml =
         String::from_utf8(get(a, &format!("/api/sessions/{id}/export/recipe")).body).unwrap();
     assert!(toml.contains("mesh = \"demo:totem?segments=64\""), "{toml}");
@@ -592,5 +606,68 @@ fn exported_recipe_runs_to_the_same_3mf() {
     );
     assert!(cli == studio, "the Studio's 3MF differs from tessera run's");
     std::fs::remove_dir_all(&dir).unwrap();
+    srv.stop();
+}
+
+/// A superseded cut stops inside the cutter, not after it: a cut that would run for a long
+/// time (hundreds of slabs of a fine torus, many seconds even in release) answers
+/// "superseded" soon after a newer request arrives, and the newer request's answer is right.
+#[test]
+fn a_running_cut_is_interrupted_by_a_newer_request() {
+    let srv = Running::default();
+    let a = srv.addr;
+    let id = session(a);
+    let r = post_json(
+        a,
+        &format!("/api/sessions/{id}/demo"),
+        &json!({"name": "torus?segments=256"}),
+    );
+    assert_eq!(r.status, 200);
+    let long = recipe(json!([{"slabs": "z:600"}, {"radial": "z:16"}]), json!({}));
+    let id2 = id.clone();
+    let first = std::thread::spawn(move || cut(a, &id2, &long));
+    // Let the long cut get into the cutter.
+    std::thread::sleep(Duration::from_millis(1500));
+    let t_new = std::time::Instant::now();
+    let (status, meta, _) = cut(a, &id, &recipe(json!([{"slabs": "z:3"}]), json!({})));
+    let newer_took = t_new.elapsed();
+    let (old_status, old_meta, _) = first.join().unwrap();
+    assert_eq!(old_status, 409, "{old_meta}");
+    assert_eq!(old_meta["code"], "superseded");
+    assert_eq!(status, 200, "{meta}");
+    assert_eq!(meta["pieces"].as_array().unwrap().len(), 3);
+    // The newer request waits for the old one to stop (one compute at a time per session).
+    // Had the old cut run to its end, the newer one would have waited at least for the rest
+    // of it: all of the first set (600 slabs) less the 1.5 s head start, plus the whole
+    // second set (9600 surface cuts). Measured here, on this machine: the first set alone,
+    // stopped as the second begins.
+    struct FirstSetOnly(std::sync::atomic::AtomicBool);
+    impl tessera_cut::CutObserver for FirstSetOnly {
+        fn progress(&self, set: usize, _done: u64, _total: u64) {
+            if set > 0 {
+                self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+        fn cancelled(&self) -> bool {
+            self.0.load(std::sync::atomic::Ordering::Relaxed)
+        }
+    }
+    let first_set = {
+        let mesh = tessera_mesh::demo::build("torus?segments=256").unwrap();
+        let sets = [
+            tessera_cut::CutSet::parse("slabs", "z:600").unwrap(),
+            tessera_cut::CutSet::parse("radial", "z:16").unwrap(),
+        ];
+        let t = std::time::Instant::now();
+        let stop = FirstSetOnly(Default::default());
+        let r = tessera_cut::cut_observed(&mesh, &sets, &Default::default(), &stop);
+        assert_eq!(r.unwrap_err(), tessera_cut::CutError::Cancelled);
+        t.elapsed()
+    };
+    assert!(
+        newer_took < first_set,
+        "the newer request took {newer_took:?}, longer than the first set of the old cut alone \
+         ({first_set:?}): the old cut was not interrupted"
+    );
     srv.stop();
 }

@@ -4,6 +4,7 @@
 //! earlier ones, and the pieces' cells are numbered per set in that order.
 
 use crate::commands::repair::RepairFlags;
+use crate::terms::{self, Origin};
 use anyhow::Result;
 use clap::{ArgMatches, Args};
 use std::io::Write;
@@ -143,14 +144,49 @@ pub struct DesignFlags {
     /// colours `red,#1b3a6b,#f2c14e`. Giving one also puts colour names in per-piece file names.
     #[arg(long, value_name = "NAME|COLOURS", help_heading = "Paint and layout")]
     pub palette: Option<String>,
-    /// Colouring rule: cycle, neighbors-differ, gradient, explicit.
-    #[arg(long, value_name = "RULE", help_heading = "Paint and layout")]
+    /// Colouring rule [default: cycle, or gradient with --gradient]: `gradient` needs
+    /// --gradient, `explicit` a --color for every piece.
+    #[arg(
+        long,
+        value_name = "RULE",
+        help_heading = "Paint and layout",
+        value_parser = clap::builder::PossibleValuesParser::new([
+            clap::builder::PossibleValue::new("cycle"),
+            clap::builder::PossibleValue::new("neighbors-differ").alias("neighbours-differ"),
+            clap::builder::PossibleValue::new("gradient"),
+            clap::builder::PossibleValue::new("explicit"),
+        ])
+    )]
     pub rule: Option<String>,
+    /// A colour gradient along an axis through two or more colours, by piece position:
+    /// `z:red,blue`, `-x:red,white,blue` (sets --rule gradient).
+    #[arg(
+        long,
+        value_name = "AXIS:C1,C2[,..]",
+        allow_hyphen_values = true,
+        help_heading = "Paint and layout"
+    )]
+    pub gradient: Option<String>,
+    /// The colour of one piece (numbered from 1 as in the summary) or a range:
+    /// `3=red`, `4-6=#00ff00`; repeatable. Overrides the rule for those pieces.
+    #[arg(
+        long = "color",
+        visible_alias = "colour",
+        value_name = "N=COLOUR",
+        help_heading = "Paint and layout"
+    )]
+    pub color: Vec<String>,
     /// Colour budget: at most N filaments [default: 4 without --palette, no limit with one].
     #[arg(long, value_name = "N", help_heading = "Paint and layout")]
     pub max_colors: Option<usize>,
-    /// Layout: assembled, exploded, plates.
-    #[arg(long, value_name = "MODE", help_heading = "Paint and layout")]
+    /// Layout [default: assembled]: pieces where they are, moved apart, or laid flat on
+    /// print beds.
+    #[arg(
+        long,
+        value_name = "MODE",
+        help_heading = "Paint and layout",
+        value_parser = ["assembled", "exploded", "plates"]
+    )]
     pub layout: Option<String>,
     /// Exploded layout: gap between pieces (mm).
     #[arg(
@@ -163,16 +199,32 @@ pub struct DesignFlags {
     /// Plates layout: bed size X,Y,Z (mm).
     #[arg(long, value_name = "X,Y,Z", help_heading = "Paint and layout")]
     pub bed: Option<String>,
-    /// The slicer the 3MF is for: prusa, bambu, orca, cura, generic [default: one file for
-    /// PrusaSlicer, Bambu Studio and OrcaSlicer].
-    #[arg(long, value_name = "SLICER", help_heading = "Paint and layout")]
+    /// The slicer the 3MF is for [default: none: one universal file that PrusaSlicer,
+    /// Bambu Studio and OrcaSlicer all open]; picks the --flavor.
+    #[arg(
+        long,
+        value_name = "SLICER",
+        help_heading = "Paint and layout",
+        ignore_case = true,
+        value_parser = ["prusa", "bambu", "orca", "cura", "generic"]
+    )]
     pub slicer: Option<String>,
-    /// 3MF flavour: universal (PrusaSlicer, Bambu Studio, OrcaSlicer; prusa is the same) or
-    /// standard (Bambu Studio, OrcaSlicer, Cura) [default: universal].
-    #[arg(long, value_name = "FLAVOR", help_heading = "Paint and layout")]
+    /// 3MF flavour [default: universal]: universal (PrusaSlicer, Bambu Studio, OrcaSlicer;
+    /// `prusa` is the same) or standard (Bambu Studio, OrcaSlicer, Cura).
+    #[arg(
+        long,
+        value_name = "FLAVOR",
+        help_heading = "Paint and layout",
+        value_parser = ["universal", "standard", "prusa"]
+    )]
     pub flavor: Option<String>,
-    /// Filament density for the mass estimate (g/cm³; default 1.24, PLA).
-    #[arg(long, value_name = "G_CM3", help_heading = "Paint and layout")]
+    /// Filament density for the mass estimate (g/cm³) [default: 1.24, PLA].
+    #[arg(
+        long,
+        value_name = "G_CM3",
+        allow_hyphen_values = true,
+        help_heading = "Paint and layout"
+    )]
     pub density: Option<f64>,
     /// Do not write preview.png and assembly.png.
     #[arg(long, help_heading = "Paint and layout")]
@@ -210,6 +262,28 @@ impl DesignFlags {
             r.paint.rule = toml::Value::String(x.clone()).try_into().map_err(|_| {
                 crate::usage!("--rule {x}: allowed: cycle, neighbors-differ, gradient, explicit")
             })?;
+        }
+        if let Some(g) = &self.gradient {
+            if let Some(x) = self.rule.as_deref().filter(|x| *x != "gradient") {
+                return Err(crate::usage!(
+                    "--gradient {g} and --rule {x} disagree: --gradient alone is enough"
+                ));
+            }
+            r.paint.gradient = Some(parse_gradient(g)?);
+            r.paint.rule = tessera_design::recipe::Rule::Gradient;
+        }
+        if self.rule.as_deref() == Some("gradient") && r.paint.gradient.is_none() {
+            return Err(crate::usage!(
+                "--rule gradient needs the colours: add e.g. --gradient z:red,blue"
+            ));
+        }
+        for c in &self.color {
+            let (key, colour) = parse_color(c)?;
+            if r.paint.pieces.insert(key.clone(), colour).is_some() {
+                return Err(crate::usage!(
+                    "--color {c}: piece {key} is given a colour twice"
+                ));
+            }
         }
         if let Some(x) = &self.layout {
             r.layout.mode = toml::Value::String(x.clone())
@@ -260,6 +334,54 @@ impl DesignFlags {
         }
         Ok(())
     }
+}
+
+/// `--gradient AXIS:C1,C2[,..]` as the recipe's gradient (colours checked later, against the
+/// palette).
+fn parse_gradient(text: &str) -> Result<tessera_design::recipe::GradientSpec> {
+    let bad = |why: &str| crate::usage!("--gradient {text}: {why}");
+    let (axis, colours) = text.split_once(':').ok_or_else(|| {
+        bad("expected AXIS:COLOUR,COLOUR (an axis x, y, z, -x, -y or -z, then two or more colours), e.g. z:red,blue")
+    })?;
+    let axis: tessera_design::recipe::Axis = toml::Value::String(axis.trim().to_ascii_lowercase())
+        .try_into()
+        .map_err(|_| bad(&format!("unknown axis '{axis}'; use x, y, z, -x, -y or -z")))?;
+    let mut stops: Vec<String> = colours.split(',').map(|c| c.trim().to_string()).collect();
+    if stops.len() < 2 || stops.iter().any(|c| c.is_empty()) {
+        return Err(bad(
+            "give two or more colours after the axis, separated by commas, e.g. z:red,blue",
+        ));
+    }
+    let from = stops.remove(0);
+    let to = stops.pop().unwrap_or_default();
+    Ok(tessera_design::recipe::GradientSpec {
+        axis,
+        from,
+        to,
+        via: stops,
+        steps: None,
+    })
+}
+
+/// `--color N=COLOUR` or `--color A-B=COLOUR` as a `paint.pieces` entry (key, colour).
+fn parse_color(text: &str) -> Result<(String, String)> {
+    let bad = || {
+        crate::usage!(
+            "--color {text}: expected PIECE=COLOUR with a piece number from 1 (as in the \
+             summary) or a range, e.g. --color 3=red or --color 4-6=#00ff00"
+        )
+    };
+    let (k, c) = text.split_once('=').ok_or_else(bad)?;
+    let (k, c) = (k.trim(), c.trim());
+    let piece = |t: &str| t.trim().parse::<usize>().ok().filter(|&n| n >= 1);
+    let ok = match k.split_once('-') {
+        Some((a, b)) => matches!((piece(a), piece(b)), (Some(a), Some(b)) if b >= a),
+        None => piece(k).is_some(),
+    };
+    if !ok || c.is_empty() {
+        return Err(bad());
+    }
+    Ok((k.to_string(), c.to_string()))
 }
 
 /// Options given that cannot change this job are warnings, not silence.
@@ -355,39 +477,85 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
         }
     }
     warn_ineffective(&args.design, &recipe, quiet);
-    recipe.validate()?;
+    // Messages in option terms, not the recipe's keys.
+    let cli_terms = |e: anyhow::Error| terms::rephrase(e, &recipe, Origin::Cli);
+    recipe.validate().map_err(|e| cli_terms(e.into()))?;
     if let Some(path) = &args.save_recipe {
         save_recipe(&recipe, path)?;
     }
-    let summary = crate::commands::run::run_recipe(
-        &recipe,
-        args.design.palette.is_some(),
-        "--slicer",
-        quiet,
-    )?;
+    let summary =
+        crate::commands::run::run_recipe(&recipe, args.design.palette.is_some(), "--slicer", quiet)
+            .map_err(cli_terms)?;
     if args.json {
         writeln!(std::io::stdout().lock(), "{}", summary.to_json_string()?)?;
     }
     Ok(())
 }
 
-/// Writes `recipe` as TOML; paths become absolute unless the recipe file sits in the current
-/// folder, so the saved recipe means the same wherever it is run from.
+/// Writes `recipe` as TOML with its input and output paths relative to the recipe file's
+/// folder (how `tessera run` reads them), so the recipe can be moved together with its mesh
+/// and shared; `demo:` inputs are kept as they are.
 pub fn save_recipe(recipe: &Recipe, path: &std::path::Path) -> Result<()> {
     let mut r = recipe.clone();
     let here = std::env::current_dir()?;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .map(|p| here.join(p))
-        .unwrap_or_else(|| here.clone());
-    if dir != here {
-        if !r.input.mesh.starts_with("demo:") {
-            r.input.mesh = here.join(&r.input.mesh).display().to_string();
-        }
-        r.output.path = here.join(&r.output.path).display().to_string();
+    let dir = normalize(&here.join(path.parent().unwrap_or(std::path::Path::new(""))));
+    let rel = |p: &str| {
+        let abs = normalize(&here.join(p));
+        relative_to(&abs, &dir).display().to_string()
+    };
+    if !r.input.mesh.starts_with("demo:") {
+        r.input.mesh = rel(&r.input.mesh);
     }
+    r.output.path = rel(&r.output.path);
     let text = r.to_toml_string()?;
+    if !dir.as_os_str().is_empty() {
+        std::fs::create_dir_all(&dir).map_err(|e| {
+            anyhow::anyhow!(
+                "--save-recipe {}: cannot create its folder: {e}",
+                path.display()
+            )
+        })?;
+    }
     tessera_pipeline::write_text(path, &text)?;
     Ok(())
+}
+
+/// `p` without `.` and with each `..` folded into its parent (lexically; no file is read).
+fn normalize(p: &std::path::Path) -> PathBuf {
+    use std::path::Component;
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !out.pop() {
+                    out.push("..");
+                }
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
+/// The path from folder `base` to `target` (both absolute and normalized): `../mesh.stl`.
+fn relative_to(target: &std::path::Path, base: &std::path::Path) -> PathBuf {
+    let t: Vec<_> = target.components().collect();
+    let b: Vec<_> = base.components().collect();
+    let common = t.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        // different roots (another drive): nothing relative to say
+        return target.to_path_buf();
+    }
+    let mut out = PathBuf::new();
+    for _ in common..b.len() {
+        out.push("..");
+    }
+    for c in &t[common..] {
+        out.push(c.as_os_str());
+    }
+    if out.as_os_str().is_empty() {
+        out.push(".");
+    }
+    out
 }

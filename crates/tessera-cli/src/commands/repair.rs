@@ -29,7 +29,7 @@ pub struct RepairFlags {
     /// Do not flip inside-out shells.
     #[arg(long)]
     pub no_flip: bool,
-    /// Fill holes whose boundary has at most N edges.
+    /// Fill holes whose boundary has at most N edges; a bare `--fill-holes` means 64.
     #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "64")]
     pub fill_holes: Option<usize>,
 }

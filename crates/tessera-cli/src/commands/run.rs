@@ -35,6 +35,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
     args.design.apply(&mut recipe)?;
     crate::commands::cut::warn_ineffective(&args.design, &recipe, quiet);
     let summary = run_recipe(&recipe, true, "output.slicer =", quiet)
+        .map_err(|e| crate::terms::rephrase(e, &recipe, crate::terms::Origin::Recipe))
         .with_context(|| format!("recipe {}", args.recipe.display()))?;
     if args.json {
         writeln!(std::io::stdout().lock(), "{}", summary.to_json_string()?)?;

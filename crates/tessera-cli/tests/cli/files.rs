@@ -98,3 +98,72 @@ fn re_cutting_into_a_folder_removes_only_the_previous_runs_files() {
     cut(&["demo:vase", "--slabs", "z:2", "--no-preview", "-o", &o]);
     assert!(outside.exists());
 }
+
+/// `--save-recipe` writes paths relative to the recipe's folder: the folder of recipe, mesh
+/// and outputs can be moved or shared, and `tessera run` from anywhere does the same job.
+#[test]
+fn a_saved_recipe_is_relative_to_its_folder_and_runs_anywhere() {
+    let base = tempdir("save-recipe-rel");
+    let job = base.join("job");
+    std::fs::create_dir_all(job.join("meshes")).unwrap();
+    // a mesh file of our own: the demo cube written as STL
+    let mesh = job.join("meshes/cube.stl");
+    let o = tessera(&[
+        "-q",
+        "repair",
+        "demo:cube",
+        "-o",
+        &mesh.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tessera"))
+        .current_dir(&job)
+        .args([
+            "-q",
+            "cut",
+            "meshes/cube.stl",
+            "--slabs",
+            "z:3",
+            "--gradient",
+            "z:red,white,blue",
+            "--color",
+            "2=#00ff00",
+            "--no-preview",
+            "--json",
+            "-o",
+            "out/first",
+            "--save-recipe",
+            "recipes/cube.toml",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let text = std::fs::read_to_string(job.join("recipes/cube.toml")).unwrap();
+    assert!(text.contains("mesh = \"../meshes/cube.stl\""), "{text}");
+    assert!(text.contains("path = \"../out/first\""), "{text}");
+    assert!(!text.contains(&base.display().to_string()), "{text}");
+    assert!(!text.contains("\n\n\n"), "doubled blank lines:\n{text}");
+    // move the whole folder, run from elsewhere
+    let moved = base.join("moved");
+    std::fs::rename(&job, &moved).unwrap();
+    let o = tessera(&[
+        "-q",
+        "run",
+        &moved.join("recipes/cube.toml").display().to_string(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let second: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(first["pieces"].as_array().unwrap().len(), 3);
+    for (a, b) in first["pieces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(second["pieces"].as_array().unwrap())
+    {
+        assert_eq!(a["color_hex"], b["color_hex"]);
+        assert_eq!(a["volume"], b["volume"]);
+    }
+    assert!(moved.join("out/first/summary.json").exists());
+}

@@ -8,5 +8,6 @@ mod firsthour;
 mod hyphens;
 mod limits;
 mod messages;
+mod paintflags;
 mod plates;
 mod product;
