@@ -240,7 +240,10 @@ pub enum CutWarning {
 impl std::fmt::Display for CutWarning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            CutWarning::Miss { set, message } => write!(f, "cutting set {set}: {message}"),
+            // Numbered from 1, as the user counts sets and planes.
+            CutWarning::Miss { set, message } => {
+                write!(f, "cutting set {}: {message}", set + 1)
+            }
             CutWarning::OpenInput { message } => write!(f, "open input: {message}"),
             CutWarning::OpenLoops {
                 set,
@@ -249,14 +252,21 @@ impl std::fmt::Display for CutWarning {
                 at,
             } => write!(
                 f,
-                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {}",
+                "cutting set {}, plane {}: {chains} open cross-section chain(s) left uncapped, \
+                 first at {}",
+                set + 1,
+                plane + 1,
                 tessera_mesh::fmt_point(*at)
             ),
             CutWarning::DroppedFlat { count } => {
                 write!(f, "{count} piece(s) of zero-area triangles only were dropped")
             }
             CutWarning::NoCutNeeded { set } => {
-                write!(f, "cutting set {set}: the model already fits, no cut needed")
+                write!(
+                    f,
+                    "cutting set {}: the model already fits, no cut needed",
+                    set + 1
+                )
             }
         }
     }
@@ -444,7 +454,8 @@ fn cut_unchecked(
         }
         if base as usize > origin::MAX_SURFACES_PER_SET {
             return Err(CutError::TooLarge(format!(
-                "{base} surfaces in cutting set {set} (at most {})",
+                "{base} surfaces in cutting set {} (at most {})",
+                set + 1,
                 origin::MAX_SURFACES_PER_SET
             )));
         }

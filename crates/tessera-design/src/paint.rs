@@ -190,7 +190,7 @@ impl std::fmt::Display for PaintWarning {
             PaintWarning::OverBudget { needed, budget } => write!(
                 f,
                 "the job needs {needed} filaments, more than the colour budget of {budget} \
-                 (raise max_colors, or use fewer colours)"
+                 (raise the colour budget, or use fewer colours)"
             ),
             PaintWarning::NeighborsShare { needed, budget } => write!(
                 f,

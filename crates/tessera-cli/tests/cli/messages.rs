@@ -221,3 +221,26 @@ fn an_open_mesh_is_diagnosed_on_several_lines_in_option_terms() {
         .any(|w| w.contains("e-") || w.split('.').nth(1).is_some_and(|d| d.len() > 6));
     assert!(!noisy, "{e}");
 }
+
+#[test]
+fn warnings_number_sets_from_one() {
+    let dir = tempdir("warn-numbers").join("out");
+    let o = tessera(&[
+        "cut",
+        "demo:cube",
+        "--fit-bed",
+        "500,500,500",
+        "--slabs",
+        "z:2",
+        "--no-preview",
+        "-o",
+        &dir.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("cutting set 1: the model already fits"),
+        "{e}"
+    );
+    assert!(!e.contains("cutting set 0"), "{e}");
+}

@@ -11,3 +11,4 @@ mod messages;
 mod paintflags;
 mod plates;
 mod product;
+mod readme;
