@@ -49,6 +49,9 @@ export class Viewer {
     this.scene.add(this.group);
     this.meshes = [];
     this.pieceCaps = [];
+    this.colors = [];
+    this.vertStart = [0];
+    this.triStart = [0];
 
     // The gizmo: a handle whose +Z is the selected plane's normal.
     this.handle = new THREE.Object3D();
@@ -145,45 +148,78 @@ export class Viewer {
     this.camera.updateProjectionMatrix();
   }
 
-  /** Replaces the pieces' geometry (typed arrays straight from the frame). */
+  /**
+   * Replaces the pieces' geometry. All pieces go into one BufferGeometry drawn in one call,
+   * with a per-vertex colour (a mesh per piece costs a draw call and a material each, which
+   * dominates at hundreds of pieces); `triStart[i]` is piece i's first triangle, for picking.
+   */
   setPieces(pieces, colors) {
     for (const m of this.meshes) { m.geometry.dispose(); m.material.dispose(); this.group.remove(m); }
     this.meshes = [];
-    this.pieceCaps = [];
+    this.pieceCaps = pieces.map((p) => p.caps);
+    let nv = 0, nt = 0;
+    this.vertStart = [];
+    this.triStart = [];
+    for (const p of pieces) {
+      this.vertStart.push(nv); this.triStart.push(nt);
+      nv += p.positions.length / 3; nt += p.index.length / 3;
+    }
+    this.vertStart.push(nv); this.triStart.push(nt);
+    if (nt === 0) { this.requestRender(); return; }
+    const pos = new Float32Array(nv * 3);
+    const idx = new Uint32Array(nt * 3);
     pieces.forEach((p, i) => {
-      const g = new THREE.BufferGeometry();
-      g.setAttribute('position', new THREE.BufferAttribute(p.positions, 3));
-      g.setIndex(new THREE.BufferAttribute(p.index, 1));
-      g.computeBoundingBox();
-      g.computeBoundingSphere();
-      const mat = this.material(colors[i]);
-      const mesh = new THREE.Mesh(g, mat);
-      mesh.userData.piece = i;
-      this.group.add(mesh);
-      this.meshes.push(mesh);
-      this.pieceCaps.push(p.caps);
+      pos.set(p.positions, this.vertStart[i] * 3);
+      const off = this.vertStart[i], at = this.triStart[i] * 3;
+      for (let k = 0; k < p.index.length; k++) idx[at + k] = p.index[k] + off;
     });
-    this.setSelected(this.selected);
-    this.requestRender();
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(nv * 3), 3));
+    g.setIndex(new THREE.BufferAttribute(idx, 1));
+    g.computeBoundingBox();
+    g.computeBoundingSphere();
+    const mesh = new THREE.Mesh(g, this.material());
+    this.group.add(mesh);
+    this.meshes.push(mesh);
+    this.colors = colors.slice();
+    this.paint();
   }
 
   /** Lambert shading: per-pixel PBR is several times slower in software GL, for little gain here. */
-  material(color) {
-    const o = { color: color || '#cccccc', flatShading: true };
+  material() {
+    const o = { color: '#ffffff', vertexColors: true, flatShading: true };
     return this.params.get('mat') === 'standard'
       ? new THREE.MeshStandardMaterial({ ...o, roughness: 0.65, metalness: 0 })
       : new THREE.MeshLambertMaterial(o);
   }
 
-  setColors(colors) {
-    this.meshes.forEach((m, i) => m.material.color.set(colors[i] || '#cccccc'));
+  /** Writes each piece's colour (the selected one lightened) into the colour attribute. */
+  paint() {
+    const mesh = this.meshes[0];
+    if (!mesh) { this.requestRender(); return; }
+    const attr = mesh.geometry.getAttribute('color');
+    const a = attr.array;
+    const c = this._color || (this._color = new THREE.Color());
+    for (let i = 0; i + 1 < this.vertStart.length; i++) {
+      c.set(this.colors[i] || '#cccccc');
+      if (i === this.selected) { c.r = Math.min(1, c.r + 0.2); c.g = Math.min(1, c.g + 0.2); c.b = Math.min(1, c.b + 0.2); }
+      for (let v = this.vertStart[i]; v < this.vertStart[i + 1]; v++) {
+        a[v * 3] = c.r; a[v * 3 + 1] = c.g; a[v * 3 + 2] = c.b;
+      }
+    }
+    attr.needsUpdate = true;
     this.requestRender();
+  }
+
+  setColors(colors) {
+    this.colors = colors.slice();
+    this.paint();
   }
 
   setSelected(i) {
     this.selected = i;
-    this.meshes.forEach((m, k) => m.material.emissive.set(k === i ? 0x333333 : 0x000000));
-    this.requestRender();
+    this.paint();
   }
 
   pick(x, y) {
@@ -192,8 +228,14 @@ export class Viewer {
     this.raycaster.setFromCamera(ndc, this.camera);
     const hit = this.raycaster.intersectObjects(this.meshes, false)[0];
     if (!hit) return null;
-    const piece = hit.object.userData.piece;
-    const cap = this.pieceCaps[piece]?.[hit.faceIndex] ?? -1;
+    // the piece whose triangle range holds the face (binary search)
+    let lo = 0, hi = this.triStart.length - 2;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (this.triStart[mid] <= hit.faceIndex) lo = mid; else hi = mid - 1;
+    }
+    const piece = lo;
+    const cap = this.pieceCaps[piece]?.[hit.faceIndex - this.triStart[piece]] ?? -1;
     return { piece, cap };
   }
 

@@ -984,16 +984,17 @@ impl Recipe {
         let mut in_string = false;
         let mut blank_before = true;
         for line in text.lines() {
-            if in_string {
-                blank_before = false;
-            } else if line.trim().is_empty() {
-                if !blank_before {
+            if !in_string {
+                if line.trim().is_empty() {
+                    if !blank_before {
+                        out.push('\n');
+                    }
+                    blank_before = true;
+                    continue;
+                }
+                if line.starts_with('[') && !blank_before {
                     out.push('\n');
                 }
-                blank_before = true;
-                continue;
-            } else if line.starts_with('[') && !blank_before {
-                out.push('\n');
             }
             blank_before = false;
             let delimiters = line.matches("'''").count() + line.matches("\"\"\"").count();
@@ -1584,7 +1585,7 @@ chord_tolerance = 0.02
 [paint]
 palette = ["red", { name = "deep", color = "#1b3a6b" }]
 rule = "neighbours-differ"
-gradient = { axis = "-x", from = "red", to = "deep", steps = 4 }
+gradient = { axis = "-x", from = "red", to = "deep", via = ["#ffffff"], steps = 4 }
 pieces = { 3 = "red", "5-6" = "#00f" }
 groups = "per-piece"
 [[paint.group]]
@@ -1606,10 +1607,14 @@ density = 1.27
         let r = parse(text).unwrap();
         assert_eq!(r.paint.rule, Rule::NeighborsDiffer);
         assert_eq!(r.paint.gradient.as_ref().unwrap().axis, Axis::NegX);
+        assert_eq!(r.paint.gradient.as_ref().unwrap().via, ["#ffffff"]);
         assert_eq!(r.cuts.len(), 3);
         let out = r.to_toml_string().unwrap();
         let back = parse(&out).unwrap();
         assert_eq!(back, r, "{out}");
+        // one blank line between tables, never two
+        assert!(!out.contains("\n\n\n"), "{out}");
+        assert!(out.contains("\n\n[paint]"), "{out}");
         let min = parse(MIN).unwrap();
         assert_eq!(parse(&min.to_toml_string().unwrap()).unwrap(), min);
     }
