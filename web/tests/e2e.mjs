@@ -276,10 +276,10 @@ try {
     await dl.saveAs(f2);
     const [o2, c2] = execFileSync('python3', ['-c', py, f2]).toString().trim().split(' ').map(Number);
     const want = await page.evaluate(() => window.__studio.result.colors.length);
-    check(o2 === n && c2 === want, `the PrusaSlicer 3MF holds ${o2} parts in ${c2} colours (page: ${n} pieces, ${want} colours)`);
+    check(o2 === n && c2 === want, `the universal 3MF holds ${o2} parts in ${c2} colours (page: ${n} pieces, ${want} colours)`);
     if (process.env.TESSERA_BIN) {
       const out = execFileSync(process.env.TESSERA_BIN, ['info', f2, '--json']).toString();
-      check(/"volume"/.test(out), 'tessera info reads the PrusaSlicer 3MF');
+      check(/"volume"/.test(out), 'tessera info reads the universal 3MF');
     }
   } else {
     console.log(`# skipped the real-model story: ${benchy} is missing`);

@@ -259,7 +259,10 @@ impl std::fmt::Display for CutWarning {
                 tessera_mesh::fmt_point(*at)
             ),
             CutWarning::DroppedFlat { count } => {
-                write!(f, "{count} piece(s) of zero-area triangles only were dropped")
+                write!(
+                    f,
+                    "{count} piece(s) of zero-area triangles only were dropped"
+                )
             }
             CutWarning::NoCutNeeded { set } => {
                 write!(

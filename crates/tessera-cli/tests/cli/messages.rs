@@ -238,9 +238,6 @@ fn warnings_number_sets_from_one() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(
-        e.contains("cutting set 1: the model already fits"),
-        "{e}"
-    );
+    assert!(e.contains("cutting set 1: the model already fits"), "{e}");
     assert!(!e.contains("cutting set 0"), "{e}");
 }
