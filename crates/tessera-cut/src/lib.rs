@@ -125,6 +125,7 @@ pub mod curved;
 pub mod engine;
 mod error;
 mod merge;
+pub mod observe;
 pub mod origin;
 pub use tessera_predicates as predicates;
 pub mod spec;
@@ -132,7 +133,8 @@ pub mod subdivide;
 pub mod surface;
 pub mod written;
 
-pub use error::CutError;
+pub use error::{fmt_cell, fmt_edges, CutError};
+pub use observe::{CutObserver, Unobserved};
 pub use origin::{FaceOrigin, OriginCode};
 pub use spec::{CutSet, Offsets, ResolvedFamily};
 pub use surface::{Family, Plane, PlaneFamily, Side, Surface};
@@ -243,7 +245,10 @@ pub enum CutWarning {
 impl std::fmt::Display for CutWarning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            CutWarning::Miss { set, message } => write!(f, "cutting set {set}: {message}"),
+            // Numbered from 1, as the user counts sets and planes.
+            CutWarning::Miss { set, message } => {
+                write!(f, "cutting set {}: {message}", set + 1)
+            }
             CutWarning::OpenInput { message } => write!(f, "open input: {message}"),
             CutWarning::OpenLoops {
                 set,
@@ -252,14 +257,24 @@ impl std::fmt::Display for CutWarning {
                 at,
             } => write!(
                 f,
-                "set {set}, plane {plane}: {chains} open cross-section chain(s) left uncapped, first at {}",
+                "cutting set {}, plane {}: {chains} open cross-section chain(s) left uncapped, \
+                 first at {}",
+                set + 1,
+                plane + 1,
                 tessera_mesh::fmt_point(*at)
             ),
             CutWarning::DroppedFlat { count } => {
-                write!(f, "{count} piece(s) of zero-area triangles only were dropped")
+                write!(
+                    f,
+                    "{count} piece(s) of zero-area triangles only were dropped"
+                )
             }
             CutWarning::NoCutNeeded { set } => {
-                write!(f, "cutting set {set}: the model already fits, no cut needed")
+                write!(
+                    f,
+                    "cutting set {}: the model already fits, no cut needed",
+                    set + 1
+                )
             }
         }
     }
@@ -321,6 +336,20 @@ struct Step<'a> {
 /// be resolved; a plane that meets no cross-section (unless `allow_miss`); a cap whose loops
 /// cannot be triangulated (crossing loops from self-intersecting input).
 pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
+    cut_observed(mesh, sets, opts, &Unobserved)
+}
+
+/// [`cut`], telling `observer` how far it is (surface cuts done per family) and stopping
+/// with [`CutError::Cancelled`] soon after [`CutObserver::cancelled`] turns true (see
+/// [`observe`]).
+pub fn cut_observed(
+    mesh: &Mesh,
+    sets: &[CutSet],
+    opts: &CutOptions,
+    observer: &dyn CutObserver,
+) -> Result<CutResult, CutError> {
+    let watch = observe::Watch::new(observer);
+    watch.check()?;
     mesh.validate()
         .map_err(|e| CutError::InvalidMesh(e.to_string()))?;
     if mesh.triangles.is_empty() {
@@ -357,47 +386,36 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
                 prof.lap("input check (beside the cut)");
                 Some(d)
             },
-            || cut_unchecked(mesh, sets, opts),
+            || cut_unchecked(mesh, sets, opts, &watch),
         );
         (d, r)
     } else {
-        (None, cut_unchecked(mesh, sets, opts))
+        (None, cut_unchecked(mesh, sets, opts, &watch))
     };
     let mut open_warning = None;
     if let Some(d) = defects.filter(|d| !d.is_clean()) {
-        let where_ = if d.examples.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " (e.g. edges {})",
-                d.examples
-                    .iter()
-                    .map(|e| format!(
-                        "{} - {}",
-                        tessera_mesh::fmt_point(e[0]),
-                        tessera_mesh::fmt_point(e[1])
-                    ))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        };
+        // Two examples are enough to find the place; more make the message unreadable.
+        let examples: Vec<[[f64; 3]; 2]> = d.examples.iter().take(2).copied().collect();
         let hint = "repair may help: weld near-coincident vertices with a tolerance (e.g. \
                     1e-6 of the bounding box), fill holes, remove degenerate and duplicate \
-                    triangles; or cut anyway with allow_open (--allow-open), leaving holes"
+                    triangles; or cut anyway with allow_open, leaving holes"
             .to_string();
         if !opts.allow_open {
             return Err(CutError::NotClosed {
                 boundary_edges: d.boundary_edges,
                 nonmanifold_edges: d.nonmanifold_edges,
                 degenerate_triangles: d.degenerate_triangles,
-                where_,
+                examples: examples.clone(),
                 hint,
             });
         }
         open_warning = Some(CutWarning::OpenInput {
             message: format!(
                 "{} boundary edge(s), {} non-manifold edge(s), {} degenerate triangle(s){}",
-                d.boundary_edges, d.nonmanifold_edges, d.degenerate_triangles, where_
+                d.boundary_edges,
+                d.nonmanifold_edges,
+                d.degenerate_triangles,
+                error::fmt_edges(&examples)
             ),
         });
     }
@@ -465,7 +483,12 @@ fn check_set_limits(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<(
 }
 
 /// [`cut`] after validation, without the input check.
-fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
+fn cut_unchecked(
+    mesh: &Mesh,
+    sets: &[CutSet],
+    opts: &CutOptions,
+    watch: &observe::Watch<'_>,
+) -> Result<CutResult, CutError> {
     let mut warnings = Vec::new();
     let mut prof = engine::Prof::new();
     // Resolve every set against the input (extents are those of the whole model).
@@ -496,7 +519,8 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
         }
         if base as usize > origin::MAX_SURFACES_PER_SET {
             return Err(CutError::TooLarge(format!(
-                "{base} surfaces in cutting set {set} (at most {})",
+                "{base} surfaces in cutting set {} (at most {})",
+                set + 1,
                 origin::MAX_SURFACES_PER_SET
             )));
         }
@@ -525,9 +549,16 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
                 .map(|w| (&w.mesh, Some(w.origins.as_slice()), w.cells.clone()))
                 .collect(),
         };
+        watch.check()?;
+        let surfaces = match step.family {
+            ResolvedFamily::Parallel(f) => f.len() as u64,
+            ResolvedFamily::Radial(r) => r.count as u64,
+            ResolvedFamily::Curved(f) => f.len() as u64,
+        };
+        watch.begin(step.set, input.len() as u64 * surfaces);
         let outs: Vec<Result<StepOut, CutError>> = input
             .par_iter()
-            .map(|(m, o, c)| cut_step(m, *o, c, step, opts))
+            .map(|(m, o, c)| cut_step(m, *o, c, step, opts, watch))
             .collect();
         let mut next = Vec::new();
         for r in outs {
@@ -623,6 +654,7 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
         })
         .collect();
     prof.lap("steps");
+    watch.check()?;
     let mut pieces = finalize(works, &step_cells, sets.len(), opts.allow_open)?;
     prof.lap("finalize");
     // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
@@ -667,6 +699,7 @@ fn cut_step(
     cells: &[u32],
     step: &Step<'_>,
     opts: &CutOptions,
+    watch: &observe::Watch<'_>,
 ) -> Result<StepOut, CutError> {
     let allow_open = opts.allow_open;
     let chord = opts.chord_tolerance;
@@ -689,6 +722,7 @@ fn cut_step(
                 plane_ids: &ids,
                 chord,
                 max_triangles: opts.max_curved_triangles,
+                watch,
             };
             let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
             let w = warn(r.open, &ids);
@@ -701,6 +735,7 @@ fn cut_step(
                 plane_ids: &ids,
                 chord,
                 max_triangles: opts.max_curved_triangles,
+                watch,
             };
             let limit = mesh.triangles.len() + opts.max_curved_triangles;
             // Loops that cross in the cap's chart come from boundary chords whose sagitta
@@ -772,6 +807,7 @@ fn cut_step(
                     plane_ids: &ids,
                     chord,
                     max_triangles: opts.max_curved_triangles,
+                    watch,
                 };
                 let r = cut_family(m, o, cells, &fam, &names, allow_open)?;
                 caps.extend(r.caps);

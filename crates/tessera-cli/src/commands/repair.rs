@@ -30,7 +30,7 @@ pub struct RepairFlags {
     #[arg(long)]
     pub no_flip: bool,
     /// Fill only holes whose boundary has at most N edges (0: fill none). By default every
-    /// hole is filled, whatever its size.
+    /// hole is filled, whatever its size; a bare `--fill-holes` also means every hole.
     #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "18446744073709551615")]
     pub fill_holes: Option<usize>,
     /// Do not close cracks by the automatic tolerance weld of boundary vertices.
