@@ -23,6 +23,16 @@ pub enum CutError {
         /// The problem.
         message: String,
     },
+    /// A Voronoi set could not be cut consistently even after moving its seeds slightly
+    /// (seeds in special position, or a Voronoi vertex on the surface). How to fix: change
+    /// the random seed or the count, or move the explicit seeds.
+    #[error("cutting set {} (voronoi): {message}; try another seed= or count=", .set + 1)]
+    Voronoi {
+        /// Index of the set (0-based).
+        set: usize,
+        /// What is degenerate, and where.
+        message: String,
+    },
     /// The mesh has invalid indices or non-finite coordinates.
     #[error("invalid mesh: {0}")]
     InvalidMesh(String),

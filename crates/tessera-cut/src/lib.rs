@@ -125,6 +125,7 @@ pub mod predicates;
 pub mod spec;
 pub mod subdivide;
 pub mod surface;
+pub mod voronoi;
 pub mod written;
 
 pub use error::CutError;
@@ -233,6 +234,13 @@ pub enum CutWarning {
         /// Set index.
         set: usize,
     },
+    /// A Voronoi set's seeds were in special position for this cell and were moved slightly.
+    SeedsMoved {
+        /// Set index.
+        set: usize,
+        /// Largest move per coordinate (mm).
+        by: f64,
+    },
 }
 
 impl std::fmt::Display for CutWarning {
@@ -256,6 +264,11 @@ impl std::fmt::Display for CutWarning {
             CutWarning::NoCutNeeded { set } => {
                 write!(f, "cutting set {set}: the model already fits, no cut needed")
             }
+            CutWarning::SeedsMoved { set, by } => write!(
+                f,
+                "cutting set {set}: Voronoi seeds in special position were moved by up to \
+                 {by:.2e} mm"
+            ),
         }
     }
 }
@@ -422,6 +435,7 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
                 ResolvedFamily::Parallel(f) => f.len() as u32,
                 ResolvedFamily::Radial(r) => r.count,
                 ResolvedFamily::Curved(f) => f.len() as u32,
+                ResolvedFamily::Voronoi(d) => d.faces.len() as u32,
             };
             if planes > 0 {
                 steps.push(Step {
@@ -490,7 +504,8 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
 
     // Misses: planes without any cap.
     for (set, &np) in planes_per_set.iter().enumerate() {
-        if np == 0 {
+        // Voronoi faces outside the solid are normal, not misses
+        if np == 0 || matches!(sets[set], CutSet::Voronoi(_)) {
             continue;
         }
         let curved_set = matches!(
@@ -545,6 +560,7 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
                 ResolvedFamily::Parallel(f) => f.len() as u32 + 1,
                 ResolvedFamily::Radial(r) => r.count,
                 ResolvedFamily::Curved(f) => f.len() as u32 + 1,
+                ResolvedFamily::Voronoi(d) => d.len() as u32,
             };
             (st.set, cells)
         })
@@ -609,6 +625,7 @@ fn cut_step(
             .collect()
     };
     match step.family {
+        ResolvedFamily::Voronoi(d) => voronoi::cut_step(mesh, origins, cells, d, step.set),
         ResolvedFamily::Parallel(f) => {
             let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
             let names = CapNames {

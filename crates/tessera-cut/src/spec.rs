@@ -16,6 +16,7 @@
 //! | `cylinder` | `z:r=10,20`, `0,1,1:r=5`, `10,0,0:z:r=5`, `z:count=3`, `z:step=5@2.5` | concentric cylinders around an axis through the bbox centre (or a point) |
 //! | `sphere` | `r=15,30`, `0,0,20:r=15`, `count=4`, `step=10` | concentric spheres around the bbox centre (or a point) |
 //! | `shells` | `cylinder:z:4`, `cylinder:10,0,0:z:4`, `sphere:4`, `sphere:0,0,20:4` | N concentric surfaces evenly over the model's radial extent |
+//! | `voronoi` | `count=40,seed=7`, `count=60,place=surface,lloyd=3`, `density=0,0,10:15`, `seeds=points.txt` | the solid ∩ each 3D Voronoi cell of seeds inside the solid (or on its surface, denser near a point or axis, from a file), optionally relaxed by Lloyd steps ([`crate::voronoi`]) |
 //! | `wave` | `z:amplitude=2,wavelength=15`, `z:amplitude=1.5,wavelength=20,wavelength2=20,at=30,phase=90,direction=y` | a sine-wave surface over the plane across AXIS |
 //!
 //! Radii of `count=N` (and `shells`) are `r_min + (r_max − r_min)·i/(N + 1)`, `i = 1..N`:
@@ -142,6 +143,8 @@ pub enum CutSet {
     },
     /// A sine-wave surface.
     Wave(WaveSpec),
+    /// A 3D Voronoi diagram (see [`crate::voronoi`]).
+    Voronoi(crate::voronoi::VoronoiSpec),
 }
 
 /// A cutting set resolved against a mesh.
@@ -153,6 +156,8 @@ pub enum ResolvedFamily {
     Radial(RadialFan),
     /// Curved surfaces cut in one pass.
     Curved(CurvedFamily),
+    /// A Voronoi diagram cut in one pass.
+    Voronoi(Box<crate::voronoi::Diagram>),
 }
 
 /// `count` half-planes around an axis at angles `start + 360°·i/count`.
@@ -528,11 +533,14 @@ impl CutSet {
                 }
                 Ok(CutSet::Wave(w))
             }
+            "voronoi" => crate::voronoi::VoronoiSpec::parse(t)
+                .map(CutSet::Voronoi)
+                .map_err(|m| spec_err(kind, text, m)),
             _ => Err(spec_err(
                 kind,
                 text,
                 "unknown cutting option; use plane, slabs, spacing, offsets, radial, grid, \
-                 fit-bed, cylinder, sphere, shells or wave",
+                 fit-bed, cylinder, sphere, shells, wave or voronoi",
             )),
         }
     }
@@ -542,6 +550,9 @@ impl CutSet {
     pub fn resolve(&self, mesh: &Mesh, set: usize) -> Result<Vec<ResolvedFamily>, CutError> {
         let bad = |message: String| CutError::BadSet { set, message };
         match self {
+            CutSet::Voronoi(v) => Ok(vec![ResolvedFamily::Voronoi(Box::new(
+                crate::voronoi::resolve(v, mesh, set)?,
+            ))]),
             CutSet::Plane(p) => {
                 if unit(p.normal).is_none() || !p.offset.is_finite() {
                     return Err(bad(

@@ -13,4 +13,5 @@ mod provenance;
 mod regressions;
 mod sets;
 mod sweep;
+mod voronoi;
 mod written;

@@ -109,11 +109,13 @@ pub enum CutKind {
     Shells,
     /// `wave = "z:amplitude=2,wavelength=15"` (curved).
     Wave,
+    /// `voronoi = "count=40,seed=7"` (3D Voronoi cells).
+    Voronoi,
 }
 
 impl CutKind {
     /// Every kind, in documentation order.
-    pub const ALL: [CutKind; 11] = [
+    pub const ALL: [CutKind; 12] = [
         CutKind::Plane,
         CutKind::Slabs,
         CutKind::Spacing,
@@ -125,6 +127,7 @@ impl CutKind {
         CutKind::Sphere,
         CutKind::Shells,
         CutKind::Wave,
+        CutKind::Voronoi,
     ];
 
     /// The recipe key (`fit_bed` for [`CutKind::FitBed`]).
@@ -141,6 +144,7 @@ impl CutKind {
             CutKind::Sphere => "sphere",
             CutKind::Shells => "shells",
             CutKind::Wave => "wave",
+            CutKind::Voronoi => "voronoi",
         }
     }
 
@@ -244,10 +248,12 @@ struct RawCut {
     shells: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     wave: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    voronoi: Option<String>,
 }
 
 impl RawCut {
-    fn slots(&mut self) -> [(CutKind, &mut Option<String>); 11] {
+    fn slots(&mut self) -> [(CutKind, &mut Option<String>); 12] {
         [
             (CutKind::Plane, &mut self.plane),
             (CutKind::Slabs, &mut self.slabs),
@@ -260,6 +266,7 @@ impl RawCut {
             (CutKind::Sphere, &mut self.sphere),
             (CutKind::Shells, &mut self.shells),
             (CutKind::Wave, &mut self.wave),
+            (CutKind::Voronoi, &mut self.voronoi),
         ]
     }
 }

@@ -111,6 +111,16 @@ pub struct CutArgs {
         help_heading = "Curved cutting sets (repeatable, in order)"
     )]
     pub wave: Vec<String>,
+    /// 3D Voronoi cells (a mosaic): `count=40,seed=7`; keys `place=inside|surface`,
+    /// `lloyd=K` (relaxation steps), `density=X,Y,Z:FALLOFF` or `AXIS:FALLOFF` (more cells
+    /// there), `seeds=FILE` (one `x y z` per line).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "count=N,seed=S",
+        help_heading = "Voronoi cutting sets (repeatable, in order)"
+    )]
+    pub voronoi: Vec<String>,
     /// Curved cuts: largest deviation from the true surface, in mm (default 0.05).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub chord_tolerance: Option<f64>,
@@ -293,6 +303,7 @@ Examples:
   tessera cut demo:vase --shells cylinder:z:2 --slabs z:3 -o out/rings
   tessera cut demo:sphere --sphere r=10 --slabs z:4 -o out/bands
   tessera cut demo:totem --wave z:amplitude=3,wavelength=20 -o out/wavy
+  tessera cut demo:totem --voronoi count=40,seed=7,place=surface -o out/mosaic
 
 Sets apply in the order given: a later set cuts the pieces of the earlier ones.";
 
@@ -311,6 +322,7 @@ pub fn ordered_sets(m: &ArgMatches) -> Vec<(String, String)> {
         ("sphere", "sphere"),
         ("shells", "shells"),
         ("wave", "wave"),
+        ("voronoi", "voronoi"),
     ] {
         if let (Some(idx), Some(vals)) = (m.indices_of(id), m.get_many::<String>(id)) {
             for (i, v) in idx.zip(vals) {
