@@ -89,6 +89,26 @@ impl SeedGrid {
         g
     }
 
+    /// [`SeedGrid::new`] over the seeds' own bounding box.
+    pub fn over(seeds: &[[f64; 3]]) -> SeedGrid {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for s in seeds {
+            for k in 0..3 {
+                lo[k] = lo[k].min(s[k]);
+                hi[k] = hi[k].max(s[k]);
+            }
+        }
+        let ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max).max(1e-9);
+        // a flat or thin seed cloud still gets cells of a sensible size
+        for k in 0..3 {
+            let grow = (ext * 0.01).max(1e-9);
+            lo[k] -= grow;
+            hi[k] += grow;
+        }
+        SeedGrid::new(seeds, lo, hi)
+    }
+
     fn cell_of(&self, p: [f64; 3]) -> [usize; 3] {
         let mut c = [0; 3];
         for k in 0..3 {
@@ -106,8 +126,9 @@ impl SeedGrid {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
-    /// Seeds within distance `r` of `p` (f64 distances), appended to `out`.
-    pub fn within(&self, seeds: &[[f64; 3]], p: [f64; 3], r: f64, out: &mut Vec<u32>) {
+    /// Calls `f` with every seed within distance `r` of `p` (f64 distances).
+    #[inline]
+    pub fn within_each(&self, seeds: &[[f64; 3]], p: [f64; 3], r: f64, mut f: impl FnMut(u32)) {
         let a = self.cell_of([p[0] - r, p[1] - r, p[2] - r]);
         let b = self.cell_of([p[0] + r, p[1] + r, p[2] + r]);
         let r2 = r * r;
@@ -117,7 +138,7 @@ impl SeedGrid {
                     let c = self.index([x, y, z]);
                     for &s in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
                         if d2(seeds[s as usize], p) <= r2 {
-                            out.push(s);
+                            f(s);
                         }
                     }
                 }
@@ -125,43 +146,76 @@ impl SeedGrid {
         }
     }
 
+    /// Seeds within distance `r` of `p` (f64 distances), appended to `out`.
+    pub fn within(&self, seeds: &[[f64; 3]], p: [f64; 3], r: f64, out: &mut Vec<u32>) {
+        self.within_each(seeds, p, r, |s| out.push(s));
+    }
+
     /// The nearest seed of `p`, decided exactly; `Err` when two seeds are exactly as near.
-    pub fn nearest(&self, seeds: &[[f64; 3]], p: [f64; 3]) -> Result<(u32, f64), Degenerate> {
-        let mut r = self.h;
-        let mut cand = Vec::new();
+    /// `hint` (a seed near `p`, e.g. a neighbouring vertex's) bounds the search.
+    pub fn nearest(
+        &self,
+        seeds: &[[f64; 3]],
+        p: [f64; 3],
+        hint: Option<u32>,
+    ) -> Result<(u32, f64), Degenerate> {
+        let mut r = match hint {
+            Some(h) => d2(seeds[h as usize], p).sqrt() * (1.0 + 1e-9) + 1e-300,
+            None => self.h,
+        };
+        // (best f64 distance², best seed, a second seed within the tie margin)
+        let mut best = (f64::INFINITY, u32::MAX);
         loop {
-            cand.clear();
-            self.within(seeds, p, r, &mut cand);
-            if !cand.is_empty() || r > 1e30 {
+            self.within_each(seeds, p, r, |s| {
+                let d = d2(seeds[s as usize], p);
+                if d < best.0 || (d == best.0 && s < best.1) {
+                    best = (d, s);
+                }
+            });
+            if best.1 != u32::MAX || r > 1e300 {
                 break;
             }
             r *= 2.0;
         }
-        let best_d2 = cand
-            .iter()
-            .map(|&s| d2(seeds[s as usize], p))
-            .fold(f64::INFINITY, f64::min);
-        // every seed whose f64 distance could be the smallest
-        let lim = best_d2 * (1.0 + 1e-9) + 1e-300;
-        cand.retain(|&s| d2(seeds[s as usize], p) <= lim);
-        cand.sort_unstable();
-        let mut best = cand[0];
-        for &c in &cand[1..] {
-            if nearer(seeds[best as usize], seeds[c as usize], p) == Sign::Positive {
-                best = c;
+        // every seed whose f64 distance could be the smallest, decided exactly
+        let lim = best.0 * (1.0 + 1e-9) + 1e-300;
+        let mut winner = best.1;
+        let mut close: [u32; 8] = [u32::MAX; 8];
+        let mut nclose = 0usize;
+        let mut overflow = false;
+        self.within_each(seeds, p, lim.sqrt() * (1.0 + 1e-12), |s| {
+            if s != best.1 && d2(seeds[s as usize], p) <= lim {
+                if nclose < 8 {
+                    close[nclose] = s;
+                    nclose += 1;
+                } else {
+                    overflow = true;
+                }
+            }
+        });
+        if overflow {
+            return Err(Degenerate(format!(
+                "the point {} is (almost) as near to more than eight seeds",
+                tessera_mesh::fmt_point(p)
+            )));
+        }
+        for &c in &close[..nclose] {
+            if nearer(seeds[winner as usize], seeds[c as usize], p) == Sign::Positive {
+                winner = c;
             }
         }
-        for &c in &cand {
-            if c != best && nearer(seeds[best as usize], seeds[c as usize], p) != Sign::Negative {
+        for &c in close[..nclose].iter().chain(std::iter::once(&best.1)) {
+            if c != winner && nearer(seeds[winner as usize], seeds[c as usize], p) != Sign::Negative
+            {
                 return Err(Degenerate(format!(
                     "the point {} is exactly as near to seed {} as to seed {}",
                     tessera_mesh::fmt_point(p),
-                    best + 1,
+                    winner + 1,
                     c + 1
                 )));
             }
         }
-        Ok((best, d2(seeds[best as usize], p).sqrt()))
+        Ok((winner, d2(seeds[winner as usize], p).sqrt()))
     }
 }
 
@@ -395,7 +449,7 @@ pub(crate) fn cut_by_diagram(
     let nv = pos.len();
     let seeds = &diag.seeds;
     let ns = seeds.len();
-    let grid = SeedGrid::new(seeds, diag.lo, diag.hi);
+    let grid = SeedGrid::over(seeds);
     let origin_of = |t: usize| -> OriginCode {
         match origins {
             Some(o) => o[t],
@@ -405,13 +459,28 @@ pub(crate) fn cut_by_diagram(
         }
     };
 
+    let mut prof = crate::engine::Prof::new();
     // 1. labels
     let lab: Vec<(u32, f64)> = pos
-        .par_iter()
-        .with_min_len(2048)
-        .map(|p| grid.nearest(seeds, *p))
-        .collect::<Result<_, _>>()?;
+        .par_chunks(4096)
+        .map(|chunk| {
+            // neighbouring vertices mostly share a seed: the last one bounds the search
+            let mut hint = None;
+            chunk
+                .iter()
+                .map(|p| {
+                    let r = grid.nearest(seeds, *p, hint);
+                    if let Ok((s, _)) = r {
+                        hint = Some(s);
+                    }
+                    r
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<Vec<Vec<_>>, _>>()?
+        .concat();
     let label = |v: u32| lab[v as usize].0;
+    prof.lap("voronoi labels");
 
     // 2. whole and mixed triangles
     const MIXED: u32 = u32::MAX;
@@ -473,6 +542,7 @@ pub(crate) fn cut_by_diagram(
             edges.pos.push(p);
         }
     }
+    prof.lap("voronoi edge walks");
     let cross_base = nv as u32;
     if nv as u64 + edges.pos.len() as u64 >= (LOCAL as u64) / 2 {
         return Err(Degenerate("too many cut vertices".into()));
@@ -497,6 +567,7 @@ pub(crate) fn cut_by_diagram(
         .map(|&t| split_triangle(t, mesh, &lab, diag, &grid, &edges, cross_base, &edge_ids))
         .collect::<Result<_, _>>()?;
 
+    prof.lap("voronoi mixed triangles");
     // pierce points get ids; their Voronoi edges learn them
     let mut new_pos: Vec<[f64; 3]> = edges.pos.clone();
     let mut pierce: Vec<Vec<u32>> = vec![Vec::new(); diag.edges.len()];
@@ -689,6 +760,7 @@ pub(crate) fn cut_by_diagram(
             Ok(Some((fi, tri, info)))
         })
         .collect::<Result<_, Degenerate>>()?;
+    prof.lap("voronoi caps");
     let mut cap_of_cell: Vec<Vec<(usize, bool)>> = vec![Vec::new(); ns];
     let mut cap_tris: Vec<Vec<[u32; 3]>> = vec![Vec::new(); diag.faces.len()];
     let mut infos = Vec::new();
@@ -816,6 +888,7 @@ pub(crate) fn cut_by_diagram(
             })
         })
         .collect();
+    prof.lap("voronoi assemble");
     Ok(VoronoiCut {
         works: works.into_iter().flatten().collect(),
         caps: infos,

@@ -265,6 +265,7 @@ pub fn resolve(spec: &VoronoiSpec, mesh: &Mesh, set: usize) -> Result<Diagram, C
             "gap= (grout between Voronoi cells) is not supported yet; cut without it".into(),
         ));
     }
+    let mut prof = crate::engine::Prof::new();
     let (lo, hi) = seeds::scene_box(mesh, spec.seeds.as_deref());
     let step = diagram::snap_step(lo.iter().chain(hi.iter()).fold(0.0, |m, c| f64::max(m, c.abs())));
     let raw = match &spec.seeds {
@@ -275,7 +276,9 @@ pub fn resolve(spec: &VoronoiSpec, mesh: &Mesh, set: usize) -> Result<Diagram, C
     if pts.len() < 2 {
         return Err(bad("fewer than two distinct seeds".into()));
     }
+    prof.lap("voronoi seeds");
     let mut d = build_retrying(pts.clone(), lo, hi, step).map_err(|e| voronoi_err(set, e))?;
+    prof.lap("voronoi diagram");
     for _ in 0..spec.lloyd {
         let cut = cut_retrying(mesh, None, &[], &d, set as u16)
             .map_err(|e| voronoi_err(set, e))?
