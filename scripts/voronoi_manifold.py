@@ -5,8 +5,8 @@ given seeds with manifold3d, one boolean per cell (the way Cell Fracture-style t
 Usage: python voronoi_manifold.py MESH.stl SEEDS.txt
 
 Each cell is a box (the mesh's bounding box grown by a tenth) trimmed by the bisector
-planes of the NEAREST (40) nearest other seeds (enough for seeds spread through a solid; the
-volume sum in the output shows whether the cells tile) (Manifold.trim_by_plane on the small convex cell, cheap), then
+planes of the other seeds in order of distance, until the next seed is more than twice the
+cell's bounding-box radius away (no farther seed can clip it) (Manifold.trim_by_plane on the small convex cell, cheap), then
 intersected with the mesh (the per-cell boolean, whose cost grows with the mesh). Phases:
 t.read (numpy STL read), t.merge (exact vertex merge), t.build (Manifold from arrays),
 t.cells (the convex cells), t.cut (the intersections, forced by num_tri). One JSON line.
@@ -24,9 +24,6 @@ from _common import Timer, merge_exact, read_stl_binary, signed_volume  # noqa: 
 import numpy as np  # noqa: E402
 from importlib.metadata import version  # noqa: E402
 from manifold3d import Manifold, Mesh  # noqa: E402
-
-
-NEAREST = 40
 
 
 def peak_rss_kib():
@@ -60,8 +57,14 @@ def main():
         cells = []
         for i, s in enumerate(seeds):
             c = box
-            near = np.argsort(((seeds - s) ** 2).sum(axis=1))[1:NEAREST + 1]
-            for j in near:
+            dist = np.sqrt(((seeds - s) ** 2).sum(axis=1))
+            for j in np.argsort(dist)[1:]:
+                # stop once no farther seed can clip the cell (twice its radius)
+                b = c.bounding_box()
+                corners = np.array([[x, y, z] for x in (b[0], b[3]) for y in (b[1], b[4])
+                                    for z in (b[2], b[5])])
+                if dist[j] > 2.0 * np.sqrt(((corners - s) ** 2).sum(axis=1)).max():
+                    break
                 t = seeds[j]
                 n = t - s
                 # keep the side nearer to s: n·p <= (|t|² − |s|²)/2, i.e. (−n)·p >= −d

@@ -234,6 +234,13 @@ pub enum CutWarning {
         /// Set index.
         set: usize,
     },
+    /// A Voronoi set's grout (`gap=`) took this much of the solid away (mm³).
+    Grout {
+        /// Set index.
+        set: usize,
+        /// Volume removed (mm³).
+        volume: f64,
+    },
     /// A Voronoi set's seeds were in special position for this cell and were moved slightly.
     SeedsMoved {
         /// Set index.
@@ -264,6 +271,10 @@ impl std::fmt::Display for CutWarning {
             CutWarning::NoCutNeeded { set } => {
                 write!(f, "cutting set {set}: the model already fits, no cut needed")
             }
+            CutWarning::Grout { set, volume } => write!(
+                f,
+                "cutting set {set}: the grout between the Voronoi cells removed {volume:.3} mm³"
+            ),
             CutWarning::SeedsMoved { set, by } => write!(
                 f,
                 "cutting set {set}: Voronoi seeds in special position were moved by up to \
@@ -490,7 +501,23 @@ fn cut_unchecked(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutR
         }
         works = Some(next);
     }
+    // one grout figure per set (each cell reported its own)
+    let mut grout: Vec<(usize, f64)> = Vec::new();
+    for w in &open {
+        if let CutWarning::Grout { set, volume } = w {
+            match grout.iter_mut().find(|g| g.0 == *set) {
+                Some(g) => g.1 += volume,
+                None => grout.push((*set, *volume)),
+            }
+        }
+    }
+    open.retain(|w| !matches!(w, CutWarning::Grout { .. }));
     warnings.extend(open);
+    warnings.extend(
+        grout
+            .into_iter()
+            .map(|(set, volume)| CutWarning::Grout { set, volume }),
+    );
     let works = match works {
         Some(w) => w,
         None => vec![Work {
@@ -625,7 +652,9 @@ fn cut_step(
             .collect()
     };
     match step.family {
-        ResolvedFamily::Voronoi(d) => voronoi::cut_step(mesh, origins, cells, d, step.set),
+        ResolvedFamily::Voronoi(d) => {
+            voronoi::cut_step(mesh, origins, cells, d, step.set, opts.allow_open)
+        }
         ResolvedFamily::Parallel(f) => {
             let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
             let names = CapNames {

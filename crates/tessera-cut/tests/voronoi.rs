@@ -33,8 +33,15 @@ fn with_seeds(name: &str, seeds: &[[f64; 3]]) -> String {
 /// A convex polygon clipped by the half-plane nearer to `a` than to `b` (2D, independent of
 /// the crate's code).
 fn clip2(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2]) -> Vec<[f64; 2]> {
+    clip2_gap(poly, a, b, 0.0)
+}
+
+/// [`clip2`] keeping only what lies at least `half` from the bisector.
+fn clip2_gap(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2], half: f64) -> Vec<[f64; 2]> {
+    let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
     let f = |p: [f64; 2]| {
         (p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2) - (p[0] - b[0]).powi(2) - (p[1] - b[1]).powi(2)
+            + 2.0 * half * len
     };
     let mut out = Vec::new();
     for i in 0..poly.len() {
@@ -92,6 +99,73 @@ fn cube_cells_of_known_seeds_are_the_analytic_prisms() {
                 assert!(found, "cell {k}: vertex {q:?} at z {z} missing");
             }
         }
+    }
+}
+
+#[test]
+fn gap_removes_the_grout_between_the_analytic_prisms() {
+    let cube = tessera_mesh::demo::cube(20.0);
+    let s2 = [[-5.0, -5.5], [5.5, -6.0], [-6.0, 4.5], [4.0, 5.0], [0.5, -0.25]];
+    let seeds: Vec<[f64; 3]> = s2.iter().map(|p| [p[0], p[1], 10.0]).collect();
+    let text = format!("{},gap=0.8", with_seeds("gap.txt", &seeds));
+    let set = CutSet::parse("voronoi", &text).unwrap();
+    let r = cut(&cube, &[set], &CutOptions::default()).unwrap();
+    let grout = r
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            tessera_cut::CutWarning::Grout { volume, .. } => Some(*volume),
+            _ => None,
+        })
+        .expect("the grout volume is reported");
+    let mut sum = 0.0;
+    for (k, s) in s2.iter().enumerate() {
+        let mut poly = vec![[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]];
+        for (m, t) in s2.iter().enumerate() {
+            if m != k {
+                poly = clip2_gap(&poly, *s, *t, 0.4);
+            }
+        }
+        let want = area2(&poly) * 20.0;
+        let p = r.pieces.iter().find(|p| p.cell == vec![k as u32]).unwrap();
+        assert!(tessera_mesh::topology::check_closed(&p.mesh).is_ok());
+        let v = p.mesh.volume();
+        assert!((v - want).abs() < 1e-9 * want, "cell {k}: {v} vs {want}");
+        sum += v;
+        // every vertex at least half the gap from every other cell's bisector
+        for q in &p.mesh.positions {
+            for (m, t) in s2.iter().enumerate() {
+                if m == k {
+                    continue;
+                }
+                let len = ((t[0] - s[0]).powi(2) + (t[1] - s[1]).powi(2)).sqrt();
+                let dist = ((q[0] - t[0]).powi(2) + (q[1] - t[1]).powi(2)
+                    - (q[0] - s[0]).powi(2)
+                    - (q[1] - s[1]).powi(2))
+                    / (2.0 * len);
+                assert!(dist >= 0.4 - 1e-9, "cell {k}: {q:?} {dist} from cell {m}");
+            }
+        }
+    }
+    assert!((sum + grout - 8000.0).abs() < 1e-6, "{sum} + {grout}");
+    // and on a curved model: closed pieces, volume plus grout is the input's
+    let m = tessera_mesh::demo::build("sphere").unwrap();
+    let set = CutSet::parse("voronoi", "count=20,seed=4,gap=1.5").unwrap();
+    let r = cut(&m, &[set], &CutOptions::default()).unwrap();
+    let v: f64 = r.pieces.iter().map(|p| p.mesh.volume()).sum();
+    let g: f64 = r
+        .warnings
+        .iter()
+        .filter_map(|w| match w {
+            tessera_cut::CutWarning::Grout { volume, .. } => Some(*volume),
+            _ => None,
+        })
+        .sum();
+    assert!(g > 0.0);
+    assert!((v + g - m.volume()).abs() < 1e-6 * m.volume());
+    for p in &r.pieces {
+        assert!(tessera_mesh::topology::check_closed(&p.mesh).is_ok());
+        assert!(tessera_mesh::WrittenCheck::of(&p.mesh).closed);
     }
 }
 
@@ -245,12 +319,6 @@ fn spec_errors_name_the_problem() {
         let e = CutSet::parse("voronoi", text).unwrap_err().to_string();
         assert!(e.contains(want), "{text}: {e}");
     }
-    let cube = tessera_mesh::demo::cube(20.0);
-    let e = cut(
-        &cube,
-        &[CutSet::parse("voronoi", "count=5,gap=0.4").unwrap()],
-        &CutOptions::default(),
-    )
-    .unwrap_err();
-    assert!(e.to_string().contains("gap"), "{e}");
+    let e = CutSet::parse("voronoi", "gap=-1").unwrap_err().to_string();
+    assert!(e.contains("gap"), "{e}");
 }

@@ -42,6 +42,8 @@ pub struct Diagram {
     pub hi: [f64; 3],
     /// The grid step the seeds are snapped to ([`snap_step`]).
     pub step: f64,
+    /// Grout width between the cells (mm; 0 for none), see [`crate::voronoi`].
+    pub gap: f64,
     /// Vertex names (sorted labels; labels ≥ `seeds.len()` are box faces).
     pub vkeys: Vec<[u32; 4]>,
     /// Vertex positions.
@@ -150,6 +152,7 @@ impl Diagram {
             lo,
             hi,
             step,
+            gap: 0.0,
             vkeys: Vec::new(),
             vpos: Vec::new(),
             faces: Vec::new(),

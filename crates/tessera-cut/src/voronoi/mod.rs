@@ -260,11 +260,6 @@ pub fn parse_points(text: &str) -> Result<Vec<[f64; 3]>, String> {
 /// Resolves a spec against a mesh: the seeds (generated, relaxed) and their diagram.
 pub fn resolve(spec: &VoronoiSpec, mesh: &Mesh, set: usize) -> Result<Diagram, CutError> {
     let bad = |message: String| CutError::BadSet { set, message };
-    if spec.gap > 0.0 {
-        return Err(bad(
-            "gap= (grout between Voronoi cells) is not supported yet; cut without it".into(),
-        ));
-    }
     let mut prof = crate::engine::Prof::new();
     let (lo, hi) = seeds::scene_box(mesh, spec.seeds.as_deref());
     let step = diagram::snap_step(lo.iter().chain(hi.iter()).fold(0.0, |m, c| f64::max(m, c.abs())));
@@ -292,6 +287,7 @@ pub fn resolve(spec: &VoronoiSpec, mesh: &Mesh, set: usize) -> Result<Diagram, C
         pts = seeds::snap_distinct(&pts, step);
         d = build_retrying(pts.clone(), lo, hi, step).map_err(|e| voronoi_err(set, e))?;
     }
+    d.gap = spec.gap;
     if d.faces.len() >= crate::origin::MAX_SURFACES_PER_SET {
         return Err(bad(format!("{} Voronoi faces in one set", d.faces.len())));
     }
@@ -385,10 +381,11 @@ pub(crate) fn cut_step(
     cells: &[u32],
     diag: &Diagram,
     set: usize,
+    allow_open: bool,
 ) -> Result<(Vec<Work>, Vec<CapInfo>, Vec<CutWarning>), CutError> {
     let (c, retries) =
         cut_retrying(mesh, origins, cells, diag, set as u16).map_err(|e| voronoi_err(set, e))?;
-    let warn = if retries > 0 {
+    let mut warn = if retries > 0 {
         vec![CutWarning::SeedsMoved {
             set,
             by: retries as f64 * diag.step,
@@ -396,7 +393,84 @@ pub(crate) fn cut_step(
     } else {
         Vec::new()
     };
+    if diag.gap > 0.0 {
+        let before: f64 = c.works.iter().map(|w| w.mesh.volume()).sum();
+        let (works, caps) = grout(c.works, diag, set, allow_open)?;
+        let after: f64 = works.iter().map(|w| w.mesh.volume()).sum();
+        warn.push(CutWarning::Grout {
+            set,
+            volume: before - after,
+        });
+        return Ok((works, caps, warn));
+    }
     Ok((c.works, c.caps, warn))
+}
+
+/// Removes the grout: each cell's piece is cut by the planes parallel to its Voronoi faces,
+/// `gap / 2` inside, keeping the side toward its seed (the plane engine, one plane at a
+/// time, on the piece alone: O(faces × piece) per cell, O(n · faces per cell) in all). The
+/// Voronoi caps lie in the grout and go with it; each grout plane's cap closes one piece.
+fn grout(
+    works: Vec<Work>,
+    diag: &Diagram,
+    set: usize,
+    allow_open: bool,
+) -> Result<(Vec<Work>, Vec<CapInfo>), CutError> {
+    use rayon::prelude::*;
+    let mut faces_of: Vec<Vec<(usize, u32)>> = vec![Vec::new(); diag.len()];
+    for (fi, ((i, j), _)) in diag.faces.iter().enumerate() {
+        faces_of[*i as usize].push((fi, *j));
+        faces_of[*j as usize].push((fi, *i));
+    }
+    let out: Vec<Result<(Option<Work>, Vec<CapInfo>), CutError>> = works
+        .into_par_iter()
+        .map(|w| {
+            let k = *w.cells.last().unwrap_or(&0) as usize;
+            let cells = w.cells.clone();
+            let prefix = &cells[..cells.len().saturating_sub(1)];
+            let mut cur = Some(w);
+            let mut caps = Vec::new();
+            for &(fi, m) in &faces_of[k] {
+                let Some(piece) = cur.take() else { break };
+                let (n, d) = diagram::bisector(diag.seeds[k], diag.seeds[m as usize]);
+                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                let plane = crate::Plane {
+                    normal: n.map(|x| x / len),
+                    offset: d / len - diag.gap / 2.0,
+                };
+                let fam = crate::PlaneFamily::single(plane);
+                let ids = [fi as u32];
+                let names = crate::engine::CapNames {
+                    set: set as u16,
+                    plane_ids: &ids,
+                    chord: crate::DEFAULT_CHORD_TOLERANCE,
+                    max_triangles: crate::DEFAULT_MAX_CURVED_TRIANGLES,
+                };
+                let r = crate::engine::cut_family(
+                    &piece.mesh,
+                    Some(&piece.origins),
+                    prefix,
+                    &fam,
+                    &names,
+                    allow_open,
+                )?;
+                caps.extend(r.caps);
+                cur = r.slabs.into_iter().next().flatten().map(|mut w| {
+                    w.cells = cells.clone();
+                    w
+                });
+            }
+            Ok((cur, caps))
+        })
+        .collect();
+    let mut works = Vec::new();
+    let mut caps = Vec::new();
+    for r in out {
+        let (w, c) = r?;
+        works.extend(w);
+        caps.extend(c);
+    }
+    Ok((works, caps))
 }
 
 /// The Lloyd energy of `diag` on the solid: Σ over cells of ∫ |x − seed|² over the cell's
