@@ -19,6 +19,9 @@
 //!   2D and 3D orientation; the only place a sign decides topology (no epsilon anywhere else;
 //!   waves evaluate their side once per vertex in f64, see [`curved`]).
 //! - [`engine`]: the one-pass cut of a mesh by a whole family.
+//! - [`voronoi`]: 3D Voronoi sets (seeds inside, on the surface, by density, from a file;
+//!   Lloyd relaxation; grout), cut in one pass by nearest seed, with planar caps on the
+//!   Voronoi faces shared by both cells.
 //! - [`cap`]: loops from boundary half-edges, triangulated by
 //!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
 //! - [`origin`]: per-face provenance ([`FaceOrigin`], packed as [`OriginCode`]).

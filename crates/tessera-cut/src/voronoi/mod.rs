@@ -14,6 +14,11 @@
 //! triangulated once and emitted into both of its cells. Cost grows with mesh size plus
 //! cells (O(n + s·k² + n_cells·k log k), s mixed triangles, k neighbours), not their product.
 //!
+//! Grout (`gap=G`): each cell's piece is then re-cut by the planes parallel to its Voronoi
+//! faces, `G/2` toward its seed, with the plane engine ([`crate::engine`]) on the piece alone,
+//! keeping the seed's side; the removed volume is reported as [`CutWarning::Grout`]. The
+//! grout itself (the lattice a hollow-out would keep) is not returned.
+//!
 //! Degeneracies (a vertex equidistant from two seeds, a Voronoi edge through a mesh edge, a
 //! Voronoi vertex on the surface, seeds in special position) are detected; the seeds are then
 //! moved by a few steps of their snapping grid (2⁻²⁴ of the scene's size, far below a
