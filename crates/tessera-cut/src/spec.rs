@@ -1091,7 +1091,9 @@ mod tests {
             .iter()
             .map(|f| match f {
                 ResolvedFamily::Parallel(f) => f.planes().len(),
-                ResolvedFamily::Radial(_) | ResolvedFamily::Curved(_) | ResolvedFamily::Voronoi(_) => 99,
+                ResolvedFamily::Radial(_)
+                | ResolvedFamily::Curved(_)
+                | ResolvedFamily::Voronoi(_) => 99,
             })
             .collect();
         assert_eq!(lens, vec![1, 0, 2]);

@@ -10,7 +10,7 @@ use tessera_mesh::Mesh;
 const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
 
 /// Closed corpus meshes after default repair, at most `max_tris` triangles.
-fn closed_corpus(max_tris: usize) -> Vec<(String, Mesh)> {
+pub fn closed_corpus(max_tris: usize) -> Vec<(String, Mesh)> {
     let mut out = Vec::new();
     // The tests calling this are ignored without the corpus; a corpus that is there but
     // unreadable fails them.

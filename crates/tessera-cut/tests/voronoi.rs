@@ -40,7 +40,9 @@ fn clip2(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2]) -> Vec<[f64; 2]> {
 fn clip2_gap(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2], half: f64) -> Vec<[f64; 2]> {
     let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
     let f = |p: [f64; 2]| {
-        (p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2) - (p[0] - b[0]).powi(2) - (p[1] - b[1]).powi(2)
+        (p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2)
+            - (p[0] - b[0]).powi(2)
+            - (p[1] - b[1]).powi(2)
             + 2.0 * half * len
     };
     let mut out = Vec::new();
@@ -71,7 +73,13 @@ fn area2(p: &[[f64; 2]]) -> f64 {
 fn cube_cells_of_known_seeds_are_the_analytic_prisms() {
     // Seeds at one height: the cells are prisms over the 2D Voronoi cells of the square.
     let cube = tessera_mesh::demo::cube(20.0);
-    let s2 = [[-5.0, -5.5], [5.5, -6.0], [-6.0, 4.5], [4.0, 5.0], [0.5, -0.25]];
+    let s2 = [
+        [-5.0, -5.5],
+        [5.5, -6.0],
+        [-6.0, 4.5],
+        [4.0, 5.0],
+        [0.5, -0.25],
+    ];
     let seeds: Vec<[f64; 3]> = s2.iter().map(|p| [p[0], p[1], 10.0]).collect();
     let r = voronoi_cut(&cube, &with_seeds("prisms.txt", &seeds));
     assert_eq!(r.pieces.len(), 5);
@@ -93,9 +101,10 @@ fn cube_cells_of_known_seeds_are_the_analytic_prisms() {
         // every analytic vertex (top and bottom) is a vertex of the piece
         for q in &poly {
             for z in [0.0, 20.0] {
-                let found = p.mesh.positions.iter().any(|x| {
-                    (x[0] - q[0]).abs() < 1e-9 && (x[1] - q[1]).abs() < 1e-9 && x[2] == z
-                });
+                let found =
+                    p.mesh.positions.iter().any(|x| {
+                        (x[0] - q[0]).abs() < 1e-9 && (x[1] - q[1]).abs() < 1e-9 && x[2] == z
+                    });
                 assert!(found, "cell {k}: vertex {q:?} at z {z} missing");
             }
         }
@@ -105,7 +114,13 @@ fn cube_cells_of_known_seeds_are_the_analytic_prisms() {
 #[test]
 fn gap_removes_the_grout_between_the_analytic_prisms() {
     let cube = tessera_mesh::demo::cube(20.0);
-    let s2 = [[-5.0, -5.5], [5.5, -6.0], [-6.0, 4.5], [4.0, 5.0], [0.5, -0.25]];
+    let s2 = [
+        [-5.0, -5.5],
+        [5.5, -6.0],
+        [-6.0, 4.5],
+        [4.0, 5.0],
+        [0.5, -0.25],
+    ];
     let seeds: Vec<[f64; 3]> = s2.iter().map(|p| [p[0], p[1], 10.0]).collect();
     let text = format!("{},gap=0.8", with_seeds("gap.txt", &seeds));
     let set = CutSet::parse("voronoi", &text).unwrap();
@@ -177,7 +192,13 @@ fn cube_cells_of_general_seeds_match_nearest_seed_sampling() {
     let cube = tessera_mesh::demo::cube(20.0);
     let mut rng = crate::util::Rng(0xbeef);
     let seeds: Vec<[f64; 3]> = (0..12)
-        .map(|_| [rng.range(-9.0, 9.0), rng.range(-9.0, 9.0), rng.range(1.0, 19.0)])
+        .map(|_| {
+            [
+                rng.range(-9.0, 9.0),
+                rng.range(-9.0, 9.0),
+                rng.range(1.0, 19.0),
+            ]
+        })
         .collect();
     let r = voronoi_cut(&cube, &with_seeds("general.txt", &seeds));
     let n = 60;
@@ -214,24 +235,38 @@ fn cube_cells_of_general_seeds_match_nearest_seed_sampling() {
     }
     // Voronoi vertices inside: equidistant from their four seeds, shared by four pieces
     let set = CutSet::parse("voronoi", &with_seeds("general2.txt", &seeds)).unwrap();
-    let CutSet::Voronoi(spec) = set else { unreachable!() };
+    let CutSet::Voronoi(spec) = set else {
+        unreachable!()
+    };
     let d = voronoi::resolve(&spec, &cube, 0).unwrap();
     let mut inner = 0;
     for (key, p) in d.vkeys.iter().zip(&d.vpos) {
-        if d.is_box(key[3]) || p[0].abs() >= 10.0 || p[1].abs() >= 10.0 || !(0.0..20.0).contains(&p[2]) {
+        if d.is_box(key[3])
+            || p[0].abs() >= 10.0
+            || p[1].abs() >= 10.0
+            || !(0.0..20.0).contains(&p[2])
+        {
             continue;
         }
         inner += 1;
         let dist: Vec<f64> = key
             .iter()
-            .map(|&s| (0..3).map(|c| (p[c] - d.seeds[s as usize][c]).powi(2)).sum::<f64>().sqrt())
+            .map(|&s| {
+                (0..3)
+                    .map(|c| (p[c] - d.seeds[s as usize][c]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
             .collect();
         for x in &dist {
             assert!((x - dist[0]).abs() < 1e-9, "{dist:?}");
         }
         for &s in key {
             let piece = r.pieces.iter().find(|q| q.cell == vec![s]).unwrap();
-            assert!(piece.mesh.positions.contains(p), "vertex {p:?} missing from cell {s}");
+            assert!(
+                piece.mesh.positions.contains(p),
+                "vertex {p:?} missing from cell {s}"
+            );
         }
     }
     assert!(inner > 0, "no Voronoi vertex inside the cube");
@@ -302,7 +337,10 @@ fn density_crowds_the_seeds() {
     let m = tessera_mesh::demo::cube(40.0);
     let spec = VoronoiSpec::parse("count=200,seed=1,density=-20,-20,0:8").unwrap();
     let pts = voronoi::seeds::generate(&m, &spec).unwrap();
-    let near = pts.iter().filter(|p| p[0] < 0.0 && p[1] < 0.0 && p[2] < 20.0).count();
+    let near = pts
+        .iter()
+        .filter(|p| p[0] < 0.0 && p[1] < 0.0 && p[2] < 20.0)
+        .count();
     // an eighth of the cube by volume, far more of the seeds
     assert!(near > 120, "{near} of 200 near the corner");
 }
@@ -321,4 +359,37 @@ fn spec_errors_name_the_problem() {
     }
     let e = CutSet::parse("voronoi", "gap=-1").unwrap_err().to_string();
     assert!(e.contains("gap"), "{e}");
+}
+
+#[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
+fn corpus_meshes_in_voronoi_cells() {
+    let meshes = crate::corpus::closed_corpus(60_000);
+    assert!(
+        meshes.len() >= 5,
+        "only {} closed corpus meshes",
+        meshes.len()
+    );
+    let mut refused = 0;
+    for (name, m) in &meshes {
+        for text in ["count=24,seed=3", "count=16,seed=5,place=surface,lloyd=1"] {
+            let set = CutSet::parse("voronoi", text).unwrap();
+            match cut(m, &[set], &CutOptions::default()) {
+                Ok(r) => {
+                    eprintln!("{name} {text}: {} pieces", r.pieces.len());
+                    check_cut(m, &r);
+                }
+                // a refusal must name the set and say what to change, never panic
+                Err(e @ tessera_cut::CutError::Voronoi { .. }) => {
+                    eprintln!("{name} {text}: refused: {e}");
+                    refused += 1;
+                }
+                Err(e) => panic!("{name} {text}: {e}"),
+            }
+        }
+    }
+    assert!(refused * 4 <= meshes.len(), "{refused} refusals");
 }

@@ -591,7 +591,13 @@ pub(crate) fn cut_by_diagram(
             pierce[e as usize].push(nv as u32 + new_pos.len() as u32);
             new_pos.push(*p);
         }
-        let fix = |v: u32| if v & LOCAL != 0 { base + (v & !LOCAL) } else { v };
+        let fix = |v: u32| {
+            if v & LOCAL != 0 {
+                base + (v & !LOCAL)
+            } else {
+                v
+            }
+        };
         for (k, poly) in o.polys {
             polys[k as usize].push((o.t, poly.into_iter().map(fix).collect()));
         }
@@ -719,15 +725,14 @@ pub(crate) fn cut_by_diagram(
                 normal: n,
                 offset: d,
             };
-            let tri = crate::cap::triangulate_cap(&plane, &loops, |v| at(v, &new_pos)).map_err(
-                |m| {
+            let tri =
+                crate::cap::triangulate_cap(&plane, &loops, |v| at(v, &new_pos)).map_err(|m| {
                     Degenerate(format!(
                         "the cap between cells {} and {} cannot be triangulated: {m}",
                         i + 1,
                         j + 1
                     ))
-                },
-            )?;
+                })?;
             // loops run against the cap triangles (clockwise around material seen from j,
             // as CapInfo documents): reverse those that run with them
             let mut loops = loops;
@@ -917,7 +922,10 @@ fn split_triangle(
             here()
         )));
     }
-    let diam = d2(c[0], c[1]).max(d2(c[1], c[2])).max(d2(c[2], c[0])).sqrt();
+    let diam = d2(c[0], c[1])
+        .max(d2(c[1], c[2]))
+        .max(d2(c[2], c[0]))
+        .sqrt();
     let mut cand = Vec::new();
     grid.within(seeds, c[0], reach(lab[tri[0] as usize].1, diam), &mut cand);
     cand.sort_unstable();
@@ -972,8 +980,7 @@ fn split_triangle(
                         Some(i) => i,
                         None => {
                             let (n1, d1) = bisector(seeds[k3[0] as usize], seeds[k3[1] as usize]);
-                            let (n2, d2_) =
-                                bisector(seeds[k3[0] as usize], seeds[k3[2] as usize]);
+                            let (n2, d2_) = bisector(seeds[k3[0] as usize], seeds[k3[2] as usize]);
                             let p = solve3([nt, n1, n2], [dt, d1, d2_])
                                 .ok_or_else(|| bad("a Voronoi edge parallel to the surface"))?;
                             out.triples.push((k3, p));

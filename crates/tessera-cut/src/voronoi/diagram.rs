@@ -309,7 +309,12 @@ fn plane_of(seeds: &[[f64; 3]], lo: [f64; 3], hi: [f64; 3], a: usize, l: u32) ->
 }
 
 /// The position of the vertex named `k`, from the name alone.
-fn vertex_position(seeds: &[[f64; 3]], lo: [f64; 3], hi: [f64; 3], k: [u32; 4]) -> Option<[f64; 3]> {
+fn vertex_position(
+    seeds: &[[f64; 3]],
+    lo: [f64; 3],
+    hi: [f64; 3],
+    k: [u32; 4],
+) -> Option<[f64; 3]> {
     let a = k[0] as usize;
     let mut rows = [[0.0; 3]; 3];
     let mut rhs = [0.0; 3];
@@ -322,7 +327,13 @@ fn vertex_position(seeds: &[[f64; 3]], lo: [f64; 3], hi: [f64; 3], k: [u32; 4]) 
 }
 
 /// The cell of seed `i`: the box clipped by bisectors in order of distance.
-fn cell(seeds: &[[f64; 3]], i: usize, lo: [f64; 3], hi: [f64; 3], diag: f64) -> Result<Poly, Degenerate> {
+fn cell(
+    seeds: &[[f64; 3]],
+    i: usize,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    diag: f64,
+) -> Result<Poly, Degenerate> {
     let n = seeds.len() as u32;
     let s = seeds[i];
     // box: vertex bits (x, y, z) → corner; faces labelled n + f (f = 2·axis + (max side))
@@ -378,7 +389,13 @@ fn cell(seeds: &[[f64; 3]], i: usize, lo: [f64; 3], hi: [f64; 3], diag: f64) -> 
 }
 
 /// Clips the cell polygon of seed `i` by the half-space nearer to `i` than to `j`.
-fn clip(poly: &mut Poly, seeds: &[[f64; 3]], i: usize, j: u32, margin: f64) -> Result<(), Degenerate> {
+fn clip(
+    poly: &mut Poly,
+    seeds: &[[f64; 3]],
+    i: usize,
+    j: u32,
+    margin: f64,
+) -> Result<(), Degenerate> {
     let (nn, d) = bisector(seeds[i], seeds[j as usize]);
     let len = dot(nn, nn).sqrt();
     let g: Vec<f64> = poly
@@ -387,7 +404,11 @@ fn clip(poly: &mut Poly, seeds: &[[f64; 3]], i: usize, j: u32, margin: f64) -> R
         .map(|(p, _)| (dot(nn, *p) - d) / len)
         .collect();
     let used: Vec<usize> = {
-        let mut u: Vec<usize> = poly.faces.iter().flat_map(|f| f.1.iter().copied()).collect();
+        let mut u: Vec<usize> = poly
+            .faces
+            .iter()
+            .flat_map(|f| f.1.iter().copied())
+            .collect();
         u.sort_unstable();
         u.dedup();
         u
@@ -462,7 +483,11 @@ fn clip(poly: &mut Poly, seeds: &[[f64; 3]], i: usize, j: u32, margin: f64) -> R
         let k = new_ring.len() as f64;
         let c = [c[0] / k, c[1] / k, c[2] / k];
         let u = {
-            let a = if nn[0].abs() < 0.9 * len { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+            let a = if nn[0].abs() < 0.9 * len {
+                [1.0, 0.0, 0.0]
+            } else {
+                [0.0, 1.0, 0.0]
+            };
             cross(nn, a)
         };
         let w = cross(nn, u);

@@ -137,9 +137,7 @@ impl VoronoiSpec {
                 "count" => {
                     let n = whole("the number of cells")?;
                     if !(2..=MAX_SEEDS as u64).contains(&n) {
-                        return Err(format!(
-                            "count must be between 2 and {MAX_SEEDS}, got {n}"
-                        ));
+                        return Err(format!("count must be between 2 and {MAX_SEEDS}, got {n}"));
                     }
                     s.count = n as u32;
                 }
@@ -174,7 +172,8 @@ impl VoronoiSpec {
                 "seeds" => {
                     let text = std::fs::read_to_string(v)
                         .map_err(|e| format!("cannot read the seeds file '{v}': {e}"))?;
-                    s.seeds = Some(parse_points(&text).map_err(|m| format!("seeds file '{v}': {m}"))?);
+                    s.seeds =
+                        Some(parse_points(&text).map_err(|m| format!("seeds file '{v}': {m}"))?);
                 }
                 other => return Err(format!("unknown key '{other}'; expected {form}")),
             }
@@ -184,7 +183,10 @@ impl VoronoiSpec {
                 return Err("the seeds file must list at least two points".into());
             }
             if p.len() > MAX_SEEDS as usize {
-                return Err(format!("at most {MAX_SEEDS} seeds, the file has {}", p.len()));
+                return Err(format!(
+                    "at most {MAX_SEEDS} seeds, the file has {}",
+                    p.len()
+                ));
             }
         }
         Ok(s)
@@ -227,9 +229,8 @@ fn parse_density(v: &str) -> Result<Density, String> {
             falloff,
         });
     }
-    let p = parse_point(a).ok_or_else(|| {
-        format!("density '{a}' is not a point X,Y,Z or an axis x, y or z")
-    })?;
+    let p = parse_point(a)
+        .ok_or_else(|| format!("density '{a}' is not a point X,Y,Z or an axis x, y or z"))?;
     Ok(Density {
         center: Some(p),
         axis: None,
@@ -255,8 +256,7 @@ pub fn parse_points(text: &str) -> Result<Vec<[f64; 3]>, String> {
             continue;
         }
         out.push(
-            parse_point(l)
-                .ok_or_else(|| format!("line {}: '{l}' is not three numbers", i + 1))?,
+            parse_point(l).ok_or_else(|| format!("line {}: '{l}' is not three numbers", i + 1))?,
         );
     }
     Ok(out)
@@ -267,7 +267,11 @@ pub fn resolve(spec: &VoronoiSpec, mesh: &Mesh, set: usize) -> Result<Diagram, C
     let bad = |message: String| CutError::BadSet { set, message };
     let mut prof = crate::engine::Prof::new();
     let (lo, hi) = seeds::scene_box(mesh, spec.seeds.as_deref());
-    let step = diagram::snap_step(lo.iter().chain(hi.iter()).fold(0.0, |m, c| f64::max(m, c.abs())));
+    let step = diagram::snap_step(
+        lo.iter()
+            .chain(hi.iter())
+            .fold(0.0, |m, c| f64::max(m, c.abs())),
+    );
     let raw = match &spec.seeds {
         Some(p) => p.clone(),
         None => seeds::generate(mesh, spec).map_err(bad)?,
@@ -300,10 +304,7 @@ pub fn resolve(spec: &VoronoiSpec, mesh: &Mesh, set: usize) -> Result<Diagram, C
 }
 
 fn voronoi_err(set: usize, e: Degenerate) -> CutError {
-    CutError::Voronoi {
-        set,
-        message: e.0,
-    }
+    CutError::Voronoi { set, message: e.0 }
 }
 
 /// The seeds moved by up to `attempt` grid steps per coordinate (deterministic).
@@ -359,8 +360,12 @@ pub(crate) fn cut_retrying(
         let d = if attempt == 0 {
             diag
         } else {
-            match Diagram::build(jitter(&diag.seeds, diag.step, attempt), diag.lo, diag.hi, diag.step)
-            {
+            match Diagram::build(
+                jitter(&diag.seeds, diag.step, attempt),
+                diag.lo,
+                diag.hi,
+                diag.step,
+            ) {
                 Ok(x) => {
                     moved = x;
                     &moved
@@ -482,8 +487,7 @@ fn grout(
 /// part of the solid (mm⁵). Lloyd steps never increase it.
 pub fn energy(mesh: &Mesh, diag: &Diagram) -> Result<f64, CutError> {
     let (c, _) = cut_retrying(mesh, None, &[], diag, 0).map_err(|e| voronoi_err(0, e))?;
-    Ok(c
-        .works
+    Ok(c.works
         .iter()
         .map(|w| {
             let k = *w.cells.last().unwrap_or(&0) as usize;

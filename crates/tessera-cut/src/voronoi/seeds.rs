@@ -89,19 +89,22 @@ pub fn generate(mesh: &Mesh, spec: &VoronoiSpec) -> Result<Vec<[f64; 3]>, String
         }
     };
     let mut out = Vec::with_capacity(want);
-    let mut sampler: Box<dyn FnMut(&mut Rng, usize) -> Result<Vec<[f64; 3]>, String>> =
-        match spec.place {
-            Placement::Surface => {
-                let cum = area_prefix(mesh);
-                Box::new(move |rng: &mut Rng, n: usize| Ok(surface_points(mesh, &cum, rng, n)))
-            }
-            Placement::Inside => {
-                Box::new(move |rng: &mut Rng, n: usize| inside_points(mesh, rng, n))
-            }
-        };
+    let mut sampler: Box<dyn FnMut(&mut Rng, usize) -> Result<Vec<[f64; 3]>, String>> = match spec
+        .place
+    {
+        Placement::Surface => {
+            let cum = area_prefix(mesh);
+            Box::new(move |rng: &mut Rng, n: usize| Ok(surface_points(mesh, &cum, rng, n)))
+        }
+        Placement::Inside => Box::new(move |rng: &mut Rng, n: usize| inside_points(mesh, rng, n)),
+    };
     for _ in 0..64 {
         let need = want - out.len();
-        let batch = if spec.density.is_some() { need * 8 + 64 } else { need };
+        let batch = if spec.density.is_some() {
+            need * 8 + 64
+        } else {
+            need
+        };
         for p in sampler(&mut rng, batch)? {
             if out.len() < want && (spec.density.is_none() || rng.next_f64() < weight(p)) {
                 out.push(p);
@@ -159,16 +162,15 @@ fn inside_points(mesh: &Mesh, rng: &mut Rng, n: usize) -> Result<Vec<[f64; 3]>, 
         (b.max[1] - b.min[1]).max(1e-12),
     );
     let xy: Vec<[f64; 2]> = (0..lines)
-        .map(|_| {
-            [
-                b.min[0] + rng.next_f64() * w,
-                b.min[1] + rng.next_f64() * h,
-            ]
-        })
+        .map(|_| [b.min[0] + rng.next_f64() * w, b.min[1] + rng.next_f64() * h])
         .collect();
     let bin = |x: f64, y: f64| -> (usize, usize) {
-        let i = (((x - b.min[0]) / w) * g as f64).floor().clamp(0.0, g as f64 - 1.0) as usize;
-        let j = (((y - b.min[1]) / h) * g as f64).floor().clamp(0.0, g as f64 - 1.0) as usize;
+        let i = (((x - b.min[0]) / w) * g as f64)
+            .floor()
+            .clamp(0.0, g as f64 - 1.0) as usize;
+        let j = (((y - b.min[1]) / h) * g as f64)
+            .floor()
+            .clamp(0.0, g as f64 - 1.0) as usize;
         (i, j)
     };
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); g * g];
@@ -318,7 +320,11 @@ mod tests {
         let pts = generate(&torus, &spec).unwrap();
         assert_eq!(pts.len(), 50);
         for p in pts {
-            assert_eq!(tessera_mesh::inside::contains(&torus, p), Some(true), "{p:?}");
+            assert_eq!(
+                tessera_mesh::inside::contains(&torus, p),
+                Some(true),
+                "{p:?}"
+            );
         }
     }
 }
