@@ -44,10 +44,7 @@ fn main() {
         std::process::exit(2);
     };
     let t0 = Instant::now();
-    let opts = tessera_io::ReadOptions {
-        weld_exact: true,
-        ..Default::default()
-    };
+    let opts = tessera_io::ReadOptions { weld_exact: true };
     let loaded = match tessera_io::read_path_with(std::path::Path::new(&path), &opts) {
         Ok(l) => l,
         Err(e) => {

@@ -362,6 +362,11 @@ struct Edges {
     pos: Vec<[f64; 3]>,
 }
 
+/// The crossings of one walked edge: (cells, ascending) and position, from its lower vertex.
+type Walk = Vec<((u32, u32), [f64; 3])>;
+/// One face's cap: face index, triangles, description.
+type FaceCap = Option<(usize, Vec<[u32; 3]>, CapInfo)>;
+
 /// Walks the edge `u → w` (u the lower id) through the cells of the candidates.
 fn walk_edge(
     pu: [f64; 3],
@@ -370,7 +375,7 @@ fn walk_edge(
     lw: u32,
     cand: &[u32],
     seeds: &[[f64; 3]],
-) -> Result<Vec<((u32, u32), [f64; 3])>, Degenerate> {
+) -> Result<Walk, Degenerate> {
     let mut out = Vec::new();
     let mut cur = lu;
     let mut t_cur = 0.0f64;
@@ -513,7 +518,7 @@ pub(crate) fn cut_by_diagram(
         .collect();
     ekeys.par_sort_unstable();
     ekeys.dedup();
-    let walks: Vec<Vec<((u32, u32), [f64; 3])>> = ekeys
+    let walks: Vec<Walk> = ekeys
         .par_iter()
         .map(|&(u, w)| {
             let (pu, pw) = (pos[u as usize], pos[w as usize]);
@@ -694,7 +699,7 @@ pub(crate) fn cut_by_diagram(
 
     // 5c. caps per face
     let new_pos = new_pos;
-    let caps: Vec<Option<(usize, Vec<[u32; 3]>, CapInfo)>> = diag
+    let caps: Vec<FaceCap> = diag
         .faces
         .par_iter()
         .enumerate()

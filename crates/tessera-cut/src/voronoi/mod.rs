@@ -384,6 +384,11 @@ pub(crate) fn cut_retrying(
     Err(last.unwrap_or_else(|| Degenerate("no attempt".into())))
 }
 
+/// What one step gives: new cells, caps, warnings.
+type StepOut = (Vec<Work>, Vec<CapInfo>, Vec<CutWarning>);
+/// One cell after the grout is removed, with its grout caps.
+type Grouted = Result<(Option<Work>, Vec<CapInfo>), CutError>;
+
 /// One Voronoi step of [`crate::cut`] on one cell.
 pub(crate) fn cut_step(
     mesh: &Mesh,
@@ -392,7 +397,7 @@ pub(crate) fn cut_step(
     diag: &Diagram,
     set: usize,
     allow_open: bool,
-) -> Result<(Vec<Work>, Vec<CapInfo>, Vec<CutWarning>), CutError> {
+) -> Result<StepOut, CutError> {
     let (c, retries) =
         cut_retrying(mesh, origins, cells, diag, set as u16).map_err(|e| voronoi_err(set, e))?;
     let mut warn = if retries > 0 {
@@ -432,7 +437,7 @@ fn grout(
         faces_of[*i as usize].push((fi, *j));
         faces_of[*j as usize].push((fi, *i));
     }
-    let out: Vec<Result<(Option<Work>, Vec<CapInfo>), CutError>> = works
+    let out: Vec<Grouted> = works
         .into_par_iter()
         .map(|w| {
             let k = *w.cells.last().unwrap_or(&0) as usize;

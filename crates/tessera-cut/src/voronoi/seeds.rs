@@ -64,6 +64,9 @@ pub fn snap_distinct(pts: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// A batch sampler of candidate seeds.
+type Sampler<'a> = Box<dyn FnMut(&mut Rng, usize) -> Result<Vec<[f64; 3]>, String> + 'a>;
+
 /// Generates `spec.count` seeds for `mesh`.
 pub fn generate(mesh: &Mesh, spec: &VoronoiSpec) -> Result<Vec<[f64; 3]>, String> {
     let mut rng = Rng::new(spec.seed);
@@ -89,9 +92,7 @@ pub fn generate(mesh: &Mesh, spec: &VoronoiSpec) -> Result<Vec<[f64; 3]>, String
         }
     };
     let mut out = Vec::with_capacity(want);
-    let mut sampler: Box<dyn FnMut(&mut Rng, usize) -> Result<Vec<[f64; 3]>, String>> = match spec
-        .place
-    {
+    let mut sampler: Sampler<'_> = match spec.place {
         Placement::Surface => {
             let cum = area_prefix(mesh);
             Box::new(move |rng: &mut Rng, n: usize| Ok(surface_points(mesh, &cum, rng, n)))
