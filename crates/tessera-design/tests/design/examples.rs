@@ -37,10 +37,12 @@ fn all_examples_parse_validate_and_round_trip() {
             "totem-wave.toml",
             "totem.toml",
             "vase-rings.toml",
-            "vase.toml"
+            "vase.toml",
+            "voronoi-lamp.toml",
+            "voronoi-totem.toml"
         ]
     );
-    assert_eq!(n, 6);
+    assert_eq!(n, 8);
 }
 
 #[test]
