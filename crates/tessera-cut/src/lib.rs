@@ -20,6 +20,9 @@
 //!   orientation; the only place a sign decides topology (waves evaluate their side once per
 //!   vertex in f64, see [`curved`]).
 //! - [`engine`]: the one-pass cut of a mesh by a whole family.
+//! - [`voronoi`]: 3D Voronoi sets (seeds inside, on the surface, by density, from a file;
+//!   Lloyd relaxation; grout), cut in one pass by nearest seed, with planar caps on the
+//!   Voronoi faces shared by both cells.
 //! - [`cap`]: loops from boundary half-edges, triangulated by
 //!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
 //! - [`origin`]: per-face provenance ([`FaceOrigin`], packed as [`OriginCode`]).
@@ -131,6 +134,7 @@ pub use tessera_predicates as predicates;
 pub mod spec;
 pub mod subdivide;
 pub mod surface;
+pub mod voronoi;
 pub mod written;
 
 pub use error::{fmt_cell, fmt_edges, CutError};
@@ -240,6 +244,20 @@ pub enum CutWarning {
         /// Set index.
         set: usize,
     },
+    /// A Voronoi set's grout (`gap=`) took this much of the solid away (mm³).
+    Grout {
+        /// Set index.
+        set: usize,
+        /// Volume removed (mm³).
+        volume: f64,
+    },
+    /// A Voronoi set's seeds were in special position for this cell and were moved slightly.
+    SeedsMoved {
+        /// Set index.
+        set: usize,
+        /// Largest move per coordinate (mm).
+        by: f64,
+    },
 }
 
 impl std::fmt::Display for CutWarning {
@@ -276,6 +294,15 @@ impl std::fmt::Display for CutWarning {
                     set + 1
                 )
             }
+            CutWarning::Grout { set, volume } => write!(
+                f,
+                "cutting set {set}: the grout between the Voronoi cells removed {volume:.3} mm³"
+            ),
+            CutWarning::SeedsMoved { set, by } => write!(
+                f,
+                "cutting set {set}: Voronoi seeds in special position were moved by up to \
+                 {by:.2e} mm"
+            ),
         }
     }
 }
@@ -507,6 +534,7 @@ fn cut_unchecked(
                 ResolvedFamily::Parallel(f) => f.len() as u32,
                 ResolvedFamily::Radial(r) => r.count,
                 ResolvedFamily::Curved(f) => f.len() as u32,
+                ResolvedFamily::Voronoi(d) => d.faces.len() as u32,
             };
             if planes > 0 {
                 steps.push(Step {
@@ -554,6 +582,8 @@ fn cut_unchecked(
             ResolvedFamily::Parallel(f) => f.len() as u64,
             ResolvedFamily::Radial(r) => r.count as u64,
             ResolvedFamily::Curved(f) => f.len() as u64,
+            // one Voronoi cut of a whole cell is one unit
+            ResolvedFamily::Voronoi(_) => 1,
         };
         watch.begin(step.set, input.len() as u64 * surfaces);
         let outs: Vec<Result<StepOut, CutError>> = input
@@ -569,7 +599,23 @@ fn cut_unchecked(
         }
         works = Some(next);
     }
+    // one grout figure per set (each cell reported its own)
+    let mut grout: Vec<(usize, f64)> = Vec::new();
+    for w in &open {
+        if let CutWarning::Grout { set, volume } = w {
+            match grout.iter_mut().find(|g| g.0 == *set) {
+                Some(g) => g.1 += volume,
+                None => grout.push((*set, *volume)),
+            }
+        }
+    }
+    open.retain(|w| !matches!(w, CutWarning::Grout { .. }));
     warnings.extend(open);
+    warnings.extend(
+        grout
+            .into_iter()
+            .map(|(set, volume)| CutWarning::Grout { set, volume }),
+    );
     let works = match works {
         Some(w) => w,
         None => vec![Work {
@@ -583,7 +629,8 @@ fn cut_unchecked(
 
     // Misses: planes without any cap.
     for (set, &np) in planes_per_set.iter().enumerate() {
-        if np == 0 {
+        // Voronoi faces outside the solid are normal, not misses
+        if np == 0 || matches!(sets[set], CutSet::Voronoi(_)) {
             continue;
         }
         let curved_set = matches!(
@@ -649,6 +696,7 @@ fn cut_unchecked(
                 ResolvedFamily::Parallel(f) => f.len() as u32 + 1,
                 ResolvedFamily::Radial(r) => r.count,
                 ResolvedFamily::Curved(f) => f.len() as u32 + 1,
+                ResolvedFamily::Voronoi(d) => d.len() as u32,
             };
             (st.set, cells)
         })
@@ -715,6 +763,11 @@ fn cut_step(
             .collect()
     };
     match step.family {
+        ResolvedFamily::Voronoi(d) => {
+            let r = voronoi::cut_step(mesh, origins, cells, d, step.set, opts.allow_open, watch);
+            watch.tick();
+            r
+        }
         ResolvedFamily::Parallel(f) => {
             let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
             let names = CapNames {

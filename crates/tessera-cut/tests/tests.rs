@@ -14,4 +14,5 @@ mod provenance;
 mod regressions;
 mod sets;
 mod sweep;
+mod voronoi;
 mod written;
