@@ -1,10 +1,13 @@
 //! Face provenance, packed into 4 bytes per face.
 //!
 //! Every output face is either original surface (with the index of the input face it was cut
-//! from, so colours and attributes carry through) or a cap (with the cutting set, the plane
-//! and the side it closes). Invariant: `OriginCode::pack(o).unpack() == o` for every value
-//! with `source_face < 2^31`, `set <` [`MAX_SETS`] and `plane <` [`MAX_SURFACES_PER_SET`]
-//! ([`cut`](crate::cut) refuses inputs beyond these limits).
+//! from, so colours and attributes carry through), a cap (with the cutting set, the plane
+//! and the side it closes), or part of a connector added after the cut (a hole's wall and
+//! floor, a peg, a pin; with the connector's index). Invariant: `OriginCode::pack(o).unpack()
+//! == o` for every value with `source_face < 2^31`, `set <` [`MAX_SETS`], `plane <`
+//! [`MAX_SURFACES_PER_SET`] and `connector <` [`MAX_CONNECTORS`] ([`cut`](crate::cut)
+//! refuses inputs beyond these limits). Connectors use the set number [`MAX_SETS`], which no
+//! cut produces.
 
 use crate::surface::Side;
 use serde::Serialize;
@@ -27,6 +30,12 @@ pub enum FaceOrigin {
         /// The side of the plane the piece lies on.
         side: Side,
     },
+    /// A face of connector `connector` (its index in the connector list that added it): a
+    /// hole's wall or floor, a peg, or a pin. Not a cap: a cap keeps its flat faces only.
+    Connector {
+        /// Connector index.
+        connector: u32,
+    },
 }
 
 /// A [`FaceOrigin`] packed into a `u32` (bit 31: cap; surface faces: bits 0..30 the source
@@ -34,8 +43,11 @@ pub enum FaceOrigin {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct OriginCode(pub u32);
 
-/// Cutting sets one cut can take (the set index has 11 bits).
-pub const MAX_SETS: usize = 1 << 11;
+/// Cutting sets one cut can take (the set index has 11 bits; the last value marks
+/// connector faces).
+pub const MAX_SETS: usize = (1 << 11) - 1;
+/// Connectors one product can have (their index has 19 bits).
+pub const MAX_CONNECTORS: usize = 1 << 19;
 /// Surfaces (planes) one cutting set can have (the plane index has 19 bits).
 pub const MAX_SURFACES_PER_SET: usize = 1 << 19;
 /// Input faces a cut can take (the source face index has 31 bits).
@@ -45,7 +57,8 @@ const CAP: u32 = 1 << 31;
 const POSITIVE: u32 = 1 << 30;
 const SET_SHIFT: u32 = 19;
 const PLANE_MASK: u32 = (1 << SET_SHIFT) - 1;
-const SET_MASK: u32 = (MAX_SETS as u32) - 1;
+const SET_MASK: u32 = (1 << 11) - 1;
+const CONNECTOR_SET: u32 = SET_MASK;
 
 impl OriginCode {
     /// Packs an origin (values beyond the limits above are truncated).
@@ -58,6 +71,9 @@ impl OriginCode {
                     | if side == Side::Positive { POSITIVE } else { 0 }
                     | (plane & PLANE_MASK),
             ),
+            FaceOrigin::Connector { connector } => {
+                OriginCode(CAP | (CONNECTOR_SET << SET_SHIFT) | (connector & PLANE_MASK))
+            }
         }
     }
 
@@ -67,6 +83,10 @@ impl OriginCode {
         if self.0 & CAP == 0 {
             FaceOrigin::Surface {
                 source_face: self.0,
+            }
+        } else if (self.0 >> SET_SHIFT) & SET_MASK == CONNECTOR_SET {
+            FaceOrigin::Connector {
+                connector: self.0 & PLANE_MASK,
             }
         } else {
             FaceOrigin::Cap {
@@ -81,10 +101,16 @@ impl OriginCode {
         }
     }
 
-    /// True for cap faces.
+    /// True for cap faces (not connector faces).
     #[inline]
     pub fn is_cap(self) -> bool {
-        self.0 & CAP != 0
+        self.0 & CAP != 0 && (self.0 >> SET_SHIFT) & SET_MASK != CONNECTOR_SET
+    }
+
+    /// True for connector faces.
+    #[inline]
+    pub fn is_connector(self) -> bool {
+        self.0 & CAP != 0 && (self.0 >> SET_SHIFT) & SET_MASK == CONNECTOR_SET
     }
 }
 
@@ -114,10 +140,15 @@ mod tests {
                 plane: 0,
                 side: Side::Positive,
             },
+            FaceOrigin::Connector { connector: 0 },
+            FaceOrigin::Connector {
+                connector: (MAX_CONNECTORS - 1) as u32,
+            },
         ] {
             let c = OriginCode::pack(o);
             assert_eq!(c.unpack(), o);
             assert_eq!(c.is_cap(), matches!(o, FaceOrigin::Cap { .. }));
+            assert_eq!(c.is_connector(), matches!(o, FaceOrigin::Connector { .. }));
         }
     }
 }

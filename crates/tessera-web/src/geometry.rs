@@ -38,7 +38,7 @@ pub fn cap_ids(product: &Product) -> Vec<Vec<i32>> {
             p.origins
                 .iter()
                 .map(|o| match o.unpack() {
-                    FaceOrigin::Surface { .. } => -1,
+                    FaceOrigin::Surface { .. } | FaceOrigin::Connector { .. } => -1,
                     FaceOrigin::Cap { set, plane, .. } => {
                         let set = set as usize;
                         let prefix = &p.cell[..set.min(p.cell.len())];

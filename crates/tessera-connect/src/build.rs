@@ -1,0 +1,289 @@
+//! Construction: a cap re-triangulated around connector outlines, and the connectors' walls
+//! and ends sharing its vertices; pins as closed solids of their own.
+//!
+//! [`build_on_cap`] takes the faces of one cap of a piece (one cutting set, plane and side),
+//! reads their boundary loops (the edges used once among them: exactly the edges shared with
+//! the rest of the piece), adds each connector's outline (a regular polygon on the cap's
+//! plane) as a further loop, and triangulates the loops with
+//! [`tessera_triangulate::triangulate_loops`] (crossing parity makes every outline a hole in
+//! the cap). The connector's wall is a strip of quads from ring to ring of its
+//! [`Profile`](crate::spec::Profile) and its end a fan, both oriented against the edges the
+//! cap uses, so the piece stays closed: the cap's boundary edges are untouched, each outline
+//! edge is used once by the cap and once, reversed, by the wall, and each further ring edge by
+//! two strips (or a strip and the end) in opposite directions. No other face of the piece is
+//! touched. The result is checked closed before it is returned.
+//!
+//! Complexity: O(c log c) for the c cap vertices and outline vertices (the triangulation),
+//! plus O(f) to copy the piece's f faces.
+
+use crate::geom::Frame;
+use crate::spec::Profile;
+use rustc_hash::{FxHashMap, FxHashSet};
+use tessera_cut::{cap::chain_loops, engine::CAP_TAG, FaceOrigin, OriginCode, Piece, Side};
+use tessera_mesh::Mesh;
+
+/// One connector outline on a cap, in the cap's frame (see [`Frame`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Feature {
+    /// Centre in chart coordinates.
+    pub center: [f64; 2],
+    /// Angle (radians, in the chart) of the first polygon corner.
+    pub angle: f64,
+    /// The rings: `t < 0` goes into the piece (a hole), `t > 0` out of it (a peg).
+    pub profile: Profile,
+    /// Connector index (the faces' provenance).
+    pub index: u32,
+}
+
+/// Corner `i` of a ring of apothem `a` around `f`.
+fn corner(f: &Feature, a: f64, i: u32) -> [f64; 2] {
+    let n = f.profile.sides as f64;
+    let r = a / (std::f64::consts::PI / n).cos();
+    let th = f.angle + std::f64::consts::TAU * i as f64 / n;
+    [f.center[0] + r * th.cos(), f.center[1] + r * th.sin()]
+}
+
+/// The faces of cap `(set, plane, side)` of a piece.
+pub fn cap_faces(piece: &Piece, set: u16, plane: u32, side: Side) -> Vec<usize> {
+    let want = OriginCode::pack(FaceOrigin::Cap { set, plane, side });
+    (0..piece.origins.len())
+        .filter(|&f| piece.origins[f] == want)
+        .collect()
+}
+
+/// The boundary edges (used once among them) of the given faces.
+pub fn boundary_edges(mesh: &Mesh, faces: &[usize]) -> Vec<(u32, u32)> {
+    let mut set: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for &f in faces {
+        let t = mesh.triangles[f];
+        for k in 0..3 {
+            let (u, v) = (t[k], t[(k + 1) % 3]);
+            if !set.remove(&(v, u)) {
+                set.insert((u, v));
+            }
+        }
+    }
+    let mut v: Vec<(u32, u32)> = set.into_iter().collect();
+    v.sort_unstable();
+    v
+}
+
+/// Strip and end faces of one connector whose rings are `rings` (vertex ids, the first on the
+/// cap), oriented for a cap that uses the first ring's edges `r[i+1] → r[i]`.
+fn tube(rings: &[Vec<u32>], close_end: bool) -> Vec<[u32; 3]> {
+    let mut out = Vec::new();
+    for w in rings.windows(2) {
+        let (r0, r1) = (&w[0], &w[1]);
+        let n = r0.len();
+        for i in 0..n {
+            let j = (i + 1) % n;
+            out.push([r0[i], r0[j], r1[j]]);
+            out.push([r0[i], r1[j], r1[i]]);
+        }
+    }
+    if close_end {
+        if let Some(last) = rings.last() {
+            for i in 1..last.len().saturating_sub(1) {
+                out.push([last[0], last[i], last[i + 1]]);
+            }
+        }
+    }
+    out
+}
+
+/// A piece's mesh and provenance after [`build_on_cap`].
+pub type Built = (Mesh, Vec<OriginCode>);
+
+/// Rebuilds cap `(set, plane, side)` of `piece` with the features (see the module docs).
+/// `frame` is the cap's plane with its normal pointing out of the piece. Errors (in words)
+/// when the cap's faces do not form closed loops, when an outline crosses the cap's boundary
+/// or another outline, or when the result is not closed.
+pub fn build_on_cap(
+    piece: &Piece,
+    set: u16,
+    plane: u32,
+    side: Side,
+    frame: &Frame,
+    feats: &[Feature],
+) -> Result<Built, String> {
+    let mesh = &piece.mesh;
+    let faces = cap_faces(piece, set, plane, side);
+    if faces.is_empty() {
+        return Err("the piece has no faces on this cap".into());
+    }
+    let loops = chain_loops(&boundary_edges(mesh, &faces));
+    if !loops.open.is_empty() {
+        return Err("the cap's boundary does not close".into());
+    }
+    // every cap vertex must be a loop vertex (planar caps have no interior vertices)
+    let on_loops: FxHashSet<u32> = loops.closed.iter().flatten().copied().collect();
+    if faces
+        .iter()
+        .any(|&f| mesh.triangles[f].iter().any(|v| !on_loops.contains(v)))
+    {
+        return Err("the cap has vertices inside it (not a plain planar cap)".into());
+    }
+    let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+    let mut ids: Vec<u32> = Vec::new();
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    let mut lloops: Vec<Vec<u32>> = Vec::new();
+    for l in &loops.closed {
+        let mut ll = Vec::with_capacity(l.len());
+        for &v in l {
+            let id = *local.entry(v).or_insert_with(|| {
+                ids.push(v);
+                pts.push(frame.chart(mesh.positions[v as usize]));
+                (ids.len() - 1) as u32
+            });
+            ll.push(id);
+        }
+        lloops.push(ll);
+    }
+    // new vertices: every ring of every feature
+    let mut positions = mesh.positions.clone();
+    let mut rings_of: Vec<Vec<Vec<u32>>> = Vec::with_capacity(feats.len());
+    for f in feats {
+        let mut rings = Vec::new();
+        for (j, &(t, a)) in f.profile.rings.iter().enumerate() {
+            let mut ring = Vec::with_capacity(f.profile.sides as usize);
+            let mut lring = Vec::new();
+            for i in 0..f.profile.sides {
+                let c = corner(f, a, i);
+                let v = positions.len() as u32;
+                positions.push(frame.point(c, t));
+                ring.push(v);
+                if j == 0 {
+                    ids.push(v);
+                    pts.push(c);
+                    lring.push((ids.len() - 1) as u32);
+                }
+            }
+            if j == 0 {
+                lloops.push(lring);
+            }
+            rings.push(ring);
+        }
+        rings_of.push(rings);
+    }
+    let tris = tessera_triangulate::triangulate_loops(&pts, &lloops)
+        .map_err(|e| format!("the cap cannot be triangulated around the connectors: {e}"))?;
+    // counter-clockwise in the frame's chart faces along its normal: out of the piece
+    let cap_tris: Vec<[u32; 3]> = tris
+        .iter()
+        .map(|t| [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]])
+        .collect();
+    let cap_edges: FxHashSet<(u32, u32)> = cap_tris
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .collect();
+    let skip: FxHashSet<usize> = faces.iter().copied().collect();
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len() + 4 * cap_tris.len());
+    let mut origins: Vec<OriginCode> = Vec::with_capacity(triangles.capacity());
+    let mut tags: Option<Vec<u32>> = mesh.face_tags.as_ref().map(|_| Vec::new());
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if skip.contains(&f) {
+            continue;
+        }
+        triangles.push(*t);
+        origins.push(piece.origins[f]);
+        if let (Some(out), Some(src)) = (tags.as_mut(), mesh.face_tags.as_ref()) {
+            out.push(src[f]);
+        }
+    }
+    let cap_code = OriginCode::pack(FaceOrigin::Cap { set, plane, side });
+    for t in &cap_tris {
+        triangles.push(*t);
+        origins.push(cap_code);
+        if let Some(out) = tags.as_mut() {
+            out.push(CAP_TAG);
+        }
+    }
+    for (f, rings) in feats.iter().zip(&rings_of) {
+        let r0 = &rings[0];
+        // the tube below assumes the cap runs r0[i+1] → r0[i]
+        let backward = cap_edges.contains(&(r0[1], r0[0]));
+        let forward = cap_edges.contains(&(r0[0], r0[1]));
+        if backward == forward {
+            return Err("a connector outline is not an edge of the new cap".into());
+        }
+        let code = OriginCode::pack(FaceOrigin::Connector { connector: f.index });
+        for mut t in tube(rings, true) {
+            if forward {
+                t.swap(1, 2);
+            }
+            triangles.push(t);
+            origins.push(code);
+            if let Some(out) = tags.as_mut() {
+                out.push(CAP_TAG);
+            }
+        }
+    }
+    let out = Mesh {
+        positions,
+        triangles,
+        face_tags: tags,
+    };
+    tessera_mesh::topology::check_closed(&out)
+        .map_err(|e| format!("the piece would not be closed: {e}"))?;
+    Ok((out, origins))
+}
+
+/// A pin: the closed solid of `profile` (from `t = 0` to its last ring) around `center` of
+/// `frame`, starting `start` along its normal. Faces oriented outward.
+pub fn pin_mesh(frame: &Frame, center: [f64; 2], angle: f64, profile: &Profile, start: f64) -> Mesh {
+    let f = Feature {
+        center,
+        angle,
+        profile: profile.clone(),
+        index: 0,
+    };
+    let mut positions = Vec::new();
+    let mut rings = Vec::new();
+    for &(t, a) in &profile.rings {
+        let mut ring = Vec::new();
+        for i in 0..profile.sides {
+            ring.push(positions.len() as u32);
+            positions.push(frame.point(corner(&f, a, i), start + t));
+        }
+        rings.push(ring);
+    }
+    let mut triangles = tube(&rings, true);
+    let first = &rings[0];
+    for i in 1..first.len().saturating_sub(1) {
+        triangles.push([first[0], first[i + 1], first[i]]);
+    }
+    let mut m = Mesh {
+        positions,
+        triangles,
+        face_tags: None,
+    };
+    if m.volume() < 0.0 {
+        for t in &mut m.triangles {
+            t.swap(1, 2);
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::{ConnectorSpec, Side as Part};
+
+    #[test]
+    fn pin_is_closed_with_its_profile_volume() {
+        let s = ConnectorSpec::parse("dowel:d=5,depth=6").unwrap();
+        let p = s.parts();
+        let prof = p.pin.unwrap();
+        let f = Frame::new([0.0, 0.0, 1.0], 10.0);
+        let m = pin_mesh(&f, [3.0, 4.0], 0.3, &prof, -6.0);
+        assert!(tessera_mesh::topology::check_closed(&m).is_ok());
+        assert!((m.volume() - prof.volume()).abs() < 1e-9 * prof.volume());
+        let b = m.bbox();
+        assert!((b.min[2] - 4.0).abs() < 1e-12 && (b.max[2] - 16.0).abs() < 1e-12);
+        let Part::Hole(h) = p.negative else {
+            panic!("dowel holes")
+        };
+        assert!(h.volume() > 0.0);
+    }
+}

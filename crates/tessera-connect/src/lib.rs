@@ -1,0 +1,598 @@
+//! # tessera-connect
+//!
+//! Connectors for pieces printed separately: dowels (a hole in each piece and a pin printed
+//! on its own), plugs (a peg on one piece, a hole in the other), keys (a square or hexagonal
+//! plug that also locks rotation) and magnet pockets — placed automatically on every planar
+//! cap of a cut and built into the pieces so that every piece stays closed. A step between
+//! *segment* and *paint* in Tessera's pipeline (**load → repair → segment → connect → paint →
+//! arrange → export**): it reads and rewrites a [`tessera_cut::CutResult`], and
+//! `tessera-design` (recipes) and `tessera-pipeline` call it.
+//!
+//! ## Catalogue
+//! - [`spec`]: [`ConnectorSpec`] (kind, shape, size, depth, clearance, wall, chamfer,
+//!   spacing, count, which set / plane), its `KIND:key=value,...` spelling, and the
+//!   [`spec::Profile`]s of the solids it adds and removes (exact volumes).
+//! - [`region`]: where a connector fits — intersections of 2D regions, their pole of
+//!   inaccessibility, farthest-point spreading.
+//! - [`build`]: a cap re-triangulated around connector outlines (our CDT) with the connectors'
+//!   walls and ends sharing its vertices; pins as solids of their own.
+//! - [`geom`]: frames on planes, segment–triangle distance.
+//! - [`connect`]: the whole step; [`ConnectReport`] lists every connector and every cap that
+//!   got none, with the reason.
+//!
+//! ## Placement
+//! For a cap between a piece A (negative side of the plane) and a piece B (positive side),
+//! the connector's centre must lie in the cap of A and the cap of B and, for each side that
+//! gets a hole of depth `D`, in that piece's cross-sections at depths `D/2`, `D` and
+//! `D + wall` — each region eroded by the connector's outer radius plus the wall. So a hole
+//! never breaks through a thin part of its piece. The first connector goes to the pole of
+//! inaccessibility of that intersection; further ones are spread by farthest-point sampling,
+//! at least `spacing` apart, up to `count`. A cap that takes one round connector only gets a
+//! second one as close as the two fit, so the pieces cannot turn; if none fits it is listed
+//! ([`ConnectReport::can_turn`]). Every connector is then checked in 3D: no face of its
+//! piece (other than the cap it sits on) comes closer to its axis than its outer radius plus
+//! the wall. Caps where none fits are listed in [`ConnectReport::skipped`].
+//!
+//! ## Guarantees
+//! Every piece stays closed (checked after each cap is rebuilt; a cap whose rebuild would not
+//! be closed is left as it was and listed). The pieces' volume changes by exactly the
+//! connectors' profile volumes (holes removed, pegs added) up to rounding; pins are pieces of
+//! their own, appended after the cut's pieces.
+//!
+//! ## Complexity
+//! Per cap: O(f) to slice the two pieces' f faces at the depths, O(q·√s) for q clearance
+//! queries over s section segments, O(k·f) for the 3D check of k connectors, and the cap's
+//! re-triangulation.
+//!
+//! ```
+//! use tessera_connect::{connect, ConnectorSpec};
+//! let cube = tessera_mesh::demo::cube(40.0);
+//! let sets = [tessera_cut::CutSet::parse("slabs", "z:2").unwrap()];
+//! let mut cut = tessera_cut::cut(&cube, &sets, &Default::default()).unwrap();
+//! let spec = ConnectorSpec::parse("dowel:d=5,depth=6").unwrap();
+//! let report = connect(&mut cut, &[spec]).unwrap();
+//! assert_eq!(report.connectors.len(), 2); // two dowels, so the halves cannot turn
+//! assert_eq!(cut.pieces.len(), 4); // two halves, two pins
+//! assert!(cut.pieces.iter().all(|p| tessera_mesh::topology::check_closed(&p.mesh).is_ok()));
+//! ```
+
+pub mod build;
+mod error;
+pub mod geom;
+pub mod region;
+pub mod spec;
+
+pub use error::ConnectError;
+pub use spec::{ConnectorSpec, Kind, Shape};
+
+use build::{boundary_edges, build_on_cap, cap_faces, pin_mesh, Feature};
+use geom::{dot, Frame};
+use region::{candidates, pole, spread, Region, Shape2};
+use serde::Serialize;
+use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
+use tessera_mesh::Mesh;
+
+/// One connector placed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Connector {
+    /// Its index (the faces' [`FaceOrigin::Connector`] provenance).
+    pub index: u32,
+    /// Dowel, plug, key or magnet.
+    pub kind: Kind,
+    /// Shape spelling (`cylinder`, `square`, `hex`, ...).
+    pub shape: String,
+    /// Cutting set (0-based, as in [`tessera_cut::CapInfo`]).
+    pub set: usize,
+    /// Plane within the set (0-based).
+    pub plane: u32,
+    /// The pieces (indices into the cut's pieces): below the plane (negative side), above.
+    pub pieces: [u32; 2],
+    /// Centre on the cap (mm).
+    pub position: [f64; 3],
+    /// Unit axis, the plane's normal (from the first piece toward the second).
+    pub axis: [f64; 3],
+    /// Nominal diameter of the pin, peg or magnet (mm; across flats for prisms).
+    pub size: f64,
+    /// Depth per side (mm; the magnet's height for magnets).
+    pub depth: f64,
+    /// Clearance per side (mm).
+    pub clearance: f64,
+    /// Minimum wall kept around it (mm).
+    pub wall: f64,
+    /// Hole depth in each piece (0: a peg on that side).
+    pub hole_depth: [f64; 2],
+    /// Volume removed from each piece (holes).
+    pub removed: [f64; 2],
+    /// Volume added to each piece (pegs).
+    pub added: [f64; 2],
+    /// The pin's piece index and volume, for dowels.
+    pub pin: Option<(u32, f64)>,
+}
+
+/// Why a cap got no connector.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "reason")]
+pub enum SkipReason {
+    /// The cap (with the cross-sections at the connector's depth) is too small: its deepest
+    /// point is `room` mm from an edge, the connector needs `needed` mm.
+    TooSmall {
+        /// Largest distance from the region's edges (mm; negative: no common region).
+        room: f64,
+        /// Outer radius plus wall (mm).
+        needed: f64,
+    },
+    /// The cap is curved (connectors go on planar caps only for now).
+    Curved,
+    /// The cap could not be rebuilt around the connectors (it is left as cut).
+    Build {
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// A cap that got no connector.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Skipped {
+    /// Cutting set (0-based).
+    pub set: usize,
+    /// Plane (0-based).
+    pub plane: u32,
+    /// The two pieces.
+    pub pieces: [u32; 2],
+    /// Why.
+    #[serde(flatten)]
+    pub reason: SkipReason,
+}
+
+/// A cap with a single round connector: the two pieces can still turn about it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CapRef {
+    /// Cutting set (0-based).
+    pub set: usize,
+    /// Plane (0-based).
+    pub plane: u32,
+    /// The two pieces.
+    pub pieces: [u32; 2],
+}
+
+/// What [`connect`] did.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ConnectReport {
+    /// Every connector, in order of their indices.
+    pub connectors: Vec<Connector>,
+    /// Caps that got none.
+    pub skipped: Vec<Skipped>,
+    /// Caps with one round connector only.
+    pub can_turn: Vec<CapRef>,
+    /// Pieces of the cut before the pins were appended (pins are `pieces[cut_pieces..]`).
+    pub cut_pieces: usize,
+}
+
+impl ConnectReport {
+    /// The volume each piece gained minus what it lost (pins: their whole volume), indexed
+    /// like the pieces after [`connect`].
+    pub fn volume_change(&self, pieces: usize) -> Vec<f64> {
+        let mut v = vec![0.0; pieces];
+        for c in &self.connectors {
+            for s in 0..2 {
+                if let Some(x) = v.get_mut(c.pieces[s] as usize) {
+                    *x += c.added[s] - c.removed[s];
+                }
+            }
+            if let Some((p, vol)) = c.pin {
+                if let Some(x) = v.get_mut(p as usize) {
+                    *x += vol;
+                }
+            }
+        }
+        v
+    }
+}
+
+/// The spec for cap `(set, plane)`: the first naming both, else the first naming the set
+/// without a plane, else the first naming neither.
+fn spec_for(specs: &[ConnectorSpec], set: usize, plane: u32) -> Option<&ConnectorSpec> {
+    let s1 = set as u32 + 1;
+    let p1 = plane + 1;
+    specs
+        .iter()
+        .find(|s| s.set == Some(s1) && s.plane == Some(p1))
+        .or_else(|| specs.iter().find(|s| s.set == Some(s1) && s.plane.is_none()))
+        .or_else(|| {
+            specs
+                .iter()
+                .find(|s| s.set.is_none() && (s.plane.is_none() || s.plane == Some(p1)))
+        })
+}
+
+/// The cross-section of a mesh with the plane `n·p = level`, as chart segments of `frame`.
+fn section(mesh: &Mesh, n: [f64; 3], level: f64, frame: &Frame) -> Shape2 {
+    let mut segs = Vec::new();
+    for t in &mesh.triangles {
+        let p = t.map(|v| mesh.positions[v as usize]);
+        let s = p.map(|q| dot(q, n) - level);
+        let up = s.map(|x| x >= 0.0);
+        if up[0] == up[1] && up[1] == up[2] {
+            continue;
+        }
+        let mut pts = Vec::with_capacity(2);
+        for k in 0..3 {
+            let j = (k + 1) % 3;
+            if up[k] != up[j] {
+                let u = s[k] / (s[k] - s[j]);
+                let q = [
+                    p[k][0] + u * (p[j][0] - p[k][0]),
+                    p[k][1] + u * (p[j][1] - p[k][1]),
+                    p[k][2] + u * (p[j][2] - p[k][2]),
+                ];
+                pts.push(frame.chart(q));
+            }
+        }
+        if pts.len() == 2 {
+            segs.push([pts[0], pts[1]]);
+        }
+    }
+    Shape2::new(segs)
+}
+
+/// The cap's boundary as chart segments.
+fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
+    let pos = &piece.mesh.positions;
+    Shape2::new(
+        boundary_edges(&piece.mesh, faces)
+            .into_iter()
+            .map(|(u, v)| [frame.chart(pos[u as usize]), frame.chart(pos[v as usize])])
+            .collect(),
+    )
+}
+
+/// True when no face of `piece` other than `skip` comes closer than `radius` to the segment
+/// from `a` to `b`.
+pub fn clear_of(piece: &Piece, skip: OriginCode, a: [f64; 3], b: [f64; 3], radius: f64) -> bool {
+    let m = &piece.mesh;
+    let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - radius);
+    let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + radius);
+    for (f, t) in m.triangles.iter().enumerate() {
+        if piece.origins[f] == skip {
+            continue;
+        }
+        let p = t.map(|v| m.positions[v as usize]);
+        if (0..3).any(|k| {
+            p.iter().all(|q| q[k] < lo[k]) || p.iter().all(|q| q[k] > hi[k])
+        }) {
+            continue;
+        }
+        if geom::seg_tri_distance(a, b, p) < radius {
+            return false;
+        }
+    }
+    true
+}
+
+/// Flatness of a cap: the largest `|n·p − d|` of its vertices, and `d` (their mean).
+fn plane_fit(piece: &Piece, faces: &[usize], n: [f64; 3]) -> (f64, f64) {
+    let m = &piece.mesh;
+    let mut sum = 0.0;
+    let mut cnt = 0usize;
+    for &f in faces {
+        for &v in &m.triangles[f] {
+            sum += dot(m.positions[v as usize], n);
+            cnt += 1;
+        }
+    }
+    let d = sum / cnt.max(1) as f64;
+    let mut dev: f64 = 0.0;
+    for &f in faces {
+        for &v in &m.triangles[f] {
+            dev = dev.max((dot(m.positions[v as usize], n) - d).abs());
+        }
+    }
+    (dev, d)
+}
+
+/// One cap between two pieces.
+struct Pair {
+    set: usize,
+    plane: u32,
+    a: usize,
+    b: usize,
+}
+
+/// Adds connectors to every planar cap of `cut` that a spec applies to (see the crate docs),
+/// rewriting the pieces around them and appending the pins as pieces.
+///
+/// Errors: an invalid spec; more than [`tessera_cut::origin::MAX_CONNECTORS`] connectors.
+/// Caps where no connector fits are not errors: they are listed in the report.
+pub fn connect(cut: &mut CutResult, specs: &[ConnectorSpec]) -> Result<ConnectReport, ConnectError> {
+    for s in specs {
+        s.validate()?;
+    }
+    let mut report = ConnectReport {
+        cut_pieces: cut.pieces.len(),
+        ..Default::default()
+    };
+    if specs.is_empty() {
+        return Ok(report);
+    }
+    // every (set, plane) cap between a negative-side piece and a positive-side neighbour
+    let mut pairs = Vec::new();
+    for (a, pa) in cut.pieces.iter().enumerate() {
+        let mut keys: Vec<(u16, u32)> = pa
+            .origins
+            .iter()
+            .filter_map(|o| match o.unpack() {
+                FaceOrigin::Cap {
+                    set,
+                    plane,
+                    side: Side::Negative,
+                } => Some((set, plane)),
+                _ => None,
+            })
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        for (set, plane) in keys {
+            let code = OriginCode::pack(FaceOrigin::Cap {
+                set,
+                plane,
+                side: Side::Positive,
+            });
+            let mut bs: Vec<u32> = pa.neighbors.clone();
+            bs.sort_unstable();
+            bs.dedup();
+            for b in bs {
+                if cut.pieces[b as usize].origins.contains(&code) {
+                    pairs.push(Pair {
+                        set: set as usize,
+                        plane,
+                        a,
+                        b: b as usize,
+                    });
+                }
+            }
+        }
+    }
+    pairs.sort_by_key(|p| (p.set, p.plane, p.a, p.b));
+    let mut pins: Vec<Piece> = Vec::new();
+    for pair in pairs {
+        let Some(spec) = spec_for(specs, pair.set, pair.plane) else {
+            continue;
+        };
+        connect_pair(cut, &pair, spec, &mut report, &mut pins)?;
+    }
+    let base = cut.pieces.len() as u32;
+    for (k, pin) in pins.into_iter().enumerate() {
+        cut.pieces.push(pin);
+        let _ = k;
+    }
+    // pins were numbered from `base` when recorded
+    debug_assert!(report
+        .connectors
+        .iter()
+        .all(|c| c.pin.is_none_or(|(p, _)| p >= base)));
+    Ok(report)
+}
+
+/// Places and builds the connectors of one cap.
+fn connect_pair(
+    cut: &mut CutResult,
+    pair: &Pair,
+    spec: &ConnectorSpec,
+    report: &mut ConnectReport,
+    pins: &mut Vec<Piece>,
+) -> Result<(), ConnectError> {
+    let (set16, plane) = (pair.set as u16, pair.plane);
+    let skip = |report: &mut ConnectReport, reason: SkipReason| {
+        report.skipped.push(Skipped {
+            set: pair.set,
+            plane,
+            pieces: [pair.a as u32, pair.b as u32],
+            reason,
+        });
+    };
+    let Some(n) = cut
+        .caps
+        .iter()
+        .find(|c| c.set == pair.set && c.plane == plane)
+        .map(|c| c.normal)
+    else {
+        return Ok(());
+    };
+    let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
+    let fa = cap_faces(pa, set16, plane, Side::Negative);
+    let fb = cap_faces(pb, set16, plane, Side::Positive);
+    let (dev_a, d) = plane_fit(pa, &fa, n);
+    let (dev_b, _) = plane_fit(pb, &fb, n);
+    let scale = pa.mesh.bbox().diagonal().max(1.0);
+    if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
+        skip(report, SkipReason::Curved);
+        return Ok(());
+    }
+    let frame_a = Frame::new(n, d);
+    let frame_b = frame_a.flipped();
+    let parts = spec.parts();
+    let outer = parts
+        .negative
+        .profile()
+        .outer_radius()
+        .max(parts.positive.profile().outer_radius());
+    let need = outer + spec.wall;
+    // the region: both caps, and the cross-sections at the holes' depths
+    let mut shapes = vec![cap_shape(pa, &fa, &frame_a), cap_shape(pb, &fb, &frame_a)];
+    for (part, piece, sign) in [(&parts.negative, pa, -1.0), (&parts.positive, pb, 1.0)] {
+        let depth = part.depth();
+        if depth > 0.0 {
+            for t in [depth / 2.0, depth, depth + spec.wall] {
+                shapes.push(section(&piece.mesh, n, d + sign * t, &frame_a));
+            }
+        }
+    }
+    let region = Region { shapes };
+    let (p0, room) = pole(&region, 0.02).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
+    if !(room >= need) {
+        skip(report, SkipReason::TooSmall { room, needed: need });
+        return Ok(());
+    }
+    // the 3D check: every hole clear of its piece's other faces by the wall
+    let fits = |c: [f64; 2]| -> bool {
+        [
+            (&parts.negative, pa, &frame_a, Side::Negative, c),
+            (&parts.positive, pb, &frame_b, Side::Positive, [c[0], -c[1]]),
+        ]
+        .into_iter()
+        .all(|(part, piece, fr, side, cc)| {
+            let depth = part.depth();
+            if depth <= 0.0 {
+                return true;
+            }
+            let code = OriginCode::pack(FaceOrigin::Cap { set: set16, plane, side });
+            let r = part.profile().outer_radius() + spec.wall;
+            clear_of(piece, code, fr.point(cc, 0.0), fr.point(cc, -depth - spec.wall), r)
+        })
+    };
+    let mut cands = candidates(&region, need, need / 2.0);
+    cands.insert(0, (p0, room));
+    // the best-placed candidate that passes the 3D check first
+    let mut order: Vec<usize> = (0..cands.len()).collect();
+    order.sort_by(|&i, &j| cands[j].1.total_cmp(&cands[i].1).then(i.cmp(&j)));
+    let Some(first) = order.iter().take(64).copied().find(|&i| fits(cands[i].0)) else {
+        skip(report, SkipReason::TooSmall { room, needed: need });
+        return Ok(());
+    };
+    let mut chosen = vec![cands[first].0];
+    let apart = 2.0 * outer + spec.wall;
+    let spacing = spec.spacing.max(apart);
+    let mut pool: Vec<([f64; 2], f64)> = cands.clone();
+    let count = spec.count as usize;
+    let mut tries = 0;
+    while chosen.len() < count && tries < 256 {
+        let got = spread(&pool, &chosen, spacing, chosen.len() + 1);
+        let Some(&i) = got.first() else { break };
+        tries += 1;
+        if fits(pool[i].0) {
+            chosen.push(pool[i].0);
+        }
+        pool.swap_remove(i);
+    }
+    let round = matches!(spec.shape(), Shape::Cylinder);
+    if chosen.len() == 1 && round && count >= 2 {
+        let mut pool = cands.clone();
+        let mut tries = 0;
+        while tries < 256 {
+            let got = spread(&pool, &chosen, apart, 2);
+            let Some(&i) = got.first() else { break };
+            tries += 1;
+            if fits(pool[i].0) {
+                chosen.push(pool[i].0);
+                break;
+            }
+            pool.swap_remove(i);
+        }
+    }
+    if chosen.len() == 1 && round {
+        report.can_turn.push(CapRef {
+            set: pair.set,
+            plane,
+            pieces: [pair.a as u32, pair.b as u32],
+        });
+    }
+    let base = report.connectors.len();
+    if base + chosen.len() > tessera_cut::origin::MAX_CONNECTORS {
+        return Err(ConnectError::TooMany {
+            count: base + chosen.len(),
+            limit: tessera_cut::origin::MAX_CONNECTORS,
+        });
+    }
+    // build both sides; commit only when both are closed
+    let angle = 0.0;
+    let feats = |part: &spec::Side, mirror: bool| -> Vec<Feature> {
+        chosen
+            .iter()
+            .enumerate()
+            .map(|(k, c)| Feature {
+                center: if mirror { [c[0], -c[1]] } else { *c },
+                angle: if mirror { -angle } else { angle },
+                profile: {
+                    let mut p = part.profile().clone();
+                    if let spec::Side::Hole(_) = part {
+                        // rings listed from the cap down: t ≤ 0 already
+                    }
+                    p.rings.iter_mut().for_each(|r| r.0 = r.0.abs() * sign_of(part));
+                    p
+                },
+                index: (base + k) as u32,
+            })
+            .collect()
+    };
+    let built_a = build_on_cap(pa, set16, plane, Side::Negative, &frame_a, &feats(&parts.negative, false));
+    let built_b = build_on_cap(pb, set16, plane, Side::Positive, &frame_b, &feats(&parts.positive, true));
+    let (ma, mb) = match (built_a, built_b) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) | (_, Err(e)) => {
+            skip(report, SkipReason::Build { message: e });
+            return Ok(());
+        }
+    };
+    let a_cell = cut.pieces[pair.a].cell.clone();
+    {
+        let p = &mut cut.pieces[pair.a];
+        p.mesh = ma.0;
+        p.origins = ma.1;
+    }
+    {
+        let p = &mut cut.pieces[pair.b];
+        p.mesh = mb.0;
+        p.origins = mb.1;
+    }
+    let vol = |part: &spec::Side| -> (f64, f64) {
+        match part {
+            spec::Side::Hole(p) => (p.volume(), 0.0),
+            spec::Side::Peg(p) => (0.0, p.volume()),
+        }
+    };
+    let (ra, aa) = vol(&parts.negative);
+    let (rb, ab) = vol(&parts.positive);
+    for (k, c) in chosen.iter().enumerate() {
+        let index = (base + k) as u32;
+        let pin = parts.pin.as_ref().map(|prof| {
+            let mesh = pin_mesh(&frame_a, *c, angle, prof, -spec.depth());
+            let id = (cut.pieces.len() + pins.len()) as u32;
+            let v = prof.volume();
+            let tris = mesh.triangles.len();
+            pins.push(Piece {
+                mesh,
+                origins: vec![OriginCode::pack(FaceOrigin::Connector { connector: index }); tris],
+                cell: a_cell.clone(),
+                neighbors: Vec::new(),
+            });
+            (id, v)
+        });
+        report.connectors.push(Connector {
+            index,
+            kind: spec.kind,
+            shape: spec.shape().key(),
+            set: pair.set,
+            plane,
+            pieces: [pair.a as u32, pair.b as u32],
+            position: frame_a.point(*c, 0.0),
+            axis: n,
+            size: spec.size(),
+            depth: spec.depth(),
+            clearance: spec.clearance,
+            wall: spec.wall,
+            hole_depth: [parts.negative.depth(), parts.positive.depth()],
+            removed: [ra, rb],
+            added: [aa, ab],
+            pin,
+        });
+    }
+    Ok(())
+}
+
+/// −1 for a hole's rings (into the piece), +1 for a peg's.
+fn sign_of(part: &spec::Side) -> f64 {
+    match part {
+        spec::Side::Hole(_) => -1.0,
+        spec::Side::Peg(_) => 1.0,
+    }
+}
