@@ -228,6 +228,18 @@ pub fn build_on_cap(
     Ok((out, origins))
 }
 
+/// The walls and floor of a hole (or peg) `profile` at `center` of `frame`, as triangles
+/// (for distance checks; orientation not meaningful).
+pub fn hole_triangles(
+    frame: &Frame,
+    center: [f64; 2],
+    angle: f64,
+    profile: &Profile,
+) -> Vec<[[f64; 3]; 3]> {
+    let m = pin_mesh(frame, center, angle, profile, 0.0);
+    (0..m.triangles.len()).map(|t| m.corners(t)).collect()
+}
+
 /// A pin: the closed solid of `profile` (from `t = 0` to its last ring) around `center` of
 /// `frame`, starting `start` along its normal. Faces oriented outward.
 pub fn pin_mesh(frame: &Frame, center: [f64; 2], angle: f64, profile: &Profile, start: f64) -> Mesh {

@@ -212,6 +212,20 @@ pub fn seg_tri_distance(a: [f64; 3], b: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
     best
 }
 
+/// Distance between two triangles (0 when they meet): the smallest distance between an edge
+/// of one and the other triangle.
+pub fn tri_tri_distance(a: [[f64; 3]; 3], b: [[f64; 3]; 3]) -> f64 {
+    let mut best = f64::INFINITY;
+    for i in 0..3 {
+        best = best.min(seg_tri_distance(a[i], a[(i + 1) % 3], b));
+        best = best.min(seg_tri_distance(b[i], b[(i + 1) % 3], a));
+        if best == 0.0 {
+            break;
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -29,9 +29,9 @@
 //! inaccessibility of that intersection; further ones are spread by farthest-point sampling,
 //! at least `spacing` apart, up to `count`. A cap that takes one round connector only gets a
 //! second one as close as the two fit, so the pieces cannot turn; if none fits it is listed
-//! ([`ConnectReport::can_turn`]). Every connector is then checked in 3D: no face of its
-//! piece (other than the cap it sits on) comes closer to its axis than its outer radius plus
-//! the wall. Caps where none fits are listed in [`ConnectReport::skipped`].
+//! ([`ConnectReport::can_turn`]). Every hole is then checked in 3D ([`hole_clear`]): no
+//! face of its piece other than the cap it opens on comes closer than the wall to the hole's
+//! walls and floor. Caps where none fits are listed in [`ConnectReport::skipped`].
 //!
 //! ## Guarantees
 //! Every piece stays closed (checked after each cap is rebuilt; a cap whose rebuild would not
@@ -246,23 +246,40 @@ fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
     )
 }
 
-/// True when no face of `piece` other than `skip` comes closer than `radius` to the segment
-/// from `a` to `b`.
-pub fn clear_of(piece: &Piece, skip: OriginCode, a: [f64; 3], b: [f64; 3], radius: f64) -> bool {
+/// True when no face of `piece` other than those of the cap `skip` comes closer than `wall`
+/// to the hole `profile` (rings with `t ≤ 0`) at `center` of `frame`: the wall around and
+/// under the hole is at least `wall` thick. Exact up to f64 rounding: the triangle–triangle
+/// distance between the piece's faces and the hole's walls and floor, after a quick reject
+/// of faces farther than the hole's outer radius plus the wall from its axis.
+pub fn hole_clear(
+    piece: &Piece,
+    skip: OriginCode,
+    frame: &Frame,
+    center: [f64; 2],
+    angle: f64,
+    profile: &spec::Profile,
+    wall: f64,
+) -> bool {
+    let depth = profile.rings.iter().map(|r| -r.0).fold(0.0, f64::max);
+    let reach = profile.outer_radius() + wall;
+    let a = frame.point(center, 0.0);
+    let b = frame.point(center, -depth);
+    let hole = build::hole_triangles(frame, center, angle, profile);
     let m = &piece.mesh;
-    let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - radius);
-    let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + radius);
+    let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - reach);
+    let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + reach);
     for (f, t) in m.triangles.iter().enumerate() {
         if piece.origins[f] == skip {
             continue;
         }
         let p = t.map(|v| m.positions[v as usize]);
-        if (0..3).any(|k| {
-            p.iter().all(|q| q[k] < lo[k]) || p.iter().all(|q| q[k] > hi[k])
-        }) {
+        if (0..3).any(|k| p.iter().all(|q| q[k] < lo[k]) || p.iter().all(|q| q[k] > hi[k])) {
             continue;
         }
-        if geom::seg_tri_distance(a, b, p) < radius {
+        if geom::seg_tri_distance(a, b, p) >= reach {
+            continue;
+        }
+        if hole.iter().any(|h| geom::tri_tri_distance(*h, p) < wall) {
             return false;
         }
     }
@@ -433,6 +450,8 @@ fn connect_pair(
         skip(report, SkipReason::TooSmall { room, needed: need });
         return Ok(());
     }
+    // the polygons' first corner on the chart's x axis
+    let angle = 0.0;
     // the 3D check: every hole clear of its piece's other faces by the wall
     let fits = |c: [f64; 2]| -> bool {
         [
@@ -446,8 +465,10 @@ fn connect_pair(
                 return true;
             }
             let code = OriginCode::pack(FaceOrigin::Cap { set: set16, plane, side });
-            let r = part.profile().outer_radius() + spec.wall;
-            clear_of(piece, code, fr.point(cc, 0.0), fr.point(cc, -depth - spec.wall), r)
+            let ang = if side == Side::Negative { angle } else { -angle };
+            let mut prof = part.profile().clone();
+            prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
+            hole_clear(piece, code, fr, cc, ang, &prof, spec.wall)
         })
     };
     let mut cands = candidates(&region, need, need / 2.0);
@@ -504,7 +525,6 @@ fn connect_pair(
         });
     }
     // build both sides; commit only when both are closed
-    let angle = 0.0;
     let feats = |part: &spec::Side, mirror: bool| -> Vec<Feature> {
         chosen
             .iter()
@@ -514,9 +534,6 @@ fn connect_pair(
                 angle: if mirror { -angle } else { angle },
                 profile: {
                     let mut p = part.profile().clone();
-                    if let spec::Side::Hole(_) = part {
-                        // rings listed from the cap down: t ≤ 0 already
-                    }
                     p.rings.iter_mut().for_each(|r| r.0 = r.0.abs() * sign_of(part));
                     p
                 },

@@ -11,7 +11,7 @@
 //!
 //! These are placement decisions with millimetre margins, taken in f64: they choose where to
 //! try a connector; that the connector then fits is checked in 3D against the pieces'
-//! triangles (see [`crate::clear_of`]) and the construction is exact in topology.
+//! triangles (see [`crate::hole_clear`]) and the construction is exact in topology.
 //!
 //! Complexity: a clearance query costs O(s) for s segments, through a uniform grid of
 //! segment buckets O(√s) typically; [`pole`] evaluates O(cells) queries until the precision

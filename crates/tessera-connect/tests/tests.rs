@@ -1,0 +1,362 @@
+//! Connectors on real and demo meshes: every piece closed as written, volumes exact up to the
+//! connectors' own, pegs and holes exactly the clearance apart, the wall kept around every
+//! hole, caps without room listed.
+
+use proptest::prelude::*;
+use tessera_connect::{connect, ConnectReport, ConnectorSpec, Kind};
+use tessera_cut::{cut, CutOptions, CutResult, CutSet, FaceOrigin};
+use tessera_mesh::{topology::WrittenCheck, Mesh};
+
+const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let l = dot(a, a).sqrt();
+    [a[0] / l, a[1] / l, a[2] / l]
+}
+
+/// Cuts, adds connectors and checks everything; returns the report.
+fn run(mesh: &Mesh, sets: &[CutSet], specs: &[ConnectorSpec]) -> (CutResult, ConnectReport) {
+    let opts = CutOptions {
+        allow_miss: true,
+        ..Default::default()
+    };
+    let mut r = cut(mesh, sets, &opts).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let report = connect(&mut r, specs).expect("connect");
+    check(&r, &report, &before, specs);
+    (r, report)
+}
+
+fn check(r: &CutResult, report: &ConnectReport, before: &[f64], specs: &[ConnectorSpec]) {
+    assert_eq!(report.cut_pieces, before.len());
+    let pins = report.connectors.iter().filter(|c| c.pin.is_some()).count();
+    assert_eq!(r.pieces.len(), before.len() + pins);
+    // closed as written, and volumes exact up to the connectors'
+    let change = report.volume_change(r.pieces.len());
+    let scale: f64 = before.iter().sum::<f64>().abs().max(1.0);
+    for (i, p) in r.pieces.iter().enumerate() {
+        let w = WrittenCheck::of(&p.mesh);
+        assert!(w.closed, "piece {i}: {}", w.defects());
+        assert_eq!(p.origins.len(), p.mesh.triangles.len());
+        let want = before.get(i).copied().unwrap_or(0.0) + change[i];
+        let got = p.mesh.volume();
+        assert!(
+            (got - want).abs() <= 1e-9 * scale,
+            "piece {i}: volume {got}, expected {want}"
+        );
+    }
+    for c in &report.connectors {
+        let spec = specs
+            .iter()
+            .find(|s| s.kind == c.kind)
+            .expect("a spec of the connector's kind");
+        check_clearance(r, c);
+        check_wall(r, c, spec);
+    }
+}
+
+/// Every side wall of a peg or pin has a hole wall facing it, parallel and exactly the
+/// clearance away.
+fn check_clearance(r: &CutResult, c: &tessera_connect::Connector) {
+    let axis = c.axis;
+    let walls = |piece: usize| -> Vec<([f64; 3], f64)> {
+        let p = &r.pieces[piece];
+        (0..p.mesh.triangles.len())
+            .filter(|&f| p.origin(f) == FaceOrigin::Connector { connector: c.index })
+            .filter_map(|f| {
+                let [a, b, q] = p.mesh.corners(f);
+                let n = unit(cross(sub(b, a), sub(q, a)));
+                (dot(n, axis).abs() < 1e-9).then(|| (n, dot(n, a)))
+            })
+            .collect()
+    };
+    // (male walls, female walls)
+    let mut pairs: Vec<(Vec<([f64; 3], f64)>, Vec<([f64; 3], f64)>)> = Vec::new();
+    if let Some((pin, _)) = c.pin {
+        pairs.push((walls(pin as usize), walls(c.pieces[0] as usize)));
+        pairs.push((walls(pin as usize), walls(c.pieces[1] as usize)));
+    } else if c.hole_depth[0] == 0.0 {
+        pairs.push((walls(c.pieces[0] as usize), walls(c.pieces[1] as usize)));
+    } else {
+        return; // magnet pockets: no male part
+    }
+    for (male, female) in pairs {
+        assert!(!male.is_empty() && !female.is_empty(), "connector {}", c.index);
+        for (m, off) in &male {
+            let facing: Vec<f64> = female
+                .iter()
+                .filter(|(n, _)| dot(*n, *m) < -1.0 + 1e-9)
+                .map(|(_, o)| -o - off)
+                .collect();
+            assert!(!facing.is_empty(), "connector {}: no hole wall faces {m:?}", c.index);
+            for gap in facing {
+                assert!(
+                    (gap - c.clearance).abs() < 1e-9,
+                    "connector {}: gap {gap}, clearance {}",
+                    c.index,
+                    c.clearance
+                );
+            }
+        }
+    }
+}
+
+/// Samples points around and below each hole: material at the wall's distance, none inside.
+fn check_wall(r: &CutResult, c: &tessera_connect::Connector, spec: &ConnectorSpec) {
+    let n = c.axis;
+    let _ = r;
+    let e1 = {
+        let t = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        unit(cross(t, n))
+    };
+    let e2 = cross(n, e1);
+    let parts = spec.parts();
+    for (s, into) in [(0usize, -1.0), (1usize, 1.0)] {
+        let depth = c.hole_depth[s];
+        if depth == 0.0 {
+            continue;
+        }
+        let prof = if s == 0 { &parts.negative } else { &parts.positive };
+        let outer = prof.profile().outer_radius();
+        let mesh = &r.pieces[c.pieces[s] as usize].mesh;
+        let at = |t: f64, rad: f64, th: f64| -> [f64; 3] {
+            let mut p = c.position;
+            for k in 0..3 {
+                p[k] += into * t * n[k] + rad * (th.cos() * e1[k] + th.sin() * e2[k]);
+            }
+            p
+        };
+        let inner = spec.size() / 2.0 * 0.8;
+        for t in [0.05, depth / 2.0, depth - 0.05] {
+            for k in 0..24 {
+                let th = 0.1 + std::f64::consts::TAU * k as f64 / 24.0;
+                let q = at(t, outer + 0.97 * c.wall, th);
+                assert_eq!(
+                    tessera_mesh::inside::contains(mesh, q),
+                    Some(true),
+                    "connector {}: no wall at {q:?} (depth {t})",
+                    c.index
+                );
+            }
+            let q = at(t, inner, 0.3);
+            assert_eq!(
+                tessera_mesh::inside::contains(mesh, q),
+                Some(false),
+                "connector {}: material inside the hole at {q:?}",
+                c.index
+            );
+        }
+        for rad in [0.0, outer] {
+            let q = at(depth + 0.97 * c.wall, rad, 0.7);
+            assert_eq!(
+                tessera_mesh::inside::contains(mesh, q),
+                Some(true),
+                "connector {}: no floor under the hole at {q:?}",
+                c.index
+            );
+        }
+    }
+}
+
+fn slabs(s: &str) -> CutSet {
+    CutSet::parse("slabs", s).expect("slabs")
+}
+
+fn spec(s: &str) -> ConnectorSpec {
+    ConnectorSpec::parse(s).expect("spec")
+}
+
+#[test]
+fn cube_dowels_plugs_keys_magnets() {
+    let cube = tessera_mesh::demo::cube(40.0);
+    for s in [
+        "dowel:d=5,depth=6,clearance=0.15",
+        "plug:d=4,depth=5,clearance=0.2,chamfer=0",
+        "key:d=6,depth=4",
+        "key:shape=hex,d=6,depth=4,clearance=0.1",
+        "magnet:d=6,h=3",
+    ] {
+        let specs = [spec(s)];
+        let (_, rep) = run(&cube, &[slabs("z:3")], &specs);
+        // 40 mm caps: at least two round connectors each (so the pieces cannot turn), or
+        // one key
+        let least = if s.starts_with("key") { 1 } else { 2 };
+        for plane in 0..2 {
+            let k = rep.connectors.iter().filter(|c| c.plane == plane).count();
+            assert!(k >= least, "{s}: plane {plane} has {k}");
+        }
+        assert!(rep.skipped.is_empty() && rep.can_turn.is_empty(), "{s}");
+    }
+}
+
+#[test]
+fn tilted_and_side_planes() {
+    let cube = tessera_mesh::demo::cube(40.0);
+    let tilted = CutSet::parse("plane", "20,20,20:1,2,3").expect("plane");
+    for set in [slabs("x:2"), slabs("y:3"), tilted] {
+        let (_, rep) = run(&cube, &[set.clone()], &[spec("dowel")]);
+        assert!(!rep.connectors.is_empty(), "{set:?}");
+        let (_, rep) = run(&cube, &[set.clone()], &[spec("plug:d=3,depth=4")]);
+        assert!(!rep.connectors.is_empty(), "{set:?}");
+    }
+}
+
+#[test]
+fn grid_caps_split_by_a_later_set() {
+    let cube = tessera_mesh::demo::cube(60.0);
+    let (_, rep) = run(&cube, &[slabs("z:2"), slabs("x:2")], &[spec("dowel:d=4,depth=5")]);
+    // the z cap is split by the x plane into two halves, each with its own pair of pieces
+    let z_caps: Vec<_> = rep.connectors.iter().filter(|c| c.set == 0).collect();
+    let mut pairs: Vec<[u32; 2]> = z_caps.iter().map(|c| c.pieces).collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    assert_eq!(pairs.len(), 2, "{pairs:?}");
+    assert!(rep.connectors.iter().any(|c| c.set == 1));
+}
+
+#[test]
+fn slabs_thinner_than_the_dowel_get_none_and_are_listed() {
+    let cube = tessera_mesh::demo::cube(20.0);
+    // 5 mm slabs: a 6 mm deep hole plus its wall does not fit
+    let (r, rep) = run(&cube, &[slabs("z:4")], &[spec("dowel:d=5,depth=6")]);
+    assert!(rep.connectors.is_empty());
+    assert_eq!(rep.skipped.len(), 3);
+    assert_eq!(r.pieces.len(), 4);
+    // a 2 mm deep dowel fits
+    let (_, rep) = run(&cube, &[slabs("z:4")], &[spec("dowel:d=3,depth=2,chamfer=0.2")]);
+    assert!(!rep.connectors.is_empty(), "{:?}", rep.skipped);
+}
+
+#[test]
+fn set_and_plane_filters() {
+    let cube = tessera_mesh::demo::cube(60.0);
+    let specs = [spec("plug:set=2"), spec("dowel:set=1,plane=2")];
+    let (_, rep) = run(&cube, &[slabs("z:3"), slabs("x:2")], &specs);
+    assert!(rep.connectors.iter().all(|c| match c.set {
+        0 => c.plane == 1 && c.kind == Kind::Dowel,
+        1 => c.kind == Kind::Plug,
+        _ => false,
+    }));
+    assert!(rep.connectors.iter().any(|c| c.set == 0));
+    assert!(rep.connectors.iter().any(|c| c.set == 1));
+}
+
+/// The totem with a cavity: its slabs are rings whose width changes with height.
+fn hollow_totem() -> Mesh {
+    let mut m = tessera_mesh::demo::totem(96);
+    let mut inner = m.clone();
+    for p in &mut inner.positions {
+        *p = [p[0] * 0.55, p[1] * 0.55, p[2] * 0.9 + 7.5];
+    }
+    for t in &mut inner.triangles {
+        t.swap(1, 2);
+    }
+    m.append(&inner);
+    m
+}
+
+#[test]
+fn hollow_totem_keeps_its_walls() {
+    let m = hollow_totem();
+    assert!(tessera_mesh::topology::check_closed(&m).is_ok());
+    let (_, rep) = run(&m, &[slabs("z:5")], &[spec("dowel:d=3,depth=5")]);
+    assert!(!rep.connectors.is_empty());
+    let (_, rep) = run(&m, &[slabs("z:5")], &[spec("dowel:d=5,depth=6")]);
+    // rings about 7 mm wide: a 5 mm dowel with 1.2 mm walls does not fit, and is listed
+    assert!(rep.connectors.len() + rep.skipped.len() >= 4);
+}
+
+#[test]
+fn vase_walls_are_too_thin_and_listed() {
+    let m = tessera_mesh::demo::vase(96);
+    let (r, rep) = run(&m, &[slabs("z:4")], &[spec("dowel")]);
+    // every cap through the 2.4 mm wall is listed, none gets a hole
+    assert!(rep.connectors.is_empty());
+    assert!(rep.skipped.len() >= 3);
+    assert_eq!(r.pieces.len(), rep.cut_pieces);
+    // a tiny magnet pocket does not fit either, but a small one in the 3 mm bottom... no:
+    // the bottom is not cut; everything stays as cut
+    let (_, rep) = run(&m, &[slabs("x:2")], &[spec("dowel:d=2,depth=3,wall=0.8,chamfer=0.2")]);
+    assert!(rep.connectors.iter().all(|c| c.set == 0));
+}
+
+fn corpus_mesh(name: &str) -> Mesh {
+    let l = tessera_io::read_path(std::path::Path::new(&format!("{CORPUS}/{name}")))
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut m = l.mesh;
+    tessera_mesh::repair(&mut m, &tessera_mesh::RepairOptions::default());
+    m.compact();
+    m
+}
+
+#[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
+fn corpus_dowels_and_plugs() {
+    let mut placed = 0;
+    for name in [
+        "bunny00.off",
+        "rear_case.stl",
+        "1002_tray_bottom.STL",
+        "fuze.obj",
+        "torus.STL",
+        "3DBenchy.stl",
+    ] {
+        let mut m = corpus_mesh(name);
+        // models in metres or inches: scaled to 100 mm
+        let size = m.bbox().size();
+        let k = 100.0 / size[0].max(size[1]).max(size[2]);
+        if !(0.5..=2.0).contains(&k) {
+            for p in &mut m.positions {
+                *p = p.map(|c| c * k);
+            }
+        }
+        let size = m.bbox().size();
+        let d = (size[0].min(size[1]).min(size[2]) / 12.0).clamp(2.0, 6.0);
+        for (set, s) in [
+            (slabs("z:3"), format!("dowel:d={d:.2},depth={:.2}", 1.2 * d)),
+            (slabs("x:2"), format!("plug:d={d:.2},depth={:.2}", d)),
+        ] {
+            eprintln!("{name}: {set:?} {s}");
+            let (_, rep) = run(&m, &[set], &[spec(&s)]);
+            eprintln!("  {} placed, skipped {:?}", rep.connectors.len(), rep.skipped);
+            placed += rep.connectors.len();
+        }
+    }
+    assert!(placed >= 10, "only {placed} connectors on the corpus");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Random plane directions through a sphere and random connector sizes: closed pieces,
+    /// exact volumes, exact clearances, walls kept.
+    #[test]
+    fn random_planes_through_a_sphere(
+        nx in -1.0f64..1.0, ny in -1.0f64..1.0, nz in 0.1f64..1.0,
+        d in 2.0f64..8.0, depth in 2.0f64..9.0, c in 0.0f64..0.4, kind in 0usize..4,
+    ) {
+        let m = tessera_mesh::demo::sphere(30.0, 48);
+        let set = CutSet::parse("plane", &format!("0.3,-0.2,0.1:{nx},{ny},{nz}")).unwrap();
+        let k = ["dowel", "plug", "key", "magnet"][kind];
+        let s = spec(&format!("{k}:d={d},depth={depth},clearance={c},chamfer=0.3"));
+        let (_, rep) = run(&m, &[set], &[s]);
+        prop_assert!(!rep.connectors.is_empty() || !rep.skipped.is_empty());
+    }
+}
+
