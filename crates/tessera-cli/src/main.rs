@@ -48,6 +48,9 @@ enum Command {
     /// Built-in demo models.
     #[command(subcommand)]
     Demo(commands::demo::DemoCommand),
+    /// Connectors: the calibration coupon (`tessera connectors coupon -o coupon.3mf`).
+    #[command(subcommand)]
+    Connectors(commands::connectors::ConnectorsCommand),
 }
 
 fn main() -> ExitCode {
@@ -85,6 +88,7 @@ fn main() -> ExitCode {
         Command::Voronoi(a) => commands::triangulate::run_voronoi(&a, quiet),
         Command::Serve(a) => commands::serve::run(&a, quiet),
         Command::Demo(c) => commands::demo::run(&c, quiet),
+        Command::Connectors(c) => commands::connectors::run(&c, quiet),
         Command::Batch(a) => commands::batch::run(&a, quiet),
     };
     match result {

@@ -177,7 +177,8 @@ pub fn build_on_cap(
         .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
         .collect();
     let skip: FxHashSet<usize> = faces.iter().copied().collect();
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len() + 4 * cap_tris.len());
+    let mut triangles: Vec<[u32; 3]> =
+        Vec::with_capacity(mesh.triangles.len() + 4 * cap_tris.len());
     let mut origins: Vec<OriginCode> = Vec::with_capacity(triangles.capacity());
     let mut tags: Option<Vec<u32>> = mesh.face_tags.as_ref().map(|_| Vec::new());
     for (f, t) in mesh.triangles.iter().enumerate() {
@@ -242,7 +243,13 @@ pub fn hole_triangles(
 
 /// A pin: the closed solid of `profile` (from `t = 0` to its last ring) around `center` of
 /// `frame`, starting `start` along its normal. Faces oriented outward.
-pub fn pin_mesh(frame: &Frame, center: [f64; 2], angle: f64, profile: &Profile, start: f64) -> Mesh {
+pub fn pin_mesh(
+    frame: &Frame,
+    center: [f64; 2],
+    angle: f64,
+    profile: &Profile,
+    start: f64,
+) -> Mesh {
     let f = Feature {
         center,
         angle,

@@ -51,7 +51,8 @@ impl Frame {
     /// The frame of the plane `n · p = d` (`n` unit). For an axis normal the in-plane axes
     /// are coordinate axes, so points built in the frame keep the plane's coordinate exactly.
     pub fn new(n: [f64; 3], d: f64) -> Frame {
-        let axis = (0..3).find(|&k| n[k].abs() == 1.0 && n[(k + 1) % 3] == 0.0 && n[(k + 2) % 3] == 0.0);
+        let axis =
+            (0..3).find(|&k| n[k].abs() == 1.0 && n[(k + 1) % 3] == 0.0 && n[(k + 2) % 3] == 0.0);
         let (e1, e2) = match axis {
             Some(k) => {
                 let mut a = [0.0; 3];
@@ -239,12 +240,21 @@ mod tests {
         assert!((seg_tri_distance([1.0, 1.0, 2.0], [1.0, 1.0, 5.0], t) - 2.0).abs() < 1e-12);
         assert!((seg_tri_distance([-2.0, -1.0, 0.0], [-2.0, 5.0, 0.0], t) - 2.0).abs() < 1e-12);
         // parallel segment above an edge
-        assert!((seg_seg_distance([0.0, -1.0, 1.0], [5.0, -1.0, 1.0], t[0], t[1]) - 2f64.sqrt()).abs() < 1e-12);
+        assert!(
+            (seg_seg_distance([0.0, -1.0, 1.0], [5.0, -1.0, 1.0], t[0], t[1]) - 2f64.sqrt()).abs()
+                < 1e-12
+        );
     }
 
     #[test]
     fn frames_are_right_handed() {
-        for n in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.6, 0.0, 0.8], [0.48, 0.6, 0.64]] {
+        for n in [
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [1.0, 0.0, 0.0],
+            [0.6, 0.0, 0.8],
+            [0.48, 0.6, 0.64],
+        ] {
             let f = Frame::new(n, 3.0);
             for g in [f, f.flipped()] {
                 let c = cross(g.e1, g.e2);

@@ -16,6 +16,7 @@
 //!   inaccessibility, farthest-point spreading.
 //! - [`build`]: a cap re-triangulated around connector outlines (our CDT) with the connectors'
 //!   walls and ends sharing its vertices; pins as solids of their own.
+//! - [`coupon`]: the calibration coupon (one connector at several clearances).
 //! - [`geom`]: frames on planes, segment–triangle distance.
 //! - [`connect`]: the whole step; [`ConnectReport`] lists every connector and every cap that
 //!   got none, with the reason.
@@ -57,6 +58,7 @@
 //! ```
 
 pub mod build;
+pub mod coupon;
 mod error;
 pub mod geom;
 pub mod region;
@@ -197,7 +199,11 @@ fn spec_for(specs: &[ConnectorSpec], set: usize, plane: u32) -> Option<&Connecto
     specs
         .iter()
         .find(|s| s.set == Some(s1) && s.plane == Some(p1))
-        .or_else(|| specs.iter().find(|s| s.set == Some(s1) && s.plane.is_none()))
+        .or_else(|| {
+            specs
+                .iter()
+                .find(|s| s.set == Some(s1) && s.plane.is_none())
+        })
         .or_else(|| {
             specs
                 .iter()
@@ -320,7 +326,10 @@ struct Pair {
 ///
 /// Errors: an invalid spec; more than [`tessera_cut::origin::MAX_CONNECTORS`] connectors.
 /// Caps where no connector fits are not errors: they are listed in the report.
-pub fn connect(cut: &mut CutResult, specs: &[ConnectorSpec]) -> Result<ConnectReport, ConnectError> {
+pub fn connect(
+    cut: &mut CutResult,
+    specs: &[ConnectorSpec],
+) -> Result<ConnectReport, ConnectError> {
     for s in specs {
         s.validate()?;
     }
@@ -464,8 +473,16 @@ fn connect_pair(
             if depth <= 0.0 {
                 return true;
             }
-            let code = OriginCode::pack(FaceOrigin::Cap { set: set16, plane, side });
-            let ang = if side == Side::Negative { angle } else { -angle };
+            let code = OriginCode::pack(FaceOrigin::Cap {
+                set: set16,
+                plane,
+                side,
+            });
+            let ang = if side == Side::Negative {
+                angle
+            } else {
+                -angle
+            };
             let mut prof = part.profile().clone();
             prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
             hole_clear(piece, code, fr, cc, ang, &prof, spec.wall)
@@ -534,15 +551,31 @@ fn connect_pair(
                 angle: if mirror { -angle } else { angle },
                 profile: {
                     let mut p = part.profile().clone();
-                    p.rings.iter_mut().for_each(|r| r.0 = r.0.abs() * sign_of(part));
+                    p.rings
+                        .iter_mut()
+                        .for_each(|r| r.0 = r.0.abs() * sign_of(part));
                     p
                 },
                 index: (base + k) as u32,
             })
             .collect()
     };
-    let built_a = build_on_cap(pa, set16, plane, Side::Negative, &frame_a, &feats(&parts.negative, false));
-    let built_b = build_on_cap(pb, set16, plane, Side::Positive, &frame_b, &feats(&parts.positive, true));
+    let built_a = build_on_cap(
+        pa,
+        set16,
+        plane,
+        Side::Negative,
+        &frame_a,
+        &feats(&parts.negative, false),
+    );
+    let built_b = build_on_cap(
+        pb,
+        set16,
+        plane,
+        Side::Positive,
+        &frame_b,
+        &feats(&parts.positive, true),
+    );
     let (ma, mb) = match (built_a, built_b) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {

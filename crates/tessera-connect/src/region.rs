@@ -93,7 +93,9 @@ impl Shape2 {
             ((size[0] / cell).floor() as usize + 1).min(4096),
             ((size[1] / cell).floor() as usize + 1).min(4096),
         ];
-        let cell = cell.max(size[0] / dims[0] as f64).max(size[1] / dims[1] as f64);
+        let cell = cell
+            .max(size[0] / dims[0] as f64)
+            .max(size[1] / dims[1] as f64);
         let idx = |x: f64, k: usize| -> usize {
             (((x - self.lo[k]) / cell).floor().max(0.0) as usize).min(dims[k] - 1)
         };
@@ -147,8 +149,7 @@ impl Shape2 {
                 if (a[1] > p[1]) == (b[1] > p[1]) {
                     continue;
                 }
-                let first_x = (((a[0].min(b[0]) - g.origin[0]) / g.cell).floor().max(0.0)
-                    as usize)
+                let first_x = (((a[0].min(b[0]) - g.origin[0]) / g.cell).floor().max(0.0) as usize)
                     .min(g.dims[0] - 1)
                     .max(x0);
                 if first_x != x {
@@ -337,7 +338,9 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<([f64; 2], f64)>
     let Some((lo, hi)) = region.bounds() else {
         return Vec::new();
     };
-    let step = step.max((hi[0] - lo[0]).max(hi[1] - lo[1]) / 400.0).max(1e-6);
+    let step = step
+        .max((hi[0] - lo[0]).max(hi[1] - lo[1]) / 400.0)
+        .max(1e-6);
     let mut out = Vec::new();
     let mut y = lo[1] + step / 2.0;
     while y < hi[1] {
@@ -366,7 +369,12 @@ pub fn spread(
     let d2 = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
     let mut near: Vec<f64> = cands
         .iter()
-        .map(|(p, _)| chosen.iter().map(|c| d2(*p, *c)).fold(f64::INFINITY, f64::min))
+        .map(|(p, _)| {
+            chosen
+                .iter()
+                .map(|c| d2(*p, *c))
+                .fold(f64::INFINITY, f64::min)
+        })
         .collect();
     let mut out = Vec::new();
     while chosen.len() + out.len() < count {

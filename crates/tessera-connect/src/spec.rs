@@ -413,7 +413,13 @@ impl ConnectorSpec {
         check("wall", self.wall, 0.0, 50.0, true)?;
         check("spacing", self.spacing, 0.0, 10000.0, false)?;
         let a = self.size() / 2.0;
-        check("chamfer", self.chamfer, 0.0, (a / 2.0).min(self.depth() / 2.0), true)?;
+        check(
+            "chamfer",
+            self.chamfer,
+            0.0,
+            (a / 2.0).min(self.depth() / 2.0),
+            true,
+        )?;
         if let Shape::Prism { sides } = self.shape() {
             if !(3..=8).contains(&sides) {
                 return Err(ConnectError::BadValue {
@@ -548,7 +554,10 @@ mod tests {
             let a = d / 2.0;
             let n = Shape::Cylinder.sides(a) as f64;
             let corner = a / (std::f64::consts::PI / n).cos() - a;
-            assert!(corner <= ROUND_TOLERANCE + 1e-12 || n >= 96.0, "d {d}: {corner}");
+            assert!(
+                corner <= ROUND_TOLERANCE + 1e-12 || n >= 96.0,
+                "d {d}: {corner}"
+            );
         }
     }
 }

@@ -94,14 +94,22 @@ fn check_clearance(r: &CutResult, c: &tessera_connect::Connector) {
         return; // magnet pockets: no male part
     }
     for (male, female) in pairs {
-        assert!(!male.is_empty() && !female.is_empty(), "connector {}", c.index);
+        assert!(
+            !male.is_empty() && !female.is_empty(),
+            "connector {}",
+            c.index
+        );
         for (m, off) in &male {
             let facing: Vec<f64> = female
                 .iter()
                 .filter(|(n, _)| dot(*n, *m) < -1.0 + 1e-9)
                 .map(|(_, o)| -o - off)
                 .collect();
-            assert!(!facing.is_empty(), "connector {}: no hole wall faces {m:?}", c.index);
+            assert!(
+                !facing.is_empty(),
+                "connector {}: no hole wall faces {m:?}",
+                c.index
+            );
             for gap in facing {
                 assert!(
                     (gap - c.clearance).abs() < 1e-9,
@@ -119,7 +127,11 @@ fn check_wall(r: &CutResult, c: &tessera_connect::Connector, spec: &ConnectorSpe
     let n = c.axis;
     let _ = r;
     let e1 = {
-        let t = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let t = if n[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
         unit(cross(t, n))
     };
     let e2 = cross(n, e1);
@@ -129,7 +141,11 @@ fn check_wall(r: &CutResult, c: &tessera_connect::Connector, spec: &ConnectorSpe
         if depth == 0.0 {
             continue;
         }
-        let prof = if s == 0 { &parts.negative } else { &parts.positive };
+        let prof = if s == 0 {
+            &parts.negative
+        } else {
+            &parts.positive
+        };
         let outer = prof.profile().outer_radius();
         let mesh = &r.pieces[c.pieces[s] as usize].mesh;
         let at = |t: f64, rad: f64, th: f64| -> [f64; 3] {
@@ -217,7 +233,11 @@ fn tilted_and_side_planes() {
 #[test]
 fn grid_caps_split_by_a_later_set() {
     let cube = tessera_mesh::demo::cube(60.0);
-    let (_, rep) = run(&cube, &[slabs("z:2"), slabs("x:2")], &[spec("dowel:d=4,depth=5")]);
+    let (_, rep) = run(
+        &cube,
+        &[slabs("z:2"), slabs("x:2")],
+        &[spec("dowel:d=4,depth=5")],
+    );
     // the z cap is split by the x plane into two halves, each with its own pair of pieces
     let z_caps: Vec<_> = rep.connectors.iter().filter(|c| c.set == 0).collect();
     let mut pairs: Vec<[u32; 2]> = z_caps.iter().map(|c| c.pieces).collect();
@@ -236,7 +256,11 @@ fn slabs_thinner_than_the_dowel_get_none_and_are_listed() {
     assert_eq!(rep.skipped.len(), 3);
     assert_eq!(r.pieces.len(), 4);
     // a 2 mm deep dowel fits
-    let (_, rep) = run(&cube, &[slabs("z:4")], &[spec("dowel:d=3,depth=2,chamfer=0.2")]);
+    let (_, rep) = run(
+        &cube,
+        &[slabs("z:4")],
+        &[spec("dowel:d=3,depth=2,chamfer=0.2")],
+    );
     assert!(!rep.connectors.is_empty(), "{:?}", rep.skipped);
 }
 
@@ -289,7 +313,11 @@ fn vase_walls_are_too_thin_and_listed() {
     assert_eq!(r.pieces.len(), rep.cut_pieces);
     // a tiny magnet pocket does not fit either, but a small one in the 3 mm bottom... no:
     // the bottom is not cut; everything stays as cut
-    let (_, rep) = run(&m, &[slabs("x:2")], &[spec("dowel:d=2,depth=3,wall=0.8,chamfer=0.2")]);
+    let (_, rep) = run(
+        &m,
+        &[slabs("x:2")],
+        &[spec("dowel:d=2,depth=3,wall=0.8,chamfer=0.2")],
+    );
     assert!(rep.connectors.iter().all(|c| c.set == 0));
 }
 
@@ -334,7 +362,11 @@ fn corpus_dowels_and_plugs() {
         ] {
             eprintln!("{name}: {set:?} {s}");
             let (_, rep) = run(&m, &[set], &[spec(&s)]);
-            eprintln!("  {} placed, skipped {:?}", rep.connectors.len(), rep.skipped);
+            eprintln!(
+                "  {} placed, skipped {:?}",
+                rep.connectors.len(),
+                rep.skipped
+            );
             placed += rep.connectors.len();
         }
     }
@@ -359,4 +391,3 @@ proptest! {
         prop_assert!(!rep.connectors.is_empty() || !rep.skipped.is_empty());
     }
 }
-

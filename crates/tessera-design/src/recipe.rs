@@ -51,6 +51,10 @@ pub struct Recipe {
     /// `[cut_options]`.
     #[serde(default)]
     pub cut_options: CutOptionsSpec,
+    /// `[[connectors]]`: dowels, plugs, keys or magnet pockets on the caps, each for every
+    /// cutting set or for one (`set = N`); absent: none (see docs/connectors.md).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub connectors: Vec<tessera_connect::ConnectorSpec>,
     /// `[paint]`: palette, colouring rule, explicit colours, groups.
     #[serde(default)]
     pub paint: PaintSpec,
@@ -913,6 +917,7 @@ impl Recipe {
             repair: None,
             cuts: Vec::new(),
             cut_options: CutOptionsSpec::default(),
+            connectors: Vec::new(),
             paint: PaintSpec::default(),
             layout: LayoutSpec::default(),
             output: OutputSpec::default(),
@@ -1025,6 +1030,27 @@ impl Recipe {
                         format!("cut[{}].{}", i + 1, c.kind.key()),
                         "\"\"",
                         "a cutting-set spelling (see docs/recipe.md)",
+                    ));
+                }
+            }
+        }
+        for (i, c) in self.connectors.iter().enumerate() {
+            if let Err(e) = c.validate() {
+                return Err(DesignError::invalid(
+                    format!("connectors[{}]", i + 1),
+                    format!("\"{}\"", c.spelling()),
+                    e.to_string(),
+                ));
+            }
+            if let Some(set) = c.set {
+                if set == 0 || set as usize > self.cuts.len() {
+                    return Err(DesignError::invalid(
+                        format!("connectors[{}].set", i + 1),
+                        set.to_string(),
+                        format!(
+                            "a cutting set number from 1 to {} (the [[cut]] tables in order)",
+                            self.cuts.len()
+                        ),
                     ));
                 }
             }

@@ -43,8 +43,10 @@ pub struct Product {
     pub input_volume: f64,
     /// What repair did.
     pub repair: RepairReport,
-    /// The cut.
+    /// The cut, with connectors built into its pieces and their pins appended as pieces.
     pub cut: CutResult,
+    /// The connectors placed and the caps that got none.
+    pub connectors: tessera_connect::ConnectReport,
     /// One colour per piece.
     pub assignments: Vec<Assignment>,
     /// Where each piece goes.
@@ -137,13 +139,15 @@ fn cut_paint_place(
     if input.repair.remaining.is_empty() {
         cut_options.check_input = false;
     }
-    let result = cut(&input.mesh, &sets, &cut_options).map_err(|source| PipelineError::Cut {
-        input: input.name.clone(),
-        source,
-    })?;
+    let mut result =
+        cut(&input.mesh, &sets, &cut_options).map_err(|source| PipelineError::Cut {
+            input: input.name.clone(),
+            source,
+        })?;
     for w in &result.warnings {
         ctx.warn(&w.to_string());
     }
+    let connectors = add_connectors(recipe, &mut result, ctx)?;
     let Placed {
         assignments,
         layout,
@@ -156,6 +160,88 @@ fn cut_paint_place(
         input_volume: input.mesh.volume(),
         repair: input.repair.clone(),
         cut: result,
+        connectors,
+        assignments,
+        layout,
+        placed,
+    })
+}
+
+/// The recipe's `[[connectors]]` built into the cut (nothing without them); caps that got
+/// none, or only one round connector, are reported as warnings.
+fn add_connectors(
+    recipe: &Recipe,
+    result: &mut CutResult,
+    ctx: &Context,
+) -> Result<tessera_connect::ConnectReport, PipelineError> {
+    let report =
+        tessera_connect::connect(result, &recipe.connectors).map_err(PipelineError::Connect)?;
+    if recipe.connectors.is_empty() {
+        return Ok(report);
+    }
+    ctx.info(&format!(
+        "connectors: {} placed, {} pin(s)",
+        report.connectors.len(),
+        result.pieces.len() - report.cut_pieces
+    ));
+    for s in &report.skipped {
+        let why = match &s.reason {
+            tessera_connect::SkipReason::TooSmall { room, needed } => format!(
+                "too small (the connector needs {needed:.2} mm from every edge, the cap                  has {})",
+                if room.is_finite() {
+                    format!("{room:.2} mm")
+                } else {
+                    "no room where both pieces are deep enough".into()
+                }
+            ),
+            tessera_connect::SkipReason::Curved => "curved (connectors go on flat caps)".into(),
+            tessera_connect::SkipReason::Build { message } => message.clone(),
+        };
+        ctx.warn(&format!(
+            "no connector on the cap of set {} plane {} between pieces {} and {}: {why}",
+            s.set + 1,
+            s.plane + 1,
+            s.pieces[0] + 1,
+            s.pieces[1] + 1
+        ));
+    }
+    for c in &report.can_turn {
+        ctx.warn(&format!(
+            "one round connector only on the cap of set {} plane {} between pieces {} and {}:              they can turn about it (a key locks them)",
+            c.set + 1,
+            c.plane + 1,
+            c.pieces[0] + 1,
+            c.pieces[1] + 1
+        ));
+    }
+    Ok(report)
+}
+
+/// The calibration coupon of a connector ([`tessera_connect::coupon`]: the connector at each
+/// clearance in a bar cut in two) as a product, painted and placed by `recipe` (its input,
+/// cutting sets and connectors are not used), ready for [`crate::write`].
+pub fn coupon_product(
+    recipe: &Recipe,
+    spec: &tessera_connect::ConnectorSpec,
+    clearances: &[f64],
+    ctx: &Context,
+) -> Result<Product, PipelineError> {
+    ctx.enter(Stage::Cut)?;
+    let c = tessera_connect::coupon::coupon(spec, clearances).map_err(PipelineError::Connect)?;
+    let Placed {
+        assignments,
+        layout,
+        placed,
+    } = paint_and_place(recipe, &c.cut, ctx)?;
+    let input_volume = c.cut.pieces.iter().map(|p| p.mesh.volume()).sum();
+    Ok(Product {
+        input_name: "coupon".into(),
+        input_format: "generated".into(),
+        input_triangles: 0,
+        input_volume,
+        repair: RepairReport::default(),
+        cut: c.cut,
+        connectors: c.report,
         assignments,
         layout,
         placed,

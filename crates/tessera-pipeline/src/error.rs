@@ -79,6 +79,9 @@ pub enum PipelineError {
         /// Edges whose two faces use them in the same direction.
         inconsistent_edges: usize,
     },
+    /// The connector settings cannot be used.
+    #[error(transparent)]
+    Connect(tessera_connect::ConnectError),
     /// Painting or laying out the pieces failed (e.g. a piece bigger than the bed).
     #[error(transparent)]
     Design(DesignError),
@@ -125,7 +128,7 @@ impl PipelineError {
             },
             // The paint and layout options cannot be met for these pieces (too few colours,
             // no such piece, a piece bigger than the bed): the options are the problem.
-            PipelineError::Design(_) => ErrorKind::Usage,
+            PipelineError::Design(_) | PipelineError::Connect(_) => ErrorKind::Usage,
             PipelineError::NotClosedAsWritten { .. }
             | PipelineError::Write(_)
             | PipelineError::Render(_)

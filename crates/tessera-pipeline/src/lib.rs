@@ -34,8 +34,8 @@ pub mod summary;
 mod write;
 
 pub use build::{
-    build, build_from, input_spec, load_input, paint_and_place, validate, LoadedInput, Placed,
-    Product, MIN_SLAB_MM, THIN_SLAB_MM,
+    build, build_from, coupon_product, input_spec, load_input, paint_and_place, validate,
+    LoadedInput, Placed, Product, MIN_SLAB_MM, THIN_SLAB_MM,
 };
 pub use context::{CancelToken, Context, Level, Progress, Silent, Stage};
 pub use error::{ErrorKind, PipelineError};

@@ -26,6 +26,8 @@ pub struct Summary {
     pub layout: LayoutSummary,
     /// Every cap made.
     pub caps: Vec<CapSummary>,
+    /// The connectors (`[[connectors]]`): settings, every connector placed, caps without.
+    pub connectors: ConnectorsSummary,
     /// Warnings, one line each.
     pub warnings: Vec<String>,
 }
@@ -168,6 +170,98 @@ pub struct CapSummary {
     pub triangles: usize,
     /// Cross-section loops.
     pub loops: usize,
+}
+
+/// The connectors of a job.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ConnectorsSummary {
+    /// The settings used, as `KIND:key=value,...` spellings (the clearance chosen included).
+    pub specs: Vec<String>,
+    /// Every connector placed.
+    pub placed: Vec<ConnectorSummary>,
+    /// Caps that got none, with the reason (pieces numbered from 1).
+    pub skipped: Vec<tessera_connect::Skipped>,
+    /// Caps with a single round connector (the pieces can turn; pieces from 1).
+    pub can_turn: Vec<tessera_connect::CapRef>,
+}
+
+/// One connector.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConnectorSummary {
+    /// Index (0-based).
+    pub index: u32,
+    /// `dowel`, `plug`, `key` or `magnet`.
+    pub kind: tessera_connect::Kind,
+    /// `cylinder`, `square`, `hex`, ...
+    pub shape: String,
+    /// Cutting set (0-based, as in `caps`).
+    pub set: usize,
+    /// Plane within the set (0-based).
+    pub plane: u32,
+    /// The two pieces joined (1-based): below the plane, above it.
+    pub pieces: [u32; 2],
+    /// Centre on the cap (mm, where the piece was cut).
+    pub position: [f64; 3],
+    /// Axis (the plane's unit normal).
+    pub axis: [f64; 3],
+    /// Diameter of pin, peg or magnet (mm; across flats for prisms).
+    pub size: f64,
+    /// Depth per side (mm; magnet height for magnets).
+    pub depth: f64,
+    /// Clearance per side (mm).
+    pub clearance: f64,
+    /// Hole depth in each piece (0: a peg).
+    pub hole_depth: [f64; 2],
+    /// The pin's piece (1-based), for dowels.
+    pub pin: Option<u32>,
+}
+
+impl ConnectorsSummary {
+    /// The summary of a connector report (piece numbers turned 1-based).
+    pub fn of(
+        specs: &[tessera_connect::ConnectorSpec],
+        r: &tessera_connect::ConnectReport,
+    ) -> Self {
+        let one = |p: [u32; 2]| [p[0] + 1, p[1] + 1];
+        ConnectorsSummary {
+            specs: specs.iter().map(|s| s.spelling()).collect(),
+            placed: r
+                .connectors
+                .iter()
+                .map(|c| ConnectorSummary {
+                    index: c.index,
+                    kind: c.kind,
+                    shape: c.shape.clone(),
+                    set: c.set,
+                    plane: c.plane,
+                    pieces: one(c.pieces),
+                    position: c.position,
+                    axis: c.axis,
+                    size: c.size,
+                    depth: c.depth,
+                    clearance: c.clearance,
+                    hole_depth: c.hole_depth,
+                    pin: c.pin.map(|p| p.0 + 1),
+                })
+                .collect(),
+            skipped: r
+                .skipped
+                .iter()
+                .map(|s| tessera_connect::Skipped {
+                    pieces: one(s.pieces),
+                    ..s.clone()
+                })
+                .collect(),
+            can_turn: r
+                .can_turn
+                .iter()
+                .map(|c| tessera_connect::CapRef {
+                    pieces: one(c.pieces),
+                    ..c.clone()
+                })
+                .collect(),
+        }
+    }
 }
 
 impl Summary {

@@ -421,6 +421,7 @@ fn summarize(
                 loops: c.loops.len(),
             })
             .collect(),
+        connectors: crate::summary::ConnectorsSummary::of(&recipe.connectors, &prod.connectors),
         warnings: prod.cut.warnings.iter().map(|w| w.to_string()).collect(),
     })
 }

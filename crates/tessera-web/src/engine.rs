@@ -197,6 +197,7 @@ fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeli
         input_volume: input.mesh().volume(),
         repair: input.loaded.repair.clone(),
         cut: (*prod.cut).clone(),
+        connectors: Default::default(),
         assignments: prod.assignments.clone(),
         layout: prod.layout.clone(),
         placed: prod.placed.clone(),

@@ -114,6 +114,11 @@ pub struct CutArgs {
     /// Curved cuts: largest deviation from the true surface, in mm (default 0.05).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub chord_tolerance: Option<f64>,
+    /// Connectors on every flat cap (repeatable): `dowel:d=5,depth=6,clearance=0.15`,
+    /// `plug:d=4`, `key:shape=hex`, `magnet:d=6,h=3`; keys `d`, `depth`, `clearance`, `wall`,
+    /// `chamfer`, `spacing`, `count`, `shape`, `set`, `plane` (see docs/connectors.md).
+    #[arg(long, value_name = "KIND:key=value,...")]
+    pub connectors: Vec<String>,
     /// Output: a folder (per-piece STL + summary.json), or NAME.3mf / .obj / .ply / .glb / .stl
     /// (with summary.json beside it).
     #[arg(short, long, value_name = "OUT")]
@@ -293,6 +298,7 @@ Examples:
   tessera cut demo:vase --shells cylinder:z:2 --slabs z:3 -o out/rings
   tessera cut demo:sphere --sphere r=10 --slabs z:4 -o out/bands
   tessera cut demo:totem --wave z:amplitude=3,wavelength=20 -o out/wavy
+  tessera cut demo:totem --slabs z:3 --connectors dowel:d=5,depth=6,clearance=0.15 -o out/pegged
 
 Sets apply in the order given: a later set cuts the pieces of the earlier ones.";
 
@@ -340,6 +346,11 @@ pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     recipe.cut_options.allow_miss = args.allow_miss;
     if let Some(t) = args.chord_tolerance {
         recipe.cut_options.chord_tolerance = t;
+    }
+    for c in &args.connectors {
+        let spec = tessera_connect::ConnectorSpec::parse(c)
+            .map_err(|e| crate::usage!("--connectors: {e}"))?;
+        recipe.connectors.push(spec);
     }
     recipe.output.path = args.output.display().to_string();
     args.design.apply(&mut recipe)?;

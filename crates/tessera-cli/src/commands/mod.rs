@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod batch;
+pub mod connectors;
 pub mod cut;
 pub mod demo;
 pub mod info;
