@@ -3,7 +3,8 @@
 //!
 //! The bar (along x) is cut at half its height; connector `i` (from the left) has clearance
 //! `clearances[i]`, and next to it both halves carry `i + 1` small square pits on the cut face
-//! as its label (count the pits; the summary lists the clearance per connector). Dowels get
+//! as its label (count the pits; the summary lists the clearance per connector). The pits'
+//! faces are marked as connector `k + i` for `k` connectors (past the report's list). Dowels get
 //! one pin per hole. Everything is built with the same construction as automatic connectors
 //! ([`crate::build::build_on_cap`]), so the coupon is exactly what a product would get.
 //!
@@ -75,8 +76,9 @@ pub fn coupon(spec: &ConnectorSpec, clearances: &[f64]) -> Result<Coupon, Connec
         })
         .fold(0.0, f64::max);
     let wall = spec.wall.max(1.2);
-    let pitch = 2.0 * widest + wall + 3.0;
     let n = clearances.len() as f64;
+    // room for the connector, and for the most label pits beside it
+    let pitch = (2.0 * widest + wall + 3.0).max(n * (PIT.0 + 0.8) + 1.0);
     let length = n * pitch + 2.0 * wall;
     let width = 2.0 * (widest + wall) + 2.0 * (PIT.0 + 1.5);
     let height = 2.0 * (deepest + wall + 1.0);
@@ -148,17 +150,18 @@ pub fn coupon(spec: &ConnectorSpec, clearances: &[f64]) -> Result<Coupon, Connec
         });
         for k in 0..=i {
             let x = c[0] + (k as f64 - i as f64 / 2.0) * (PIT.0 + 0.8);
+            let label = (specs.len() + i) as u32;
             feats_a.push(Feature {
                 center: [x, label_y],
                 angle: pit_angle,
                 profile: pit.clone(),
-                index,
+                index: label,
             });
             feats_b.push(Feature {
                 center: [x, -label_y],
                 angle: -pit_angle,
                 profile: pit.clone(),
-                index,
+                index: label,
             });
         }
         let pin = parts.pin.as_ref().map(|prof| {

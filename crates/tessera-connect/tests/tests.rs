@@ -391,3 +391,22 @@ proptest! {
         prop_assert!(!rep.connectors.is_empty() || !rep.skipped.is_empty());
     }
 }
+
+#[test]
+fn coupon_pairs_fit_by_geometry() {
+    for s in ["dowel:d=5,depth=6", "plug:d=4,depth=5", "key:shape=hex,d=6", "magnet"] {
+        let base = spec(s);
+        let c = tessera_connect::coupon::coupon(&base, &[0.05, 0.1, 0.15, 0.2, 0.3, 0.4])
+            .expect("coupon");
+        for p in &c.cut.pieces {
+            assert!(WrittenCheck::of(&p.mesh).closed, "{s}");
+        }
+        for (k, con) in c.report.connectors.iter().enumerate() {
+            assert_eq!(con.clearance, [0.05, 0.1, 0.15, 0.2, 0.3, 0.4][k]);
+            let mut sp = base.clone();
+            sp.clearance = con.clearance;
+            check_clearance(&c.cut, con);
+            check_wall(&c.cut, con, &sp);
+        }
+    }
+}
