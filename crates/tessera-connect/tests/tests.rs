@@ -394,7 +394,12 @@ proptest! {
 
 #[test]
 fn coupon_pairs_fit_by_geometry() {
-    for s in ["dowel:d=5,depth=6", "plug:d=4,depth=5", "key:shape=hex,d=6", "magnet"] {
+    for s in [
+        "dowel:d=5,depth=6",
+        "plug:d=4,depth=5",
+        "key:shape=hex,d=6",
+        "magnet",
+    ] {
         let base = spec(s);
         let c = tessera_connect::coupon::coupon(&base, &[0.05, 0.1, 0.15, 0.2, 0.3, 0.4])
             .expect("coupon");

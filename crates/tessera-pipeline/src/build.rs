@@ -248,6 +248,49 @@ pub fn coupon_product(
     })
 }
 
+/// Pins (pieces made only of connector faces) take the colour and group of the piece they go
+/// into (the first piece with faces of the same connector), so plates put them beside it.
+fn pins_with_their_pieces(cut: &CutResult, assignments: &mut [tessera_design::Assignment]) {
+    use tessera_cut::FaceOrigin;
+    let connector_of = |p: &tessera_cut::Piece| -> Option<u32> {
+        let mut it = p.origins.iter().map(|o| o.unpack());
+        match it.next() {
+            Some(FaceOrigin::Connector { connector }) => it
+                .all(|o| o == FaceOrigin::Connector { connector })
+                .then_some(connector),
+            _ => None,
+        }
+    };
+    let pins: Vec<(usize, u32)> = cut
+        .pieces
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| connector_of(p).map(|c| (i, c)))
+        .collect();
+    if pins.is_empty() {
+        return;
+    }
+    let mut host: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    for (i, p) in cut.pieces.iter().enumerate() {
+        if connector_of(p).is_some() {
+            continue;
+        }
+        for o in &p.origins {
+            if let FaceOrigin::Connector { connector } = o.unpack() {
+                host.entry(connector).or_insert(i);
+            }
+        }
+    }
+    for (pin, c) in pins {
+        if let Some(&h) = host.get(&c) {
+            if let (Some(a), true) = (assignments.get(h).cloned(), pin < assignments.len()) {
+                let piece = assignments[pin].piece;
+                assignments[pin] = tessera_design::Assignment { piece, ..a };
+            }
+        }
+    }
+}
+
 /// Parallel planes closer than this (mm) are refused before cutting: nothing prints that
 /// thin, and a cut into so many slabs only exhausts time and memory (`--slabs z:100000` on an
 /// 80 mm model).
@@ -338,7 +381,8 @@ pub fn paint_and_place(
     for w in &painting.warnings {
         ctx.warn(&w.to_string());
     }
-    let assignments = painting.assignments;
+    let mut assignments = painting.assignments;
+    pins_with_their_pieces(cut, &mut assignments);
     ctx.enter(Stage::Layout)?;
     // Exploded is a picture: the print file is assembled unless the recipe asks for an
     // exploded print explicitly (then with a warning); previews stay exploded.

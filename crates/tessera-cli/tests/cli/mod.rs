@@ -1,5 +1,6 @@
 mod batch;
 mod common;
+mod connectors;
 mod corpus;
 mod cut;
 mod errors;
