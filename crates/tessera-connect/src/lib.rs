@@ -29,8 +29,9 @@
 //! never breaks through a thin part of its piece. The first connector goes to the pole of
 //! inaccessibility of that intersection; further ones are spread by farthest-point sampling,
 //! at least `spacing` apart, up to `count`. A cap that takes one round connector only gets a
-//! second one as close as the two fit, so the pieces cannot turn; if none fits it is listed
-//! ([`ConnectReport::can_turn`]). Every hole is then checked in 3D ([`hole_clear`]): no
+//! second one as close as the two fit, so the pieces cannot turn; where no second fits, a
+//! square one of the same size (which locks rotation) replaces it if that fits; otherwise the
+//! cap is listed ([`ConnectReport::can_turn`]). Every hole is then checked in 3D ([`hole_clear`]): no
 //! face of its piece other than the cap it opens on comes closer than the wall to the hole's
 //! walls and floor. Caps where none fits are listed in [`ConnectReport::skipped`].
 //!
@@ -384,7 +385,17 @@ pub fn connect(
         let Some(spec) = spec_for(specs, pair.set, pair.plane) else {
             continue;
         };
-        connect_pair(cut, &pair, spec, &mut report, &mut pins)?;
+        if !connect_pair(cut, &pair, spec, &mut report, &mut pins, true)? {
+            // room for one round connector only: a square of the same size locks rotation
+            let mut key = spec.clone();
+            key.shape = Some(Shape::Prism { sides: 4 });
+            let before = (report.connectors.len(), report.skipped.len());
+            connect_pair(cut, &pair, &key, &mut report, &mut pins, false)?;
+            if report.connectors.len() == before.0 {
+                report.skipped.truncate(before.1);
+                connect_pair(cut, &pair, spec, &mut report, &mut pins, false)?;
+            }
+        }
     }
     let base = cut.pieces.len() as u32;
     for (k, pin) in pins.into_iter().enumerate() {
@@ -399,14 +410,16 @@ pub fn connect(
     Ok(report)
 }
 
-/// Places and builds the connectors of one cap.
+/// Places and builds the connectors of one cap. `Ok(false)` (nothing changed) when only one
+/// round connector fits and `try_key` asks to hear it first.
 fn connect_pair(
     cut: &mut CutResult,
     pair: &Pair,
     spec: &ConnectorSpec,
     report: &mut ConnectReport,
     pins: &mut Vec<Piece>,
-) -> Result<(), ConnectError> {
+    try_key: bool,
+) -> Result<bool, ConnectError> {
     let (set16, plane) = (pair.set as u16, pair.plane);
     let skip = |report: &mut ConnectReport, reason: SkipReason| {
         report.skipped.push(Skipped {
@@ -422,7 +435,7 @@ fn connect_pair(
         .find(|c| c.set == pair.set && c.plane == plane)
         .map(|c| c.normal)
     else {
-        return Ok(());
+        return Ok(true);
     };
     let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
     let fa = cap_faces(pa, set16, plane, Side::Negative);
@@ -432,7 +445,7 @@ fn connect_pair(
     let scale = pa.mesh.bbox().diagonal().max(1.0);
     if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
         skip(report, SkipReason::Curved);
-        return Ok(());
+        return Ok(true);
     }
     let frame_a = Frame::new(n, d);
     let frame_b = frame_a.flipped();
@@ -457,7 +470,7 @@ fn connect_pair(
     let (p0, room) = pole(&region, 0.02).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
     if !(room >= need) {
         skip(report, SkipReason::TooSmall { room, needed: need });
-        return Ok(());
+        return Ok(true);
     }
     // the polygons' first corner on the chart's x axis
     let angle = 0.0;
@@ -495,7 +508,7 @@ fn connect_pair(
     order.sort_by(|&i, &j| cands[j].1.total_cmp(&cands[i].1).then(i.cmp(&j)));
     let Some(first) = order.iter().take(64).copied().find(|&i| fits(cands[i].0)) else {
         skip(report, SkipReason::TooSmall { room, needed: need });
-        return Ok(());
+        return Ok(true);
     };
     let mut chosen = vec![cands[first].0];
     let apart = 2.0 * outer + spec.wall;
@@ -526,6 +539,10 @@ fn connect_pair(
             }
             pool.swap_remove(i);
         }
+    }
+    if chosen.len() == 1 && round && try_key {
+        // no room for a second: the caller tries a square one first
+        return Ok(false);
     }
     if chosen.len() == 1 && round {
         report.can_turn.push(CapRef {
@@ -580,7 +597,7 @@ fn connect_pair(
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
             skip(report, SkipReason::Build { message: e });
-            return Ok(());
+            return Ok(true);
         }
     };
     let a_cell = cut.pieces[pair.a].cell.clone();
@@ -636,7 +653,7 @@ fn connect_pair(
             pin,
         });
     }
-    Ok(())
+    Ok(true)
 }
 
 /// −1 for a hole's rings (into the piece), +1 for a peg's.

@@ -63,8 +63,11 @@ fn check(r: &CutResult, report: &ConnectReport, before: &[f64], specs: &[Connect
             .iter()
             .find(|s| s.kind == c.kind)
             .expect("a spec of the connector's kind");
+        // the connector's own shape (a round one may have become a key)
+        let spec = ConnectorSpec::parse(&format!("{},shape={}", spec.spelling(), c.shape))
+            .expect("the connector's spec");
         check_clearance(r, c);
-        check_wall(r, c, spec);
+        check_wall(r, c, &spec);
     }
 }
 
@@ -414,4 +417,19 @@ fn coupon_pairs_fit_by_geometry() {
             check_wall(&c.cut, con, &sp);
         }
     }
+}
+
+#[test]
+fn a_cap_with_room_for_one_round_dowel_gets_a_square_one() {
+    let cube = tessera_mesh::demo::cube(11.0);
+    let (_, rep) = run(&cube, &[slabs("z:2")], &[spec("dowel:d=4,depth=2")]);
+    assert_eq!(rep.connectors.len(), 1, "{:?}", rep.skipped);
+    assert_eq!(rep.connectors[0].shape, "square");
+    assert!(rep.can_turn.is_empty());
+    // a cap too small for the square keeps its round dowel and is listed
+    let cube = tessera_mesh::demo::cube(9.0);
+    let (_, rep) = run(&cube, &[slabs("z:2")], &[spec("dowel:d=4,depth=2")]);
+    assert_eq!(rep.connectors.len(), 1, "{:?}", rep.skipped);
+    assert_eq!(rep.connectors[0].shape, "cylinder");
+    assert_eq!(rep.can_turn.len(), 1);
 }
