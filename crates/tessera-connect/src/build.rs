@@ -11,7 +11,9 @@
 //! cap uses, so the piece stays closed: the cap's boundary edges are untouched, each outline
 //! edge is used once by the cap and once, reversed, by the wall, and each further ring edge by
 //! two strips (or a strip and the end) in opposite directions. No other face of the piece is
-//! touched. The result is checked closed before it is returned.
+//! touched. The result is checked closed before it is returned, locally: for a closed piece,
+//! the new faces must use no directed edge twice and leave unmatched exactly the removed
+//! cap's boundary edges (O(cap), not O(piece)).
 //!
 //! Complexity: O(c log c) for the c cap vertices and outline vertices (the triangulation),
 //! plus O(f) to copy the piece's f faces.
@@ -111,7 +113,8 @@ pub fn build_on_cap(
     if faces.is_empty() {
         return Err("the piece has no faces on this cap".into());
     }
-    let loops = chain_loops(&boundary_edges(mesh, &faces));
+    let old_boundary = boundary_edges(mesh, &faces);
+    let loops = chain_loops(&old_boundary);
     if !loops.open.is_empty() {
         return Err("the cap's boundary does not close".into());
     }
@@ -191,6 +194,7 @@ pub fn build_on_cap(
             out.push(src[f]);
         }
     }
+    let kept = triangles.len();
     let cap_code = OriginCode::pack(FaceOrigin::Cap { set, plane, side });
     for t in &cap_tris {
         triangles.push(*t);
@@ -219,13 +223,33 @@ pub fn build_on_cap(
             }
         }
     }
+    let new_faces = triangles.len() - kept;
+    // Closed, checked locally: the piece was closed, so it stays closed exactly when the new
+    // faces use no directed edge twice and their unmatched edges are the removed cap's
+    // boundary, in the same directions (the faces outside match those).
+    let new_start = triangles.len() - new_faces;
+    let mut open: FxHashSet<(u32, u32)> = FxHashSet::default();
+    let mut seen: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for t in &triangles[new_start..] {
+        for k in 0..3 {
+            let e = (t[k], t[(k + 1) % 3]);
+            if !seen.insert(e) {
+                return Err("the piece would not be closed: an edge is used twice the same way".into());
+            }
+            if !open.remove(&(e.1, e.0)) {
+                open.insert(e);
+            }
+        }
+    }
+    let old: FxHashSet<(u32, u32)> = old_boundary.into_iter().collect();
+    if open != old {
+        return Err("the piece would not be closed: the new cap does not meet the rest".into());
+    }
     let out = Mesh {
         positions,
         triangles,
         face_tags: tags,
     };
-    tessera_mesh::topology::check_closed(&out)
-        .map_err(|e| format!("the piece would not be closed: {e}"))?;
     Ok((out, origins))
 }
 

@@ -271,10 +271,29 @@ pub fn hole_clear(
     let reach = profile.outer_radius() + wall;
     let a = frame.point(center, 0.0);
     let b = frame.point(center, -depth);
-    let hole = build::hole_triangles(frame, center, angle, profile);
+    let hole: Vec<([[f64; 3]; 3], [f64; 3], [f64; 3])> =
+        build::hole_triangles(frame, center, angle, profile)
+            .into_iter()
+            .map(|t| {
+                let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
+                let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
+                (t, lo, hi)
+            })
+            .collect();
     let m = &piece.mesh;
     let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - reach);
     let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + reach);
+    let axis = geom::sub(b, a);
+    let len2 = dot(axis, axis);
+    // distance from a point to the axis segment
+    let to_axis = |q: [f64; 3]| -> f64 {
+        let t = if len2 > 0.0 {
+            (dot(geom::sub(q, a), axis) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        geom::norm(geom::sub(q, geom::add(a, geom::scale(axis, t))))
+    };
     for (f, t) in m.triangles.iter().enumerate() {
         if piece.origins[f] == skip {
             continue;
@@ -283,10 +302,28 @@ pub fn hole_clear(
         if (0..3).any(|k| p.iter().all(|q| q[k] < lo[k]) || p.iter().all(|q| q[k] > hi[k])) {
             continue;
         }
+        // a ball around the face farther than `reach` from the axis: clear
+        let c = geom::scale(geom::add(geom::add(p[0], p[1]), p[2]), 1.0 / 3.0);
+        let rho = p
+            .iter()
+            .map(|q| geom::norm(geom::sub(*q, c)))
+            .fold(0.0, f64::max);
+        if to_axis(c) - rho >= reach {
+            continue;
+        }
         if geom::seg_tri_distance(a, b, p) >= reach {
             continue;
         }
-        if hole.iter().any(|h| geom::tri_tri_distance(*h, p) < wall) {
+        let flo = [0, 1, 2].map(|k| p[0][k].min(p[1][k]).min(p[2][k]) - wall);
+        let fhi = [0, 1, 2].map(|k| p[0][k].max(p[1][k]).max(p[2][k]) + wall);
+        let near = |h: &&([[f64; 3]; 3], [f64; 3], [f64; 3])| {
+            (0..3).all(|k| h.1[k] <= fhi[k] && h.2[k] >= flo[k])
+        };
+        if hole
+            .iter()
+            .filter(near)
+            .any(|h| geom::tri_tri_distance(h.0, p) < wall)
+        {
             return false;
         }
     }
