@@ -234,7 +234,9 @@ pub fn build_on_cap(
         for k in 0..3 {
             let e = (t[k], t[(k + 1) % 3]);
             if !seen.insert(e) {
-                return Err("the piece would not be closed: an edge is used twice the same way".into());
+                return Err(
+                    "the piece would not be closed: an edge is used twice the same way".into(),
+                );
             }
             if !open.remove(&(e.1, e.0)) {
                 open.insert(e);

@@ -213,9 +213,10 @@ fn spec_for(specs: &[ConnectorSpec], set: usize, plane: u32) -> Option<&Connecto
 }
 
 /// The cross-section of a mesh with the plane `n·p = level`, as chart segments of `frame`.
-fn section(mesh: &Mesh, n: [f64; 3], level: f64, frame: &Frame) -> Shape2 {
+fn section(mesh: &Mesh, faces: &[u32], n: [f64; 3], level: f64, frame: &Frame) -> Shape2 {
     let mut segs = Vec::new();
-    for t in &mesh.triangles {
+    for &f in faces {
+        let t = mesh.triangles[f as usize];
         let p = t.map(|v| mesh.positions[v as usize]);
         let s = p.map(|q| dot(q, n) - level);
         let up = s.map(|x| x >= 0.0);
@@ -242,6 +243,17 @@ fn section(mesh: &Mesh, n: [f64; 3], level: f64, frame: &Frame) -> Shape2 {
     Shape2::new(segs)
 }
 
+/// The faces of a mesh with a corner within `[lo, hi]` along `n` (or spanning it).
+fn band(mesh: &Mesh, n: [f64; 3], lo: f64, hi: f64) -> Vec<u32> {
+    (0..mesh.triangles.len() as u32)
+        .filter(|&f| {
+            let h = mesh.triangles[f as usize].map(|v| dot(mesh.positions[v as usize], n));
+            h.iter().fold(f64::INFINITY, |a, &b| a.min(b)) <= hi
+                && h.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) >= lo
+        })
+        .collect()
+}
+
 /// The cap's boundary as chart segments.
 fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
     let pos = &piece.mesh.positions;
@@ -257,9 +269,12 @@ fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
 /// to the hole `profile` (rings with `t ≤ 0`) at `center` of `frame`: the wall around and
 /// under the hole is at least `wall` thick. Exact up to f64 rounding: the triangle–triangle
 /// distance between the piece's faces and the hole's walls and floor, after a quick reject
-/// of faces farther than the hole's outer radius plus the wall from its axis.
+/// of faces farther than the hole's outer radius plus the wall from its axis. `faces`: only
+/// these faces are looked at (`None`: all; the caller passes a superset of those that can
+/// come that close).
 pub fn hole_clear(
     piece: &Piece,
+    faces: Option<&[u32]>,
     skip: OriginCode,
     frame: &Frame,
     center: [f64; 2],
@@ -294,11 +309,20 @@ pub fn hole_clear(
         };
         geom::norm(geom::sub(q, geom::add(a, geom::scale(axis, t))))
     };
-    for (f, t) in m.triangles.iter().enumerate() {
+    let all: Vec<u32>;
+    let faces = match faces {
+        Some(f) => f,
+        None => {
+            all = (0..m.triangles.len() as u32).collect();
+            &all
+        }
+    };
+    for &f in faces {
+        let f = f as usize;
         if piece.origins[f] == skip {
             continue;
         }
-        let p = t.map(|v| m.positions[v as usize]);
+        let p = m.triangles[f].map(|v| m.positions[v as usize]);
         if (0..3).any(|k| p.iter().all(|q| q[k] < lo[k]) || p.iter().all(|q| q[k] > hi[k])) {
             continue;
         }
@@ -495,16 +519,31 @@ fn connect_pair(
     let need = outer + spec.wall;
     // the region: both caps, and the cross-sections at the holes' depths
     let mut shapes = vec![cap_shape(pa, &fa, &frame_a), cap_shape(pb, &fb, &frame_a)];
-    for (part, piece, sign) in [(&parts.negative, pa, -1.0), (&parts.positive, pb, 1.0)] {
+    // the faces each hole's checks can meet: those within its depth plus a reach of the plane
+    let band_of = |part: &spec::Side, piece: &Piece, sign: f64| -> Vec<u32> {
+        let reach = part.depth() + part.profile().outer_radius() + spec.wall + spec.wall;
+        let (lo, hi) = if sign < 0.0 {
+            (d - reach, d)
+        } else {
+            (d, d + reach)
+        };
+        band(&piece.mesh, n, lo, hi)
+    };
+    let band_a = band_of(&parts.negative, pa, -1.0);
+    let band_b = band_of(&parts.positive, pb, 1.0);
+    for (part, piece, sign, faces) in [
+        (&parts.negative, pa, -1.0, &band_a),
+        (&parts.positive, pb, 1.0, &band_b),
+    ] {
         let depth = part.depth();
         if depth > 0.0 {
             for t in [depth / 2.0, depth, depth + spec.wall] {
-                shapes.push(section(&piece.mesh, n, d + sign * t, &frame_a));
+                shapes.push(section(&piece.mesh, faces, n, d + sign * t, &frame_a));
             }
         }
     }
     let region = Region { shapes };
-    let (p0, room) = pole(&region, 0.02).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
+    let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
     if !(room >= need) {
         skip(report, SkipReason::TooSmall { room, needed: need });
         return Ok(true);
@@ -514,11 +553,18 @@ fn connect_pair(
     // the 3D check: every hole clear of its piece's other faces by the wall
     let fits = |c: [f64; 2]| -> bool {
         [
-            (&parts.negative, pa, &frame_a, Side::Negative, c),
-            (&parts.positive, pb, &frame_b, Side::Positive, [c[0], -c[1]]),
+            (&parts.negative, pa, &frame_a, Side::Negative, c, &band_a),
+            (
+                &parts.positive,
+                pb,
+                &frame_b,
+                Side::Positive,
+                [c[0], -c[1]],
+                &band_b,
+            ),
         ]
         .into_iter()
-        .all(|(part, piece, fr, side, cc)| {
+        .all(|(part, piece, fr, side, cc, faces)| {
             let depth = part.depth();
             if depth <= 0.0 {
                 return true;
@@ -535,7 +581,7 @@ fn connect_pair(
             };
             let mut prof = part.profile().clone();
             prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
-            hole_clear(piece, code, fr, cc, ang, &prof, spec.wall)
+            hole_clear(piece, Some(faces), code, fr, cc, ang, &prof, spec.wall)
         })
     };
     let mut cands = candidates(&region, need, need / 2.0);

@@ -241,6 +241,22 @@ impl Region {
         best
     }
 
+    /// Whether the clearance at `p` is at least `need`, and if so the clearance; stops at the
+    /// first shape that says no.
+    pub fn clearance_at_least(&self, p: [f64; 2], need: f64) -> Option<f64> {
+        let mut best = f64::INFINITY;
+        for s in &self.shapes {
+            if s.is_empty() || !s.contains(p) {
+                return None;
+            }
+            best = best.min(s.boundary_distance(p));
+            if best < need {
+                return None;
+            }
+        }
+        Some(best)
+    }
+
     /// Bounding box of the intersection (that of the first shape, clipped by the others).
     pub fn bounds(&self) -> Option<([f64; 2], [f64; 2])> {
         let mut lo = [f64::NEG_INFINITY; 2];
@@ -346,8 +362,7 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<([f64; 2], f64)>
     while y < hi[1] {
         let mut x = lo[0] + step / 2.0;
         while x < hi[0] {
-            let c = region.clearance([x, y]);
-            if c >= need {
+            if let Some(c) = region.clearance_at_least([x, y], need) {
                 out.push(([x, y], c));
             }
             x += step;
