@@ -254,102 +254,6 @@ fn band(mesh: &Mesh, n: [f64; 3], lo: f64, hi: f64) -> Vec<u32> {
         .collect()
 }
 
-/// Faces bucketed by their box in a cap's chart, to find those near a connector's axis.
-struct FaceGrid {
-    lo: [f64; 2],
-    cell: f64,
-    dims: [usize; 2],
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl FaceGrid {
-    fn new(mesh: &Mesh, faces: &[u32], frame: &Frame, cell: f64) -> FaceGrid {
-        let boxes: Vec<([f64; 2], [f64; 2])> = faces
-            .iter()
-            .map(|&f| {
-                let c = mesh.triangles[f as usize].map(|v| frame.chart(mesh.positions[v as usize]));
-                (
-                    [
-                        c[0][0].min(c[1][0]).min(c[2][0]),
-                        c[0][1].min(c[1][1]).min(c[2][1]),
-                    ],
-                    [
-                        c[0][0].max(c[1][0]).max(c[2][0]),
-                        c[0][1].max(c[1][1]).max(c[2][1]),
-                    ],
-                )
-            })
-            .collect();
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for b in &boxes {
-            for k in 0..2 {
-                lo[k] = lo[k].min(b.0[k]);
-                hi[k] = hi[k].max(b.1[k]);
-            }
-        }
-        if boxes.is_empty() {
-            lo = [0.0; 2];
-            hi = [0.0; 2];
-        }
-        let cell = cell
-            .max((hi[0] - lo[0]).max(hi[1] - lo[1]) / 256.0)
-            .max(1e-6);
-        let dims = [
-            ((hi[0] - lo[0]) / cell) as usize + 1,
-            ((hi[1] - lo[1]) / cell) as usize + 1,
-        ];
-        let idx = |x: f64, k: usize| (((x - lo[k]) / cell).max(0.0) as usize).min(dims[k] - 1);
-        let mut counts = vec![0u32; dims[0] * dims[1] + 1];
-        let mut pairs = Vec::new();
-        for (i, b) in boxes.iter().enumerate() {
-            for y in idx(b.0[1], 1)..=idx(b.1[1], 1) {
-                for x in idx(b.0[0], 0)..=idx(b.1[0], 0) {
-                    let c = y * dims[0] + x;
-                    pairs.push((c, faces[i]));
-                    counts[c + 1] += 1;
-                }
-            }
-        }
-        for i in 1..counts.len() {
-            counts[i] += counts[i - 1];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; pairs.len()];
-        for (c, f) in pairs {
-            items[fill[c] as usize] = f;
-            fill[c] += 1;
-        }
-        FaceGrid {
-            lo,
-            cell,
-            dims,
-            start: counts,
-            items,
-        }
-    }
-
-    /// The faces whose chart box may come within `r` of `c` (sorted, no repeats).
-    fn near(&self, c: [f64; 2], r: f64) -> Vec<u32> {
-        let idx = |x: f64, k: usize| {
-            (((x - self.lo[k]) / self.cell).max(0.0) as usize).min(self.dims[k] - 1)
-        };
-        let mut out = Vec::new();
-        for y in idx(c[1] - r, 1)..=idx(c[1] + r, 1) {
-            for x in idx(c[0] - r, 0)..=idx(c[0] + r, 0) {
-                let k = y * self.dims[0] + x;
-                out.extend_from_slice(
-                    &self.items[self.start[k] as usize..self.start[k + 1] as usize],
-                );
-            }
-        }
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-}
-
 /// The cap's boundary as chart segments.
 fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
     let pos = &piece.mesh.positions;
@@ -599,9 +503,7 @@ fn connect_pair(
     let fb = cap_faces(pb, set16, plane, Side::Positive);
     let (dev_a, d) = plane_fit(pa, &fa, n);
     let (dev_b, _) = plane_fit(pb, &fb, n);
-    let scale = d.abs().max(1.0)
-        + dev_a.max(dev_b).max(0.0)
-        + pa.mesh.positions.first().map_or(0.0, |p| geom::norm(*p));
+    let scale = pa.mesh.bbox().diagonal().max(1.0);
     if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
         skip(report, SkipReason::Curved);
         return Ok(true);
@@ -629,9 +531,6 @@ fn connect_pair(
     };
     let band_a = band_of(&parts.negative, pa, -1.0);
     let band_b = band_of(&parts.positive, pb, 1.0);
-    let reach_max = outer + 2.0 * spec.wall;
-    let grid_a = FaceGrid::new(&pa.mesh, &band_a, &frame_a, reach_max);
-    let grid_b = FaceGrid::new(&pb.mesh, &band_b, &frame_a, reach_max);
     for (part, piece, sign, faces) in [
         (&parts.negative, pa, -1.0, &band_a),
         (&parts.positive, pb, 1.0, &band_b),
@@ -654,18 +553,18 @@ fn connect_pair(
     // the 3D check: every hole clear of its piece's other faces by the wall
     let fits = |c: [f64; 2]| -> bool {
         [
-            (&parts.negative, pa, &frame_a, Side::Negative, c, &grid_a),
+            (&parts.negative, pa, &frame_a, Side::Negative, c, &band_a),
             (
                 &parts.positive,
                 pb,
                 &frame_b,
                 Side::Positive,
                 [c[0], -c[1]],
-                &grid_b,
+                &band_b,
             ),
         ]
         .into_iter()
-        .all(|(part, piece, fr, side, cc, grid)| {
+        .all(|(part, piece, fr, side, cc, faces)| {
             let depth = part.depth();
             if depth <= 0.0 {
                 return true;
@@ -682,11 +581,10 @@ fn connect_pair(
             };
             let mut prof = part.profile().clone();
             prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
-            let faces = grid.near(c, reach_max + spec.wall);
-            hole_clear(piece, Some(&faces), code, fr, cc, ang, &prof, spec.wall)
+            hole_clear(piece, Some(faces), code, fr, cc, ang, &prof, spec.wall)
         })
     };
-    let mut cands = candidates(&region, need, need * 0.75);
+    let mut cands = candidates(&region, need, need / 2.0);
     cands.insert(0, (p0, room));
     // the best-placed candidate that passes the 3D check first
     let mut order: Vec<usize> = (0..cands.len()).collect();
