@@ -70,6 +70,7 @@ pub use spec::{ConnectorSpec, Kind, Shape};
 
 use build::{boundary_edges, build_on_cap, cap_faces, pin_mesh, Feature};
 use geom::{dot, Frame};
+use rayon::prelude::*;
 use region::{candidates, pole, spread, Region, Shape2};
 use serde::Serialize;
 use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
@@ -441,27 +442,98 @@ pub fn connect(
         }
     }
     pairs.sort_by_key(|p| (p.set, p.plane, p.a, p.b));
-    let mut pins: Vec<Piece> = Vec::new();
+    // Rounds of caps that share no piece, in order: a piece's caps are rebuilt one after the
+    // other (each sees the holes of the ones before), caps of different pieces in parallel.
+    let mut round_of_piece = vec![0usize; cut.pieces.len()];
+    let mut rounds: Vec<Vec<Pair>> = Vec::new();
     for pair in pairs {
-        let Some(spec) = spec_for(specs, pair.set, pair.plane) else {
+        if spec_for(specs, pair.set, pair.plane).is_none() {
             continue;
-        };
-        if !connect_pair(cut, &pair, spec, &mut report, &mut pins, true)? {
-            // room for one round connector only: a square of the same size locks rotation
-            let mut key = spec.clone();
-            key.shape = Some(Shape::Prism { sides: 4 });
-            let before = (report.connectors.len(), report.skipped.len());
-            connect_pair(cut, &pair, &key, &mut report, &mut pins, false)?;
-            if report.connectors.len() == before.0 {
-                report.skipped.truncate(before.1);
-                connect_pair(cut, &pair, spec, &mut report, &mut pins, false)?;
+        }
+        let r = round_of_piece[pair.a].max(round_of_piece[pair.b]);
+        round_of_piece[pair.a] = r + 1;
+        round_of_piece[pair.b] = r + 1;
+        if rounds.len() <= r {
+            rounds.resize_with(r + 1, Vec::new);
+        }
+        rounds[r].push(pair);
+    }
+    let mut pins: Vec<Piece> = Vec::new();
+    for round in rounds {
+        let outcomes: Vec<Outcome> = round
+            .par_iter()
+            .map(|pair| {
+                let spec = spec_for(specs, pair.set, pair.plane).unwrap_or(&specs[0]);
+                let out = connect_pair(cut, pair, spec, true);
+                if out.done {
+                    return out;
+                }
+                // room for one round connector only: a square of the same size locks rotation
+                let mut key = spec.clone();
+                key.shape = Some(Shape::Prism { sides: 4 });
+                let k = connect_pair(cut, pair, &key, false);
+                if k.report.connectors.is_empty() {
+                    connect_pair(cut, pair, spec, false)
+                } else {
+                    k
+                }
+            })
+            .collect();
+        for (pair, out) in round.iter().zip(outcomes) {
+            let base = report.connectors.len() as u32;
+            let pin_base = (cut.pieces.len() + pins.len()) as u32;
+            if base as usize + out.report.connectors.len() > tessera_cut::origin::MAX_CONNECTORS {
+                return Err(ConnectError::TooMany {
+                    count: base as usize + out.report.connectors.len(),
+                    limit: tessera_cut::origin::MAX_CONNECTORS,
+                });
+            }
+            let renumber = |origins: &mut [OriginCode]| {
+                for o in origins.iter_mut() {
+                    if let FaceOrigin::Connector { connector } = o.unpack() {
+                        *o = OriginCode::pack(FaceOrigin::Connector {
+                            connector: connector + base,
+                        });
+                    }
+                }
+            };
+            if let Some(((ma, mut oa), (mb, mut ob))) = out.meshes {
+                // build_on_cap keeps the piece's other faces first, in order, and appends the
+                // new ones: only those carry this cap's local connector numbers
+                for (o, piece, side) in [
+                    (&mut oa, pair.a, Side::Negative),
+                    (&mut ob, pair.b, Side::Positive),
+                ] {
+                    let code = OriginCode::pack(FaceOrigin::Cap {
+                        set: pair.set as u16,
+                        plane: pair.plane,
+                        side,
+                    });
+                    let prev = &cut.pieces[piece].origins;
+                    let kept = prev.len() - prev.iter().filter(|&&c| c == code).count();
+                    renumber(&mut o[kept..]);
+                }
+                cut.pieces[pair.a].mesh = ma;
+                cut.pieces[pair.a].origins = oa;
+                cut.pieces[pair.b].mesh = mb;
+                cut.pieces[pair.b].origins = ob;
+            }
+            for mut c in out.report.connectors {
+                c.index += base;
+                c.pin = c.pin.map(|(id, v)| (id + pin_base, v));
+                report.connectors.push(c);
+            }
+            report.skipped.extend(out.report.skipped);
+            report.can_turn.extend(out.report.can_turn);
+            for mut pin in out.pins {
+                renumber(&mut pin.origins);
+                pins.push(pin);
             }
         }
     }
     let base = cut.pieces.len() as u32;
-    for (k, pin) in pins.into_iter().enumerate() {
+    for pin in pins {
         cut.pieces.push(pin);
-        let _ = k;
     }
     // pins were numbered from `base` when recorded
     debug_assert!(report
@@ -471,16 +543,26 @@ pub fn connect(
     Ok(report)
 }
 
-/// Places and builds the connectors of one cap. `Ok(false)` (nothing changed) when only one
-/// round connector fits and `try_key` asks to hear it first.
-fn connect_pair(
-    cut: &mut CutResult,
-    pair: &Pair,
-    spec: &ConnectorSpec,
-    report: &mut ConnectReport,
-    pins: &mut Vec<Piece>,
-    try_key: bool,
-) -> Result<bool, ConnectError> {
+/// What [`connect_pair`] made of one cap, with connector and pin numbers local to it.
+struct Outcome {
+    /// False when only one round connector fits and the caller asked to hear it first.
+    done: bool,
+    report: ConnectReport,
+    /// The two pieces rebuilt, when connectors were built.
+    meshes: Option<(build::Built, build::Built)>,
+    pins: Vec<Piece>,
+}
+
+/// Places and builds the connectors of one cap, reading the cut only (so caps of different
+/// pieces run in parallel).
+fn connect_pair(cut: &CutResult, pair: &Pair, spec: &ConnectorSpec, try_key: bool) -> Outcome {
+    let mut out = Outcome {
+        done: true,
+        report: ConnectReport::default(),
+        meshes: None,
+        pins: Vec::new(),
+    };
+    let report = &mut out.report;
     let (set16, plane) = (pair.set as u16, pair.plane);
     let skip = |report: &mut ConnectReport, reason: SkipReason| {
         report.skipped.push(Skipped {
@@ -496,7 +578,7 @@ fn connect_pair(
         .find(|c| c.set == pair.set && c.plane == plane)
         .map(|c| c.normal)
     else {
-        return Ok(true);
+        return out;
     };
     let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
     let fa = cap_faces(pa, set16, plane, Side::Negative);
@@ -506,7 +588,7 @@ fn connect_pair(
     let scale = pa.mesh.bbox().diagonal().max(1.0);
     if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
         skip(report, SkipReason::Curved);
-        return Ok(true);
+        return out;
     }
     let frame_a = Frame::new(n, d);
     let frame_b = frame_a.flipped();
@@ -546,7 +628,7 @@ fn connect_pair(
     let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
     if !(room >= need) {
         skip(report, SkipReason::TooSmall { room, needed: need });
-        return Ok(true);
+        return out;
     }
     // the polygons' first corner on the chart's x axis
     let angle = 0.0;
@@ -591,7 +673,7 @@ fn connect_pair(
     order.sort_by(|&i, &j| cands[j].1.total_cmp(&cands[i].1).then(i.cmp(&j)));
     let Some(first) = order.iter().take(64).copied().find(|&i| fits(cands[i].0)) else {
         skip(report, SkipReason::TooSmall { room, needed: need });
-        return Ok(true);
+        return out;
     };
     let mut chosen = vec![cands[first].0];
     let apart = 2.0 * outer + spec.wall;
@@ -625,7 +707,8 @@ fn connect_pair(
     }
     if chosen.len() == 1 && round && try_key {
         // no room for a second: the caller tries a square one first
-        return Ok(false);
+        out.done = false;
+        return out;
     }
     if chosen.len() == 1 && round {
         report.can_turn.push(CapRef {
@@ -634,13 +717,8 @@ fn connect_pair(
             pieces: [pair.a as u32, pair.b as u32],
         });
     }
-    let base = report.connectors.len();
-    if base + chosen.len() > tessera_cut::origin::MAX_CONNECTORS {
-        return Err(ConnectError::TooMany {
-            count: base + chosen.len(),
-            limit: tessera_cut::origin::MAX_CONNECTORS,
-        });
-    }
+    // indices local to this cap (0, 1, ...); the caller numbers them
+    let base = 0usize;
     // build both sides; commit only when both are closed
     let feats = |part: &spec::Side, mirror: bool| -> Vec<Feature> {
         chosen
@@ -680,20 +758,13 @@ fn connect_pair(
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
             skip(report, SkipReason::Build { message: e });
-            return Ok(true);
+            return out;
         }
     };
     let a_cell = cut.pieces[pair.a].cell.clone();
-    {
-        let p = &mut cut.pieces[pair.a];
-        p.mesh = ma.0;
-        p.origins = ma.1;
-    }
-    {
-        let p = &mut cut.pieces[pair.b];
-        p.mesh = mb.0;
-        p.origins = mb.1;
-    }
+    out.meshes = Some((ma, mb));
+    let report = &mut out.report;
+    let pins = &mut out.pins;
     let vol = |part: &spec::Side| -> (f64, f64) {
         match part {
             spec::Side::Hole(p) => (p.volume(), 0.0),
@@ -706,7 +777,8 @@ fn connect_pair(
         let index = (base + k) as u32;
         let pin = parts.pin.as_ref().map(|prof| {
             let mesh = pin_mesh(&frame_a, *c, angle, prof, -spec.depth());
-            let id = (cut.pieces.len() + pins.len()) as u32;
+            // local pin number; the caller turns it into a piece index
+            let id = pins.len() as u32;
             let v = prof.volume();
             let tris = mesh.triangles.len();
             pins.push(Piece {
@@ -736,7 +808,7 @@ fn connect_pair(
             pin,
         });
     }
-    Ok(true)
+    out
 }
 
 /// −1 for a hole's rings (into the piece), +1 for a peg's.
