@@ -120,7 +120,6 @@ pub fn coupon(spec: &ConnectorSpec, clearances: &[f64]) -> Result<Coupon, Connec
     };
     let mut feats_a = Vec::new();
     let mut feats_b = Vec::new();
-    let mut index = 0u32;
     let mut pins = Vec::new();
     let sign = |part: &spec::Side| -> Profile {
         let mut p = part.profile().clone();
@@ -135,6 +134,7 @@ pub fn coupon(spec: &ConnectorSpec, clearances: &[f64]) -> Result<Coupon, Connec
     // square pits are rotated 45° so their sides run along the bar
     let pit_angle = std::f64::consts::FRAC_PI_4;
     for (i, (s, c)) in specs.iter().zip(&centers).enumerate() {
+        let index = i as u32;
         let parts = s.parts();
         feats_a.push(Feature {
             center: *c,
@@ -201,7 +201,6 @@ pub fn coupon(spec: &ConnectorSpec, clearances: &[f64]) -> Result<Coupon, Connec
             added: [aa, ab],
             pin,
         });
-        index += 1;
     }
     let build = |k: usize, side: Side, frame: &Frame, feats: &[Feature]| {
         build_on_cap(&cut_result.pieces[k], 0, 0, side, frame, feats).map_err(|e| {

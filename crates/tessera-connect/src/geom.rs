@@ -110,9 +110,9 @@ impl Frame {
         );
         if t == 0.0 {
             // an axis plane's coordinate stays exactly the plane's
-            for k in 0..3 {
+            for (k, c) in p.iter_mut().enumerate() {
                 if self.e1[k] == 0.0 && self.e2[k] == 0.0 {
-                    p[k] = self.o[k];
+                    *c = self.o[k];
                 }
             }
         }

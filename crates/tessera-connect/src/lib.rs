@@ -266,8 +266,11 @@ fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
     )
 }
 
+/// A triangle with its bounding box.
+type BoxedTriangle = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
+
 /// True when no face of `piece` other than those of the cap `skip` comes closer than `wall`
-/// to the hole `profile` (rings with `t ≤ 0`) at `center` of `frame`: the wall around and
+/// to the hole (its profile's rings with `t ≤ 0`, at its centre of `frame`): the wall around and
 /// under the hole is at least `wall` thick. Exact up to f64 rounding: the triangle–triangle
 /// distance between the piece's faces and the hole's walls and floor, after a quick reject
 /// of faces farther than the hole's outer radius plus the wall from its axis. `faces`: only
@@ -278,24 +281,22 @@ pub fn hole_clear(
     faces: Option<&[u32]>,
     skip: OriginCode,
     frame: &Frame,
-    center: [f64; 2],
-    angle: f64,
-    profile: &spec::Profile,
+    hole: &Feature,
     wall: f64,
 ) -> bool {
+    let (center, angle, profile) = (hole.center, hole.angle, &hole.profile);
     let depth = profile.rings.iter().map(|r| -r.0).fold(0.0, f64::max);
     let reach = profile.outer_radius() + wall;
     let a = frame.point(center, 0.0);
     let b = frame.point(center, -depth);
-    let hole: Vec<([[f64; 3]; 3], [f64; 3], [f64; 3])> =
-        build::hole_triangles(frame, center, angle, profile)
-            .into_iter()
-            .map(|t| {
-                let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
-                let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
-                (t, lo, hi)
-            })
-            .collect();
+    let hole: Vec<BoxedTriangle> = build::hole_triangles(frame, center, angle, profile)
+        .into_iter()
+        .map(|t| {
+            let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
+            let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
+            (t, lo, hi)
+        })
+        .collect();
     let m = &piece.mesh;
     let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - reach);
     let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + reach);
@@ -341,9 +342,7 @@ pub fn hole_clear(
         }
         let flo = [0, 1, 2].map(|k| p[0][k].min(p[1][k]).min(p[2][k]) - wall);
         let fhi = [0, 1, 2].map(|k| p[0][k].max(p[1][k]).max(p[2][k]) + wall);
-        let near = |h: &&([[f64; 3]; 3], [f64; 3], [f64; 3])| {
-            (0..3).all(|k| h.1[k] <= fhi[k] && h.2[k] >= flo[k])
-        };
+        let near = |h: &&BoxedTriangle| (0..3).all(|k| h.1[k] <= fhi[k] && h.2[k] >= flo[k]);
         if hole
             .iter()
             .filter(near)
@@ -531,15 +530,8 @@ pub fn connect(
             }
         }
     }
-    let base = cut.pieces.len() as u32;
-    for pin in pins {
-        cut.pieces.push(pin);
-    }
-    // pins were numbered from `base` when recorded
-    debug_assert!(report
-        .connectors
-        .iter()
-        .all(|c| c.pin.is_none_or(|(p, _)| p >= base)));
+    // pins were numbered from the cut's piece count when recorded
+    cut.pieces.extend(pins);
     Ok(report)
 }
 
@@ -626,7 +618,7 @@ fn connect_pair(cut: &CutResult, pair: &Pair, spec: &ConnectorSpec, try_key: boo
     }
     let region = Region { shapes };
     let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
-    if !(room >= need) {
+    if room.is_nan() || room < need {
         skip(report, SkipReason::TooSmall { room, needed: need });
         return out;
     }
@@ -663,7 +655,13 @@ fn connect_pair(cut: &CutResult, pair: &Pair, spec: &ConnectorSpec, try_key: boo
             };
             let mut prof = part.profile().clone();
             prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
-            hole_clear(piece, Some(faces), code, fr, cc, ang, &prof, spec.wall)
+            let hole = Feature {
+                center: cc,
+                angle: ang,
+                profile: prof,
+                index: 0,
+            };
+            hole_clear(piece, Some(faces), code, fr, &hole, spec.wall)
         })
     };
     let mut cands = candidates(&region, need, need / 2.0);

@@ -400,7 +400,7 @@ pub fn spread(
         else {
             break;
         };
-        if !(d.sqrt() >= spacing) {
+        if d.is_nan() || d.sqrt() < spacing {
             break;
         }
         out.push(i);

@@ -71,11 +71,14 @@ fn check(r: &CutResult, report: &ConnectReport, before: &[f64], specs: &[Connect
     }
 }
 
+/// A wall face: its unit normal and offset along it.
+type Wall = ([f64; 3], f64);
+
 /// Every side wall of a peg or pin has a hole wall facing it, parallel and exactly the
 /// clearance away.
 fn check_clearance(r: &CutResult, c: &tessera_connect::Connector) {
     let axis = c.axis;
-    let walls = |piece: usize| -> Vec<([f64; 3], f64)> {
+    let walls = |piece: usize| -> Vec<Wall> {
         let p = &r.pieces[piece];
         (0..p.mesh.triangles.len())
             .filter(|&f| p.origin(f) == FaceOrigin::Connector { connector: c.index })
@@ -87,7 +90,7 @@ fn check_clearance(r: &CutResult, c: &tessera_connect::Connector) {
             .collect()
     };
     // (male walls, female walls)
-    let mut pairs: Vec<(Vec<([f64; 3], f64)>, Vec<([f64; 3], f64)>)> = Vec::new();
+    let mut pairs: Vec<(Vec<Wall>, Vec<Wall>)> = Vec::new();
     if let Some((pin, _)) = c.pin {
         pairs.push((walls(pin as usize), walls(c.pieces[0] as usize)));
         pairs.push((walls(pin as usize), walls(c.pieces[1] as usize)));
@@ -226,9 +229,13 @@ fn tilted_and_side_planes() {
     let cube = tessera_mesh::demo::cube(40.0);
     let tilted = CutSet::parse("plane", "20,20,20:1,2,3").expect("plane");
     for set in [slabs("x:2"), slabs("y:3"), tilted] {
-        let (_, rep) = run(&cube, &[set.clone()], &[spec("dowel")]);
+        let (_, rep) = run(&cube, std::slice::from_ref(&set), &[spec("dowel")]);
         assert!(!rep.connectors.is_empty(), "{set:?}");
-        let (_, rep) = run(&cube, &[set.clone()], &[spec("plug:d=3,depth=4")]);
+        let (_, rep) = run(
+            &cube,
+            std::slice::from_ref(&set),
+            &[spec("plug:d=3,depth=4")],
+        );
         assert!(!rep.connectors.is_empty(), "{set:?}");
     }
 }

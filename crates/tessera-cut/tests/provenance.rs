@@ -43,6 +43,7 @@ fn tags_and_sources_follow_faces() {
                         assert_eq!(p.cell[1], if side == Side::Negative { 0 } else { 1 });
                     }
                 }
+                FaceOrigin::Connector { .. } => panic!("a cut alone makes no connector faces"),
             }
         }
     }
