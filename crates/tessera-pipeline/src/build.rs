@@ -52,8 +52,10 @@ pub struct Product {
     pub union: Option<tessera_union::UnionReport>,
     /// Why the self-union was skipped (`auto` mode, it failed).
     pub union_skipped: Option<String>,
-    /// The cut.
+    /// The cut, with connectors built into its pieces and their pins appended as pieces.
     pub cut: CutResult,
+    /// The connectors placed and the caps that got none.
+    pub connectors: tessera_connect::ConnectReport,
     /// One colour per piece.
     pub assignments: Vec<Assignment>,
     /// Where each piece goes.
@@ -182,7 +184,7 @@ fn cut_paint_place(
         cut_options.check_input = false;
     }
     let watch = CutWatch(ctx);
-    let result =
+    let mut result =
         tessera_cut::cut_observed(&input.mesh, &sets, &cut_options, &watch).map_err(|source| {
             match source {
                 tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
@@ -195,6 +197,7 @@ fn cut_paint_place(
     for w in &result.warnings {
         ctx.warn(&w.to_string());
     }
+    let connectors = add_connectors(recipe, &mut result, ctx)?;
     let Placed {
         assignments,
         layout,
@@ -209,10 +212,137 @@ fn cut_paint_place(
         union: input.union.clone(),
         union_skipped: input.union_skipped.clone(),
         cut: result,
+        connectors,
         assignments,
         layout,
         placed,
     })
+}
+
+/// The recipe's `[[connectors]]` built into the cut (nothing without them); caps that got
+/// none, or only one round connector, are reported as warnings.
+fn add_connectors(
+    recipe: &Recipe,
+    result: &mut CutResult,
+    ctx: &Context,
+) -> Result<tessera_connect::ConnectReport, PipelineError> {
+    let report =
+        tessera_connect::connect(result, &recipe.connectors).map_err(PipelineError::Connect)?;
+    if recipe.connectors.is_empty() {
+        return Ok(report);
+    }
+    ctx.info(&format!(
+        "connectors: {} placed, {} pin(s)",
+        report.connectors.len(),
+        result.pieces.len() - report.cut_pieces
+    ));
+    for s in &report.skipped {
+        let why = match &s.reason {
+            tessera_connect::SkipReason::TooSmall { room, needed } => format!(
+                "too small (the connector needs {needed:.2} mm from every edge, the cap                  has {})",
+                if room.is_finite() {
+                    format!("{room:.2} mm")
+                } else {
+                    "no room where both pieces are deep enough".into()
+                }
+            ),
+            tessera_connect::SkipReason::Curved => "curved (connectors go on flat caps)".into(),
+            tessera_connect::SkipReason::Build { message } => message.clone(),
+        };
+        ctx.warn(&format!(
+            "no connector on the cap of set {} plane {} between pieces {} and {}: {why}",
+            s.set + 1,
+            s.plane + 1,
+            s.pieces[0] + 1,
+            s.pieces[1] + 1
+        ));
+    }
+    for c in &report.can_turn {
+        ctx.warn(&format!(
+            "one round connector only on the cap of set {} plane {} between pieces {} and {}: they can turn about it (a key locks them)",
+            c.set + 1,
+            c.plane + 1,
+            c.pieces[0] + 1,
+            c.pieces[1] + 1
+        ));
+    }
+    Ok(report)
+}
+
+/// The calibration coupon of a connector ([`tessera_connect::coupon`]: the connector at each
+/// clearance in a bar cut in two) as a product, painted and placed by `recipe` (its input,
+/// cutting sets and connectors are not used), ready for [`crate::write`].
+pub fn coupon_product(
+    recipe: &Recipe,
+    spec: &tessera_connect::ConnectorSpec,
+    clearances: &[f64],
+    ctx: &Context,
+) -> Result<Product, PipelineError> {
+    ctx.enter(Stage::Cut)?;
+    let c = tessera_connect::coupon::coupon(spec, clearances).map_err(PipelineError::Connect)?;
+    let Placed {
+        assignments,
+        layout,
+        placed,
+    } = paint_and_place(recipe, &c.cut, ctx)?;
+    let input_volume = c.cut.pieces.iter().map(|p| p.mesh.volume()).sum();
+    Ok(Product {
+        input_name: "coupon".into(),
+        input_format: "generated".into(),
+        input_triangles: 0,
+        input_volume,
+        repair: RepairReport::default(),
+        union: None,
+        union_skipped: None,
+        cut: c.cut,
+        connectors: c.report,
+        assignments,
+        layout,
+        placed,
+    })
+}
+
+/// Pins (pieces made only of connector faces) take the colour and group of the piece they go
+/// into (the first piece with faces of the same connector), so plates put them beside it.
+fn pins_with_their_pieces(cut: &CutResult, assignments: &mut [tessera_design::Assignment]) {
+    use tessera_cut::FaceOrigin;
+    let connector_of = |p: &tessera_cut::Piece| -> Option<u32> {
+        let mut it = p.origins.iter().map(|o| o.unpack());
+        match it.next() {
+            Some(FaceOrigin::Connector { connector }) => it
+                .all(|o| o == FaceOrigin::Connector { connector })
+                .then_some(connector),
+            _ => None,
+        }
+    };
+    let pins: Vec<(usize, u32)> = cut
+        .pieces
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| connector_of(p).map(|c| (i, c)))
+        .collect();
+    if pins.is_empty() {
+        return;
+    }
+    let mut host: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    for (i, p) in cut.pieces.iter().enumerate() {
+        if connector_of(p).is_some() {
+            continue;
+        }
+        for o in &p.origins {
+            if let FaceOrigin::Connector { connector } = o.unpack() {
+                host.entry(connector).or_insert(i);
+            }
+        }
+    }
+    for (pin, c) in pins {
+        if let Some(&h) = host.get(&c) {
+            if let (Some(a), true) = (assignments.get(h).cloned(), pin < assignments.len()) {
+                let piece = assignments[pin].piece;
+                assignments[pin] = tessera_design::Assignment { piece, ..a };
+            }
+        }
+    }
 }
 
 /// Parallel planes closer than this (mm) are refused before cutting: nothing prints that
@@ -305,7 +435,8 @@ pub fn paint_and_place(
     for w in &painting.warnings {
         ctx.warn(&w.to_string());
     }
-    let assignments = painting.assignments;
+    let mut assignments = painting.assignments;
+    pins_with_their_pieces(cut, &mut assignments);
     ctx.enter(Stage::Layout)?;
     // Exploded is a picture: the print file is assembled unless the recipe asks for an
     // exploded print explicitly (then with a warning); previews stay exploded.

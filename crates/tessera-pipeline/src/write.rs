@@ -422,6 +422,7 @@ fn summarize(
                 loops: c.loops.len(),
             })
             .collect(),
+        connectors: crate::summary::ConnectorsSummary::of(&recipe.connectors, &prod.connectors),
         warnings: prod
             .union_skipped
             .iter()

@@ -201,6 +201,7 @@ fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeli
         union: input.loaded.union.clone(),
         union_skipped: input.loaded.union_skipped.clone(),
         cut: (*prod.cut).clone(),
+        connectors: Default::default(),
         assignments: prod.assignments.clone(),
         layout: prod.layout.clone(),
         placed: prod.placed.clone(),
