@@ -83,8 +83,7 @@ pub fn load_input(
         ctx.info(&format!("repair: {l}"));
     }
     ctx.check()?;
-    let (union, union_skipped) = match input::self_union(&mut inp.mesh, &mut report, repair.union)
-    {
+    let (union, union_skipped) = match input::self_union(&mut inp.mesh, &mut report, repair.union) {
         Ok(u) => (u, None),
         Err(source) if repair.union == tessera_mesh::UnionMode::Auto => {
             let why = format!("self-intersections left as they are: {source}");

@@ -33,9 +33,15 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let dir = std::path::PathBuf::from(args.next().unwrap_or_else(|| "target/bench-data".into()));
     let sizes: Vec<usize> = args.filter_map(|a| a.parse().ok()).collect();
-    let sizes = if sizes.is_empty() { vec![100_000, 1_000_000] } else { sizes };
+    let sizes = if sizes.is_empty() {
+        vec![100_000, 1_000_000]
+    } else {
+        sizes
+    };
     std::fs::create_dir_all(&dir).expect("create the output folder");
-    println!("mesh\ttriangles\tload_s\trepair_s\tinspect_s\tunion_s\tpairs\tunion_triangles\tvolume");
+    println!(
+        "mesh\ttriangles\tload_s\trepair_s\tinspect_s\tunion_s\tpairs\tunion_triangles\tvolume"
+    );
     for n in sizes {
         // segments s gives s * (s/2) * 2 = s^2 triangles (minus the poles' fans)
         let s = ((n as f64).sqrt().round() as usize).max(8);

@@ -156,7 +156,10 @@ pub(crate) fn arrange(
                 if let Some(e) = s.along {
                     along.push((e, s.p, s.q));
                 } else {
-                    groups.entry(ctx.rep[s.other as usize]).or_default().push((s.p, s.q));
+                    groups
+                        .entry(ctx.rep[s.other as usize])
+                        .or_default()
+                        .push((s.p, s.q));
                 }
             }
         }
@@ -181,7 +184,7 @@ pub(crate) fn arrange(
         ea.iter().find(|e| eb.contains(e)).copied()
     };
     let mut curve_cons: Vec<(u32, u32, u32)> = Vec::new(); // (lid a, lid b, group)
-    // every point of the cluster: a curve passing exactly through one is split there
+                                                           // every point of the cluster: a curve passing exactly through one is split there
     let mut candidates: Vec<u32> = on_member_edge.keys().copied().collect();
     for segs in groups.values() {
         for &(p, q) in segs {
@@ -344,7 +347,11 @@ pub(crate) fn arrange(
             continue;
         }
         let v = tr.triangles[t];
-        let mut f = [gids[v[0] as usize], gids[v[1] as usize], gids[v[2] as usize]];
+        let mut f = [
+            gids[v[0] as usize],
+            gids[v[1] as usize],
+            gids[v[2] as usize],
+        ];
         if rep_turn < 0 {
             f.swap(1, 2);
         }

@@ -25,9 +25,9 @@ impl Bx {
             max: p[0],
         };
         for q in &p[1..] {
-            for k in 0..3 {
-                b.min[k] = b.min[k].min(q[k]);
-                b.max[k] = b.max[k].max(q[k]);
+            for (k, &c) in q.iter().enumerate() {
+                b.min[k] = b.min[k].min(c);
+                b.max[k] = b.max[k].max(c);
             }
         }
         b
@@ -83,7 +83,7 @@ pub(crate) fn filter_pairs<T: Send>(
     let size: [f64; 3] = std::array::from_fn(|k| (all.max[k] - all.min[k]).max(0.0));
     let mut cell = ext / (3.0 * n as f64);
     let biggest = size.iter().cloned().fold(0.0, f64::max);
-    if !(cell > 0.0) || !cell.is_finite() {
+    if cell.is_nan() || cell <= 0.0 || !cell.is_finite() {
         cell = biggest.max(1.0);
     }
     // at most 2^20 cells per axis (the ids fit a u64)
@@ -149,7 +149,9 @@ pub(crate) fn filter_pairs<T: Send>(
             }
         }
     }
-    let busy: Vec<usize> = (0..ncell).filter(|&c| start[c + 1] - start[c] > 1).collect();
+    let busy: Vec<usize> = (0..ncell)
+        .filter(|&c| start[c + 1] - start[c] > 1)
+        .collect();
     let mut out: Vec<(u32, u32, T)> = busy
         .par_iter()
         .flat_map_iter(|&c| {

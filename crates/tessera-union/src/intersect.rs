@@ -8,8 +8,8 @@
 //! - `EF(e, f)`: input edge `e` crossing the interior of face `f`;
 //! - `EE(e, g)`: two input edges crossing each other (non-coplanar edges meeting at a point,
 //!   or coplanar edges crossing);
-//! - `FFF(f, g, h)`: three faces' planes meeting at one point (found later, in
-//!   [`crate::arrange`], where two intersection curves cross inside a face).
+//! - three faces' planes meeting at one point are found later, in [`crate::arrange`], where
+//!   two intersection curves cross inside a face (keyed by the three cluster representatives).
 //!
 //! For a pair `A, B` that is not coplanar, A's intersection with B's plane is a segment whose
 //! endpoints are vertices of A on the plane or edges of A crossing it (signs of `orient3d`);
@@ -48,7 +48,6 @@ pub(crate) enum Key {
     V(u32),
     EF(Edge, u32),
     EE(Edge, Edge),
-    FFF(u32, u32, u32),
 }
 
 /// A point found by a pair test.
@@ -66,8 +65,10 @@ pub(crate) struct PointRec {
     in_b: Vec<Edge>,
 }
 
-/// The intersection of two triangles.
+/// The intersection of two triangles (a transient value per pair: the size of the segment
+/// variant does not matter).
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum PairOut {
     /// They do not cross (disjoint, touching on one side, or adjacent).
     None,
@@ -95,15 +96,14 @@ fn edges_at(t: [u32; 3], v: u32) -> Vec<Edge> {
 }
 
 /// Classifies the pair `(fa, fb)`.
-pub(crate) fn intersect_pair(
-    pos: &[[f64; 3]],
-    tris: &[[u32; 3]],
-    fa: u32,
-    fb: u32,
-) -> PairOut {
+pub(crate) fn intersect_pair(pos: &[[f64; 3]], tris: &[[u32; 3]], fa: u32, fb: u32) -> PairOut {
     let (ta, tb) = (tris[fa as usize], tris[fb as usize]);
     let (pa, pb) = (corners(pos, ta), corners(pos, tb));
-    let in_a = [ta.contains(&tb[0]), ta.contains(&tb[1]), ta.contains(&tb[2])];
+    let in_a = [
+        ta.contains(&tb[0]),
+        ta.contains(&tb[1]),
+        ta.contains(&tb[2]),
+    ];
     let shared = in_a.iter().filter(|&&x| x).count();
     if shared == 3 {
         return coplanar(pos, ta, tb, fa, fb);
@@ -182,8 +182,8 @@ pub(crate) fn intersect_pair(
         // 0 or 1: they touch at most at a point
         return PairOut::None;
     }
-    let q = pts.pop().unwrap_or_else(|| unreachable_point());
-    let p = pts.pop().unwrap_or_else(|| unreachable_point());
+    let q = pts.pop().unwrap_or_else(unreachable_point);
+    let p = pts.pop().unwrap_or_else(unreachable_point);
     let along_a = p.in_a.iter().find(|e| q.in_a.contains(e)).copied();
     let along_b = p.in_b.iter().find(|e| q.in_b.contains(e)).copied();
     PairOut::Segment {
@@ -207,6 +207,7 @@ fn unreachable_point() -> PointRec {
 
 /// The points of triangle `tx` on the plane of `ty` that lie in `ty` (closed); `sx` are the
 /// signs of tx's vertices against ty's plane. `swapped`: tx is the pair's second triangle.
+#[allow(clippy::too_many_arguments)]
 fn side_points(
     pos: &[[f64; 3]],
     tx: [u32; 3],
@@ -218,17 +219,18 @@ fn side_points(
     out: &mut Vec<PointRec>,
 ) {
     let py = corners(pos, ty);
-    let push = |out: &mut Vec<PointRec>, key, p, on_edges, plane, in_x: Vec<Edge>, in_y: Vec<Edge>| {
-        let (in_a, in_b) = if swapped { (in_y, in_x) } else { (in_x, in_y) };
-        out.push(PointRec {
-            key,
-            pos: p,
-            on_edges,
-            plane,
-            in_a,
-            in_b,
-        });
-    };
+    let push =
+        |out: &mut Vec<PointRec>, key, p, on_edges, plane, in_x: Vec<Edge>, in_y: Vec<Edge>| {
+            let (in_a, in_b) = if swapped { (in_y, in_x) } else { (in_x, in_y) };
+            out.push(PointRec {
+                key,
+                pos: p,
+                on_edges,
+                plane,
+                in_a,
+                in_b,
+            });
+        };
     for i in 0..3 {
         let v = tx[i];
         if sx[i] == 0 {
@@ -255,14 +257,21 @@ fn side_points(
                 }
                 _ => (Vec::new(), edges_at(ty, v)),
             };
-            push(out, Key::V(v), pos[v as usize], on, Vec::new(), edges_at(tx, v), in_y);
+            push(
+                out,
+                Key::V(v),
+                pos[v as usize],
+                on,
+                Vec::new(),
+                edges_at(tx, v),
+                in_y,
+            );
         }
         let j = (i + 1) % 3;
         if sx[i] * sx[j] < 0 {
             let e = edge(tx[i], tx[j]);
             let (p, q) = (pos[e.0 as usize], pos[e.1 as usize]);
-            let o: [i8; 3] =
-                std::array::from_fn(|k| side3(p, q, py[k], py[(k + 1) % 3]));
+            let o: [i8; 3] = std::array::from_fn(|k| side3(p, q, py[k], py[(k + 1) % 3]));
             let has_pos = o.contains(&1);
             let has_neg = o.contains(&-1);
             if has_pos && has_neg {
@@ -271,12 +280,28 @@ fn side_points(
             let zeros: Vec<usize> = (0..3).filter(|&k| o[k] == 0).collect();
             let x = crossing(p, q, py);
             match zeros.len() {
-                0 => push(out, Key::EF(e, fy), x, vec![e], vec![(e, fy)], vec![e], vec![]),
+                0 => push(
+                    out,
+                    Key::EF(e, fy),
+                    x,
+                    vec![e],
+                    vec![(e, fy)],
+                    vec![e],
+                    vec![],
+                ),
                 1 => {
                     let k = zeros[0];
                     let g = edge(ty[k], ty[(k + 1) % 3]);
                     let key = if e < g { Key::EE(e, g) } else { Key::EE(g, e) };
-                    push(out, key, x, vec![e, g], vec![(e, fy), (g, fx)], vec![e], vec![g]);
+                    push(
+                        out,
+                        key,
+                        x,
+                        vec![e, g],
+                        vec![(e, fy), (g, fx)],
+                        vec![e],
+                        vec![g],
+                    );
                 }
                 _ => {
                     // through a vertex of ty: the vertex shared by the two zero edges
@@ -309,7 +334,11 @@ pub(crate) fn crossing(p: [f64; 3], q: [f64; 3], t: [[f64; 3]; 3]) -> [f64; 3] {
     let dp = dot(n, sub(p, t[0]));
     let dq = dot(n, sub(q, t[0]));
     let s = dp / (dp - dq);
-    let s = if s.is_finite() { s.clamp(0.0, 1.0) } else { 0.5 };
+    let s = if s.is_finite() {
+        s.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
     [
         p[0] + s * (q[0] - p[0]),
         p[1] + s * (q[1] - p[1]),
@@ -365,7 +394,11 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
                     x0[1] + s * (x1[1] - x0[1]),
                     x0[2] + s * (x1[2] - x0[2]),
                 ];
-                let key = if ea < eb { Key::EE(ea, eb) } else { Key::EE(eb, ea) };
+                let key = if ea < eb {
+                    Key::EE(ea, eb)
+                } else {
+                    Key::EE(eb, ea)
+                };
                 out.push(PointRec {
                     key,
                     pos: x,
@@ -437,6 +470,54 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
         // there so a cluster holding both stays conforming
         PairOut::Touch(out)
     }
+}
+
+/// Pairs of edges (one of each triangle) on one straight line: collinear edges of coplanar
+/// triangles, or edges of both lying on the line where the two planes meet. Points where
+/// something crosses such a line are one point whichever of the edges names them.
+pub(crate) fn collinear_edges(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    fa: u32,
+    fb: u32,
+) -> Vec<(Edge, Edge)> {
+    let (ta, tb) = (tris[fa as usize], tris[fb as usize]);
+    let (pa, pb) = (corners(pos, ta), corners(pos, tb));
+    let sb: [i8; 3] = std::array::from_fn(|i| side3(pa[0], pa[1], pa[2], pb[i]));
+    let mut out = Vec::new();
+    if sb == [0, 0, 0] {
+        let n = cross(sub(pa[1], pa[0]), sub(pa[2], pa[0]));
+        let pr = projection(n);
+        let a: [[f64; 2]; 3] = std::array::from_fn(|k| project(pa[k], pr));
+        let b: [[f64; 2]; 3] = std::array::from_fn(|k| project(pb[k], pr));
+        for i in 0..3 {
+            for j in 0..3 {
+                let (ea, eb) = (edge(ta[i], ta[(i + 1) % 3]), edge(tb[j], tb[(j + 1) % 3]));
+                if ea != eb
+                    && orient2(a[i], a[(i + 1) % 3], b[j]) == 0
+                    && orient2(a[i], a[(i + 1) % 3], b[(j + 1) % 3]) == 0
+                {
+                    out.push((ea, eb));
+                }
+            }
+        }
+        return out;
+    }
+    let sa: [i8; 3] = std::array::from_fn(|i| side3(pb[0], pb[1], pb[2], pa[i]));
+    for i in 0..3 {
+        if sa[i] != 0 || sa[(i + 1) % 3] != 0 {
+            continue;
+        }
+        for j in 0..3 {
+            if sb[j] == 0 && sb[(j + 1) % 3] == 0 {
+                let (ea, eb) = (edge(ta[i], ta[(i + 1) % 3]), edge(tb[j], tb[(j + 1) % 3]));
+                if ea != eb {
+                    out.push((ea, eb));
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -514,52 +595,4 @@ mod tests {
         let tris2 = vec![[0, 1, 2], [3, 4, 5]];
         assert!(matches!(intersect_pair(&pos2, &tris2, 0, 1), PairOut::None));
     }
-}
-
-/// Pairs of edges (one of each triangle) on one straight line: collinear edges of coplanar
-/// triangles, or edges of both lying on the line where the two planes meet. Points where
-/// something crosses such a line are one point whichever of the edges names them.
-pub(crate) fn collinear_edges(
-    pos: &[[f64; 3]],
-    tris: &[[u32; 3]],
-    fa: u32,
-    fb: u32,
-) -> Vec<(Edge, Edge)> {
-    let (ta, tb) = (tris[fa as usize], tris[fb as usize]);
-    let (pa, pb) = (corners(pos, ta), corners(pos, tb));
-    let sb: [i8; 3] = std::array::from_fn(|i| side3(pa[0], pa[1], pa[2], pb[i]));
-    let mut out = Vec::new();
-    if sb == [0, 0, 0] {
-        let n = cross(sub(pa[1], pa[0]), sub(pa[2], pa[0]));
-        let pr = projection(n);
-        let a: [[f64; 2]; 3] = std::array::from_fn(|k| project(pa[k], pr));
-        let b: [[f64; 2]; 3] = std::array::from_fn(|k| project(pb[k], pr));
-        for i in 0..3 {
-            for j in 0..3 {
-                let (ea, eb) = (edge(ta[i], ta[(i + 1) % 3]), edge(tb[j], tb[(j + 1) % 3]));
-                if ea != eb
-                    && orient2(a[i], a[(i + 1) % 3], b[j]) == 0
-                    && orient2(a[i], a[(i + 1) % 3], b[(j + 1) % 3]) == 0
-                {
-                    out.push((ea, eb));
-                }
-            }
-        }
-        return out;
-    }
-    let sa: [i8; 3] = std::array::from_fn(|i| side3(pb[0], pb[1], pb[2], pa[i]));
-    for i in 0..3 {
-        if sa[i] != 0 || sa[(i + 1) % 3] != 0 {
-            continue;
-        }
-        for j in 0..3 {
-            if sb[j] == 0 && sb[(j + 1) % 3] == 0 {
-                let (ea, eb) = (edge(ta[i], ta[(i + 1) % 3]), edge(tb[j], tb[(j + 1) % 3]));
-                if ea != eb {
-                    out.push((ea, eb));
-                }
-            }
-        }
-    }
-    out
 }

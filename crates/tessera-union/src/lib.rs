@@ -290,16 +290,17 @@ fn narrow(mesh: &Mesh) -> Found {
     let mut ids: FxHashMap<Key, u32> = FxHashMap::default();
     let mut alias_uf: Vec<u32> = Vec::new(); // over new points, offset by nv
     let nv = pos.len() as u32;
-    let mut id_of = |k: Key, p: [f64; 3], points: &mut Vec<[f64; 3]>, alias_uf: &mut Vec<u32>| -> u32 {
-        if let Key::V(v) = k {
-            return v;
-        }
-        *ids.entry(canon_key(k)).or_insert_with(|| {
-            points.push(p);
-            alias_uf.push((points.len() - 1) as u32);
-            (points.len() - 1) as u32
-        })
-    };
+    let mut id_of =
+        |k: Key, p: [f64; 3], points: &mut Vec<[f64; 3]>, alias_uf: &mut Vec<u32>| -> u32 {
+            if let Key::V(v) = k {
+                return v;
+            }
+            *ids.entry(canon_key(k)).or_insert_with(|| {
+                points.push(p);
+                alias_uf.push((points.len() - 1) as u32);
+                (points.len() - 1) as u32
+            })
+        };
     fn root(uf: &[u32], nv: u32, mut x: u32) -> u32 {
         while x >= nv && uf[(x - nv) as usize] != x {
             x = uf[(x - nv) as usize];
@@ -532,7 +533,8 @@ fn shell_overlaps(mesh: &Mesh, found: &Found) -> (Vec<u32>, Vec<bool>) {
                     if o == s || !inside_box(&boxes[o], q) {
                         continue;
                     }
-                    let tris: Vec<[u32; 3]> = c.iter().map(|&t| mesh.triangles[t as usize]).collect();
+                    let tris: Vec<[u32; 3]> =
+                        c.iter().map(|&t| mesh.triangles[t as usize]).collect();
                     w += winding::winding_number(&mesh.positions, &tris, q, &[]);
                 }
                 let own: Vec<usize> = comps[s].iter().map(|&t| t as usize).collect();
@@ -671,10 +673,8 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
-    for t in 0..nt {
-        if affected[t] {
-            clusters.entry(found.rep[t]).or_default().push(t as u32);
-        }
+    for (t, _) in affected.iter().enumerate().filter(|(_, &a)| a) {
+        clusters.entry(found.rep[t]).or_default().push(t as u32);
     }
     let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
     for c in &mut cl_list {
@@ -710,7 +710,6 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         report.triple_points = triples.len();
         let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
         for k in &triples {
-            let _ = Key::FFF(k[0], k[1], k[2]);
             let p = three_planes(pos, tris, *k);
             points.push(p);
             let id = (points.len() - 1) as u32;
@@ -729,11 +728,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         let redo: Vec<(usize, Result<ClusterOut, UnionError>)> = cl_list
             .par_iter()
             .enumerate()
-            .filter_map(|(i, c)| {
-                by_rep
-                    .get(&c[0])
-                    .map(|extra| (i, arrange(&ctx, c, extra)))
-            })
+            .filter_map(|(i, c)| by_rep.get(&c[0]).map(|extra| (i, arrange(&ctx, c, extra))))
             .collect();
         for (i, o) in redo {
             outs[i] = o;
@@ -795,7 +790,11 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let mut patch_of = vec![0u32; nf];
     let mut patch_rep: FxHashMap<u32, (u32, f64)> = FxHashMap::default();
     let area = |f: &[u32; 3]| {
-        let (a, b, c) = (points[f[0] as usize], points[f[1] as usize], points[f[2] as usize]);
+        let (a, b, c) = (
+            points[f[0] as usize],
+            points[f[1] as usize],
+            points[f[2] as usize],
+        );
         tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(
             tessera_mesh::mesh::sub(b, a),
             tessera_mesh::mesh::sub(c, a),
@@ -816,7 +815,11 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         .par_iter()
         .map(|&(r, f)| {
             let fc = faces[f as usize];
-            let (a, b, c) = (points[fc[0] as usize], points[fc[1] as usize], points[fc[2] as usize]);
+            let (a, b, c) = (
+                points[fc[0] as usize],
+                points[fc[1] as usize],
+                points[fc[2] as usize],
+            );
             let p = [
                 (a[0] + b[0] + c[0]) / 3.0,
                 (a[1] + b[1] + c[1]) / 3.0,
@@ -858,7 +861,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     report.changed = true;
     let topo = TopologyReport::of(&out);
     report.touching_edges = topo.nonmanifold_edges;
-    if !topo.closed && !(topo.boundary_edges == 0 && is_pwn(&out)) {
+    if !(topo.closed || (topo.boundary_edges == 0 && is_pwn(&out))) {
         return Err(UnionError::NotClosed {
             boundary_edges: topo.boundary_edges,
             nonmanifold_edges: topo.nonmanifold_edges,

@@ -98,12 +98,20 @@ mod tests {
             let b = t1;
             let c = t2;
             let pr = projection(n);
-            assert_eq!(orient2(project(a, pr), project(b, pr), project(c, pr)), 1, "{n:?}");
+            assert_eq!(
+                orient2(project(a, pr), project(b, pr), project(c, pr)),
+                1,
+                "{n:?}"
+            );
         }
     }
 
     fn tangent(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-        let h = if n[0].abs() < 0.5 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let h = if n[0].abs() < 0.5 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
         let t1 = cross(h, n);
         let t2 = cross(n, t1);
         (t1, t2)

@@ -39,7 +39,12 @@ pub(crate) fn winding_number(
         if !skip.is_empty() && skip.binary_search(&(i as u32)).is_ok() {
             continue;
         }
-        w += triangle_winding(p, pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+        w += triangle_winding(
+            p,
+            pos[t[0] as usize],
+            pos[t[1] as usize],
+            pos[t[2] as usize],
+        );
     }
     w
 }

@@ -46,12 +46,18 @@ fn sets(m: &Mesh) -> Vec<(&'static str, String)> {
         ("radial", "z:4".into()),
         ("shells", "cylinder:z:2".into()),
         ("shells", "sphere:1".into()),
-        ("wave", format!("z:amplitude={},wavelength={}", d / 25.0, d / 3.0)),
+        (
+            "wave",
+            format!("z:amplitude={},wavelength={}", d / 25.0, d / 3.0),
+        ),
     ]
 }
 
 #[test]
-#[cfg_attr(tessera_missing_corpus, ignore = "needs ../shared/corpus beside the repo")]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo"
+)]
 fn corpus_unions_are_closed_and_cut_closed() {
     let mut unioned = 0;
     let mut refused = Vec::new();
@@ -100,5 +106,8 @@ fn corpus_unions_are_closed_and_cut_closed() {
     for r in &refused {
         eprintln!("refused: {r}");
     }
-    assert!(unioned >= 4, "only {unioned} corpus meshes needed the union");
+    assert!(
+        unioned >= 4,
+        "only {unioned} corpus meshes needed the union"
+    );
 }

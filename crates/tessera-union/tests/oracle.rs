@@ -17,7 +17,10 @@ fn rotate_x90(m: &mut Mesh, t: [f64; 3]) {
 )]
 fn union_volumes_match_manifold3d() {
     let py = env!("TESSERA_PEERS_PYTHON");
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scripts/union_manifold.py");
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scripts/union_manifold.py"
+    );
     let dir = std::env::temp_dir().join(format!("tessera-union-oracle-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut s2 = demo::sphere(10.0, 64);
@@ -50,13 +53,26 @@ fn union_volumes_match_manifold3d() {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let t = TopologyReport::of(&u);
         assert!(t.closed && t.oriented, "{name}: {}", t.defects());
-        let out = Command::new(py).arg(script).args(&args).output().expect("run the peer python");
+        let out = Command::new(py)
+            .arg(script)
+            .args(&args)
+            .output()
+            .expect("run the peer python");
         let text = String::from_utf8_lossy(&out.stdout);
-        let line = text.lines().rev().find(|l| l.starts_with('{')).unwrap_or_else(|| {
-            panic!("no JSON from peer: {text} {}", String::from_utf8_lossy(&out.stderr))
-        });
+        let line = text
+            .lines()
+            .rev()
+            .find(|l| l.starts_with('{'))
+            .unwrap_or_else(|| {
+                panic!(
+                    "no JSON from peer: {text} {}",
+                    String::from_utf8_lossy(&out.stderr)
+                )
+            });
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
-        let theirs = v["volume"].as_f64().unwrap_or_else(|| panic!("no volume in {line}"));
+        let theirs = v["volume"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("no volume in {line}"));
         let ours = u.volume();
         assert!(
             (ours - theirs).abs() <= 1e-6 * theirs,

@@ -50,7 +50,11 @@ fn join(parts: &[Mesh]) -> Mesh {
 /// The union's result is closed, oriented and positive, in f64 and as written in f32.
 fn check_solid(u: &Mesh) {
     let t = TopologyReport::of(u);
-    assert!(t.closed && t.oriented, "not a closed oriented mesh: {}", t.defects());
+    assert!(
+        t.closed && t.oriented,
+        "not a closed oriented mesh: {}",
+        t.defects()
+    );
     assert!(u.volume() > 0.0);
     let w = WrittenCheck::of(u);
     assert!(w.closed, "not closed as written: {}", w.defects());
@@ -109,7 +113,11 @@ fn two_cubes_in_general_position() {
     let (u, r) = union_ok(&m);
     check_solid(&u);
     let want = boxes_union_volume(&[([0.0; 3], [2.0; 3]), ([1.0, 0.5, 0.25], [3.0, 2.5, 2.25])]);
-    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
     assert_eq!(TopologyReport::of(&u).shells, 1);
     assert!(r.changed && r.faces_dropped > 0);
 }
@@ -179,7 +187,10 @@ fn internal_duplicate_wall_is_removed() {
     assert!((u.volume() - 12.0).abs() < 1e-9);
     // the wall is gone: no face lies in x = 1
     for t in &u.triangles {
-        assert!(!t.iter().all(|&v| u.positions[v as usize][0] == 1.0), "wall face left");
+        assert!(
+            !t.iter().all(|&v| u.positions[v as usize][0] == 1.0),
+            "wall face left"
+        );
     }
 }
 
@@ -209,7 +220,11 @@ fn overlapping_spheres() {
     let lens = std::f64::consts::PI * (4.0 * r0 + d) * (2.0 * r0 - d).powi(2) / 12.0;
     let ball = 4.0 / 3.0 * std::f64::consts::PI * r0.powi(3);
     let analytic = 2.0 * ball - lens;
-    assert!((u.volume() - analytic).abs() < 0.02 * analytic, "{} vs {analytic}", u.volume());
+    assert!(
+        (u.volume() - analytic).abs() < 0.02 * analytic,
+        "{} vs {analytic}",
+        u.volume()
+    );
     assert!(r.inspection.intersecting_pairs > 0);
 }
 
@@ -218,12 +233,19 @@ fn interpenetrating_tori() {
     let a = demo::torus(10.0, 3.0, 48);
     let mut b = demo::torus(10.0, 3.0, 48);
     // rotate b 90° about x and shift it so the rings link
-    b.transform([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]], [5.0, 0.3, 3.1]);
+    b.transform(
+        [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
+        [5.0, 0.3, 3.1],
+    );
     let va = a.volume();
     let m = join(&[a, b]);
     let (u, r) = union_ok(&m);
     check_solid(&u);
-    assert!(u.volume() < 2.0 * va && u.volume() > 1.5 * va, "{} vs {va}", u.volume());
+    assert!(
+        u.volume() < 2.0 * va && u.volume() > 1.5 * va,
+        "{} vs {va}",
+        u.volume()
+    );
     assert!(r.inspection.intersecting_pairs > 0);
     assert_eq!(TopologyReport::of(&u).shells, 1);
 }
@@ -247,7 +269,11 @@ fn three_boxes_meeting_make_triple_points() {
     let (u, _) = union_ok(&m);
     check_solid(&u);
     let want = boxes_union_volume(&boxes);
-    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
 }
 
 proptest! {
@@ -291,7 +317,12 @@ proptest! {
 /// diagonal; exact tests tell the two crossings apart, their f64 positions coincide.
 #[test]
 fn an_edge_rounding_onto_a_diagonal() {
-    let raw = [(0, 0, 0, 1, 1, 1), (0, 0, 0, 1, 1, 1), (4, 2, 0, 3, 2, 1), (2, 3, 0, 2, 1, 1)];
+    let raw = [
+        (0, 0, 0, 1, 1, 1),
+        (0, 0, 0, 1, 1, 1),
+        (4, 2, 0, 3, 2, 1),
+        (2, 3, 0, 2, 1, 1),
+    ];
     let boxes: Vec<([f64; 3], [f64; 3])> = raw
         .iter()
         .enumerate()
@@ -305,15 +336,22 @@ fn an_edge_rounding_onto_a_diagonal() {
     let (u, _) = union_ok(&m);
     check_solid(&u);
     let want = boxes_union_volume(&boxes);
-    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
 }
+
+/// A box as the property test draws it: corner (x, y, z) and size (a, b, c).
+type RawBox = (i32, i32, i32, i32, i32, i32);
 
 /// Integer-grid boxes the property test once failed on (each fixed a class of coincidence:
 /// a T-junction inside a coplanar cluster, a curve along part of a member edge, collinear
 /// edges crossed at one point, an edge crossing a plane on an edge lying in it).
 #[test]
 fn grid_box_regressions() {
-    let cases: [&[(i32, i32, i32, i32, i32, i32)]; 6] = [
+    let cases: [&[RawBox]; 6] = [
         &[(0, 2, 0, 1, 3, 3), (0, 2, 1, 2, 3, 2), (1, 1, 3, 1, 1, 1)],
         &[(0, 2, 0, 3, 3, 3), (0, 5, 3, 2, 1, 1), (0, 4, 2, 3, 2, 1)],
         &[(1, 3, 2, 3, 2, 3), (3, 5, 2, 1, 1, 1), (2, 3, 2, 1, 3, 2)],
@@ -332,9 +370,17 @@ fn grid_box_regressions() {
         let m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
         let (u, _) = union_ok(&m);
         let t = TopologyReport::of(&u);
-        assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{raw:?}: {}", t.defects());
+        assert!(
+            t.boundary_edges == 0 && t.inconsistent_edges == 0,
+            "{raw:?}: {}",
+            t.defects()
+        );
         let want = boxes_union_volume(&boxes);
-        assert!((u.volume() - want).abs() < 1e-9 * want, "{raw:?}: {} vs {want}", u.volume());
+        assert!(
+            (u.volume() - want).abs() < 1e-9 * want,
+            "{raw:?}: {} vs {want}",
+            u.volume()
+        );
     }
 }
 
@@ -350,7 +396,11 @@ fn a_small_sphere_poking_out() {
         let m = join(&[big, small]);
         let (u, r) = union_ok(&m);
         check_solid(&u);
-        assert!(u.volume() > vb && u.volume() < vb + vs, "{s}: {} vs {vb} + {vs} ({r:?})", u.volume());
+        assert!(
+            u.volume() > vb && u.volume() < vb + vs,
+            "{s}: {} vs {vb} + {vs} ({r:?})",
+            u.volume()
+        );
         // repair takes the small sphere (its first vertex is inside the big one) for a cavity
         // and turns it inward: the union turns a crossing shell outward again
         let mut rep = m.clone();
@@ -358,6 +408,11 @@ fn a_small_sphere_poking_out() {
         let (u2, r2) = union_ok(&rep);
         assert_eq!(r2.shells_turned_outward, 1, "{s}: {r2:?}");
         check_solid(&u2);
-        assert!((u2.volume() - u.volume()).abs() < 1e-9 * vb, "{s}: {} vs {} ({r2:?})", u2.volume(), u.volume());
+        assert!(
+            (u2.volume() - u.volume()).abs() < 1e-9 * vb,
+            "{s}: {} vs {} ({r2:?})",
+            u2.volume(),
+            u.volume()
+        );
     }
 }
