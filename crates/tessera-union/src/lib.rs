@@ -673,10 +673,8 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
-    for t in 0..nt {
-        if affected[t] {
-            clusters.entry(found.rep[t]).or_default().push(t as u32);
-        }
+    for (t, _) in affected.iter().enumerate().filter(|(_, &a)| a) {
+        clusters.entry(found.rep[t]).or_default().push(t as u32);
     }
     let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
     for c in &mut cl_list {
@@ -712,7 +710,6 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         report.triple_points = triples.len();
         let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
         for k in &triples {
-            let _ = Key::FFF(k[0], k[1], k[2]);
             let p = three_planes(pos, tris, *k);
             points.push(p);
             let id = (points.len() - 1) as u32;
@@ -864,7 +861,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     report.changed = true;
     let topo = TopologyReport::of(&out);
     report.touching_edges = topo.nonmanifold_edges;
-    if !topo.closed && !(topo.boundary_edges == 0 && is_pwn(&out)) {
+    if !(topo.closed || (topo.boundary_edges == 0 && is_pwn(&out))) {
         return Err(UnionError::NotClosed {
             boundary_edges: topo.boundary_edges,
             nonmanifold_edges: topo.nonmanifold_edges,

@@ -343,12 +343,15 @@ fn an_edge_rounding_onto_a_diagonal() {
     );
 }
 
+/// A box as the property test draws it: corner (x, y, z) and size (a, b, c).
+type RawBox = (i32, i32, i32, i32, i32, i32);
+
 /// Integer-grid boxes the property test once failed on (each fixed a class of coincidence:
 /// a T-junction inside a coplanar cluster, a curve along part of a member edge, collinear
 /// edges crossed at one point, an edge crossing a plane on an edge lying in it).
 #[test]
 fn grid_box_regressions() {
-    let cases: [&[(i32, i32, i32, i32, i32, i32)]; 6] = [
+    let cases: [&[RawBox]; 6] = [
         &[(0, 2, 0, 1, 3, 3), (0, 2, 1, 2, 3, 2), (1, 1, 3, 1, 1, 1)],
         &[(0, 2, 0, 3, 3, 3), (0, 5, 3, 2, 1, 1), (0, 4, 2, 3, 2, 1)],
         &[(1, 3, 2, 3, 2, 3), (3, 5, 2, 1, 1, 1), (2, 3, 2, 1, 3, 2)],
