@@ -305,3 +305,70 @@ fn pieces_touching_at_one_cut_vertex_are_separate() {
         assert!((p.mesh.volume() - m.volume() / 4.0).abs() < 1e-12);
     }
 }
+
+/// With `allow_open`, a plane that meets only open chains (a box without its x = 10 side, cut
+/// across) did cut the model: its chains are reported as open loops, and it is not a miss.
+#[test]
+fn with_allow_open_a_plane_meeting_only_open_chains_is_not_a_miss() {
+    let m = demo::cube(20.0);
+    let keep: Vec<usize> = (0..m.triangles.len())
+        .filter(|&t| !m.corners(t).iter().all(|p| p[0] == 10.0))
+        .collect();
+    let open = m.submesh(&keep);
+    let opts = CutOptions {
+        allow_open: true,
+        ..Default::default()
+    };
+    let r = cut(&open, &one("plane", "z=7"), &opts).unwrap_or_else(|e| panic!("{e}"));
+    assert!(r
+        .warnings
+        .iter()
+        .any(|w| matches!(w, tessera_cut::CutWarning::OpenLoops { .. })));
+    assert!(
+        !r.warnings
+            .iter()
+            .any(|w| matches!(w, tessera_cut::CutWarning::Miss { .. })),
+        "{:?}",
+        r.warnings
+    );
+}
+
+/// Named limits: a wave far finer than the chord tolerance or the model, and a radial count
+/// whose cost explodes, are refused before any cutting, naming the limit.
+#[test]
+fn runaway_sets_are_refused_by_named_limits() {
+    let m = demo::cube(20.0);
+    let fine = cut(
+        &m,
+        &one("wave", "z:amplitude=1,wavelength=0.01"),
+        &CutOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(fine, CutError::SetLimit { limit, .. } if limit == tessera_cut::MIN_WAVELENGTH_CHORDS),
+        "{fine}"
+    );
+    let big = demo::cube(1e6);
+    let many = cut(
+        &big,
+        &one("wave", "z:amplitude=1,wavelength=100"),
+        &CutOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(many, CutError::SetLimit { limit, .. } if limit == tessera_cut::MAX_WAVE_PERIODS),
+        "{many}"
+    );
+    let fine_sphere = demo::sphere(10.0, 512);
+    let radial = cut(
+        &fine_sphere,
+        &one("radial", "z:100000"),
+        &CutOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(radial, CutError::SetLimit { limit, .. } if limit == tessera_cut::MAX_RADIAL_WORK),
+        "{radial}"
+    );
+    assert!(!radial.to_string().contains("Some("), "{radial}");
+}

@@ -19,7 +19,9 @@
 //!    about the loop's normal (O(n²)).
 //!
 //! A fill is only accepted when none of its new edges between loop vertices already exists
-//! in the mesh (that would make an edge non-manifold); methods 2 and 3 avoid such chords.
+//! in the mesh (that would make an edge non-manifold; methods 2 and 3 avoid such chords) and
+//! none of its triangles repeats a mesh triangle (a loose triangle or sheet closed onto
+//! itself would be a zero-thickness shell: triangle soup stays open and is refused).
 //! Guarantee: accepted fills make every loop edge used twice in opposite directions and add
 //! no other boundary edge; methods 2 and 3 add no vertex. A loop no method can fill is left
 //! open and counted. Fills may intersect other parts of the mesh: detecting and resolving
@@ -81,6 +83,17 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
             next.entry(a).or_default().push((b, e >> 3));
         }
     });
+    // Triangles as sorted triples: a fill may not repeat one (closing a loose sheet onto
+    // itself would make a zero-thickness shell, not a solid).
+    let faces: FxHashSet<[u32; 3]> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let mut k = *t;
+            k.sort_unstable();
+            k
+        })
+        .collect();
     let mut starts: Vec<u32> = next.keys().copied().collect();
     starts.sort_unstable();
     let mut visited: FxHashSet<u32> = Default::default();
@@ -118,7 +131,13 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
         }
         // The fill runs opposite to the boundary.
         lp.reverse();
-        let filled = fill_loop(&mesh.positions, &lp, &existing, refine);
+        let filled = fill_loop(&mesh.positions, &lp, &existing, refine).filter(|((tris, _), _)| {
+            !tris.iter().any(|t| {
+                let mut k = *t;
+                k.sort_unstable();
+                faces.contains(&k)
+            })
+        });
         let Some(((tris, new_points), method)) = filled else {
             out.left_open += 1;
             continue;

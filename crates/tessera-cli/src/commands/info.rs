@@ -107,8 +107,10 @@ fn one(file: &str, tol: Option<f64>) -> Result<Value> {
     super::parts::with_parts(file, tol, v)
 }
 
-/// What `tessera repair` (default options) would do to this mesh: the same step lines it
-/// prints, and what would be left. A clean solid costs nothing (no repair is run).
+/// What `tessera repair` (default options) would do to this mesh: the same steps it prints,
+/// and what would be left. A clean solid costs nothing (no repair is run). Hole fills are not
+/// refined in this preview (refining a large hole to its neighbours' size is most of the cost
+/// of repairing it), so the fill triangle counts are those before refinement.
 fn repair_preview(mesh: &tessera_mesh::Mesh, r: &TopologyReport) -> Value {
     let clean = r.solid
         && r.nonmanifold_vertices == 0
@@ -121,6 +123,7 @@ fn repair_preview(mesh: &tessera_mesh::Mesh, r: &TopologyReport) -> Value {
     let mut m = mesh.clone();
     let opts = tessera_repair::RepairOptions {
         weld: false,
+        refine_fills: false,
         ..Default::default()
     };
     let rep = tessera_repair::repair(&mut m, &opts);
@@ -208,6 +211,12 @@ fn print_table(w: &mut impl Write, v: &Value) -> std::io::Result<()> {
             writeln!(w, "  repair (as `tessera repair` would):")?;
             for s in steps {
                 writeln!(w, "    {}", s.as_str().unwrap_or(""))?;
+            }
+            if rep["steps"].as_array().is_some_and(|s| {
+                s.iter()
+                    .any(|l| l.as_str().is_some_and(|l| l.contains("holes filled")))
+            }) {
+                writeln!(w, "    (fill sizes before refinement)")?;
             }
             match rep["remaining"].as_str() {
                 Some("") if rep["solid_after"] == true => writeln!(w, "    then: a solid")?,
