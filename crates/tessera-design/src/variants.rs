@@ -1562,7 +1562,7 @@ mod tests {
         assert_eq!(a.layout.mode, crate::LayoutMode::Exploded);
         assert_eq!(a.layout.gap, 4.0);
         assert_eq!(a.layout.bed, [200.0; 3]);
-        assert_eq!(a.repair.as_ref().unwrap().fill_holes, 12);
+        assert_eq!(a.repair.as_ref().unwrap().fill_holes, Some(12));
         assert!(a.output.preview);
         assert_eq!(a.output.flavor, crate::recipe::Flavor::Prusa);
         let b = v[1].recipe.as_ref().unwrap();

@@ -20,8 +20,10 @@
 //!
 //! A fill is only accepted when none of its new edges between loop vertices already exists
 //! in the mesh (that would make an edge non-manifold; methods 2 and 3 avoid such chords) and
-//! none of its triangles repeats a mesh triangle (a loose triangle or sheet closed onto
-//! itself would be a zero-thickness shell: triangle soup stays open and is refused).
+//! none of its triangles repeats a mesh triangle (a sheet closed onto itself would be a
+//! zero-thickness shell). A loose triangle (all three edges on the boundary) is removed
+//! instead and counted: triangle soup comes out empty and is refused, not closed into
+//! zero-volume shells.
 //! Guarantee: accepted fills make every loop edge used twice in opposite directions and add
 //! no other boundary edge; methods 2 and 3 add no vertex. A loop no method can fill is left
 //! open and counted. Fills may intersect other parts of the mesh: detecting and resolving
@@ -56,6 +58,9 @@ pub struct HoleFill {
     pub left_open: usize,
     /// Edges of the longest loop filled.
     pub longest_loop: usize,
+    /// Loose triangles (every edge a boundary edge) removed: closing one would only glue a
+    /// copy onto it, a zero-thickness shell.
+    pub loose_removed: usize,
 }
 
 /// Fills the boundary loops of at most `max_edges` edges (`None`: every loop); `refine`
@@ -97,6 +102,7 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
     let mut starts: Vec<u32> = next.keys().copied().collect();
     starts.sort_unstable();
     let mut visited: FxHashSet<u32> = Default::default();
+    let mut loose = Vec::new();
     for s in starts {
         if visited.contains(&s) {
             continue;
@@ -131,17 +137,26 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
         }
         // The fill runs opposite to the boundary.
         lp.reverse();
-        let filled = fill_loop(&mesh.positions, &lp, &existing, refine).filter(|((tris, _), _)| {
-            !tris.iter().any(|t| {
+        let repeats = |tris: &[[u32; 3]]| {
+            tris.iter().any(|t| {
                 let mut k = *t;
                 k.sort_unstable();
                 faces.contains(&k)
             })
-        });
+        };
+        let filled = fill_loop(&mesh.positions, &lp, &existing, refine);
         let Some(((tris, new_points), method)) = filled else {
             out.left_open += 1;
             continue;
         };
+        if repeats(&tris) {
+            match tag_tri {
+                // a loose triangle: its own boundary is the loop
+                Some(t) if lp.len() == 3 => loose.push(t as usize),
+                _ => out.left_open += 1,
+            }
+            continue;
+        }
         let base = mesh.positions.len() as u32;
         mesh.positions.extend_from_slice(&new_points);
         let tris: Vec<[u32; 3]> = tris
@@ -170,6 +185,27 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
             tags.extend(std::iter::repeat(tag).take(tris.len()));
         }
         mesh.triangles.extend(tris);
+    }
+    if !loose.is_empty() {
+        loose.sort_unstable();
+        loose.dedup();
+        out.loose_removed = loose.len();
+        let mut drop = vec![false; mesh.triangles.len()];
+        for &t in &loose {
+            drop[t] = true;
+        }
+        let mut i = 0;
+        mesh.triangles.retain(|_| {
+            i += 1;
+            !drop[i - 1]
+        });
+        if let Some(tags) = &mut mesh.face_tags {
+            let mut i = 0;
+            tags.retain(|_| {
+                i += 1;
+                !drop[i - 1]
+            });
+        }
     }
     out
 }

@@ -155,6 +155,9 @@ pub struct RepairReport {
     pub fill_vertices: usize,
     /// Holes left open (above the `fill_holes` limit, or no fill method could close them).
     pub holes_left: usize,
+    /// Loose triangles (all three edges open) removed instead of being closed onto
+    /// themselves.
+    pub loose_triangles_removed: usize,
     /// Unreferenced vertices dropped.
     pub unreferenced_removed: usize,
     /// Nothing was repaired because `strict` was asked for.
@@ -229,6 +232,7 @@ impl RepairReport {
             }
         };
         add(self.holes_left, "holes left open");
+        add(self.loose_triangles_removed, "loose triangles removed");
         add(self.unreferenced_removed, "unreferenced vertices removed");
         if self.strict {
             l.push("strict: nothing repaired".into());
@@ -378,6 +382,7 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         r.fill_triangles = f.triangles;
         r.fill_vertices = f.vertices;
         r.holes_left = f.left_open;
+        r.loose_triangles_removed = f.loose_removed;
         changed |= f.filled > 0;
     }
     let (consistent, outward) = (opts.orient && !fill, opts.flip_inside_out);

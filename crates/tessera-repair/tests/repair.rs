@@ -206,3 +206,19 @@ proptest! {
         prop_assert!((v - v0).abs() < 0.6 * v0, "volume {} vs {}", v, v0);
     }
 }
+
+#[test]
+fn triangle_soup_is_not_closed_into_zero_thickness_shells() {
+    // loose triangles far apart: nothing to fill, each removed and counted
+    let mut m = Mesh::default();
+    for i in 0..10 {
+        let x = 10.0 * i as f64;
+        let b = m.positions.len() as u32;
+        m.positions
+            .extend([[x, 0.0, 0.0], [x + 1.0, 0.0, 0.0], [x, 1.0, 0.0]]);
+        m.triangles.push([b, b + 1, b + 2]);
+    }
+    let r = repair(&mut m, &RepairOptions::default());
+    assert_eq!((r.loose_triangles_removed, r.holes_filled), (10, 0));
+    assert!(r.remaining.contains("no triangles"), "{}", r.remaining);
+}
