@@ -383,7 +383,7 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         r.fill_vertices = f.vertices;
         r.holes_left = f.left_open;
         r.loose_triangles_removed = f.loose_removed;
-        changed |= f.filled > 0;
+        changed |= f.filled > 0 || f.loose_removed > 0;
     }
     let (consistent, outward) = (opts.orient && !fill, opts.flip_inside_out);
     if consistent || outward {
