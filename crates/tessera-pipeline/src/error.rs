@@ -44,7 +44,7 @@ pub enum PipelineError {
         source: IoError,
     },
     /// `strict` repair was asked for and the input is not a closed, oriented solid as given.
-    #[error("{input}: {source}")]
+    #[error("{input}")]
     Strict {
         /// The input as the user named it.
         input: String,
