@@ -67,7 +67,17 @@ fn readme_commands_run() {
             .args(&args)
             .output()
             .unwrap();
-        assert!(o.status.success(), "README: {c}\n{}", stderr(&o));
+        if c.starts_with("batch merge") {
+            // README: after one shard of four, merge names the missing variants, exit 1
+            assert_eq!(o.status.code(), Some(1), "README: {c}\n{}", stderr(&o));
+            assert!(
+                stderr(&o).contains("missing"),
+                "README: {c}\n{}",
+                stderr(&o)
+            );
+        } else {
+            assert!(o.status.success(), "README: {c}\n{}", stderr(&o));
+        }
         ran += 1;
     }
     assert!(ran >= 10);
