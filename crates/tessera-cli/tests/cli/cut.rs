@@ -296,3 +296,44 @@ fn curved_errors_are_named() {
         assert!(!dir.join("summary.json").exists());
     }
 }
+
+#[test]
+fn voronoi_cells_and_grout() {
+    // a mosaic: one closed piece per cell, neighbours across the Voronoi faces
+    let (dir, s) = cut_ok(
+        "voronoi",
+        &[
+            "demo:sphere?segments=32",
+            "--voronoi",
+            "count=12,seed=3,place=surface",
+        ],
+    );
+    check_summary(&dir, &s, Some(12));
+    // slabs then Voronoi, with grout: the grout's volume is reported
+    let (_, s) = cut_ok(
+        "voronoi-gap",
+        &[
+            "demo:sphere?segments=32",
+            "--slabs",
+            "z:2",
+            "--voronoi",
+            "count=8,seed=1,gap=1",
+        ],
+    );
+    let warnings = s["warnings"].to_string();
+    assert!(warnings.contains("grout"), "{warnings}");
+    // a bad spelling is a usage error naming the key
+    let dir = tempdir("voronoi-err").join("out");
+    let out = dir.display().to_string();
+    let o = tessera(&[
+        "cut",
+        "demo:cube",
+        "--voronoi",
+        "count=1",
+        "-o",
+        &out,
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("count"), "{}", stderr(&o));
+}
