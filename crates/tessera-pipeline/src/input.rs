@@ -136,6 +136,44 @@ pub fn file_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<&'a Path
 mod tests {
     use super::*;
 
+    /// Two overlapping cubes: `auto` and `always` union them (one shell, the union's volume,
+    /// the report says so); `never` leaves them; `auto` skips a mesh repair left open.
+    #[test]
+    fn self_union_modes() {
+        use tessera_mesh::{RepairReport, UnionMode};
+        let mut two = tessera_mesh::demo::cube(2.0);
+        let mut b = two.clone();
+        b.translate([1.0, 1.0, 1.0]);
+        two.append(&b);
+        let opts = tessera_mesh::RepairOptions::default();
+        let mut rep = two.clone();
+        let report = tessera_mesh::repair(&mut rep, &opts);
+        assert!(report.remaining.is_empty());
+        for mode in [UnionMode::Auto, UnionMode::Always] {
+            let (mut m, mut r) = (rep.clone(), report.clone());
+            let u = self_union(&mut m, &mut r, mode).unwrap().unwrap();
+            assert!(u.changed && u.inspection.intersecting_pairs > 0);
+            assert!((m.volume() - 15.0).abs() < 1e-9, "{}", m.volume());
+            assert!(r.remaining.is_empty());
+            assert_eq!(tessera_mesh::TopologyReport::of(&m).shells, 1);
+        }
+        let mut m = rep.clone();
+        let mut r = report.clone();
+        assert!(self_union(&mut m, &mut r, UnionMode::Never)
+            .unwrap()
+            .is_none());
+        assert_eq!(m, rep);
+        let mut open = rep.clone();
+        open.triangles.pop();
+        let mut r = RepairReport {
+            remaining: "1 hole".into(),
+            ..Default::default()
+        };
+        assert!(self_union(&mut open, &mut r, UnionMode::Auto)
+            .unwrap()
+            .is_none());
+    }
+
     /// `load_repaired` (weld while parsing) gives the mesh and report of load-then-repair,
     /// for binary STL, ASCII STL with a quad facet (fan-triangulated: four corners, two
     /// triangles) and a format that is not welded while reading.

@@ -10,3 +10,4 @@ mod limits;
 mod messages;
 mod plates;
 mod product;
+mod union;
