@@ -13,3 +13,4 @@ mod paintflags;
 mod plates;
 mod product;
 mod readme;
+mod union;
