@@ -193,7 +193,9 @@ fn open_input_is_refused_with_the_defect_named() {
     let f = corpus().join("teapot.stl").display().to_string();
     let dir = tempdir("open").join("out");
     let out = dir.display().to_string();
-    let o = tessera(&["cut", &f, "--plane", "z=2", "-o", &out]);
+    // the default repair fills the teapot's holes; without hole filling it stays open
+    let no_fill = ["--fill-holes", "0"];
+    let o = tessera(&[&["cut", &f, "--plane", "z=2", "-o", &out][..], &no_fill].concat());
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(e.contains("boundary edge"), "{e}");
@@ -201,7 +203,15 @@ fn open_input_is_refused_with_the_defect_named() {
         e.contains("--allow-open") || e.contains("allow_open"),
         "{e}"
     );
-    let o = tessera(&["cut", &f, "--plane", "z=2", "--allow-open", "-o", &out]);
+    let o = tessera(
+        &[
+            &["cut", &f, "--plane", "z=2", "--allow-open", "-o", &out][..],
+            &no_fill,
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = tessera(&["cut", &f, "--plane", "z=2", "-o", &out]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
