@@ -408,7 +408,7 @@ pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult,
 pub const MAX_WAVE_PERIODS: f64 = 1000.0;
 /// Named limit: a wavelength must be at least this many chord tolerances (below, a chord
 /// cannot follow the wave at all).
-pub const MIN_WAVELENGTH_CHORDS: f64 = 8.0;
+pub const MIN_WAVELENGTH_CHORDS: f64 = 2.0;
 /// Named limit: a radial set of N planes costs about N × (model triangles) / 4 triangle
 /// visits (each plane cuts what is left of its half); refused beyond this many.
 pub const MAX_RADIAL_WORK: f64 = 4e9;

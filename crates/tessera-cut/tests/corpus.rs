@@ -127,6 +127,9 @@ fn cut_checked(m: &Mesh, sets: &[CutSet]) {
         // where the solid touches itself is refused: errors, never a panic or a bad piece.
         Err(CutError::Cap { message, .. })
             if message.contains("cross") || message.contains("touches itself") => {}
+        // A repaired input whose sheets touch (a split non-manifold edge) gives a piece that
+        // cannot be written closed: refused by name, never written.
+        Err(CutError::PieceNotClosed { .. }) => {}
         Err(e) => panic!("{sets:?}: {e}"),
     }
 }

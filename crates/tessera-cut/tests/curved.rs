@@ -322,6 +322,8 @@ fn corpus_models_with_spheres_and_cylinders() {
                 }
                 // self-touching input may be refused with a named place, never mis-capped
                 Err(CutError::Cap { message, .. }) => eprintln!("{name} {l:?}: refused: {message}"),
+                // repaired sheets that touch: refused by name, never written open
+                Err(e @ CutError::PieceNotClosed { .. }) => eprintln!("{name} {l:?}: refused: {e}"),
                 Err(e) => panic!("{name} {l:?}: {e}"),
             }
         }
