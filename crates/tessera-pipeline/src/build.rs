@@ -72,6 +72,12 @@ pub fn input_spec(recipe: &Recipe) -> String {
     }
 }
 
+/// The largest mesh (triangles) the self-union's `auto` mode checks for self-intersections.
+/// The intersection test costs several times the load on big meshes (docs/benchmarks.md:
+/// about 20x at 1M triangles), so above this `auto` skips it, says so, and leaves overlapping
+/// shells as they are; `always` runs it at any size.
+pub const AUTO_UNION_MAX_TRIANGLES: usize = 250_000;
+
 /// Reads `spec` (a path or `demo:NAME`) and repairs it with `repair`, reporting each repair
 /// step as a message.
 pub fn load_input(
@@ -86,7 +92,19 @@ pub fn load_input(
         ctx.info(&format!("repair: {l}"));
     }
     ctx.check()?;
-    let (union, union_skipped) = match input::self_union(&mut inp.mesh, &mut report, repair.union) {
+    let big = inp.mesh.triangles.len() > AUTO_UNION_MAX_TRIANGLES;
+    let mode = if repair.union == tessera_repair::UnionMode::Auto && big {
+        ctx.info(&format!(
+            "self-union: not checked ({} triangles is more than the {} that `auto` checks; \
+             --union=always or repair.union = \"always\" runs it)",
+            inp.mesh.triangles.len(),
+            AUTO_UNION_MAX_TRIANGLES
+        ));
+        tessera_repair::UnionMode::Never
+    } else {
+        repair.union
+    };
+    let (union, union_skipped) = match input::self_union(&mut inp.mesh, &mut report, mode) {
         Ok(u) => (u, None),
         Err(source) if repair.union == tessera_repair::UnionMode::Auto => {
             let why = format!("self-intersections left as they are: {source}");

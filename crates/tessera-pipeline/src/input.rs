@@ -144,14 +144,14 @@ mod tests {
     /// the report says so); `never` leaves them; `auto` skips a mesh repair left open.
     #[test]
     fn self_union_modes() {
-        use tessera_mesh::{RepairReport, UnionMode};
+        use tessera_repair::{RepairReport, UnionMode};
         let mut two = tessera_mesh::demo::cube(2.0);
         let mut b = two.clone();
         b.translate([1.0, 1.0, 1.0]);
         two.append(&b);
-        let opts = tessera_mesh::RepairOptions::default();
+        let opts = tessera_repair::RepairOptions::default();
         let mut rep = two.clone();
-        let report = tessera_mesh::repair(&mut rep, &opts);
+        let report = tessera_repair::repair(&mut rep, &opts);
         assert!(report.remaining.is_empty());
         for mode in [UnionMode::Auto, UnionMode::Always] {
             let (mut m, mut r) = (rep.clone(), report.clone());
