@@ -192,9 +192,12 @@ fn a_miss_names_the_option_and_the_way_out() {
 fn an_open_mesh_is_diagnosed_on_several_lines_in_option_terms() {
     let f = corpus().join("teapot.stl").display().to_string();
     let dir = tempdir("cli-open").join("out");
+    // repair fills the teapot's holes by default: keep them open to see the diagnosis
     let o = tessera(&[
         "cut",
         &f,
+        "--fill-holes",
+        "0",
         "--plane",
         "z=2",
         "-o",
