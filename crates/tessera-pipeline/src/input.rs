@@ -115,6 +115,13 @@ pub fn self_union(
         _ => {}
     }
     let (out, report) = tessera_union::union(mesh, &Default::default())?;
+    // `auto` must not make a cuttable mesh uncuttable: a union whose parts touch along edges
+    // (3DBenchy's hull and deck) is refused and the repaired mesh kept, with the reason
+    if mode == UnionMode::Auto && report.changed && report.touching_edges > 0 {
+        return Err(tessera_union::UnionError::TouchingEdges {
+            edges: report.touching_edges,
+        });
+    }
     if report.changed {
         *mesh = out;
         let topo = tessera_mesh::TopologyReport::of(mesh);

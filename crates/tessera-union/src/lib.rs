@@ -77,6 +77,14 @@ pub enum UnionError {
         /// What the triangulator reported.
         reason: String,
     },
+    /// The union's solid has edges where two of its parts touch (four faces on one edge):
+    /// closed and PWN, but a cut through them cannot be capped. The pipeline's `auto` mode
+    /// then keeps the mesh as repair left it ([`UnionReport::touching_edges`]).
+    #[error("the union leaves {edges} edge(s) where two parts of the solid touch, which a cut cannot cap; the mesh is cut as repair left it")]
+    TouchingEdges {
+        /// Edges on four faces.
+        edges: usize,
+    },
     /// More than [`MAX_CLUSTER`] coplanar triangles overlap in one place.
     #[error("{triangles} coplanar triangles overlap near {} (the limit is {limit})", tessera_mesh::fmt_point(*point))]
     ClusterTooLarge {
