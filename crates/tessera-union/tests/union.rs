@@ -393,6 +393,11 @@ fn a_small_sphere_poking_out() {
         let mut small = demo::sphere(8.0, 48);
         small.translate([0.0, 0.0, 95.0]);
         let (vb, vs) = (big.volume(), small.volume());
+        let mut inward = small.clone();
+        for t in &mut inward.triangles {
+            t.swap(1, 2);
+        }
+        let flipped = join(&[big.clone(), inward]);
         let m = join(&[big, small]);
         let (u, r) = union_ok(&m);
         check_solid(&u);
@@ -401,18 +406,28 @@ fn a_small_sphere_poking_out() {
             "{s}: {} vs {vb} + {vs} ({r:?})",
             u.volume()
         );
-        // after repair (which keeps a shell nested in another oriented like its container,
-        // so the poking sphere stays outward) the union is the same solid; had the sphere been
-        // turned inward, the union would turn the crossing shell outward again
+        // repair keeps a shell nested in another oriented like its container, so the poking
+        // sphere stays outward and the union has nothing to turn; it is the same solid
         let mut rep = m.clone();
         tessera_repair::repair(&mut rep, &tessera_repair::RepairOptions::default());
         let (u2, r2) = union_ok(&rep);
-        assert!(r2.shells_turned_outward <= 1, "{s}: {r2:?}");
+        assert_eq!(r2.shells_turned_outward, 0, "{s}: {r2:?}");
         check_solid(&u2);
         assert!(
             (u2.volume() - u.volume()).abs() < 1e-9 * vb,
             "{s}: {} vs {} ({r2:?})",
             u2.volume(),
+            u.volume()
+        );
+        // a crossing shell written inward (as the old nesting-parity repair left it) cannot be
+        // a cavity: the union turns it outward and gives the same solid
+        let (u3, r3) = union_ok(&flipped);
+        assert_eq!(r3.shells_turned_outward, 1, "{s}: {r3:?}");
+        check_solid(&u3);
+        assert!(
+            (u3.volume() - u.volume()).abs() < 1e-9 * vb,
+            "{s}: {} vs {} ({r3:?})",
+            u3.volume(),
             u.volume()
         );
     }
