@@ -11,12 +11,15 @@
 //! cap uses, so the piece stays closed: the cap's boundary edges are untouched, each outline
 //! edge is used once by the cap and once, reversed, by the wall, and each further ring edge by
 //! two strips (or a strip and the end) in opposite directions. No other face of the piece is
-//! touched. The result is checked closed before it is returned, locally: for a closed piece,
-//! the new faces must use no directed edge twice and leave unmatched exactly the removed
-//! cap's boundary edges (O(cap), not O(piece)).
+//! touched. Only the cap faces near the outlines are re-triangulated ([`patch_cap`]: those
+//! within 5 % of an outline's radius; the loops are their union's boundary), with the whole
+//! cap as the fallback. The result is checked closed before it is returned, locally: for a
+//! closed piece, the new faces must use no directed edge twice and leave unmatched exactly the
+//! removed faces' boundary edges (O(patch), not O(piece)).
 //!
-//! Complexity: O(c log c) for the c cap vertices and outline vertices (the triangulation),
-//! plus O(f) to copy the piece's f faces.
+//! Complexity: O(c) to find the c cap faces near the outlines, O(k log k) for the k vertices
+//! of those faces' boundary and of the outlines (the triangulation), plus O(f) to copy the
+//! piece's f faces once when the patches are applied ([`apply_patches`]).
 
 use crate::geom::Frame;
 use crate::spec::Profile;
@@ -96,29 +99,110 @@ fn tube(rings: &[Vec<u32>], close_end: bool) -> Vec<[u32; 3]> {
 /// A piece's mesh and provenance after [`build_on_cap`].
 pub type Built = (Mesh, Vec<OriginCode>);
 
-/// Rebuilds cap `(set, plane, side)` of `piece` with the features (see the module docs).
-/// `frame` is the cap's plane with its normal pointing out of the piece. Errors (in words)
-/// when the cap's faces do not form closed loops, when an outline crosses the cap's boundary
-/// or another outline, or when the result is not closed.
-pub fn build_on_cap(
+/// A cap rebuilt around connectors, as a change to its piece: faces of the cap removed, new
+/// vertices, new faces. [`apply_patches`] makes the piece from it (and from patches of the
+/// piece's other caps, which touch other faces).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CapPatch {
+    /// The cap's faces removed (indices into the piece's faces), sorted.
+    pub removed: Vec<u32>,
+    /// The new vertices; in `triangles` they are numbered from the piece's vertex count.
+    pub positions: Vec<[f64; 3]>,
+    /// The new faces: the cap's replacement, then each connector's wall and end.
+    pub triangles: Vec<[u32; 3]>,
+    /// Their provenance (the cap's, or [`FaceOrigin::Connector`] with the feature's index).
+    pub origins: Vec<OriginCode>,
+}
+
+/// Distance in the plane from `p` to the triangle `t` (0 inside).
+fn point_tri_distance_2d(p: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
+    let cross = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    };
+    let s = [0, 1, 2].map(|i| cross(t[i], t[(i + 1) % 3], p));
+    if s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0) {
+        return 0.0;
+    }
+    (0..3)
+        .map(|i| {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            let u = if l2 > 0.0 {
+                (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (a[0] + u * d[0] - p[0]).hypot(a[1] + u * d[1] - p[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Rebuilds cap `(set, plane, side)` of `piece` with the features (see the module docs) and
+/// returns the change. Only the cap's faces within reach of a feature's outline are
+/// re-triangulated (with the whole cap as the fallback when that local patch cannot be made),
+/// so the cost follows the connectors, not the cap. `frame` is the cap's plane with its normal
+/// pointing out of the piece. Errors (in words) when the cap's faces do not form closed loops,
+/// when an outline crosses the cap's boundary or another outline, or when the result would
+/// not be closed.
+pub fn patch_cap(
     piece: &Piece,
     set: u16,
     plane: u32,
     side: Side,
     frame: &Frame,
     feats: &[Feature],
-) -> Result<Built, String> {
-    let mesh = &piece.mesh;
+) -> Result<CapPatch, String> {
     let faces = cap_faces(piece, set, plane, side);
     if faces.is_empty() {
         return Err("the piece has no faces on this cap".into());
     }
-    let old_boundary = boundary_edges(mesh, &faces);
+    // the cap faces meeting a disc a little wider than each outline
+    let mesh = &piece.mesh;
+    let discs: Vec<([f64; 2], f64)> = feats
+        .iter()
+        .map(|f| {
+            let n = f.profile.sides as f64;
+            let a = f.profile.rings.first().map_or(0.0, |r| r.1);
+            (f.center, 1.05 * a / (std::f64::consts::PI / n).cos() + 1e-6)
+        })
+        .collect();
+    let near: Vec<usize> = faces
+        .iter()
+        .copied()
+        .filter(|&f| {
+            let t = mesh.triangles[f].map(|v| frame.chart(mesh.positions[v as usize]));
+            discs.iter().any(|(c, r)| point_tri_distance_2d(*c, t) < *r)
+        })
+        .collect();
+    if near.len() < faces.len() {
+        if let Ok(p) = patch_faces(piece, &near, set, plane, side, frame, feats) {
+            return Ok(p);
+        }
+    }
+    patch_faces(piece, &faces, set, plane, side, frame, feats)
+}
+
+/// [`patch_cap`] on the given faces of the cap (their union must hold every outline).
+fn patch_faces(
+    piece: &Piece,
+    faces: &[usize],
+    set: u16,
+    plane: u32,
+    side: Side,
+    frame: &Frame,
+    feats: &[Feature],
+) -> Result<CapPatch, String> {
+    let mesh = &piece.mesh;
+    if faces.is_empty() {
+        return Err("no cap faces around the connectors".into());
+    }
+    let old_boundary = boundary_edges(mesh, faces);
     let loops = chain_loops(&old_boundary);
     if !loops.open.is_empty() {
         return Err("the cap's boundary does not close".into());
     }
-    // every cap vertex must be a loop vertex (planar caps have no interior vertices)
+    // every vertex of these faces must be a loop vertex (planar caps have no interior vertices)
     let on_loops: FxHashSet<u32> = loops.closed.iter().flatten().copied().collect();
     if faces
         .iter()
@@ -142,8 +226,9 @@ pub fn build_on_cap(
         }
         lloops.push(ll);
     }
-    // new vertices: every ring of every feature
-    let mut positions = mesh.positions.clone();
+    // new vertices: every ring of every feature, numbered after the piece's
+    let base = mesh.positions.len() as u32;
+    let mut positions: Vec<[f64; 3]> = Vec::new();
     let mut rings_of: Vec<Vec<Vec<u32>>> = Vec::with_capacity(feats.len());
     for f in feats {
         let mut rings = Vec::new();
@@ -152,7 +237,7 @@ pub fn build_on_cap(
             let mut lring = Vec::new();
             for i in 0..f.profile.sides {
                 let c = corner(f, a, i);
-                let v = positions.len() as u32;
+                let v = base + positions.len() as u32;
                 positions.push(frame.point(c, t));
                 ring.push(v);
                 if j == 0 {
@@ -179,30 +264,9 @@ pub fn build_on_cap(
         .iter()
         .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
         .collect();
-    let skip: FxHashSet<usize> = faces.iter().copied().collect();
-    let mut triangles: Vec<[u32; 3]> =
-        Vec::with_capacity(mesh.triangles.len() + 4 * cap_tris.len());
-    let mut origins: Vec<OriginCode> = Vec::with_capacity(triangles.capacity());
-    let mut tags: Option<Vec<u32>> = mesh.face_tags.as_ref().map(|_| Vec::new());
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        if skip.contains(&f) {
-            continue;
-        }
-        triangles.push(*t);
-        origins.push(piece.origins[f]);
-        if let (Some(out), Some(src)) = (tags.as_mut(), mesh.face_tags.as_ref()) {
-            out.push(src[f]);
-        }
-    }
-    let kept = triangles.len();
     let cap_code = OriginCode::pack(FaceOrigin::Cap { set, plane, side });
-    for t in &cap_tris {
-        triangles.push(*t);
-        origins.push(cap_code);
-        if let Some(out) = tags.as_mut() {
-            out.push(CAP_TAG);
-        }
-    }
+    let mut triangles = cap_tris.clone();
+    let mut origins = vec![cap_code; cap_tris.len()];
     for (f, rings) in feats.iter().zip(&rings_of) {
         let r0 = &rings[0];
         // the tube below assumes the cap runs r0[i+1] → r0[i]
@@ -218,19 +282,14 @@ pub fn build_on_cap(
             }
             triangles.push(t);
             origins.push(code);
-            if let Some(out) = tags.as_mut() {
-                out.push(CAP_TAG);
-            }
         }
     }
-    let new_faces = triangles.len() - kept;
     // Closed, checked locally: the piece was closed, so it stays closed exactly when the new
-    // faces use no directed edge twice and their unmatched edges are the removed cap's
-    // boundary, in the same directions (the faces outside match those).
-    let new_start = triangles.len() - new_faces;
+    // faces use no directed edge twice and their unmatched edges are the removed faces'
+    // boundary, in the same directions (the faces kept match those).
     let mut open: FxHashSet<(u32, u32)> = FxHashSet::default();
     let mut seen: FxHashSet<(u32, u32)> = FxHashSet::default();
-    for t in &triangles[new_start..] {
+    for t in &triangles {
         for k in 0..3 {
             let e = (t[k], t[(k + 1) % 3]);
             if !seen.insert(e) {
@@ -247,12 +306,80 @@ pub fn build_on_cap(
     if open != old {
         return Err("the piece would not be closed: the new cap does not meet the rest".into());
     }
-    let out = Mesh {
+    let mut removed: Vec<u32> = faces.iter().map(|&f| f as u32).collect();
+    removed.sort_unstable();
+    Ok(CapPatch {
+        removed,
         positions,
         triangles,
-        face_tags: tags,
-    };
-    Ok((out, origins))
+        origins,
+    })
+}
+
+/// The piece with its caps' patches applied (patches of different caps of the piece, each
+/// made by [`patch_cap`] on the piece as given): the faces kept, in order, then each patch's
+/// new faces, in order; each patch's new vertices appended in turn. O(F) for F faces.
+pub fn apply_patches(piece: &Piece, patches: &[&CapPatch]) -> Built {
+    let mesh = &piece.mesh;
+    let base = mesh.positions.len() as u32;
+    let mut gone = vec![false; mesh.triangles.len()];
+    for p in patches {
+        for &f in &p.removed {
+            gone[f as usize] = true;
+        }
+    }
+    let added: usize = patches.iter().map(|p| p.triangles.len()).sum();
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len() + added);
+    let mut origins: Vec<OriginCode> = Vec::with_capacity(triangles.capacity());
+    let mut tags: Option<Vec<u32>> = mesh
+        .face_tags
+        .as_ref()
+        .map(|_| Vec::with_capacity(triangles.capacity()));
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if gone[f] {
+            continue;
+        }
+        triangles.push(*t);
+        origins.push(piece.origins[f]);
+        if let (Some(out), Some(src)) = (tags.as_mut(), mesh.face_tags.as_ref()) {
+            out.push(src[f]);
+        }
+    }
+    let mut positions = mesh.positions.clone();
+    for p in patches {
+        // this patch's new vertices were numbered from `base`
+        let first = positions.len() as u32;
+        positions.extend_from_slice(&p.positions);
+        for t in &p.triangles {
+            triangles.push(t.map(|v| if v >= base { v - base + first } else { v }));
+        }
+        origins.extend_from_slice(&p.origins);
+        if let Some(out) = tags.as_mut() {
+            out.extend(std::iter::repeat_n(CAP_TAG, p.triangles.len()));
+        }
+    }
+    (
+        Mesh {
+            positions,
+            triangles,
+            face_tags: tags,
+        },
+        origins,
+    )
+}
+
+/// Rebuilds cap `(set, plane, side)` of `piece` with the features: [`patch_cap`] applied
+/// ([`apply_patches`]). The piece's other faces come first, in order, then the new ones.
+pub fn build_on_cap(
+    piece: &Piece,
+    set: u16,
+    plane: u32,
+    side: Side,
+    frame: &Frame,
+    feats: &[Feature],
+) -> Result<Built, String> {
+    let p = patch_cap(piece, set, plane, side, frame, feats)?;
+    Ok(apply_patches(piece, &[&p]))
 }
 
 /// The walls and floor of a hole (or peg) `profile` at `center` of `frame`, as triangles

@@ -62,19 +62,21 @@ pub mod build;
 pub mod coupon;
 mod error;
 pub mod geom;
+mod place;
 pub mod region;
+pub mod slice;
 pub mod spec;
 
 pub use error::ConnectError;
 pub use spec::{ConnectorSpec, Kind, Shape};
 
-use build::{boundary_edges, build_on_cap, cap_faces, pin_mesh, Feature};
+use build::{boundary_edges, patch_cap, pin_mesh, Feature};
 use geom::{dot, Frame};
+use place::{Pair, Plan, Planned};
 use rayon::prelude::*;
-use region::{candidates, pole, spread, Region, Shape2};
+use region::Shape2;
 use serde::Serialize;
 use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
-use tessera_mesh::Mesh;
 
 /// One connector placed.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -213,50 +215,8 @@ fn spec_for(specs: &[ConnectorSpec], set: usize, plane: u32) -> Option<&Connecto
         })
 }
 
-/// The cross-section of a mesh with the plane `n·p = level`, as chart segments of `frame`.
-fn section(mesh: &Mesh, faces: &[u32], n: [f64; 3], level: f64, frame: &Frame) -> Shape2 {
-    let mut segs = Vec::new();
-    for &f in faces {
-        let t = mesh.triangles[f as usize];
-        let p = t.map(|v| mesh.positions[v as usize]);
-        let s = p.map(|q| dot(q, n) - level);
-        let up = s.map(|x| x >= 0.0);
-        if up[0] == up[1] && up[1] == up[2] {
-            continue;
-        }
-        let mut pts = Vec::with_capacity(2);
-        for k in 0..3 {
-            let j = (k + 1) % 3;
-            if up[k] != up[j] {
-                let u = s[k] / (s[k] - s[j]);
-                let q = [
-                    p[k][0] + u * (p[j][0] - p[k][0]),
-                    p[k][1] + u * (p[j][1] - p[k][1]),
-                    p[k][2] + u * (p[j][2] - p[k][2]),
-                ];
-                pts.push(frame.chart(q));
-            }
-        }
-        if pts.len() == 2 {
-            segs.push([pts[0], pts[1]]);
-        }
-    }
-    Shape2::new(segs)
-}
-
-/// The faces of a mesh with a corner within `[lo, hi]` along `n` (or spanning it).
-fn band(mesh: &Mesh, n: [f64; 3], lo: f64, hi: f64) -> Vec<u32> {
-    (0..mesh.triangles.len() as u32)
-        .filter(|&f| {
-            let h = mesh.triangles[f as usize].map(|v| dot(mesh.positions[v as usize], n));
-            h.iter().fold(f64::INFINITY, |a, &b| a.min(b)) <= hi
-                && h.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) >= lo
-        })
-        .collect()
-}
-
 /// The cap's boundary as chart segments.
-fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
+pub(crate) fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
     let pos = &piece.mesh.positions;
     Shape2::new(
         boundary_edges(&piece.mesh, faces)
@@ -355,7 +315,7 @@ pub fn hole_clear(
 }
 
 /// Flatness of a cap: the largest `|n·p − d|` of its vertices, and `d` (their mean).
-fn plane_fit(piece: &Piece, faces: &[usize], n: [f64; 3]) -> (f64, f64) {
+pub(crate) fn plane_fit(piece: &Piece, faces: &[usize], n: [f64; 3]) -> (f64, f64) {
     let m = &piece.mesh;
     let mut sum = 0.0;
     let mut cnt = 0usize;
@@ -373,14 +333,6 @@ fn plane_fit(piece: &Piece, faces: &[usize], n: [f64; 3]) -> (f64, f64) {
         }
     }
     (dev, d)
-}
-
-/// One cap between two pieces.
-struct Pair {
-    set: usize,
-    plane: u32,
-    a: usize,
-    b: usize,
 }
 
 /// Adds connectors to every planar cap of `cut` that a spec applies to (see the crate docs),
@@ -420,11 +372,7 @@ pub fn connect(
         keys.sort_unstable();
         keys.dedup();
         for (set, plane) in keys {
-            let code = OriginCode::pack(FaceOrigin::Cap {
-                set,
-                plane,
-                side: Side::Positive,
-            });
+            let code = place::cap_code(set, plane, Side::Positive);
             let mut bs: Vec<u32> = pa.neighbors.clone();
             bs.sort_unstable();
             bs.dedup();
@@ -440,379 +388,209 @@ pub fn connect(
             }
         }
     }
-    pairs.sort_by_key(|p| (p.set, p.plane, p.a, p.b));
-    // Rounds of caps that share no piece, in order: a piece's caps are rebuilt one after the
-    // other (each sees the holes of the ones before), caps of different pieces in parallel.
-    let mut round_of_piece = vec![0usize; cut.pieces.len()];
-    let mut rounds: Vec<Vec<Pair>> = Vec::new();
-    for pair in pairs {
-        if spec_for(specs, pair.set, pair.plane).is_none() {
+    pairs.sort();
+    pairs.retain(|p| spec_for(specs, p.set, p.plane).is_some());
+    let normal = |p: &Pair| {
+        cut.caps
+            .iter()
+            .find(|c| c.set == p.set && c.plane == p.plane)
+            .map(|c| c.normal)
+    };
+    // 1. every cap planned in parallel, from the cut as it is
+    let cut_ref: &CutResult = cut;
+    let plans: Vec<Option<Planned>> = pairs
+        .par_iter()
+        .map(|p| {
+            let spec = spec_for(specs, p.set, p.plane)?;
+            Some(place::plan(cut_ref, *p, normal(p)?, spec))
+        })
+        .collect();
+    // 2. positions chosen in cap order: a piece's holes on one cap keep the wall from its
+    //    holes on the caps before
+    let mut holes: Vec<place::HoleTris> = vec![Vec::new(); cut.pieces.len()];
+    let mut chosen_plans: Vec<(Box<Plan>, Vec<[f64; 2]>)> = Vec::new();
+    for (pair, planned) in pairs.iter().zip(plans) {
+        let skip = |report: &mut ConnectReport, reason: SkipReason| {
+            report.skipped.push(Skipped {
+                set: pair.set,
+                plane: pair.plane,
+                pieces: [pair.a as u32, pair.b as u32],
+                reason,
+            });
+        };
+        let plan = match planned {
+            None => continue,
+            Some(Planned::Skip(reason)) => {
+                skip(&mut report, reason);
+                continue;
+            }
+            Some(Planned::Plan(p)) => p,
+        };
+        let Some(choice) = place::choose(&plan, cut_ref, &holes) else {
+            let (room, needed) = (plan.room, plan.need);
+            skip(&mut report, SkipReason::TooSmall { room, needed });
             continue;
-        }
-        let r = round_of_piece[pair.a].max(round_of_piece[pair.b]);
-        round_of_piece[pair.a] = r + 1;
-        round_of_piece[pair.b] = r + 1;
-        if rounds.len() <= r {
-            rounds.resize_with(r + 1, Vec::new);
-        }
-        rounds[r].push(pair);
-    }
-    let mut pins: Vec<Piece> = Vec::new();
-    for round in rounds {
-        let outcomes: Vec<Outcome> = round
-            .par_iter()
-            .map(|pair| {
-                let spec = spec_for(specs, pair.set, pair.plane).unwrap_or(&specs[0]);
-                let out = connect_pair(cut, pair, spec, true);
-                if out.done {
-                    return out;
+        };
+        let round = matches!(plan.spec.shape(), Shape::Cylinder);
+        let (plan, chosen) = if choice.chosen.len() == 1 && round {
+            // room for one round connector only: a square of the same size locks rotation
+            let mut key = plan.spec.clone();
+            key.shape = Some(Shape::Prism { sides: 4 });
+            let keyed = match normal(pair).map(|n| place::plan(cut_ref, *pair, n, &key)) {
+                Some(Planned::Plan(kp)) => {
+                    place::choose(&kp, cut_ref, &holes).map(|c| (kp, c.chosen))
                 }
-                // room for one round connector only: a square of the same size locks rotation
-                let mut key = spec.clone();
-                key.shape = Some(Shape::Prism { sides: 4 });
-                let k = connect_pair(cut, pair, &key, false);
-                if k.report.connectors.is_empty() {
-                    connect_pair(cut, pair, spec, false)
-                } else {
-                    k
-                }
-            })
-            .collect();
-        for (pair, out) in round.iter().zip(outcomes) {
-            let base = report.connectors.len() as u32;
-            let pin_base = (cut.pieces.len() + pins.len()) as u32;
-            if base as usize + out.report.connectors.len() > tessera_cut::origin::MAX_CONNECTORS {
-                return Err(ConnectError::TooMany {
-                    count: base as usize + out.report.connectors.len(),
-                    limit: tessera_cut::origin::MAX_CONNECTORS,
-                });
-            }
-            let renumber = |origins: &mut [OriginCode]| {
-                for o in origins.iter_mut() {
-                    if let FaceOrigin::Connector { connector } = o.unpack() {
-                        *o = OriginCode::pack(FaceOrigin::Connector {
-                            connector: connector + base,
-                        });
-                    }
-                }
+                _ => None,
             };
-            if let Some(((ma, mut oa), (mb, mut ob))) = out.meshes {
-                // build_on_cap keeps the piece's other faces first, in order, and appends the
-                // new ones: only those carry this cap's local connector numbers
-                for (o, piece, side) in [
-                    (&mut oa, pair.a, Side::Negative),
-                    (&mut ob, pair.b, Side::Positive),
-                ] {
-                    let code = OriginCode::pack(FaceOrigin::Cap {
-                        set: pair.set as u16,
+            match keyed {
+                Some((kp, c)) => (kp, c),
+                None => {
+                    report.can_turn.push(CapRef {
+                        set: pair.set,
                         plane: pair.plane,
-                        side,
+                        pieces: [pair.a as u32, pair.b as u32],
                     });
-                    let prev = &cut.pieces[piece].origins;
-                    let kept = prev.len() - prev.iter().filter(|&&c| c == code).count();
-                    renumber(&mut o[kept..]);
+                    (plan, choice.chosen)
                 }
-                cut.pieces[pair.a].mesh = ma;
-                cut.pieces[pair.a].origins = oa;
-                cut.pieces[pair.b].mesh = mb;
-                cut.pieces[pair.b].origins = ob;
             }
-            for mut c in out.report.connectors {
-                c.index += base;
-                c.pin = c.pin.map(|(id, v)| (id + pin_base, v));
-                report.connectors.push(c);
+        } else {
+            (plan, choice.chosen)
+        };
+        for (piece, tris) in place::holes_of(&plan, &chosen) {
+            holes[piece].extend(tris);
+        }
+        chosen_plans.push((plan, chosen));
+    }
+    // 3. both sides of every cap rebuilt (as patches of their pieces), in parallel
+    let patches: Vec<Result<[build::CapPatch; 2], String>> = chosen_plans
+        .par_iter()
+        .map(|(plan, chosen)| {
+            let pair = plan.pair;
+            let (set16, plane) = (pair.set as u16, pair.plane);
+            let fa = place::features(&plan.parts.negative, chosen, false);
+            let fb = place::features(&plan.parts.positive, chosen, true);
+            let (a, b) = rayon::join(
+                || {
+                    patch_cap(
+                        &cut_ref.pieces[pair.a],
+                        set16,
+                        plane,
+                        Side::Negative,
+                        &plan.frame_a,
+                        &fa,
+                    )
+                },
+                || {
+                    patch_cap(
+                        &cut_ref.pieces[pair.b],
+                        set16,
+                        plane,
+                        Side::Positive,
+                        &plan.frame_b,
+                        &fb,
+                    )
+                },
+            );
+            Ok([a?, b?])
+        })
+        .collect();
+    // 4. in cap order: connectors numbered, pins made; a cap whose rebuild failed on either
+    //    side is left as cut and listed
+    let mut pins: Vec<Piece> = Vec::new();
+    let mut by_piece: Vec<Vec<build::CapPatch>> = vec![Vec::new(); cut.pieces.len()];
+    for ((plan, chosen), built) in chosen_plans.iter().zip(patches) {
+        let pair = plan.pair;
+        let mut sides = match built {
+            Ok(s) => s,
+            Err(message) => {
+                report.skipped.push(Skipped {
+                    set: pair.set,
+                    plane: pair.plane,
+                    pieces: [pair.a as u32, pair.b as u32],
+                    reason: SkipReason::Build { message },
+                });
+                continue;
             }
-            report.skipped.extend(out.report.skipped);
-            report.can_turn.extend(out.report.can_turn);
-            for mut pin in out.pins {
-                renumber(&mut pin.origins);
-                pins.push(pin);
+        };
+        let base = report.connectors.len() as u32;
+        if base as usize + chosen.len() > tessera_cut::origin::MAX_CONNECTORS {
+            return Err(ConnectError::TooMany {
+                count: base as usize + chosen.len(),
+                limit: tessera_cut::origin::MAX_CONNECTORS,
+            });
+        }
+        let renumber = |origins: &mut [OriginCode]| {
+            for o in origins.iter_mut() {
+                if let FaceOrigin::Connector { connector } = o.unpack() {
+                    *o = OriginCode::pack(FaceOrigin::Connector {
+                        connector: connector + base,
+                    });
+                }
             }
+        };
+        for s in sides.iter_mut() {
+            renumber(&mut s.origins);
+        }
+        let [sa, sb] = sides;
+        by_piece[pair.a].push(sa);
+        by_piece[pair.b].push(sb);
+        let spec = &plan.spec;
+        let vol = |part: &spec::Side| -> (f64, f64) {
+            match part {
+                spec::Side::Hole(p) => (p.volume(), 0.0),
+                spec::Side::Peg(p) => (0.0, p.volume()),
+            }
+        };
+        let (ra, aa) = vol(&plan.parts.negative);
+        let (rb, ab) = vol(&plan.parts.positive);
+        for (k, c) in chosen.iter().enumerate() {
+            let index = base + k as u32;
+            let pin = plan.parts.pin.as_ref().map(|prof| {
+                let mesh = pin_mesh(&plan.frame_a, *c, 0.0, prof, -spec.depth());
+                let id = (cut.pieces.len() + pins.len()) as u32;
+                let tris = mesh.triangles.len();
+                pins.push(Piece {
+                    mesh,
+                    origins: vec![
+                        OriginCode::pack(FaceOrigin::Connector { connector: index });
+                        tris
+                    ],
+                    cell: cut.pieces[pair.a].cell.clone(),
+                    neighbors: Vec::new(),
+                });
+                (id, prof.volume())
+            });
+            report.connectors.push(Connector {
+                index,
+                kind: spec.kind,
+                shape: spec.shape().key(),
+                set: pair.set,
+                plane: pair.plane,
+                pieces: [pair.a as u32, pair.b as u32],
+                position: plan.frame_a.point(*c, 0.0),
+                axis: plan.n,
+                size: spec.size(),
+                depth: spec.depth(),
+                clearance: spec.clearance,
+                wall: spec.wall,
+                hole_depth: [plan.parts.negative.depth(), plan.parts.positive.depth()],
+                removed: [ra, rb],
+                added: [aa, ab],
+                pin,
+            });
         }
     }
-    // pins were numbered from the cut's piece count when recorded
+    // 5. every piece with patches rebuilt once, in parallel
+    cut.pieces
+        .par_iter_mut()
+        .zip(by_piece.par_iter())
+        .filter(|(_, p)| !p.is_empty())
+        .for_each(|(piece, patches)| {
+            let refs: Vec<&build::CapPatch> = patches.iter().collect();
+            let (mesh, origins) = build::apply_patches(piece, &refs);
+            piece.mesh = mesh;
+            piece.origins = origins;
+        });
     cut.pieces.extend(pins);
     Ok(report)
-}
-
-/// What [`connect_pair`] made of one cap, with connector and pin numbers local to it.
-struct Outcome {
-    /// False when only one round connector fits and the caller asked to hear it first.
-    done: bool,
-    report: ConnectReport,
-    /// The two pieces rebuilt, when connectors were built.
-    meshes: Option<(build::Built, build::Built)>,
-    pins: Vec<Piece>,
-}
-
-/// Places and builds the connectors of one cap, reading the cut only (so caps of different
-/// pieces run in parallel).
-fn connect_pair(cut: &CutResult, pair: &Pair, spec: &ConnectorSpec, try_key: bool) -> Outcome {
-    let mut out = Outcome {
-        done: true,
-        report: ConnectReport::default(),
-        meshes: None,
-        pins: Vec::new(),
-    };
-    let report = &mut out.report;
-    let (set16, plane) = (pair.set as u16, pair.plane);
-    let skip = |report: &mut ConnectReport, reason: SkipReason| {
-        report.skipped.push(Skipped {
-            set: pair.set,
-            plane,
-            pieces: [pair.a as u32, pair.b as u32],
-            reason,
-        });
-    };
-    let Some(n) = cut
-        .caps
-        .iter()
-        .find(|c| c.set == pair.set && c.plane == plane)
-        .map(|c| c.normal)
-    else {
-        return out;
-    };
-    let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
-    let fa = cap_faces(pa, set16, plane, Side::Negative);
-    let fb = cap_faces(pb, set16, plane, Side::Positive);
-    let (dev_a, d) = plane_fit(pa, &fa, n);
-    let (dev_b, _) = plane_fit(pb, &fb, n);
-    let scale = pa.mesh.bbox().diagonal().max(1.0);
-    if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
-        skip(report, SkipReason::Curved);
-        return out;
-    }
-    let frame_a = Frame::new(n, d);
-    let frame_b = frame_a.flipped();
-    let parts = spec.parts();
-    let outer = parts
-        .negative
-        .profile()
-        .outer_radius()
-        .max(parts.positive.profile().outer_radius());
-    let need = outer + spec.wall;
-    // the region: both caps, and the cross-sections at the holes' depths
-    let mut shapes = vec![cap_shape(pa, &fa, &frame_a), cap_shape(pb, &fb, &frame_a)];
-    // the faces each hole's checks can meet: those within its depth plus a reach of the plane
-    let band_of = |part: &spec::Side, piece: &Piece, sign: f64| -> Vec<u32> {
-        let reach = part.depth() + part.profile().outer_radius() + spec.wall + spec.wall;
-        let (lo, hi) = if sign < 0.0 {
-            (d - reach, d)
-        } else {
-            (d, d + reach)
-        };
-        band(&piece.mesh, n, lo, hi)
-    };
-    let band_a = band_of(&parts.negative, pa, -1.0);
-    let band_b = band_of(&parts.positive, pb, 1.0);
-    for (part, piece, sign, faces) in [
-        (&parts.negative, pa, -1.0, &band_a),
-        (&parts.positive, pb, 1.0, &band_b),
-    ] {
-        let depth = part.depth();
-        if depth > 0.0 {
-            for t in [depth / 2.0, depth, depth + spec.wall] {
-                shapes.push(section(&piece.mesh, faces, n, d + sign * t, &frame_a));
-            }
-        }
-    }
-    let region = Region { shapes };
-    let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
-    if room.is_nan() || room < need {
-        skip(report, SkipReason::TooSmall { room, needed: need });
-        return out;
-    }
-    // the polygons' first corner on the chart's x axis
-    let angle = 0.0;
-    // the 3D check: every hole clear of its piece's other faces by the wall
-    let fits = |c: [f64; 2]| -> bool {
-        [
-            (&parts.negative, pa, &frame_a, Side::Negative, c, &band_a),
-            (
-                &parts.positive,
-                pb,
-                &frame_b,
-                Side::Positive,
-                [c[0], -c[1]],
-                &band_b,
-            ),
-        ]
-        .into_iter()
-        .all(|(part, piece, fr, side, cc, faces)| {
-            let depth = part.depth();
-            if depth <= 0.0 {
-                return true;
-            }
-            let code = OriginCode::pack(FaceOrigin::Cap {
-                set: set16,
-                plane,
-                side,
-            });
-            let ang = if side == Side::Negative {
-                angle
-            } else {
-                -angle
-            };
-            let mut prof = part.profile().clone();
-            prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
-            let hole = Feature {
-                center: cc,
-                angle: ang,
-                profile: prof,
-                index: 0,
-            };
-            hole_clear(piece, Some(faces), code, fr, &hole, spec.wall)
-        })
-    };
-    let mut cands = candidates(&region, need, need / 2.0);
-    cands.insert(0, (p0, room));
-    // the best-placed candidate that passes the 3D check first
-    let mut order: Vec<usize> = (0..cands.len()).collect();
-    order.sort_by(|&i, &j| cands[j].1.total_cmp(&cands[i].1).then(i.cmp(&j)));
-    let Some(first) = order.iter().take(64).copied().find(|&i| fits(cands[i].0)) else {
-        skip(report, SkipReason::TooSmall { room, needed: need });
-        return out;
-    };
-    let mut chosen = vec![cands[first].0];
-    let apart = 2.0 * outer + spec.wall;
-    let spacing = spec.spacing.max(apart);
-    let mut pool: Vec<([f64; 2], f64)> = cands.clone();
-    let count = spec.count as usize;
-    let mut tries = 0;
-    while chosen.len() < count && tries < 256 {
-        let got = spread(&pool, &chosen, spacing, chosen.len() + 1);
-        let Some(&i) = got.first() else { break };
-        tries += 1;
-        if fits(pool[i].0) {
-            chosen.push(pool[i].0);
-        }
-        pool.swap_remove(i);
-    }
-    let round = matches!(spec.shape(), Shape::Cylinder);
-    if chosen.len() == 1 && round && count >= 2 {
-        let mut pool = cands.clone();
-        let mut tries = 0;
-        while tries < 256 {
-            let got = spread(&pool, &chosen, apart, 2);
-            let Some(&i) = got.first() else { break };
-            tries += 1;
-            if fits(pool[i].0) {
-                chosen.push(pool[i].0);
-                break;
-            }
-            pool.swap_remove(i);
-        }
-    }
-    if chosen.len() == 1 && round && try_key {
-        // no room for a second: the caller tries a square one first
-        out.done = false;
-        return out;
-    }
-    if chosen.len() == 1 && round {
-        report.can_turn.push(CapRef {
-            set: pair.set,
-            plane,
-            pieces: [pair.a as u32, pair.b as u32],
-        });
-    }
-    // indices local to this cap (0, 1, ...); the caller numbers them
-    let base = 0usize;
-    // build both sides; commit only when both are closed
-    let feats = |part: &spec::Side, mirror: bool| -> Vec<Feature> {
-        chosen
-            .iter()
-            .enumerate()
-            .map(|(k, c)| Feature {
-                center: if mirror { [c[0], -c[1]] } else { *c },
-                angle: if mirror { -angle } else { angle },
-                profile: {
-                    let mut p = part.profile().clone();
-                    p.rings
-                        .iter_mut()
-                        .for_each(|r| r.0 = r.0.abs() * sign_of(part));
-                    p
-                },
-                index: (base + k) as u32,
-            })
-            .collect()
-    };
-    let built_a = build_on_cap(
-        pa,
-        set16,
-        plane,
-        Side::Negative,
-        &frame_a,
-        &feats(&parts.negative, false),
-    );
-    let built_b = build_on_cap(
-        pb,
-        set16,
-        plane,
-        Side::Positive,
-        &frame_b,
-        &feats(&parts.positive, true),
-    );
-    let (ma, mb) = match (built_a, built_b) {
-        (Ok(a), Ok(b)) => (a, b),
-        (Err(e), _) | (_, Err(e)) => {
-            skip(report, SkipReason::Build { message: e });
-            return out;
-        }
-    };
-    let a_cell = cut.pieces[pair.a].cell.clone();
-    out.meshes = Some((ma, mb));
-    let report = &mut out.report;
-    let pins = &mut out.pins;
-    let vol = |part: &spec::Side| -> (f64, f64) {
-        match part {
-            spec::Side::Hole(p) => (p.volume(), 0.0),
-            spec::Side::Peg(p) => (0.0, p.volume()),
-        }
-    };
-    let (ra, aa) = vol(&parts.negative);
-    let (rb, ab) = vol(&parts.positive);
-    for (k, c) in chosen.iter().enumerate() {
-        let index = (base + k) as u32;
-        let pin = parts.pin.as_ref().map(|prof| {
-            let mesh = pin_mesh(&frame_a, *c, angle, prof, -spec.depth());
-            // local pin number; the caller turns it into a piece index
-            let id = pins.len() as u32;
-            let v = prof.volume();
-            let tris = mesh.triangles.len();
-            pins.push(Piece {
-                mesh,
-                origins: vec![OriginCode::pack(FaceOrigin::Connector { connector: index }); tris],
-                cell: a_cell.clone(),
-                neighbors: Vec::new(),
-            });
-            (id, v)
-        });
-        report.connectors.push(Connector {
-            index,
-            kind: spec.kind,
-            shape: spec.shape().key(),
-            set: pair.set,
-            plane,
-            pieces: [pair.a as u32, pair.b as u32],
-            position: frame_a.point(*c, 0.0),
-            axis: n,
-            size: spec.size(),
-            depth: spec.depth(),
-            clearance: spec.clearance,
-            wall: spec.wall,
-            hole_depth: [parts.negative.depth(), parts.positive.depth()],
-            removed: [ra, rb],
-            added: [aa, ab],
-            pin,
-        });
-    }
-    out
-}
-
-/// −1 for a hole's rings (into the piece), +1 for a peg's.
-fn sign_of(part: &spec::Side) -> f64 {
-    match part {
-        spec::Side::Hole(_) => -1.0,
-        spec::Side::Peg(_) => 1.0,
-    }
 }

@@ -13,9 +13,11 @@
 //! try a connector; that the connector then fits is checked in 3D against the pieces'
 //! triangles (see [`crate::hole_clear`]) and the construction is exact in topology.
 //!
-//! Complexity: a clearance query costs O(s) for s segments, through a uniform grid of
-//! segment buckets O(√s) typically; [`pole`] evaluates O(cells) queries until the precision
-//! is reached; [`spread`] evaluates each candidate once.
+//! Complexity: each shape keeps its segments in a bounding-volume hierarchy (median splits,
+//! O(s log s) to build for s segments), so a distance query is a branch-and-bound search,
+//! O(log s) typically, and a parity query visits the boxes the ray meets; [`pole`] evaluates
+//! O(cells) queries until the precision is reached; [`candidates`] evaluates grid blocks
+//! along the boundary of the wanted set only (Lipschitz bounds); [`spread`] is O(k·c).
 
 /// A region bounded by segments (inside by crossing parity).
 #[derive(Clone, Debug, Default)]
@@ -23,18 +25,31 @@ pub struct Shape2 {
     segs: Vec<[[f64; 2]; 2]>,
     lo: [f64; 2],
     hi: [f64; 2],
-    grid: Grid,
+    tree: Bvh,
 }
 
+/// A bounding-volume hierarchy over the segments: nodes in depth-first order, each a box
+/// around its segments (`order[start..start + count]`); an inner node's children are the
+/// next node and `right`.
 #[derive(Clone, Debug, Default)]
-struct Grid {
-    origin: [f64; 2],
-    cell: f64,
-    dims: [usize; 2],
-    /// Segment indices per cell (CSR).
-    start: Vec<u32>,
-    items: Vec<u32>,
+struct Bvh {
+    nodes: Vec<Node>,
+    /// Segment indices, grouped by leaf.
+    order: Vec<u32>,
 }
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    lo: [f64; 2],
+    hi: [f64; 2],
+    start: u32,
+    count: u32,
+    /// The second child (0: a leaf).
+    right: u32,
+}
+
+/// Segments per leaf.
+const LEAF: usize = 4;
 
 fn seg_dist2(p: [f64; 2], s: &[[f64; 2]; 2]) -> f64 {
     let (a, b) = (s[0], s[1]);
@@ -49,27 +64,79 @@ fn seg_dist2(p: [f64; 2], s: &[[f64; 2]; 2]) -> f64 {
     q[0] * q[0] + q[1] * q[1]
 }
 
+/// Squared distance from `p` to the box `lo..hi` (0 inside).
+fn box_dist2(p: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    let dx = (lo[0] - p[0]).max(p[0] - hi[0]).max(0.0);
+    let dy = (lo[1] - p[1]).max(p[1] - hi[1]).max(0.0);
+    dx * dx + dy * dy
+}
+
+impl Bvh {
+    fn build(segs: &[[[f64; 2]; 2]]) -> Bvh {
+        let mut t = Bvh {
+            nodes: Vec::with_capacity(2 * segs.len() / LEAF + 1),
+            order: (0..segs.len() as u32).collect(),
+        };
+        if !segs.is_empty() {
+            t.split(segs, 0, segs.len());
+        }
+        t
+    }
+
+    /// Builds the node of `order[start..end]` (and below), returns its index.
+    fn split(&mut self, segs: &[[[f64; 2]; 2]], start: usize, end: usize) -> u32 {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut clo = [f64::INFINITY; 2];
+        let mut chi = [f64::NEG_INFINITY; 2];
+        for &i in &self.order[start..end] {
+            let s = &segs[i as usize];
+            for k in 0..2 {
+                lo[k] = lo[k].min(s[0][k]).min(s[1][k]);
+                hi[k] = hi[k].max(s[0][k]).max(s[1][k]);
+                let c = 0.5 * (s[0][k] + s[1][k]);
+                clo[k] = clo[k].min(c);
+                chi[k] = chi[k].max(c);
+            }
+        }
+        let id = self.nodes.len();
+        self.nodes.push(Node {
+            lo,
+            hi,
+            start: start as u32,
+            count: (end - start) as u32,
+            right: 0,
+        });
+        if end - start <= LEAF {
+            return id as u32;
+        }
+        // median split of the centres along the box's longer side
+        let k = usize::from(chi[1] - clo[1] > chi[0] - clo[0]);
+        let mid = (start + end) / 2;
+        let key = |i: &u32| {
+            let s = &segs[*i as usize];
+            s[0][k] + s[1][k]
+        };
+        self.order[start..end]
+            .select_nth_unstable_by(mid - start, |a, b| key(a).total_cmp(&key(b)));
+        self.split(segs, start, mid);
+        let right = self.split(segs, mid, end);
+        self.nodes[id].right = right;
+        id as u32
+    }
+}
+
 impl Shape2 {
     /// A shape from its boundary segments.
     pub fn new(segs: Vec<[[f64; 2]; 2]>) -> Shape2 {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for s in &segs {
-            for p in s {
-                for k in 0..2 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-            }
-        }
-        let mut shape = Shape2 {
-            segs,
-            lo,
-            hi,
-            grid: Grid::default(),
-        };
-        shape.build_grid();
-        shape
+        let tree = Bvh::build(&segs);
+        let (lo, hi) = tree
+            .nodes
+            .first()
+            .map_or(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |n| {
+                (n.lo, n.hi)
+            });
+        Shape2 { segs, lo, hi, tree }
     }
 
     /// True when the shape has no boundary (it is empty).
@@ -82,86 +149,81 @@ impl Shape2 {
         (self.lo, self.hi)
     }
 
-    fn build_grid(&mut self) {
-        if self.segs.is_empty() {
-            return;
-        }
-        let size = [self.hi[0] - self.lo[0], self.hi[1] - self.lo[1]];
-        let n = (self.segs.len() as f64).sqrt().ceil().max(1.0);
-        let cell = (size[0].max(size[1]) / n).max(1e-6);
-        let dims = [
-            ((size[0] / cell).floor() as usize + 1).min(4096),
-            ((size[1] / cell).floor() as usize + 1).min(4096),
-        ];
-        let cell = cell
-            .max(size[0] / dims[0] as f64)
-            .max(size[1] / dims[1] as f64);
-        let idx = |x: f64, k: usize| -> usize {
-            (((x - self.lo[k]) / cell).floor().max(0.0) as usize).min(dims[k] - 1)
-        };
-        let mut counts = vec![0u32; dims[0] * dims[1] + 1];
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
-        for (i, s) in self.segs.iter().enumerate() {
-            let (x0, x1) = (idx(s[0][0].min(s[1][0]), 0), idx(s[0][0].max(s[1][0]), 0));
-            let (y0, y1) = (idx(s[0][1].min(s[1][1]), 1), idx(s[0][1].max(s[1][1]), 1));
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let c = (y * dims[0] + x) as u32;
-                    pairs.push((c, i as u32));
-                    counts[c as usize + 1] += 1;
-                }
-            }
-        }
-        for i in 1..counts.len() {
-            counts[i] += counts[i - 1];
-        }
-        let mut items = vec![0u32; pairs.len()];
-        let mut fill = counts.clone();
-        for (c, i) in pairs {
-            items[fill[c as usize] as usize] = i;
-            fill[c as usize] += 1;
-        }
-        self.grid = Grid {
-            origin: self.lo,
-            cell,
-            dims,
-            start: counts,
-            items,
-        };
-    }
-
     /// Crossing parity of the ray from `p` toward +x.
     pub fn contains(&self, p: [f64; 2]) -> bool {
-        if self.segs.is_empty() || p[1] < self.lo[1] || p[1] > self.hi[1] || p[0] > self.hi[0] {
+        if self.segs.is_empty() {
             return false;
         }
-        let g = &self.grid;
-        let y = (((p[1] - g.origin[1]) / g.cell).floor().max(0.0) as usize).min(g.dims[1] - 1);
-        let x0 = (((p[0] - g.origin[0]) / g.cell).floor().max(0.0) as usize).min(g.dims[0] - 1);
+        let t = &self.tree;
         let mut inside = false;
-        // A segment spanning several cells of the row is listed in each: count it once, in
-        // the leftmost cell at or right of x0 that it touches.
-        for x in x0..g.dims[0] {
-            let c = y * g.dims[0] + x;
-            for &i in &g.items[g.start[c] as usize..g.start[c + 1] as usize] {
-                let s = &self.segs[i as usize];
-                let (a, b) = (s[0], s[1]);
-                if (a[1] > p[1]) == (b[1] > p[1]) {
-                    continue;
-                }
-                let first_x = (((a[0].min(b[0]) - g.origin[0]) / g.cell).floor().max(0.0) as usize)
-                    .min(g.dims[0] - 1)
-                    .max(x0);
-                if first_x != x {
-                    continue;
-                }
-                let xc = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-                if xc > p[0] {
-                    inside = !inside;
-                }
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let id = stack[top];
+            let n = &t.nodes[id as usize];
+            // a segment is crossed when one end is above p and the other not, right of p: none
+            // in a box wholly above p, wholly at or below it, or at or left of it
+            if n.lo[1] > p[1] || n.hi[1] <= p[1] || n.hi[0] <= p[0] {
+                continue;
             }
+            // a leaf, or (never for the balanced tree) deeper than the stack: its segments
+            if n.right == 0 || top + 2 > stack.len() {
+                for &i in &t.order[n.start as usize..(n.start + n.count) as usize] {
+                    let [a, b] = self.segs[i as usize];
+                    if (a[1] > p[1]) != (b[1] > p[1])
+                        && a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) > p[0]
+                    {
+                        inside = !inside;
+                    }
+                }
+                continue;
+            }
+            stack[top] = n.right;
+            stack[top + 1] = id + 1;
+            top += 2;
         }
         inside
+    }
+
+    /// Squared distance to the nearest segment, found by branch and bound; stops early (with
+    /// some value below `stop²`) once a segment nearer than `stop` is found.
+    fn nearest2(&self, p: [f64; 2], stop: f64) -> f64 {
+        let t = &self.tree;
+        let stop2 = if stop > 0.0 { stop * stop } else { 0.0 };
+        let mut best = f64::INFINITY;
+        let mut stack = [(0u32, 0.0f64); 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (id, d2) = stack[top];
+            if d2 >= best {
+                continue;
+            }
+            let n = &t.nodes[id as usize];
+            if n.right == 0 || top + 2 > stack.len() {
+                for &i in &t.order[n.start as usize..(n.start + n.count) as usize] {
+                    best = best.min(seg_dist2(p, &self.segs[i as usize]));
+                }
+                if best < stop2 {
+                    return best;
+                }
+                continue;
+            }
+            let l = id + 1;
+            let (a, b) = (&t.nodes[l as usize], &t.nodes[n.right as usize]);
+            let (da, db) = (box_dist2(p, a.lo, a.hi), box_dist2(p, b.lo, b.hi));
+            // the nearer child on top, searched first
+            let (first, second) = if da <= db {
+                ((l, da), (n.right, db))
+            } else {
+                ((n.right, db), (l, da))
+            };
+            stack[top] = second;
+            stack[top + 1] = first;
+            top += 2;
+        }
+        best
     }
 
     /// Distance to the nearest boundary segment (∞ for an empty shape).
@@ -169,44 +231,7 @@ impl Shape2 {
         if self.segs.is_empty() {
             return f64::INFINITY;
         }
-        let g = &self.grid;
-        let cx = ((p[0] - g.origin[0]) / g.cell).floor();
-        let cy = ((p[1] - g.origin[1]) / g.cell).floor();
-        // distance from p to the grid's box, to start the ring search there
-        let dx = (g.origin[0] - p[0]).max(p[0] - (g.origin[0] + g.cell * g.dims[0] as f64));
-        let dy = (g.origin[1] - p[1]).max(p[1] - (g.origin[1] + g.cell * g.dims[1] as f64));
-        let out = dx.max(0.0).hypot(dy.max(0.0));
-        let mut best = f64::INFINITY;
-        let maxr = g.dims[0].max(g.dims[1]) as i64 + (out / g.cell).ceil() as i64 + 1;
-        let start_r = ((out / g.cell / std::f64::consts::SQRT_2).floor() as i64 - 1).max(0);
-        for r in start_r..=maxr {
-            // every cell at Chebyshev ring r around (cx, cy)
-            let (ix, iy) = (cx as i64, cy as i64);
-            let mut any = false;
-            for y in iy - r..=iy + r {
-                if y < 0 || y >= g.dims[1] as i64 {
-                    continue;
-                }
-                let edge_row = y == iy - r || y == iy + r;
-                let mut x = ix - r;
-                while x <= ix + r {
-                    if x >= 0 && x < g.dims[0] as i64 {
-                        any = true;
-                        let c = y as usize * g.dims[0] + x as usize;
-                        for &i in &g.items[g.start[c] as usize..g.start[c + 1] as usize] {
-                            best = best.min(seg_dist2(p, &self.segs[i as usize]));
-                        }
-                    }
-                    x += if edge_row || r == 0 { 1 } else { 2 * r };
-                }
-            }
-            // cells beyond ring r are at least r·cell away
-            if best.is_finite() && best.sqrt() <= r as f64 * g.cell {
-                break;
-            }
-            let _ = any;
-        }
-        best.sqrt()
+        self.nearest2(p, 0.0).sqrt()
     }
 
     /// Signed distance to the boundary: positive inside.
@@ -242,14 +267,18 @@ impl Region {
     }
 
     /// Whether the clearance at `p` is at least `need`, and if so the clearance; stops at the
-    /// first shape that says no.
+    /// first shape that says no (and inside a shape, at the first segment nearer than `need`).
     pub fn clearance_at_least(&self, p: [f64; 2], need: f64) -> Option<f64> {
         let mut best = f64::INFINITY;
         for s in &self.shapes {
             if s.is_empty() || !s.contains(p) {
                 return None;
             }
-            best = best.min(s.boundary_distance(p));
+            let d2 = s.nearest2(p, need);
+            if d2 < need * need {
+                return None;
+            }
+            best = best.min(d2.sqrt());
             if best < need {
                 return None;
             }
@@ -348,43 +377,91 @@ pub fn pole(region: &Region, precision: f64) -> Option<([f64; 2], f64)> {
     best.d.is_finite().then_some((best.c, best.d))
 }
 
-/// Candidate points on a grid of step `step` over the region with clearance at least `need`,
-/// each with its clearance.
-pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<([f64; 2], f64)> {
+/// Candidate points on a grid of step `step` (at least 1/400 of the region's size) over the
+/// region whose clearance is at least `need`, in rows from low y to high y.
+///
+/// The grid is searched by blocks, as a quadtree: the clearance is 1-Lipschitz, so a block of
+/// points within `h` of its centre, where the clearance is `c`, is wholly out when
+/// `c + h < need` and wholly in when `c − h ≥ need`; only blocks across the boundary of the
+/// wanted set are split. So the queries grow with that boundary's length over `step`, not with
+/// the region's area.
+///
+/// ```
+/// use tessera_connect::region::{candidates, Region, Shape2};
+/// let p = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+/// let square = Shape2::new((0..4).map(|i| [p[i], p[(i + 1) % 4]]).collect());
+/// let r = Region { shapes: vec![square] };
+/// let c = candidates(&r, 2.0, 1.0);
+/// // the points 0.5, 1.5, ... 9.5 at least 2 from the edges: 2.5 ..= 7.5, six per row
+/// assert_eq!(c.len(), 36);
+/// assert!(c.iter().all(|p| r.clearance(*p) >= 2.0));
+/// ```
+pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<[f64; 2]> {
     let Some((lo, hi)) = region.bounds() else {
         return Vec::new();
     };
     let step = step
         .max((hi[0] - lo[0]).max(hi[1] - lo[1]) / 400.0)
         .max(1e-6);
-    let mut out = Vec::new();
-    let mut y = lo[1] + step / 2.0;
-    while y < hi[1] {
-        let mut x = lo[0] + step / 2.0;
-        while x < hi[0] {
-            if let Some(c) = region.clearance_at_least([x, y], need) {
-                out.push(([x, y], c));
-            }
+    let axis = |k: usize| -> Vec<f64> {
+        let mut v = Vec::new();
+        let mut x = lo[k] + step / 2.0;
+        while x < hi[k] {
+            v.push(x);
             x += step;
         }
-        y += step;
+        v
+    };
+    let (xs, ys) = (axis(0), axis(1));
+    let mut out: Vec<(u32, u32)> = Vec::new();
+    // blocks of grid indices [i0, i1) × [j0, j1)
+    let mut stack = vec![(0usize, xs.len(), 0usize, ys.len())];
+    while let Some((i0, i1, j0, j1)) = stack.pop() {
+        if i0 >= i1 || j0 >= j1 {
+            continue;
+        }
+        if i1 - i0 == 1 && j1 - j0 == 1 {
+            if region.clearance_at_least([xs[i0], ys[j0]], need).is_some() {
+                out.push((j0 as u32, i0 as u32));
+            }
+            continue;
+        }
+        let (x0, x1, y0, y1) = (xs[i0], xs[i1 - 1], ys[j0], ys[j1 - 1]);
+        let c = region.clearance([(x0 + x1) / 2.0, (y0 + y1) / 2.0]);
+        let h = (x1 - x0).hypot(y1 - y0) / 2.0;
+        // a margin for the rounding of c and h; blocks within it are split
+        let eps = 1e-9 * (1.0 + c.abs() + h);
+        if c + h < need - eps {
+            continue;
+        }
+        if c - h >= need + eps {
+            for j in j0..j1 {
+                for i in i0..i1 {
+                    out.push((j as u32, i as u32));
+                }
+            }
+            continue;
+        }
+        let (im, jm) = ((i0 + i1).div_ceil(2), (j0 + j1).div_ceil(2));
+        stack.push((i0, im, j0, jm));
+        stack.push((im, i1, j0, jm));
+        stack.push((i0, im, jm, j1));
+        stack.push((im, i1, jm, j1));
     }
-    out
+    out.sort_unstable();
+    out.into_iter()
+        .map(|(j, i)| [xs[i as usize], ys[j as usize]])
+        .collect()
 }
 
 /// Farthest-point spreading: starting from `chosen`, repeatedly adds the candidate farthest
 /// from every chosen point while that distance is at least `spacing`, up to `count` points in
 /// all. Returns the indices of the candidates added, in order. O(k·c) for k added of c.
-pub fn spread(
-    cands: &[([f64; 2], f64)],
-    chosen: &[[f64; 2]],
-    spacing: f64,
-    count: usize,
-) -> Vec<usize> {
+pub fn spread(cands: &[[f64; 2]], chosen: &[[f64; 2]], spacing: f64, count: usize) -> Vec<usize> {
     let d2 = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
     let mut near: Vec<f64> = cands
         .iter()
-        .map(|(p, _)| {
+        .map(|p| {
             chosen
                 .iter()
                 .map(|c| d2(*p, *c))
@@ -404,9 +481,9 @@ pub fn spread(
             break;
         }
         out.push(i);
-        let p = cands[i].0;
+        let p = cands[i];
         for (k, n) in near.iter_mut().enumerate() {
-            *n = n.min(d2(cands[k].0, p));
+            *n = n.min(d2(cands[k], p));
         }
     }
     out
@@ -439,7 +516,7 @@ mod tests {
     }
 
     #[test]
-    fn grid_distance_matches_brute_force() {
+    fn tree_distance_and_parity_match_brute_force() {
         let mut segs = ring([3.0, -2.0], 17.0, 333);
         segs.extend(ring([5.0, 0.0], 4.0, 50));
         let s = Shape2::new(segs.clone());
@@ -469,14 +546,54 @@ mod tests {
         }
     }
 
+    /// The block search finds exactly the grid points a point-by-point scan finds, on an
+    /// annulus intersected with an off-centre disc and a thin slot (ridges, a hole, corners).
+    #[test]
+    fn candidates_match_a_point_by_point_scan() {
+        let mut annulus = ring([0.0, 0.0], 30.0, 301);
+        annulus.extend(ring([4.0, 1.0], 9.0, 77));
+        let slot = {
+            let p = [[-40.0, -2.0], [40.0, -2.0], [40.0, 40.0], [-40.0, 40.0]];
+            (0..4).map(|i| [p[i], p[(i + 1) % 4]]).collect()
+        };
+        let region = Region {
+            shapes: vec![
+                Shape2::new(annulus),
+                Shape2::new(ring([3.0, 2.0], 28.0, 99)),
+                Shape2::new(slot),
+            ],
+        };
+        for (need, step) in [(2.0, 0.7), (4.5, 1.3), (0.0, 2.0), (11.0, 0.5), (40.0, 1.0)] {
+            let got = candidates(&region, need, step);
+            let (lo, hi) = region.bounds().unwrap();
+            let mut want = Vec::new();
+            let mut y = lo[1] + step / 2.0;
+            while y < hi[1] {
+                let mut x = lo[0] + step / 2.0;
+                while x < hi[0] {
+                    if region.clearance([x, y]) >= need {
+                        want.push([x, y]);
+                    }
+                    x += step;
+                }
+                y += step;
+            }
+            assert_eq!(got, want, "need {need}, step {step}");
+            for p in &got {
+                assert!(region.clearance_at_least(*p, need).is_some());
+            }
+        }
+        assert!(candidates(&region, 40.0, 1.0).is_empty());
+    }
+
     #[test]
     fn spread_respects_spacing() {
-        let c: Vec<([f64; 2], f64)> = (0..100)
-            .map(|i| ([(i % 10) as f64 * 3.0, (i / 10) as f64 * 3.0], 1.0))
+        let c: Vec<[f64; 2]> = (0..100)
+            .map(|i| [(i % 10) as f64 * 3.0, (i / 10) as f64 * 3.0])
             .collect();
         let got = spread(&c, &[[0.0, 0.0]], 10.0, 10);
         let mut pts = vec![[0.0, 0.0]];
-        pts.extend(got.iter().map(|&i| c[i].0));
+        pts.extend(got.iter().map(|&i| c[i]));
         for a in 0..pts.len() {
             for b in 0..a {
                 let d = (pts[a][0] - pts[b][0]).hypot(pts[a][1] - pts[b][1]);

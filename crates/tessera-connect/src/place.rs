@@ -1,0 +1,344 @@
+//! Placement on one cap, in two steps: [`plan`] reads the cut only (so every cap is planned in
+//! parallel) — the two pieces near the cap ([`crate::slice`]), the region where a connector's
+//! centre may go, its pole and the candidate points; [`choose`] then picks the positions, in
+//! cap order, checking every hole in 3D against its piece's faces ([`crate::hole_clear`]) and
+//! against the holes already chosen in the same piece on its other caps (which the plan, made
+//! from the cut, does not see).
+//!
+//! Guarantee: every position chosen has its holes at least the wall from every face of their
+//! piece other than the cap they open on, and from every other hole chosen in that piece
+//! (exact triangle–triangle distances, up to f64 rounding).
+//!
+//! Complexity: [`plan`] is O(V + F) for the two pieces (one pass each), plus the region's
+//! queries (see [`crate::region`]); [`choose`] costs O(n) per 3D check for the n faces near
+//! the plane (a grid of them once more than a few checks are made), a few checks per
+//! connector.
+
+use crate::build::{hole_triangles, Feature};
+use crate::geom::{self, Frame};
+use crate::region::{candidates, pole, spread, Region};
+use crate::slice::{slice_piece, FaceGrid, Slice};
+use crate::spec::{self, ConnectorSpec, Parts, Shape};
+use crate::{cap_shape, hole_clear, plane_fit, SkipReason};
+use std::cell::OnceCell;
+use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
+
+/// One cap between two pieces: `a` on its negative side, `b` on its positive side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct Pair {
+    pub set: usize,
+    pub plane: u32,
+    pub a: usize,
+    pub b: usize,
+}
+
+/// Everything [`choose`] needs about one cap, from the cut alone.
+pub(crate) struct Plan {
+    pub pair: Pair,
+    pub spec: ConnectorSpec,
+    pub n: [f64; 3],
+    pub frame_a: Frame,
+    pub frame_b: Frame,
+    pub parts: Parts,
+    /// The larger outer radius of the two sides' profiles.
+    pub outer: f64,
+    /// Outer radius plus the wall: the clearance a centre needs in the region.
+    pub need: f64,
+    pub region: Region,
+    pub pole: [f64; 2],
+    pub room: f64,
+    pub cands: Vec<[f64; 2]>,
+    pub slice_a: Slice,
+    pub slice_b: Slice,
+}
+
+/// What [`plan`] found.
+pub(crate) enum Planned {
+    /// Room for at least one connector (still to be checked in 3D).
+    Plan(Box<Plan>),
+    /// None fits, or the cap is not planar.
+    Skip(SkipReason),
+}
+
+/// The hole's profile with its rings going into the piece (`t ≤ 0`).
+fn into_piece(part: &spec::Side) -> spec::Profile {
+    let mut prof = part.profile().clone();
+    prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
+    prof
+}
+
+/// Plans the connectors of `spec` on the cap of `pair` (its normal `n`).
+pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpec) -> Planned {
+    let (set16, plane) = (pair.set as u16, pair.plane);
+    let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
+    let fa = crate::build::cap_faces(pa, set16, plane, Side::Negative);
+    let fb = crate::build::cap_faces(pb, set16, plane, Side::Positive);
+    let (dev_a, d) = plane_fit(pa, &fa, n);
+    let (dev_b, _) = plane_fit(pb, &fb, n);
+    let scale = pa.mesh.bbox().diagonal().max(1.0);
+    if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
+        return Planned::Skip(SkipReason::Curved);
+    }
+    let frame_a = Frame::new(n, d);
+    let frame_b = frame_a.flipped();
+    let parts = spec.parts();
+    let outer = parts
+        .negative
+        .profile()
+        .outer_radius()
+        .max(parts.positive.profile().outer_radius());
+    let need = outer + spec.wall;
+    // the region: both caps, and the cross-sections at the holes' depths; each piece read
+    // once near the plane (its faces there, for the 3D check)
+    let mut shapes = vec![cap_shape(pa, &fa, &frame_a), cap_shape(pb, &fb, &frame_a)];
+    let slice_of = |part: &spec::Side, piece: &Piece, side: Side| -> Slice {
+        let depth = part.depth();
+        let reach = depth + part.profile().outer_radius() + spec.wall + spec.wall;
+        let levels: &[f64] = if depth > 0.0 {
+            &[depth / 2.0, depth, depth + spec.wall]
+        } else {
+            &[]
+        };
+        let into = match side {
+            Side::Negative => geom::scale(n, -1.0),
+            Side::Positive => n,
+        };
+        // the cap itself is the one face set the hole may open on
+        let own = cap_code(set16, plane, side);
+        slice_piece(&piece.mesh, &frame_a, into, reach, levels, |f| {
+            piece.origins[f] == own
+        })
+    };
+    let (slice_a, slice_b) = rayon::join(
+        || slice_of(&parts.negative, pa, Side::Negative),
+        || slice_of(&parts.positive, pb, Side::Positive),
+    );
+    shapes.extend(slice_a.sections.iter().cloned());
+    shapes.extend(slice_b.sections.iter().cloned());
+    let region = Region { shapes };
+    let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
+    if room.is_nan() || room < need {
+        return Planned::Skip(SkipReason::TooSmall { room, needed: need });
+    }
+    let cands = candidates(&region, need, need / 2.0);
+    Planned::Plan(Box::new(Plan {
+        pair,
+        spec: spec.clone(),
+        n,
+        frame_a,
+        frame_b,
+        parts,
+        outer,
+        need,
+        region,
+        pole: p0,
+        room,
+        cands,
+        slice_a,
+        slice_b,
+    }))
+}
+
+/// A hole chosen in a piece: its walls and floor as triangles with their boxes.
+pub(crate) type HoleTris = Vec<([[f64; 3]; 3], [f64; 3], [f64; 3])>;
+
+/// The triangles of a hole of `profile` (rings into the piece) at `center` of `frame`.
+fn hole_tris(frame: &Frame, center: [f64; 2], angle: f64, profile: &spec::Profile) -> HoleTris {
+    hole_triangles(frame, center, angle, profile)
+        .into_iter()
+        .map(|t| {
+            let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
+            let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
+            (t, lo, hi)
+        })
+        .collect()
+}
+
+/// True when the two triangle sets stay at least `wall` apart.
+fn apart(a: &HoleTris, b: &HoleTris, wall: f64) -> bool {
+    let boxes_near = |x: &([[f64; 3]; 3], [f64; 3], [f64; 3]),
+                      y: &([[f64; 3]; 3], [f64; 3], [f64; 3])| {
+        (0..3).all(|k| x.1[k] <= y.2[k] + wall && y.1[k] <= x.2[k] + wall)
+    };
+    a.iter().all(|x| {
+        b.iter()
+            .filter(|y| boxes_near(x, y))
+            .all(|y| geom::tri_tri_distance(x.0, y.0) >= wall)
+    })
+}
+
+/// What [`choose`] picked on one cap.
+pub(crate) struct Choice {
+    /// Chart positions (frame A), the first the best placed.
+    pub chosen: Vec<[f64; 2]>,
+}
+
+/// How many 3D checks of one side scan its near faces before they are put in a grid.
+const SCANS_BEFORE_GRID: usize = 4;
+
+/// Picks the positions on `plan`'s cap (see the module docs). `holes`: the holes already
+/// chosen in each piece (by piece index). `None` when no candidate passes the 3D check.
+/// Connectors of one cap are kept apart by the spacing (at least two outer radii plus the
+/// wall between centres), so their holes keep the wall between them.
+pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[HoleTris]) -> Option<Choice> {
+    let spec = &plan.spec;
+    let pair = plan.pair;
+    let (set16, plane) = (pair.set as u16, pair.plane);
+    let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
+    // the polygons' first corner on the chart's x axis
+    let angle = 0.0;
+    let scans = [std::cell::Cell::new(0usize), std::cell::Cell::new(0usize)];
+    let grids: [OnceCell<FaceGrid>; 2] = [OnceCell::new(), OnceCell::new()];
+    let sides = [
+        (
+            &plan.parts.negative,
+            pa,
+            &plan.frame_a,
+            Side::Negative,
+            &plan.slice_a,
+            pair.a,
+        ),
+        (
+            &plan.parts.positive,
+            pb,
+            &plan.frame_b,
+            Side::Positive,
+            &plan.slice_b,
+            pair.b,
+        ),
+    ];
+    // the 3D check: every hole clear of its piece's other faces, and of the piece's other
+    // holes, by the wall
+    let fits = |c: [f64; 2]| -> bool {
+        sides
+            .iter()
+            .enumerate()
+            .all(|(s, &(part, piece, fr, side, slice, index))| {
+                if part.depth() <= 0.0 {
+                    return true;
+                }
+                let cc = if side == Side::Negative {
+                    c
+                } else {
+                    [c[0], -c[1]]
+                };
+                let ang = if side == Side::Negative {
+                    angle
+                } else {
+                    -angle
+                };
+                let prof = into_piece(part);
+                let reach = prof.outer_radius() + spec.wall;
+                let mine = hole_tris(fr, cc, ang, &prof);
+                if !apart(&mine, &holes[index], spec.wall) {
+                    return false;
+                }
+                let code = cap_code(set16, plane, side);
+                let hole = Feature {
+                    center: cc,
+                    angle: ang,
+                    profile: prof,
+                    index: 0,
+                };
+                // a few checks scan the near faces; more use a grid of them (in frame A's chart)
+                scans[s].set(scans[s].get() + 1);
+                if scans[s].get() <= SCANS_BEFORE_GRID {
+                    hole_clear(piece, Some(&slice.near), code, fr, &hole, spec.wall)
+                } else {
+                    let g = grids[s].get_or_init(|| {
+                        FaceGrid::new(&piece.mesh, &plan.frame_a, &slice.near, reach)
+                    });
+                    hole_clear(piece, Some(&g.around(c, reach)), code, fr, &hole, spec.wall)
+                }
+            })
+    };
+    // the pole first; if it fails the 3D check, the candidates farthest inside
+    let first = if fits(plan.pole) {
+        Some(plan.pole)
+    } else {
+        let mut ranked: Vec<([f64; 2], f64)> = plan
+            .cands
+            .iter()
+            .map(|&c| (c, plan.region.clearance(c)))
+            .collect();
+        ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
+        ranked.iter().take(63).map(|r| r.0).find(|&c| fits(c))
+    }?;
+    let mut chosen = vec![first];
+    let apart_min = 2.0 * plan.outer + spec.wall;
+    let spacing = spec.spacing.max(apart_min);
+    let count = spec.count as usize;
+    let mut pool = plan.cands.clone();
+    let mut tries = 0;
+    while chosen.len() < count && tries < 256 {
+        let got = spread(&pool, &chosen, spacing, chosen.len() + 1);
+        let Some(&i) = got.first() else { break };
+        tries += 1;
+        if fits(pool[i]) {
+            chosen.push(pool[i]);
+        }
+        pool.swap_remove(i);
+    }
+    let round = matches!(spec.shape(), Shape::Cylinder);
+    if chosen.len() == 1 && round && count >= 2 {
+        // a second as close as the two fit, so the pieces cannot turn
+        let mut pool = plan.cands.clone();
+        let mut tries = 0;
+        while tries < 256 {
+            let got = spread(&pool, &chosen, apart_min, 2);
+            let Some(&i) = got.first() else { break };
+            tries += 1;
+            if fits(pool[i]) {
+                chosen.push(pool[i]);
+                break;
+            }
+            pool.swap_remove(i);
+        }
+    }
+    Some(Choice { chosen })
+}
+
+/// The holes a choice makes in each of its two pieces (piece index, triangles).
+pub(crate) fn holes_of(plan: &Plan, chosen: &[[f64; 2]]) -> Vec<(usize, HoleTris)> {
+    let mut v = Vec::new();
+    for c in chosen {
+        for (part, fr, mirror, index) in [
+            (&plan.parts.negative, &plan.frame_a, false, plan.pair.a),
+            (&plan.parts.positive, &plan.frame_b, true, plan.pair.b),
+        ] {
+            if part.depth() > 0.0 {
+                let cc = if mirror { [c[0], -c[1]] } else { *c };
+                v.push((index, hole_tris(fr, cc, 0.0, &into_piece(part))));
+            }
+        }
+    }
+    v
+}
+
+/// The features of a choice on one side (`mirror`: the positive side, whose chart is frame
+/// A's mirrored), numbered from 0 in the order chosen.
+pub(crate) fn features(part: &spec::Side, chosen: &[[f64; 2]], mirror: bool) -> Vec<Feature> {
+    let sign = match part {
+        spec::Side::Hole(_) => -1.0,
+        spec::Side::Peg(_) => 1.0,
+    };
+    chosen
+        .iter()
+        .enumerate()
+        .map(|(k, c)| Feature {
+            center: if mirror { [c[0], -c[1]] } else { *c },
+            angle: 0.0,
+            profile: {
+                let mut p = part.profile().clone();
+                p.rings.iter_mut().for_each(|r| r.0 = r.0.abs() * sign);
+                p
+            },
+            index: k as u32,
+        })
+        .collect()
+}
+
+/// The provenance code of one side of a cap.
+pub(crate) fn cap_code(set: u16, plane: u32, side: Side) -> OriginCode {
+    OriginCode::pack(FaceOrigin::Cap { set, plane, side })
+}
