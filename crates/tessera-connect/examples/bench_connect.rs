@@ -8,6 +8,19 @@ use std::time::Instant;
 use tessera_connect::{connect, ConnectorSpec};
 use tessera_cut::{cut, CutOptions, CutSet};
 
+/// CPU time (user + system, every thread) of this process so far, in seconds, from
+/// /proc/self/stat (clock ticks, assumed 100 per second); 0 where that is not available.
+fn cpu_seconds() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // fields after the command name in parentheses: state is field 3, utime 14, stime 15
+    let rest = s.rsplit_once(')').map_or("", |r| r.1);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -30,21 +43,26 @@ fn main() {
     let spec = ConnectorSpec::parse("dowel:d=5,depth=6,clearance=0.15").expect("spec");
     let opts = CutOptions::default();
     let (mut plain, mut with, mut conn_only) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut cpu_plain, mut cpu_with, mut cpu_conn) = (Vec::new(), Vec::new(), Vec::new());
     let mut placed = 0;
     for _ in 0..runs {
-        let t = Instant::now();
+        let (t, u) = (Instant::now(), cpu_seconds());
         let r = cut(&mesh, &sets, &opts).expect("cut");
         plain.push(t.elapsed().as_secs_f64());
+        cpu_plain.push(cpu_seconds() - u);
         drop(r);
-        let t = Instant::now();
+        let (t, u) = (Instant::now(), cpu_seconds());
         let mut r = cut(&mesh, &sets, &opts).expect("cut");
-        let t2 = Instant::now();
+        let (t2, u2) = (Instant::now(), cpu_seconds());
         let rep = connect(&mut r, std::slice::from_ref(&spec)).expect("connect");
         conn_only.push(t2.elapsed().as_secs_f64());
+        cpu_conn.push(cpu_seconds() - u2);
         with.push(t.elapsed().as_secs_f64());
+        cpu_with.push(cpu_seconds() - u);
         placed = rep.connectors.len();
     }
     let (a, b, c) = (median(plain), median(with), median(conn_only));
+    let (ca, cb, cc) = (median(cpu_plain), median(cpu_with), median(cpu_conn));
     println!(
         "model demo:{model} ({} triangles), slabs z:10, {runs} runs, medians:",
         mesh.triangles.len()
@@ -55,5 +73,9 @@ fn main() {
         "  ratio               {:.3} (+{:.1} %)",
         b / a,
         100.0 * (b / a - 1.0)
+    );
+    println!(
+        "  CPU time (all threads): cut {ca:.2} s, cut + dowels {cb:.2} s (connect {cc:.2} s), ratio {:.3}",
+        cb / ca.max(1e-9)
     );
 }

@@ -114,8 +114,8 @@ pub struct CapPatch {
     pub origins: Vec<OriginCode>,
 }
 
-/// Distance in the plane from `p` to the triangle `t` (0 inside).
-fn point_tri_distance_2d(p: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
+/// Squared distance in the plane from `p` to the triangle `t` (0 inside).
+fn point_tri_distance2_2d(p: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
     let cross = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
         (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     };
@@ -133,7 +133,8 @@ fn point_tri_distance_2d(p: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
             } else {
                 0.0
             };
-            (a[0] + u * d[0] - p[0]).hypot(a[1] + u * d[1] - p[1])
+            let (x, y) = (a[0] + u * d[0] - p[0], a[1] + u * d[1] - p[1]);
+            x * x + y * y
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -172,7 +173,13 @@ pub fn patch_cap(
         .copied()
         .filter(|&f| {
             let t = mesh.triangles[f].map(|v| frame.chart(mesh.positions[v as usize]));
-            discs.iter().any(|(c, r)| point_tri_distance_2d(*c, t) < *r)
+            discs.iter().any(|(c, r)| {
+                // a box test first, then the distance
+                (0..2).all(|k| {
+                    t.iter().map(|q| q[k]).fold(f64::INFINITY, f64::min) < c[k] + r
+                        && t.iter().map(|q| q[k]).fold(f64::NEG_INFINITY, f64::max) > c[k] - r
+                }) && point_tri_distance2_2d(*c, t) < r * r
+            })
         })
         .collect();
     if near.len() < faces.len() {

@@ -396,18 +396,25 @@ pub fn connect(
             .find(|c| c.set == p.set && c.plane == p.plane)
             .map(|c| c.normal)
     };
-    // 1. every cap planned in parallel, from the cut as it is
+    // 1. every cap planned in parallel, from the cut as it is, and its positions chosen
+    //    against its pieces as cut
     let cut_ref: &CutResult = cut;
-    let plans: Vec<Option<Planned>> = pairs
+    let plans: Vec<Option<(Planned, Option<place::Choice>)>> = pairs
         .par_iter()
         .map(|p| {
             let spec = spec_for(specs, p.set, p.plane)?;
-            Some(place::plan(cut_ref, *p, normal(p)?, spec))
+            let planned = place::plan(cut_ref, *p, normal(p)?, spec);
+            let choice = match &planned {
+                Planned::Plan(plan) => place::choose(plan, cut_ref, &[]),
+                Planned::Skip(_) => None,
+            };
+            Some((planned, choice))
         })
         .collect();
-    // 2. positions chosen in cap order: a piece's holes on one cap keep the wall from its
-    //    holes on the caps before
-    let mut holes: Vec<place::HoleTris> = vec![Vec::new(); cut.pieces.len()];
+    // 2. in cap order, a piece's holes on one cap must keep the wall from its holes on the
+    //    caps before: a choice that does not is made again with them (the same choice
+    //    whenever it does, as every candidate is checked in the same order)
+    let mut holes: Vec<Vec<place::Hole>> = vec![Vec::new(); cut.pieces.len()];
     let mut chosen_plans: Vec<(Box<Plan>, Vec<[f64; 2]>)> = Vec::new();
     for (pair, planned) in pairs.iter().zip(plans) {
         let skip = |report: &mut ConnectReport, reason: SkipReason| {
@@ -418,15 +425,25 @@ pub fn connect(
                 reason,
             });
         };
-        let plan = match planned {
+        let (plan, first_try) = match planned {
             None => continue,
-            Some(Planned::Skip(reason)) => {
+            Some((Planned::Skip(reason), _)) => {
                 skip(&mut report, reason);
                 continue;
             }
-            Some(Planned::Plan(p)) => p,
+            Some((Planned::Plan(p), c)) => (p, c),
         };
-        let Some(choice) = place::choose(&plan, cut_ref, &holes) else {
+        let clear_of_before = |c: &place::Choice| {
+            place::holes_of(&plan, &c.chosen)
+                .iter()
+                .all(|(piece, h)| place::apart(h, &holes[*piece], plan.spec.wall))
+        };
+        let choice = match first_try {
+            Some(c) if clear_of_before(&c) => Some(c),
+            Some(_) => place::choose(&plan, cut_ref, &holes),
+            None => None,
+        };
+        let Some(choice) = choice else {
             let (room, needed) = (plan.room, plan.need);
             skip(&mut report, SkipReason::TooSmall { room, needed });
             continue;
@@ -456,8 +473,8 @@ pub fn connect(
         } else {
             (plan, choice.chosen)
         };
-        for (piece, tris) in place::holes_of(&plan, &chosen) {
-            holes[piece].extend(tris);
+        for (piece, hole) in place::holes_of(&plan, &chosen) {
+            holes[piece].push(hole);
         }
         chosen_plans.push((plan, chosen));
     }

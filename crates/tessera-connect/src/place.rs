@@ -9,10 +9,9 @@
 //! piece other than the cap they open on, and from every other hole chosen in that piece
 //! (exact triangle–triangle distances, up to f64 rounding).
 //!
-//! Complexity: [`plan`] is O(V + F) for the two pieces (one pass each), plus the region's
-//! queries (see [`crate::region`]); [`choose`] costs O(n) per 3D check for the n faces near
-//! the plane (a grid of them once more than a few checks are made), a few checks per
-//! connector.
+//! Complexity: [`plan`] is O(V + F) for the two pieces (one pass each, and one to bucket the
+//! faces near the plane), plus the region's queries (see [`crate::region`]); a 3D check in
+//! [`choose`] looks at the faces in the grid cells around the hole only.
 
 use crate::build::{hole_triangles, Feature};
 use crate::geom::{self, Frame};
@@ -20,7 +19,6 @@ use crate::region::{candidates, pole, spread, Region};
 use crate::slice::{slice_piece, FaceGrid, Slice};
 use crate::spec::{self, ConnectorSpec, Parts, Shape};
 use crate::{cap_shape, hole_clear, plane_fit, SkipReason};
-use std::cell::OnceCell;
 use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
 
 /// One cap between two pieces: `a` on its negative side, `b` on its positive side.
@@ -44,12 +42,13 @@ pub(crate) struct Plan {
     pub outer: f64,
     /// Outer radius plus the wall: the clearance a centre needs in the region.
     pub need: f64,
-    pub region: Region,
     pub pole: [f64; 2],
     pub room: f64,
-    pub cands: Vec<[f64; 2]>,
-    pub slice_a: Slice,
-    pub slice_b: Slice,
+    /// Candidate centres with a lower bound of their clearance.
+    pub cands: Vec<([f64; 2], f64)>,
+    /// Each side's faces near the plane, by chart position (frame A's).
+    pub grid_a: FaceGrid,
+    pub grid_b: FaceGrid,
 }
 
 /// What [`plan`] found.
@@ -105,7 +104,8 @@ pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpe
         };
         // the cap itself is the one face set the hole may open on
         let own = cap_code(set16, plane, side);
-        slice_piece(&piece.mesh, &frame_a, into, reach, levels, |f| {
+        let cell = part.profile().outer_radius() + spec.wall;
+        slice_piece(&piece.mesh, &frame_a, into, reach, levels, cell, |f| {
             piece.origins[f] == own
         })
     };
@@ -113,8 +113,8 @@ pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpe
         || slice_of(&parts.negative, pa, Side::Negative),
         || slice_of(&parts.positive, pb, Side::Positive),
     );
-    shapes.extend(slice_a.sections.iter().cloned());
-    shapes.extend(slice_b.sections.iter().cloned());
+    shapes.extend(slice_a.sections);
+    shapes.extend(slice_b.sections);
     let region = Region { shapes };
     let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
     if room.is_nan() || room < need {
@@ -130,40 +130,65 @@ pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpe
         parts,
         outer,
         need,
-        region,
         pole: p0,
         room,
         cands,
-        slice_a,
-        slice_b,
+        grid_a: slice_a.grid,
+        grid_b: slice_b.grid,
     }))
 }
 
-/// A hole chosen in a piece: its walls and floor as triangles with their boxes.
-pub(crate) type HoleTris = Vec<([[f64; 3]; 3], [f64; 3], [f64; 3])>;
-
-/// The triangles of a hole of `profile` (rings into the piece) at `center` of `frame`.
-fn hole_tris(frame: &Frame, center: [f64; 2], angle: f64, profile: &spec::Profile) -> HoleTris {
-    hole_triangles(frame, center, angle, profile)
-        .into_iter()
-        .map(|t| {
-            let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
-            let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
-            (t, lo, hi)
-        })
-        .collect()
+/// A hole chosen in a piece: its axis (from the cap to the floor), the radius of a cylinder
+/// around that axis holding it, and its walls and floor as triangles with their boxes.
+#[derive(Clone, Debug)]
+pub(crate) struct Hole {
+    axis: [[f64; 3]; 2],
+    radius: f64,
+    tris: Vec<([[f64; 3]; 3], [f64; 3], [f64; 3])>,
 }
 
-/// True when the two triangle sets stay at least `wall` apart.
-fn apart(a: &HoleTris, b: &HoleTris, wall: f64) -> bool {
-    let boxes_near = |x: &([[f64; 3]; 3], [f64; 3], [f64; 3]),
-                      y: &([[f64; 3]; 3], [f64; 3], [f64; 3])| {
+/// The hole of `profile` (rings into the piece) at `center` of `frame`.
+fn hole_at(frame: &Frame, center: [f64; 2], angle: f64, profile: &spec::Profile) -> Hole {
+    let depth = profile.rings.iter().map(|r| -r.0).fold(0.0, f64::max);
+    Hole {
+        axis: [frame.point(center, 0.0), frame.point(center, -depth)],
+        radius: profile.outer_radius(),
+        tris: hole_triangles(frame, center, angle, profile)
+            .into_iter()
+            .map(|t| {
+                let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
+                let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
+                (t, lo, hi)
+            })
+            .collect(),
+    }
+}
+
+/// True when `hole` stays at least `wall` from every one of `others`: at once when their
+/// cylinders are that far apart (or their axes, which lie inside them, are not), else by the
+/// triangles' exact distances.
+pub(crate) fn apart(hole: &Hole, others: &[Hole], wall: f64) -> bool {
+    let near = |x: &([[f64; 3]; 3], [f64; 3], [f64; 3]),
+                y: &([[f64; 3]; 3], [f64; 3], [f64; 3])| {
         (0..3).all(|k| x.1[k] <= y.2[k] + wall && y.1[k] <= x.2[k] + wall)
     };
-    a.iter().all(|x| {
-        b.iter()
-            .filter(|y| boxes_near(x, y))
-            .all(|y| geom::tri_tri_distance(x.0, y.0) >= wall)
+    others.iter().all(|o| {
+        let [p0, p1] = hole.axis;
+        let [q0, q1] = o.axis;
+        let axes = geom::seg_seg_distance(p0, p1, q0, q1);
+        if axes - hole.radius - o.radius >= wall {
+            return true;
+        }
+        // the axes lie inside their holes: closer than the wall, the holes are too
+        if axes < wall {
+            return false;
+        }
+        hole.tris.iter().all(|x| {
+            o.tris
+                .iter()
+                .filter(|y| near(x, y))
+                .all(|y| geom::tri_tri_distance(x.0, y.0) >= wall)
+        })
     })
 }
 
@@ -173,29 +198,25 @@ pub(crate) struct Choice {
     pub chosen: Vec<[f64; 2]>,
 }
 
-/// How many 3D checks of one side scan its near faces before they are put in a grid.
-const SCANS_BEFORE_GRID: usize = 4;
-
 /// Picks the positions on `plan`'s cap (see the module docs). `holes`: the holes already
-/// chosen in each piece (by piece index). `None` when no candidate passes the 3D check.
+/// chosen in each piece (by piece index; an empty slice: none). `None` when no candidate
+/// passes the 3D check.
 /// Connectors of one cap are kept apart by the spacing (at least two outer radii plus the
 /// wall between centres), so their holes keep the wall between them.
-pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[HoleTris]) -> Option<Choice> {
+pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[Vec<Hole>]) -> Option<Choice> {
     let spec = &plan.spec;
     let pair = plan.pair;
     let (set16, plane) = (pair.set as u16, pair.plane);
     let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
     // the polygons' first corner on the chart's x axis
     let angle = 0.0;
-    let scans = [std::cell::Cell::new(0usize), std::cell::Cell::new(0usize)];
-    let grids: [OnceCell<FaceGrid>; 2] = [OnceCell::new(), OnceCell::new()];
     let sides = [
         (
             &plan.parts.negative,
             pa,
             &plan.frame_a,
             Side::Negative,
-            &plan.slice_a,
+            &plan.grid_a,
             pair.a,
         ),
         (
@@ -203,64 +224,59 @@ pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[HoleTris]) -> Option
             pb,
             &plan.frame_b,
             Side::Positive,
-            &plan.slice_b,
+            &plan.grid_b,
             pair.b,
         ),
     ];
     // the 3D check: every hole clear of its piece's other faces, and of the piece's other
     // holes, by the wall
     let fits = |c: [f64; 2]| -> bool {
-        sides
-            .iter()
-            .enumerate()
-            .all(|(s, &(part, piece, fr, side, slice, index))| {
-                if part.depth() <= 0.0 {
-                    return true;
-                }
-                let cc = if side == Side::Negative {
-                    c
-                } else {
-                    [c[0], -c[1]]
-                };
-                let ang = if side == Side::Negative {
-                    angle
-                } else {
-                    -angle
-                };
-                let prof = into_piece(part);
-                let reach = prof.outer_radius() + spec.wall;
-                let mine = hole_tris(fr, cc, ang, &prof);
-                if !apart(&mine, &holes[index], spec.wall) {
-                    return false;
-                }
-                let code = cap_code(set16, plane, side);
-                let hole = Feature {
-                    center: cc,
-                    angle: ang,
-                    profile: prof,
-                    index: 0,
-                };
-                // a few checks scan the near faces; more use a grid of them (in frame A's chart)
-                scans[s].set(scans[s].get() + 1);
-                if scans[s].get() <= SCANS_BEFORE_GRID {
-                    hole_clear(piece, Some(&slice.near), code, fr, &hole, spec.wall)
-                } else {
-                    let g = grids[s].get_or_init(|| {
-                        FaceGrid::new(&piece.mesh, &plan.frame_a, &slice.near, reach)
-                    });
-                    hole_clear(piece, Some(&g.around(c, reach)), code, fr, &hole, spec.wall)
-                }
-            })
+        sides.iter().all(|&(part, piece, fr, side, grid, index)| {
+            if part.depth() <= 0.0 {
+                return true;
+            }
+            let cc = if side == Side::Negative {
+                c
+            } else {
+                [c[0], -c[1]]
+            };
+            let ang = if side == Side::Negative {
+                angle
+            } else {
+                -angle
+            };
+            let prof = into_piece(part);
+            let reach = prof.outer_radius() + spec.wall;
+            let mine = hole_at(fr, cc, ang, &prof);
+            if holes
+                .get(index)
+                .is_some_and(|h| !apart(&mine, h, spec.wall))
+            {
+                return false;
+            }
+            let code = cap_code(set16, plane, side);
+            let hole = Feature {
+                center: cc,
+                angle: ang,
+                profile: prof,
+                index: 0,
+            };
+            // the near faces whose chart boxes meet the hole's reach (frame A's chart: c)
+            hole_clear(
+                piece,
+                Some(&grid.around(c, reach)),
+                code,
+                fr,
+                &hole,
+                spec.wall,
+            )
+        })
     };
     // the pole first; if it fails the 3D check, the candidates farthest inside
     let first = if fits(plan.pole) {
         Some(plan.pole)
     } else {
-        let mut ranked: Vec<([f64; 2], f64)> = plan
-            .cands
-            .iter()
-            .map(|&c| (c, plan.region.clearance(c)))
-            .collect();
+        let mut ranked = plan.cands.clone();
         ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
         ranked.iter().take(63).map(|r| r.0).find(|&c| fits(c))
     }?;
@@ -268,7 +284,7 @@ pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[HoleTris]) -> Option
     let apart_min = 2.0 * plan.outer + spec.wall;
     let spacing = spec.spacing.max(apart_min);
     let count = spec.count as usize;
-    let mut pool = plan.cands.clone();
+    let mut pool: Vec<[f64; 2]> = plan.cands.iter().map(|c| c.0).collect();
     let mut tries = 0;
     while chosen.len() < count && tries < 256 {
         let got = spread(&pool, &chosen, spacing, chosen.len() + 1);
@@ -282,7 +298,7 @@ pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[HoleTris]) -> Option
     let round = matches!(spec.shape(), Shape::Cylinder);
     if chosen.len() == 1 && round && count >= 2 {
         // a second as close as the two fit, so the pieces cannot turn
-        let mut pool = plan.cands.clone();
+        let mut pool: Vec<[f64; 2]> = plan.cands.iter().map(|c| c.0).collect();
         let mut tries = 0;
         while tries < 256 {
             let got = spread(&pool, &chosen, apart_min, 2);
@@ -299,7 +315,7 @@ pub(crate) fn choose(plan: &Plan, cut: &CutResult, holes: &[HoleTris]) -> Option
 }
 
 /// The holes a choice makes in each of its two pieces (piece index, triangles).
-pub(crate) fn holes_of(plan: &Plan, chosen: &[[f64; 2]]) -> Vec<(usize, HoleTris)> {
+pub(crate) fn holes_of(plan: &Plan, chosen: &[[f64; 2]]) -> Vec<(usize, Hole)> {
     let mut v = Vec::new();
     for c in chosen {
         for (part, fr, mirror, index) in [
@@ -308,7 +324,7 @@ pub(crate) fn holes_of(plan: &Plan, chosen: &[[f64; 2]]) -> Vec<(usize, HoleTris
         ] {
             if part.depth() > 0.0 {
                 let cc = if mirror { [c[0], -c[1]] } else { *c };
-                v.push((index, hole_tris(fr, cc, 0.0, &into_piece(part))));
+                v.push((index, hole_at(fr, cc, 0.0, &into_piece(part))));
             }
         }
     }

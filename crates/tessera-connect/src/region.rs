@@ -49,7 +49,7 @@ struct Node {
 }
 
 /// Segments per leaf.
-const LEAF: usize = 4;
+const LEAF: usize = 8;
 
 fn seg_dist2(p: [f64; 2], s: &[[f64; 2]; 2]) -> f64 {
     let (a, b) = (s[0], s[1]);
@@ -226,6 +226,41 @@ impl Shape2 {
         best
     }
 
+    /// The smaller of `bound2` and the squared distance to the nearest segment: the search
+    /// prunes every box at least `bound2` away.
+    fn nearest2_below(&self, p: [f64; 2], bound2: f64) -> f64 {
+        let t = &self.tree;
+        let mut best = bound2;
+        let mut stack = [(0u32, 0.0f64); 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (id, d2) = stack[top];
+            if d2 >= best {
+                continue;
+            }
+            let n = &t.nodes[id as usize];
+            if n.right == 0 || top + 2 > stack.len() {
+                for &i in &t.order[n.start as usize..(n.start + n.count) as usize] {
+                    best = best.min(seg_dist2(p, &self.segs[i as usize]));
+                }
+                continue;
+            }
+            let l = id + 1;
+            let (a, b) = (&t.nodes[l as usize], &t.nodes[n.right as usize]);
+            let (da, db) = (box_dist2(p, a.lo, a.hi), box_dist2(p, b.lo, b.hi));
+            let (first, second) = if da <= db {
+                ((l, da), (n.right, db))
+            } else {
+                ((n.right, db), (l, da))
+            };
+            stack[top] = second;
+            stack[top + 1] = first;
+            top += 2;
+        }
+        best
+    }
+
     /// Distance to the nearest boundary segment (∞ for an empty shape).
     pub fn boundary_distance(&self, p: [f64; 2]) -> f64 {
         if self.segs.is_empty() {
@@ -255,15 +290,27 @@ pub struct Region {
 impl Region {
     /// The smallest signed distance to the shapes' boundaries (positive: inside all of them,
     /// that far from every boundary). −∞ for a region with an empty shape.
+    ///
+    /// Inside every shape, each distance search after the first only looks for segments
+    /// nearer than the least distance so far.
     pub fn clearance(&self, p: [f64; 2]) -> f64 {
-        let mut best = f64::INFINITY;
-        for s in &self.shapes {
-            if s.is_empty() {
-                return f64::NEG_INFINITY;
-            }
-            best = best.min(s.signed_distance(p));
+        if self.shapes.iter().any(|s| s.is_empty()) {
+            return f64::NEG_INFINITY;
         }
-        best
+        let outside: Vec<&Shape2> = self.shapes.iter().filter(|s| !s.contains(p)).collect();
+        if !outside.is_empty() {
+            // outside some: minus the largest distance to those
+            return -outside
+                .iter()
+                .map(|s| s.nearest2(p, 0.0))
+                .fold(0.0, f64::max)
+                .sqrt();
+        }
+        let mut best2 = f64::INFINITY;
+        for s in &self.shapes {
+            best2 = best2.min(s.nearest2_below(p, best2));
+        }
+        best2.sqrt()
     }
 
     /// Whether the clearance at `p` is at least `need`, and if so the clearance; stops at the
@@ -378,7 +425,9 @@ pub fn pole(region: &Region, precision: f64) -> Option<([f64; 2], f64)> {
 }
 
 /// Candidate points on a grid of step `step` (at least 1/400 of the region's size) over the
-/// region whose clearance is at least `need`, in rows from low y to high y.
+/// region whose clearance is at least `need`, in rows from low y to high y, each with a lower
+/// bound of its clearance (exact for points decided alone, the block's bound for points of a
+/// block decided whole).
 ///
 /// The grid is searched by blocks, as a quadtree: the clearance is 1-Lipschitz, so a block of
 /// points within `h` of its centre, where the clearance is `c`, is wholly out when
@@ -394,9 +443,9 @@ pub fn pole(region: &Region, precision: f64) -> Option<([f64; 2], f64)> {
 /// let c = candidates(&r, 2.0, 1.0);
 /// // the points 0.5, 1.5, ... 9.5 at least 2 from the edges: 2.5 ..= 7.5, six per row
 /// assert_eq!(c.len(), 36);
-/// assert!(c.iter().all(|p| r.clearance(*p) >= 2.0));
+/// assert!(c.iter().all(|(p, low)| r.clearance(*p) >= low.max(2.0)));
 /// ```
-pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<[f64; 2]> {
+pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<([f64; 2], f64)> {
     let Some((lo, hi)) = region.bounds() else {
         return Vec::new();
     };
@@ -413,7 +462,7 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<[f64; 2]> {
         v
     };
     let (xs, ys) = (axis(0), axis(1));
-    let mut out: Vec<(u32, u32)> = Vec::new();
+    let mut out: Vec<(u32, u32, f64)> = Vec::new();
     // blocks of grid indices [i0, i1) × [j0, j1)
     let mut stack = vec![(0usize, xs.len(), 0usize, ys.len())];
     while let Some((i0, i1, j0, j1)) = stack.pop() {
@@ -421,13 +470,14 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<[f64; 2]> {
             continue;
         }
         if i1 - i0 == 1 && j1 - j0 == 1 {
-            if region.clearance_at_least([xs[i0], ys[j0]], need).is_some() {
-                out.push((j0 as u32, i0 as u32));
+            if let Some(c) = region.clearance_at_least([xs[i0], ys[j0]], need) {
+                out.push((j0 as u32, i0 as u32, c));
             }
             continue;
         }
         let (x0, x1, y0, y1) = (xs[i0], xs[i1 - 1], ys[j0], ys[j1 - 1]);
-        let c = region.clearance([(x0 + x1) / 2.0, (y0 + y1) / 2.0]);
+        let mid = [(x0 + x1) / 2.0, (y0 + y1) / 2.0];
+        let c = region.clearance(mid);
         let h = (x1 - x0).hypot(y1 - y0) / 2.0;
         // a margin for the rounding of c and h; blocks within it are split
         let eps = 1e-9 * (1.0 + c.abs() + h);
@@ -437,7 +487,8 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<[f64; 2]> {
         if c - h >= need + eps {
             for j in j0..j1 {
                 for i in i0..i1 {
-                    out.push((j as u32, i as u32));
+                    let d = (xs[i] - mid[0]).hypot(ys[j] - mid[1]);
+                    out.push((j as u32, i as u32, c - d));
                 }
             }
             continue;
@@ -448,9 +499,9 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<[f64; 2]> {
         stack.push((i0, im, jm, j1));
         stack.push((im, i1, jm, j1));
     }
-    out.sort_unstable();
+    out.sort_unstable_by_key(|&(j, i, _)| (j, i));
     out.into_iter()
-        .map(|(j, i)| [xs[i as usize], ys[j as usize]])
+        .map(|(j, i, c)| ([xs[i as usize], ys[j as usize]], c))
         .collect()
 }
 
@@ -578,9 +629,11 @@ mod tests {
                 }
                 y += step;
             }
-            assert_eq!(got, want, "need {need}, step {step}");
-            for p in &got {
+            let pts: Vec<[f64; 2]> = got.iter().map(|g| g.0).collect();
+            assert_eq!(pts, want, "need {need}, step {step}");
+            for (p, low) in &got {
                 assert!(region.clearance_at_least(*p, need).is_some());
+                assert!(region.clearance(*p) >= low - 1e-9, "{p:?}: bound {low}");
             }
         }
         assert!(candidates(&region, 40.0, 1.0).is_empty());

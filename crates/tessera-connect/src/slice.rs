@@ -6,7 +6,7 @@
 //! when its heights span some of `[0, reach]` below the plane, and crosses a section level
 //! when its corners lie on both sides of it (a corner exactly on the level counts as below,
 //! as the cut does). The section segments are where the face meets the level plane, in the
-//! cap's chart. [`FaceGrid`] (made when a cap needs more than a few checks) buckets the near faces by their chart bounding boxes in a
+//! cap's chart. [`FaceGrid`] buckets the near faces by their chart bounding boxes in a
 //! uniform grid (a face covering many cells is kept aside and listed by every query);
 //! [`FaceGrid::around`] lists every near face whose box meets a disc's bounding square, a
 //! superset of the faces within that distance of the disc's axis.
@@ -29,22 +29,27 @@ pub struct Slice {
     pub near: Vec<u32>,
     /// The cross-sections at each level, in the order given.
     pub sections: Vec<Shape2>,
+    /// The near faces by chart position.
+    pub grid: FaceGrid,
 }
 
 /// Slices `mesh` near the plane of `frame` (chart coordinates from it): depths are measured
 /// along `into` (a unit vector, `±frame.n`, pointing into the piece) from the plane.
 /// `levels` are depths (at most `reach`) where cross-sections are wanted. Faces for which
-/// `skip` is true (the cap itself) are neither near nor sliced.
+/// `skip` is true (the cap itself) are neither near nor sliced. `cell`: the grid's least cell
+/// size (about the radius its queries ask for).
 pub fn slice_piece(
     mesh: &Mesh,
     frame: &Frame,
     into: [f64; 3],
     reach: f64,
     levels: &[f64],
+    cell: f64,
     skip: impl Fn(usize) -> bool,
 ) -> Slice {
     let off = dot(frame.o, into);
     let depth: Vec<f64> = mesh.positions.iter().map(|p| dot(*p, into) - off).collect();
+    let chart: Vec<[f64; 2]> = mesh.positions.iter().map(|p| frame.chart(*p)).collect();
     let mut near = Vec::new();
     let mut segs: Vec<Vec<[[f64; 2]; 2]>> = vec![Vec::new(); levels.len()];
     for (f, t) in mesh.triangles.iter().enumerate() {
@@ -59,7 +64,7 @@ pub fn slice_piece(
             if !(lo <= level && hi > level) {
                 continue;
             }
-            let p = t.map(|v| mesh.positions[v as usize]);
+            let c = t.map(|v| chart[v as usize]);
             let s = h.map(|x| x - level);
             let up = s.map(|x| x > 0.0);
             let mut pts = [[0.0; 2]; 2];
@@ -67,13 +72,12 @@ pub fn slice_piece(
             for a in 0..3 {
                 let b = (a + 1) % 3;
                 if up[a] != up[b] && n < 2 {
+                    // the chart is affine: interpolating charts is charting the 3D point
                     let u = s[a] / (s[a] - s[b]);
-                    let q = [
-                        p[a][0] + u * (p[b][0] - p[a][0]),
-                        p[a][1] + u * (p[b][1] - p[a][1]),
-                        p[a][2] + u * (p[b][2] - p[a][2]),
+                    pts[n] = [
+                        c[a][0] + u * (c[b][0] - c[a][0]),
+                        c[a][1] + u * (c[b][1] - c[a][1]),
                     ];
-                    pts[n] = frame.chart(q);
                     n += 1;
                 }
             }
@@ -82,9 +86,11 @@ pub fn slice_piece(
             }
         }
     }
+    let grid = FaceGrid::from_charts(&mesh.triangles, &chart, &near, cell);
     Slice {
         near,
         sections: segs.into_iter().map(Shape2::new).collect(),
+        grid,
     }
 }
 
@@ -111,19 +117,26 @@ impl FaceGrid {
     /// Buckets `faces` of `mesh` by their boxes in the chart of `frame`, in cells of at least
     /// `cell` (mm; about the radius the queries will ask for).
     pub fn new(mesh: &Mesh, frame: &Frame, faces: &[u32], cell: f64) -> FaceGrid {
+        let chart: Vec<[f64; 2]> = mesh.positions.iter().map(|p| frame.chart(*p)).collect();
+        FaceGrid::from_charts(&mesh.triangles, &chart, faces, cell)
+    }
+
+    /// [`FaceGrid::new`] with every vertex's chart point given.
+    fn from_charts(
+        triangles: &[[u32; 3]],
+        chart: &[[f64; 2]],
+        faces: &[u32],
+        cell: f64,
+    ) -> FaceGrid {
         if faces.is_empty() {
             return FaceGrid::default();
         }
-        let chart: Vec<[f64; 2]> = mesh.positions.iter().map(|p| frame.chart(*p)).collect();
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
-        for &f in faces {
-            for v in mesh.triangles[f as usize] {
-                let c = chart[v as usize];
-                for k in 0..2 {
-                    lo[k] = lo[k].min(c[k]);
-                    hi[k] = hi[k].max(c[k]);
-                }
+        for c in chart {
+            for k in 0..2 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
             }
         }
         let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
@@ -151,7 +164,7 @@ impl FaceGrid {
         let ranges: Vec<[u16; 4]> = faces
             .iter()
             .map(|&f| {
-                let t = mesh.triangles[f as usize].map(|v| cells[v as usize]);
+                let t = triangles[f as usize].map(|v| cells[v as usize]);
                 [
                     t[0][0].min(t[1][0]).min(t[2][0]),
                     t[0][0].max(t[1][0]).max(t[2][0]),
@@ -234,7 +247,15 @@ mod tests {
         let b = cube.bbox();
         // the plane z = top, looking into the cube (down)
         let frame = Frame::new([0.0, 0.0, 1.0], b.max[2]);
-        let s = slice_piece(&cube, &frame, [0.0, 0.0, -1.0], 3.0, &[1.0, 2.5], |_| false);
+        let s = slice_piece(
+            &cube,
+            &frame,
+            [0.0, 0.0, -1.0],
+            3.0,
+            &[1.0, 2.5],
+            1.0,
+            |_| false,
+        );
         // the top's two faces and the eight side faces reach within 3 mm of the top
         assert_eq!(s.near.len(), 10);
         for sec in &s.sections {
