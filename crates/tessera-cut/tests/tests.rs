@@ -8,6 +8,7 @@ mod adversarial;
 mod analytic;
 mod corpus;
 mod curved;
+mod hollow;
 mod observe;
 mod oracle;
 mod provenance;

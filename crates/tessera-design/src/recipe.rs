@@ -45,6 +45,10 @@ pub struct Recipe {
     /// `[repair]`: repair steps run before cutting (absent: the defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub repair: Option<RepairOptions>,
+    /// `[hollow]`: a Voronoi hollow-out carved before the cut (absent: none; see
+    /// docs/voronoi/README.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hollow: Option<HollowEntry>,
     /// `[[cut]]`: cutting sets in order (a later set cuts the pieces of the earlier ones).
     #[serde(default, rename = "cut", skip_serializing_if = "Vec::is_empty")]
     pub cuts: Vec<CutEntry>,
@@ -77,6 +81,17 @@ pub struct InputSpec {
     /// A mesh file (STL, OBJ, PLY, OFF, 3MF; relative to the recipe's folder) or a demo model
     /// `demo:NAME?key=value&…`.
     pub mesh: String,
+}
+
+/// `[hollow]`: `voronoi = "count=60,rib=2,seed=3,keep=z<5"` carves a window through the wall
+/// in every Voronoi cell of seeds on the surface and keeps the ribs between them
+/// ([`tessera_cut::voronoi::hollow`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HollowEntry {
+    /// The Voronoi hollow-out's keys (`count`, `rib`, `seed`, `keep`, `place`, `lloyd`,
+    /// `density`, `seeds`).
+    pub voronoi: String,
 }
 
 /// Where the input mesh comes from.
@@ -926,6 +941,7 @@ impl Recipe {
         Recipe {
             input: InputSpec { mesh: mesh.into() },
             repair: None,
+            hollow: None,
             cuts: Vec::new(),
             cut_options: CutOptionsSpec::default(),
             connectors: Vec::new(),
@@ -1041,6 +1057,7 @@ impl Recipe {
                 }
             }
         }
+        self.hollow_spec()?;
         for (i, c) in self.cuts.iter().enumerate() {
             if let Err(e) = c.to_cut_set(i) {
                 let pass = c.kind.is_curved()
@@ -1230,6 +1247,26 @@ impl Recipe {
             .enumerate()
             .map(|(i, c)| c.to_cut_set(i))
             .collect()
+    }
+
+    /// The hollow-out of `[hollow]`, parsed (`None` without one); an error names the key.
+    pub fn hollow_spec(
+        &self,
+    ) -> Result<Option<tessera_cut::voronoi::hollow::HollowSpec>, DesignError> {
+        let Some(h) = &self.hollow else {
+            return Ok(None);
+        };
+        tessera_cut::voronoi::hollow::HollowSpec::parse(&h.voronoi)
+            .map(Some)
+            .map_err(|e| {
+                let message = match &e {
+                    tessera_cut::voronoi::hollow::HollowError::Spec { message, .. } => {
+                        message.clone()
+                    }
+                    other => other.to_string(),
+                };
+                DesignError::invalid("hollow.voronoi", format!("{:?}", h.voronoi), message)
+            })
     }
 
     /// The cutter's options.

@@ -52,6 +52,8 @@ pub struct Product {
     pub union: Option<tessera_union::UnionReport>,
     /// Why the self-union was skipped (`auto` mode, it failed).
     pub union_skipped: Option<String>,
+    /// What the Voronoi hollow-out (`[hollow]`) did; the cut then cut its lattice.
+    pub hollow: Option<tessera_cut::voronoi::hollow::HollowReport>,
     /// The cut, with connectors built into its pieces and their pins appended as pieces.
     pub cut: CutResult,
     /// The connectors placed and the caps that got none.
@@ -140,7 +142,8 @@ pub fn load_input(
 pub fn validate(recipe: &Recipe) -> Result<(), PipelineError> {
     recipe.validate().map_err(PipelineError::Recipe)?;
     let sets = recipe.cut_sets().map_err(PipelineError::Recipe)?;
-    if sets.is_empty() {
+    // a hollow-out alone is a product too: its lattice is one piece
+    if sets.is_empty() && recipe.hollow.is_none() {
         return Err(PipelineError::NoCuttingSet);
     }
     recipe
@@ -193,17 +196,23 @@ fn cut_paint_place(
 ) -> Result<Product, PipelineError> {
     let sets = recipe.cut_sets().map_err(PipelineError::Recipe)?;
     ctx.enter(Stage::Cut)?;
-    check_slab_thickness(recipe, &sets, &input.mesh, ctx)?;
+    let lattice = hollow_out(recipe, input, ctx)?;
+    let (mesh, hollow) = match &lattice {
+        Some(h) => (&h.mesh, Some(h.report.clone())),
+        None => (&input.mesh, None),
+    };
+    check_slab_thickness(recipe, &sets, mesh, ctx)?;
     let mut cut_options = recipe.cut_options();
     // Repair has just found the mesh closed and manifold (its report's `closed` is the cut's
     // input condition): the cut need not check it again. Otherwise the cut's own check names
-    // the defects (or, with allow_open, cuts anyway).
-    if input.repair.remaining.is_empty() {
+    // the defects (or, with allow_open, cuts anyway). A lattice was checked closed by the
+    // hollow-out.
+    if input.repair.remaining.is_empty() || lattice.is_some() {
         cut_options.check_input = false;
     }
     let watch = CutWatch(ctx);
     let mut result =
-        tessera_cut::cut_observed(&input.mesh, &sets, &cut_options, &watch).map_err(|source| {
+        tessera_cut::cut_observed(mesh, &sets, &cut_options, &watch).map_err(|source| {
             match source {
                 tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
                 source => PipelineError::Cut {
@@ -229,12 +238,45 @@ fn cut_paint_place(
         repair: input.repair.clone(),
         union: input.union.clone(),
         union_skipped: input.union_skipped.clone(),
+        hollow,
         cut: result,
         connectors,
         assignments,
         layout,
         placed,
     })
+}
+
+/// The recipe's `[hollow]` carved out of the input (`None` without one).
+fn hollow_out(
+    recipe: &Recipe,
+    input: &LoadedInput,
+    ctx: &Context,
+) -> Result<Option<tessera_cut::voronoi::hollow::Hollowed>, PipelineError> {
+    let Some(spec) = recipe.hollow_spec().map_err(PipelineError::Recipe)? else {
+        return Ok(None);
+    };
+    let h = tessera_cut::voronoi::hollow::hollow(&input.mesh, &spec).map_err(|source| {
+        PipelineError::Hollow {
+            input: input.name.clone(),
+            source,
+        }
+    })?;
+    let r = &h.report;
+    ctx.info(&format!(
+        "hollow-out: {} windows in {} Voronoi cells ({} kept solid by keep=, {} too small), \
+         ribs {} mm; {:.0} of {:.0} mm³ left",
+        r.windows, r.cells, r.kept, r.solid, r.rib, r.volume, r.input_volume
+    ));
+    if r.dropped_bits > 0 {
+        ctx.warn(&format!(
+            "hollow-out: {} loose bit(s) of rib cut free by the windows were dropped ({:.3} \
+             mm³)",
+            r.dropped_bits, r.dropped_volume
+        ));
+    }
+    ctx.check()?;
+    Ok(Some(h))
 }
 
 /// The recipe's `[[connectors]]` built into the cut (nothing without them); caps that got
@@ -312,6 +354,7 @@ pub fn coupon_product(
         repair: RepairReport::default(),
         union: None,
         union_skipped: None,
+        hollow: None,
         cut: c.cut,
         connectors: c.report,
         assignments,

@@ -70,6 +70,15 @@ pub enum PipelineError {
         #[source]
         source: tessera_union::UnionError,
     },
+    /// The Voronoi hollow-out (`[hollow]`) cannot be made.
+    #[error("cannot hollow out {input}")]
+    Hollow {
+        /// The input as the user named it.
+        input: String,
+        /// Why.
+        #[source]
+        source: tessera_cut::voronoi::hollow::HollowError,
+    },
     /// The cut failed.
     #[error("cannot cut {input}")]
     Cut {
@@ -148,6 +157,19 @@ impl PipelineError {
                 | CutError::SetLimit { .. } => ErrorKind::Usage,
                 _ => ErrorKind::Input,
             },
+            PipelineError::Hollow { source, .. } => {
+                use tessera_cut::voronoi::hollow::HollowError as H;
+                match source {
+                    H::Spec { .. } | H::RibTooWide { .. } | H::AllKept { .. } => ErrorKind::Usage,
+                    H::Cut(
+                        CutError::Spec { .. }
+                        | CutError::BadSet { .. }
+                        | CutError::BadOption(_)
+                        | CutError::SetLimit { .. },
+                    ) => ErrorKind::Usage,
+                    _ => ErrorKind::Input,
+                }
+            }
             // The paint and layout options cannot be met for these pieces (too few colours,
             // no such piece, a piece bigger than the bed): the options are the problem.
             PipelineError::Design(_) | PipelineError::Connect(_) => ErrorKind::Usage,

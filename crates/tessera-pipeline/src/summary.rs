@@ -12,6 +12,9 @@ pub struct Summary {
     pub input: InputSummary,
     /// The output file and format.
     pub output: OutputSummary,
+    /// What the Voronoi hollow-out did (absent: there was none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hollow: Option<tessera_cut::voronoi::hollow::HollowReport>,
     /// The cutting sets in order.
     pub sets: Vec<SetSummary>,
     /// Sum of the pieces' volumes (mm³).

@@ -382,6 +382,7 @@ fn summarize(
             extra_files,
             files: Vec::new(),
         },
+        hollow: prod.hollow.clone(),
         sets: recipe
             .cuts
             .iter()

@@ -200,6 +200,8 @@ fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeli
         repair: input.loaded.repair.clone(),
         union: input.loaded.union.clone(),
         union_skipped: input.loaded.union_skipped.clone(),
+        // the Studio does not carve hollow-outs (yet)
+        hollow: None,
         cut: (*prod.cut).clone(),
         connectors: Default::default(),
         assignments: prod.assignments.clone(),

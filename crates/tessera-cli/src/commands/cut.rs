@@ -122,6 +122,18 @@ pub struct CutArgs {
         help_heading = "Voronoi cutting sets (repeatable, in order)"
     )]
     pub voronoi: Vec<String>,
+    /// Voronoi hollow-out, carved before any cutting set: a window through the wall in every
+    /// Voronoi cell of seeds on the surface, ribs RIB mm wide between them, one closed
+    /// lattice: `voronoi:count=60,rib=2,seed=3`; keys `keep=z<5` (no window there;
+    /// repeatable, any axis, `<` or `>`), `place=outer|surface`, `lloyd=K`, `density=..`,
+    /// `seeds=FILE` (see docs/voronoi/README.md).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "voronoi:count=N,rib=MM",
+        help_heading = "Voronoi cutting sets (repeatable, in order)"
+    )]
+    pub hollow: Option<String>,
     /// Curved cuts: largest deviation from the true surface, in mm (default 0.05).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub chord_tolerance: Option<f64>,
@@ -431,6 +443,7 @@ Examples:
   tessera cut demo:sphere --sphere r=10 --slabs z:4 -o out/bands
   tessera cut demo:totem --wave z:amplitude=3,wavelength=20 -o out/wavy
   tessera cut demo:totem --voronoi count=40,seed=7,place=surface -o out/mosaic
+  tessera cut demo:vase --hollow voronoi:count=60,rib=2,seed=3,keep=z<5,keep=z>115 -o out/lamp.3mf
   tessera cut demo:totem --slabs z:3 --connectors dowel:d=5,depth=6,clearance=0.15 -o out/pegged
 
 Sets apply in the order given: a later set cuts the pieces of the earlier ones.";
@@ -466,11 +479,24 @@ pub fn ordered_sets(m: &ArgMatches) -> Vec<(String, String)> {
 pub fn run(args: &CutArgs, matches: &ArgMatches, quiet: bool) -> Result<()> {
     let sets = ordered_sets(matches);
     crate::ensure_usage!(
-        !sets.is_empty(),
+        !sets.is_empty() || args.hollow.is_some(),
         "no cutting set given: add e.g. --plane z=12.5 or --slabs z:5 (see tessera cut --help)"
     );
     let mut recipe = Recipe::new(args.input.clone());
     recipe.repair = Some(args.repair.options()?);
+    if let Some(h) = &args.hollow {
+        if let Err(e) = tessera_cut::voronoi::hollow::HollowSpec::parse(h) {
+            let why = match e {
+                tessera_cut::voronoi::hollow::HollowError::Spec { message, .. } => message,
+                other => other.to_string(),
+            };
+            return Err(crate::usage!("--hollow {h}: {why}"));
+        }
+        let body = h.trim().strip_prefix("voronoi:").unwrap_or(h.trim());
+        recipe.hollow = Some(tessera_design::recipe::HollowEntry {
+            voronoi: body.to_string(),
+        });
+    }
     for (kind, text) in &sets {
         let k = CutKind::from_name(kind)
             .ok_or_else(|| crate::usage!("unknown cutting set kind {kind}"))?;

@@ -8,6 +8,8 @@
 //!   canonical names and positions).
 //! - [`clip`]: the one-pass cut of a mesh by the whole diagram (labels by nearest seed,
 //!   mixed triangles split at the bisectors, caps on the Voronoi faces by our CDT).
+//! - [`hollow`]: the Voronoi hollow-out (`--hollow voronoi:count=60,rib=2`): a window
+//!   through the wall in every cell, ribs along the Voronoi faces, one closed lattice.
 //!
 //! Design: not one boolean per cell. Every vertex learns its nearest seed; only triangles
 //! whose corners disagree are split, and each cap (the face polygon inside the solid) is
@@ -17,7 +19,7 @@
 //! Grout (`gap=G`): each cell's piece is then re-cut by the planes parallel to its Voronoi
 //! faces, `G/2` toward its seed, with the plane engine ([`crate::engine`]) on the piece alone,
 //! keeping the seed's side; the removed volume is reported as [`CutWarning::Grout`]. The
-//! grout itself (the lattice a hollow-out would keep) is not returned.
+//! grout itself (the lattice) is what [`hollow`] keeps.
 //!
 //! Degeneracies (a vertex equidistant from two seeds, a Voronoi edge through a mesh edge, a
 //! Voronoi vertex on the surface, seeds in special position) are detected; the seeds are then
@@ -38,6 +40,7 @@
 
 pub mod clip;
 pub mod diagram;
+pub mod hollow;
 pub mod seeds;
 
 use crate::engine::Work;

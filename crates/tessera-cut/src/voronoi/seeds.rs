@@ -76,19 +76,7 @@ pub fn generate(mesh: &Mesh, spec: &VoronoiSpec) -> Result<Vec<[f64; 3]>, String
     let weight = |p: [f64; 3]| -> f64 {
         match &spec.density {
             None => 1.0,
-            Some(d) => {
-                let c = d.center.unwrap_or(centre);
-                let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-                let dist = match d.axis {
-                    None => (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
-                    Some(a) => {
-                        let t = v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
-                        let w = [v[0] - t * a[0], v[1] - t * a[1], v[2] - t * a[2]];
-                        (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
-                    }
-                };
-                (-dist / d.falloff).exp()
-            }
+            Some(d) => density_weight(d, centre, p),
         }
     };
     let mut out = Vec::with_capacity(want);
@@ -121,6 +109,52 @@ pub fn generate(mesh: &Mesh, spec: &VoronoiSpec) -> Result<Vec<[f64; 3]>, String
     ))
 }
 
+/// The keep probability `exp(−distance / falloff)` of a candidate at `p` (`centre`: the
+/// bounding-box centre, for a density without a point).
+pub(crate) fn density_weight(d: &super::Density, centre: [f64; 3], p: [f64; 3]) -> f64 {
+    let c = d.center.unwrap_or(centre);
+    let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+    let dist = match d.axis {
+        None => (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+        Some(a) => {
+            let t = v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
+            let w = [v[0] - t * a[0], v[1] - t * a[1], v[2] - t * a[2]];
+            (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
+        }
+    };
+    (-dist / d.falloff).exp()
+}
+
+/// `n` points uniformly on the surface (by area), each with the triangle it lies on.
+pub(crate) fn surface_samples(mesh: &Mesh, rng: &mut Rng, n: usize) -> Vec<(usize, [f64; 3])> {
+    let cum = area_prefix(mesh);
+    let total = cum.last().copied().unwrap_or(0.0);
+    if cum.is_empty() || total <= 0.0 {
+        return Vec::new();
+    }
+    (0..n)
+        .map(|_| {
+            let x = rng.next_f64() * total;
+            let t = cum.partition_point(|&c| c <= x).min(cum.len() - 1);
+            (t, point_in(mesh, t, rng))
+        })
+        .collect()
+}
+
+fn point_in(mesh: &Mesh, t: usize, rng: &mut Rng) -> [f64; 3] {
+    let [a, b, c] = mesh.corners(t);
+    let (mut u, mut v) = (rng.next_f64(), rng.next_f64());
+    if u + v > 1.0 {
+        u = 1.0 - u;
+        v = 1.0 - v;
+    }
+    [
+        a[0] + u * (b[0] - a[0]) + v * (c[0] - a[0]),
+        a[1] + u * (b[1] - a[1]) + v * (c[1] - a[1]),
+        a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2]),
+    ]
+}
+
 fn area_prefix(mesh: &Mesh) -> Vec<f64> {
     let mut acc = 0.0;
     (0..mesh.triangles.len())
@@ -138,17 +172,7 @@ fn surface_points(mesh: &Mesh, cum: &[f64], rng: &mut Rng, n: usize) -> Vec<[f64
         .map(|_| {
             let x = rng.next_f64() * total;
             let t = cum.partition_point(|&c| c <= x).min(cum.len() - 1);
-            let [a, b, c] = mesh.corners(t);
-            let (mut u, mut v) = (rng.next_f64(), rng.next_f64());
-            if u + v > 1.0 {
-                u = 1.0 - u;
-                v = 1.0 - v;
-            }
-            [
-                a[0] + u * (b[0] - a[0]) + v * (c[0] - a[0]),
-                a[1] + u * (b[1] - a[1]) + v * (c[1] - a[1]),
-                a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2]),
-            ]
+            point_in(mesh, t, rng)
         })
         .collect()
 }
