@@ -6,6 +6,7 @@ mod cut;
 mod errors;
 mod files;
 mod firsthour;
+mod hollow;
 mod hyphens;
 mod limits;
 mod messages;

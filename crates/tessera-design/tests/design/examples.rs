@@ -39,10 +39,27 @@ fn all_examples_parse_validate_and_round_trip() {
             "vase-rings.toml",
             "vase.toml",
             "voronoi-lamp.toml",
-            "voronoi-totem.toml"
+            "voronoi-totem.toml",
+            "voronoi-vase-hollow.toml"
         ]
     );
-    assert_eq!(n, 8);
+    assert_eq!(n, 9);
+}
+
+#[test]
+fn the_hollow_vase_example_has_its_hollow_out() {
+    let r = Recipe::from_file(examples_dir().join("voronoi-vase-hollow.toml")).unwrap();
+    let h = r.hollow_spec().unwrap().expect("a [hollow] table");
+    assert_eq!((h.voronoi.count, h.rib, h.keep.len()), (60, 2.0, 2));
+    assert!(r.cut_sets().unwrap().is_empty());
+    // a bad value names the key
+    let bad = Recipe::from_toml_str(
+        "[input]\nmesh = \"demo:vase\"\n[hollow]\nvoronoi = \"keep=z\"\n",
+        ".",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(bad.contains("hollow.voronoi") && bad.contains("keep"), "{bad}");
 }
 
 #[test]
