@@ -3,7 +3,9 @@
 //! Figures a teacher would show: the points, the initial hull (extreme points in the four
 //! diagonal directions), the full hull, the preliminary (ear-clipping) triangles, the final
 //! Delaunay triangulation, and the Voronoi diagram. Each has a title, a light frame, and point
-//! labels when there are at most 200 points. World y points up (the SVG is flipped).
+//! labels when there are at most 200 points. World y points up (the SVG is flipped). For a
+//! cap of a cut ([`cap_steps_svgs`]) two more: its constrained Delaunay triangulation and the
+//! Voronoi cells of its boundary vertices restricted to it.
 //! Complexity: linear in the size of the drawn geometry.
 
 use crate::delaunay::{delaunay_with, DelaunayOptions, Triangulation};
@@ -295,9 +297,179 @@ pub fn steps_svgs(
     Ok(out)
 }
 
+/// Sutherland–Hodgman: the part of the convex polygon `poly` inside the convex CCW `clip`.
+fn clip_convex(poly: &[[f64; 2]], clip: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut out = poly.to_vec();
+    for i in 0..clip.len() {
+        let (a, b) = (clip[i], clip[(i + 1) % clip.len()]);
+        let side = |p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+        let input = std::mem::take(&mut out);
+        for j in 0..input.len() {
+            let (p, q) = (input[j], input[(j + 1) % input.len()]);
+            let (sp, sq) = (side(p), side(q));
+            if sp >= 0.0 {
+                out.push(p);
+            }
+            if (sp >= 0.0) != (sq >= 0.0) {
+                let t = sp / (sp - sq);
+                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+            }
+        }
+        if out.len() < 3 {
+            return Vec::new();
+        }
+    }
+    out
+}
+
+/// The figures of a *cap* (a planar cross-section with loops `loops` over `points`, outer
+/// loops counter-clockwise, holes clockwise): the six construction figures of
+/// [`steps_svgs`] on its boundary vertices, then `07-cap-triangulation.svg` (the constrained
+/// Delaunay triangulation of the loops, the triangles of the cap only) and
+/// `08-cap-cells.svg` (the Voronoi cells of the boundary vertices restricted to the cap: each
+/// cell clipped to every cap triangle, one colour per cell).
+///
+/// ```
+/// let pts = vec![[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [1.0, 1.0], [1.0, 3.0], [3.0, 3.0], [3.0, 1.0]];
+/// let loops = vec![vec![0, 1, 2, 3], vec![4, 5, 6, 7]];
+/// let figs = tessera_triangulate::svg::cap_steps_svgs(&pts, &loops, &Default::default()).unwrap();
+/// assert_eq!(figs.len(), 8);
+/// assert_eq!(figs[7].0, "08-cap-cells.svg");
+/// ```
+pub fn cap_steps_svgs(
+    points: &[[f64; 2]],
+    loops: &[Vec<u32>],
+    opts: &DelaunayOptions,
+) -> Result<Vec<(String, String)>> {
+    let mut out = steps_svgs(points, opts, None)?;
+    let tris = crate::triangulate_loops(points, loops)?;
+    let bb = bbox(points);
+    let outline = |c: &mut Canvas| {
+        for l in loops {
+            let ring: Vec<[f64; 2]> = l.iter().map(|&i| points[i as usize]).collect();
+            c.polygon(&ring, HULL);
+        }
+    };
+    let mut c = Canvas::new(bb);
+    for t in &tris {
+        c.polygon(&t.map(|v| points[v as usize]), TRI);
+    }
+    outline(&mut c);
+    points_layer(&mut c, points, &[], points.len() <= 200);
+    out.push((
+        "07-cap-triangulation.svg".to_string(),
+        c.finish(
+            "7. The cap: constrained Delaunay triangulation",
+            &format!(
+                "{} loops as constraints, {} triangles inside them (holes by winding)",
+                loops.len(),
+                tris.len()
+            ),
+        ),
+    ));
+    let t = delaunay_with(points, opts)?;
+    let v = from_delaunay(&t, Clip::around(points, 0.1).polygon()?);
+    let palette = ["#e8f1e4", "#fde8c8", "#dbe8f6", "#f6dbe6", "#e6e0f4", "#f4f1c9"];
+    let mut c = Canvas::new(bb);
+    let tri_pts: Vec<[[f64; 2]; 3]> = tris
+        .iter()
+        .map(|t| {
+            let mut p = t.map(|v| points[v as usize]);
+            // counter-clockwise for the clip
+            let o = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+                - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+            if o < 0.0 {
+                p.swap(1, 2);
+            }
+            p
+        })
+        .collect();
+    let boxes: Vec<[f64; 4]> = tri_pts.iter().map(|t| bbox(t)).collect();
+    let mut cells = 0;
+    for (k, cell) in v.cells.iter().enumerate() {
+        if cell.len() < 3 {
+            continue;
+        }
+        let cb = bbox(cell);
+        let style = format!(r#"fill="{}" stroke="none""#, palette[k % palette.len()]);
+        let mut any = false;
+        for (t, b) in tri_pts.iter().zip(&boxes) {
+            if b[0] > cb[2] || b[2] < cb[0] || b[1] > cb[3] || b[3] < cb[1] {
+                continue;
+            }
+            let piece = clip_convex(cell, t);
+            if piece.len() >= 3 {
+                c.polygon(&piece, &style);
+                any = true;
+            }
+        }
+        cells += usize::from(any);
+    }
+    outline(&mut c);
+    points_layer(&mut c, points, &[], points.len() <= 200);
+    out.push((
+        "08-cap-cells.svg".to_string(),
+        c.finish(
+            "8. The cap's Voronoi cells",
+            &format!(
+                "the cells of the {} boundary vertices restricted to the cap: {cells} cells meet it",
+                points.len()
+            ),
+        ),
+    ));
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cap_figures_cover_the_cap() {
+        // a square ring: the cells restricted to the cap cover its area exactly
+        let pts = vec![
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 4.0],
+            [0.0, 4.0],
+            [1.0, 1.0],
+            [1.0, 3.0],
+            [3.0, 3.0],
+            [3.0, 1.0],
+        ];
+        let loops = vec![vec![0, 1, 2, 3], vec![4, 5, 6, 7]];
+        let figs = cap_steps_svgs(&pts, &loops, &DelaunayOptions::default()).unwrap();
+        assert_eq!(figs.len(), 8);
+        // 8 triangles for a square ring (V + 2H - 2 = 8 + 2 - 2)
+        assert!(figs[6].1.contains("8 triangles"), "{}", figs[6].1);
+        let t = delaunay_with(&pts, &DelaunayOptions::default()).unwrap();
+        let v = from_delaunay(&t, Clip::around(&pts, 0.1).polygon().unwrap());
+        let tris = crate::triangulate_loops(&pts, &loops).unwrap();
+        let area = |p: &[[f64; 2]]| -> f64 {
+            (0..p.len())
+                .map(|i| {
+                    let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                    a[0] * b[1] - a[1] * b[0]
+                })
+                .sum::<f64>()
+                / 2.0
+        };
+        let mut total = 0.0;
+        for cell in v.cells.iter().filter(|c| c.len() >= 3) {
+            for t in &tris {
+                let mut p = t.map(|i| pts[i as usize]);
+                if area(&p) < 0.0 {
+                    p.swap(1, 2);
+                }
+                total += area(&clip_convex(cell, &p));
+            }
+        }
+        assert!((total - 12.0).abs() < 1e-9, "{total}");
+        for (name, svg) in &figs {
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{name}");
+            assert!(!svg.contains("NaN"), "{name}");
+        }
+    }
 
     #[test]
     fn six_figures_well_formed() {

@@ -11,7 +11,7 @@ use tessera_triangulate::{delaunay_with, lloyd, DelaunayOptions};
 #[derive(clap::Args, Debug, Clone)]
 pub struct PointsSource {
     /// Text file of `x y` rows (comma or whitespace separated, `#` comments).
-    #[arg(value_name = "POINTS", required_unless_present = "random")]
+    #[arg(value_name = "POINTS", required_unless_present_any = ["random", "cap"])]
     pub points: Option<PathBuf>,
     /// Use N uniform random points instead of a file.
     #[arg(long, value_name = "N", conflicts_with = "points")]
@@ -33,6 +33,82 @@ pub struct PointsSource {
     /// Write one SVG per construction stage into DIR.
     #[arg(long, value_name = "DIR")]
     pub steps: Option<PathBuf>,
+    /// The sites are the boundary vertices of a cap: MESH (a file or demo:NAME) cut by
+    /// --cap-plane; --steps then adds the cap's constrained triangulation and its Voronoi
+    /// cells restricted to the cap (07-, 08-).
+    #[arg(long, value_name = "MESH", conflicts_with_all = ["points", "random"])]
+    pub cap: Option<String>,
+    /// The plane of --cap, spelled as for `tessera cut --plane` (`z=60`,
+    /// `0,0,10:0,0.3,1`) [default: z through the middle of the mesh].
+    #[arg(long, value_name = "PLANE", requires = "cap", allow_hyphen_values = true)]
+    pub cap_plane: Option<String>,
+}
+
+/// A cap as 2D points (in the plane's frame) and loops over them.
+struct CapPoints {
+    points: Vec<[f64; 2]>,
+    loops: Vec<Vec<u32>>,
+    what: String,
+}
+
+/// The largest cap of `mesh` cut by `plane` (see [`PointsSource::cap`]).
+fn cap_points(mesh: &str, plane: Option<&str>) -> Result<CapPoints> {
+    use tessera_mesh::vec3::{cross, dot, normalize};
+    let (inp, _) =
+        tessera_pipeline::input::load_repaired(mesh, &tessera_repair::RepairOptions::default())
+            .with_context(|| format!("--cap {mesh}"))?;
+    let m = inp.mesh;
+    let text = match plane {
+        Some(p) => p.to_string(),
+        None => {
+            let b = m.bbox();
+            format!("z={}", (b.min[2] + b.max[2]) / 2.0)
+        }
+    };
+    let set = tessera_cut::CutSet::parse("plane", &text)
+        .map_err(|e| crate::usage!("--cap-plane {text}: {e}"))?;
+    let r = tessera_cut::cut(&m, &[set], &tessera_cut::CutOptions::default())
+        .with_context(|| format!("cannot cut {mesh} by --cap-plane {text}"))?;
+    let cap = r
+        .caps
+        .iter()
+        .max_by(|a, b| a.area.total_cmp(&b.area))
+        .with_context(|| format!("the plane {text} makes no cap of {mesh}"))?;
+    let n = cap.normal;
+    let a = if n[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let u = normalize(cross(a, n)).unwrap_or(a);
+    let v = cross(n, u);
+    let mut points = Vec::new();
+    let mut loops = Vec::new();
+    for lp in &cap.loops {
+        let l: Vec<u32> = lp
+            .iter()
+            .map(|p| {
+                points.push([dot(*p, u), dot(*p, v)]);
+                (points.len() - 1) as u32
+            })
+            .collect();
+        loops.push(l);
+    }
+    crate::ensure_usage!(
+        points.len() <= tessera_triangulate::points_io::MAX_RANDOM_POINTS,
+        "--cap {mesh}: the cap has {} boundary vertices, more than the figures' limit of {}",
+        points.len(),
+        tessera_triangulate::points_io::MAX_RANDOM_POINTS
+    );
+    Ok(CapPoints {
+        what: format!(
+            "the cap of {mesh} on {text}: {} loops, {} boundary vertices",
+            loops.len(),
+            points.len()
+        ),
+        points,
+        loops,
+    })
 }
 
 /// `tessera delaunay POINTS -o OUT`
@@ -74,6 +150,9 @@ fn numbers(s: &str, what: &str) -> Result<Vec<f64>> {
 }
 
 fn load(src: &PointsSource) -> Result<Vec<[f64; 2]>> {
+    if let Some(m) = &src.cap {
+        return Ok(cap_points(m, src.cap_plane.as_deref())?.points);
+    }
     if let Some(n) = src.random {
         let b = numbers(&src.box_size, "--box")?;
         let (w, h) = match b.as_slice() {
@@ -218,7 +297,22 @@ pub fn run_voronoi(args: &VoronoiArgs, quiet: bool) -> Result<()> {
     };
     atomic_write(&args.output, data.as_bytes())?;
     if let Some(dir) = &args.source.steps {
-        write_steps(dir, &pts, &opts, Some(&clip))?;
+        match &args.source.cap {
+            Some(m) => {
+                let cap = cap_points(m, args.source.cap_plane.as_deref())?;
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+                let figs = tessera_triangulate::svg::cap_steps_svgs(&cap.points, &cap.loops, &opts)
+                    .context("cannot draw the cap's figures")?;
+                for (name, svg) in figs {
+                    atomic_write(&dir.join(name), svg.as_bytes())?;
+                }
+                if !quiet {
+                    eprintln!("{}", cap.what);
+                }
+            }
+            None => write_steps(dir, &pts, &opts, Some(&clip))?,
+        }
     }
     if !quiet {
         eprintln!(

@@ -466,7 +466,8 @@ pub(crate) fn cut_by_diagram(
 
     let mut prof = crate::engine::Prof::new();
     // 1. labels
-    let lab: Vec<(u32, f64)> = pos
+    // the nearest seed only (4 bytes a vertex): its distance is recomputed where needed
+    let lab: Vec<u32> = pos
         .par_chunks(4096)
         .map(|chunk| {
             // neighbouring vertices mostly share a seed: the last one bounds the search
@@ -474,8 +475,8 @@ pub(crate) fn cut_by_diagram(
             chunk
                 .iter()
                 .map(|p| {
-                    let r = grid.nearest(seeds, *p, hint);
-                    if let Ok((s, _)) = r {
+                    let r = grid.nearest(seeds, *p, hint).map(|x| x.0);
+                    if let Ok(s) = r {
                         hint = Some(s);
                     }
                     r
@@ -484,7 +485,7 @@ pub(crate) fn cut_by_diagram(
         })
         .collect::<Result<Vec<Vec<_>>, _>>()?
         .concat();
-    let label = |v: u32| lab[v as usize].0;
+    let label = |v: u32| lab[v as usize];
     prof.lap("voronoi labels");
 
     // 2. whole and mixed triangles
@@ -526,7 +527,7 @@ pub(crate) fn cut_by_diagram(
             grid.within(
                 seeds,
                 pu,
-                reach(lab[u as usize].1, d2(pu, pw).sqrt()),
+                reach(d2(pu, seeds[label(u) as usize]).sqrt(), d2(pu, pw).sqrt()),
                 &mut cand,
             );
             cand.sort_unstable();
@@ -804,8 +805,8 @@ pub(crate) fn cut_by_diagram(
     }
     drop(cell_of);
     let mut vstart = vec![0u32; ns + 1];
-    for l in &lab {
-        vstart[l.0 as usize + 1] += 1;
+    for &l in &lab {
+        vstart[l as usize + 1] += 1;
     }
     for k in 0..ns {
         vstart[k + 1] += vstart[k];
@@ -814,8 +815,8 @@ pub(crate) fn cut_by_diagram(
     let mut vorder = vec![0u32; nv];
     {
         let mut fill = vstart.clone();
-        for (v, l) in lab.iter().enumerate() {
-            let k = l.0 as usize;
+        for (v, &l) in lab.iter().enumerate() {
+            let k = l as usize;
             local[v] = fill[k] - vstart[k];
             vorder[fill[k] as usize] = v as u32;
             fill[k] += 1;
@@ -910,7 +911,7 @@ pub(crate) fn cut_by_diagram(
 fn split_triangle(
     t: u32,
     mesh: &Mesh,
-    lab: &[(u32, f64)],
+    lab: &[u32],
     diag: &Diagram,
     grid: &SeedGrid,
     edges: &Edges,
@@ -932,7 +933,8 @@ fn split_triangle(
         .max(d2(c[2], c[0]))
         .sqrt();
     let mut cand = Vec::new();
-    grid.within(seeds, c[0], reach(lab[tri[0] as usize].1, diam), &mut cand);
+    let d0 = d2(c[0], seeds[lab[tri[0] as usize] as usize]).sqrt();
+    grid.within(seeds, c[0], reach(d0, diam), &mut cand);
     cand.sort_unstable();
     // the triangle's plane, for its pierce points
     let u = [c[1][0] - c[0][0], c[1][1] - c[0][1], c[1][2] - c[0][2]];
@@ -962,7 +964,7 @@ fn split_triangle(
         for v in &poly {
             let id = match v.sym {
                 Sym::Corner(i) => {
-                    if lab[tri[i as usize] as usize].0 != k {
+                    if lab[tri[i as usize] as usize] != k {
                         return Err(bad("a corner's cell disagrees with its clipping"));
                     }
                     tri[i as usize]
