@@ -21,9 +21,12 @@
 //!    piece alone (what `--voronoi gap=` does). What stays on the seed's side is the tile
 //!    `T_i = P_i ∩ K_i` (`K_i`: the cell shrunk by `rib / 2`); what each plane cuts off is a
 //!    closed grout piece `D_k`.
-//! 4. **Which cells are carved.** A cell is carved when its tile is not empty, reaches the
-//!    surface (else removing it would leave a cavity), and has no vertex in a `keep` region
-//!    (the tile is a polyhedron, so then none of it is there). Other cells stay solid.
+//! 4. **Which cells are carved.** A tile reaching into a `keep` region is trimmed at the
+//!    region's border plane with the same engine (the plane's cap becomes a window wall, the
+//!    part beyond goes to the grout), so no vertex of a window lies in a kept region and the
+//!    base or rim stays a clean band. A cell is carved when its (trimmed) tile is not empty,
+//!    keeps at least [`MIN_TRIMMED`] of its volume, and reaches the surface (else removing
+//!    it would leave a cavity). Other cells stay solid.
 //! 5. **The lattice's surface** is `(∂S − ∪ K_i) ∪ (∂K_i ∩ S)`: per carved cell, the
 //!    original-surface faces of its grout pieces `D_k`, and the tile's faces on the offset
 //!    planes turned round (the window's walls, facing into the window); per solid cell, the
@@ -362,7 +365,7 @@ pub struct HollowReport {
     pub cells: usize,
     /// Windows carved (cells whose tile was removed).
     pub windows: usize,
-    /// Cells left solid because their window would reach a `keep` region.
+    /// Cells left solid because their window lies (almost) wholly in a `keep` region.
     pub kept: usize,
     /// Cells left solid because the rib leaves no tile, or the tile would be a cavity.
     pub solid: usize,
@@ -396,6 +399,9 @@ pub struct Hollowed {
     pub report: HollowReport,
 }
 
+/// A window trimmed by a `keep` margin to less than this share of its volume stays solid.
+pub const MIN_TRIMMED: f64 = 0.2;
+
 /// The faces one cell contributes: positions of the three corners, window, region.
 type CellFaces = Vec<([[f64; 3]; 3], u32)>;
 
@@ -406,6 +412,10 @@ enum CellKind {
 }
 
 /// Carves `mesh` (closed, as the cut needs) by `spec` (see the module docs).
+///
+/// # Errors
+/// [`HollowError`]: no thin wall, a rib too wide for the cells, every window kept, a failed
+/// Voronoi or plane cut, or a lattice that cannot be closed (reported, never returned open).
 pub fn hollow(mesh: &Mesh, spec: &HollowSpec) -> Result<Hollowed, HollowError> {
     let area = mesh.area();
     let volume = mesh.volume();
@@ -646,19 +656,47 @@ fn carve(
         let f = faces_where(&w, &surface, false);
         Ok((kind, f.into_iter().map(|c| (c, NO_WINDOW)).collect()))
     };
-    let Some(tile) = rest else {
+    let Some(mut tile) = rest else {
         return whole(CellKind::Solid);
     };
+    // trim the window at each keep margin it crosses (the margin's plane becomes its wall)
+    let untrimmed = tile.mesh.volume();
+    let mut trimmed = false;
+    for kp in &spec.keep {
+        if !tile.mesh.positions.iter().any(|p| kp.holds(*p)) {
+            continue;
+        }
+        let mut normal = [0.0; 3];
+        normal[kp.axis as usize] = if kp.below { -1.0 } else { 1.0 };
+        let plane = crate::Plane {
+            normal,
+            offset: if kp.below { -kp.at } else { kp.at },
+        };
+        let fam = crate::PlaneFamily::single(plane);
+        let ids = [diag.faces.len() as u32];
+        let names = CapNames {
+            set: 1,
+            plane_ids: &ids,
+            chord: crate::DEFAULT_CHORD_TOLERANCE,
+            max_triangles: crate::DEFAULT_MAX_CURVED_TRIANGLES,
+            watch: &watch,
+        };
+        let r = cut_family(&tile.mesh, Some(&tile.origins), &[], &fam, &names, false)?;
+        let mut s = r.slabs.into_iter();
+        let (keep_side, beyond) = (s.next().flatten(), s.next().flatten());
+        grout.extend(beyond);
+        match keep_side {
+            Some(t) => tile = t,
+            None => return whole(CellKind::Kept),
+        }
+        trimmed = true;
+    }
+    // a window trimmed to a sliver stays solid
+    if trimmed && tile.mesh.volume() < MIN_TRIMMED * untrimmed {
+        return whole(CellKind::Kept);
+    }
     if !tile.origins.iter().any(|&o| surface(o)) {
         return whole(CellKind::Solid);
-    }
-    if tile
-        .mesh
-        .positions
-        .iter()
-        .any(|p| spec.keep.iter().any(|kp| kp.holds(*p)))
-    {
-        return whole(CellKind::Kept);
     }
     let offset_cap = |o: crate::OriginCode| matches!(o.unpack(), FaceOrigin::Cap { set: 1, .. });
     let mut out: CellFaces = Vec::new();
