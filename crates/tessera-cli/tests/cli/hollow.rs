@@ -99,6 +99,16 @@ fn prusaslicer_slices_the_hollow_vase() {
     // 120 mm at 0.3 mm: about 400 layers, each with extrusion moves
     let layers = g.lines().filter(|l| l.starts_with(";LAYER_CHANGE")).count();
     assert!(layers >= 350, "{layers} layers\n{log}");
-    // PrusaSlicer repaired nothing: it reports no open edges or errors for a closed solid
-    assert!(!log.to_lowercase().contains("open edges"), "{log}");
+    // PrusaSlicer's own check: one part, manifold
+    let info = std::process::Command::new("prusa-slicer")
+        .env("HOME", &dir)
+        .arg("--datadir")
+        .arg(dir.join("dd"))
+        .arg("--info")
+        .arg(dir.join("lamp.3mf"))
+        .output()
+        .expect("run prusa-slicer --info");
+    let text = stdout(&info);
+    assert!(text.contains("manifold = yes"), "{text}");
+    assert!(text.contains("number_of_parts =  1"), "{text}");
 }

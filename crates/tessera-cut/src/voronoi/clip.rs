@@ -575,7 +575,9 @@ pub(crate) fn cut_by_diagram(
 
     prof.lap("voronoi mixed triangles");
     // pierce points get ids; their Voronoi edges learn them
-    let mut new_pos: Vec<[f64; 3]> = edges.pos.clone();
+    // the walks' crossings are the first new vertices; the walk index is done with
+    let mut new_pos: Vec<[f64; 3]> = std::mem::take(&mut edges.pos);
+    drop(edges);
     let mut pierce: Vec<Vec<u32>> = vec![Vec::new(); diag.edges.len()];
     let mut polys: Vec<Vec<(u32, Vec<u32>)>> = vec![Vec::new(); ns];
     let mut surf_edges: FxHashMap<(u32, u32), Vec<(u32, u32)>> = FxHashMap::default();
@@ -771,6 +773,8 @@ pub(crate) fn cut_by_diagram(
             Ok(Some((fi, tri, info)))
         })
         .collect::<Result<_, Degenerate>>()?;
+    // the loops' raw material is done with: free it before the output is built
+    drop((surf_edges, seg_of, pierce, adj, inside, vv_id));
     prof.lap("voronoi caps");
     let mut cap_of_cell: Vec<Vec<(usize, bool)>> = vec![Vec::new(); ns];
     let mut cap_tris: Vec<Vec<[u32; 3]>> = vec![Vec::new(); diag.faces.len()];
@@ -834,7 +838,14 @@ pub(crate) fn cut_by_diagram(
                 return None;
             }
             let own = &vorder[vstart[k] as usize..vstart[k + 1] as usize];
-            let mut positions: Vec<[f64; 3]> = own.iter().map(|&v| pos[v as usize]).collect();
+            // room for the shared (cut) vertices at most once each: no doubling growth
+            let shared_max: usize = polys.iter().map(|(_, p)| p.len()).sum::<usize>()
+                + cap_of_cell[k]
+                    .iter()
+                    .map(|&(fi, _)| 3 * cap_tris[fi].len())
+                    .sum::<usize>();
+            let mut positions: Vec<[f64; 3]> = Vec::with_capacity(own.len() + shared_max);
+            positions.extend(own.iter().map(|&v| pos[v as usize]));
             let mut shared: FxHashMap<u32, u32> = FxHashMap::default();
             let mut map = |v: u32, positions: &mut Vec<[f64; 3]>| -> u32 {
                 if (v as usize) < nv {
@@ -888,6 +899,13 @@ pub(crate) fn cut_by_diagram(
             }
             let mut c = cells.to_vec();
             c.push(k as u32);
+            // the output is what stays: no spare capacity (big blocks shrink in place)
+            positions.shrink_to_fit();
+            faces.shrink_to_fit();
+            orig.shrink_to_fit();
+            if let Some(ft) = ftags.as_mut() {
+                ft.shrink_to_fit();
+            }
             Some(Work {
                 mesh: Mesh {
                     positions,
