@@ -22,6 +22,19 @@ use crate::mesh::{cross, dot, sub};
 use crate::{Aabb, Mesh};
 use rustc_hash::FxHashMap;
 
+/// A [`TopologyReport`] with the tables it was computed from ([`TopologyReport::analyze`]).
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The report.
+    pub report: TopologyReport,
+    /// The edge table of the mesh.
+    pub edges: EdgeTable,
+    /// Shell label per triangle ([`shell_labels`]).
+    pub labels: Vec<u32>,
+    /// Number of shells.
+    pub shells: usize,
+}
+
 /// The full report. All counts refer to the mesh as given (no repair).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TopologyReport {
@@ -86,6 +99,7 @@ pub struct TopologyReport {
 /// by the larger vertex; each entry is `(hi, tri << 3 | k << 1 | reversed)` where `k` is the
 /// edge's index in its triangle (edge k runs from corner k to corner k + 1) and `reversed` is 1 when
 /// the triangle runs hi → lo.
+#[derive(Clone, Debug)]
 pub struct EdgeTable {
     /// CSR offsets, one per vertex plus one.
     pub offsets: Vec<u32>,
@@ -232,6 +246,22 @@ impl TopologyReport {
     /// assert!((r.volume - 1000.0).abs() < 1e-9);
     /// ```
     pub fn of(mesh: &Mesh) -> TopologyReport {
+        Self::analyze(mesh).report
+    }
+
+    /// [`TopologyReport::of`], also returning the edge table and the shell labels it was
+    /// computed from, so a caller that goes on to walk the same mesh (repair's orientation
+    /// step) does not build them again. They describe the mesh as it is now: any change to
+    /// its triangles makes them stale.
+    ///
+    /// ```
+    /// use tessera_mesh::{demo, topology::TopologyReport};
+    /// let cube = demo::cube(10.0);
+    /// let a = TopologyReport::analyze(&cube);
+    /// assert_eq!((a.report.shells, a.shells), (1, 1));
+    /// assert_eq!(a.labels.len(), cube.triangles.len());
+    /// ```
+    pub fn analyze(mesh: &Mesh) -> Analysis {
         let nv = mesh.positions.len();
         let nt = mesh.triangles.len();
         let bbox = mesh.bbox();
@@ -439,7 +469,7 @@ impl TopologyReport {
             negative
         };
 
-        TopologyReport {
+        let report = TopologyReport {
             vertices: nv,
             unreferenced_vertices: unreferenced,
             triangles: nt,
@@ -477,6 +507,12 @@ impl TopologyReport {
                 .map(|&(a, b)| [mesh.positions[a as usize], mesh.positions[b as usize]])
                 .collect(),
             sample_nonmanifold_edges: samples_nm,
+        };
+        Analysis {
+            report,
+            edges,
+            labels,
+            shells,
         }
     }
 

@@ -69,12 +69,23 @@ pub fn run(recipe: &Recipe, opts: &RunOptions, ctx: &Context) -> Result<RunOutpu
     let written = write(recipe, &product, &opts.write, ctx)?;
     if recipe.output.preview {
         ctx.enter(Stage::Preview)?;
-        let img = preview(&product, &PreviewOptions::layout())?;
-        write_png(&written.side.preview, &img)?;
+        // The two pictures are independent: drawn and encoded side by side, so the serial
+        // parts of one (labels, PNG encoding) overlap the other.
+        let draw = |o: PreviewOptions, path: &std::path::Path| {
+            preview(&product, &o).and_then(|img| write_png(path, &img))
+        };
+        let (layout, sheet) = rayon::join(
+            || draw(PreviewOptions::layout(), &written.side.preview),
+            || {
+                draw(
+                    PreviewOptions::assembly(recipe.layout.gap),
+                    &written.side.assembly,
+                )
+            },
+        );
+        layout?;
         ctx.progress.count(Stage::Preview, 1, 2);
-        ctx.check()?;
-        let sheet = preview(&product, &PreviewOptions::assembly(recipe.layout.gap))?;
-        write_png(&written.side.assembly, &sheet)?;
+        sheet?;
         ctx.progress.count(Stage::Preview, 2, 2);
     }
     Ok(RunOutput { product, written })

@@ -44,39 +44,44 @@ impl PreviewOptions {
 
 /// Draws the product: its layout, or the exploded assembly sheet.
 pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Image, PipelineError> {
-    let meshes: Vec<Mesh> = if o.exploded {
+    // Each piece is drawn from the mesh it already is, moved at draw time; only a placement
+    // that rotates gets a moved copy.
+    let moved: Vec<Option<Mesh>>;
+    let mut scene: Vec<(&Mesh, [f64; 3])> = Vec::with_capacity(prod.cut.pieces.len());
+    if o.exploded {
         let items = layout_pieces(&prod.cut.pieces, &prod.assignments);
         let placements = exploded(&items, o.gap);
-        prod.cut
+        moved = prod
+            .cut
             .pieces
             .iter()
             .zip(&placements)
-            .map(|(p, pl)| apply(&p.mesh, pl))
-            .collect()
+            .map(|(p, pl)| (!is_translation(pl)).then(|| apply(&p.mesh, pl)))
+            .collect();
+        for ((p, pl), m) in prod.cut.pieces.iter().zip(&placements).zip(&moved) {
+            scene.push(match m {
+                Some(m) => (m, [0.0; 3]),
+                None => (&p.mesh, pl.translation()),
+            });
+        }
     } else if prod.layout.plates.len() > 1 {
         // Plates side by side, as the 3MF places them, instead of stacked on one another.
-        prod.placed
-            .iter()
-            .zip(&prod.layout.placements)
-            .map(|(m, pl)| {
-                let bed = prod.layout.plates[pl.plate].bed;
-                let mut m = m.clone();
-                m.translate(tessera_io::threemf::plate_origin(
-                    pl.plate,
-                    [bed[0], bed[1]],
-                ));
-                m
-            })
-            .collect()
+        for (m, pl) in prod.placed.iter().zip(&prod.layout.placements) {
+            let bed = prod.layout.plates[pl.plate].bed;
+            let origin = tessera_io::threemf::plate_origin(pl.plate, [bed[0], bed[1]]);
+            scene.push((m, origin));
+        }
     } else {
-        prod.placed.clone()
-    };
-    let objects: Vec<tessera_render::SceneObject> = meshes
+        scene.extend(prod.placed.iter().map(|m| (m, [0.0; 3])));
+    }
+    let objects: Vec<tessera_render::SceneObject> = scene
         .iter()
         .zip(&prod.assignments)
         .enumerate()
-        .map(|(i, (m, a))| {
-            tessera_render::SceneObject::new(m, a.rgb).with_label(format!("{}", i + 1))
+        .map(|(i, (&(m, offset), a))| {
+            tessera_render::SceneObject::new(m, a.rgb)
+                .with_label(format!("{}", i + 1))
+                .with_offset(offset)
         })
         .collect();
     let opts = tessera_render::RenderOptions {
@@ -88,6 +93,11 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
         ..Default::default()
     };
     Ok(tessera_render::render(&objects, &opts)?)
+}
+
+/// True when `pl` only moves (its rotation is the identity), so it can be drawn as an offset.
+fn is_translation(pl: &tessera_design::layout::Placement) -> bool {
+    pl.rotation() == [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 }
 
 /// Writes a PNG atomically.

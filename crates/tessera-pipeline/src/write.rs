@@ -7,6 +7,7 @@ use crate::summary::{
     SetSummary, Summary,
 };
 use crate::{Context, PipelineError, Product, Stage};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use tessera_design::recipe::{Flavor, InputSource, LayoutMode, OutputFormat};
 use tessera_design::summary::color_totals;
@@ -187,9 +188,11 @@ pub fn write(
     std::fs::create_dir_all(&dir).map_err(|e| {
         tessera_io::IoError::os(dir.display().to_string(), "cannot create the folder", &e)
     })?;
+    // Pieces are independent: round, weld and check them on every core (results are the
+    // same as one at a time).
     let parts: Vec<ColoredPart> = prod
         .placed
-        .iter()
+        .par_iter()
         .zip(&prod.assignments)
         .enumerate()
         .map(|(i, (m, a))| ColoredPart {
@@ -205,7 +208,10 @@ pub fn write(
     // "closed" is decided on the meshes exactly as the files will hold them (f32, welded by
     // position, as a slicer reads them back), and a piece that is not closed is never
     // written unless the job allows open pieces.
-    let written: Vec<TopologyReport> = parts.iter().map(|p| TopologyReport::of(&p.mesh)).collect();
+    let written: Vec<TopologyReport> = parts
+        .par_iter()
+        .map(|p| TopologyReport::of(&p.mesh))
+        .collect();
     if !recipe.cut_options.allow_open {
         if let Some((i, r)) = written.iter().enumerate().find(|(_, r)| !r.closed) {
             return Err(PipelineError::NotClosedAsWritten {
@@ -339,8 +345,13 @@ fn summarize(
         .map_err(PipelineError::Design)?;
     let mut pieces = Vec::new();
     let mut total = 0.0;
-    for (i, piece) in prod.cut.pieces.iter().enumerate() {
-        let r = TopologyReport::of(&piece.mesh);
+    let reports: Vec<TopologyReport> = prod
+        .cut
+        .pieces
+        .par_iter()
+        .map(|p| TopologyReport::of(&p.mesh))
+        .collect();
+    for (i, (piece, r)) in prod.cut.pieces.iter().zip(reports).enumerate() {
         total += r.volume;
         let a = &prod.assignments[i];
         pieces.push(PieceSummary {

@@ -354,17 +354,24 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         r.remaining = strict_defects(&TopologyReport::of(mesh));
         return r;
     }
-    if opts.drop_degenerate {
-        r.degenerate_removed = clean::drop_degenerate(mesh);
+    // One topology pass decides which steps are needed. On a clean mesh it is also the final
+    // report, and its edge table and shells serve the orientation step: nothing is built twice.
+    // `fresh`: the analysis still describes the mesh (no triangle changed since).
+    let mut a = TopologyReport::analyze(mesh);
+    if a.report.degenerate_triangles > 0 || a.report.duplicate_triangles > 0 {
+        if opts.drop_degenerate {
+            r.degenerate_removed = clean::drop_degenerate(mesh);
+        }
+        if opts.drop_duplicates {
+            r.duplicates_removed = clean::drop_duplicates(mesh);
+        }
+        if r.degenerate_removed + r.duplicates_removed > 0 {
+            a = TopologyReport::analyze(mesh);
+        }
     }
-    if opts.drop_duplicates {
-        r.duplicates_removed = clean::drop_duplicates(mesh);
-    }
-    // One topology pass decides which of the structural steps are needed; on a clean mesh
-    // it is also the final report (orientation and edge flips keep the edge counts).
-    let mut topo = TopologyReport::of(mesh);
+    let mut fresh = true;
     let mut changed = false;
-    if opts.close_cracks && topo.boundary_edges > 0 {
+    if opts.close_cracks && a.report.boundary_edges > 0 {
         if let Some(w) = crack::close_cracks(mesh) {
             r.crack_tolerance = Some(w.tolerance);
             r.crack_vertices_welded = w.welded;
@@ -374,17 +381,17 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
                 r.duplicates_removed += clean::drop_duplicates(mesh);
             }
             changed = true;
+            a = TopologyReport::analyze(mesh);
         }
     }
-    if changed {
-        topo = TopologyReport::of(mesh);
-    }
+    let topo = &a.report;
     if opts.split_nonmanifold && (topo.nonmanifold_edges > 0 || topo.nonmanifold_vertices > 0) {
         let s = sheets::split_sheets(mesh);
         r.nonmanifold_edges_split = s.edges_split;
         r.sheets_restitched = s.restitched;
         r.vertices_split = s.vertices_added;
         changed = true;
+        fresh = false;
     }
     let may_have_holes = topo.boundary_edges > 0 || r.nonmanifold_edges_split > 0;
     let fill = opts.fill_holes != Some(0) && may_have_holes;
@@ -394,6 +401,7 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         let o = orient::orient(mesh, true, false);
         r.triangles_reoriented = o.triangles_reoriented;
         r.orientation_conflicts = o.conflicts;
+        fresh = false;
     }
     if fill {
         let f = holes::fill_holes(mesh, opts.fill_holes, opts.refine_fills);
@@ -405,10 +413,17 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         r.holes_left = f.left_open;
         r.loose_triangles_removed = f.loose_removed;
         changed |= f.filled > 0 || f.loose_removed > 0;
+        fresh = false;
     }
+    // Only flips happen from here on: the zero-area count of a fresh analysis stays valid.
+    let zero_area_known_absent = fresh && topo.zero_area_triangles == 0;
     let (consistent, outward) = (opts.orient && !fill, opts.flip_inside_out);
     if consistent || outward {
-        let o = orient::orient(mesh, consistent, outward);
+        let o = if fresh {
+            orient::orient_with(mesh, &a.edges, &a.labels, a.shells, consistent, outward)
+        } else {
+            orient::orient(mesh, consistent, outward)
+        };
         r.triangles_reoriented += o.triangles_reoriented;
         if consistent {
             r.orientation_conflicts = o.conflicts;
@@ -417,14 +432,14 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
     }
     // re-orienting changes the edge counts only where edges were inconsistent
     changed |= topo.inconsistent_edges > 0;
-    if opts.flip_zero_area {
+    if opts.flip_zero_area && !zero_area_known_absent {
         r.zero_area_flipped = clean::flip_zero_area(mesh);
     }
     r.unreferenced_removed = mesh.compact();
     r.remaining = if changed {
         TopologyReport::of(mesh).defects()
     } else {
-        topo.defects()
+        a.report.defects()
     };
     r
 }

@@ -47,19 +47,35 @@ pub struct Orientation {
 /// assert!((m.volume() - 1000.0).abs() < 1e-9);
 /// ```
 pub fn orient(mesh: &mut Mesh, consistent: bool, outward: bool) -> Orientation {
+    if mesh.triangles.is_empty() {
+        return Orientation::default();
+    }
+    let edges = EdgeTable::new(mesh);
+    let (labels, n) = shell_labels(mesh, &edges);
+    orient_with(mesh, &edges, &labels, n, consistent, outward)
+}
+
+/// [`orient`] over an edge table and shell labels already built for this mesh as it is
+/// (e.g. by [`tessera_mesh::TopologyReport::analyze`]); the result is the same.
+pub fn orient_with(
+    mesh: &mut Mesh,
+    edges: &EdgeTable,
+    labels: &[u32],
+    n: usize,
+    consistent: bool,
+    outward: bool,
+) -> Orientation {
     let mut out = Orientation::default();
     if mesh.triangles.is_empty() {
         return out;
     }
-    let edges = EdgeTable::new(mesh);
-    let (labels, n) = shell_labels(mesh, &edges);
     if consistent {
-        let (flipped, conflicts) = bfs(mesh, &edges, &labels, n);
+        let (flipped, conflicts) = bfs(mesh, edges, labels, n);
         out.triangles_reoriented = flipped;
         out.conflicts = conflicts;
     }
     if outward {
-        out.shells_flipped = outward_shells(mesh, &edges, &labels, n);
+        out.shells_flipped = outward_shells(mesh, edges, labels, n);
     }
     out
 }
@@ -80,6 +96,10 @@ fn bfs(mesh: &mut Mesh, edges: &EdgeTable, labels: &[u32], shells: usize) -> (us
             }
         }
     });
+    if !pairs.iter().any(|p| p.2) {
+        // every shared edge already runs opposite ways: nothing to flip, nothing in conflict
+        return (0, 0);
+    }
     for i in 0..nt {
         deg[i + 1] += deg[i];
     }
