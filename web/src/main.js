@@ -4,7 +4,8 @@ import './style.css';
 import { Api } from './api.js';
 import { Viewer } from './viewer.js';
 import {
-  KINDS, defaultSpec, parsePlane, formatPlane, pointOf, withPoint, radiusOf, sanitizeGroup, fmt, setHelp,
+  KINDS, defaultSpec, parsePlane, formatPlane, withPoint, withPointAxis, parseCurved, radiiOf, withRadii,
+  sanitizeGroup, fmt, setHelp,
 } from './sets.js';
 
 const $ = (s) => document.querySelector(s);
@@ -141,7 +142,9 @@ function applyResult(meta, pieces) {
   const colors = meta.pieces.map((p) => p.color_hex);
   if (pieces) {
     haveRev = meta.rev;
-    viewer.setPieces(pieces, colors);
+    const plates = recipe.layout.mode === 'plates' ? meta.plates : null;
+    viewer.setPlates(plates);
+    viewer.setPieces(pieces, colors, plates ? meta.pieces.map((p) => p.plate - 1) : null);
     if (lastLayoutMode !== recipe.layout.mode || !viewer.framed) {
       viewer.frame();
       viewer.framed = true;
@@ -330,9 +333,19 @@ function renderSetEditor() {
         <p class="hint">Drag the arrow in the view to move the plane along its normal; Rotate (R) turns it.</p>`;
     }
   } else if (['radial', 'cylinder', 'sphere'].includes(kind)) {
-    const p = pointOf(kind, text, centre());
-    html += `<div class="grid3"><span>centre</span>${p.map((v, k) => `<input type="number" step="0.5" data-pt="${k}" value="${fmt(v)}">`).join('')}</div>
-      <p class="hint">Drag the gizmo in the view to move the centre.</p>`;
+    const c = parseCurved(kind, text);
+    const p = c?.point || centre();
+    const num = (v, attr, step) => `<input type="number" step="${step}" ${attr} value="${fmt(v)}">`;
+    html += `<div class="grid3"><span>centre</span>${p.map((v, k) => num(v, `data-pt="${k}"`, 0.5)).join('')}`;
+    if (kind === 'cylinder' && c) html += `<span>axis</span>${c.axis.map((v, k) => num(v, `data-ax="${k}"`, 0.05)).join('')}`;
+    html += '</div>';
+    const radii = kind === 'radial' ? null : radiiOf(kind, text);
+    if (radii) {
+      html += `<div class="row radii"><span>radius</span>${radii.map((r, k) => num(r, `data-r="${k}" class="n" min="0.1"`, 0.5)).join('')}
+        <button id="radius-add" title="add a concentric surface">+</button>${radii.length > 1 ? '<button id="radius-del" title="remove the last radius">−</button>' : ''}</div>`;
+    }
+    html += `<p class="hint">Drag the gizmo in the view to move the centre${kind === 'cylinder' ? '; Rotate (R) turns the axis' : ''}.
+      ${radii ? 'Drag an orange handle to change its radius.' : kind === 'radial' ? '' : 'Give the radii as <code>r=…</code> to drag them.'}</p>`;
   }
   ed.innerHTML = html;
   let snap = null;
@@ -353,7 +366,20 @@ function renderSetEditor() {
       } else {
         const p = [...ed.querySelectorAll('input[data-pt]')].map((f) => Number(f.value));
         if (p.some((v) => !Number.isFinite(v))) return;
-        recipe.cut[selSet] = { [kind]: withPoint(kind, cur[kind], p) };
+        let t = cur[kind];
+        const ax = [...ed.querySelectorAll('input[data-ax]')].map((f) => Number(f.value));
+        if (ax.length === 3) {
+          if (ax.some((v) => !Number.isFinite(v))) return;
+          if (Math.hypot(...ax) === 0) { showError('The cylinder axis cannot be 0,0,0.'); return; }
+          const old = parseCurved(kind, t);
+          t = old && old.axis.every((v, k) => Math.abs(v - ax[k]) < 1e-9) ? withPoint(kind, t, p) : withPointAxis(kind, t, p, ax);
+        } else t = withPoint(kind, t, p);
+        const rs = [...ed.querySelectorAll('input[data-r]')].map((f) => Number(f.value));
+        if (rs.length) {
+          if (rs.some((v) => !(v > 0))) { showError('Every radius must be a positive number of mm.'); return; }
+          t = withRadii(kind, t, rs);
+        }
+        recipe.cut[selSet] = { [kind]: t };
       }
       const li = document.querySelectorAll('#sets li input.spec')[selSet];
       if (li) li.value = Object.values(recipe.cut[selSet])[0];
@@ -362,6 +388,17 @@ function renderSetEditor() {
     });
     el.addEventListener('change', () => { if (snap) pushUndo(snap); snap = null; });
   });
+  const editRadii = (f) => {
+    const cur = recipe.cut[selSet];
+    const rs = radiiOf(kind, cur[kind]);
+    if (!rs) return;
+    commit();
+    recipe.cut[selSet] = { [kind]: withRadii(kind, cur[kind], f(rs)) };
+    renderSets();
+    scheduleCut(0);
+  };
+  ed.querySelector('#radius-add')?.addEventListener('click', () => editRadii((rs) => [...rs, Math.round(rs.at(-1) * 1.5 * 10) / 10]));
+  ed.querySelector('#radius-del')?.addEventListener('click', () => editRadii((rs) => rs.slice(0, -1)));
 }
 
 function syncGizmo() {
@@ -375,10 +412,10 @@ function syncGizmo() {
     if (pl) viewer.showGizmo({ kind: 'plane', point: pl.point, normal: pl.normal, size });
     else viewer.showGizmo(null);
   } else if (['radial', 'cylinder', 'sphere'].includes(kind)) {
-    const p = pointOf(kind, text, centre());
-    const axis = /(^|:)\s*([xyz])\s*:/.exec(text.replace(/^[^:]*,[^:]*,[^:]*:/, ''));
-    const normal = axis ? { x: [1, 0, 0], y: [0, 1, 0], z: [0, 0, 1] }[axis[2]] : [0, 0, 1];
-    viewer.showGizmo({ kind: 'point', point: p, normal, size, shape: kind === 'radial' ? null : kind, radius: radiusOf(text) });
+    const c = parseCurved(kind, text);
+    if (!c) { viewer.showGizmo(null); return; }
+    const shape = kind === 'radial' ? null : kind;
+    viewer.showGizmo({ kind: 'point', point: c.point || centre(), normal: c.axis, size, shape, radii: shape ? radiiOf(kind, text) || [] : [] });
   } else {
     viewer.showGizmo(null);
   }
@@ -392,12 +429,24 @@ viewer.onGizmoChange = (g) => {
   if (!entry) return;
   const kind = kindOf(entry);
   if (kind === 'plane') recipe.cut[selSet] = { plane: formatPlane(g.point, g.normal) };
+  else if (kind === 'cylinder' && viewer.gizmo.mode === 'rotate') recipe.cut[selSet] = { [kind]: withPointAxis(kind, entry[kind], g.point, g.normal) };
   else recipe.cut[selSet] = { [kind]: withPoint(kind, entry[kind], g.point) };
   const li = document.querySelectorAll('#sets li input.spec')[selSet];
   if (li) li.value = Object.values(recipe.cut[selSet])[0];
   const ed = $('#set-editor');
-  const vals = kind === 'plane' ? [...g.point, ...g.normal] : g.point;
-  ed.querySelectorAll('input').forEach((f, k) => { if (k < vals.length) f.value = fmt(vals[k]); });
+  const vals = kind === 'plane' || kind === 'cylinder' ? [...g.point, ...g.normal] : g.point;
+  ed.querySelectorAll('input[data-pl], input[data-pt], input[data-ax]').forEach((f, k) => { if (k < vals.length) f.value = fmt(vals[k]); });
+  scheduleCut(30);
+};
+viewer.onRadiusChange = (k, r, radii) => {
+  const entry = recipe.cut[selSet];
+  if (!entry) return;
+  const kind = kindOf(entry);
+  recipe.cut[selSet] = { [kind]: withRadii(kind, entry[kind], radii) };
+  const li = document.querySelectorAll('#sets li input.spec')[selSet];
+  if (li) li.value = recipe.cut[selSet][kind];
+  const f = document.querySelector(`#set-editor input[data-r="${k}"]`);
+  if (f) f.value = fmt(r);
   scheduleCut(30);
 };
 
@@ -422,6 +471,71 @@ function renderCutOptions() {
   $('#allow-miss').checked = !!recipe.cut_options?.allow_miss;
   $('#allow-open').checked = !!recipe.cut_options?.allow_open;
 }
+
+// ---------- connectors ----------
+// recipe.connectors is the recipe's [[connectors]] (tessera_connect::ConnectorSpec): empty
+// fields are left out, so the recipe keeps the documented defaults (docs/connectors.md).
+const CONN_FIELDS = [
+  ['d', 'diameter', 'mm: of the pin, peg or magnet', (k) => (k === 'magnet' ? 6 : 5)],
+  ['depth', 'depth', 'mm per side (magnets: their height)', (k) => (k === 'magnet' ? 3 : 6)],
+  ['clearance', 'clearance', 'mm per side (0.15: sliding fit)', () => 0.15],
+  ['count', 'count', 'most connectors on one cap', () => 4],
+  ['spacing', 'spacing', 'mm between connectors of one cap', () => 30],
+];
+
+let renderingConnectors = false;
+function renderConnectors() {
+  if (renderingConnectors) return;
+  renderingConnectors = true;
+  try { renderConnectorsNow(); } finally { renderingConnectors = false; }
+}
+function renderConnectorsNow() {
+  const box = $('#connectors');
+  const list = recipe.connectors || [];
+  if (!list.length) {
+    box.innerHTML = '<p class="hint">None: pieces are glued flat. Connectors go on flat caps (planes), where they fit.</p>';
+    return;
+  }
+  box.innerHTML = list.map((c, i) => `<div class="conn" data-i="${i}">
+    <div class="row"><select data-f="kind">${['dowel', 'plug', 'key', 'magnet'].map((k) => `<option${k === c.kind ? ' selected' : ''}>${k}</option>`).join('')}</select>
+      <select data-f="set" title="the caps of which cutting set"><option value="">every set</option>${recipe.cut.map((_, k) => `<option value="${k + 1}"${c.set === k + 1 ? ' selected' : ''}>set ${k + 1}</option>`).join('')}</select>
+      <button data-del title="remove">✕</button></div>
+    <div class="grid5">${CONN_FIELDS.map(([f, label, title, def]) => `<label title="${title}">${label}<input type="number" min="0" step="${f === 'count' ? 1 : f === 'clearance' ? 0.05 : 0.5}" data-f="${f}" placeholder="${def(c.kind)}" value="${c[f] ?? ''}"></label>`).join('')}</div>
+  </div>`).join('');
+  box.querySelectorAll('.conn').forEach((div) => {
+    const i = Number(div.dataset.i);
+    div.querySelector('[data-del]').addEventListener('click', () => {
+      commit();
+      recipe.connectors.splice(i, 1);
+      renderConnectors();
+      scheduleCut(0);
+    });
+    div.querySelectorAll('[data-f]').forEach((el) => el.addEventListener('change', () => {
+      commit();
+      const c = { ...recipe.connectors[i] };
+      const f = el.dataset.f;
+      if (f === 'kind') c.kind = el.value;
+      else if (el.value === '') delete c[f];
+      else {
+        const v = Number(el.value);
+        if (!Number.isFinite(v) || v < 0) { showError(`The connector's ${f} must be a number ≥ 0.`); return; }
+        c[f] = f === 'count' || f === 'set' ? Math.round(v) : v;
+      }
+      recipe.connectors[i] = c;
+      // a new kind changes the defaults shown; other fields keep their input (re-rendering
+      // would remove the field being left, whose blur fires this handler again)
+      if (f === 'kind') renderConnectors();
+      scheduleCut(0);
+    }));
+  });
+}
+
+$('#add-conn').addEventListener('click', () => {
+  commit();
+  recipe.connectors = [...(recipe.connectors || []), { kind: $('#conn-kind').value }];
+  renderConnectors();
+  scheduleCut(0);
+});
 
 // ---------- paint ----------
 function currentPaletteColors() {
@@ -546,9 +660,10 @@ viewer.onPick = (hit) => {
 function renderPieces() {
   const tb = $('#pieces tbody');
   const ps = result?.pieces || [];
-  $('#piece-count').textContent = ps.length ? `(${ps.length}, ${(result.total_volume / 1000).toFixed(1)} cm³)` : '';
+  const pins = ps.filter((p) => p.pin).length;
+  $('#piece-count').textContent = ps.length ? `(${ps.length}${pins ? `, ${pins} pins` : ''}, ${(result.total_volume / 1000).toFixed(1)} cm³)` : '';
   tb.innerHTML = ps.map((p, i) => `<tr data-i="${i}" class="${i === selPiece ? 'sel' : ''}"><td><span class="sw" style="background:${p.color_hex}"></span></td>
-    <td>${p.id}</td><td>${escapeHtml(p.color)}</td><td>${escapeHtml(p.group)}</td><td class="vol">${(p.volume / 1000).toFixed(2)}</td><td>${p.mass_g.toFixed(1)}</td></tr>`).join('');
+    <td>${p.id}${p.pin ? ' <span class="pin" title="a connector pin: print it with its piece">pin</span>' : ''}</td><td>${escapeHtml(p.color)}</td><td>${escapeHtml(p.group)}</td><td class="vol">${(p.volume / 1000).toFixed(2)}</td><td>${p.mass_g.toFixed(1)}</td></tr>`).join('');
   tb.querySelectorAll('tr').forEach((tr) => tr.addEventListener('click', () => selectPiece(Number(tr.dataset.i))));
   $('#colors tbody').innerHTML = (result?.colors || []).map((c) => `<tr><td><span class="sw" style="background:${c.hex}"></span></td>
     <td>${escapeHtml(c.name)}</td><td>${c.slot}</td><td>${c.pieces.length}</td><td>${c.mass_g.toFixed(1)}</td></tr>`).join('');
@@ -685,6 +800,7 @@ $('#help-btn').addEventListener('click', () => { $('#help').hidden = !$('#help')
 
 function renderAll() {
   renderSets();
+  renderConnectors();
   renderCutOptions();
   renderPaint();
   renderLayout();

@@ -64,13 +64,22 @@ export class Viewer {
       new THREE.LineBasicMaterial({ color: 0x1b3a6b }));
     this.planeVis.add(this.planeEdge);
     this.handle.add(this.planeVis);
-    this.sphereVis = new THREE.Mesh(new THREE.SphereGeometry(1, 32, 16),
-      new THREE.MeshBasicMaterial({ color: 0x2f6fd6, wireframe: true, transparent: true, opacity: 0.25 }));
-    this.handle.add(this.sphereVis);
-    this.cylVis = new THREE.Mesh(new THREE.CylinderGeometry(1, 1, 1, 48, 1, true),
-      new THREE.MeshBasicMaterial({ color: 0x2f6fd6, wireframe: true, transparent: true, opacity: 0.25 }));
-    this.cylVis.rotation.x = Math.PI / 2; // cylinder axis along the handle's +Z
-    this.handle.add(this.cylVis);
+    // Cylinder / sphere sets: one wire shell per radius (children of the handle, so they
+    // follow its centre and axis) and one radius handle per radius (world space, kept on the
+    // silhouette, a constant size on screen).
+    this.shellMat = new THREE.MeshBasicMaterial({ color: 0x2f6fd6, wireframe: true, transparent: true, opacity: 0.25 });
+    this.sphereGeo = new THREE.SphereGeometry(1, 32, 16);
+    this.cylGeo = new THREE.CylinderGeometry(1, 1, 1, 48, 1, true).rotateX(Math.PI / 2); // axis along +Z
+    this.shells = [];
+    this.radiusHandles = new THREE.Group();
+    this.radiusHandles.renderOrder = 10;
+    this.scene.add(this.radiusHandles);
+    this.handleGeo = new THREE.SphereGeometry(1, 16, 12);
+    this.handleMat = new THREE.MeshBasicMaterial({ color: 0xe8712c, depthTest: false, transparent: true });
+    this.handleHotMat = new THREE.MeshBasicMaterial({ color: 0xffb020, depthTest: false, transparent: true });
+    this.radii = [];
+    this.shape = null;
+    this.radiusDrag = null;
     this.handle.visible = false;
 
     this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
@@ -95,6 +104,13 @@ export class Viewer {
     });
     this.gizmo.addEventListener('objectChange', () => this.onGizmoChange?.(this.gizmoState()));
     this.gizmoKind = null;
+    this.lowRes = lowRes;
+    this.installRadiusDrag();
+
+    // Plates: one outline and label per bed, the plates side by side.
+    this.beds = new THREE.Group();
+    this.scene.add(this.beds);
+    this.plateOffsets = [];
 
     this.raycaster = new THREE.Raycaster();
     this.selected = -1;
@@ -123,6 +139,7 @@ export class Viewer {
         this.dirty = false;
         this.frames++;
         if (this.continuous) this.orbitStep();
+        this.placeRadiusHandles();
         this.renderer.render(this.scene, this.camera);
       }
       requestAnimationFrame(loop);
@@ -153,7 +170,7 @@ export class Viewer {
    * with a per-vertex colour (a mesh per piece costs a draw call and a material each, which
    * dominates at hundreds of pieces); `triStart[i]` is piece i's first triangle, for picking.
    */
-  setPieces(pieces, colors) {
+  setPieces(pieces, colors, plateOf = null) {
     for (const m of this.meshes) { m.geometry.dispose(); m.material.dispose(); this.group.remove(m); }
     this.meshes = [];
     this.pieceCaps = pieces.map((p) => p.caps);
@@ -170,6 +187,11 @@ export class Viewer {
     const idx = new Uint32Array(nt * 3);
     pieces.forEach((p, i) => {
       pos.set(p.positions, this.vertStart[i] * 3);
+      const o = plateOf && this.plateOffsets[plateOf[i]];
+      if (o) {
+        const end = (this.vertStart[i] + p.positions.length / 3) * 3;
+        for (let k = this.vertStart[i] * 3; k < end; k += 3) { pos[k] += o[0]; pos[k + 1] += o[1]; }
+      }
       const off = this.vertStart[i], at = this.triStart[i] * 3;
       for (let k = 0; k < p.index.length; k++) idx[at + k] = p.index[k] + off;
     });
@@ -242,6 +264,7 @@ export class Viewer {
   bounds() {
     const b = new THREE.Box3();
     for (const m of this.meshes) b.expandByObject(m);
+    if (this.beds.children.length) b.expandByObject(this.beds);
     return b;
   }
 
@@ -263,14 +286,6 @@ export class Viewer {
     this.requestRender();
   }
 
-  setBed(bed, show) {
-    if (show) {
-      this.grid.scale.setScalar(1);
-      this.grid.scale.set(bed[0] / 220, 1, bed[1] / 220);
-      this.grid.position.set(bed[0] / 2, bed[1] / 2, 0);
-    }
-  }
-
   /**
    * Shows the gizmo for a cutting surface: kind 'plane' (point + normal: move along it, rotate
    * it), 'point' (a centre: move freely), with a visual of the given size.
@@ -280,6 +295,7 @@ export class Viewer {
       this.gizmo.detach();
       this.handle.visible = false;
       this.gizmoKind = null;
+      this.setShells(null, [], 0);
       this.requestRender();
       return;
     }
@@ -289,22 +305,163 @@ export class Viewer {
     const n = new THREE.Vector3(...(g.normal || [0, 0, 1])).normalize();
     this.handle.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), n);
     this.planeVis.visible = g.kind === 'plane';
-    this.sphereVis.visible = g.shape === 'sphere';
-    this.cylVis.visible = g.shape === 'cylinder';
     const size = g.size || 100;
     this.planeVis.scale.set(size, size, 1);
-    const r = g.radius || size / 4;
-    this.sphereVis.scale.setScalar(r);
-    this.cylVis.scale.set(r, size, r);
+    this.setShells(g.shape || null, g.radii || [], size);
     if (this.gizmo.object !== this.handle) this.gizmo.attach(this.handle);
     this.applyMode();
     this.requestRender();
   }
 
+  /** Draws the shells of a cylinder / sphere set and a radius handle for each radius. */
+  setShells(shape, radii, size) {
+    this.shape = shape;
+    this.radii = shape ? radii.slice() : [];
+    this.shellLength = size;
+    while (this.shells.length > this.radii.length) this.handle.remove(this.shells.pop());
+    while (this.shells.length < this.radii.length) {
+      const m = new THREE.Mesh(this.sphereGeo, this.shellMat);
+      this.shells.push(m);
+      this.handle.add(m);
+    }
+    while (this.radiusHandles.children.length > this.radii.length) this.radiusHandles.remove(this.radiusHandles.children.at(-1));
+    while (this.radiusHandles.children.length < this.radii.length) {
+      const h = new THREE.Mesh(this.handleGeo, this.handleMat);
+      h.renderOrder = 10;
+      this.radiusHandles.add(h);
+    }
+    this.radii.forEach((r, i) => {
+      const m = this.shells[i];
+      m.geometry = shape === 'sphere' ? this.sphereGeo : this.cylGeo;
+      if (shape === 'sphere') m.scale.setScalar(r); else m.scale.set(r, r, size);
+    });
+    this.placeRadiusHandles();
+    this.requestRender();
+  }
+
+  /** The axis of the selected cylinder (world), or null. */
+  axis() {
+    return new THREE.Vector3(0, 0, 1).applyQuaternion(this.handle.quaternion).normalize();
+  }
+
+  /**
+   * Where radius handle `i` goes: the centre plus r along a direction at right angles to the
+   * view (and to the axis, for a cylinder), so it sits on the shell's silhouette.
+   */
+  radiusHandlePoint(i) {
+    const c = this.handle.position;
+    const view = c.clone().sub(this.camera.position).normalize();
+    let u;
+    if (this.shape === 'cylinder') {
+      u = new THREE.Vector3().crossVectors(this.axis(), view);
+      if (u.lengthSq() < 1e-8) u = new THREE.Vector3(1, 0, 0).cross(this.axis());
+    } else {
+      u = new THREE.Vector3().crossVectors(view, this.camera.up);
+      if (u.lengthSq() < 1e-8) u.set(1, 0, 0);
+    }
+    u.normalize();
+    // to the camera's right, so handles of nested radii line up outward
+    const right = new THREE.Vector3(1, 0, 0).applyQuaternion(this.camera.quaternion);
+    if (u.dot(right) < 0) u.negate();
+    return c.clone().addScaledVector(u, this.radii[i]);
+  }
+
+  placeRadiusHandles() {
+    const hs = this.radiusHandles.children;
+    this.radiusHandles.visible = this.handle.visible && hs.length > 0;
+    if (!this.radiusHandles.visible) return;
+    hs.forEach((h, i) => {
+      h.position.copy(this.radiusHandlePoint(i));
+      const d = h.position.distanceTo(this.camera.position);
+      h.scale.setScalar(d * Math.tan((this.camera.fov * Math.PI) / 360) * 0.022);
+      h.material = this.radiusDrag?.index === i ? this.handleHotMat : this.handleMat;
+    });
+  }
+
+  /** Screen position (client pixels) of a world point. */
+  toScreen(v) {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const q = v.clone().project(this.camera);
+    return [r.left + ((q.x + 1) / 2) * r.width, r.top + ((1 - q.y) / 2) * r.height];
+  }
+
+  /** The radius handle under the pointer (within 12 px), or -1. */
+  radiusHandleAt(x, y) {
+    if (!this.radiusHandles.visible) return -1;
+    let best = -1, bestD = 12;
+    this.radii.forEach((_, i) => {
+      const [sx, sy] = this.toScreen(this.radiusHandlePoint(i));
+      const d = Math.hypot(sx - x, sy - y);
+      if (d <= bestD) { best = i; bestD = d; }
+    });
+    return best;
+  }
+
+  /**
+   * The radius the pointer at (x, y) asks for: the pointer's ray meets the plane through the
+   * centre facing the camera; the radius is that point's distance from the centre (sphere)
+   * or from the axis (cylinder).
+   */
+  radiusAt(x, y) {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((x - r.left) / r.width) * 2 - 1, -((y - r.top) / r.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    const c = this.handle.position;
+    const n = c.clone().sub(this.camera.position).normalize();
+    const hit = this.raycaster.ray.intersectPlane(new THREE.Plane().setFromNormalAndCoplanarPoint(n, c), new THREE.Vector3());
+    if (!hit) return null;
+    const v = hit.sub(c);
+    if (this.shape === 'cylinder') v.addScaledVector(this.axis(), -v.dot(this.axis()));
+    return v.length();
+  }
+
+  /** Pointer events on the radius handles (before the orbit and the move gizmo see them). */
+  installRadiusDrag() {
+    const el = this.renderer.domElement;
+    el.addEventListener('pointerdown', (e) => {
+      if (e.button !== 0) return;
+      const i = this.radiusHandleAt(e.clientX, e.clientY);
+      if (i < 0) return;
+      e.stopImmediatePropagation();
+      e.preventDefault();
+      el.setPointerCapture?.(e.pointerId);
+      this.radiusDrag = { index: i, pointerId: e.pointerId };
+      this.lowRes(true);
+      this.onGizmoStart?.();
+      this.requestRender();
+    }, { capture: true });
+    el.addEventListener('pointermove', (e) => {
+      if (!this.radiusDrag) {
+        el.style.cursor = this.radiusHandleAt(e.clientX, e.clientY) >= 0 ? 'ew-resize' : '';
+        return;
+      }
+      e.stopImmediatePropagation();
+      const r = this.radiusAt(e.clientX, e.clientY);
+      if (!(r > 0)) return;
+      const k = this.radiusDrag.index;
+      this.radii[k] = Math.max(0.1, Math.round(r * 10) / 10);
+      this.setShells(this.shape, this.radii, this.shellLength);
+      this.onRadiusChange?.(k, this.radii[k], this.radii.slice());
+    }, { capture: true });
+    const end = (e) => {
+      if (!this.radiusDrag) return;
+      e.stopImmediatePropagation();
+      el.releasePointerCapture?.(this.radiusDrag.pointerId);
+      this.radiusDrag = null;
+      this.lowRes(false);
+      this.onGizmoEnd?.();
+      this.requestRender();
+    };
+    el.addEventListener('pointerup', end, { capture: true });
+    el.addEventListener('pointercancel', end, { capture: true });
+  }
+
   setMode(mode) { this.mode = mode; this.applyMode(); this.requestRender(); }
 
   applyMode() {
-    const mode = this.gizmoKind === 'plane' ? (this.mode || 'translate') : 'translate';
+    // planes and cylinders turn (R); other centres only move
+    const turns = this.gizmoKind === 'plane' || this.shape === 'cylinder';
+    const mode = turns ? (this.mode || 'translate') : 'translate';
     this.gizmo.setMode(mode);
     if (this.gizmoKind === 'plane') {
       this.gizmo.setSpace('local');
@@ -312,8 +469,9 @@ export class Viewer {
       this.gizmo.showY = mode === 'rotate';
       this.gizmo.showZ = mode === 'translate';
     } else {
-      this.gizmo.setSpace('world');
-      this.gizmo.showX = this.gizmo.showY = this.gizmo.showZ = true;
+      this.gizmo.setSpace(mode === 'rotate' ? 'local' : 'world');
+      this.gizmo.showX = this.gizmo.showY = true;
+      this.gizmo.showZ = mode === 'translate';
     }
   }
 
@@ -323,17 +481,82 @@ export class Viewer {
     return { point: [p.x, p.y, p.z], normal: [n.x, n.y, n.z] };
   }
 
-  /** Screen points of the gizmo (for tests): its centre and a point on its normal's arrow. */
+  /**
+   * Screen points of the gizmo (for tests): its centre, a point on its normal's arrow, and
+   * each radius handle with the unit screen direction that makes its radius grow.
+   */
   gizmoScreen() {
-    const r = this.renderer.domElement.getBoundingClientRect();
-    const toScreen = (v) => {
-      const q = v.clone().project(this.camera);
-      return [r.left + (q.x + 1) / 2 * r.width, r.top + (1 - q.y) / 2 * r.height];
-    };
     const p = this.handle.position.clone();
     const n = new THREE.Vector3(0, 0, 1).applyQuaternion(this.handle.quaternion).normalize();
     const dist = p.distanceTo(this.camera.position);
     const factor = dist * Math.min(1.9 * Math.tan(Math.PI * this.camera.fov / 360) / this.camera.zoom, 7) / 7 * this.gizmo.size;
-    return { center: toScreen(p), arrow: toScreen(p.clone().addScaledVector(n, 0.45 * factor)), tip: toScreen(p.clone().addScaledVector(n, 1.2 * factor)) };
+    const c = this.toScreen(p);
+    const radius = this.radiusHandles.visible ? this.radii.map((_, i) => {
+      const at = this.toScreen(this.radiusHandlePoint(i));
+      const l = Math.hypot(at[0] - c[0], at[1] - c[1]) || 1;
+      return { at, out: [(at[0] - c[0]) / l, (at[1] - c[1]) / l] };
+    }) : [];
+    return {
+      center: c,
+      arrow: this.toScreen(p.clone().addScaledVector(n, 0.45 * factor)),
+      tip: this.toScreen(p.clone().addScaledVector(n, 1.2 * factor)),
+      radius,
+    };
+  }
+
+  /**
+   * Plates: puts the plates side by side (rows of up to ceil(sqrt(n))) and draws each bed's
+   * outline with its label ("group · plate N"). `plates` is the cut answer's plate list
+   * (bed sizes), or null for the assembled and exploded views. Returns each plate's offset.
+   */
+  setPlates(plates) {
+    for (const c of [...this.beds.children]) {
+      this.beds.remove(c);
+      c.traverse((o) => { o.geometry?.dispose(); o.material?.map?.dispose(); o.material?.dispose(); });
+    }
+    this.plateOffsets = [];
+    this.grid.visible = !plates;
+    if (!plates) { this.requestRender(); return this.plateOffsets; }
+    const cols = Math.ceil(Math.sqrt(plates.length));
+    const gap = 20;
+    let y = 0, rowH = 0, x = 0;
+    plates.forEach((pl, i) => {
+      if (i % cols === 0 && i > 0) { y -= rowH + gap; x = 0; rowH = 0; }
+      const [bx, by] = pl.bed;
+      this.plateOffsets.push([x, y - by]);
+      this.beds.add(this.bedOutline(x, y - by, bx, by, `${pl.group} · plate ${pl.number}`));
+      x += bx + gap;
+      rowH = Math.max(rowH, by);
+    });
+    this.requestRender();
+    return this.plateOffsets;
+  }
+
+  /** One bed: a filled rectangle, its outline and a label above its back edge. */
+  bedOutline(x, y, w, h, label) {
+    const g = new THREE.Group();
+    g.name = 'bed';
+    g.userData.label = label;
+    const fill = new THREE.Mesh(new THREE.PlaneGeometry(w, h),
+      new THREE.MeshBasicMaterial({ color: 0xd6dbe1, side: THREE.DoubleSide, depthWrite: false }));
+    fill.position.set(x + w / 2, y + h / 2, -0.05);
+    const pts = [[x, y], [x + w, y], [x + w, y + h], [x, y + h]].map(([a, b]) => new THREE.Vector3(a, b, 0));
+    const line = new THREE.LineLoop(new THREE.BufferGeometry().setFromPoints(pts),
+      new THREE.LineBasicMaterial({ color: 0x1b3a6b }));
+    const cv = document.createElement('canvas');
+    cv.width = 512; cv.height = 64;
+    const cx = cv.getContext('2d');
+    cx.fillStyle = '#1b3a6b';
+    cx.font = 'bold 40px sans-serif';
+    cx.textBaseline = 'middle';
+    cx.fillText(label, 8, 32);
+    const tex = new THREE.CanvasTexture(cv);
+    const text = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
+      new THREE.MeshBasicMaterial({ map: tex, transparent: true, depthWrite: false, side: THREE.DoubleSide }));
+    const lw = Math.min(w, 160);
+    text.scale.set(lw, lw / 8, 1);
+    text.position.set(x + lw / 2, y + h + lw / 16 + 2, 0);
+    g.add(fill, line, text);
+    return g;
   }
 }

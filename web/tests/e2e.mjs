@@ -98,6 +98,72 @@ async function drag(px) {
   await page.mouse.up();
 }
 
+/** Drags radius handle `k` of the selected cylinder / sphere outward by `px` pixels. */
+async function dragRadius(k, px) {
+  const g = await page.evaluate(() => window.__studio.gizmoScreen());
+  const h = g.radius[k];
+  if (!h) throw new Error(`no radius handle ${k} on screen`);
+  await page.mouse.move(h.at[0], h.at[1]);
+  await page.mouse.down();
+  const steps = 8;
+  for (let i = 1; i <= steps; i++) {
+    await page.mouse.move(h.at[0] + h.out[0] * px * i / steps, h.at[1] + h.out[1] * px * i / steps);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+}
+
+/** Removes every cutting set with its ✕ button. */
+async function clearSets() {
+  while (await page.locator('#sets li input.spec').count()) {
+    const n = await page.locator('#sets li input.spec').count();
+    await page.locator('#sets li >> nth=0').locator('button[title^="delete"]').click();
+    await page.waitForFunction((m) => window.__studio.recipe.cut.length === m - 1, n);
+  }
+  await settle();
+}
+
+/** Runs the CLI on `args` into a fresh folder and returns its summary.json (needs TESSERA_BIN). */
+function cliSummary(name, args) {
+  const dir = path.join(repo, 'target', `studio-e2e-cli-${name}`);
+  fs.rmSync(dir, { recursive: true, force: true });
+  fs.mkdirSync(dir, { recursive: true });
+  execFileSync(process.env.TESSERA_BIN, ['cut', ...args, '--no-preview', '--quiet', '-o', path.join(dir, 'out.3mf')]);
+  return JSON.parse(fs.readFileSync(path.join(dir, 'out.summary.json'), 'utf8'));
+}
+
+/**
+ * Slices a 3MF with PrusaSlicer's CLI (as crates/tessera-cli/tests/cli/connectors.rs does)
+ * and returns the tools the G-code uses; null (and says so) when prusa-slicer is missing.
+ */
+function prusaTools(file, extruders) {
+  const bin = process.env.PRUSA_SLICER || 'prusa-slicer';
+  try { execFileSync(bin, ['--help'], { stdio: 'ignore' }); } catch {
+    console.log(`# SKIPPED: PrusaSlicer is not installed (${bin}): the 3MF was not sliced (sh tools/interop/install.sh --apt)`);
+    return null;
+  }
+  const dir = path.join(repo, 'target', 'studio-e2e-prusa');
+  fs.rmSync(dir, { recursive: true, force: true });
+  fs.mkdirSync(dir, { recursive: true });
+  const list = (v) => Array(extruders).fill(v).join(',');
+  const ini = path.join(dir, 'extruders.ini');
+  fs.writeFileSync(ini, [
+    `nozzle_diameter = ${list('0.4')}`, `retract_length = ${list('1')}`, `retract_lift = ${list('0')}`,
+    `extruder_offset = ${list('0x0')}`, `filament_diameter = ${list('1.75')}`, `temperature = ${list('210')}`,
+    `first_layer_temperature = ${list('210')}`, 'wipe_tower = 0', 'layer_height = 0.3', 'first_layer_height = 0.3',
+    'perimeters = 1', 'fill_density = 0%', 'top_solid_layers = 1', 'bottom_solid_layers = 1', 'skirts = 0',
+    'bed_shape = 0x0,3000x0,3000x3000,0x3000', 'max_print_height = 400', ''].join('\n'));
+  const gcode = path.join(dir, 'out.gcode');
+  execFileSync(bin, ['--datadir', path.join(dir, 'dd'), '--load', ini, '--dont-arrange', '--export-gcode', '-o', gcode, file],
+    { env: { ...process.env, HOME: dir }, stdio: ['ignore', 'pipe', 'pipe'], timeout: 600000 });
+  const tools = new Set();
+  for (const line of fs.readFileSync(gcode, 'utf8').split('\n')) {
+    const m = /^T(\d+)\s*(;|$)/.exec(line.split(';')[0].trim() + ';');
+    if (m) tools.add(Number(m[1]));
+  }
+  return [...tools].sort((a, b) => a - b);
+}
+
 async function volumes() {
   return page.$$eval('#pieces tbody td.vol', (tds) => tds.map((t) => Number(t.textContent)));
 }
@@ -230,6 +296,111 @@ try {
     check(/"volume"/.test(out), 'tessera info reads the downloaded 3MF');
   }
 
+  // Radius gizmo: a cylinder's and a sphere's radius dragged by their handles, and typed.
+  await clearSets();
+  await page.selectOption('#add-kind', 'cylinder');
+  await page.click('#add-set');
+  await page.waitForFunction(() => window.__studio.result?.pieces.length >= 2);
+  await settle();
+  const radiusOf = () => page.evaluate(() => Number(/r=([\d.]+)/.exec(Object.values(window.__studio.recipe.cut.at(-1))[0])?.[1]));
+  for (const kind of ['cylinder', 'sphere']) {
+    if (kind === 'sphere') {
+      await clearSets();
+      await page.selectOption('#add-kind', 'sphere');
+      await page.click('#add-set');
+      await page.waitForFunction(() => window.__studio.result?.pieces.length >= 2);
+      await settle();
+    }
+    const v0 = await volumes();
+    const r0 = await radiusOf();
+    const handles = (await page.evaluate(() => window.__studio.gizmoScreen())).radius.length;
+    check(handles === 1, `the ${kind} shows ${handles} radius handle(s) for one radius`);
+    await dragRadius(0, 40);
+    await settle();
+    const r1 = await radiusOf();
+    const v1 = await volumes();
+    check(r1 > r0, `dragging the ${kind}'s radius handle outward grew the radius (${r0} → ${r1} mm)`);
+    check(v1.some((v, i) => Math.abs(v - v0[i]) > 0.005), `the piece volumes followed the ${kind}'s radius (${v0.join(' ')} → ${v1.join(' ')})`);
+    const field = page.locator('#set-editor input[data-r="0"]');
+    check(Math.abs(Number(await field.inputValue()) - r1) < 1e-6, `the ${kind}'s radius field shows the dragged radius (${await field.inputValue()})`);
+    if (kind === 'cylinder') {
+      await shot('07-radius-gizmo');
+      await field.fill('12');
+      await field.dispatchEvent('change');
+      await settle();
+      check(await radiusOf() === 12, `typing 12 in the radius field sets the recipe's radius (${await page.evaluate(() => window.__studio.recipe.cut.at(-1).cylinder)})`);
+      const shown = (await page.evaluate(() => window.__studio.viewer.radii))[0];
+      check(shown === 12, `the radius handle follows the typed radius (${shown})`);
+    }
+  }
+
+  // Voronoi: the demo vase in 8 cells, as the CLI cuts it.
+  await clearSets();
+  await page.selectOption('#add-kind', 'voronoi');
+  await page.click('#add-set');
+  const vspec = await page.locator('#sets li input.spec').last().inputValue();
+  check(vspec === 'count=8,seed=1', `a new Voronoi set is ${vspec}`);
+  await page.waitForFunction(() => window.__studio.result?.pieces.length > 1, null, { timeout: 120000 });
+  await settle();
+  const vor = await page.evaluate(() => window.__studio.result.pieces.length);
+  if (process.env.TESSERA_BIN) {
+    const cli = cliSummary('voronoi', ['demo:vase', '--voronoi', 'count=8,seed=1']);
+    check(vor === cli.pieces.length, `voronoi count=8,seed=1 on the vase: ${vor} pieces in the page, ${cli.pieces.length} from tessera cut`);
+  } else {
+    check(vor === 8, `voronoi count=8 on the vase gives ${vor} pieces`);
+  }
+  await shot('10-voronoi');
+
+  // Connectors on the demo totem: slabs z:3 and dowels give pins, as the CLI does.
+  await page.selectOption('#demo', 'totem');
+  await page.click('#open-demo');
+  await page.waitForFunction(() => window.__studio.recipe.input.mesh === 'demo:totem' && window.__studio.result);
+  await clearSets();
+  await page.selectOption('#add-kind', 'slabs');
+  await page.click('#add-set');
+  await page.locator('#sets li input.spec').last().fill('z:3');
+  await page.waitForFunction(() => window.__studio.result?.pieces.length === 3);
+  await settle();
+  await page.selectOption('#conn-kind', 'dowel');
+  await page.click('#add-conn');
+  await page.waitForFunction(() => window.__studio.result?.pieces.some((p) => p.pin), null, { timeout: 60000 });
+  await settle();
+  const conn = await page.evaluate(() => window.__studio.recipe.connectors);
+  check(conn.length === 1 && conn[0].kind === 'dowel', `the connectors panel wrote [[connectors]] kind = "dowel" (${JSON.stringify(conn)})`);
+  const pins = await page.evaluate(() => window.__studio.result.pieces.filter((p) => p.pin).length);
+  const listed = await page.locator('#pieces tbody .pin').count();
+  const all = await page.evaluate(() => window.__studio.result.pieces.length);
+  check(pins >= 2 && listed === pins, `the pieces list shows ${listed} pins (${pins} in the cut, ${all} pieces)`);
+  if (process.env.TESSERA_BIN) {
+    const cli = cliSummary('dowel', ['demo:totem', '--slabs', 'z:3', '--connectors', 'dowel']);
+    check(all === cli.pieces.length, `slabs z:3 + dowels: ${all} pieces in the page, ${cli.pieces.length} from tessera cut`);
+  }
+  await page.locator('#connectors input[data-f="d"]').fill('4');
+  await page.locator('#connectors input[data-f="d"]').dispatchEvent('change');
+  await settle();
+  check(await page.evaluate(() => window.__studio.recipe.connectors[0].d) === 4, 'the diameter field sets the connector\'s d');
+  await shot('08-connectors');
+
+  // Plates: one bed outline per plate, labelled.
+  await page.click('#pieces tbody tr >> nth=0');
+  await page.fill('#piece-group', 'base');
+  await page.click('#piece-group-set');
+  await settle();
+  await page.check('input[name=layout][value=plates]');
+  await page.waitForFunction(() => window.__studio.result.plates.length >= 2 && window.__studio.viewer.beds.children.length >= 2);
+  await settle();
+  const plates = await page.evaluate(() => window.__studio.result.plates.length);
+  const beds = await page.evaluate(() => window.__studio.viewer.beds.children.map((b) => b.userData.label));
+  check(beds.length === plates, `plates view: ${beds.length} bed outlines for ${plates} plates (${beds.join(', ')})`);
+  const apart = await page.evaluate(() => {
+    const off = window.__studio.viewer.plateOffsets;
+    return off.every((o, i) => off.every((p, j) => i === j || o[0] !== p[0] || o[1] !== p[1]));
+  });
+  check(apart, 'the plates stand side by side, not on top of each other');
+  await shot('09-plates');
+  await page.check('input[name=layout][value=assembled]');
+  await settle();
+
   // A bad spec is an error in words, and the page lives on.
   const last = page.locator('#sets li input.spec').last();
   await last.fill('z=nonsense');
@@ -280,6 +451,13 @@ try {
     if (process.env.TESSERA_BIN) {
       const out = execFileSync(process.env.TESSERA_BIN, ['info', f2, '--json']).toString();
       check(/"volume"/.test(out), 'tessera info reads the universal 3MF');
+    }
+    const slots = await page.evaluate(() => window.__studio.result.colors.map((c) => c.slot));
+    const tools = prusaTools(f2, Math.max(...slots));
+    if (tools) {
+      const want = [...new Set(slots)].map((k) => k - 1).sort((a, b) => a - b);
+      check(JSON.stringify(tools) === JSON.stringify(want),
+        `PrusaSlicer slices the 3MF with one tool per colour: tools ${tools.join(',')} for ${want.length} colours (slots ${slots.join(',')})`);
     }
   } else {
     console.log(`# skipped the real-model story: ${benchy} is missing`);

@@ -12,18 +12,23 @@
 //! - Exports go through [`tessera_pipeline::write`] into a folder of the session's, and are
 //!   read back: the bytes `tessera run` would write for the same recipe.
 //!
+//! The cut is cached as a [`Cut`]: the pieces with the recipe's `[[connectors]]` built in
+//! (pins appended as pieces), the connector report and the pipeline's warnings, so a
+//! repaint keeps the pins and the notes of the cut that made them.
+//!
 //! Cancellation is the pipeline's [`CancelToken`], checked between stages and, inside the
 //! cut, before each surface cut (the pipeline hands the token to the cutter as its
 //! [`tessera_cut::CutObserver`]): a superseded cut stops within one surface cut.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+use tessera_connect::ConnectReport;
 use tessera_cut::CutResult;
 use tessera_design::recipe::Flavor;
 use tessera_design::{Assignment, Layout, Recipe};
 use tessera_mesh::Mesh;
 pub use tessera_pipeline::CancelToken;
-use tessera_pipeline::{Context, LoadedInput, PipelineError, Silent};
+use tessera_pipeline::{Context, LoadedInput, PipelineError};
 use tessera_repair::RepairOptions;
 
 /// Why a stage did not produce its result.
@@ -72,9 +77,23 @@ fn failed(e: impl std::error::Error + 'static) -> EngineError {
     EngineError::Failed(words(&e))
 }
 
-fn context(cancel: &CancelToken) -> Context {
+/// Keeps the pipeline's warnings (one line each) for the page.
+#[derive(Default)]
+struct Warnings(Mutex<Vec<String>>);
+
+impl tessera_pipeline::Progress for Warnings {
+    fn message(&self, level: tessera_pipeline::Level, text: &str) {
+        if level == tessera_pipeline::Level::Warning {
+            if let Ok(mut w) = self.0.lock() {
+                w.push(text.to_string());
+            }
+        }
+    }
+}
+
+fn context(cancel: &CancelToken, progress: Arc<dyn tessera_pipeline::Progress>) -> Context {
     Context {
-        progress: Arc::new(Silent),
+        progress,
         cancel: cancel.clone(),
     }
 }
@@ -110,15 +129,36 @@ pub fn load(spec: &str, shown: &str, repair: &RepairOptions) -> Result<Input, En
     })
 }
 
-/// What decides the cut: the cutting sets and cut options (JSON text; equal keys, equal cut).
+/// What decides the cut: the cutting sets, cut options and connectors (JSON text; equal
+/// keys, equal cut).
 pub fn cut_key(recipe: &Recipe) -> String {
-    serde_json::json!({ "cuts": recipe.cuts, "options": recipe.cut_options }).to_string()
+    serde_json::json!({
+        "cuts": recipe.cuts,
+        "options": recipe.cut_options,
+        "connectors": recipe.connectors,
+    })
+    .to_string()
+}
+
+/// A cut as the session caches it.
+#[derive(Clone)]
+pub struct Cut {
+    /// The pieces (connectors built in, pins appended as pieces).
+    pub result: Arc<CutResult>,
+    /// The connectors placed and the caps that got none.
+    pub connectors: Arc<ConnectReport>,
+    /// The pipeline's warnings while cutting (cut, connectors), one line each.
+    pub warnings: Arc<Vec<String>>,
 }
 
 /// A painted, laid-out product.
 pub struct Product {
     /// The cut (shared with the session's cache).
     pub cut: Arc<CutResult>,
+    /// The connector report of the cut.
+    pub connectors: Arc<ConnectReport>,
+    /// The cut's warnings.
+    pub warnings: Arc<Vec<String>>,
     /// One colour per piece.
     pub assignments: Vec<Assignment>,
     /// Placements.
@@ -132,17 +172,37 @@ pub struct Product {
 /// Cuts, paints and lays out: [`tessera_pipeline::build_from`] (or [`whole`] without sets).
 pub fn build(recipe: &Recipe, input: &Input, cancel: &CancelToken) -> Result<Product, EngineError> {
     if recipe.cuts.is_empty() {
-        return repaint(recipe, Arc::new(whole(input.mesh())), cancel);
+        let cut = Cut {
+            result: Arc::new(whole(input.mesh())),
+            connectors: Arc::default(),
+            warnings: Arc::default(),
+        };
+        return repaint(recipe, cut, cancel);
     }
-    let p = tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel))?;
+    let warnings = Arc::new(Warnings::default());
+    let p = tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel, warnings.clone()))?;
     let volumes = p.cut.pieces.iter().map(|q| q.mesh.volume()).collect();
+    let warnings = warnings.0.lock().map(|w| w.clone()).unwrap_or_default();
     Ok(Product {
         cut: Arc::new(p.cut),
+        connectors: Arc::new(p.connectors),
+        warnings: Arc::new(warnings),
         assignments: p.assignments,
         layout: p.layout,
         placed: p.placed,
         volumes,
     })
+}
+
+impl Product {
+    /// The cut, for the session's cache.
+    pub fn cached(&self) -> Cut {
+        Cut {
+            result: self.cut.clone(),
+            connectors: self.connectors.clone(),
+            warnings: self.warnings.clone(),
+        }
+    }
 }
 
 /// The uncut model as one piece.
@@ -163,11 +223,7 @@ pub fn whole(mesh: &Mesh) -> CutResult {
 }
 
 /// Paints and lays out an existing cut (what `build_from` does after cutting).
-pub fn repaint(
-    recipe: &Recipe,
-    cut: Arc<CutResult>,
-    cancel: &CancelToken,
-) -> Result<Product, EngineError> {
+pub fn repaint(recipe: &Recipe, cut: Cut, cancel: &CancelToken) -> Result<Product, EngineError> {
     if cancel.is_cancelled() {
         return Err(EngineError::Cancelled);
     }
@@ -178,16 +234,30 @@ pub fn repaint(
         assignments,
         layout,
         placed,
-    } = tessera_pipeline::paint_and_place(recipe, &cut, &tessera_pipeline::Context::quiet())
+    } = tessera_pipeline::paint_and_place(recipe, &cut.result, &tessera_pipeline::Context::quiet())
         .map_err(failed)?;
-    let volumes = cut.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let volumes = cut.result.pieces.iter().map(|p| p.mesh.volume()).collect();
     Ok(Product {
-        cut,
+        cut: cut.result,
+        connectors: cut.connectors,
+        warnings: cut.warnings,
         assignments,
         layout,
         placed,
         volumes,
     })
+}
+
+/// Whether piece `p` is a pin (made only of connector faces): the connector's number.
+pub fn pin_of(p: &tessera_cut::Piece) -> Option<u32> {
+    use tessera_cut::FaceOrigin;
+    let mut it = p.origins.iter().map(|o| o.unpack());
+    match it.next() {
+        Some(FaceOrigin::Connector { connector }) => it
+            .all(|o| o == FaceOrigin::Connector { connector })
+            .then_some(connector),
+        _ => None,
+    }
 }
 
 /// The pipeline's product for this one (a copy of the cut: exports are rare).
@@ -201,7 +271,7 @@ fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeli
         union: input.loaded.union.clone(),
         union_skipped: input.loaded.union_skipped.clone(),
         cut: (*prod.cut).clone(),
-        connectors: Default::default(),
+        connectors: (*prod.connectors).clone(),
         assignments: prod.assignments.clone(),
         layout: prod.layout.clone(),
         placed: prod.placed.clone(),

@@ -90,6 +90,7 @@ pub fn summary(
                 "cell": p.cell,
                 "bbox": {"min": bb.min, "max": bb.max},
                 "plate": product.layout.placements[i].plate + 1,
+                "pin": engine::pin_of(p).is_some(),
             })
         })
         .collect();
@@ -109,7 +110,8 @@ pub fn summary(
             "triangles": c.triangles, "loops": c.loops.len(),
         })).collect::<Vec<_>>(),
         "plates": product.layout.plates.iter().map(|p| json!({"group": p.group, "number": p.number, "bed": p.bed})).collect::<Vec<_>>(),
-        "warnings": product.cut.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+        "warnings": *product.warnings,
+        "connectors": product.connectors.connectors.len(),
     }))
 }
 

@@ -38,7 +38,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use tessera_cut::CutResult;
 use tessera_design::recipe::Flavor;
 use tessera_design::Recipe;
 
@@ -185,7 +184,7 @@ impl Source {
 struct SessionState {
     source: Option<Source>,
     input: Option<Arc<Input>>,
-    cut_cache: Option<(String, Arc<CutResult>)>,
+    cut_cache: Option<(String, engine::Cut)>,
     product: Option<Arc<Product>>,
     recipe: Option<Recipe>,
     geometry_rev: u64,
@@ -765,8 +764,40 @@ async fn load_demo(
     ))
 }
 
+/// Refuses a Voronoi set that names a seeds file (`seeds=FILE`): parsing it reads that
+/// path, and no request may make the server read a path. `voronoi` is each `[[cut]]`'s
+/// `voronoi` text, checked before the recipe is parsed (parsing validates the sets).
+fn refuse_seed_files<'a>(voronoi: impl IntoIterator<Item = &'a str>) -> ApiResult<()> {
+    for text in voronoi {
+        let names_file = text
+            .split(',')
+            .any(|kv| kv.split_once('=').is_some_and(|(k, _)| k.trim() == "seeds"));
+        if names_file {
+            return Err(ApiError::bad(format!(
+                "the Studio does not read seed files (voronoi = \"{text}\"): give count= and seed= \
+                 (or run the recipe with `tessera run`, which reads the file)"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The `voronoi` texts of a recipe's `cut` list (JSON or TOML alike).
+fn voronoi_texts<'a, I, V>(cuts: I, get: impl Fn(&'a V) -> Option<&'a str>) -> Vec<&'a str>
+where
+    I: IntoIterator<Item = &'a V>,
+    V: 'a,
+{
+    cuts.into_iter().filter_map(get).collect()
+}
+
 /// Parses the page's recipe (JSON) in words.
 fn recipe_from_json(v: Value, s: &Session) -> ApiResult<Recipe> {
+    if let Some(cuts) = v.get("cut").and_then(Value::as_array) {
+        refuse_seed_files(voronoi_texts(cuts, |c: &Value| {
+            c.get("voronoi").and_then(Value::as_str)
+        }))?;
+    }
     let mut recipe: Recipe = serde_json::from_value(v)
         .map_err(|e| ApiError::bad(format!("the recipe is not valid: {e}")))?;
     recipe.base_dir = s.dir.clone();
@@ -848,7 +879,7 @@ async fn cut(
             Some(c) => engine::repaint(&recipe2, c, &tok)?,
             None => engine::build(&recipe2, &inp2, &tok)?,
         };
-        let c = p.cut.clone();
+        let c = p.cached();
         Ok((p, c))
     })
     .await
@@ -910,6 +941,13 @@ async fn load_recipe(
     let body = body.map_err(|e| ApiError::bad(e.to_string()))?;
     let text = std::str::from_utf8(&body)
         .map_err(|_| ApiError::bad("the recipe is not a text file (UTF-8 TOML expected)"))?;
+    if let Ok(doc) = text.parse::<toml::Table>() {
+        if let Some(cuts) = doc.get("cut").and_then(toml::Value::as_array) {
+            refuse_seed_files(voronoi_texts(cuts, |c: &toml::Value| {
+                c.get("voronoi").and_then(toml::Value::as_str)
+            }))?;
+        }
+    }
     let recipe = Recipe::from_toml_str(text, &s.dir)
         .map_err(|e| ApiError::bad(format!("the recipe cannot be used: {e}")))?;
     let mesh = recipe.input.mesh.clone();
