@@ -553,7 +553,7 @@ export class Viewer {
     const tex = new THREE.CanvasTexture(cv);
     const text = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
       new THREE.MeshBasicMaterial({ map: tex, transparent: true, depthWrite: false, side: THREE.DoubleSide }));
-    const lw = Math.min(w, 160);
+    const lw = w * 0.9;
     text.scale.set(lw, lw / 8, 1);
     text.position.set(x + lw / 2, y + h + lw / 16 + 2, 0);
     g.add(fill, line, text);

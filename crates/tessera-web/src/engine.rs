@@ -77,16 +77,46 @@ fn failed(e: impl std::error::Error + 'static) -> EngineError {
     EngineError::Failed(words(&e))
 }
 
-/// Keeps the pipeline's warnings (one line each) for the page.
+/// Keeps the pipeline's warnings (one line each) for the page: those of the cut stage
+/// (cached with the cut) apart from those of painting and placing (made again every time).
 #[derive(Default)]
-struct Warnings(Mutex<Vec<String>>);
+struct Warnings(Mutex<WarningLines>);
+
+#[derive(Default)]
+struct WarningLines {
+    stage: Option<tessera_pipeline::Stage>,
+    cut: Vec<String>,
+    later: Vec<String>,
+}
 
 impl tessera_pipeline::Progress for Warnings {
+    fn stage(&self, stage: tessera_pipeline::Stage) {
+        if let Ok(mut w) = self.0.lock() {
+            w.stage = Some(stage);
+        }
+    }
     fn message(&self, level: tessera_pipeline::Level, text: &str) {
-        if level == tessera_pipeline::Level::Warning {
-            if let Ok(mut w) = self.0.lock() {
-                w.push(text.to_string());
+        if level != tessera_pipeline::Level::Warning {
+            return;
+        }
+        if let Ok(mut w) = self.0.lock() {
+            let line = text.to_string();
+            match w.stage {
+                Some(tessera_pipeline::Stage::Paint | tessera_pipeline::Stage::Layout) => {
+                    w.later.push(line)
+                }
+                _ => w.cut.push(line),
             }
+        }
+    }
+}
+
+impl Warnings {
+    /// (the cut's warnings, painting's and placing's).
+    fn take(&self) -> (Vec<String>, Vec<String>) {
+        match self.0.lock() {
+            Ok(mut w) => (std::mem::take(&mut w.cut), std::mem::take(&mut w.later)),
+            Err(_) => Default::default(),
         }
     }
 }
@@ -158,7 +188,9 @@ pub struct Product {
     /// The connector report of the cut.
     pub connectors: Arc<ConnectReport>,
     /// The cut's warnings.
-    pub warnings: Arc<Vec<String>>,
+    pub cut_warnings: Arc<Vec<String>>,
+    /// Painting's and placing's warnings (the colour budget, …).
+    pub warnings: Vec<String>,
     /// One colour per piece.
     pub assignments: Vec<Assignment>,
     /// Placements.
@@ -182,11 +214,12 @@ pub fn build(recipe: &Recipe, input: &Input, cancel: &CancelToken) -> Result<Pro
     let warnings = Arc::new(Warnings::default());
     let p = tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel, warnings.clone()))?;
     let volumes = p.cut.pieces.iter().map(|q| q.mesh.volume()).collect();
-    let warnings = warnings.0.lock().map(|w| w.clone()).unwrap_or_default();
+    let (cut_warnings, paint_warnings) = warnings.take();
     Ok(Product {
         cut: Arc::new(p.cut),
         connectors: Arc::new(p.connectors),
-        warnings: Arc::new(warnings),
+        cut_warnings: Arc::new(cut_warnings),
+        warnings: paint_warnings,
         assignments: p.assignments,
         layout: p.layout,
         placed: p.placed,
@@ -200,7 +233,7 @@ impl Product {
         Cut {
             result: self.cut.clone(),
             connectors: self.connectors.clone(),
-            warnings: self.warnings.clone(),
+            warnings: self.cut_warnings.clone(),
         }
     }
 }
@@ -230,17 +263,26 @@ pub fn repaint(recipe: &Recipe, cut: Cut, cancel: &CancelToken) -> Result<Produc
     recipe.validate().map_err(failed)?;
     // The pipeline's own paint and layout stages, so the Studio colours and places exactly
     // as `tessera run` does.
-    let tessera_pipeline::Placed {
-        assignments,
-        layout,
-        placed,
-    } = tessera_pipeline::paint_and_place(recipe, &cut.result, &tessera_pipeline::Context::quiet())
-        .map_err(failed)?;
+    let (
+        tessera_pipeline::Placed {
+            assignments,
+            layout,
+            placed,
+        },
+        warnings,
+    ) = {
+        let w = Arc::new(Warnings::default());
+        let placed =
+            tessera_pipeline::paint_and_place(recipe, &cut.result, &context(cancel, w.clone()))
+                .map_err(EngineError::from)?;
+        (placed, w.take().1)
+    };
     let volumes = cut.result.pieces.iter().map(|p| p.mesh.volume()).collect();
     Ok(Product {
         cut: cut.result,
         connectors: cut.connectors,
-        warnings: cut.warnings,
+        cut_warnings: cut.warnings,
+        warnings,
         assignments,
         layout,
         placed,

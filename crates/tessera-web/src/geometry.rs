@@ -110,7 +110,7 @@ pub fn summary(
             "triangles": c.triangles, "loops": c.loops.len(),
         })).collect::<Vec<_>>(),
         "plates": product.layout.plates.iter().map(|p| json!({"group": p.group, "number": p.number, "bed": p.bed})).collect::<Vec<_>>(),
-        "warnings": *product.warnings,
+        "warnings": product.cut_warnings.iter().chain(&product.warnings).collect::<Vec<_>>(),
         "connectors": product.connectors.connectors.len(),
     }))
 }

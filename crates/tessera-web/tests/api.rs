@@ -671,3 +671,128 @@ fn a_running_cut_is_interrupted_by_a_newer_request() {
     );
     srv.stop();
 }
+
+#[test]
+fn connectors_and_voronoi_cut_as_the_pipeline_does() {
+    let srv = Running::default();
+    let a = srv.addr;
+    let id = session(a);
+    let r = post_json(
+        a,
+        &format!("/api/sessions/{id}/demo"),
+        &json!({"name": "totem"}),
+    );
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    let slabs = |connectors: Value| {
+        let mut r = recipe(json!([{"slabs": "z:3"}]), json!({}));
+        r["connectors"] = connectors;
+        r
+    };
+    let pins = |meta: &Value| {
+        meta["pieces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["pin"] == true)
+            .count()
+    };
+    let (status, plain, _) = cut(a, &id, &slabs(json!([])));
+    assert_eq!(status, 200, "{plain}");
+    assert_eq!(plain["pieces"].as_array().unwrap().len(), 3);
+    assert_eq!(pins(&plain), 0);
+    // Adding connectors cuts again (the cached cut has none) and lists the pins.
+    let (status, meta, pieces) = cut(a, &id, &slabs(json!([{"kind": "dowel"}])));
+    assert_eq!(status, 200, "{meta}");
+    assert_eq!(meta["timing_ms"]["cut_cached"], false);
+    let want = tessera_pipeline::build(
+        &tessera_design::Recipe::from_toml_str(
+            "[input]\nmesh = \"demo:totem\"\n[[cut]]\nslabs = \"z:3\"\n[[connectors]]\nkind = \"dowel\"\n",
+            ".",
+        )
+        .unwrap(),
+        &tessera_pipeline::Context::quiet(),
+    )
+    .unwrap();
+    let n = want.cut.pieces.len();
+    assert!(n > 3, "the pipeline adds pins: {n} pieces");
+    assert_eq!(meta["pieces"].as_array().unwrap().len(), n);
+    assert_eq!(pins(&meta), n - 3);
+    assert_eq!(meta["connectors"], json!(want.connectors.connectors.len()));
+    assert_eq!(pieces.len(), n);
+    for (i, (pos, tri, _)) in pieces.iter().enumerate() {
+        let m = tessera_mesh::Mesh::new(
+            pos.iter().map(|p| p.map(f64::from)).collect(),
+            tri.clone(),
+        );
+        assert!(
+            tessera_mesh::topology::TopologyReport::of(&m).closed,
+            "piece {} is closed as sent",
+            i + 1
+        );
+    }
+    // Another diameter is another cut (the cache is keyed on the connectors too).
+    let (_, thinner, _) = cut(a, &id, &slabs(json!([{"kind": "dowel", "d": 4}])));
+    assert_eq!(thinner["timing_ms"]["cut_cached"], false);
+    let vol = |m: &Value, i: usize| m["pieces"][i]["volume"].as_f64().unwrap();
+    assert!(vol(&thinner, n - 1) < vol(&meta, n - 1), "a thinner pin");
+    // The 3MF holds the pins as parts.
+    let m3 = get(a, &format!("/api/sessions/{id}/export/3mf"));
+    assert_eq!(m3.status, 200);
+    assert_eq!(tessera_io::threemf::read_3mf_parts(&m3.body).unwrap().len(), n);
+    // Removing the connectors gives the three slabs back.
+    let (_, back, _) = cut(a, &id, &slabs(json!([])));
+    assert_eq!(back["pieces"].as_array().unwrap().len(), 3);
+
+    // Voronoi cells on the vase: the pieces the pipeline (and `tessera cut`) makes.
+    let r = post_json(
+        a,
+        &format!("/api/sessions/{id}/demo"),
+        &json!({"name": "vase"}),
+    );
+    assert_eq!(r.status, 200);
+    let (status, vor, _) = cut(
+        a,
+        &id,
+        &recipe(json!([{"voronoi": "count=8,seed=1"}]), json!({})),
+    );
+    assert_eq!(status, 200, "{vor}");
+    let want = tessera_pipeline::build(
+        &tessera_design::Recipe::from_toml_str(
+            "[input]\nmesh = \"demo:vase\"\n[[cut]]\nvoronoi = \"count=8,seed=1\"\n",
+            ".",
+        )
+        .unwrap(),
+        &tessera_pipeline::Context::quiet(),
+    )
+    .unwrap();
+    let got: Vec<f64> = vor["pieces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["volume"].as_f64().unwrap())
+        .collect();
+    let exp: Vec<f64> = want.cut.pieces.iter().map(|p| p.mesh.volume()).collect();
+    assert_eq!(got.len(), 8);
+    assert_eq!(got, exp, "the same cells as the pipeline");
+
+    // A seeds file is a path: refused in words, from the page's JSON and from a TOML.
+    let secret = std::env::temp_dir().join(format!("tessera-seeds-{}.txt", std::process::id()));
+    std::fs::write(&secret, "0 0 10\n0 0 50\n").unwrap();
+    let spec = format!("seeds={}", secret.display());
+    let (status, err, _) = cut(a, &id, &recipe(json!([{ "voronoi": spec }]), json!({})));
+    assert_eq!(status, 422, "{err}");
+    assert_eq!(err["code"], "invalid");
+    assert!(err["error"].as_str().unwrap().contains("seed files"), "{err}");
+    let toml = format!("[input]\nmesh = \"demo:vase\"\n[[cut]]\nvoronoi = \"count=2,{spec}\"\n");
+    let r = request(
+        a,
+        "POST",
+        &format!("/api/sessions/{id}/recipe"),
+        "application/toml",
+        toml.as_bytes(),
+    );
+    assert_eq!(r.status, 422);
+    assert!(r.json()["error"].as_str().unwrap().contains("seed files"));
+    let _ = std::fs::remove_file(&secret);
+    srv.stop();
+}
