@@ -833,7 +833,19 @@ window.__studio = {
   timing,
   idle,
   gizmoScreen: () => viewer.gizmoScreen(),
-  /** Frames per second while the camera turns continuously for `ms`. */
+  /**
+   * Frames per second of the still view (the full mesh at full resolution): `n` frames
+   * drawn back to back, each waited for (a one-pixel read).
+   */
+  stillFps: (n = 5) => {
+    const r = viewer.renderer; const gl = r.getContext(); const px = new Uint8Array(4);
+    viewer.setMotion('fps', false); viewer.applyMotion();
+    r.render(viewer.scene, viewer.camera); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const t0 = performance.now();
+    for (let i = 0; i < n; i++) { viewer.orbitStep(); r.render(viewer.scene, viewer.camera); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); }
+    return n * 1000 / (performance.now() - t0);
+  },
+  /** Frames per second while the camera turns continuously for `ms` (what dragging the view draws). */
   fps: (ms = 2000) => new Promise((res) => {
     viewer.continuous = true;
     const f0 = viewer.frames; const t0 = performance.now();

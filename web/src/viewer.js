@@ -25,7 +25,7 @@ export class Viewer {
     // multisampling there, and half resolution while dragging.
     this.software = softwareGL();
     const aa = this.params.get('aa') ? this.params.get('aa') !== '0' : !this.software;
-    this.renderer = new THREE.WebGLRenderer({ antialias: aa, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ antialias: aa, preserveDrawingBuffer: this.params.get('pdb') === '1' });
     this.renderer.setPixelRatio(Number(this.params.get('pr')) || Math.min(window.devicePixelRatio, 2));
     container.prepend(this.renderer.domElement);
     this.scene = new THREE.Scene();
@@ -88,14 +88,17 @@ export class Viewer {
     this.gizmoHelper = this.gizmo.getHelper();
     this.scene.add(this.gizmoHelper);
     this.basePixelRatio = this.renderer.getPixelRatio();
-    const lowRes = (on) => {
-      if (!this.software) return;
-      this.renderer.setPixelRatio(on ? this.basePixelRatio * 0.5 : this.basePixelRatio);
-      this.resize();
-      this.requestRender();
-    };
-    this.orbit.addEventListener('start', () => lowRes(true));
-    this.orbit.addEventListener('end', () => lowRes(false));
+    // While something moves, software GL draws at a lower resolution (?mpr=, default 0.5 of
+    // the pixel ratio) and, while the camera moves, a decimated proxy of the pieces (at most
+    // ?lod= triangles, default 20,000; ?lod=0 never). The full mesh is back when still.
+    this.lodOn = this.params.get('lod') === '0' ? false : (this.software || this.params.has('lod'));
+    this.lodBudget = Number(this.params.get('lod')) || 20000;
+    this.movingScale = Number(this.params.get('mpr')) || 0.5;
+    this.motion = new Set();
+    this.idleTimer = null;
+    const lowRes = (on, why = 'gizmo') => this.setMotion(why, on);
+    this.orbit.addEventListener('start', () => lowRes(true, 'camera'));
+    this.orbit.addEventListener('end', () => lowRes(false, 'camera'));
     this.gizmo.addEventListener('dragging-changed', (e) => {
       lowRes(e.value);
       this.orbit.enabled = !e.value;
@@ -135,6 +138,7 @@ export class Viewer {
     new ResizeObserver(() => { this.resize(); this.requestRender(); }).observe(container);
     this.resize();
     const loop = () => {
+      if (this.continuous !== this.motion.has('fps')) this.setMotion('fps', this.continuous);
       if (this.dirty || this.continuous) {
         this.dirty = false;
         this.frames++;
@@ -148,6 +152,104 @@ export class Viewer {
   }
 
   requestRender() { this.dirty = true; }
+
+  /**
+   * Something starts or stops moving (`why`: 'camera', 'fps' — the camera turning — or
+   * 'gizmo'). Moving: lower resolution, and the proxy while the camera moves. Still again
+   * (after 150 ms, so a wheel's bursts do not flicker): full resolution and the full mesh.
+   */
+  setMotion(why, on) {
+    if (on) this.motion.add(why); else this.motion.delete(why);
+    clearTimeout(this.idleTimer);
+    if (this.motion.size) this.applyMotion();
+    else this.idleTimer = setTimeout(() => this.applyMotion(), 150);
+  }
+
+  applyMotion() {
+    const moving = this.motion.size > 0;
+    const pr = moving && this.lodOn ? this.basePixelRatio * this.movingScale : this.basePixelRatio;
+    if (pr !== this.renderer.getPixelRatio()) {
+      this.renderer.setPixelRatio(pr);
+      this.resize();
+    }
+    const camera = this.motion.has('camera') || this.motion.has('fps');
+    const mesh = this.meshes[0];
+    if (mesh) {
+      const proxy = camera && this.lodOn ? this.proxyMesh() : null;
+      mesh.visible = !proxy;
+      if (this.proxy) this.proxy.visible = !!proxy;
+    }
+    this.requestRender();
+  }
+
+  /**
+   * The decimated stand-in for the pieces (vertex clustering on a grid, per piece, so the
+   * colours stay): null when the pieces are within the budget. Built once per geometry.
+   * O(V + T) with a hash map; a cluster's vertex is the mean of its vertices.
+   */
+  proxyMesh() {
+    const full = this.meshes[0];
+    if (!full) return null;
+    const nt = full.geometry.index.count / 3;
+    if (nt <= this.lodBudget) return null;
+    if (this.proxy && this.proxy.userData.of === full) return this.proxy;
+    if (this.proxy) { this.group.remove(this.proxy); this.proxy.geometry.dispose(); this.proxy = null; }
+    const t0 = performance.now();
+    const pos = full.geometry.getAttribute('position').array;
+    const idx = full.geometry.index.array;
+    const box = full.geometry.boundingBox;
+    const size = box.getSize(new THREE.Vector3());
+    const ext = Math.max(size.x, size.y, size.z) || 1;
+    const nv = pos.length / 3;
+    const pieceOf = new Uint32Array(nv);
+    for (let i = 0; i + 1 < this.vertStart.length; i++) pieceOf.fill(i, this.vertStart[i], this.vertStart[i + 1]);
+    // cells along the longest side: a closed surface meets about 4·R² cells
+    let R = Math.max(8, Math.round(Math.sqrt(this.lodBudget / 4)));
+    let out = null;
+    for (let attempt = 0; attempt < 4; attempt++) {
+      const h = ext / R;
+      const cellOf = new Uint32Array(nv);
+      const ids = new Map();
+      const sums = [];
+      for (let v = 0; v < nv; v++) {
+        const ix = Math.floor((pos[v * 3] - box.min.x) / h);
+        const iy = Math.floor((pos[v * 3 + 1] - box.min.y) / h);
+        const iz = Math.floor((pos[v * 3 + 2] - box.min.z) / h);
+        const key = ((pieceOf[v] * (R + 1) + ix) * (R + 1) + iy) * (R + 1) + iz;
+        let c = ids.get(key);
+        if (c === undefined) { c = ids.size; ids.set(key, c); sums.push(0, 0, 0, 0, pieceOf[v]); }
+        cellOf[v] = c;
+        sums[c * 5] += pos[v * 3]; sums[c * 5 + 1] += pos[v * 3 + 1]; sums[c * 5 + 2] += pos[v * 3 + 2]; sums[c * 5 + 3]++;
+      }
+      const tris = [];
+      for (let t = 0; t < idx.length; t += 3) {
+        const a = cellOf[idx[t]], b = cellOf[idx[t + 1]], c = cellOf[idx[t + 2]];
+        if (a !== b && b !== c && a !== c) tris.push(a, b, c);
+      }
+      out = { sums, tris, cells: ids.size };
+      if (tris.length / 3 <= this.lodBudget * 1.25) break;
+      R = Math.max(4, Math.floor(R * Math.sqrt(this.lodBudget / (tris.length / 3))));
+    }
+    const p2 = new Float32Array(out.cells * 3);
+    this.proxyPiece = new Uint32Array(out.cells);
+    for (let c = 0; c < out.cells; c++) {
+      const n = out.sums[c * 5 + 3];
+      p2[c * 3] = out.sums[c * 5] / n; p2[c * 3 + 1] = out.sums[c * 5 + 1] / n; p2[c * 3 + 2] = out.sums[c * 5 + 2] / n;
+      this.proxyPiece[c] = out.sums[c * 5 + 4];
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(p2, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(out.cells * 3), 3));
+    g.setIndex(new THREE.BufferAttribute(new Uint32Array(out.tris), 1));
+    g.computeBoundingSphere();
+    this.proxy = new THREE.Mesh(g, full.material);
+    this.proxy.userData.of = full;
+    this.proxy.visible = false;
+    this.group.add(this.proxy);
+    this.proxyStats = { triangles: out.tris.length / 3, of: nt, ms: performance.now() - t0 };
+    this.paint();
+    return this.proxy;
+  }
 
   /** Turns the camera a little about the target (used while measuring fps). */
   orbitStep() {
@@ -173,6 +275,7 @@ export class Viewer {
   setPieces(pieces, colors, plateOf = null) {
     for (const m of this.meshes) { m.geometry.dispose(); m.material.dispose(); this.group.remove(m); }
     this.meshes = [];
+    if (this.proxy) { this.group.remove(this.proxy); this.proxy.geometry.dispose(); this.proxy = null; }
     this.pieceCaps = pieces.map((p) => p.caps);
     let nv = 0, nt = 0;
     this.vertStart = [];
@@ -206,6 +309,7 @@ export class Viewer {
     this.meshes.push(mesh);
     this.colors = colors.slice();
     this.paint();
+    if (this.motion.size) this.applyMotion();
   }
 
   /** Lambert shading: per-pixel PBR is several times slower in software GL, for little gain here. */
@@ -231,6 +335,14 @@ export class Viewer {
       }
     }
     attr.needsUpdate = true;
+    if (this.proxy) {
+      const pa = this.proxy.geometry.getAttribute('color');
+      for (let v = 0; v < this.proxyPiece.length; v++) {
+        const src = this.vertStart[this.proxyPiece[v]] * 3;
+        pa.array[v * 3] = a[src]; pa.array[v * 3 + 1] = a[src + 1]; pa.array[v * 3 + 2] = a[src + 2];
+      }
+      pa.needsUpdate = true;
+    }
     this.requestRender();
   }
 

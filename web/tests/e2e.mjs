@@ -4,7 +4,11 @@
 //
 // Opens the page, loads the demo vase, adds `slabs z:5` (five pieces), adds a plane and drags
 // its gizmo with pointer events (the volumes change), sets a colour, downloads the 3MF and
-// checks it, and saves screenshots to docs/screenshots/ (each checked not blank / one colour).
+// checks it; drags a cylinder's and a sphere's radius handles (radius and volumes change);
+// cuts the vase into Voronoi cells and the totem with dowels (pins listed), each compared
+// with `tessera cut` on the same spelling; shows the plates (one bed outline per plate);
+// runs the issue's story on 3DBenchy and slices its 3MF with PrusaSlicer's CLI (one tool
+// per colour); saves screenshots to docs/screenshots/ (each checked not blank / one colour).
 import { chromium } from 'playwright-core';
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -140,6 +144,8 @@ function prusaTools(file, extruders) {
   const bin = process.env.PRUSA_SLICER || 'prusa-slicer';
   try { execFileSync(bin, ['--help'], { stdio: 'ignore' }); } catch {
     console.log(`# SKIPPED: PrusaSlicer is not installed (${bin}): the 3MF was not sliced (sh tools/interop/install.sh --apt)`);
+    // CI installs it (.ci/run) and sets TESSERA_REQUIRE_ALL=1: missing there is a failure
+    check(process.env.TESSERA_REQUIRE_ALL !== '1', 'PrusaSlicer is installed (TESSERA_REQUIRE_ALL=1)');
     return null;
   }
   const dir = path.join(repo, 'target', 'studio-e2e-prusa');
@@ -379,6 +385,8 @@ try {
   await page.locator('#connectors input[data-f="d"]').dispatchEvent('change');
   await settle();
   check(await page.evaluate(() => window.__studio.recipe.connectors[0].d) === 4, 'the diameter field sets the connector\'s d');
+  await page.check('input[name=layout][value=exploded]');
+  await settle();
   await shot('08-connectors');
 
   // Plates: one bed outline per plate, labelled.

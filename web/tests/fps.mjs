@@ -1,16 +1,21 @@
 // Viewer frames per second in headless Chromium: node tests/fps.mjs URL [DEMO] [SLABS]
 // opens demo DEMO (default vase), optionally cuts it into SLABS z-slabs (many pieces: the
-// draw-call count matters), then turns the camera continuously for 3 s.
+// draw-call count matters), then measures
+//   - moving: the camera turning continuously for 3 s (what orbiting draws: on software GL
+//     the decimated proxy at the lower moving resolution, see viewer.js setMotion);
+//   - still: the full mesh at full resolution, frames drawn back to back.
+// W, H set the window (default 1400×900; the canvas is the window less the 380 px side
+// panel); URL parameters pass through (?pr=, ?mpr=, ?lod=0 for the full mesh while moving).
 import { chromium } from 'playwright-core';
 const url = process.argv[2]; const demo = process.argv[3] || 'vase'; const slabs = +(process.argv[4] || 0);
 const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
   args: [...(process.env.GPU ? [] : ['--disable-gpu']), '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', ...(process.env.EXTRA ? process.env.EXTRA.split(' ') : [])] });
-const page = await (await browser.newContext({ viewport: { width: +(process.env.W||1400), height: +(process.env.H||900) } })).newPage();
+const page = await (await browser.newContext({ viewport: { width: +(process.env.W || 1400), height: +(process.env.H || 900) } })).newPage();
 await page.goto(url);
 await page.waitForSelector('#demo option', { state: 'attached' });
 await page.evaluate(async (d) => { document.querySelector('#demo').innerHTML += `<option value="${d}">${d}</option>`; document.querySelector('#demo').value = d; }, demo);
 await page.click('#open-demo');
-await page.waitForFunction(() => window.__studio.result?.pieces.length >= 1, null, { timeout: 120000 });
+await page.waitForFunction(() => window.__studio.result?.pieces.length >= 1, null, { timeout: 300000 });
 if (slabs > 1) {
   await page.selectOption('#add-kind', 'slabs');
   await page.click('#add-set');
@@ -20,10 +25,22 @@ if (slabs > 1) {
   await page.waitForFunction((n) => window.__studio.result?.pieces.length === n, slabs, { timeout: 300000 });
 }
 await page.evaluate(() => window.__studio.idle());
+await page.waitForTimeout(500);
 const pieces = await page.evaluate(() => window.__studio.result.pieces.length);
-const tris = await page.evaluate(() => window.__studio.viewer.renderer.info.render.triangles);
-console.log('renderer', await page.evaluate(() => { const gl = window.__studio.viewer.renderer.getContext(); const e = gl.getExtension('WEBGL_debug_renderer_info'); return e ? gl.getParameter(e.UNMASKED_RENDERER_WEBGL) : '?'; }));
-console.log('pieces', pieces, 'triangles', tris);
-console.log('fps', (await page.evaluate(() => window.__studio.fps(3000))).toFixed(2));
-console.log('draw calls per frame', await page.evaluate(() => window.__studio.viewer.renderer.info.render.calls));
+const info = await page.evaluate(() => {
+  const v = window.__studio.viewer; const gl = v.renderer.getContext(); const e = gl.getExtension('WEBGL_debug_renderer_info');
+  return { renderer: e ? gl.getParameter(e.UNMASKED_RENDERER_WEBGL) : '?', canvas: [gl.drawingBufferWidth, gl.drawingBufferHeight],
+    triangles: v.meshes[0]?.geometry.index.count / 3 };
+});
+console.log('renderer', info.renderer);
+console.log('pieces', pieces, 'triangles', info.triangles, 'canvas (still)', info.canvas.join('x'));
+const moving = await page.evaluate(() => window.__studio.fps(3000));
+const proxy = await page.evaluate(() => {
+  const v = window.__studio.viewer;
+  return { stats: v.proxyStats || null, drawn: v.renderer.info.render.triangles, canvas: [v.renderer.getContext().drawingBufferWidth, v.renderer.getContext().drawingBufferHeight] };
+});
+console.log('moving fps', moving.toFixed(2), 'triangles drawn', proxy.drawn, 'canvas', proxy.canvas.join('x'),
+  proxy.stats ? `proxy ${proxy.stats.triangles} of ${proxy.stats.of} triangles, built in ${proxy.stats.ms.toFixed(0)} ms` : 'no proxy');
+await page.waitForTimeout(400);
+console.log('still fps', (await page.evaluate(() => window.__studio.stillFps(4))).toFixed(2));
 await browser.close();

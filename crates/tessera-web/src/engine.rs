@@ -212,7 +212,8 @@ pub fn build(recipe: &Recipe, input: &Input, cancel: &CancelToken) -> Result<Pro
         return repaint(recipe, cut, cancel);
     }
     let warnings = Arc::new(Warnings::default());
-    let p = tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel, warnings.clone()))?;
+    let p =
+        tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel, warnings.clone()))?;
     let volumes = p.cut.pieces.iter().map(|q| q.mesh.volume()).collect();
     let (cut_warnings, paint_warnings) = warnings.take();
     Ok(Product {

@@ -782,21 +782,13 @@ fn refuse_seed_files<'a>(voronoi: impl IntoIterator<Item = &'a str>) -> ApiResul
     Ok(())
 }
 
-/// The `voronoi` texts of a recipe's `cut` list (JSON or TOML alike).
-fn voronoi_texts<'a, I, V>(cuts: I, get: impl Fn(&'a V) -> Option<&'a str>) -> Vec<&'a str>
-where
-    I: IntoIterator<Item = &'a V>,
-    V: 'a,
-{
-    cuts.into_iter().filter_map(get).collect()
-}
-
 /// Parses the page's recipe (JSON) in words.
 fn recipe_from_json(v: Value, s: &Session) -> ApiResult<Recipe> {
     if let Some(cuts) = v.get("cut").and_then(Value::as_array) {
-        refuse_seed_files(voronoi_texts(cuts, |c: &Value| {
-            c.get("voronoi").and_then(Value::as_str)
-        }))?;
+        refuse_seed_files(
+            cuts.iter()
+                .filter_map(|c| c.get("voronoi").and_then(Value::as_str)),
+        )?;
     }
     let mut recipe: Recipe = serde_json::from_value(v)
         .map_err(|e| ApiError::bad(format!("the recipe is not valid: {e}")))?;
@@ -943,9 +935,10 @@ async fn load_recipe(
         .map_err(|_| ApiError::bad("the recipe is not a text file (UTF-8 TOML expected)"))?;
     if let Ok(doc) = text.parse::<toml::Table>() {
         if let Some(cuts) = doc.get("cut").and_then(toml::Value::as_array) {
-            refuse_seed_files(voronoi_texts(cuts, |c: &toml::Value| {
-                c.get("voronoi").and_then(toml::Value::as_str)
-            }))?;
+            refuse_seed_files(
+                cuts.iter()
+                    .filter_map(|c| c.get("voronoi").and_then(toml::Value::as_str)),
+            )?;
         }
     }
     let recipe = Recipe::from_toml_str(text, &s.dir)

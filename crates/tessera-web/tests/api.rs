@@ -720,10 +720,8 @@ fn connectors_and_voronoi_cut_as_the_pipeline_does() {
     assert_eq!(meta["connectors"], json!(want.connectors.connectors.len()));
     assert_eq!(pieces.len(), n);
     for (i, (pos, tri, _)) in pieces.iter().enumerate() {
-        let m = tessera_mesh::Mesh::new(
-            pos.iter().map(|p| p.map(f64::from)).collect(),
-            tri.clone(),
-        );
+        let m =
+            tessera_mesh::Mesh::new(pos.iter().map(|p| p.map(f64::from)).collect(), tri.clone());
         assert!(
             tessera_mesh::topology::TopologyReport::of(&m).closed,
             "piece {} is closed as sent",
@@ -738,7 +736,10 @@ fn connectors_and_voronoi_cut_as_the_pipeline_does() {
     // The 3MF holds the pins as parts.
     let m3 = get(a, &format!("/api/sessions/{id}/export/3mf"));
     assert_eq!(m3.status, 200);
-    assert_eq!(tessera_io::threemf::read_3mf_parts(&m3.body).unwrap().len(), n);
+    assert_eq!(
+        tessera_io::threemf::read_3mf_parts(&m3.body).unwrap().len(),
+        n
+    );
     // Removing the connectors gives the three slabs back.
     let (_, back, _) = cut(a, &id, &slabs(json!([])));
     assert_eq!(back["pieces"].as_array().unwrap().len(), 3);
@@ -782,7 +783,10 @@ fn connectors_and_voronoi_cut_as_the_pipeline_does() {
     let (status, err, _) = cut(a, &id, &recipe(json!([{ "voronoi": spec }]), json!({})));
     assert_eq!(status, 422, "{err}");
     assert_eq!(err["code"], "invalid");
-    assert!(err["error"].as_str().unwrap().contains("seed files"), "{err}");
+    assert!(
+        err["error"].as_str().unwrap().contains("seed files"),
+        "{err}"
+    );
     let toml = format!("[input]\nmesh = \"demo:vase\"\n[[cut]]\nvoronoi = \"count=2,{spec}\"\n");
     let r = request(
         a,
