@@ -658,16 +658,21 @@ export class Viewer {
     const cv = document.createElement('canvas');
     cv.width = 512; cv.height = 64;
     const cx = cv.getContext('2d');
-    cx.fillStyle = '#1b3a6b';
     cx.font = 'bold 40px sans-serif';
+    cx.fillStyle = '#ffffffd0';
+    cx.fillRect(0, 0, Math.min(512, cx.measureText(label).width + 16), 64);
+    cx.fillStyle = '#1b3a6b';
     cx.textBaseline = 'middle';
     cx.fillText(label, 8, 32);
     const tex = new THREE.CanvasTexture(cv);
-    const text = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
-      new THREE.MeshBasicMaterial({ map: tex, transparent: true, depthWrite: false, side: THREE.DoubleSide }));
-    const lw = w * 0.9;
+    tex.colorSpace = THREE.SRGBColorSpace;
+    // a sprite: it faces the camera, so the label reads from any side
+    const text = new THREE.Sprite(new THREE.SpriteMaterial({ map: tex, depthTest: false, transparent: true }));
+    const lw = Math.max(w * 0.9, 40);
     text.scale.set(lw, lw / 8, 1);
-    text.position.set(x + lw / 2, y + h + lw / 16 + 2, 0);
+    text.center.set(0, 0);
+    text.position.set(x, y + h, 2);
+    text.renderOrder = 5;
     g.add(fill, line, text);
     return g;
   }
