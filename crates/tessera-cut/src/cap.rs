@@ -13,7 +13,8 @@
 //! side) have every edge used twice in opposite directions.
 //! Complexity: O(e log e) for e boundary edges plus the triangulation.
 
-use crate::engine::tri_area;
+use crate::curved::Curved;
+use crate::geometry::tri_area;
 use crate::surface::Surface;
 use rustc_hash::{FxHashMap, FxHashSet};
 
@@ -542,7 +543,7 @@ pub const MAX_CAP_POINTS: usize = 2_000_000;
 /// orientation (the pole was inside the material, so the parity region is the complement),
 /// the pole is moved into a triangle of that complement and the cap is triangulated again.
 pub fn triangulate_curved_cap(
-    surface: &dyn Surface,
+    cv: &dyn Curved,
     loops: &[Vec<u32>],
     pos: impl Fn(u32) -> [f64; 3],
     base: u32,
@@ -550,9 +551,6 @@ pub fn triangulate_curved_cap(
     max_triangles: usize,
 ) -> Result<CurvedCap, CapFailure> {
     use tessera_triangulate::refine::{triangulate_loops_refined_by, RefineOptions};
-    let Some(cv) = surface.curved() else {
-        return Err("internal: curved cap on a plane".to_string().into());
-    };
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut ids: Vec<u32> = Vec::new();
     let mut p3: Vec<[f64; 3]> = Vec::new();
@@ -617,9 +615,9 @@ pub fn triangulate_curved_cap(
     for attempt in 0..2 {
         let chart = cv.cap_chart(&p3, pole);
         let pts: Vec<[f64; 2]> = p3.iter().map(|p| chart.fwd(*p)).collect();
-        let flip = !chart.ccw_is_positive(surface, p3[0]);
+        let flip = !chart.ccw_is_positive(cv, p3[0]);
         let orient = |t: [u32; 3]| if flip { [t[0], t[2], t[1]] } else { t };
-        let mut prof = crate::engine::Prof::new();
+        let mut prof = crate::profile::Prof::new();
         // 1. orientation check on the plain CDT (cheap)
         let plain = match tessera_triangulate::triangulate_loops(&pts, &llocal) {
             Err(tessera_triangulate::TriangulateError::Degenerate { .. }) => {

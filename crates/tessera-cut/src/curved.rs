@@ -24,9 +24,10 @@
 //!
 //! Complexity: O(log k) side tests per vertex for k surfaces; charts and crossings O(1).
 
+use crate::geometry::chord_length;
 use crate::predicates::quadric::{cylinder_side, sphere_side};
 use crate::predicates::Sign;
-use crate::surface::{sorted_distinct, unit, Family, Side, Surface};
+use crate::surface::{sorted_distinct, unit, Side, Surface};
 use tessera_mesh::vec3::{add, cross, dot, lerp, norm, scale, sub};
 
 /// A unit vector perpendicular to the unit vector `a` (deterministic).
@@ -45,7 +46,7 @@ pub(crate) fn perpendicular(a: [f64; 3]) -> [f64; 3] {
 pub type TriMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
 
 /// The extra interface of curved surfaces (see the module docs).
-pub trait Curved: Send + Sync + std::fmt::Debug {
+pub trait Curved: Surface {
     /// Upper bound of the surface's normal curvature (1/mm).
     fn curvature(&self) -> f64;
     /// A signed lower bound of the distance from `p` to the surface (negative inside).
@@ -330,10 +331,6 @@ impl Surface for Cylinder {
         // Three corners on the cylinder: the triangle lies inside the (convex) solid cylinder.
         Side::Negative
     }
-
-    fn curved(&self) -> Option<&dyn Curved> {
-        Some(self)
-    }
 }
 
 impl Curved for Cylinder {
@@ -473,10 +470,6 @@ impl Surface for Sphere {
     fn coplanar_side(&self, _tri: [[f64; 3]; 3]) -> Side {
         // Three corners on the sphere: the triangle lies inside the ball.
         Side::Negative
-    }
-
-    fn curved(&self) -> Option<&dyn Curved> {
-        Some(self)
     }
 }
 
@@ -740,10 +733,6 @@ impl Surface for Wave {
             }
         }
     }
-
-    fn curved(&self) -> Option<&dyn Curved> {
-        Some(self)
-    }
 }
 
 impl Curved for Wave {
@@ -832,7 +821,7 @@ impl CurvedFamily {
     /// `√(8·tol/κ)`, and for waves at most an eighth of the shortest wavelength (so an edge
     /// crosses a wave at most once where it matters).
     pub fn max_edge(&self, tol: f64) -> f64 {
-        let l = crate::subdivide::chord_length(tol, self.max_curvature());
+        let l = chord_length(tol, self.max_curvature());
         match self {
             CurvedFamily::Waves(w) => w.iter().fold(l, |l, w| {
                 l.min(w.wavelength / 8.0)
@@ -877,8 +866,11 @@ impl CurvedFamily {
     }
 }
 
-impl Family for CurvedFamily {
-    fn len(&self) -> usize {
+/// The [`Family`](crate::family::Family) interface of a curved family (its implementation
+/// delegates here).
+impl CurvedFamily {
+    /// Number of surfaces; there are `len() + 1` cells.
+    pub fn len(&self) -> usize {
         match self {
             CurvedFamily::Cylinders(c) => c.len(),
             CurvedFamily::Spheres(s) => s.len(),
@@ -886,7 +878,13 @@ impl Family for CurvedFamily {
         }
     }
 
-    fn level(&self, p: [f64; 3]) -> u32 {
+    /// True when the family has no surface.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Level of a point: `2j` inside cell `j`, `2j + 1` exactly on surface `j`.
+    pub fn level(&self, p: [f64; 3]) -> u32 {
         let (j, on) = match self {
             CurvedFamily::Waves(w) => {
                 let Some(first) = w.first() else { return 0 };
@@ -916,7 +914,8 @@ impl Family for CurvedFamily {
         }
     }
 
-    fn surface(&self, j: usize) -> &dyn Surface {
+    /// Surface `j`.
+    pub fn surface(&self, j: usize) -> &dyn Surface {
         match self {
             CurvedFamily::Cylinders(c) => &c[j],
             CurvedFamily::Spheres(s) => &s[j],

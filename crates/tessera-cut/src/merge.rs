@@ -326,7 +326,7 @@ mod tests {
         // Every triangle is a sliver: nothing spans from a far vertex along the slit.
         for t in &t {
             let [a, b, c] = t.map(|v| pts[v as usize]);
-            let area = crate::engine::tri_area(a, b, c);
+            let area = crate::geometry::tri_area(a, b, c);
             assert!(area < 1e-12, "{t:?}: {area}");
         }
     }

@@ -27,14 +27,7 @@ fn d2(a: [f64; 3], b: [f64; 3]) -> f64 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
-/// The chord length for a tolerance and a curvature (∞ for a flat surface).
-pub fn chord_length(tol: f64, curvature: f64) -> f64 {
-    if curvature > 0.0 {
-        (8.0 * tol / curvature).sqrt()
-    } else {
-        f64::INFINITY
-    }
-}
+pub use crate::geometry::chord_length;
 
 /// Refines `mesh` near the surfaces of `fam` so no near edge exceeds `max_edge`.
 /// Returns `None` when nothing needed splitting.

@@ -15,6 +15,7 @@
 //!
 //! Complexity: [`Family::level`] of [`PlaneFamily`] is O(log planes) exact predicates.
 
+pub use crate::family::Family;
 use crate::predicates::{orient2d, plane_side, Sign};
 use serde::{Deserialize, Serialize};
 
@@ -47,24 +48,6 @@ pub trait Surface: Send + Sync + std::fmt::Debug {
     /// The side a triangle lying exactly in the surface belongs to: the side its material is
     /// on, i.e. opposite to its normal (normal toward the positive side → `Negative`).
     fn coplanar_side(&self, tri: [[f64; 3]; 3]) -> Side;
-    /// The curved-surface interface ([`crate::curved`]); `None` for planes.
-    fn curved(&self) -> Option<&dyn crate::curved::Curved> {
-        None
-    }
-}
-
-/// An ordered family of disjoint surfaces with monotone side tests (see module docs).
-pub trait Family: Send + Sync {
-    /// Number of surfaces; there are `len() + 1` cells.
-    fn len(&self) -> usize;
-    /// True when the family has no surface.
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    /// Level of a point: `2j` inside cell `j`, `2j + 1` exactly on surface `j`.
-    fn level(&self, p: [f64; 3]) -> u32;
-    /// Surface `j`.
-    fn surface(&self, j: usize) -> &dyn Surface;
 }
 
 /// A plane `n·p = d`. Negative side: `n·p < d`; positive: `n·p > d`.
@@ -266,13 +249,22 @@ impl PlaneFamily {
     }
 }
 
-impl Family for PlaneFamily {
-    fn len(&self) -> usize {
+/// The [`Family`](crate::family::Family) interface of a plane family (its implementation
+/// delegates here).
+impl PlaneFamily {
+    /// Number of planes; there are `len() + 1` cells.
+    pub fn len(&self) -> usize {
         self.planes.len()
     }
 
+    /// True when the family has no plane.
+    pub fn is_empty(&self) -> bool {
+        self.planes.is_empty()
+    }
+
+    /// Level of a point: `2j` inside cell `j`, `2j + 1` exactly on plane `j`.
     #[inline]
-    fn level(&self, p: [f64; 3]) -> u32 {
+    pub fn level(&self, p: [f64; 3]) -> u32 {
         if let Some(k) = self.axis {
             // Axis planes: exact coordinate comparisons.
             let x = p[k];
@@ -294,7 +286,8 @@ impl Family for PlaneFamily {
         }
     }
 
-    fn surface(&self, j: usize) -> &dyn Surface {
+    /// Plane `j` as a surface.
+    pub fn surface(&self, j: usize) -> &dyn Surface {
         &self.planes[j]
     }
 }

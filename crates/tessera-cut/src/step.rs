@@ -1,0 +1,139 @@
+//! One step of the driver: one family of one cutting set applied to one cell. Parallel
+//! planes are one family cut; curved families first refine the model near the surfaces
+//! ([`crate::subdivide`]) and retry finer when a cap's loops cross or cannot be refined;
+//! radial sets go to [`crate::radial`], Voronoi sets to [`crate::voronoi`].
+//!
+//! Complexity: that of the family cut (see [`crate::engine`]), times the retries (at most
+//! two) of a curved family.
+
+use crate::cap;
+use crate::engine::{cut_family, CapNames, Work};
+use crate::error::CutError;
+use crate::observe::Watch;
+use crate::options::CutOptions;
+use crate::origin::OriginCode;
+use crate::pieces::CapInfo;
+use crate::radial::cut_radial;
+use crate::spec::ResolvedFamily;
+use crate::subdivide;
+use crate::voronoi;
+use crate::warning::CutWarning;
+use tessera_mesh::Mesh;
+
+/// The outcome of one step on one cell: new cells, caps, warnings.
+pub(crate) type StepOut = (Vec<Work>, Vec<CapInfo>, Vec<CutWarning>);
+/// A cell as input to a step: mesh, provenance (`None` = identity), cell indices.
+pub(crate) type CellRef<'a> = (&'a Mesh, Option<&'a [OriginCode]>, Vec<u32>);
+
+/// One family of one set, with the index of its first surface in the set.
+pub(crate) struct Step<'a> {
+    pub(crate) set: usize,
+    pub(crate) family: &'a ResolvedFamily,
+    pub(crate) plane_base: u32,
+}
+
+/// Applies one family step to one cell. Returns the new cells (with the family's cell index
+/// appended), caps and open-loop warnings.
+pub(crate) fn cut_step(
+    mesh: &Mesh,
+    origins: Option<&[OriginCode]>,
+    cells: &[u32],
+    step: &Step<'_>,
+    opts: &CutOptions,
+    watch: &Watch<'_>,
+) -> Result<StepOut, CutError> {
+    let allow_open = opts.allow_open;
+    let chord = opts.chord_tolerance;
+    let set16 = step.set as u16;
+    match step.family {
+        ResolvedFamily::Voronoi(d) => {
+            let r = voronoi::cut_step(mesh, origins, cells, d, step.set, opts.allow_open, watch);
+            watch.tick();
+            r
+        }
+        ResolvedFamily::Parallel(f) => {
+            let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
+            let names = CapNames {
+                set: set16,
+                plane_ids: &ids,
+                chord,
+                max_triangles: opts.max_curved_triangles,
+                watch,
+            };
+            let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
+            let w = CutWarning::open_loops(step.set, r.open, &ids);
+            Ok((r.slabs.into_iter().flatten().collect(), r.caps, w))
+        }
+        ResolvedFamily::Curved(f) => {
+            let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
+            let names = CapNames {
+                set: set16,
+                plane_ids: &ids,
+                chord,
+                max_triangles: opts.max_curved_triangles,
+                watch,
+            };
+            let limit = mesh.triangles.len() + opts.max_curved_triangles;
+            // Loops that cross in the cap's chart come from boundary chords whose sagitta
+            // exceeds the loops' separation, and a cap that cannot be refined to the tolerance
+            // from boundary chords too long for it: refine the model finer (sagitta / 9) and
+            // retry.
+            // A retry whose finer model would pass the refinement limit reports the failure
+            // that asked for it (crossing loops usually mean self-intersecting input, which no
+            // refinement fixes), not the limit.
+            let mut max_edge = f.max_edge(chord);
+            let mut attempt = 0;
+            let mut retried_for: Option<CutError> = None;
+            let r = loop {
+                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit);
+                if matches!(refined, Err(CutError::RefinementLimit { .. })) {
+                    if let Some(first) = retried_for.take() {
+                        return Err(first);
+                    }
+                }
+                let refined = refined.map_err(|e| match e {
+                    // named here: the family's first surface, this set, this tolerance
+                    CutError::RefinementLimit { triangles, .. } => CutError::RefinementLimit {
+                        set: step.set,
+                        surface: step.plane_base,
+                        part: "model near the surface",
+                        triangles,
+                        limit,
+                        chord_tolerance: chord,
+                    },
+                    other => other,
+                })?;
+                let r = match &refined {
+                    Some((m, o)) => cut_family(m, Some(o), cells, f, &names, allow_open),
+                    None => cut_family(mesh, origins, cells, f, &names, allow_open),
+                };
+                match r {
+                    Err(
+                        e @ CutError::Cap {
+                            kind:
+                                cap::CapFailureKind::LoopsCross | cap::CapFailureKind::RefineFailed,
+                            ..
+                        },
+                    ) if attempt < 2 => {
+                        attempt += 1;
+                        max_edge /= 3.0;
+                        retried_for.get_or_insert(e);
+                    }
+                    other => break other?,
+                }
+            };
+            let w = CutWarning::open_loops(step.set, r.open, &ids);
+            Ok((r.slabs.into_iter().flatten().collect(), r.caps, w))
+        }
+        ResolvedFamily::Radial(fan) => cut_radial(
+            mesh,
+            origins,
+            cells,
+            fan,
+            step.set,
+            step.plane_base,
+            opts,
+            watch,
+        ),
+    }
+}
