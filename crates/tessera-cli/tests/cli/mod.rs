@@ -9,6 +9,7 @@ mod firsthour;
 mod hyphens;
 mod limits;
 mod messages;
+mod modules;
 mod paintflags;
 mod plates;
 mod product;
