@@ -10,6 +10,7 @@ mod hollow;
 mod hyphens;
 mod limits;
 mod messages;
+mod modules;
 mod paintflags;
 mod plates;
 mod product;
