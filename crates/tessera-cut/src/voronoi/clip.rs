@@ -466,7 +466,8 @@ pub(crate) fn cut_by_diagram(
 
     let mut prof = crate::engine::Prof::new();
     // 1. labels
-    let lab: Vec<(u32, f64)> = pos
+    // the nearest seed only (4 bytes a vertex): its distance is recomputed where needed
+    let lab: Vec<u32> = pos
         .par_chunks(4096)
         .map(|chunk| {
             // neighbouring vertices mostly share a seed: the last one bounds the search
@@ -474,8 +475,8 @@ pub(crate) fn cut_by_diagram(
             chunk
                 .iter()
                 .map(|p| {
-                    let r = grid.nearest(seeds, *p, hint);
-                    if let Ok((s, _)) = r {
+                    let r = grid.nearest(seeds, *p, hint).map(|x| x.0);
+                    if let Ok(s) = r {
                         hint = Some(s);
                     }
                     r
@@ -484,7 +485,7 @@ pub(crate) fn cut_by_diagram(
         })
         .collect::<Result<Vec<Vec<_>>, _>>()?
         .concat();
-    let label = |v: u32| lab[v as usize].0;
+    let label = |v: u32| lab[v as usize];
     prof.lap("voronoi labels");
 
     // 2. whole and mixed triangles
@@ -526,7 +527,7 @@ pub(crate) fn cut_by_diagram(
             grid.within(
                 seeds,
                 pu,
-                reach(lab[u as usize].1, d2(pu, pw).sqrt()),
+                reach(d2(pu, seeds[label(u) as usize]).sqrt(), d2(pu, pw).sqrt()),
                 &mut cand,
             );
             cand.sort_unstable();
@@ -574,7 +575,9 @@ pub(crate) fn cut_by_diagram(
 
     prof.lap("voronoi mixed triangles");
     // pierce points get ids; their Voronoi edges learn them
-    let mut new_pos: Vec<[f64; 3]> = edges.pos.clone();
+    // the walks' crossings are the first new vertices; the walk index is done with
+    let mut new_pos: Vec<[f64; 3]> = std::mem::take(&mut edges.pos);
+    drop(edges);
     let mut pierce: Vec<Vec<u32>> = vec![Vec::new(); diag.edges.len()];
     let mut polys: Vec<Vec<(u32, Vec<u32>)>> = vec![Vec::new(); ns];
     let mut surf_edges: FxHashMap<(u32, u32), Vec<(u32, u32)>> = FxHashMap::default();
@@ -770,6 +773,8 @@ pub(crate) fn cut_by_diagram(
             Ok(Some((fi, tri, info)))
         })
         .collect::<Result<_, Degenerate>>()?;
+    // the loops' raw material is done with: free it before the output is built
+    drop((surf_edges, seg_of, pierce, adj, inside, vv_id));
     prof.lap("voronoi caps");
     let mut cap_of_cell: Vec<Vec<(usize, bool)>> = vec![Vec::new(); ns];
     let mut cap_tris: Vec<Vec<[u32; 3]>> = vec![Vec::new(); diag.faces.len()];
@@ -804,8 +809,8 @@ pub(crate) fn cut_by_diagram(
     }
     drop(cell_of);
     let mut vstart = vec![0u32; ns + 1];
-    for l in &lab {
-        vstart[l.0 as usize + 1] += 1;
+    for &l in &lab {
+        vstart[l as usize + 1] += 1;
     }
     for k in 0..ns {
         vstart[k + 1] += vstart[k];
@@ -814,8 +819,8 @@ pub(crate) fn cut_by_diagram(
     let mut vorder = vec![0u32; nv];
     {
         let mut fill = vstart.clone();
-        for (v, l) in lab.iter().enumerate() {
-            let k = l.0 as usize;
+        for (v, &l) in lab.iter().enumerate() {
+            let k = l as usize;
             local[v] = fill[k] - vstart[k];
             vorder[fill[k] as usize] = v as u32;
             fill[k] += 1;
@@ -833,7 +838,14 @@ pub(crate) fn cut_by_diagram(
                 return None;
             }
             let own = &vorder[vstart[k] as usize..vstart[k + 1] as usize];
-            let mut positions: Vec<[f64; 3]> = own.iter().map(|&v| pos[v as usize]).collect();
+            // room for the shared (cut) vertices at most once each: no doubling growth
+            let shared_max: usize = polys.iter().map(|(_, p)| p.len()).sum::<usize>()
+                + cap_of_cell[k]
+                    .iter()
+                    .map(|&(fi, _)| 3 * cap_tris[fi].len())
+                    .sum::<usize>();
+            let mut positions: Vec<[f64; 3]> = Vec::with_capacity(own.len() + shared_max);
+            positions.extend(own.iter().map(|&v| pos[v as usize]));
             let mut shared: FxHashMap<u32, u32> = FxHashMap::default();
             let mut map = |v: u32, positions: &mut Vec<[f64; 3]>| -> u32 {
                 if (v as usize) < nv {
@@ -887,6 +899,13 @@ pub(crate) fn cut_by_diagram(
             }
             let mut c = cells.to_vec();
             c.push(k as u32);
+            // the output is what stays: no spare capacity (big blocks shrink in place)
+            positions.shrink_to_fit();
+            faces.shrink_to_fit();
+            orig.shrink_to_fit();
+            if let Some(ft) = ftags.as_mut() {
+                ft.shrink_to_fit();
+            }
             Some(Work {
                 mesh: Mesh {
                     positions,
@@ -910,7 +929,7 @@ pub(crate) fn cut_by_diagram(
 fn split_triangle(
     t: u32,
     mesh: &Mesh,
-    lab: &[(u32, f64)],
+    lab: &[u32],
     diag: &Diagram,
     grid: &SeedGrid,
     edges: &Edges,
@@ -932,7 +951,8 @@ fn split_triangle(
         .max(d2(c[2], c[0]))
         .sqrt();
     let mut cand = Vec::new();
-    grid.within(seeds, c[0], reach(lab[tri[0] as usize].1, diam), &mut cand);
+    let d0 = d2(c[0], seeds[lab[tri[0] as usize] as usize]).sqrt();
+    grid.within(seeds, c[0], reach(d0, diam), &mut cand);
     cand.sort_unstable();
     // the triangle's plane, for its pierce points
     let u = [c[1][0] - c[0][0], c[1][1] - c[0][1], c[1][2] - c[0][2]];
@@ -962,7 +982,7 @@ fn split_triangle(
         for v in &poly {
             let id = match v.sym {
                 Sym::Corner(i) => {
-                    if lab[tri[i as usize] as usize].0 != k {
+                    if lab[tri[i as usize] as usize] != k {
                         return Err(bad("a corner's cell disagrees with its clipping"));
                     }
                     tri[i as usize]
