@@ -195,6 +195,7 @@ pub fn coupon(spec: &ConnectorSpec, clearances: &[f64]) -> Result<Coupon, Connec
             size: s.size(),
             depth: s.depth(),
             clearance: s.clearance,
+            taper: s.taper,
             wall: s.wall,
             hole_depth: [parts.negative.depth(), parts.positive.depth()],
             removed: [ra + pits, rb + pits],

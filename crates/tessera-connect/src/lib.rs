@@ -103,6 +103,8 @@ pub struct Connector {
     pub depth: f64,
     /// Clearance per side (mm).
     pub clearance: f64,
+    /// Taper of the walls from the axis (degrees; 0: straight).
+    pub taper: f64,
     /// Minimum wall kept around it (mm).
     pub wall: f64,
     /// Hole depth in each piece (0: a peg on that side).
@@ -589,6 +591,7 @@ pub fn connect(
                 size: spec.size(),
                 depth: spec.depth(),
                 clearance: spec.clearance,
+                taper: spec.taper,
                 wall: spec.wall,
                 hole_depth: [plan.parts.negative.depth(), plan.parts.positive.depth()],
                 removed: [ra, rb],

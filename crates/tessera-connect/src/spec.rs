@@ -124,6 +124,10 @@ pub const DEFAULT_CHAMFER: f64 = 0.4;
 pub const DEFAULT_SPACING: f64 = 30.0;
 /// Default largest number of connectors on one cap.
 pub const DEFAULT_COUNT: u32 = 4;
+/// Default taper (degrees) of `shape=frustum` and `shape=dovetail`.
+pub const DEFAULT_TAPER: f64 = 5.0;
+/// Largest taper (degrees).
+pub const MAX_TAPER: f64 = 30.0;
 /// Default magnet: 6 mm across, 3 mm high.
 pub const DEFAULT_MAGNET: [f64; 2] = [6.0, 3.0];
 
@@ -160,6 +164,10 @@ pub struct ConnectorSpec {
     /// Entry chamfer (mm) of holes, end chamfer of pegs and pins (0: none).
     #[serde(default = "default_chamfer")]
     pub chamfer: f64,
+    /// Taper (degrees) of the walls from the axis: pegs, pins and holes narrow by
+    /// `tan(taper)` per mm of depth (a frustum; 0: straight walls).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub taper: f64,
     /// Spacing (mm) between connectors of one cap.
     #[serde(default = "default_spacing")]
     pub spacing: f64,
@@ -175,6 +183,9 @@ pub struct ConnectorSpec {
     pub plane: Option<u32>,
 }
 
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
 fn default_clearance() -> f64 {
     DEFAULT_CLEARANCE
 }
@@ -226,27 +237,28 @@ impl Profile {
     }
 }
 
-/// A hole of apothem `a`, depth `depth`, entry chamfer `ch`.
-fn hole(sides: u32, a: f64, depth: f64, ch: f64) -> Profile {
+/// A hole of apothem `a` at the cap, narrowing by `k` per mm of depth, `depth` deep, with an
+/// entry chamfer `ch`.
+fn hole(sides: u32, a: f64, k: f64, depth: f64, ch: f64) -> Profile {
     let mut rings = Vec::new();
     if ch > 0.0 {
-        rings.push((0.0, a + ch));
-        rings.push((-ch, a));
+        rings.push((0.0, a - k * ch + ch));
+        rings.push((-ch, a - k * ch));
     } else {
         rings.push((0.0, a));
     }
-    rings.push((-depth, a));
+    rings.push((-depth, a - k * depth));
     Profile { sides, rings }
 }
 
-/// A peg of apothem `a`, height `h`, end chamfer `ch`.
-fn peg(sides: u32, a: f64, h: f64, ch: f64) -> Profile {
+/// A peg of apothem `a` at the cap, narrowing by `k` per mm, `h` high, end chamfer `ch`.
+fn peg(sides: u32, a: f64, k: f64, h: f64, ch: f64) -> Profile {
     let mut rings = vec![(0.0, a)];
     if ch > 0.0 {
-        rings.push((h - ch, a));
-        rings.push((h, a - ch));
+        rings.push((h - ch, a - k * (h - ch)));
+        rings.push((h, a - k * (h - ch) - ch));
     } else {
-        rings.push((h, a));
+        rings.push((h, a - k * h));
     }
     Profile { sides, rings }
 }
@@ -299,6 +311,7 @@ impl ConnectorSpec {
             clearance: DEFAULT_CLEARANCE,
             wall: DEFAULT_WALL,
             chamfer: DEFAULT_CHAMFER,
+            taper: 0.0,
             spacing: DEFAULT_SPACING,
             count: DEFAULT_COUNT,
             set: None,
@@ -323,6 +336,9 @@ impl ConnectorSpec {
             ))
         })?;
         let mut s = ConnectorSpec::new(kind);
+        // `shape=frustum` / `shape=dovetail`: tapered, by DEFAULT_TAPER unless `taper` says
+        let mut tapered_shape = false;
+        let mut taper_given = false;
         for kv in rest.split(',').map(str::trim).filter(|kv| !kv.is_empty()) {
             let (k, v) = kv
                 .split_once('=')
@@ -342,25 +358,40 @@ impl ConnectorSpec {
                 "clearance" => s.clearance = num()?,
                 "wall" => s.wall = num()?,
                 "chamfer" => s.chamfer = num()?,
+                "taper" => {
+                    s.taper = num()?;
+                    taper_given = true;
+                }
                 "spacing" => s.spacing = num()?,
                 "count" => s.count = int()?,
                 "set" => s.set = Some(int()?),
                 "plane" => s.plane = Some(int()?),
+                "shape" if v == "frustum" => {
+                    s.shape = Some(Shape::Cylinder);
+                    tapered_shape = true;
+                }
+                "shape" if v == "dovetail" => {
+                    s.shape = Some(Shape::Prism { sides: 4 });
+                    tapered_shape = true;
+                }
                 "shape" => {
                     s.shape = Some(Shape::parse(v).ok_or_else(|| {
                         bad(format!(
-                            "unknown shape '{v}' (choose cylinder, square, hex, triangle or \
-                             prism3..prism8)"
+                            "unknown shape '{v}' (choose cylinder, square, hex, triangle, \
+                             prism3..prism8, frustum or dovetail)"
                         ))
                     })?)
                 }
                 _ => {
                     return Err(bad(format!(
-                        "unknown key '{k}' (keys: d, depth, clearance, wall, chamfer, spacing, \
-                         count, shape, set, plane)"
+                        "unknown key '{k}' (keys: d, depth, clearance, wall, chamfer, taper, \
+                         spacing, count, shape, set, plane)"
                     )))
                 }
             }
+        }
+        if tapered_shape && !taper_given {
+            s.taper = DEFAULT_TAPER;
         }
         s.validate()?;
         Ok(s)
@@ -412,6 +443,34 @@ impl ConnectorSpec {
         check("clearance", self.clearance, 0.0, 2.0, true)?;
         check("wall", self.wall, 0.0, 50.0, true)?;
         check("spacing", self.spacing, 0.0, 10000.0, false)?;
+        if !(self.taper.is_finite() && (0.0..=MAX_TAPER).contains(&self.taper)) {
+            return Err(ConnectError::BadValue {
+                what: "taper",
+                value: self.taper,
+                problem: format!("must be 0 to {MAX_TAPER} degrees"),
+            });
+        }
+        if self.taper > 0.0 && self.kind == Kind::Magnet {
+            return Err(ConnectError::BadValue {
+                what: "taper",
+                value: self.taper,
+                problem: "magnet pockets have straight walls (taper = 0)".into(),
+            });
+        }
+        // the narrowest ring keeps at least half the apothem
+        let a = self.size() / 2.0;
+        let narrowing = self.depth() * self.taper.to_radians().tan() + self.chamfer;
+        if narrowing > a / 2.0 {
+            return Err(ConnectError::BadValue {
+                what: "taper",
+                value: self.taper,
+                problem: format!(
+                    "narrows the {} mm connector by {narrowing:.2} mm over its depth: at most \
+                     half its radius (a smaller taper, or a shallower depth)",
+                    self.size()
+                ),
+            });
+        }
         let a = self.size() / 2.0;
         check(
             "chamfer",
@@ -453,6 +512,9 @@ impl ConnectorSpec {
             self.count,
             self.shape().key()
         );
+        if self.taper > 0.0 {
+            s.push_str(&format!(",taper={}", self.taper));
+        }
         if let Some(k) = self.set {
             s.push_str(&format!(",set={k}"));
         }
@@ -463,34 +525,51 @@ impl ConnectorSpec {
     }
 
     /// The solids of one connector of this spec.
+    ///
+    /// With a taper θ every wall narrows by `tan θ` per mm away from the cap, and a hole's
+    /// apothem is its peg's (or pin's) plus `clearance / cos θ` at the same depth, so facing
+    /// walls stay parallel and exactly `clearance` apart.
     pub fn parts(&self) -> Parts {
         let a = self.size() / 2.0;
         let sides = self.shape().sides(a);
         let (c, ch, h) = (self.clearance, self.chamfer, self.depth());
+        let th = self.taper.to_radians();
+        let (k, ca) = (th.tan(), c / th.cos());
         match self.kind {
             Kind::Dowel => {
-                let mut rings = vec![(0.0, a - ch)];
-                if ch > 0.0 {
-                    rings.push((ch, a));
-                    rings.push((2.0 * h - ch, a));
-                    rings.push((2.0 * h, a - ch));
+                // the pin is widest on the cap plane (t = h) and narrows toward both ends
+                let at = |t: f64| a - k * (t - h).abs();
+                let rings = if ch > 0.0 {
+                    vec![
+                        (0.0, at(ch) - ch),
+                        (ch, at(ch)),
+                        (h, a),
+                        (2.0 * h - ch, at(2.0 * h - ch)),
+                        (2.0 * h, at(2.0 * h - ch) - ch),
+                    ]
                 } else {
-                    rings = vec![(0.0, a), (2.0 * h, a)];
-                }
+                    vec![(0.0, at(0.0)), (h, a), (2.0 * h, at(2.0 * h))]
+                };
+                // straight pins need no ring at the middle
+                let rings = if k == 0.0 {
+                    rings.into_iter().filter(|r| r.0 != h).collect()
+                } else {
+                    rings
+                };
                 Parts {
-                    negative: Side::Hole(hole(sides, a + c, h + c, ch)),
-                    positive: Side::Hole(hole(sides, a + c, h + c, ch)),
+                    negative: Side::Hole(hole(sides, a + ca, k, h + c, ch)),
+                    positive: Side::Hole(hole(sides, a + ca, k, h + c, ch)),
                     pin: Some(Profile { sides, rings }),
                 }
             }
             Kind::Plug | Kind::Key => Parts {
-                negative: Side::Peg(peg(sides, a, h, ch)),
-                positive: Side::Hole(hole(sides, a + c, h + c, ch)),
+                negative: Side::Peg(peg(sides, a, k, h, ch)),
+                positive: Side::Hole(hole(sides, a + ca, k, h + c, ch)),
                 pin: None,
             },
             Kind::Magnet => Parts {
-                negative: Side::Hole(hole(sides, a + c, h + c, ch)),
-                positive: Side::Hole(hole(sides, a + c, h + c, ch)),
+                negative: Side::Hole(hole(sides, a + c, 0.0, h + c, ch)),
+                positive: Side::Hole(hole(sides, a + c, 0.0, h + c, ch)),
                 pin: None,
             },
         }
@@ -508,6 +587,9 @@ mod tests {
             "plug:d=4,depth=5,clearance=0.1",
             "key:shape=hex,d=6",
             "magnet:d=6,h=3,count=2,set=1",
+            "plug:shape=frustum",
+            "key:shape=dovetail,taper=8",
+            "dowel:shape=hex,taper=3,chamfer=0",
         ] {
             let s = ConnectorSpec::parse(t).unwrap();
             let back = ConnectorSpec::parse(&s.spelling()).unwrap();
@@ -527,6 +609,10 @@ mod tests {
             "key:shape=prism9",
             "dowel:count=0",
             "dowel:chamfer=3",
+            "magnet:taper=5",
+            "plug:taper=-1",
+            "plug:taper=31",
+            "plug:d=3,depth=20,taper=20",
         ] {
             assert!(ConnectorSpec::parse(t).is_err(), "{t}");
         }
@@ -546,6 +632,35 @@ mod tests {
         let a = 2.65_f64;
         let want = n * a * a * (std::f64::consts::PI / n).tan() * 6.15;
         assert!((hole.volume() - want).abs() < 1e-9);
+    }
+
+    #[test]
+    fn frustum_walls_are_parallel_and_the_clearance_apart() {
+        let s = ConnectorSpec::parse("plug:shape=frustum,taper=6,d=6,depth=5,chamfer=0").unwrap();
+        assert_eq!(s.taper, 6.0);
+        let p = s.parts();
+        let (Side::Peg(peg), Side::Hole(hole)) = (&p.negative, &p.positive) else {
+            panic!("a plug is a peg and a hole");
+        };
+        let k = 6f64.to_radians().tan();
+        // both walls narrow at tan(taper) per mm
+        let slope =
+            |r: &[(f64, f64)]| (r[0].1 - r[r.len() - 1].1) / (r[r.len() - 1].0 - r[0].0).abs();
+        assert!((slope(&peg.rings) - k).abs() < 1e-12);
+        assert!((slope(&hole.rings) - k).abs() < 1e-12);
+        // at the same depth the apothems differ by clearance / cos(taper): walls 0.15 apart
+        let gap = (hole.rings[0].1 - peg.rings[0].1) * 6f64.to_radians().cos();
+        assert!((gap - 0.15).abs() < 1e-12);
+        // the exact volume of a frustum of similar polygons
+        let (a1, a2) = (peg.ring_area(3.0), peg.ring_area(3.0 - 5.0 * k));
+        let want = 5.0 / 3.0 * (a1 + a2 + (a1 * a2).sqrt());
+        assert!((peg.volume() - want).abs() < 1e-9);
+        // a dovetail key is a tapered square
+        let d = ConnectorSpec::parse("key:shape=dovetail").unwrap();
+        assert_eq!(
+            (d.shape(), d.taper),
+            (Shape::Prism { sides: 4 }, DEFAULT_TAPER)
+        );
     }
 
     #[test]

@@ -78,24 +78,33 @@ type Wall = ([f64; 3], f64);
 /// clearance away.
 fn check_clearance(r: &CutResult, c: &tessera_connect::Connector) {
     let axis = c.axis;
-    let walls = |piece: usize| -> Vec<Wall> {
+    // `side`: only faces on that side of the cap (−1 below, +1 above; 0: all)
+    let walls = |piece: usize, side: f64| -> Vec<Wall> {
         let p = &r.pieces[piece];
         (0..p.mesh.triangles.len())
             .filter(|&f| p.origin(f) == FaceOrigin::Connector { connector: c.index })
             .filter_map(|f| {
                 let [a, b, q] = p.mesh.corners(f);
                 let n = unit(cross(sub(b, a), sub(q, a)));
-                (dot(n, axis).abs() < 1e-9).then(|| (n, dot(n, a)))
+                let mid = [0, 1, 2].map(|k| (a[k] + b[k] + q[k]) / 3.0);
+                let h = dot(sub(mid, c.position), axis);
+                // side walls: at the taper's angle to the axis (chamfers and ends are not)
+                let wall = (dot(n, axis).abs() - c.taper.to_radians().sin()).abs() < 1e-9
+                    && dot(n, axis).abs() < 0.9;
+                (wall && h * side >= 0.0).then(|| (n, dot(n, a)))
             })
             .collect()
     };
     // (male walls, female walls)
     let mut pairs: Vec<(Vec<Wall>, Vec<Wall>)> = Vec::new();
     if let Some((pin, _)) = c.pin {
-        pairs.push((walls(pin as usize), walls(c.pieces[0] as usize)));
-        pairs.push((walls(pin as usize), walls(c.pieces[1] as usize)));
+        pairs.push((walls(pin as usize, -1.0), walls(c.pieces[0] as usize, 0.0)));
+        pairs.push((walls(pin as usize, 1.0), walls(c.pieces[1] as usize, 0.0)));
     } else if c.hole_depth[0] == 0.0 {
-        pairs.push((walls(c.pieces[0] as usize), walls(c.pieces[1] as usize)));
+        pairs.push((
+            walls(c.pieces[0] as usize, 0.0),
+            walls(c.pieces[1] as usize, 0.0),
+        ));
     } else {
         return; // magnet pockets: no male part
     }
@@ -221,6 +230,22 @@ fn cube_dowels_plugs_keys_magnets() {
             assert!(k >= least, "{s}: plane {plane} has {k}");
         }
         assert!(rep.skipped.is_empty() && rep.can_turn.is_empty(), "{s}");
+    }
+}
+
+#[test]
+fn frustum_and_dovetail_keys_are_exact() {
+    let cube = tessera_mesh::demo::cube(40.0);
+    for s in [
+        "plug:shape=frustum,d=6,depth=5,clearance=0.15",
+        "key:shape=dovetail,d=6,depth=5",
+        "key:shape=hex,taper=4,d=6,depth=4,clearance=0.1",
+        "dowel:shape=frustum,taper=3,d=5,depth=6",
+    ] {
+        let specs = [spec(s)];
+        let (_, rep) = run(&cube, &[slabs("z:3")], &specs);
+        assert!(rep.connectors.len() >= 2, "{s}: {:?}", rep.skipped);
+        assert!(rep.connectors.iter().all(|c| c.taper > 0.0), "{s}");
     }
 }
 

@@ -211,16 +211,15 @@ fn cut_paint_place(
         cut_options.check_input = false;
     }
     let watch = CutWatch(ctx);
-    let mut result =
-        tessera_cut::cut_observed(mesh, &sets, &cut_options, &watch).map_err(|source| {
-            match source {
-                tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
-                source => PipelineError::Cut {
-                    input: input.name.clone(),
-                    source,
-                },
-            }
-        })?;
+    let mut result = tessera_cut::cut_observed(mesh, &sets, &cut_options, &watch).map_err(
+        |source| match source {
+            tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
+            source => PipelineError::Cut {
+                input: input.name.clone(),
+                source,
+            },
+        },
+    )?;
     for w in &result.warnings {
         ctx.warn(&w.to_string());
     }
@@ -299,7 +298,7 @@ fn add_connectors(
     for s in &report.skipped {
         let why = match &s.reason {
             tessera_connect::SkipReason::TooSmall { room, needed } => format!(
-                "too small (the connector needs {needed:.2} mm from every edge, the cap                  has {})",
+                "too small (the connector needs {needed:.2} mm from every edge, the cap has {})",
                 if room.is_finite() {
                     format!("{room:.2} mm")
                 } else {

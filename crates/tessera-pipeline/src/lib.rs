@@ -29,6 +29,7 @@ mod build;
 mod context;
 mod error;
 pub mod input;
+pub mod marks;
 mod preview;
 pub mod summary;
 mod write;

@@ -18,6 +18,9 @@ pub struct PreviewOptions {
     pub labels: bool,
     /// Gap between exploded pieces (mm).
     pub gap: f64,
+    /// Exploded view: mark each connector on its caps and draw the pins beside their pieces
+    /// (see [`crate::marks`]).
+    pub connectors: bool,
 }
 
 impl PreviewOptions {
@@ -29,14 +32,17 @@ impl PreviewOptions {
             exploded: false,
             labels: false,
             gap: 1.0,
+            connectors: false,
         }
     }
-    /// The assembly sheet (`assembly.png`): exploded by `gap` (at least 1 mm), numbered.
+    /// The assembly sheet (`assembly.png`): exploded by `gap` (at least 1 mm), numbered, with
+    /// the connectors marked and the pins beside their pieces.
     pub fn assembly(gap: f64) -> Self {
         PreviewOptions {
             exploded: true,
             labels: true,
             gap: gap.max(1.0),
+            connectors: true,
             ..Self::layout()
         }
     }
@@ -48,9 +54,42 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
     // that rotates gets a moved copy.
     let moved: Vec<Option<Mesh>>;
     let mut scene: Vec<(&Mesh, [f64; 3])> = Vec::with_capacity(prod.cut.pieces.len());
+    // connector rings: (mesh, offset), drawn after the pieces in the marking colour
+    let mut rings: Vec<(Mesh, [f64; 3])> = Vec::new();
     if o.exploded {
         let items = layout_pieces(&prod.cut.pieces, &prod.assignments);
-        let placements = exploded(&items, o.gap);
+        let mut placements = exploded(&items, o.gap);
+        if o.connectors && !prod.connectors.connectors.is_empty() {
+            let m = crate::marks::marks(&prod.connectors, &prod.cut.pieces, o.gap);
+            // a pin beside its first piece: that piece's place, moved out of the holes
+            let first: Vec<(usize, usize)> = prod
+                .connectors
+                .connectors
+                .iter()
+                .filter_map(|c| c.pin.map(|(p, _)| (p as usize, c.pieces[0] as usize)))
+                .collect();
+            for (pin, shift) in &m.pins {
+                let Some(&(_, host)) = first.iter().find(|(p, _)| p == pin) else {
+                    continue;
+                };
+                if let (Some(h), true) = (placements.get(host).cloned(), *pin < placements.len()) {
+                    let mut pl = h;
+                    for (k, s) in shift.iter().enumerate() {
+                        pl.transform[k][3] += s;
+                    }
+                    placements[*pin] = pl;
+                }
+            }
+            for (mesh, piece) in m.rings {
+                if let Some(pl) = placements.get(piece) {
+                    if is_translation(pl) {
+                        rings.push((mesh, pl.translation()));
+                    } else {
+                        rings.push((apply(&mesh, pl), [0.0; 3]));
+                    }
+                }
+            }
+        }
         moved = prod
             .cut
             .pieces
@@ -74,7 +113,7 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
     } else {
         scene.extend(prod.placed.iter().map(|m| (m, [0.0; 3])));
     }
-    let objects: Vec<tessera_render::SceneObject> = scene
+    let mut objects: Vec<tessera_render::SceneObject> = scene
         .iter()
         .zip(&prod.assignments)
         .enumerate()
@@ -84,6 +123,9 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
                 .with_offset(offset)
         })
         .collect();
+    objects.extend(rings.iter().map(|(m, offset)| {
+        tessera_render::SceneObject::new(m, crate::marks::MARK_RGB).with_offset(*offset)
+    }));
     let opts = tessera_render::RenderOptions {
         width: o.size.0,
         height: o.size.1,

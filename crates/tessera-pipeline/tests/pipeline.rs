@@ -163,3 +163,52 @@ fn repair_steps_and_warnings_arrive_as_messages() {
         "{msgs:?}"
     );
 }
+
+/// The assembly sheet shows the connectors: rings in the marking colour on the caps, and the
+/// pins moved out of their holes beside their pieces (so the images differ there).
+#[test]
+fn the_assembly_sheet_marks_connectors_and_shows_the_pins() {
+    let dir = tempdir("sheet");
+    let ctx = Context::quiet();
+    let mut r = recipe("demo:cube?scale=2", &dir.join("o"), "z:2");
+    r.connectors
+        .push(tessera_connect::ConnectorSpec::parse("dowel:d=5,depth=6").unwrap());
+    let prod = build(&r, &ctx).unwrap();
+    assert!(prod.connectors.connectors.len() >= 2);
+    let pins = prod
+        .connectors
+        .connectors
+        .iter()
+        .filter(|c| c.pin.is_some())
+        .count();
+    assert_eq!(prod.cut.pieces.len(), prod.connectors.cut_pieces + pins);
+    let small = |connectors: bool| tessera_pipeline::PreviewOptions {
+        size: (320, 240),
+        connectors,
+        ..tessera_pipeline::PreviewOptions::assembly(r.layout.gap)
+    };
+    let with = tessera_pipeline::preview(&prod, &small(true)).unwrap();
+    let without = tessera_pipeline::preview(&prod, &small(false)).unwrap();
+    assert_eq!((with.width, with.height), (without.width, without.height));
+    let px = |img: &tessera_render::Image, i: usize| {
+        let p = &img.rgba[4 * i..4 * i + 3];
+        [p[0] as i32, p[1] as i32, p[2] as i32]
+    };
+    let n = (with.width * with.height) as usize;
+    let differ = (0..n).filter(|&i| px(&with, i) != px(&without, i)).count();
+    // the rings' magenta (red and blue well above green) where they differ
+    let magenta = (0..n)
+        .filter(|&i| px(&with, i) != px(&without, i))
+        .filter(|&i| {
+            let [r, g, b] = px(&with, i);
+            r > g + 60 && b > g + 40
+        })
+        .count();
+    assert!(differ > 100, "{differ} pixels differ");
+    assert!(magenta > 20, "{magenta} magenta pixels");
+    // without connectors in the product, asking for them changes nothing
+    let plain = build(&recipe("demo:cube?scale=2", &dir.join("p"), "z:2"), &ctx).unwrap();
+    let a = tessera_pipeline::preview(&plain, &small(true)).unwrap();
+    let b = tessera_pipeline::preview(&plain, &small(false)).unwrap();
+    assert_eq!(a.rgba, b.rgba);
+}
