@@ -124,7 +124,9 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
         })
         .collect();
     objects.extend(rings.iter().map(|(m, offset)| {
-        tessera_render::SceneObject::new(m, crate::marks::MARK_RGB).with_offset(*offset)
+        tessera_render::SceneObject::new(m, crate::marks::MARK_RGB)
+            .with_offset(*offset)
+            .as_mark()
     }));
     let opts = tessera_render::RenderOptions {
         width: o.size.0,

@@ -27,6 +27,9 @@ pub struct SceneObject<'a> {
     pub label: Option<String>,
     /// Translation applied at draw time (exploded views), in model units.
     pub offset: [f64; 3],
+    /// A mark on other objects (an assembly sheet's connector rings): drawn where it shows,
+    /// never put in the inset of hidden objects.
+    pub mark: bool,
 }
 
 impl<'a> SceneObject<'a> {
@@ -37,6 +40,7 @@ impl<'a> SceneObject<'a> {
             color,
             label: None,
             offset: [0.0; 3],
+            mark: false,
         }
     }
 
@@ -49,6 +53,12 @@ impl<'a> SceneObject<'a> {
     /// Sets the draw-time offset.
     pub fn with_offset(mut self, offset: [f64; 3]) -> Self {
         self.offset = offset;
+        self
+    }
+
+    /// The same object as a mark (see [`SceneObject::mark`]).
+    pub fn as_mark(mut self) -> Self {
+        self.mark = true;
         self
     }
 }
@@ -232,7 +242,7 @@ pub fn render_with_labels(
     }
     let inv = 1.0 / f64::from(ss);
     let hidden: Vec<usize> = (0..objects.len())
-        .filter(|&i| !objects[i].mesh.triangles.is_empty() && seen[i].0 == 0)
+        .filter(|&i| !objects[i].mark && !objects[i].mesh.triangles.is_empty() && seen[i].0 == 0)
         .collect();
     let mut placed = Vec::new();
     if opts.labels {
@@ -363,6 +373,25 @@ mod tests {
         )
         .unwrap();
         assert!(plain.rgba.chunks(4).all(|p| !(p[2] > 120 && p[0] < 90)));
+    }
+
+    #[test]
+    fn hidden_marks_get_no_inset() {
+        let outer = cube(0.0, 30.0);
+        let inner = cube(10.0, 20.0);
+        let objects = [
+            SceneObject::new(&outer, [200, 200, 200]).with_label("1"),
+            SceneObject::new(&inner, [20, 40, 220]).as_mark(),
+        ];
+        let opts = RenderOptions {
+            width: 300,
+            height: 240,
+            labels: true,
+            ..Default::default()
+        };
+        let with_mark = render(&objects, &opts).unwrap();
+        let alone = render(&objects[..1], &opts).unwrap();
+        assert_eq!(with_mark.rgba, alone.rgba);
     }
 
     #[test]
