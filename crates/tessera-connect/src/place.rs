@@ -144,8 +144,11 @@ pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpe
 pub(crate) struct Hole {
     axis: [[f64; 3]; 2],
     radius: f64,
-    tris: Vec<([[f64; 3]; 3], [f64; 3], [f64; 3])>,
+    tris: Vec<BoxedTriangle>,
 }
+
+/// A triangle with its bounding box (low, high corners).
+type BoxedTriangle = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
 
 /// The hole of `profile` (rings into the piece) at `center` of `frame`.
 fn hole_at(frame: &Frame, center: [f64; 2], angle: f64, profile: &spec::Profile) -> Hole {
@@ -168,8 +171,7 @@ fn hole_at(frame: &Frame, center: [f64; 2], angle: f64, profile: &spec::Profile)
 /// cylinders are that far apart (or their axes, which lie inside them, are not), else by the
 /// triangles' exact distances.
 pub(crate) fn apart(hole: &Hole, others: &[Hole], wall: f64) -> bool {
-    let near = |x: &([[f64; 3]; 3], [f64; 3], [f64; 3]),
-                y: &([[f64; 3]; 3], [f64; 3], [f64; 3])| {
+    let near = |x: &BoxedTriangle, y: &BoxedTriangle| {
         (0..3).all(|k| x.1[k] <= y.2[k] + wall && y.1[k] <= x.2[k] + wall)
     };
     others.iter().all(|o| {

@@ -485,9 +485,9 @@ pub fn candidates(region: &Region, need: f64, step: f64) -> Vec<([f64; 2], f64)>
             continue;
         }
         if c - h >= need + eps {
-            for j in j0..j1 {
-                for i in i0..i1 {
-                    let d = (xs[i] - mid[0]).hypot(ys[j] - mid[1]);
+            for (j, y) in ys.iter().enumerate().take(j1).skip(j0) {
+                for (i, x) in xs.iter().enumerate().take(i1).skip(i0) {
+                    let d = (x - mid[0]).hypot(y - mid[1]);
                     out.push((j as u32, i as u32, c - d));
                 }
             }
