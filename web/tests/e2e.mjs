@@ -257,9 +257,14 @@ try {
   const redone = await page.evaluate(() => window.__studio.result.pieces[0].color);
   check(redone === target.name, `redo (Ctrl+Y) sets it again (${redone})`);
 
-  // Exploded layout.
+  // Exploded layout: the view's pieces stand apart (the print file stays assembled).
   await page.check('input[name=layout][value=exploded]');
   await settle();
+  const spread = await page.evaluate(() => {
+    const r = window.__studio.result;
+    return Math.max(...r.pieces.map((p) => p.bbox.max[2])) - r.input.bbox.max[2];
+  });
+  check(spread > 1, `the exploded view lifts the top piece ${spread.toFixed(1)} mm above the model`);
   await shot('04-coloured-exploded');
 
   // Cap view.

@@ -193,10 +193,13 @@ pub struct Product {
     pub warnings: Vec<String>,
     /// One colour per piece.
     pub assignments: Vec<Assignment>,
-    /// Placements.
+    /// Placements (of the print file: exploded is assembled unless `print_exploded`).
     pub layout: Layout,
-    /// The pieces with the layout applied.
+    /// The pieces with the layout applied (what the print file holds).
     pub placed: Vec<Mesh>,
+    /// What the view shows when it differs from `placed`: the exploded picture of a
+    /// recipe whose print file is assembled ([`tessera_design::recipe::LayoutSpec::for_print`]).
+    pub view: Option<Vec<Mesh>>,
     /// Exact piece volumes (mm³).
     pub volumes: Vec<f64>,
 }
@@ -216,7 +219,9 @@ pub fn build(recipe: &Recipe, input: &Input, cancel: &CancelToken) -> Result<Pro
         tessera_pipeline::build_from(recipe, &input.loaded, &context(cancel, warnings.clone()))?;
     let volumes = p.cut.pieces.iter().map(|q| q.mesh.volume()).collect();
     let (cut_warnings, paint_warnings) = warnings.take();
+    let view = exploded_view(recipe, &p.cut, cancel)?;
     Ok(Product {
+        view,
         cut: Arc::new(p.cut),
         connectors: Arc::new(p.connectors),
         cut_warnings: Arc::new(cut_warnings),
@@ -279,7 +284,9 @@ pub fn repaint(recipe: &Recipe, cut: Cut, cancel: &CancelToken) -> Result<Produc
         (placed, w.take().1)
     };
     let volumes = cut.result.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let view = exploded_view(recipe, &cut.result, cancel)?;
     Ok(Product {
+        view,
         cut: cut.result,
         connectors: cut.connectors,
         cut_warnings: cut.warnings,
@@ -289,6 +296,32 @@ pub fn repaint(recipe: &Recipe, cut: Cut, cancel: &CancelToken) -> Result<Produc
         placed,
         volumes,
     })
+}
+
+/// The exploded picture when the recipe explodes only the picture (`mode = "exploded"`
+/// without `print_exploded`: the pipeline places the print file assembled), else `None`.
+fn exploded_view(
+    recipe: &Recipe,
+    cut: &CutResult,
+    cancel: &CancelToken,
+) -> Result<Option<Vec<Mesh>>, EngineError> {
+    if recipe.layout.mode != tessera_design::recipe::LayoutMode::Exploded
+        || recipe.layout.print_exploded
+    {
+        return Ok(None);
+    }
+    let mut r = recipe.clone();
+    r.layout.print_exploded = true;
+    let quiet = context(cancel, Arc::new(tessera_pipeline::Silent));
+    let placed = tessera_pipeline::paint_and_place(&r, cut, &quiet).map_err(EngineError::from)?;
+    Ok(Some(placed.placed))
+}
+
+impl Product {
+    /// The pieces as the view shows them (the exploded picture, or the print file's).
+    pub fn shown(&self) -> &[Mesh] {
+        self.view.as_deref().unwrap_or(&self.placed)
+    }
 }
 
 /// Whether piece `p` is a pin (made only of connector faces): the connector's number.

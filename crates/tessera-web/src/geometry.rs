@@ -74,7 +74,7 @@ pub fn summary(
         .enumerate()
         .map(|(i, p)| {
             let a = &product.assignments[i];
-            let bb = product.placed[i].bbox();
+            let bb = product.shown()[i].bbox();
             let v = product.volumes[i];
             json!({
                 "id": i + 1,
@@ -126,10 +126,10 @@ pub fn frame(meta: &Value, product: Option<&Product>) -> Vec<u8> {
         text.push(b' ');
     }
     let tris: usize = product
-        .map(|p| p.placed.iter().map(|m| m.triangles.len()).sum())
+        .map(|p| p.shown().iter().map(|m| m.triangles.len()).sum())
         .unwrap_or(0);
     let verts: usize = product
-        .map(|p| p.placed.iter().map(|m| m.positions.len()).sum())
+        .map(|p| p.shown().iter().map(|m| m.positions.len()).sum())
         .unwrap_or(0);
     let mut out = Vec::with_capacity(16 + text.len() + verts * 12 + tris * 16);
     out.extend_from_slice(b"TSR1");
@@ -138,8 +138,8 @@ pub fn frame(meta: &Value, product: Option<&Product>) -> Vec<u8> {
     if let Some(p) = product {
         let caps = cap_ids(p);
         out.extend_from_slice(b"TSG1");
-        put_u32(&mut out, p.placed.len() as u32);
-        for (m, ids) in p.placed.iter().zip(&caps) {
+        put_u32(&mut out, p.shown().len() as u32);
+        for (m, ids) in p.shown().iter().zip(&caps) {
             put_u32(&mut out, m.positions.len() as u32);
             put_u32(&mut out, m.triangles.len() as u32);
             for q in &m.positions {

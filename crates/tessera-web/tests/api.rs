@@ -740,6 +740,29 @@ fn connectors_and_voronoi_cut_as_the_pipeline_does() {
         tessera_io::threemf::read_3mf_parts(&m3.body).unwrap().len(),
         n
     );
+    // Exploded is a picture: the view's pieces stand apart, the print file stays assembled
+    // (as `tessera run` writes it).
+    let mut exploded = slabs(json!([{"kind": "dowel", "d": 4}]));
+    exploded["layout"] = json!({"mode": "exploded", "gap": 8});
+    let (_, ex, ex_pieces) = cut(a, &id, &exploded);
+    let zmin = |m: &Value, i: usize| m["pieces"][i]["bbox"]["min"][2].as_f64().unwrap();
+    assert!(
+        zmin(&ex, 2) > zmin(&thinner, 2) + 1.0,
+        "the top slab is lifted: {ex}"
+    );
+    assert!(ex_pieces[1]
+        .0
+        .iter()
+        .all(|p| f64::from(p[2]) >= zmin(&ex, 1) - 1e-3));
+    let print = tessera_io::threemf::read_3mf_parts(
+        &get(a, &format!("/api/sessions/{id}/export/3mf")).body,
+    )
+    .unwrap();
+    assert_eq!(print.len(), n);
+    assert!(
+        (print[2].mesh.bbox().min[2] - zmin(&thinner, 2)).abs() < 1e-3,
+        "the 3MF is assembled"
+    );
     // Removing the connectors gives the three slabs back.
     let (_, back, _) = cut(a, &id, &slabs(json!([])));
     assert_eq!(back["pieces"].as_array().unwrap().len(), 3);
