@@ -279,7 +279,12 @@ fn examples_parse() {
         if p.extension().is_some_and(|x| x == "toml") {
             let r = tessera_design::Recipe::from_file(&p).unwrap();
             r.validate().unwrap();
-            assert!(!r.cut_sets().unwrap().is_empty());
+            // every example makes something: a cut, or a hollow-out (one solid, no cut)
+            assert!(
+                !r.cut_sets().unwrap().is_empty() || r.hollow.is_some(),
+                "{} neither cuts nor hollows",
+                p.display()
+            );
             n += 1;
         }
     }

@@ -36,6 +36,37 @@ fn readme_commands() -> Vec<String> {
     out
 }
 
+/// Splits a command line as a POSIX shell would for the README's commands: words separated by
+/// blanks, `"..."` and `'...'` quoting (the quotes removed).
+fn shell_words(line: &str) -> Vec<String> {
+    let mut words = Vec::new();
+    let mut word: Option<String> = None;
+    let mut quote: Option<char> = None;
+    for ch in line.chars() {
+        match (quote, ch) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), c) => word.get_or_insert_with(String::new).push(c),
+            (None, '"' | '\'') => {
+                quote = Some(ch);
+                word.get_or_insert_with(String::new);
+            }
+            (None, c) if c.is_whitespace() => words.extend(word.take()),
+            (None, c) => word.get_or_insert_with(String::new).push(c),
+        }
+    }
+    words.extend(word);
+    words
+}
+
+#[test]
+fn shell_words_split_like_a_shell() {
+    assert_eq!(
+        shell_words(r#"cut demo:vase --hollow "voronoi:keep=z<5" -o 'a b.3mf'"#),
+        ["cut", "demo:vase", "--hollow", "voronoi:keep=z<5", "-o", "a b.3mf"]
+    );
+    assert_eq!(shell_words("  run  x.toml "), ["run", "x.toml"]);
+}
+
 #[test]
 fn readme_commands_run() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -49,8 +80,8 @@ fn readme_commands_run() {
         if c.starts_with("serve") {
             continue;
         }
-        let mut args: Vec<String> = c
-            .split_whitespace()
+        let mut args: Vec<String> = shell_words(c)
+            .into_iter()
             .map(|a| {
                 a.replace("examples/out/", &format!("{out}/"))
                     // a placeholder for the user's own large model
