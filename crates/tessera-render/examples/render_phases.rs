@@ -1,5 +1,6 @@
 //! Times each phase of `render` (camera fit, rasterize, shade, downsample) on a 1M-triangle
-//! sphere: `cargo run --release -p tessera-render --example render_phases [SS]`.
+//! sphere: `cargo run --release -p tessera-render --example render_phases [SS] [closed]`
+//! (`closed`: the sphere is declared a closed solid, so back faces are skipped).
 use std::time::Instant;
 
 use tessera_render::view::Camera;
@@ -14,9 +15,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .and_then(|s| s.parse().ok())
         .unwrap_or(2);
     let sphere = common::uv_sphere([0.0; 3], 50.0, 1000, 501);
-    let objects = [SceneObject::new(&sphere, [52, 152, 219])];
+    let closed = std::env::args().nth(2).as_deref() == Some("closed");
+    let objects = [SceneObject::new(&sphere, [52, 152, 219]).with_closed(closed)];
+    let outlines = std::env::args().nth(3).as_deref() != Some("no-outlines");
     let opts = RenderOptions {
         supersample: ss,
+        outlines,
         ..Default::default()
     };
     let mut best = [f64::INFINITY; 4];
@@ -37,7 +41,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     println!(
-        "ss{ss}: fit {:.1} ms, rasterize {:.1} ms, shade {:.1} ms, downsample {:.1} ms",
+        "ss{ss}{}: fit {:.1} ms, rasterize {:.1} ms, shade {:.1} ms, downsample {:.1} ms",
+        if closed { " closed" } else { "" },
         best[0] * 1e3,
         best[1] * 1e3,
         best[2] * 1e3,

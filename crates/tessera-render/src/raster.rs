@@ -137,12 +137,13 @@ pub fn rasterize(objects: &[SceneObject<'_>], fit: &Fit) -> Buffers {
                 }
                 let o = &objects[oi];
                 let sv = &screen[oi];
+                let cull = o.closed;
                 let end = starts[oi + 1].min(g1);
                 let local = g - starts[oi]..end - starts[oi];
                 for (k, t) in o.mesh.triangles[local].iter().enumerate() {
                     let gid = g + k;
                     let [a, b, c] = [sv[t[0] as usize], sv[t[1] as usize], sv[t[2] as usize]];
-                    let Some(setup) = setup(a, b, c, gid as u32, w, h) else {
+                    let Some(setup) = setup(a, b, c, gid as u32, w, h, cull) else {
                         continue;
                     };
                     let p = &o.mesh.positions;
@@ -243,7 +244,7 @@ fn edge(a: [i64; 2], b: [i64; 2], p: [i64; 2]) -> i64 {
 
 /// Sets up a triangle: positive orientation and the samples its bounding box touches, or
 /// `None` if it covers no sample centre of the grid for certain (zero area, off-grid, or a
-/// bounding box between sample centres).
+/// bounding box between sample centres) or, with `cull_back`, if it faces away from the eye.
 fn setup(
     a: ScreenVertex,
     b: ScreenVertex,
@@ -251,11 +252,14 @@ fn setup(
     id: u32,
     w: u32,
     h: u32,
+    cull_back: bool,
 ) -> Option<Setup> {
     let (mut pb, mut pc) = (b, c);
     let p = |v: ScreenVertex| [i64::from(v.x), i64::from(v.y)];
     let area = edge(p(a), p(b), p(c));
-    if area == 0 {
+    // Screen y grows downward, so a counter-clockwise (front-facing) triangle has a
+    // negative edge function here.
+    if area == 0 || (cull_back && area > 0) {
         return None;
     }
     if area < 0 {
@@ -393,7 +397,7 @@ mod tests {
         let mut ids = vec![NO_TRIANGLE; (w * h) as usize];
         let mut count = vec![0u32; (w * h) as usize];
         for (i, t) in tris.iter().enumerate() {
-            if let Some(s) = setup(t[0], t[1], t[2], i as u32, w, h) {
+            if let Some(s) = setup(t[0], t[1], t[2], i as u32, w, h, false) {
                 d.iter_mut().for_each(|z| *z = f32::INFINITY);
                 ids.iter_mut().for_each(|z| *z = NO_TRIANGLE);
                 fill(&s, 0, h as i32 - 1, w as usize, &mut d, &mut ids);
@@ -447,7 +451,7 @@ mod tests {
             let t1 = t0 + 0.07;
             let a = sv(32.3 + 30.0 * t0.cos(), 31.7 + 30.0 * t0.sin());
             let b = sv(32.3 + 30.0 * t1.cos(), 31.7 + 30.0 * t1.sin());
-            let Some(s) = setup(c, a, b, 0, w, h) else {
+            let Some(s) = setup(c, a, b, 0, w, h, false) else {
                 continue;
             };
             let mut d = vec![f32::INFINITY; (w * h) as usize];
@@ -474,9 +478,18 @@ mod tests {
     #[test]
     fn sliver_between_sample_centres_is_rejected() {
         let t = [sv(0.6, 0.6), sv(9.7, 0.9), sv(0.7, 0.95)];
-        assert!(setup(t[0], t[1], t[2], 0, 16, 16).is_none());
+        assert!(setup(t[0], t[1], t[2], 0, 16, 16, false).is_none());
         let degenerate = [sv(1.0, 1.0), sv(5.0, 5.0), sv(9.0, 9.0)];
-        assert!(setup(degenerate[0], degenerate[1], degenerate[2], 0, 16, 16).is_none());
+        assert!(setup(
+            degenerate[0],
+            degenerate[1],
+            degenerate[2],
+            0,
+            16,
+            16,
+            false
+        )
+        .is_none());
     }
 
     #[test]
@@ -487,7 +500,7 @@ mod tests {
         a.z = 0.0;
         b.z = 8.0;
         c.z = 0.0;
-        let s = setup(a, b, c, 7, 8, 8).unwrap();
+        let s = setup(a, b, c, 7, 8, 8, false).unwrap();
         let mut d = vec![f32::INFINITY; 64];
         let mut ids = vec![NO_TRIANGLE; 64];
         fill(&s, 0, 7, 8, &mut d, &mut ids);
@@ -499,7 +512,7 @@ mod tests {
         a2.z = 1.0;
         b2.z = 1.0;
         c2.z = 1.0;
-        let near = setup(a2, b2, c2, 9, 8, 8).unwrap();
+        let near = setup(a2, b2, c2, 9, 8, 8, false).unwrap();
         fill(&near, 0, 7, 8, &mut d, &mut ids);
         assert_eq!(ids[8 + 2], 9);
         assert_eq!(ids[0], 7, "depth 0.5 < 1 stays");

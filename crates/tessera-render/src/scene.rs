@@ -27,6 +27,12 @@ pub struct SceneObject<'a> {
     pub label: Option<String>,
     /// Translation applied at draw time (exploded views), in model units.
     pub offset: [f64; 3],
+    /// The mesh is a closed solid facing outward (every edge on two triangles, in opposite
+    /// directions, positive volume): its back faces can never be seen, so they are skipped
+    /// (about half the rasterizing work). The picture is the same, but for ties at the
+    /// silhouette, which go to the front face. Leave it off for open or unchecked meshes:
+    /// their insides show through holes.
+    pub closed: bool,
 }
 
 impl<'a> SceneObject<'a> {
@@ -37,7 +43,14 @@ impl<'a> SceneObject<'a> {
             color,
             label: None,
             offset: [0.0; 3],
+            closed: false,
         }
+    }
+
+    /// Declares the mesh a closed, outward-facing solid (see [`SceneObject::closed`]).
+    pub fn with_closed(mut self, closed: bool) -> Self {
+        self.closed = closed;
+        self
     }
 
     /// Sets the label.

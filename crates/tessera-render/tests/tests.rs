@@ -720,3 +720,78 @@ mod properties {
         }
     }
 }
+
+mod culling {
+    use super::common::{sphere_band, uv_sphere};
+    use tessera_render::{render, RenderOptions, SceneObject, View};
+
+    /// Pixels that differ between two images of the same size.
+    fn differing(a: &tessera_render::Image, b: &tessera_render::Image) -> usize {
+        a.rgba
+            .chunks_exact(4)
+            .zip(b.rgba.chunks_exact(4))
+            .filter(|(p, q)| p != q)
+            .count()
+    }
+
+    #[test]
+    fn closed_solids_look_the_same_without_their_back_faces() {
+        // A sphere and an exploded stack of closed bands, from several views, supersampled or
+        // not: skipping back faces changes nothing but ties at the silhouette. A wrong
+        // front/back sign would draw the far half instead (every lit pixel different).
+        let sphere = uv_sphere([0.0; 3], 20.0, 64, 33);
+        let bands: Vec<_> = (0..4)
+            .map(|k| sphere_band([0.0; 3], 20.0, 64, 33, k * 33 / 4, (k + 1) * 33 / 4))
+            .collect();
+        for view in [
+            View::Iso,
+            View::Front,
+            View::Top,
+            View::Custom {
+                azimuth_deg: 200.0,
+                elevation_deg: -30.0,
+            },
+        ] {
+            for ss in [1, 2] {
+                let opts = RenderOptions {
+                    width: 240,
+                    height: 180,
+                    view,
+                    supersample: ss,
+                    ..Default::default()
+                };
+                let plain = render(&[SceneObject::new(&sphere, [200, 80, 40])], &opts).unwrap();
+                let culled = render(
+                    &[SceneObject::new(&sphere, [200, 80, 40]).with_closed(true)],
+                    &opts,
+                )
+                .unwrap();
+                let lit = plain
+                    .rgba
+                    .chunks_exact(4)
+                    .filter(|p| p[..3] != opts.background[..3])
+                    .count();
+                let d = differing(&plain, &culled);
+                assert!(lit > 5000, "{lit}");
+                assert!(d * 200 < lit, "{view:?} ss{ss}: {d} of {lit} pixels differ");
+                let objs = |closed: bool| -> Vec<SceneObject<'_>> {
+                    bands
+                        .iter()
+                        .enumerate()
+                        .map(|(k, m)| {
+                            SceneObject::new(m, [40, 60 * k as u8, 200])
+                                .with_offset([0.0, 0.0, 6.0 * k as f64])
+                                .with_closed(closed)
+                        })
+                        .collect()
+                };
+                let (p, c) = (
+                    render(&objs(false), &opts).unwrap(),
+                    render(&objs(true), &opts).unwrap(),
+                );
+                let d = differing(&p, &c);
+                assert!(d * 200 < lit, "bands {view:?} ss{ss}: {d} pixels differ");
+            }
+        }
+    }
+}
