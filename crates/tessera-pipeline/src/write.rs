@@ -393,6 +393,7 @@ fn summarize(
             extra_files,
             files: Vec::new(),
         },
+        hollow: prod.hollow.clone(),
         sets: recipe
             .cuts
             .iter()
