@@ -74,13 +74,22 @@ pub fn run(recipe: &Recipe, opts: &RunOptions, ctx: &Context) -> Result<RunOutpu
         let draw = |o: PreviewOptions, path: &std::path::Path| {
             preview(&product, &o).and_then(|img| write_png(path, &img))
         };
+        // Pieces checked closed as written are drawn without their back faces.
+        let closed = !recipe.cut_options.allow_open;
         let (layout, sheet) = rayon::join(
-            || draw(PreviewOptions::layout(), &written.side.preview),
             || {
-                draw(
-                    PreviewOptions::assembly(recipe.layout.gap),
-                    &written.side.assembly,
-                )
+                let o = PreviewOptions {
+                    closed,
+                    ..PreviewOptions::layout()
+                };
+                draw(o, &written.side.preview)
+            },
+            || {
+                let o = PreviewOptions {
+                    closed,
+                    ..PreviewOptions::assembly(recipe.layout.gap)
+                };
+                draw(o, &written.side.assembly)
             },
         );
         layout?;

@@ -18,6 +18,10 @@ pub struct PreviewOptions {
     pub labels: bool,
     /// Gap between exploded pieces (mm).
     pub gap: f64,
+    /// Every piece is a closed, outward-facing solid (the cut checked them as written, i.e.
+    /// the job does not allow open pieces): their back faces are skipped, about half the
+    /// drawing work, with the same picture.
+    pub closed: bool,
 }
 
 impl PreviewOptions {
@@ -29,6 +33,7 @@ impl PreviewOptions {
             exploded: false,
             labels: false,
             gap: 1.0,
+            closed: false,
         }
     }
     /// The assembly sheet (`assembly.png`): exploded by `gap` (at least 1 mm), numbered.
@@ -82,6 +87,7 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
             tessera_render::SceneObject::new(m, a.rgb)
                 .with_label(format!("{}", i + 1))
                 .with_offset(offset)
+                .with_closed(o.closed)
         })
         .collect();
     let opts = tessera_render::RenderOptions {

@@ -77,6 +77,7 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
                 exploded: args.exploded,
                 labels: args.labels,
                 gap: recipe.layout.gap.max(1.0),
+                closed: !recipe.cut_options.allow_open,
             },
         )?
     } else if let Some(parts) = super::parts::read_parts(&args.input)? {

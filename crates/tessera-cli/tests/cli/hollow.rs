@@ -30,7 +30,10 @@ fn the_hollow_vase_is_one_closed_piece_with_its_windows_reported() {
     let windows = h["windows"].as_u64().unwrap();
     assert!(windows >= 25, "{h}");
     let volume = h["volume"].as_f64().unwrap();
-    assert!(volume > 0.0 && volume < h["input_volume"].as_f64().unwrap(), "{h}");
+    assert!(
+        volume > 0.0 && volume < h["input_volume"].as_f64().unwrap(),
+        "{h}"
+    );
     let pieces = s["pieces"].as_array().unwrap();
     assert_eq!(pieces.len(), 1);
     assert_eq!(pieces[0]["closed"], true);
@@ -51,7 +54,12 @@ fn hollow_refusals_name_the_problem() {
         (VASE, "voronoi:keep=q<3", 2, "keep"),
         (VASE, "voronoi:count=0", 2, "count"),
         (VASE, "cubes:count=3", 2, "voronoi"),
-        ("demo:totem?segments=32", "voronoi:count=60", 1, "no thin wall"),
+        (
+            "demo:totem?segments=32",
+            "voronoi:count=60",
+            1,
+            "no thin wall",
+        ),
     ] {
         let o = tessera(&["cut", input, "--hollow", hollow, "--quiet", "-o", &out]);
         assert_eq!(o.status.code(), Some(code), "{hollow}: {}", stderr(&o));
