@@ -21,6 +21,10 @@ pub struct PreviewOptions {
     /// Exploded view: mark each connector on its caps and draw the pins beside their pieces
     /// (see [`crate::marks`]).
     pub connectors: bool,
+    /// Every piece is a closed, outward-facing solid (the cut checked them as written, i.e.
+    /// the job does not allow open pieces): their back faces are skipped, about half the
+    /// drawing work, with the same picture.
+    pub closed: bool,
 }
 
 impl PreviewOptions {
@@ -33,6 +37,7 @@ impl PreviewOptions {
             labels: false,
             gap: 1.0,
             connectors: false,
+            closed: false,
         }
     }
     /// The assembly sheet (`assembly.png`): exploded by `gap` (at least 1 mm), numbered, with
@@ -121,6 +126,7 @@ pub fn preview(prod: &Product, o: &PreviewOptions) -> Result<tessera_render::Ima
             tessera_render::SceneObject::new(m, a.rgb)
                 .with_label(format!("{}", i + 1))
                 .with_offset(offset)
+                .with_closed(o.closed)
         })
         .collect();
     objects.extend(rings.iter().map(|(m, offset)| {

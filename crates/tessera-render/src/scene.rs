@@ -30,6 +30,12 @@ pub struct SceneObject<'a> {
     /// A mark on other objects (an assembly sheet's connector rings): drawn where it shows,
     /// never put in the inset of hidden objects.
     pub mark: bool,
+    /// The mesh is a closed solid facing outward (every edge on two triangles, in opposite
+    /// directions, positive volume): its back faces can never be seen, so they are skipped
+    /// (about half the rasterizing work). The picture is the same, but for ties at the
+    /// silhouette, which go to the front face. Leave it off for open or unchecked meshes:
+    /// their insides show through holes.
+    pub closed: bool,
 }
 
 impl<'a> SceneObject<'a> {
@@ -41,7 +47,14 @@ impl<'a> SceneObject<'a> {
             label: None,
             offset: [0.0; 3],
             mark: false,
+            closed: false,
         }
+    }
+
+    /// Declares the mesh a closed, outward-facing solid (see [`SceneObject::closed`]).
+    pub fn with_closed(mut self, closed: bool) -> Self {
+        self.closed = closed;
+        self
     }
 
     /// Sets the label.

@@ -78,6 +78,7 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
                 labels: args.labels,
                 gap: recipe.layout.gap.max(1.0),
                 connectors: args.exploded,
+                closed: !recipe.cut_options.allow_open,
             },
         )?
     } else if let Some(parts) = super::parts::read_parts(&args.input)? {
