@@ -104,7 +104,11 @@ fn narrowest_rib(h: &Hollowed) -> f64 {
             }
             for t in ti {
                 let m = |a: [f64; 3], b: [f64; 3]| {
-                    [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, (a[2] + b[2]) / 2.0]
+                    [
+                        (a[0] + b[0]) / 2.0,
+                        (a[1] + b[1]) / 2.0,
+                        (a[2] + b[2]) / 2.0,
+                    ]
                 };
                 let c = [
                     (t[0][0] + t[1][0] + t[2][0]) / 3.0,
@@ -140,11 +144,18 @@ fn a_plate_with_two_seeds_keeps_the_analytic_rib() {
     // up to x = 20 ∓ rib / 2, the lattice the bar 19..21 × 0..40 × 0..2
     let plate = boxed([0.0; 3], [40.0, 40.0, 2.0]);
     for rib in [1.0, 2.0, 3.5] {
-        let spec = HollowSpec::parse_points(&format!("rib={rib}"), &[[10.0, 20.0, 2.0], [30.0, 20.0, 2.0]])
-            .unwrap();
+        let spec = HollowSpec::parse_points(
+            &format!("rib={rib}"),
+            &[[10.0, 20.0, 2.0], [30.0, 20.0, 2.0]],
+        )
+        .unwrap();
         let h = hollow(&plate, &spec).unwrap();
         assert_eq!(h.report.windows, 2);
-        assert!((h.mesh.volume() - rib * 40.0 * 2.0).abs() < 1e-9, "{}", h.mesh.volume());
+        assert!(
+            (h.mesh.volume() - rib * 40.0 * 2.0).abs() < 1e-9,
+            "{}",
+            h.mesh.volume()
+        );
         let b = h.mesh.bbox();
         assert!((b.min[0] - (20.0 - rib / 2.0)).abs() < 1e-12);
         assert!((b.max[0] - (20.0 + rib / 2.0)).abs() < 1e-12);
@@ -158,7 +169,12 @@ fn a_plate_with_two_seeds_keeps_the_analytic_rib() {
 fn a_plate_with_four_seeds_keeps_a_cross() {
     // seeds near the quadrants' centres (not co-circular): two ribs crossing
     let plate = boxed([0.0; 3], [40.0, 40.0, 2.0]);
-    let seeds = [[10.0, 10.0, 2.0], [30.0, 10.0, 2.0], [10.0, 30.0, 2.0], [30.5, 30.0, 2.0]];
+    let seeds = [
+        [10.0, 10.0, 2.0],
+        [30.0, 10.0, 2.0],
+        [10.0, 30.0, 2.0],
+        [30.5, 30.0, 2.0],
+    ];
     let spec = HollowSpec::parse_points("rib=2", &seeds).unwrap();
     let h = hollow(&plate, &spec).unwrap();
     assert_eq!(h.report.windows, 4);
@@ -166,7 +182,11 @@ fn a_plate_with_four_seeds_keeps_a_cross() {
     assert!(one_component(&h.mesh));
     // about two 2 mm bars across the plate, less their crossing (one bar is slightly tilted)
     let want = 2.0 * (2.0 * 40.0 * 2.0) - 2.0 * 2.0 * 2.0;
-    assert!((h.mesh.volume() - want).abs() < 0.05 * want, "{}", h.mesh.volume());
+    assert!(
+        (h.mesh.volume() - want).abs() < 0.05 * want,
+        "{}",
+        h.mesh.volume()
+    );
     assert!(narrowest_rib(&h) >= 2.0 - 1e-9);
 }
 
@@ -230,14 +250,22 @@ fn bad_parameters_are_refused_by_name() {
     let e = hollow(&b, &HollowSpec::parse("voronoi:count=8,rib=40").unwrap()).unwrap_err();
     assert!(matches!(e, HollowError::RibTooWide { .. }), "{e:?}");
     // every window in the kept region
-    let e = hollow(&b, &HollowSpec::parse("voronoi:count=8,rib=1,keep=z<100").unwrap()).unwrap_err();
+    let e = hollow(
+        &b,
+        &HollowSpec::parse("voronoi:count=8,rib=1,keep=z<100").unwrap(),
+    )
+    .unwrap_err();
     assert!(matches!(e, HollowError::AllKept { .. }), "{e:?}");
 }
 
 #[test]
 fn a_hollow_box_gets_windows_through_its_walls() {
     let b = hollow_box(40.0, 2.0);
-    let h = hollow(&b, &HollowSpec::parse("voronoi:count=24,rib=2,seed=5").unwrap()).unwrap();
+    let h = hollow(
+        &b,
+        &HollowSpec::parse("voronoi:count=24,rib=2,seed=5").unwrap(),
+    )
+    .unwrap();
     assert!(WrittenCheck::of(&h.mesh).closed);
     assert!(one_component(&h.mesh));
     assert!(h.report.windows >= 12, "{:?}", h.report);

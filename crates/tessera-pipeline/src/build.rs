@@ -211,16 +211,15 @@ fn cut_paint_place(
         cut_options.check_input = false;
     }
     let watch = CutWatch(ctx);
-    let mut result =
-        tessera_cut::cut_observed(mesh, &sets, &cut_options, &watch).map_err(|source| {
-            match source {
-                tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
-                source => PipelineError::Cut {
-                    input: input.name.clone(),
-                    source,
-                },
-            }
-        })?;
+    let mut result = tessera_cut::cut_observed(mesh, &sets, &cut_options, &watch).map_err(
+        |source| match source {
+            tessera_cut::CutError::Cancelled => PipelineError::Cancelled,
+            source => PipelineError::Cut {
+                input: input.name.clone(),
+                source,
+            },
+        },
+    )?;
     for w in &result.warnings {
         ctx.warn(&w.to_string());
     }

@@ -369,7 +369,9 @@ pub fn cap_steps_svgs(
     ));
     let t = delaunay_with(points, opts)?;
     let v = from_delaunay(&t, Clip::around(points, 0.1).polygon()?);
-    let palette = ["#e8f1e4", "#fde8c8", "#dbe8f6", "#f6dbe6", "#e6e0f4", "#f4f1c9"];
+    let palette = [
+        "#e8f1e4", "#fde8c8", "#dbe8f6", "#f6dbe6", "#e6e0f4", "#f4f1c9",
+    ];
     let mut c = Canvas::new(bb);
     let tri_pts: Vec<[[f64; 2]; 3]> = tris
         .iter()
@@ -466,7 +468,10 @@ mod tests {
         }
         assert!((total - 12.0).abs() < 1e-9, "{total}");
         for (name, svg) in &figs {
-            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{name}");
+            assert!(
+                svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+                "{name}"
+            );
             assert!(!svg.contains("NaN"), "{name}");
         }
     }

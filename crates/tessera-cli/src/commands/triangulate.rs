@@ -40,7 +40,12 @@ pub struct PointsSource {
     pub cap: Option<String>,
     /// The plane of --cap, spelled as for `tessera cut --plane` (`z=60`,
     /// `0,0,10:0,0.3,1`) [default: z through the middle of the mesh].
-    #[arg(long, value_name = "PLANE", requires = "cap", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "PLANE",
+        requires = "cap",
+        allow_hyphen_values = true
+    )]
     pub cap_plane: Option<String>,
 }
 

@@ -30,7 +30,10 @@ fn the_hollow_vase_is_one_closed_piece_with_its_windows_reported() {
     let windows = h["windows"].as_u64().unwrap();
     assert!(windows >= 25, "{h}");
     let volume = h["volume"].as_f64().unwrap();
-    assert!(volume > 0.0 && volume < h["input_volume"].as_f64().unwrap(), "{h}");
+    assert!(
+        volume > 0.0 && volume < h["input_volume"].as_f64().unwrap(),
+        "{h}"
+    );
     let pieces = s["pieces"].as_array().unwrap();
     assert_eq!(pieces.len(), 1);
     assert_eq!(pieces[0]["closed"], true);
@@ -51,7 +54,12 @@ fn hollow_refusals_name_the_problem() {
         (VASE, "voronoi:keep=q<3", 2, "keep"),
         (VASE, "voronoi:count=0", 2, "count"),
         (VASE, "cubes:count=3", 2, "voronoi"),
-        ("demo:totem?segments=32", "voronoi:count=60", 1, "no thin wall"),
+        (
+            "demo:totem?segments=32",
+            "voronoi:count=60",
+            1,
+            "no thin wall",
+        ),
     ] {
         let o = tessera(&["cut", input, "--hollow", hollow, "--quiet", "-o", &out]);
         assert_eq!(o.status.code(), Some(code), "{hollow}: {}", stderr(&o));
@@ -111,4 +119,47 @@ fn prusaslicer_slices_the_hollow_vase() {
     let text = stdout(&info);
     assert!(text.contains("manifold = yes"), "{text}");
     assert!(text.contains("number_of_parts =  1"), "{text}");
+}
+
+#[test]
+fn voronoi_steps_of_a_cap() {
+    // the vase's ring at mid-height: the six construction figures on its boundary vertices,
+    // then the cap's constrained triangulation and its cells restricted to it
+    let dir = tempdir("voronoi-cap");
+    let steps = dir.join("steps");
+    let out = dir.join("cap.svg");
+    let o = tessera(&[
+        "voronoi",
+        "--cap",
+        "demo:vase?segments=48",
+        "--cap-plane",
+        "z=60",
+        "--steps",
+        &steps.display().to_string(),
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 loops"), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(&steps)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 8, "{names:?}");
+    assert_eq!(names[6], "07-cap-triangulation.svg");
+    let cells = std::fs::read_to_string(steps.join("08-cap-cells.svg")).unwrap();
+    assert!(cells.matches("<polygon").count() > 48, "{cells}");
+    // a plane that misses the mesh is said so
+    let o = tessera(&[
+        "voronoi",
+        "--cap",
+        "demo:vase?segments=48",
+        "--cap-plane",
+        "z=500",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
 }

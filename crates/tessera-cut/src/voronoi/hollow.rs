@@ -444,8 +444,8 @@ pub fn hollow(mesh: &Mesh, spec: &HollowSpec) -> Result<Hollowed, HollowError> {
         })?);
     }
     let diag = super::resolve(&vs, mesh, 0)?;
-    let (vc, _retries) = super::cut_retrying(mesh, None, &[], &diag, 0)
-        .map_err(|e| CutError::Voronoi {
+    let (vc, _retries) =
+        super::cut_retrying(mesh, None, &[], &diag, 0).map_err(|e| CutError::Voronoi {
             set: 0,
             message: e.0,
         })?;
@@ -549,7 +549,9 @@ fn place_seeds(mesh: &Mesh, spec: &HollowSpec) -> Result<Vec<[f64; 3]>, String> 
         }
         let keep: Vec<bool> = cand
             .par_iter()
-            .map(|&(t, p)| spec.place == HollowPlace::Surface || escapes(mesh, t, p, normals[t], diag))
+            .map(|&(t, p)| {
+                spec.place == HollowPlace::Surface || escapes(mesh, t, p, normals[t], diag)
+            })
             .collect();
         for ((_, p), k) in cand.into_iter().zip(keep) {
             let dens = match &spec.voronoi.density {
@@ -773,13 +775,14 @@ fn close_seams(
         }
         let mean_len = open
             .iter()
-            .map(|&(a, b)| tessera_mesh::vec3::norm(tessera_mesh::vec3::sub(pos[a as usize], pos[b as usize])))
+            .map(|&(a, b)| {
+                tessera_mesh::vec3::norm(tessera_mesh::vec3::sub(pos[a as usize], pos[b as usize]))
+            })
             .sum::<f64>()
             / open.len() as f64;
         let h = mean_len.max(tol * 16.0);
-        let cell = |p: [f64; 3]| -> [i64; 3] {
-            [0, 1, 2].map(|k| ((p[k] - lo[k]) / h).floor() as i64)
-        };
+        let cell =
+            |p: [f64; 3]| -> [i64; 3] { [0, 1, 2].map(|k| ((p[k] - lo[k]) / h).floor() as i64) };
         let mut grid: FxHashMap<[i64; 3], Vec<u32>> = FxHashMap::default();
         for &v in &verts {
             grid.entry(cell(pos[v as usize])).or_default().push(v);
@@ -815,8 +818,8 @@ fn close_seams(
                                 continue;
                             }
                             let pv = pos[v as usize];
-                            let t = tessera_mesh::vec3::dot(tessera_mesh::vec3::sub(pv, pa), d)
-                                / l2;
+                            let t =
+                                tessera_mesh::vec3::dot(tessera_mesh::vec3::sub(pv, pa), d) / l2;
                             if t * l <= tol || (1.0 - t) * l <= tol {
                                 continue;
                             }

@@ -59,7 +59,10 @@ fn the_hollow_vase_example_has_its_hollow_out() {
     )
     .unwrap_err()
     .to_string();
-    assert!(bad.contains("hollow.voronoi") && bad.contains("keep"), "{bad}");
+    assert!(
+        bad.contains("hollow.voronoi") && bad.contains("keep"),
+        "{bad}"
+    );
 }
 
 #[test]
