@@ -67,7 +67,8 @@
 //! assert!(tessera_mesh::WrittenCheck::of(&h.mesh).closed);
 //! ```
 
-use super::{diagram, seeds, Placement, VoronoiSpec};
+use super::spec::{Placement, VoronoiSpec};
+use super::{diagram, seeds};
 use crate::engine::{cut_family, CapNames, Work};
 use crate::origin::FaceOrigin;
 use crate::CutError;

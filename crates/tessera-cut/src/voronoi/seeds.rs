@@ -12,7 +12,7 @@
 //! Deterministic for a given random seed (a small xorshift generator, no global state).
 //! Failure: a solid with no measurable inside (all lines graze) gives an error message.
 
-use super::{Placement, VoronoiSpec};
+use super::spec::{Density, Placement, VoronoiSpec};
 use crate::engine::Work;
 use tessera_mesh::Mesh;
 
@@ -111,7 +111,7 @@ pub fn generate(mesh: &Mesh, spec: &VoronoiSpec) -> Result<Vec<[f64; 3]>, String
 
 /// The keep probability `exp(−distance / falloff)` of a candidate at `p` (`centre`: the
 /// bounding-box centre, for a density without a point).
-pub(crate) fn density_weight(d: &super::Density, centre: [f64; 3], p: [f64; 3]) -> f64 {
+pub(crate) fn density_weight(d: &Density, centre: [f64; 3], p: [f64; 3]) -> f64 {
     let c = d.center.unwrap_or(centre);
     let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
     let dist = match d.axis {
