@@ -36,7 +36,7 @@ pub(crate) fn cut_radial(
     plane_base: u32,
     opts: &CutOptions,
     watch: &Watch<'_>,
-) -> Result<(Vec<Work>, Vec<CapInfo>, Vec<CutWarning>), CutError> {
+) -> Result<crate::step::StepOut, CutError> {
     let allow_open = opts.allow_open;
     let chord = opts.chord_tolerance;
     let set16 = set as u16;

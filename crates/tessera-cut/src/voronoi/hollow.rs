@@ -403,6 +403,9 @@ pub struct Hollowed {
 /// A window trimmed by a `keep` margin to less than this share of its volume stays solid.
 pub const MIN_TRIMMED: f64 = 0.2;
 
+/// An open edge and the open vertices lying on it, by parameter along it.
+type Split = ((u32, u32), Vec<(f64, u32)>);
+
 /// The faces one cell contributes: positions of the three corners, window, region.
 type CellFaces = Vec<([[f64; 3]; 3], u32)>;
 
@@ -788,7 +791,8 @@ fn close_seams(
         for &v in &verts {
             grid.entry(cell(pos[v as usize])).or_default().push(v);
         }
-        let mut splits: Vec<((u32, u32), Vec<(f64, u32)>)> = Vec::new();
+        // (open edge, the open vertices on it by parameter)
+        let mut splits: Vec<Split> = Vec::new();
         for &(a, b) in &open {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
             let d = tessera_mesh::vec3::sub(pb, pa);
