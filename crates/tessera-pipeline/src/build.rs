@@ -298,7 +298,7 @@ fn add_connectors(
     for s in &report.skipped {
         let why = match &s.reason {
             tessera_connect::SkipReason::TooSmall { room, needed } => format!(
-                "too small (the connector needs {needed:.2} mm from every edge, the cap                  has {})",
+                "too small (the connector needs {needed:.2} mm from every edge, the cap has {})",
                 if room.is_finite() {
                     format!("{room:.2} mm")
                 } else {
