@@ -62,7 +62,14 @@ fn shell_words(line: &str) -> Vec<String> {
 fn shell_words_split_like_a_shell() {
     assert_eq!(
         shell_words(r#"cut demo:vase --hollow "voronoi:keep=z<5" -o 'a b.3mf'"#),
-        ["cut", "demo:vase", "--hollow", "voronoi:keep=z<5", "-o", "a b.3mf"]
+        [
+            "cut",
+            "demo:vase",
+            "--hollow",
+            "voronoi:keep=z<5",
+            "-o",
+            "a b.3mf"
+        ]
     );
     assert_eq!(shell_words("  run  x.toml "), ["run", "x.toml"]);
 }
