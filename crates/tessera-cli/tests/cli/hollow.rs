@@ -120,3 +120,46 @@ fn prusaslicer_slices_the_hollow_vase() {
     assert!(text.contains("manifold = yes"), "{text}");
     assert!(text.contains("number_of_parts =  1"), "{text}");
 }
+
+#[test]
+fn voronoi_steps_of_a_cap() {
+    // the vase's ring at mid-height: the six construction figures on its boundary vertices,
+    // then the cap's constrained triangulation and its cells restricted to it
+    let dir = tempdir("voronoi-cap");
+    let steps = dir.join("steps");
+    let out = dir.join("cap.svg");
+    let o = tessera(&[
+        "voronoi",
+        "--cap",
+        "demo:vase?segments=48",
+        "--cap-plane",
+        "z=60",
+        "--steps",
+        &steps.display().to_string(),
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 loops"), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(&steps)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 8, "{names:?}");
+    assert_eq!(names[6], "07-cap-triangulation.svg");
+    let cells = std::fs::read_to_string(steps.join("08-cap-cells.svg")).unwrap();
+    assert!(cells.matches("<polygon").count() > 48, "{cells}");
+    // a plane that misses the mesh is said so
+    let o = tessera(&[
+        "voronoi",
+        "--cap",
+        "demo:vase?segments=48",
+        "--cap-plane",
+        "z=500",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
