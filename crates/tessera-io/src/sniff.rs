@@ -8,17 +8,9 @@
 //! leading comments.
 
 use crate::error::IoError;
+use crate::format::{extension, Format};
 use crate::stl;
 use crate::text::is_ws;
-use crate::Format;
-
-/// Extension of `name` (lower case, no dot).
-pub(crate) fn extension(name: &str) -> String {
-    std::path::Path::new(name)
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default()
-}
 
 /// The format of `bytes`; STL is reported as [`Format::StlBinary`] or [`Format::StlAscii`] by
 /// a first look (the STL reader still falls back from ASCII to binary when the ASCII parse

@@ -28,9 +28,9 @@
 //! Complexity: per cluster with k points and c curve constraints, O(k log k) for the CDT plus
 //! O(c²) for the curve crossing search (clusters are small: a few segments each).
 
+use crate::error::UnionError;
 use crate::intersect::{edge, Edge};
 use crate::predicates::{orient2, project, projection};
-use crate::UnionError;
 use rustc_hash::{FxHashMap, FxHashSet};
 use tessera_mesh::mesh::{cross, dot, sub};
 use tessera_triangulate::Cdt;
