@@ -8,13 +8,15 @@
 //! file's folder ([`Recipe::base_dir`]). Parsing is linear in the text size.
 
 //!
-//! The sections, one module each: `input` (`[input]`), `cuts` (`[[cut]]`, `[cut_options]`),
+//! The sections, one module each: `input` (`[input]`), `hollow` (`[hollow]`), `cuts`
+//! (`[[cut]]`, `[cut_options]`),
 //! `paint` (`[paint]`), `layout` (`[layout]`), `output` (`[output]`); `[repair]` is
 //! [`RepairOptions`] and `[[connectors]]` [`tessera_connect::ConnectorSpec`]. This module
 //! holds the whole [`Recipe`]: reading, writing, validation and the accessors the pipeline
 //! uses.
 
 mod cuts;
+mod hollow;
 mod input;
 mod layout;
 mod output;
@@ -22,6 +24,7 @@ mod paint;
 
 use cuts::is_unknown_kind;
 pub use cuts::{CutEntry, CutKind, CutOptionsSpec};
+pub use hollow::HollowEntry;
 pub use input::{InputSource, InputSpec};
 pub use layout::{LayoutMode, LayoutSpec, LayoutWarning};
 pub use output::{Flavor, OutputFormat, OutputSpec, Slicer};
@@ -64,6 +67,10 @@ pub struct Recipe {
     /// `[repair]`: repair steps run before cutting (absent: the defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub repair: Option<RepairOptions>,
+    /// `[hollow]`: a Voronoi hollow-out carved before the cut (absent: none; see
+    /// docs/voronoi/README.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hollow: Option<HollowEntry>,
     /// `[[cut]]`: cutting sets in order (a later set cuts the pieces of the earlier ones).
     #[serde(default, rename = "cut", skip_serializing_if = "Vec::is_empty")]
     pub cuts: Vec<CutEntry>,
@@ -96,6 +103,7 @@ impl Recipe {
         Recipe {
             input: InputSpec { mesh: mesh.into() },
             repair: None,
+            hollow: None,
             cuts: Vec::new(),
             cut_options: CutOptionsSpec::default(),
             connectors: Vec::new(),
@@ -211,6 +219,7 @@ impl Recipe {
                 }
             }
         }
+        self.hollow_spec()?;
         for (i, c) in self.cuts.iter().enumerate() {
             if let Err(e) = c.to_cut_set(i) {
                 let pass = c.kind.is_curved()
@@ -400,6 +409,26 @@ impl Recipe {
             .enumerate()
             .map(|(i, c)| c.to_cut_set(i))
             .collect()
+    }
+
+    /// The hollow-out of `[hollow]`, parsed (`None` without one); an error names the key.
+    pub fn hollow_spec(
+        &self,
+    ) -> Result<Option<tessera_cut::voronoi::hollow::HollowSpec>, DesignError> {
+        let Some(h) = &self.hollow else {
+            return Ok(None);
+        };
+        tessera_cut::voronoi::hollow::HollowSpec::parse(&h.voronoi)
+            .map(Some)
+            .map_err(|e| {
+                let message = match &e {
+                    tessera_cut::voronoi::hollow::HollowError::Spec { message, .. } => {
+                        message.clone()
+                    }
+                    other => other.to_string(),
+                };
+                DesignError::invalid("hollow.voronoi", format!("{:?}", h.voronoi), message)
+            })
     }
 
     /// The cutter's options.
