@@ -355,7 +355,7 @@ pub fn apply_patches(piece: &Piece, patches: &[&CapPatch]) -> Built {
         }
         origins.extend_from_slice(&p.origins);
         if let Some(out) = tags.as_mut() {
-            out.extend(std::iter::repeat_n(CAP_TAG, p.triangles.len()));
+            out.extend(std::iter::repeat(CAP_TAG).take(p.triangles.len()));
         }
     }
     (

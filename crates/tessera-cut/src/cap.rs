@@ -615,7 +615,7 @@ pub fn triangulate_curved_cap(
     for attempt in 0..2 {
         let chart = cv.cap_chart(&p3, pole);
         let pts: Vec<[f64; 2]> = p3.iter().map(|p| chart.fwd(*p)).collect();
-        let flip = !chart.ccw_is_positive(cv, p3[0]);
+        let flip = !chart.ccw_is_positive(cv.as_surface(), p3[0]);
         let orient = |t: [u32; 3]| if flip { [t[0], t[2], t[1]] } else { t };
         let mut prof = crate::profile::Prof::new();
         // 1. orientation check on the plain CDT (cheap)

@@ -47,6 +47,9 @@ pub type TriMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
 
 /// The extra interface of curved surfaces (see the module docs).
 pub trait Curved: Surface {
+    /// The surface as a plain [`Surface`] (what `&dyn Curved → &dyn Surface` upcasting gives
+    /// on newer compilers; spelled out for the crate's minimum Rust version).
+    fn as_surface(&self) -> &dyn Surface;
     /// Upper bound of the surface's normal curvature (1/mm).
     fn curvature(&self) -> f64;
     /// A signed lower bound of the distance from `p` to the surface (negative inside).
@@ -334,6 +337,10 @@ impl Surface for Cylinder {
 }
 
 impl Curved for Cylinder {
+    fn as_surface(&self) -> &dyn Surface {
+        self
+    }
+
     fn curvature(&self) -> f64 {
         1.0 / self.radius
     }
@@ -474,6 +481,10 @@ impl Surface for Sphere {
 }
 
 impl Curved for Sphere {
+    fn as_surface(&self) -> &dyn Surface {
+        self
+    }
+
     fn curvature(&self) -> f64 {
         1.0 / self.radius
     }
@@ -736,6 +747,10 @@ impl Surface for Wave {
 }
 
 impl Curved for Wave {
+    fn as_surface(&self) -> &dyn Surface {
+        self
+    }
+
     fn curvature(&self) -> f64 {
         let tau = std::f64::consts::TAU;
         let k1 = tau / self.wavelength;

@@ -22,6 +22,9 @@ use crate::surface::{PlaneFamily, Side};
 use crate::warning::CutWarning;
 use tessera_mesh::Mesh;
 
+/// The wedges of one cell, the caps made and the open-loop warnings.
+type Wedges = (Vec<Work>, Vec<CapInfo>, Vec<CutWarning>);
+
 /// A radial set's step on one cell: the start plane halves the cell, each half is cut by
 /// the wedge planes inside it one at a time, and for an odd count the wedge opposite the
 /// start is joined again ([`join_odd_wedge`]). Returns the wedges (the family's cell index
@@ -36,7 +39,7 @@ pub(crate) fn cut_radial(
     plane_base: u32,
     opts: &CutOptions,
     watch: &Watch<'_>,
-) -> Result<(Vec<Work>, Vec<CapInfo>, Vec<CutWarning>), CutError> {
+) -> Result<Wedges, CutError> {
     let allow_open = opts.allow_open;
     let chord = opts.chord_tolerance;
     let set16 = set as u16;

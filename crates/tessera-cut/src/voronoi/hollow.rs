@@ -787,7 +787,9 @@ fn close_seams(
         for &v in &verts {
             grid.entry(cell(pos[v as usize])).or_default().push(v);
         }
-        let mut splits: Vec<((u32, u32), Vec<(f64, u32)>)> = Vec::new();
+        // (edge, its split points: parameter and vertex)
+        type EdgeSplits = ((u32, u32), Vec<(f64, u32)>);
+        let mut splits: Vec<EdgeSplits> = Vec::new();
         for &(a, b) in &open {
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
             let d = tessera_mesh::vec3::sub(pb, pa);
