@@ -59,143 +59,25 @@
 //! ```
 
 pub mod build;
+pub mod caps;
 pub mod coupon;
 mod error;
 pub mod geom;
 mod place;
 pub mod region;
+mod report;
 pub mod slice;
 pub mod spec;
 
+pub use caps::hole_clear;
 pub use error::ConnectError;
+pub use report::{CapRef, ConnectReport, Connector, SkipReason, Skipped};
 pub use spec::{ConnectorSpec, Kind, Shape};
 
-use build::{boundary_edges, patch_cap, pin_mesh, Feature};
-use geom::{dot, Frame};
+use build::{patch_cap, pin_mesh};
 use place::{Pair, Plan, Planned};
 use rayon::prelude::*;
-use region::Shape2;
-use serde::Serialize;
 use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
-
-/// One connector placed.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Connector {
-    /// Its index (the faces' [`FaceOrigin::Connector`] provenance).
-    pub index: u32,
-    /// Dowel, plug, key or magnet.
-    pub kind: Kind,
-    /// Shape spelling (`cylinder`, `square`, `hex`, ...).
-    pub shape: String,
-    /// Cutting set (0-based, as in [`tessera_cut::CapInfo`]).
-    pub set: usize,
-    /// Plane within the set (0-based).
-    pub plane: u32,
-    /// The pieces (indices into the cut's pieces): below the plane (negative side), above.
-    pub pieces: [u32; 2],
-    /// Centre on the cap (mm).
-    pub position: [f64; 3],
-    /// Unit axis, the plane's normal (from the first piece toward the second).
-    pub axis: [f64; 3],
-    /// Nominal diameter of the pin, peg or magnet (mm; across flats for prisms).
-    pub size: f64,
-    /// Depth per side (mm; the magnet's height for magnets).
-    pub depth: f64,
-    /// Clearance per side (mm).
-    pub clearance: f64,
-    /// Taper of the walls from the axis (degrees; 0: straight).
-    pub taper: f64,
-    /// Minimum wall kept around it (mm).
-    pub wall: f64,
-    /// Hole depth in each piece (0: a peg on that side).
-    pub hole_depth: [f64; 2],
-    /// Volume removed from each piece (holes).
-    pub removed: [f64; 2],
-    /// Volume added to each piece (pegs).
-    pub added: [f64; 2],
-    /// The pin's piece index and volume, for dowels.
-    pub pin: Option<(u32, f64)>,
-}
-
-/// Why a cap got no connector.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "reason")]
-pub enum SkipReason {
-    /// The cap (with the cross-sections at the connector's depth) is too small: its deepest
-    /// point is `room` mm from an edge, the connector needs `needed` mm.
-    TooSmall {
-        /// Largest distance from the region's edges (mm; negative: no common region).
-        room: f64,
-        /// Outer radius plus wall (mm).
-        needed: f64,
-    },
-    /// The cap is curved (connectors go on planar caps only for now).
-    Curved,
-    /// The cap could not be rebuilt around the connectors (it is left as cut).
-    Build {
-        /// What went wrong.
-        message: String,
-    },
-}
-
-/// A cap that got no connector.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Skipped {
-    /// Cutting set (0-based).
-    pub set: usize,
-    /// Plane (0-based).
-    pub plane: u32,
-    /// The two pieces.
-    pub pieces: [u32; 2],
-    /// Why.
-    #[serde(flatten)]
-    pub reason: SkipReason,
-}
-
-/// A cap with a single round connector: the two pieces can still turn about it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CapRef {
-    /// Cutting set (0-based).
-    pub set: usize,
-    /// Plane (0-based).
-    pub plane: u32,
-    /// The two pieces.
-    pub pieces: [u32; 2],
-}
-
-/// What [`connect`] did.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct ConnectReport {
-    /// Every connector, in order of their indices.
-    pub connectors: Vec<Connector>,
-    /// Caps that got none.
-    pub skipped: Vec<Skipped>,
-    /// Caps with one round connector only.
-    pub can_turn: Vec<CapRef>,
-    /// Pieces of the cut before the pins were appended (pins are `pieces[cut_pieces..]`).
-    pub cut_pieces: usize,
-}
-
-impl ConnectReport {
-    /// The volume each piece gained minus what it lost (pins: their whole volume), indexed
-    /// like the pieces after [`connect`].
-    pub fn volume_change(&self, pieces: usize) -> Vec<f64> {
-        let mut v = vec![0.0; pieces];
-        for c in &self.connectors {
-            for s in 0..2 {
-                if let Some(x) = v.get_mut(c.pieces[s] as usize) {
-                    *x += c.added[s] - c.removed[s];
-                }
-            }
-            if let Some((p, vol)) = c.pin {
-                if let Some(x) = v.get_mut(p as usize) {
-                    *x += vol;
-                }
-            }
-        }
-        v
-    }
-}
 
 /// The spec for cap `(set, plane)`: the first naming both, else the first naming the set
 /// without a plane, else the first naming neither.
@@ -215,126 +97,6 @@ fn spec_for(specs: &[ConnectorSpec], set: usize, plane: u32) -> Option<&Connecto
                 .iter()
                 .find(|s| s.set.is_none() && (s.plane.is_none() || s.plane == Some(p1)))
         })
-}
-
-/// The cap's boundary as chart segments.
-pub(crate) fn cap_shape(piece: &Piece, faces: &[usize], frame: &Frame) -> Shape2 {
-    let pos = &piece.mesh.positions;
-    Shape2::new(
-        boundary_edges(&piece.mesh, faces)
-            .into_iter()
-            .map(|(u, v)| [frame.chart(pos[u as usize]), frame.chart(pos[v as usize])])
-            .collect(),
-    )
-}
-
-/// A triangle with its bounding box.
-type BoxedTriangle = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
-
-/// True when no face of `piece` other than those of the cap `skip` comes closer than `wall`
-/// to the hole (its profile's rings with `t ≤ 0`, at its centre of `frame`): the wall around and
-/// under the hole is at least `wall` thick. Exact up to f64 rounding: the triangle–triangle
-/// distance between the piece's faces and the hole's walls and floor, after a quick reject
-/// of faces farther than the hole's outer radius plus the wall from its axis. `faces`: only
-/// these faces are looked at (`None`: all; the caller passes a superset of those that can
-/// come that close).
-pub fn hole_clear(
-    piece: &Piece,
-    faces: Option<&[u32]>,
-    skip: OriginCode,
-    frame: &Frame,
-    hole: &Feature,
-    wall: f64,
-) -> bool {
-    let (center, angle, profile) = (hole.center, hole.angle, &hole.profile);
-    let depth = profile.rings.iter().map(|r| -r.0).fold(0.0, f64::max);
-    let reach = profile.outer_radius() + wall;
-    let a = frame.point(center, 0.0);
-    let b = frame.point(center, -depth);
-    let hole: Vec<BoxedTriangle> = build::hole_triangles(frame, center, angle, profile)
-        .into_iter()
-        .map(|t| {
-            let lo = [0, 1, 2].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
-            let hi = [0, 1, 2].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
-            (t, lo, hi)
-        })
-        .collect();
-    let m = &piece.mesh;
-    let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - reach);
-    let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + reach);
-    let axis = geom::sub(b, a);
-    let len2 = dot(axis, axis);
-    // distance from a point to the axis segment
-    let to_axis = |q: [f64; 3]| -> f64 {
-        let t = if len2 > 0.0 {
-            (dot(geom::sub(q, a), axis) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        geom::norm(geom::sub(q, geom::add(a, geom::scale(axis, t))))
-    };
-    let all: Vec<u32>;
-    let faces = match faces {
-        Some(f) => f,
-        None => {
-            all = (0..m.triangles.len() as u32).collect();
-            &all
-        }
-    };
-    for &f in faces {
-        let f = f as usize;
-        if piece.origins[f] == skip {
-            continue;
-        }
-        let p = m.triangles[f].map(|v| m.positions[v as usize]);
-        if (0..3).any(|k| p.iter().all(|q| q[k] < lo[k]) || p.iter().all(|q| q[k] > hi[k])) {
-            continue;
-        }
-        // a ball around the face farther than `reach` from the axis: clear
-        let c = geom::scale(geom::add(geom::add(p[0], p[1]), p[2]), 1.0 / 3.0);
-        let rho = p
-            .iter()
-            .map(|q| geom::norm(geom::sub(*q, c)))
-            .fold(0.0, f64::max);
-        if to_axis(c) - rho >= reach {
-            continue;
-        }
-        if geom::seg_tri_distance(a, b, p) >= reach {
-            continue;
-        }
-        let flo = [0, 1, 2].map(|k| p[0][k].min(p[1][k]).min(p[2][k]) - wall);
-        let fhi = [0, 1, 2].map(|k| p[0][k].max(p[1][k]).max(p[2][k]) + wall);
-        let near = |h: &&BoxedTriangle| (0..3).all(|k| h.1[k] <= fhi[k] && h.2[k] >= flo[k]);
-        if hole
-            .iter()
-            .filter(near)
-            .any(|h| geom::tri_tri_distance(h.0, p) < wall)
-        {
-            return false;
-        }
-    }
-    true
-}
-
-/// Flatness of a cap: the largest `|n·p − d|` of its vertices, and `d` (their mean).
-pub(crate) fn plane_fit(piece: &Piece, faces: &[usize], n: [f64; 3]) -> (f64, f64) {
-    let m = &piece.mesh;
-    let mut sum = 0.0;
-    let mut cnt = 0usize;
-    for &f in faces {
-        for &v in &m.triangles[f] {
-            sum += dot(m.positions[v as usize], n);
-            cnt += 1;
-        }
-    }
-    let d = sum / cnt.max(1) as f64;
-    let mut dev: f64 = 0.0;
-    for &f in faces {
-        for &v in &m.triangles[f] {
-            dev = dev.max((dot(m.positions[v as usize], n) - d).abs());
-        }
-    }
-    (dev, d)
 }
 
 /// Adds connectors to every planar cap of `cut` that a spec applies to (see the crate docs),

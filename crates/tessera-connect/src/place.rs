@@ -14,11 +14,12 @@
 //! [`choose`] looks at the faces in the grid cells around the hole only.
 
 use crate::build::{hole_triangles, Feature};
+use crate::caps::{cap_shape, hole_clear, plane_fit};
 use crate::geom::{self, Frame};
 use crate::region::{candidates, pole, spread, Region};
+use crate::report::SkipReason;
 use crate::slice::{slice_piece, FaceGrid, Slice};
 use crate::spec::{self, ConnectorSpec, Parts, Shape};
-use crate::{cap_shape, hole_clear, plane_fit, SkipReason};
 use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
 
 /// One cap between two pieces: `a` on its negative side, `b` on its positive side.

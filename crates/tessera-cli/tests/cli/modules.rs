@@ -559,18 +559,9 @@ fn check(dir: &Path) -> (BTreeMap<ModPath, BTreeSet<ModPath>>, Vec<Vec<ModPath>>
 /// Crates that still have an import cycle, as this check first found them (a ratchet: a
 /// crate leaves the list when its cycle is gone, and the test fails until it does; no crate
 /// should join it). tessera-cli: `terms` ↔ `usage`, the binary's root ↔ its subcommands;
-/// tessera-connect: the root (`cap_shape`, `hole_clear`, `plane_fit`, `SkipReason`) ↔ `place`
-/// (arrived with the parallel connector planning, after this list was made);
-/// tessera-cut: `voronoi` ↔ `voronoi::seeds` (the seeds read `VoronoiSpec` / `Placement` from
-/// the module that calls them); tessera-mesh: `mesh` ↔ `topology` ↔ `weld`, `inside`;
+/// tessera-mesh: `mesh` ↔ `topology` ↔ `weld`, `inside`;
 /// tessera-render: `raster` ↔ `scene` ↔ `shade`, `view`.
-const KNOWN_CYCLES: &[&str] = &[
-    "tessera-cli",
-    "tessera-connect",
-    "tessera-cut",
-    "tessera-mesh",
-    "tessera-render",
-];
+const KNOWN_CYCLES: &[&str] = &["tessera-cli", "tessera-mesh", "tessera-render"];
 
 #[test]
 fn no_crate_has_an_import_cycle() {
