@@ -623,7 +623,10 @@ fn a_running_cut_is_interrupted_by_a_newer_request() {
         &json!({"name": "torus?segments=256"}),
     );
     assert_eq!(r.status, 200);
-    let long = recipe(json!([{"slabs": "z:600"}, {"radial": "z:16"}]), json!({}));
+    let long = recipe(
+        json!([{"slabs": "z:600"}, {"radial": "z:16"}, {"slabs": "x:200"}, {"slabs": "y:200"}]),
+        json!({}),
+    );
     let id2 = id.clone();
     let first = std::thread::spawn(move || cut(a, &id2, &long));
     // Let the long cut get into the cutter.
@@ -636,15 +639,17 @@ fn a_running_cut_is_interrupted_by_a_newer_request() {
     assert_eq!(old_meta["code"], "superseded");
     assert_eq!(status, 200, "{meta}");
     assert_eq!(meta["pieces"].as_array().unwrap().len(), 3);
-    // The newer request waits for the old one to stop (one compute at a time per session).
-    // Had the old cut run to its end, the newer one would have waited at least for the rest
-    // of it: all of the first set (600 slabs) less the 1.5 s head start, plus the whole
-    // second set (9600 surface cuts). Measured here, on this machine: the first set alone,
-    // stopped as the second begins.
+    // The newer request waits for the old one to stop (one compute at a time per session),
+    // which is within one surface cut of the radial set (a family per cell) or, at worst, the
+    // rest of the 600-slab family. Had the old cut run to its end, the newer one would have
+    // waited for all four sets less the 1.5 s head start. The yardstick, measured here on
+    // this machine: the first two sets alone, stopped as the third begins — far more than an
+    // interrupted wait, and less than an uninterrupted one (the last two sets cut 9,600
+    // cells again).
     struct FirstSetOnly(std::sync::atomic::AtomicBool);
     impl tessera_cut::CutObserver for FirstSetOnly {
         fn progress(&self, set: usize, _done: u64, _total: u64) {
-            if set > 0 {
+            if set > 1 {
                 self.0.store(true, std::sync::atomic::Ordering::Relaxed);
             }
         }
@@ -657,6 +662,8 @@ fn a_running_cut_is_interrupted_by_a_newer_request() {
         let sets = [
             tessera_cut::CutSet::parse("slabs", "z:600").unwrap(),
             tessera_cut::CutSet::parse("radial", "z:16").unwrap(),
+            tessera_cut::CutSet::parse("slabs", "x:200").unwrap(),
+            tessera_cut::CutSet::parse("slabs", "y:200").unwrap(),
         ];
         let t = std::time::Instant::now();
         let stop = FirstSetOnly(Default::default());
@@ -666,7 +673,7 @@ fn a_running_cut_is_interrupted_by_a_newer_request() {
     };
     assert!(
         newer_took < first_set,
-        "the newer request took {newer_took:?}, longer than the first set of the old cut alone \
+        "the newer request took {newer_took:?}, longer than the old cut's first two sets alone \
          ({first_set:?}): the old cut was not interrupted"
     );
     srv.stop();
