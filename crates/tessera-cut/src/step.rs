@@ -45,6 +45,20 @@ pub(crate) fn cut_step(
     let allow_open = opts.allow_open;
     let chord = opts.chord_tolerance;
     let set16 = step.set as u16;
+    // The global plane ids of the family's surfaces, and the cap naming that carries them.
+    let surfaces = match step.family {
+        ResolvedFamily::Parallel(f) => f.len(),
+        ResolvedFamily::Curved(f) => f.len(),
+        ResolvedFamily::Voronoi(_) | ResolvedFamily::Radial(_) => 0,
+    };
+    let ids: Vec<u32> = (0..surfaces as u32).map(|i| i + step.plane_base).collect();
+    let names = CapNames {
+        set: set16,
+        plane_ids: &ids,
+        chord,
+        max_triangles: opts.max_curved_triangles,
+        watch,
+    };
     match step.family {
         ResolvedFamily::Voronoi(d) => {
             let r = voronoi::cut_step(mesh, origins, cells, d, step.set, opts.allow_open, watch);
@@ -52,27 +66,11 @@ pub(crate) fn cut_step(
             r
         }
         ResolvedFamily::Parallel(f) => {
-            let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
-            let names = CapNames {
-                set: set16,
-                plane_ids: &ids,
-                chord,
-                max_triangles: opts.max_curved_triangles,
-                watch,
-            };
             let r = cut_family(mesh, origins, cells, f, &names, allow_open)?;
             let w = CutWarning::open_loops(step.set, r.open, &ids);
             Ok((r.slabs.into_iter().flatten().collect(), r.caps, w))
         }
         ResolvedFamily::Curved(f) => {
-            let ids: Vec<u32> = (0..f.len() as u32).map(|i| i + step.plane_base).collect();
-            let names = CapNames {
-                set: set16,
-                plane_ids: &ids,
-                chord,
-                max_triangles: opts.max_curved_triangles,
-                watch,
-            };
             let limit = mesh.triangles.len() + opts.max_curved_triangles;
             // Loops that cross in the cap's chart come from boundary chords whose sagitta
             // exceeds the loops' separation, and a cap that cannot be refined to the tolerance

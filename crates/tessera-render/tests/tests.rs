@@ -789,8 +789,17 @@ mod culling {
                     render(&objs(false), &opts).unwrap(),
                     render(&objs(true), &opts).unwrap(),
                 );
+                let lit_bands = p
+                    .rgba
+                    .chunks_exact(4)
+                    .filter(|q| q[..3] != opts.background[..3])
+                    .count();
                 let d = differing(&p, &c);
-                assert!(d * 200 < lit, "bands {view:?} ss{ss}: {d} pixels differ");
+                assert!(lit_bands > 5000, "{lit_bands}");
+                assert!(
+                    d * 200 < lit_bands,
+                    "bands {view:?} ss{ss}: {d} of {lit_bands} pixels differ"
+                );
             }
         }
     }
