@@ -58,12 +58,24 @@ export class Api {
     return (await call('POST', `${this.base()}/recipe`, text, { 'content-type': 'application/toml' })).json();
   }
 
-  /** Sends the recipe; returns { meta, pieces } where pieces (when the geometry changed) hold typed arrays. */
-  async cut(recipe, haveRev = null) {
-    const q = haveRev === null ? '' : `?have=${haveRev}`;
+  /**
+   * Sends the recipe; returns { meta, pieces } where pieces (when the geometry changed) hold
+   * typed arrays. `rec`, when given, gets performance.now() stamps: head (the answer's first
+   * byte), body (all of it), parsed, and bytes.
+   */
+  async cut(recipe, haveRev = null, rec = null, lod = null) {
+    const qs = [];
+    if (haveRev !== null) qs.push(`have=${haveRev}`);
+    if (lod) qs.push(`lod=${lod}`);
+    const q = qs.length ? `?${qs.join('&')}` : '';
     const res = await call('POST', `${this.base()}/cut${q}`, JSON.stringify(recipe),
       { 'content-type': 'application/json' });
-    return parseFrame(await res.arrayBuffer());
+    if (rec) rec.head = performance.now();
+    const buf = await res.arrayBuffer();
+    if (rec) { rec.body = performance.now(); rec.bytes = buf.byteLength; }
+    const frame = parseFrame(buf);
+    if (rec) rec.parsed = performance.now();
+    return frame;
   }
 
   async exportBlob(kind) {
@@ -101,5 +113,19 @@ export function parseFrame(buf) {
       pieces.push({ positions, index, caps });
     }
   }
-  return { meta, pieces };
+  // the stand-in (when asked for with ?lod=N and the pieces are over N triangles)
+  let standin = null;
+  if (pieces && o + 8 <= buf.byteLength && String.fromCharCode(...new Uint8Array(buf, o, 4)) === 'TSL1') {
+    const count = dv.getUint32(o + 4, true); o += 8;
+    standin = [];
+    for (let i = 0; i < count; i++) {
+      const nv = dv.getUint32(o, true);
+      const nt = dv.getUint32(o + 4, true);
+      o += 8;
+      const positions = new Float32Array(buf, o, nv * 3); o += nv * 12;
+      const index = new Uint32Array(buf, o, nt * 3); o += nt * 12;
+      standin.push({ positions, index });
+    }
+  }
+  return { meta, pieces, standin };
 }

@@ -76,17 +76,36 @@ function updateUndoButtons() {
 }
 
 // ---------- cutting (newest request wins) ----------
+// Every edit sends the whole recipe at once (coalesced to one request per task). The server
+// answers an overtaken request `409 superseded` at once, even while it waits behind a running
+// job, and cancels a running job at its next check; the page ignores whatever still comes back
+// for an older request. While a drag goes on and nothing new has been drawn for FOLLOW_MS, the
+// request on its way is let finish (the newest edit waits for it), so the view follows the drag
+// instead of showing nothing until the pointer stops; the pointer's release sends the newest
+// edit at once.
+const FOLLOW_MS = 250;
 let cutTimer = null;
-let inFlight = false;
-let pending = false;
+let inFlight = null; // the request whose answer the page waits for: its trace record
+let pending = false; // an edit waits for `inFlight` (only while dragging, see above)
+let dragging = false;
 let idleWaiters = [];
 let haveRev = null; // the geometry revision on screen (the server sends geometry when it differs)
-const timing = { lastMs: null, serverMs: null, history: [], lastPointer: 0, appliedAt: 0, shownAt: 0 };
+let cutSeq = 0;
+/**
+ * Where the time goes (the latency measurement reads it): the last pointer event over the
+ * view, the last edit, when the newest answer was applied and drawn, and per request a trace
+ * record of performance.now() stamps — edit (the last edit it carries), sent, head (first
+ * byte), body, parsed, built (the scene's geometry made), dom (the piece list), shown (the
+ * frame that draws it issued), gpu (that frame finished on the GPU), full (the first frame at
+ * full resolution finished) — and the server's own timing_ms.
+ */
+const timing = { lastMs: null, serverMs: null, history: [], lastPointer: 0, lastEdit: 0, appliedAt: 0, shownAt: 0, trace: [] };
 // For the latency measurement: when the user last moved the pointer over the view.
 document.querySelector('#view').addEventListener('pointermove', () => { timing.lastPointer = performance.now(); }, true);
 
-function scheduleCut(delay = 40) {
+function scheduleCut(delay = 0) {
   if (!input) return;
+  timing.lastEdit = performance.now();
   clearTimeout(cutTimer);
   cutTimer = setTimeout(runCut, delay);
 }
@@ -98,35 +117,43 @@ function settle() {
   }
 }
 
-async function runCut() {
+/** A drag of a gizmo or a radius handle starts or ends; its end sends the newest edit now. */
+function setDragging(on) {
+  dragging = on;
+  if (!on && pending) { pending = false; runCut(); }
+}
+
+function runCut() {
+  clearTimeout(cutTimer);
   cutTimer = null;
-  if (inFlight) { pending = true; return; }
-  inFlight = true;
+  if (inFlight && dragging && performance.now() - timing.appliedAt > FOLLOW_MS) { pending = true; return; }
   const sent = snapshot();
-  const t0 = performance.now();
-  try {
-    const { meta, pieces } = await api.cut(JSON.parse(sent), haveRev);
-    // A newer edit is already waiting: skip showing this answer's geometry unless the view
-    // has not changed for a while (slow, software-rendered views would fall behind).
-    if (pending && pieces && performance.now() - timing.appliedAt < 250) {
-      return;
-    }
-    applyResult(meta, pieces);
-    const ms = performance.now() - t0;
+  const rec = { seq: ++cutSeq, edit: timing.lastEdit, sent: performance.now() };
+  timing.trace.push(rec);
+  if (timing.trace.length > 200) timing.trace.splice(0, 100);
+  inFlight = rec;
+  api.cut(JSON.parse(sent), haveRev, rec, viewer.lodOn ? viewer.lodBudget : null).then(({ meta, pieces, standin }) => {
+    if (inFlight !== rec) { rec.stale = true; return; }
+    applyResult(meta, pieces, rec, standin);
+    const ms = performance.now() - rec.sent;
     timing.lastMs = ms;
     timing.serverMs = meta.timing_ms?.total;
+    rec.server = meta.timing_ms;
     timing.history.push({ ms, server: meta.timing_ms, triangles: meta.input?.triangles });
     $('#timing').textContent = `cut + show ${ms.toFixed(0)} ms (server ${meta.timing_ms.total.toFixed(0)} ms${meta.timing_ms.cut_cached ? ', cut reused' : ''})`;
     if (!pending) showInfo(meta.warnings.length ? `Note: ${meta.warnings.join('; ')}` : '');
-  } catch (e) {
+  }, (e) => {
+    rec.error = e.code;
+    if (inFlight !== rec) return;
     if (e.code !== 'superseded') {
       showError(e.message);
       markSetErrors(e.message);
     }
-  } finally {
-    inFlight = false;
+  }).finally(() => {
+    if (inFlight !== rec) return;
+    inFlight = null;
     if (pending) { pending = false; runCut(); } else settle();
-  }
+  });
 }
 
 /** Resolves when no cut is scheduled or running (exports wait for the current cut). */
@@ -134,17 +161,17 @@ function idle() {
   return new Promise((res) => { idleWaiters.push(res); settle(); });
 }
 
-function applyResult(meta, pieces) {
+function applyResult(meta, pieces, rec = null, standin = null) {
   result = meta;
   timing.appliedAt = performance.now();
-  requestAnimationFrame(() => requestAnimationFrame(() => { timing.shownAt = performance.now(); }));
+  if (rec) rec.applied = timing.appliedAt;
   markSetErrors(null);
   const colors = meta.pieces.map((p) => p.color_hex);
   if (pieces) {
     haveRev = meta.rev;
     const plates = recipe.layout.mode === 'plates' ? meta.plates : null;
     viewer.setPlates(plates);
-    viewer.setPieces(pieces, colors, plates ? meta.pieces.map((p) => p.plate - 1) : null);
+    viewer.setPieces(pieces, colors, plates ? meta.pieces.map((p) => p.plate - 1) : null, standin, meta.standin);
     if (lastLayoutMode !== recipe.layout.mode || !viewer.framed) {
       viewer.frame();
       viewer.framed = true;
@@ -153,11 +180,17 @@ function applyResult(meta, pieces) {
   } else {
     viewer.setColors(colors);
   }
+  if (rec) rec.built = performance.now();
   if (selPiece >= meta.pieces.length) selPiece = -1;
   viewer.setSelected(selPiece);
   renderPieces();
   renderCapSelect();
   renderPieceEditor();
+  if (rec) rec.dom = performance.now();
+  viewer.whenDrawn((f) => {
+    timing.shownAt = f.issued;
+    if (rec) { rec.shown = f.issued; rec.gpu = f.done; rec.shownRes = f.res; }
+  }, (f) => { if (rec) rec.full = f.done; });
 }
 
 function markSetErrors(msg) {
@@ -422,8 +455,8 @@ function syncGizmo() {
 }
 
 let gizmoSnap = null;
-viewer.onGizmoStart = () => { gizmoSnap = snapshot(); };
-viewer.onGizmoEnd = () => { if (gizmoSnap && gizmoSnap !== snapshot()) pushUndo(gizmoSnap); gizmoSnap = null; };
+viewer.onGizmoStart = () => { gizmoSnap = snapshot(); setDragging(true); };
+viewer.onGizmoEnd = () => { if (gizmoSnap && gizmoSnap !== snapshot()) pushUndo(gizmoSnap); gizmoSnap = null; setDragging(false); };
 viewer.onGizmoChange = (g) => {
   const entry = recipe.cut[selSet];
   if (!entry) return;
@@ -436,7 +469,7 @@ viewer.onGizmoChange = (g) => {
   const ed = $('#set-editor');
   const vals = kind === 'plane' || kind === 'cylinder' ? [...g.point, ...g.normal] : g.point;
   ed.querySelectorAll('input[data-pl], input[data-pt], input[data-ax]').forEach((f, k) => { if (k < vals.length) f.value = fmt(vals[k]); });
-  scheduleCut(30);
+  scheduleCut(0);
 };
 viewer.onRadiusChange = (k, r, radii) => {
   const entry = recipe.cut[selSet];
@@ -447,7 +480,7 @@ viewer.onRadiusChange = (k, r, radii) => {
   if (li) li.value = recipe.cut[selSet][kind];
   const f = document.querySelector(`#set-editor input[data-r="${k}"]`);
   if (f) f.value = fmt(r);
-  scheduleCut(30);
+  scheduleCut(0);
 };
 
 $('#add-set').addEventListener('click', () => addSet($('#add-kind').value));
@@ -687,14 +720,15 @@ function setLayoutMode(m) {
   scheduleCut(0);
 }
 let gapSnap = null;
-$('#gap').addEventListener('pointerdown', () => { gapSnap = snapshot(); });
+$('#gap').addEventListener('pointerdown', () => { gapSnap = snapshot(); setDragging(true); });
 $('#gap').addEventListener('input', () => {
   recipe.layout.gap = Number($('#gap').value);
   if (recipe.layout.mode === 'assembled') recipe.layout.mode = 'exploded';
   renderLayout();
   scheduleCut(30);
 });
-$('#gap').addEventListener('change', () => { if (gapSnap) pushUndo(gapSnap); gapSnap = null; });
+$('#gap').addEventListener('change', () => { if (gapSnap) pushUndo(gapSnap); gapSnap = null; setDragging(false); });
+$('#gap').addEventListener('pointerup', () => setDragging(false));
 for (const id of ['#bed-x', '#bed-y', '#bed-z']) {
   $(id).addEventListener('change', () => {
     commit();

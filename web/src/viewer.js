@@ -88,9 +88,10 @@ export class Viewer {
     this.gizmoHelper = this.gizmo.getHelper();
     this.scene.add(this.gizmoHelper);
     this.basePixelRatio = this.renderer.getPixelRatio();
-    // While something moves, software GL draws at a lower resolution (?mpr=, default 0.5 of
-    // the pixel ratio) and, while the camera moves, a decimated proxy of the pieces (at most
-    // ?lod= triangles, default 20,000; ?lod=0 never). The full mesh is back when still.
+    // While something moves (the camera, a gizmo, a new cut's first frame), software GL draws
+    // at a lower resolution (?mpr=, default 0.5 of the pixel ratio) and the server's stand-in
+    // of the pieces (at most ?lod= triangles, default 20,000; ?lod=0 never). The full mesh at
+    // full resolution is back when still.
     this.lodOn = this.params.get('lod') === '0' ? false : (this.software || this.params.has('lod'));
     this.lodBudget = Number(this.params.get('lod')) || 20000;
     this.movingScale = Number(this.params.get('mpr')) || 0.5;
@@ -133,36 +134,87 @@ export class Viewer {
     this.frames = 0;
     this.continuous = false;
     this.dirty = true;
+    this.drawWaiters = [];
     this.orbit.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('change', () => this.requestRender());
     new ResizeObserver(() => { this.resize(); this.requestRender(); }).observe(container);
     this.resize();
+    // One frame on the GPU at a time: a frame is drawn only when the one before it has
+    // finished (a fence), so a slow software rasterizer never builds a queue of stale frames
+    // (gizmo moves, camera turns) that the next cut's pieces would wait behind.
+    this.fencePending = false;
     const loop = () => {
       if (this.continuous !== this.motion.has('fps')) this.setMotion('fps', this.continuous);
-      if (this.dirty || this.continuous) {
-        this.dirty = false;
-        this.frames++;
-        if (this.continuous) this.orbitStep();
-        this.placeRadiusHandles();
-        this.renderer.render(this.scene, this.camera);
-      }
+      if ((this.dirty || this.continuous) && !this.fencePending) this.draw();
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
   }
 
+  draw() {
+    this.dirty = false;
+    this.frames++;
+    if (this.continuous) this.orbitStep();
+    this.placeRadiusHandles();
+    this.renderer.render(this.scene, this.camera);
+    this.fence();
+  }
+
   requestRender() { this.dirty = true; }
+
+  /**
+   * Calls `first(f)` for the next frame drawn and `full(f)` for the next one drawn at full
+   * resolution (the same frame when it is), with f = { issued, done, res }: when the frame's
+   * commands were issued and when the GPU finished them (a fence, polled without blocking).
+   */
+  whenDrawn(first, full = null) {
+    this.drawWaiters.push({ first, full });
+    this.requestRender();
+  }
+
+  fence() {
+    const gl = this.renderer.getContext();
+    const issued = performance.now();
+    const res = `${gl.drawingBufferWidth}x${gl.drawingBufferHeight}`;
+    const atFull = this.renderer.getPixelRatio() === this.basePixelRatio;
+    const waiters = this.drawWaiters;
+    this.drawWaiters = [];
+    const fresh = this.freshGeometry && this.motion.has('fresh');
+    this.freshGeometry = false;
+    const finished = (f) => {
+      this.fencePending = false;
+      for (const w of waiters) {
+        w.first?.(f);
+        if (!w.full) continue;
+        if (atFull) w.full(f); else this.drawWaiters.push({ first: null, full: w.full });
+      }
+      if (fresh) this.setMotion('fresh', false, 0);
+      // the next frame goes now rather than at the next animation frame
+      if (this.dirty && !this.continuous) this.draw();
+    };
+    if (!gl.fenceSync) { finished({ issued, done: issued, res }); return; }
+    this.fencePending = true;
+    const sync = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+    gl.flush();
+    const poll = () => {
+      if (gl.isContextLost() || gl.getSyncParameter(sync, gl.SYNC_STATUS) === gl.SIGNALED) {
+        gl.deleteSync(sync);
+        finished({ issued, done: performance.now(), res });
+      } else setTimeout(poll, 1);
+    };
+    setTimeout(poll, 0);
+  }
 
   /**
    * Something starts or stops moving (`why`: 'camera', 'fps' — the camera turning — or
    * 'gizmo'). Moving: lower resolution, and the proxy while the camera moves. Still again
    * (after 150 ms, so a wheel's bursts do not flicker): full resolution and the full mesh.
    */
-  setMotion(why, on) {
+  setMotion(why, on, still = 150) {
     if (on) this.motion.add(why); else this.motion.delete(why);
     clearTimeout(this.idleTimer);
     if (this.motion.size) this.applyMotion();
-    else this.idleTimer = setTimeout(() => this.applyMotion(), 150);
+    else this.idleTimer = setTimeout(() => this.applyMotion(), still);
   }
 
   applyMotion() {
@@ -172,86 +224,51 @@ export class Viewer {
       this.renderer.setPixelRatio(pr);
       this.resize();
     }
-    const camera = this.motion.has('camera') || this.motion.has('fps');
     const mesh = this.meshes[0];
     if (mesh) {
-      const proxy = camera && this.lodOn ? this.proxyMesh() : null;
+      const proxy = moving && this.lodOn && !!this.proxy;
       mesh.visible = !proxy;
-      if (this.proxy) this.proxy.visible = !!proxy;
+      if (this.proxy) this.proxy.visible = proxy;
     }
     this.requestRender();
   }
 
   /**
-   * The decimated stand-in for the pieces (vertex clustering on a grid, per piece, so the
-   * colours stay): null when the pieces are within the budget. Built once per geometry.
-   * O(V + T) with a hash map; a cluster's vertex is the mean of its vertices.
+   * The stand-in for the pieces, from the server (crates/tessera-web/src/standin.rs: vertex
+   * clustering per piece, at most about `lodBudget` triangles), drawn instead of the pieces
+   * while something moves on software GL. None when the pieces are within the budget.
    */
-  proxyMesh() {
-    const full = this.meshes[0];
-    if (!full) return null;
-    const nt = full.geometry.index.count / 3;
-    if (nt <= this.lodBudget) return null;
-    if (this.proxy && this.proxy.userData.of === full) return this.proxy;
+  setProxy(standin, plateOf, stats) {
     if (this.proxy) { this.group.remove(this.proxy); this.proxy.geometry.dispose(); this.proxy = null; }
-    const t0 = performance.now();
-    const pos = full.geometry.getAttribute('position').array;
-    const idx = full.geometry.index.array;
-    const box = full.geometry.boundingBox;
-    const size = box.getSize(new THREE.Vector3());
-    const ext = Math.max(size.x, size.y, size.z) || 1;
-    const nv = pos.length / 3;
-    const pieceOf = new Uint32Array(nv);
-    for (let i = 0; i + 1 < this.vertStart.length; i++) pieceOf.fill(i, this.vertStart[i], this.vertStart[i + 1]);
-    // cells along the longest side: a closed surface meets about 4·R² cells
-    let R = Math.max(8, Math.round(Math.sqrt(this.lodBudget / 4)));
-    let out = null;
-    for (let attempt = 0; attempt < 4; attempt++) {
-      const h = ext / R;
-      const cellOf = new Uint32Array(nv);
-      const ids = new Map();
-      const sums = [];
-      for (let v = 0; v < nv; v++) {
-        const ix = Math.floor((pos[v * 3] - box.min.x) / h);
-        const iy = Math.floor((pos[v * 3 + 1] - box.min.y) / h);
-        const iz = Math.floor((pos[v * 3 + 2] - box.min.z) / h);
-        const key = ((pieceOf[v] * (R + 1) + ix) * (R + 1) + iy) * (R + 1) + iz;
-        let c = ids.get(key);
-        if (c === undefined) { c = ids.size; ids.set(key, c); sums.push(0, 0, 0, 0, pieceOf[v]); }
-        cellOf[v] = c;
-        sums[c * 5] += pos[v * 3]; sums[c * 5 + 1] += pos[v * 3 + 1]; sums[c * 5 + 2] += pos[v * 3 + 2]; sums[c * 5 + 3]++;
-      }
-      const tris = [];
-      for (let t = 0; t < idx.length; t += 3) {
-        const a = cellOf[idx[t]], b = cellOf[idx[t + 1]], c = cellOf[idx[t + 2]];
-        if (a !== b && b !== c && a !== c) tris.push(a, b, c);
-      }
-      out = { sums, tris, cells: ids.size };
-      if (tris.length / 3 <= this.lodBudget * 1.25) break;
-      R = Math.max(4, Math.floor(R * Math.sqrt(this.lodBudget / (tris.length / 3))));
-    }
-    const p2 = new Float32Array(out.cells * 3);
-    this.proxyPiece = new Uint32Array(out.cells);
-    for (let c = 0; c < out.cells; c++) {
-      const n = out.sums[c * 5 + 3];
-      p2[c * 3] = out.sums[c * 5] / n; p2[c * 3 + 1] = out.sums[c * 5 + 1] / n; p2[c * 3 + 2] = out.sums[c * 5 + 2] / n;
-      this.proxyPiece[c] = out.sums[c * 5 + 4];
-    }
+    this.proxyStats = null;
+    const full = this.meshes[0];
+    if (!standin || !full || standin.length !== this.vertStart.length - 1) return;
+    let nv = 0, nt = 0;
+    const vs = [], ts = [];
+    for (const p of standin) { vs.push(nv); ts.push(nt); nv += p.positions.length / 3; nt += p.index.length / 3; }
+    if (nt === 0) return;
+    const pos = new Float32Array(nv * 3);
+    const idx = new Uint32Array(nt * 3);
+    this.proxyPiece = new Uint32Array(nv);
+    standin.forEach((p, i) => {
+      pos.set(p.positions, vs[i] * 3);
+      this.proxyPiece.fill(i, vs[i], vs[i] + p.positions.length / 3);
+      const o = plateOf && this.plateOffsets[plateOf[i]];
+      if (o) for (let k = vs[i] * 3; k < (vs[i] + p.positions.length / 3) * 3; k += 3) { pos[k] += o[0]; pos[k + 1] += o[1]; }
+      const off = vs[i], at = ts[i] * 3;
+      for (let k = 0; k < p.index.length; k++) idx[at + k] = p.index[k] + off;
+    });
     const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(p2, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(out.cells * 3), 3));
-    g.setIndex(new THREE.BufferAttribute(new Uint32Array(out.tris), 1));
-    g.computeBoundingSphere();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(nv * 3), 3));
+    g.setIndex(new THREE.BufferAttribute(idx, 1));
+    g.boundingSphere = full.geometry.boundingSphere;
     this.proxy = new THREE.Mesh(g, full.material);
-    this.proxy.userData.of = full;
     this.proxy.visible = false;
     this.group.add(this.proxy);
-    this.proxyStats = { triangles: out.tris.length / 3, of: nt, ms: performance.now() - t0 };
-    this.paint();
-    return this.proxy;
+    this.proxyStats = { triangles: nt, of: full.geometry.index.count / 3, ms: stats?.ms ?? 0 };
   }
 
-  /** Turns the camera a little about the target (used while measuring fps). */
   orbitStep() {
     const t = this.orbit.target;
     const v = this.camera.position.clone().sub(t);
@@ -272,7 +289,7 @@ export class Viewer {
    * with a per-vertex colour (a mesh per piece costs a draw call and a material each, which
    * dominates at hundreds of pieces); `triStart[i]` is piece i's first triangle, for picking.
    */
-  setPieces(pieces, colors, plateOf = null) {
+  setPieces(pieces, colors, plateOf = null, standin = null, standinStats = null) {
     for (const m of this.meshes) { m.geometry.dispose(); m.material.dispose(); this.group.remove(m); }
     this.meshes = [];
     if (this.proxy) { this.group.remove(this.proxy); this.proxy.geometry.dispose(); this.proxy = null; }
@@ -307,9 +324,16 @@ export class Viewer {
     const mesh = new THREE.Mesh(g, this.material());
     this.group.add(mesh);
     this.meshes.push(mesh);
+    this.setProxy(standin, plateOf, standinStats);
     this.colors = colors.slice();
     this.paint();
-    if (this.motion.size) this.applyMotion();
+    // On software GL a new geometry is drawn first as it is drawn while moving (the stand-in,
+    // at the moving resolution: sooner on screen), then in full as soon as that frame is
+    // finished.
+    if (this.lodOn && this.params.get('fresh') !== '0') {
+      this.freshGeometry = true;
+      this.setMotion('fresh', true);
+    } else if (this.motion.size) this.applyMotion();
   }
 
   /** Lambert shading: per-pixel PBR is several times slower in software GL, for little gain here. */

@@ -10,7 +10,9 @@
 import { chromium } from 'playwright-core';
 const url = process.argv[2]; const demo = process.argv[3] || 'vase'; const slabs = +(process.argv[4] || 0);
 const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
-  args: [...(process.env.GPU ? [] : ['--disable-gpu']), '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', ...(process.env.EXTRA ? process.env.EXTRA.split(' ') : [])] });
+  // GL=swiftshader: SwiftShader for compositing too (no read-back of each frame on the main
+  // thread), see latency.mjs; default --disable-gpu. GPU=1: neither flag.
+  args: [...(process.env.GPU ? [] : process.env.GL === 'swiftshader' ? ['--use-angle=swiftshader', '--enable-unsafe-swiftshader'] : ['--disable-gpu']), '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync', ...(process.env.EXTRA ? process.env.EXTRA.split(' ') : [])] });
 const page = await (await browser.newContext({ viewport: { width: +(process.env.W || 1400), height: +(process.env.H || 900) } })).newPage();
 await page.goto(url);
 await page.waitForSelector('#demo option', { state: 'attached' });

@@ -11,13 +11,23 @@
 //!             u32[triangle_count * 3] corner indices (counter-clockwise from outside)
 //!             i32[triangle_count]     cap index per triangle (into json.caps), -1 for
 //!                                     the model's own surface
+//! then, when the page asked for a stand-in (`?lod=N`) and the pieces hold more than N
+//! triangles (json.standin gives its size):
+//! "TSL1"  u32 piece_count
+//! per piece:  u32 vertex_count  u32 triangle_count
+//!             f32[vertex_count * 3]   positions
+//!             u32[triangle_count * 3] corner indices
 //! ```
+//!
+//! (the stand-in is the pieces decimated for drawing while something moves, see
+//! [`crate::standin`]).
 //!
 //! Every section starts on a 4-byte boundary, so the page views it as typed arrays without
 //! copying. Geometry is sent only when the cut or the layout changed (a new colour sends
 //! the JSON alone).
 
 use crate::engine::{self, EngineError, Product};
+use crate::standin::StandInPiece;
 use serde_json::{json, Value};
 use std::collections::HashMap;
 use tessera_cut::FaceOrigin;
@@ -119,8 +129,8 @@ fn put_u32(out: &mut Vec<u8>, v: u32) {
     out.extend_from_slice(&v.to_le_bytes());
 }
 
-/// Builds a frame: the JSON, then the geometry when given.
-pub fn frame(meta: &Value, product: Option<&Product>) -> Vec<u8> {
+/// Builds a frame: the JSON, then the geometry when given, then the stand-in when given.
+pub fn frame(meta: &Value, product: Option<&Product>, standin: Option<&[StandInPiece]>) -> Vec<u8> {
     let mut text = meta.to_string().into_bytes();
     while text.len() & 3 != 0 {
         text.push(b' ');
@@ -156,8 +166,73 @@ pub fn frame(meta: &Value, product: Option<&Product>) -> Vec<u8> {
                 out.extend_from_slice(&id.to_le_bytes());
             }
         }
+        if let Some(st) = standin {
+            out.extend_from_slice(b"TSL1");
+            put_u32(&mut out, st.len() as u32);
+            for (pos, tris) in st {
+                put_u32(&mut out, pos.len() as u32);
+                put_u32(&mut out, tris.len() as u32);
+                for q in pos {
+                    for c in q {
+                        out.extend_from_slice(&c.to_le_bytes());
+                    }
+                }
+                for t in tris {
+                    for c in t {
+                        put_u32(&mut out, *c);
+                    }
+                }
+            }
+        }
     }
     out
+}
+
+/// The stand-in section of a frame (the tests use it), `None` when there is none or it is
+/// malformed.
+pub fn parse_standin(bytes: &[u8]) -> Option<Vec<StandInPiece>> {
+    let u32_at = |o: usize| -> Option<u32> {
+        Some(u32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?))
+    };
+    // skip the JSON and the pieces
+    let mut o = 8 + u32_at(4)? as usize;
+    if bytes.get(o..o + 4)? != b"TSG1" {
+        return None;
+    }
+    let count = u32_at(o + 4)? as usize;
+    o += 8;
+    for _ in 0..count {
+        let nv = u32_at(o)? as usize;
+        let nt = u32_at(o + 4)? as usize;
+        o += 8 + nv * 12 + nt * 16;
+    }
+    if bytes.get(o..o + 4)? != b"TSL1" {
+        return None;
+    }
+    let count = u32_at(o + 4)? as usize;
+    o += 8;
+    let mut out = Vec::with_capacity(count);
+    for _ in 0..count {
+        let nv = u32_at(o)? as usize;
+        let nt = u32_at(o + 4)? as usize;
+        o += 8;
+        let mut pos = Vec::with_capacity(nv);
+        for _ in 0..nv {
+            let mut p = [0f32; 3];
+            for c in &mut p {
+                *c = f32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?);
+                o += 4;
+            }
+            pos.push(p);
+        }
+        let mut tris = Vec::with_capacity(nt);
+        for _ in 0..nt {
+            tris.push([u32_at(o)?, u32_at(o + 4)?, u32_at(o + 8)?]);
+            o += 12;
+        }
+        out.push((pos, tris));
+    }
+    Some(out)
 }
 
 /// Reads a frame back (the tests use it): the JSON and per piece (positions, triangles, caps).

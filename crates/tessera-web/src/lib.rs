@@ -12,8 +12,8 @@
 //!   names a path (uploads are stored under a name the server picks, recipes that name a
 //!   file ask the page to open that file).
 //! - The newest cut request of a session wins: a newer request cancels the running one's
-//!   token and requests that were overtaken while they waited are answered `409 superseded`
-//!   without cutting.
+//!   token, and a request waiting for the running job is answered `409 superseded` without
+//!   cutting as soon as a newer one arrives.
 //!
 //! The front end (web/) is embedded at build time (build.rs); without it the server serves a
 //! page that says how to build it.
@@ -21,6 +21,7 @@
 pub mod caps;
 pub mod engine;
 pub mod geometry;
+pub mod standin;
 
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -194,7 +195,8 @@ struct SessionState {
 struct Session {
     dir: PathBuf,
     last_used: Mutex<Instant>,
-    latest: AtomicU64,
+    /// The number of the session's newest request (a watch, so waiting requests see a newer one).
+    latest: tokio::sync::watch::Sender<u64>,
     cancel: Mutex<CancelToken>,
     compute: tokio::sync::Mutex<()>,
     state: Mutex<SessionState>,
@@ -206,14 +208,30 @@ impl Session {
     }
     /// A new request: cancels the running one and returns this one's number and token.
     fn begin(&self) -> (u64, CancelToken) {
-        let gen = self.latest.fetch_add(1, Ordering::SeqCst) + 1;
+        let mut gen = 0;
+        self.latest.send_modify(|v| {
+            *v += 1;
+            gen = *v;
+        });
         let token = CancelToken::new();
         let old = std::mem::replace(&mut *self.cancel.lock().unwrap(), token.clone());
         old.cancel();
         (gen, token)
     }
     fn is_latest(&self, gen: u64) -> bool {
-        self.latest.load(Ordering::SeqCst) == gen
+        *self.latest.borrow() == gen
+    }
+    /// Waits for the session's compute slot as request `gen`; `None` as soon as a newer
+    /// request has begun (before or while waiting), so an overtaken request never queues
+    /// behind the running job.
+    async fn acquire(&self, gen: u64) -> Option<tokio::sync::MutexGuard<'_, ()>> {
+        let mut rx = self.latest.subscribe();
+        let guard = tokio::select! {
+            g = self.compute.lock() => g,
+            // The sender lives as long as the session (we hold it): this ends on a newer request.
+            _ = rx.wait_for(|v| *v != gen) => return None,
+        };
+        self.is_latest(gen).then_some(guard)
     }
 }
 
@@ -494,7 +512,7 @@ async fn create_session(State(st): State<Arc<AppState>>) -> ApiResult<Json<Value
     let session = Arc::new(Session {
         dir,
         last_used: Mutex::new(Instant::now()),
-        latest: AtomicU64::new(0),
+        latest: tokio::sync::watch::Sender::new(0),
         cancel: Mutex::new(CancelToken::new()),
         compute: tokio::sync::Mutex::new(()),
         state: Mutex::new(SessionState::default()),
@@ -809,6 +827,9 @@ fn recipe_from_json(v: Value, s: &Session) -> ApiResult<Recipe> {
 struct CutQuery {
     /// The geometry revision the page shows: geometry is sent when the current one differs.
     have: Option<u64>,
+    /// The page draws a stand-in of at most this many triangles while something moves: send
+    /// one with the geometry (see [`standin`]).
+    lod: Option<u32>,
 }
 
 async fn cut(
@@ -822,10 +843,12 @@ async fn cut(
     let Json(v) = body.map_err(|e| ApiError::bad(format!("expected a recipe as JSON: {e}")))?;
     let (gen, token) = s.begin();
     let recipe = recipe_from_json(v, &s)?;
-    let _guard = s.compute.lock().await;
-    if !s.is_latest(gen) {
+    // Wait for the running job, unless a newer request comes first: then this one is answered
+    // `409 superseded` at once (the page may send an edit per pointer event; none of them
+    // queues behind the running job but the newest).
+    let Some(_guard) = s.acquire(gen).await else {
         return Err(EngineError::Cancelled.into());
-    }
+    };
     let waited = t0.elapsed();
     let (input, source, cached, last_geometry_key, last_rev) = {
         let state = s.state.lock().unwrap();
@@ -915,7 +938,25 @@ async fn cut(
         "cut_cached": cut_was_cached,
     });
     meta["input"] = input_json(&source, &input);
-    let bytes = geometry::frame(&meta, send_geometry.then_some(&*product));
+    let standin = match q.lod {
+        Some(budget) if send_geometry => {
+            let p = product.clone();
+            let t = Instant::now();
+            let st = tokio::task::spawn_blocking(move || standin::stand_in(p.shown(), budget as usize))
+                .await
+                .map_err(|e| ApiError::bad(format!("the stand-in failed: {e}")))?;
+            if let Some(st) = &st {
+                meta["standin"] = json!({
+                    "triangles": st.iter().map(|(_, t)| t.len()).sum::<usize>(),
+                    "ms": t.elapsed().as_secs_f64() * 1e3,
+                });
+            }
+            st
+        }
+        _ => None,
+    };
+    meta["timing_ms"]["total"] = json!(t0.elapsed().as_secs_f64() * 1e3);
+    let bytes = geometry::frame(&meta, send_geometry.then_some(&*product), standin.as_deref());
     Ok((
         [(header::CONTENT_TYPE, "application/x-tessera-frame")],
         bytes,
@@ -1159,4 +1200,46 @@ async fn cap_svg(
         h.insert(k, HeaderValue::from(v as u64));
     }
     Ok((h, fig.svg).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn session() -> Arc<Session> {
+        Arc::new(Session {
+            dir: PathBuf::new(),
+            last_used: Mutex::new(Instant::now()),
+            latest: tokio::sync::watch::Sender::new(0),
+            cancel: Mutex::new(CancelToken::new()),
+            compute: tokio::sync::Mutex::new(()),
+            state: Mutex::new(SessionState::default()),
+        })
+    }
+
+    /// A request waiting behind the running job is turned away as soon as a newer one
+    /// begins, while the job still holds the slot; the newest gets the slot when it is free.
+    #[tokio::test]
+    async fn a_waiting_request_is_superseded_while_the_job_runs() {
+        let s = session();
+        let (g1, t1) = s.begin();
+        let running = s.acquire(g1).await.expect("the first request gets the slot");
+        let (g2, _) = s.begin();
+        assert!(t1.is_cancelled(), "a newer request cancels the running job");
+        let s2 = s.clone();
+        let waiting = tokio::spawn(async move { s2.acquire(g2).await.is_some() });
+        // Let it start waiting for the slot.
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        assert!(!waiting.is_finished(), "the second request waits for the slot");
+        let (g3, _) = s.begin();
+        let got = tokio::time::timeout(Duration::from_secs(10), waiting)
+            .await
+            .expect("the overtaken request is answered while the job still runs")
+            .expect("the waiting task ends normally");
+        assert!(!got, "an overtaken request does not get the slot");
+        // The running job ends; the newest request gets the slot, an overtaken one does not.
+        drop(running);
+        assert!(s.acquire(g2).await.is_none());
+        assert!(s.acquire(g3).await.is_some());
+    }
 }

@@ -1,0 +1,184 @@
+//! The stand-in: a decimated copy of the pieces that the page draws while something moves on
+//! a software rasterizer (and first, when a new cut arrives), so a frame costs thousands of
+//! triangles instead of a million.
+//!
+//! Vertex clustering on one grid over all pieces: each piece's vertices are snapped to the
+//! cell they fall in (cells are per piece, so pieces keep their own colours and never merge),
+//! a cell's vertex is the mean of its vertices, and a triangle is kept when its three corners
+//! land in three different cells. The grid starts at about √(budget / 4) cells along the
+//! longest side (a closed surface meets about 4·R² cells) and is refined or coarsened up to
+//! three times until the stand-in holds at most 1.25 × `budget` triangles (or the last try
+//! is taken).
+//!
+//! Invariant: the stand-in has one entry per piece, in order; every triangle's three indices
+//! are distinct and index that piece's own stand-in vertices; every stand-in vertex lies in
+//! the bounding box of the piece's vertices. It is only for looking at — it need not be
+//! closed or manifold, and it is never written or printed.
+//!
+//! Complexity: O(V + T) per try (a hash map from cell to cluster), at most four tries.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+use tessera_mesh::Mesh;
+
+/// One piece's stand-in: positions (mm) and triangles indexing them.
+pub type StandInPiece = (Vec<[f32; 3]>, Vec<[u32; 3]>);
+
+/// A multiplicative hash for the packed cell keys (the default SipHash is several times
+/// slower here, and the keys are not attacker-chosen in a way that matters: a slow map only
+/// slows this user's own preview).
+#[derive(Default)]
+struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.write_u64(u64::from(*b));
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+type CellMap = HashMap<u64, u32, BuildHasherDefault<CellHasher>>;
+
+/// The stand-in of `pieces` with at most about `budget` triangles, or `None` when the pieces
+/// already hold no more than `budget` triangles (or there is nothing to decimate).
+///
+/// ```
+/// use tessera_mesh::demo;
+/// use tessera_web::standin::stand_in;
+/// let vase = demo::build("vase?triangles=20000").unwrap();
+/// let s = stand_in(&[vase], 2_000).expect("20,000 triangles are over the budget");
+/// let t: usize = s.iter().map(|(_, tris)| tris.len()).sum();
+/// assert!(t > 0 && t <= 2_500, "{t} triangles");
+/// ```
+pub fn stand_in(pieces: &[Mesh], budget: usize) -> Option<Vec<StandInPiece>> {
+    let total: usize = pieces.iter().map(|m| m.triangles.len()).sum();
+    if total <= budget || budget == 0 {
+        return None;
+    }
+    let mut min = [f64::INFINITY; 3];
+    let mut max = [f64::NEG_INFINITY; 3];
+    for p in pieces.iter().flat_map(|m| &m.positions) {
+        for k in 0..3 {
+            min[k] = min[k].min(p[k]);
+            max[k] = max[k].max(p[k]);
+        }
+    }
+    let ext = (0..3).map(|k| max[k] - min[k]).fold(0.0, f64::max);
+    if !(ext.is_finite() && ext > 0.0) {
+        return None;
+    }
+    let mut r = ((budget as f64 / 4.0).sqrt().round() as u32).max(8);
+    let mut out = Vec::new();
+    for attempt in 0..4 {
+        out = cluster(pieces, min, ext / f64::from(r), r);
+        let t: usize = out.iter().map(|(_, tris)| tris.len()).sum();
+        if t as f64 <= budget as f64 * 1.25 || attempt == 3 {
+            break;
+        }
+        r = ((f64::from(r) * (budget as f64 / t as f64).sqrt()).floor() as u32).max(4);
+    }
+    Some(out)
+}
+
+/// One clustering pass on cells of side `h` (`r` cells along the longest side).
+fn cluster(pieces: &[Mesh], min: [f64; 3], h: f64, r: u32) -> Vec<StandInPiece> {
+    let cell = |p: &[f64; 3], k: usize| -> u64 {
+        // clamp: the far faces of the box fall in cell r, not r + 1
+        (((p[k] - min[k]) / h).floor().max(0.0) as u64).min(u64::from(r))
+    };
+    let mut map = CellMap::default();
+    pieces
+        .iter()
+        .map(|m| {
+            map.clear();
+            let mut sums: Vec<[f64; 4]> = Vec::new();
+            let of: Vec<u32> = m
+                .positions
+                .iter()
+                .map(|p| {
+                    let key = (cell(p, 0) << 42) | (cell(p, 1) << 21) | cell(p, 2);
+                    let next = sums.len() as u32;
+                    let c = *map.entry(key).or_insert(next);
+                    if c == next {
+                        sums.push([0.0; 4]);
+                    }
+                    let s = &mut sums[c as usize];
+                    s[0] += p[0];
+                    s[1] += p[1];
+                    s[2] += p[2];
+                    s[3] += 1.0;
+                    c
+                })
+                .collect();
+            let tris: Vec<[u32; 3]> = m
+                .triangles
+                .iter()
+                .filter_map(|t| {
+                    let [a, b, c] = t.map(|v| of.get(v as usize).copied());
+                    let (a, b, c) = (a?, b?, c?);
+                    (a != b && b != c && a != c).then_some([a, b, c])
+                })
+                .collect();
+            let pos = sums
+                .iter()
+                .map(|s| [(s[0] / s[3]) as f32, (s[1] / s[3]) as f32, (s[2] / s[3]) as f32])
+                .collect();
+            (pos, tris)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tessera_mesh::demo;
+
+    #[test]
+    fn within_budget_is_none() {
+        let cube = demo::build("cube").unwrap();
+        assert!(stand_in(&[cube], 1000).is_none());
+    }
+
+    #[test]
+    fn pieces_keep_their_own_vertices_and_bounds() {
+        let a = demo::build("vase?triangles=20000").unwrap();
+        let mut b = a.clone();
+        for p in &mut b.positions {
+            p[0] += 500.0;
+        }
+        let s = stand_in(&[a.clone(), b.clone()], 4_000).unwrap();
+        assert_eq!(s.len(), 2);
+        let total: usize = s.iter().map(|(_, t)| t.len()).sum();
+        assert!(total > 1_000 && total <= 5_000, "{total}");
+        for ((pos, tris), m) in s.iter().zip([&a, &b]) {
+            let bb = m.bbox();
+            for t in tris {
+                assert!(t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);
+                assert!(t.iter().all(|&v| (v as usize) < pos.len()));
+            }
+            for p in pos {
+                for k in 0..3 {
+                    let (lo, hi) = (bb.min[k] as f32 - 1e-3, bb.max[k] as f32 + 1e-3);
+                    assert!(p[k] >= lo && p[k] <= hi, "{p:?} outside {bb:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn flat_or_empty_input_is_none() {
+        let mut m = demo::build("cube").unwrap();
+        for p in &mut m.positions {
+            *p = [1.0, 1.0, 1.0];
+        }
+        assert!(stand_in(&[m], 2).is_none());
+        assert!(stand_in(&[], 0).is_none());
+    }
+}
