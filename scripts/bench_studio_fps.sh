@@ -3,7 +3,8 @@
 # the moving-view level of detail, side by side in one run: for each model and window size,
 # web/tests/fps.mjs with `?lod=0&pdb=1` (the full mesh at full resolution while moving and a
 # preserved drawing buffer: the viewer as it was) and with the defaults (a decimated proxy
-# at half resolution while the camera moves). Prints one line per case.
+# at half resolution while the camera moves). Prints one line per case. GL=swiftshader
+# measures with SwiftShader compositing (no read-back of each frame, see web/tests/latency.mjs).
 #
 #   scripts/bench_studio_fps.sh [DEMO...]   (default: 'vase?triangles=100000' 'vase?triangles=1000000')
 #
@@ -21,7 +22,7 @@ for _ in $(seq 1 100); do url=$(sed -n 's/^Tessera Studio: //p' "$log"); [ -n "$
 [ -n "$url" ] || { cat "$log" >&2; exit 1; }
 models=("$@")
 [ ${#models[@]} -gt 0 ] || models=('vase?triangles=100000' 'vase?triangles=1000000')
-echo "# $(date -u +%FT%TZ) commit $(git rev-parse --short HEAD) load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# $(date -u +%FT%TZ) commit $(git rev-parse --short HEAD) load $(cut -d' ' -f1-3 /proc/loadavg) GL=${GL:-disable-gpu}"
 for m in "${models[@]}"; do
   for size in 1400x900 780x500; do
     for q in '?lod=0&pdb=1' ''; do

@@ -59,8 +59,8 @@ export class Api {
   }
 
   /**
-   * Sends the recipe; returns { meta, pieces } where pieces (when the geometry changed) hold
-   * typed arrays. `rec`, when given, gets performance.now() stamps: head (the answer's first
+   * Sends the recipe; returns { meta, geometry, standin } (see parseFrame; geometry and
+   * standin only when the geometry changed). `rec`, when given, gets performance.now() stamps: head (the answer's first
    * byte), body (all of it), parsed, and bytes.
    */
   async cut(recipe, haveRev = null, rec = null, lod = null) {
@@ -90,7 +90,11 @@ export class Api {
   }
 }
 
-/** Parses a TSR1 frame (see crates/tessera-web/src/geometry.rs). */
+/**
+ * Parses a TSR1 frame (see crates/tessera-web/src/geometry.rs): `geometry` (when the answer
+ * carries it) is all pieces in one mesh, viewed in place — { vertStart, triStart, positions,
+ * index, caps } with typed arrays over the answer's own buffer, no copies.
+ */
 export function parseFrame(buf) {
   const dv = new DataView(buf);
   const magic = String.fromCharCode(...new Uint8Array(buf, 0, 4));
@@ -98,24 +102,22 @@ export function parseFrame(buf) {
   const n = dv.getUint32(4, true);
   const meta = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 8, n)));
   let o = 8 + n;
-  let pieces = null;
-  if (o < buf.byteLength) {
-    o += 4; // TSG1
-    const count = dv.getUint32(o, true); o += 4;
-    pieces = [];
-    for (let i = 0; i < count; i++) {
-      const nv = dv.getUint32(o, true);
-      const nt = dv.getUint32(o + 4, true);
-      o += 8;
-      const positions = new Float32Array(buf, o, nv * 3); o += nv * 12;
-      const index = new Uint32Array(buf, o, nt * 3); o += nt * 12;
-      const caps = new Int32Array(buf, o, nt); o += nt * 4;
-      pieces.push({ positions, index, caps });
-    }
+  let geometry = null;
+  if (o + 16 <= buf.byteLength && String.fromCharCode(...new Uint8Array(buf, o, 4)) === 'TSG2') {
+    const count = dv.getUint32(o + 4, true);
+    const nv = dv.getUint32(o + 8, true);
+    const nt = dv.getUint32(o + 12, true);
+    o += 16;
+    const vertStart = new Uint32Array(buf, o, count + 1); o += (count + 1) * 4;
+    const triStart = new Uint32Array(buf, o, count + 1); o += (count + 1) * 4;
+    const positions = new Float32Array(buf, o, nv * 3); o += nv * 12;
+    const index = new Uint32Array(buf, o, nt * 3); o += nt * 12;
+    const caps = new Int32Array(buf, o, nt); o += nt * 4;
+    geometry = { count, vertStart, triStart, positions, index, caps };
   }
   // the stand-in (when asked for with ?lod=N and the pieces are over N triangles)
   let standin = null;
-  if (pieces && o + 8 <= buf.byteLength && String.fromCharCode(...new Uint8Array(buf, o, 4)) === 'TSL1') {
+  if (geometry && o + 8 <= buf.byteLength && String.fromCharCode(...new Uint8Array(buf, o, 4)) === 'TSL1') {
     const count = dv.getUint32(o + 4, true); o += 8;
     standin = [];
     for (let i = 0; i < count; i++) {
@@ -127,5 +129,5 @@ export function parseFrame(buf) {
       standin.push({ positions, index });
     }
   }
-  return { meta, pieces, standin };
+  return { meta, geometry, standin };
 }

@@ -121,6 +121,9 @@ function settle() {
 function setDragging(on) {
   dragging = on;
   if (!on && pending) { pending = false; runCut(); }
+  // the view stays as it is drawn while moving until the drag's cut is drawn (no switch to
+  // full resolution and back in between: each costs a canvas resize)
+  if (!on && inFlight) viewer.setMotion('awaiting', true);
 }
 
 function runCut() {
@@ -132,9 +135,9 @@ function runCut() {
   timing.trace.push(rec);
   if (timing.trace.length > 200) timing.trace.splice(0, 100);
   inFlight = rec;
-  api.cut(JSON.parse(sent), haveRev, rec, viewer.lodOn ? viewer.lodBudget : null).then(({ meta, pieces, standin }) => {
+  api.cut(JSON.parse(sent), haveRev, rec, viewer.lodOn ? viewer.lodBudget : null).then(({ meta, geometry, standin }) => {
     if (inFlight !== rec) { rec.stale = true; return; }
-    applyResult(meta, pieces, rec, standin);
+    applyResult(meta, geometry, rec, standin);
     const ms = performance.now() - rec.sent;
     timing.lastMs = ms;
     timing.serverMs = meta.timing_ms?.total;
@@ -152,7 +155,10 @@ function runCut() {
   }).finally(() => {
     if (inFlight !== rec) return;
     inFlight = null;
-    if (pending) { pending = false; runCut(); } else settle();
+    if (pending) { pending = false; runCut(); } else {
+      if (viewer.motion.has('awaiting')) viewer.setMotion('awaiting', false);
+      settle();
+    }
   });
 }
 
@@ -161,17 +167,17 @@ function idle() {
   return new Promise((res) => { idleWaiters.push(res); settle(); });
 }
 
-function applyResult(meta, pieces, rec = null, standin = null) {
+function applyResult(meta, geometry, rec = null, standin = null) {
   result = meta;
   timing.appliedAt = performance.now();
   if (rec) rec.applied = timing.appliedAt;
   markSetErrors(null);
   const colors = meta.pieces.map((p) => p.color_hex);
-  if (pieces) {
+  if (geometry) {
     haveRev = meta.rev;
     const plates = recipe.layout.mode === 'plates' ? meta.plates : null;
     viewer.setPlates(plates);
-    viewer.setPieces(pieces, colors, plates ? meta.pieces.map((p) => p.plate - 1) : null, standin, meta.standin);
+    viewer.setPieces(geometry, colors, plates ? meta.pieces.map((p) => p.plate - 1) : null, standin, meta);
     if (lastLayoutMode !== recipe.layout.mode || !viewer.framed) {
       viewer.frame();
       viewer.framed = true;

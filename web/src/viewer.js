@@ -48,7 +48,7 @@ export class Viewer {
     this.group = new THREE.Group();
     this.scene.add(this.group);
     this.meshes = [];
-    this.pieceCaps = [];
+    this.caps = null;
     this.colors = [];
     this.vertStart = [0];
     this.triStart = [0];
@@ -206,9 +206,11 @@ export class Viewer {
   }
 
   /**
-   * Something starts or stops moving (`why`: 'camera', 'fps' — the camera turning — or
-   * 'gizmo'). Moving: lower resolution, and the proxy while the camera moves. Still again
-   * (after 150 ms, so a wheel's bursts do not flicker): full resolution and the full mesh.
+   * Something starts or stops moving (`why`: 'camera', 'fps' — the camera turning —,
+   * 'gizmo', 'fresh' — a new cut's first frame — or 'awaiting' — a drag's cut on its
+   * way). Moving, on software GL: lower resolution and the stand-in. Still again (after
+   * `still` ms, 150 by default, so a wheel's bursts do not flicker): full resolution and the
+   * full mesh.
    */
   setMotion(why, on, still = 150) {
     if (on) this.motion.add(why); else this.motion.delete(why);
@@ -260,7 +262,7 @@ export class Viewer {
     });
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(nv * 3), 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Uint16Array(nv * 3), 3, true));
     g.setIndex(new THREE.BufferAttribute(idx, 1));
     g.boundingSphere = full.geometry.boundingSphere;
     this.proxy = new THREE.Mesh(g, full.material);
@@ -289,42 +291,47 @@ export class Viewer {
    * with a per-vertex colour (a mesh per piece costs a draw call and a material each, which
    * dominates at hundreds of pieces); `triStart[i]` is piece i's first triangle, for picking.
    */
-  setPieces(pieces, colors, plateOf = null, standin = null, standinStats = null) {
-    for (const m of this.meshes) { m.geometry.dispose(); m.material.dispose(); this.group.remove(m); }
+  setPieces(geo, colors, plateOf = null, standin = null, meta = null) {
+    // the material stays: disposing it would free its shader program and compile it again
+    for (const m of this.meshes) { m.geometry.dispose(); this.group.remove(m); }
     this.meshes = [];
     if (this.proxy) { this.group.remove(this.proxy); this.proxy.geometry.dispose(); this.proxy = null; }
-    this.pieceCaps = pieces.map((p) => p.caps);
-    let nv = 0, nt = 0;
-    this.vertStart = [];
-    this.triStart = [];
-    for (const p of pieces) {
-      this.vertStart.push(nv); this.triStart.push(nt);
-      nv += p.positions.length / 3; nt += p.index.length / 3;
-    }
-    this.vertStart.push(nv); this.triStart.push(nt);
-    if (nt === 0) { this.requestRender(); return; }
-    const pos = new Float32Array(nv * 3);
-    const idx = new Uint32Array(nt * 3);
-    pieces.forEach((p, i) => {
-      pos.set(p.positions, this.vertStart[i] * 3);
-      const o = plateOf && this.plateOffsets[plateOf[i]];
-      if (o) {
-        const end = (this.vertStart[i] + p.positions.length / 3) * 3;
-        for (let k = this.vertStart[i] * 3; k < end; k += 3) { pos[k] += o[0]; pos[k + 1] += o[1]; }
+    // the answer's own arrays, as they came (all pieces in one mesh, global indices)
+    this.caps = geo.caps;
+    this.vertStart = geo.vertStart;
+    this.triStart = geo.triStart;
+    const nv = geo.positions.length / 3;
+    if (geo.index.length === 0) { this.requestRender(); return; }
+    const pos = geo.positions;
+    if (plateOf) {
+      for (let i = 0; i < geo.count; i++) {
+        const o = this.plateOffsets[plateOf[i]];
+        if (!o) continue;
+        for (let k = this.vertStart[i] * 3; k < this.vertStart[i + 1] * 3; k += 3) { pos[k] += o[0]; pos[k + 1] += o[1]; }
       }
-      const off = this.vertStart[i], at = this.triStart[i] * 3;
-      for (let k = 0; k < p.index.length; k++) idx[at + k] = p.index[k] + off;
-    });
+    }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(nv * 3), 3));
-    g.setIndex(new THREE.BufferAttribute(idx, 1));
-    g.computeBoundingBox();
-    g.computeBoundingSphere();
-    const mesh = new THREE.Mesh(g, this.material());
+    // colours as normalized 16-bit integers (linear, as three.js wants them; 8 bits would
+    // band the dark colours): half the float colours to upload
+    g.setAttribute('color', new THREE.BufferAttribute(new Uint16Array(nv * 3), 3, true));
+    g.setIndex(new THREE.BufferAttribute(geo.index, 1));
+    // bounds from the pieces' boxes the answer lists (no pass over the vertices)
+    const box = new THREE.Box3();
+    const boxes = meta?.pieces?.map((p) => p.bbox).filter(Boolean) || [];
+    if (!plateOf && boxes.length === geo.count) {
+      for (const bb of boxes) { box.expandByPoint(new THREE.Vector3(...bb.min)); box.expandByPoint(new THREE.Vector3(...bb.max)); }
+      g.boundingBox = box;
+      g.boundingSphere = new THREE.Sphere(box.getCenter(new THREE.Vector3()), box.getSize(new THREE.Vector3()).length() / 2);
+    } else {
+      g.computeBoundingBox();
+      g.computeBoundingSphere();
+    }
+    this.pieceMaterial ||= this.material();
+    const mesh = new THREE.Mesh(g, this.pieceMaterial);
     this.group.add(mesh);
     this.meshes.push(mesh);
-    this.setProxy(standin, plateOf, standinStats);
+    this.setProxy(standin, plateOf, meta?.standin);
     this.colors = colors.slice();
     this.paint();
     // On software GL a new geometry is drawn first as it is drawn while moving (the stand-in,
@@ -354,8 +361,9 @@ export class Viewer {
     for (let i = 0; i + 1 < this.vertStart.length; i++) {
       c.set(this.colors[i] || '#cccccc');
       if (i === this.selected) { c.r = Math.min(1, c.r + 0.2); c.g = Math.min(1, c.g + 0.2); c.b = Math.min(1, c.b + 0.2); }
+      const r = Math.round(c.r * 65535), g = Math.round(c.g * 65535), b = Math.round(c.b * 65535);
       for (let v = this.vertStart[i]; v < this.vertStart[i + 1]; v++) {
-        a[v * 3] = c.r; a[v * 3 + 1] = c.g; a[v * 3 + 2] = c.b;
+        a[v * 3] = r; a[v * 3 + 1] = g; a[v * 3 + 2] = b;
       }
     }
     attr.needsUpdate = true;
@@ -393,7 +401,7 @@ export class Viewer {
       if (this.triStart[mid] <= hit.faceIndex) lo = mid; else hi = mid - 1;
     }
     const piece = lo;
-    const cap = this.pieceCaps[piece]?.[hit.faceIndex - this.triStart[piece]] ?? -1;
+    const cap = this.caps?.[hit.faceIndex] ?? -1;
     return { piece, cap };
   }
 

@@ -1,9 +1,9 @@
 // Viewer frames per second in headless Chromium: node tests/fps.mjs URL [DEMO] [SLABS]
 // opens demo DEMO (default vase), optionally cuts it into SLABS z-slabs (many pieces: the
 // draw-call count matters), then measures
-//   - moving: the camera turning continuously for 3 s, after a 0.6 s turn that builds the
-//     stand-in (what orbiting draws: on software GL the decimated proxy at the lower moving
-//     resolution, see viewer.js setMotion);
+//   - moving: the camera turning continuously for 3 s, after a 0.6 s warm-up turn (what
+//     orbiting draws: on software GL the server's stand-in at the lower moving resolution,
+//     see viewer.js setMotion);
 //   - still: the full mesh at full resolution, frames drawn back to back.
 // W, H set the window (default 1400×900; the canvas is the window less the 380 px side
 // panel); URL parameters pass through (?pr=, ?mpr=, ?lod=0 for the full mesh while moving).
@@ -37,7 +37,7 @@ const info = await page.evaluate(() => {
 });
 console.log('renderer', info.renderer);
 console.log('pieces', pieces, 'triangles', info.triangles, 'canvas (still)', info.canvas.join('x'));
-// a first turn builds the stand-in (its time is reported below), then the measured one
+// a warm-up turn, then the measured one (the stand-in came with the cut; the server's time for it is reported)
 await page.evaluate(() => window.__studio.fps(600));
 await page.waitForTimeout(300);
 const moving = await page.evaluate(() => window.__studio.fps(3000));

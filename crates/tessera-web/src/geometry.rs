@@ -4,13 +4,15 @@
 //!
 //! ```text
 //! "TSR1"  u32 json_len  json (UTF-8, padded with spaces to a multiple of 4)
-//! then, when json.geometry == true:
-//! "TSG1"  u32 piece_count
-//! per piece:  u32 vertex_count  u32 triangle_count
-//!             f32[vertex_count * 3]   positions (mm, the layout applied)
-//!             u32[triangle_count * 3] corner indices (counter-clockwise from outside)
-//!             i32[triangle_count]     cap index per triangle (into json.caps), -1 for
-//!                                     the model's own surface
+//! then, when json.geometry == true, all pieces in one mesh (the page draws it as is):
+//! "TSG2"  u32 piece_count  u32 vertex_count  u32 triangle_count
+//!         u32[piece_count + 1]    each piece's first vertex, then vertex_count
+//!         u32[piece_count + 1]    each piece's first triangle, then triangle_count
+//!         f32[vertex_count * 3]   positions (mm, the layout applied)
+//!         u32[triangle_count * 3] corner indices into all the positions (counter-clockwise
+//!                                 from outside)
+//!         i32[triangle_count]     cap index per triangle (into json.caps), -1 for the
+//!                                 model's own surface
 //! then, when the page asked for a stand-in (`?lod=N`) and the pieces hold more than N
 //! triangles (json.standin gives its size):
 //! "TSL1"  u32 piece_count
@@ -147,24 +149,39 @@ pub fn frame(meta: &Value, product: Option<&Product>, standin: Option<&[StandInP
     out.extend_from_slice(&text);
     if let Some(p) = product {
         let caps = cap_ids(p);
-        out.extend_from_slice(b"TSG1");
-        put_u32(&mut out, p.shown().len() as u32);
-        for (m, ids) in p.shown().iter().zip(&caps) {
-            put_u32(&mut out, m.positions.len() as u32);
-            put_u32(&mut out, m.triangles.len() as u32);
-            for q in &m.positions {
-                for c in q {
-                    out.extend_from_slice(&(*c as f32).to_le_bytes());
-                }
+        let shown = p.shown();
+        out.extend_from_slice(b"TSG2");
+        put_u32(&mut out, shown.len() as u32);
+        put_u32(&mut out, verts as u32);
+        put_u32(&mut out, tris as u32);
+        let mut first = 0u32;
+        for m in shown {
+            put_u32(&mut out, first);
+            first += m.positions.len() as u32;
+        }
+        put_u32(&mut out, first);
+        let mut first = 0u32;
+        for m in shown {
+            put_u32(&mut out, first);
+            first += m.triangles.len() as u32;
+        }
+        put_u32(&mut out, first);
+        for q in shown.iter().flat_map(|m| &m.positions) {
+            for c in q {
+                out.extend_from_slice(&(*c as f32).to_le_bytes());
             }
+        }
+        let mut base = 0u32;
+        for m in shown {
             for t in &m.triangles {
                 for c in t {
-                    put_u32(&mut out, *c);
+                    put_u32(&mut out, c + base);
                 }
             }
-            for id in ids {
-                out.extend_from_slice(&id.to_le_bytes());
-            }
+            base += m.positions.len() as u32;
+        }
+        for id in caps.iter().flatten() {
+            out.extend_from_slice(&id.to_le_bytes());
         }
         if let Some(st) = standin {
             out.extend_from_slice(b"TSL1");
@@ -196,16 +213,12 @@ pub fn parse_standin(bytes: &[u8]) -> Option<Vec<StandInPiece>> {
     };
     // skip the JSON and the pieces
     let mut o = 8 + u32_at(4)? as usize;
-    if bytes.get(o..o + 4)? != b"TSG1" {
+    if bytes.get(o..o + 4)? != b"TSG2" {
         return None;
     }
     let count = u32_at(o + 4)? as usize;
-    o += 8;
-    for _ in 0..count {
-        let nv = u32_at(o)? as usize;
-        let nt = u32_at(o + 4)? as usize;
-        o += 8 + nv * 12 + nt * 16;
-    }
+    let (nv, nt) = (u32_at(o + 8)? as usize, u32_at(o + 12)? as usize);
+    o += 16 + 8 * (count + 1) + nv * 12 + nt * 16;
     if bytes.get(o..o + 4)? != b"TSL1" {
         return None;
     }
@@ -235,7 +248,8 @@ pub fn parse_standin(bytes: &[u8]) -> Option<Vec<StandInPiece>> {
     Some(out)
 }
 
-/// Reads a frame back (the tests use it): the JSON and per piece (positions, triangles, caps).
+/// Reads a frame back (the tests use it): the JSON and per piece (positions, triangles
+/// indexing the piece's own positions, caps).
 pub type Pieces = Vec<(Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<i32>)>;
 
 /// Parses a frame; `None` when it is malformed.
@@ -251,34 +265,48 @@ pub fn parse_frame(bytes: &[u8]) -> Option<(Value, Pieces)> {
     let mut o = 8 + n;
     let mut pieces = Vec::new();
     if o < bytes.len() {
-        if bytes.get(o..o + 4)? != b"TSG1" {
+        if bytes.get(o..o + 4)? != b"TSG2" {
             return None;
         }
         let count = u32_at(o + 4)? as usize;
-        o += 8;
-        for _ in 0..count {
-            let nv = u32_at(o)? as usize;
-            let nt = u32_at(o + 4)? as usize;
-            o += 8;
-            let mut pos = Vec::with_capacity(nv);
-            for _ in 0..nv {
-                let mut p = [0f32; 3];
-                for c in &mut p {
-                    *c = f32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?);
-                    o += 4;
-                }
-                pos.push(p);
+        let (nv, nt) = (u32_at(o + 8)? as usize, u32_at(o + 12)? as usize);
+        o += 16;
+        let vs: Vec<usize> = (0..=count)
+            .map(|i| u32_at(o + 4 * i).map(|v| v as usize))
+            .collect::<Option<_>>()?;
+        o += 4 * (count + 1);
+        let ts: Vec<usize> = (0..=count)
+            .map(|i| u32_at(o + 4 * i).map(|v| v as usize))
+            .collect::<Option<_>>()?;
+        o += 4 * (count + 1);
+        let (pos_at, idx_at) = (o, o + nv * 12);
+        let cap_at = idx_at + nt * 12;
+        let f32_at = |o: usize| -> Option<f32> {
+            Some(f32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?))
+        };
+        for i in 0..count {
+            let (v0, v1, t0, t1) = (vs[i], *vs.get(i + 1)?, ts[i], *ts.get(i + 1)?);
+            if v1 < v0 || t1 < t0 || v1 > nv || t1 > nt {
+                return None;
             }
-            let mut tri = Vec::with_capacity(nt);
-            for _ in 0..nt {
-                tri.push([u32_at(o)?, u32_at(o + 4)?, u32_at(o + 8)?]);
-                o += 12;
-            }
-            let mut caps = Vec::with_capacity(nt);
-            for _ in 0..nt {
-                caps.push(u32_at(o)? as i32);
-                o += 4;
-            }
+            let pos = (v0..v1)
+                .map(|v| {
+                    Some([
+                        f32_at(pos_at + v * 12)?,
+                        f32_at(pos_at + v * 12 + 4)?,
+                        f32_at(pos_at + v * 12 + 8)?,
+                    ])
+                })
+                .collect::<Option<Vec<_>>>()?;
+            let tri = (t0..t1)
+                .map(|t| {
+                    let c = |k: usize| u32_at(idx_at + t * 12 + k * 4)?.checked_sub(v0 as u32);
+                    Some([c(0)?, c(1)?, c(2)?])
+                })
+                .collect::<Option<Vec<_>>>()?;
+            let caps = (t0..t1)
+                .map(|t| u32_at(cap_at + t * 4).map(|c| c as i32))
+                .collect::<Option<Vec<_>>>()?;
             pieces.push((pos, tri, caps));
         }
     }

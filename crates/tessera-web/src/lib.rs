@@ -942,9 +942,10 @@ async fn cut(
         Some(budget) if send_geometry => {
             let p = product.clone();
             let t = Instant::now();
-            let st = tokio::task::spawn_blocking(move || standin::stand_in(p.shown(), budget as usize))
-                .await
-                .map_err(|e| ApiError::bad(format!("the stand-in failed: {e}")))?;
+            let st =
+                tokio::task::spawn_blocking(move || standin::stand_in(p.shown(), budget as usize))
+                    .await
+                    .map_err(|e| ApiError::bad(format!("the stand-in failed: {e}")))?;
             if let Some(st) = &st {
                 meta["standin"] = json!({
                     "triangles": st.iter().map(|(_, t)| t.len()).sum::<usize>(),
@@ -956,7 +957,11 @@ async fn cut(
         _ => None,
     };
     meta["timing_ms"]["total"] = json!(t0.elapsed().as_secs_f64() * 1e3);
-    let bytes = geometry::frame(&meta, send_geometry.then_some(&*product), standin.as_deref());
+    let bytes = geometry::frame(
+        &meta,
+        send_geometry.then_some(&*product),
+        standin.as_deref(),
+    );
     Ok((
         [(header::CONTENT_TYPE, "application/x-tessera-frame")],
         bytes,
@@ -1223,14 +1228,20 @@ mod tests {
     async fn a_waiting_request_is_superseded_while_the_job_runs() {
         let s = session();
         let (g1, t1) = s.begin();
-        let running = s.acquire(g1).await.expect("the first request gets the slot");
+        let running = s
+            .acquire(g1)
+            .await
+            .expect("the first request gets the slot");
         let (g2, _) = s.begin();
         assert!(t1.is_cancelled(), "a newer request cancels the running job");
         let s2 = s.clone();
         let waiting = tokio::spawn(async move { s2.acquire(g2).await.is_some() });
         // Let it start waiting for the slot.
         tokio::time::sleep(Duration::from_millis(50)).await;
-        assert!(!waiting.is_finished(), "the second request waits for the slot");
+        assert!(
+            !waiting.is_finished(),
+            "the second request waits for the slot"
+        );
         let (g3, _) = s.begin();
         let got = tokio::time::timeout(Duration::from_secs(10), waiting)
             .await

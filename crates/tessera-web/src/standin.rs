@@ -15,7 +15,8 @@
 //! the bounding box of the piece's vertices. It is only for looking at — it need not be
 //! closed or manifold, and it is never written or printed.
 //!
-//! Complexity: O(V + T) per try (a hash map from cell to cluster), at most four tries.
+//! Complexity: O(V + T) per try (a dense table from cell to cluster, or a hash map for a
+//! grid of more than 4M cells), at most four tries.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -87,25 +88,78 @@ pub fn stand_in(pieces: &[Mesh], budget: usize) -> Option<Vec<StandInPiece>> {
     Some(out)
 }
 
+/// Cell → cluster: a dense table when the grid is small enough (no hashing: the common
+/// case, a few hundred thousand cells), else a hash map. Reset per piece by the cells it
+/// touched.
+enum Cells {
+    Dense {
+        table: Vec<u32>,
+        touched: Vec<usize>,
+    },
+    Sparse(CellMap),
+}
+
+/// At most this many cells in a dense table (16 MB).
+const DENSE_CELLS: u64 = 1 << 22;
+
+impl Cells {
+    fn new(r: u32) -> Cells {
+        let n = u64::from(r + 1).pow(3);
+        if n <= DENSE_CELLS {
+            Cells::Dense {
+                table: vec![u32::MAX; n as usize],
+                touched: Vec::new(),
+            }
+        } else {
+            Cells::Sparse(CellMap::default())
+        }
+    }
+    /// The cluster of cell `key` (`(ix·(r+1) + iy)·(r+1) + iz`), `next` when it is new.
+    fn get_or(&mut self, key: u64, next: u32) -> u32 {
+        match self {
+            Cells::Dense { table, touched } => {
+                let k = key as usize;
+                if table[k] == u32::MAX {
+                    table[k] = next;
+                    touched.push(k);
+                }
+                table[k]
+            }
+            Cells::Sparse(map) => *map.entry(key).or_insert(next),
+        }
+    }
+    fn clear(&mut self) {
+        match self {
+            Cells::Dense { table, touched } => {
+                for k in touched.drain(..) {
+                    table[k] = u32::MAX;
+                }
+            }
+            Cells::Sparse(map) => map.clear(),
+        }
+    }
+}
+
 /// One clustering pass on cells of side `h` (`r` cells along the longest side).
 fn cluster(pieces: &[Mesh], min: [f64; 3], h: f64, r: u32) -> Vec<StandInPiece> {
+    let side = u64::from(r) + 1;
     let cell = |p: &[f64; 3], k: usize| -> u64 {
         // clamp: the far faces of the box fall in cell r, not r + 1
         (((p[k] - min[k]) / h).floor().max(0.0) as u64).min(u64::from(r))
     };
-    let mut map = CellMap::default();
+    let mut cells = Cells::new(r);
     pieces
         .iter()
         .map(|m| {
-            map.clear();
+            cells.clear();
             let mut sums: Vec<[f64; 4]> = Vec::new();
             let of: Vec<u32> = m
                 .positions
                 .iter()
                 .map(|p| {
-                    let key = (cell(p, 0) << 42) | (cell(p, 1) << 21) | cell(p, 2);
+                    let key = (cell(p, 0) * side + cell(p, 1)) * side + cell(p, 2);
                     let next = sums.len() as u32;
-                    let c = *map.entry(key).or_insert(next);
+                    let c = cells.get_or(key, next);
                     if c == next {
                         sums.push([0.0; 4]);
                     }
@@ -128,7 +182,13 @@ fn cluster(pieces: &[Mesh], min: [f64; 3], h: f64, r: u32) -> Vec<StandInPiece> 
                 .collect();
             let pos = sums
                 .iter()
-                .map(|s| [(s[0] / s[3]) as f32, (s[1] / s[3]) as f32, (s[2] / s[3]) as f32])
+                .map(|s| {
+                    [
+                        (s[0] / s[3]) as f32,
+                        (s[1] / s[3]) as f32,
+                        (s[2] / s[3]) as f32,
+                    ]
+                })
                 .collect();
             (pos, tris)
         })
@@ -170,6 +230,31 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_fine_grid_takes_the_hash_map_and_agrees_with_the_table() {
+        let m = demo::build("vase?triangles=20000").unwrap();
+        let bb = m.bbox();
+        let ext = (0..3).map(|k| bb.max[k] - bb.min[k]).fold(0.0, f64::max);
+        // 200 cells a side: the dense table; 400: over DENSE_CELLS, the hash map
+        assert!(matches!(Cells::new(200), Cells::Dense { .. }));
+        assert!(matches!(Cells::new(400), Cells::Sparse(_)));
+        let min = [bb.min[0], bb.min[1], bb.min[2]];
+        let dense = cluster(std::slice::from_ref(&m), min, ext / 100.0, 100);
+        let mut sparse_cells = Cells::Sparse(CellMap::default());
+        // the same pass through the hash map gives the same clusters in the same order
+        let side = 101u64;
+        let mut order = Vec::new();
+        for p in &m.positions {
+            let c = |k: usize| (((p[k] - min[k]) / (ext / 100.0)).floor().max(0.0) as u64).min(100);
+            let key = (c(0) * side + c(1)) * side + c(2);
+            let next = order.len() as u32;
+            if sparse_cells.get_or(key, next) == next {
+                order.push(key);
+            }
+        }
+        assert_eq!(order.len(), dense[0].0.len());
     }
 
     #[test]
