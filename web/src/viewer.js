@@ -143,9 +143,10 @@ export class Viewer {
     // finished (a fence), so a slow software rasterizer never builds a queue of stale frames
     // (gizmo moves, camera turns) that the next cut's pieces would wait behind.
     this.fencePending = false;
+    this.pace = this.params.get('pace') !== '0';
     const loop = () => {
       if (this.continuous !== this.motion.has('fps')) this.setMotion('fps', this.continuous);
-      if ((this.dirty || this.continuous) && !this.fencePending) this.draw();
+      if ((this.dirty || this.continuous) && !(this.pace && this.fencePending)) this.draw();
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
@@ -190,7 +191,7 @@ export class Viewer {
       }
       if (fresh) this.setMotion('fresh', false, 0);
       // the next frame goes now rather than at the next animation frame
-      if (this.dirty && !this.continuous) this.draw();
+      if (this.pace && this.dirty && !this.continuous) this.draw();
     };
     if (!gl.fenceSync) { finished({ issued, done: issued, res }); return; }
     this.fencePending = true;
@@ -262,7 +263,7 @@ export class Viewer {
     });
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(new Uint16Array(nv * 3), 3, true));
+    g.setAttribute('color', this.colorAttribute(nv));
     g.setIndex(new THREE.BufferAttribute(idx, 1));
     g.boundingSphere = full.geometry.boundingSphere;
     this.proxy = new THREE.Mesh(g, full.material);
@@ -312,9 +313,9 @@ export class Viewer {
     }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    // colours as normalized 16-bit integers (linear, as three.js wants them; 8 bits would
-    // band the dark colours): half the float colours to upload
-    g.setAttribute('color', new THREE.BufferAttribute(new Uint16Array(nv * 3), 3, true));
+    // colours as floats (?c16=1: normalized 16-bit integers, half the upload, but slower to
+    // draw in SwiftShader)
+    g.setAttribute('color', this.colorAttribute(nv));
     g.setIndex(new THREE.BufferAttribute(geo.index, 1));
     // bounds from the pieces' boxes the answer lists (no pass over the vertices)
     const box = new THREE.Box3();
@@ -343,6 +344,12 @@ export class Viewer {
     } else if (this.motion.size) this.applyMotion();
   }
 
+  colorAttribute(nv) {
+    return this.params.get('c16') === '1'
+      ? new THREE.BufferAttribute(new Uint16Array(nv * 3), 3, true)
+      : new THREE.BufferAttribute(new Float32Array(nv * 3), 3);
+  }
+
   /** Lambert shading: per-pixel PBR is several times slower in software GL, for little gain here. */
   material() {
     const o = { color: '#ffffff', vertexColors: true, flatShading: true };
@@ -361,7 +368,8 @@ export class Viewer {
     for (let i = 0; i + 1 < this.vertStart.length; i++) {
       c.set(this.colors[i] || '#cccccc');
       if (i === this.selected) { c.r = Math.min(1, c.r + 0.2); c.g = Math.min(1, c.g + 0.2); c.b = Math.min(1, c.b + 0.2); }
-      const r = Math.round(c.r * 65535), g = Math.round(c.g * 65535), b = Math.round(c.b * 65535);
+      const k = attr.normalized ? 65535 : 1;
+      const r = c.r * k, g = c.g * k, b = c.b * k;
       for (let v = this.vertStart[i]; v < this.vertStart[i + 1]; v++) {
         a[v * 3] = r; a[v * 3 + 1] = g; a[v * 3 + 2] = b;
       }

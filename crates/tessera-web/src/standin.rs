@@ -7,8 +7,8 @@
 //! a cell's vertex is the mean of its vertices, and a triangle is kept when its three corners
 //! land in three different cells. The grid starts at about √(budget / 4) cells along the
 //! longest side (a closed surface meets about 4·R² cells) and is refined or coarsened up to
-//! three times until the stand-in holds at most 1.25 × `budget` triangles (or the last try
-//! is taken).
+//! three times until the stand-in holds between 0.5 and 1.25 × `budget` triangles; the try
+//! with the most triangles within 1.25 × `budget` is kept (the fewest, when none is).
 //!
 //! Invariant: the stand-in has one entry per piece, in order; every triangle's three indices
 //! are distinct and index that piece's own stand-in vertices; every stand-in vertex lies in
@@ -75,17 +75,33 @@ pub fn stand_in(pieces: &[Mesh], budget: usize) -> Option<Vec<StandInPiece>> {
     if !(ext.is_finite() && ext > 0.0) {
         return None;
     }
-    let mut r = ((budget as f64 / 4.0).sqrt().round() as u32).max(8);
-    let mut out = Vec::new();
-    for attempt in 0..4 {
-        out = cluster(pieces, min, ext / f64::from(r), r);
+    let mut r = ((budget as f64 / 4.0).sqrt().round() as u32).clamp(8, MAX_CELLS);
+    let fits = |t: usize| t as f64 <= budget as f64 * 1.25;
+    // the best so far: the most triangles within the budget, else the fewest
+    let mut best: Option<(usize, Vec<StandInPiece>)> = None;
+    for _ in 0..4 {
+        let out = cluster(pieces, min, ext / f64::from(r), r);
         let t: usize = out.iter().map(|(_, tris)| tris.len()).sum();
-        if t as f64 <= budget as f64 * 1.25 || attempt == 3 {
+        let better = match &best {
+            None => true,
+            Some((b, _)) => (fits(t) && (!fits(*b) || t > *b)) || (!fits(t) && !fits(*b) && t < *b),
+        };
+        if better {
+            best = Some((t, out));
+        }
+        // within the budget and at least half of it (pieces spread apart, as in the plates
+        // view, need a finer grid than the box suggests): done
+        if fits(t) && t as f64 >= budget as f64 * 0.5 {
             break;
         }
-        r = ((f64::from(r) * (budget as f64 / t as f64).sqrt()).floor() as u32).max(4);
+        let next = (f64::from(r) * (budget as f64 / t.max(1) as f64).sqrt()).floor();
+        let next = (next as u32).clamp(4, MAX_CELLS);
+        if next == r {
+            break;
+        }
+        r = next;
     }
-    Some(out)
+    best.map(|(_, out)| out)
 }
 
 /// Cell → cluster: a dense table when the grid is small enough (no hashing: the common
@@ -98,6 +114,9 @@ enum Cells {
     },
     Sparse(CellMap),
 }
+
+/// At most this many cells along a side (the cell key packs three of them in 63 bits).
+const MAX_CELLS: u32 = (1 << 21) - 2;
 
 /// At most this many cells in a dense table (16 MB).
 const DENSE_CELLS: u64 = 1 << 22;
@@ -216,7 +235,9 @@ mod tests {
         let s = stand_in(&[a.clone(), b.clone()], 4_000).unwrap();
         assert_eq!(s.len(), 2);
         let total: usize = s.iter().map(|(_, t)| t.len()).sum();
-        assert!(total > 1_000 && total <= 5_000, "{total}");
+        // two vases 500 mm apart: the grid is refined until the stand-in holds at least
+        // half the budget
+        assert!((2_000..=5_000).contains(&total), "{total}");
         for ((pos, tris), m) in s.iter().zip([&a, &b]) {
             let bb = m.bbox();
             for t in tris {
@@ -237,9 +258,9 @@ mod tests {
         let m = demo::build("vase?triangles=20000").unwrap();
         let bb = m.bbox();
         let ext = (0..3).map(|k| bb.max[k] - bb.min[k]).fold(0.0, f64::max);
-        // 200 cells a side: the dense table; 400: over DENSE_CELLS, the hash map
-        assert!(matches!(Cells::new(200), Cells::Dense { .. }));
-        assert!(matches!(Cells::new(400), Cells::Sparse(_)));
+        // 150 cells a side: the dense table; 200: over DENSE_CELLS, the hash map
+        assert!(matches!(Cells::new(150), Cells::Dense { .. }));
+        assert!(matches!(Cells::new(200), Cells::Sparse(_)));
         let min = [bb.min[0], bb.min[1], bb.min[2]];
         let dense = cluster(std::slice::from_ref(&m), min, ext / 100.0, 100);
         let mut sparse_cells = Cells::Sparse(CellMap::default());

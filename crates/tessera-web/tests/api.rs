@@ -830,3 +830,46 @@ fn connectors_and_voronoi_cut_as_the_pipeline_does() {
     let _ = std::fs::remove_file(&secret);
     srv.stop();
 }
+
+/// `?lod=N` adds the stand-in to a frame that carries geometry: one entry per piece, within
+/// about N triangles, every index inside its piece's stand-in; none without `lod`, none when
+/// the pieces are within N, none when the geometry is not sent.
+#[test]
+fn a_cut_asked_for_a_stand_in_carries_one() {
+    use tessera_web::geometry::parse_standin;
+    let srv = Running::default();
+    let a = srv.addr;
+    let id = session(a);
+    let r = post_json(
+        a,
+        &format!("/api/sessions/{id}/demo"),
+        &json!({"name": "vase?triangles=20000"}),
+    );
+    assert_eq!(r.status, 200);
+    let rec = recipe(json!([{"slabs": "z:3"}]), json!({}));
+    let rep = post_json(a, &format!("/api/sessions/{id}/cut?lod=3000"), &rec);
+    assert_eq!(rep.status, 200);
+    let (meta, pieces) = parse_frame(&rep.body).expect("a well-formed frame");
+    assert_eq!(pieces.len(), 3);
+    let st = parse_standin(&rep.body).expect("a stand-in");
+    assert_eq!(st.len(), 3);
+    let total: usize = st.iter().map(|(_, t)| t.len()).sum();
+    assert!((1_500..=3_750).contains(&total), "{total} triangles");
+    assert_eq!(meta["standin"]["triangles"], total);
+    for (pos, tris) in &st {
+        assert!(tris.iter().flatten().all(|&v| (v as usize) < pos.len()));
+    }
+    // the same cut again: no geometry, so no stand-in
+    let rep = post_json(a, &format!("/api/sessions/{id}/cut?lod=3000"), &rec);
+    assert_eq!(parse_frame(&rep.body).unwrap().0["geometry"], false);
+    assert!(parse_standin(&rep.body).is_none());
+    // a new cut without lod, and one within the budget: none
+    let rec = recipe(json!([{"slabs": "z:4"}]), json!({}));
+    let rep = post_json(a, &format!("/api/sessions/{id}/cut"), &rec);
+    assert_eq!(parse_frame(&rep.body).unwrap().1.len(), 4);
+    assert!(parse_standin(&rep.body).is_none());
+    let rec = recipe(json!([{"slabs": "z:5"}]), json!({}));
+    let rep = post_json(a, &format!("/api/sessions/{id}/cut?lod=1000000"), &rec);
+    assert!(parse_standin(&rep.body).is_none());
+    srv.stop();
+}
