@@ -1,6 +1,8 @@
 //! The CLI's view of pipeline progress: on a terminal, a spinner with the stage and, where
 //! the stage counts, "done/total" with an ETA; when piped, one line per stage on stderr;
 //! nothing with `--quiet`. Messages (repair steps, warnings) are printed above the bar.
+//! With `TESSERA_TIMINGS=1` in the environment, the wall time of each stage is printed on
+//! stderr when the job ends (even with `--quiet`): the benchmarks' per-stage breakdown.
 
 use std::io::IsTerminal;
 use std::sync::Mutex;
@@ -13,6 +15,8 @@ pub struct TermProgress {
     quiet: bool,
     start: Instant,
     piped_stage: Mutex<Option<Stage>>,
+    /// `TESSERA_TIMINGS`: the stages seen so far and when each began.
+    timings: Option<Mutex<Vec<(Stage, Instant)>>>,
 }
 
 impl TermProgress {
@@ -30,6 +34,9 @@ impl TermProgress {
             quiet,
             start: Instant::now(),
             piped_stage: Mutex::new(None),
+            timings: std::env::var_os("TESSERA_TIMINGS")
+                .is_some_and(|v| v != "0")
+                .then(|| Mutex::new(Vec::new())),
         }
     }
     /// Prints a line (unless quiet).
@@ -47,6 +54,17 @@ impl TermProgress {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
+        if let Some(t) = &self.timings {
+            let t = t.lock().unwrap_or_else(|e| e.into_inner());
+            let end = Instant::now();
+            let mut line = String::from("timings:");
+            for (i, (stage, began)) in t.iter().enumerate() {
+                let until = t.get(i + 1).map_or(end, |n| n.1);
+                line += &format!(" {:?} {:.3} s,", stage, (until - *began).as_secs_f64());
+            }
+            line += &format!(" total {:.3} s", (end - self.start).as_secs_f64());
+            eprintln!("{}", line.to_lowercase());
+        }
     }
     /// Seconds since start.
     pub fn elapsed(&self) -> f64 {
@@ -56,6 +74,11 @@ impl TermProgress {
 
 impl tessera_pipeline::Progress for TermProgress {
     fn stage(&self, stage: Stage) {
+        if let Some(t) = &self.timings {
+            t.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push((stage, Instant::now()));
+        }
         // The binary owns the allocator policy: between stages, the big temporaries of the
         // last one are gone, so their free pages go back to the system (resident memory
         // follows what is live). Libraries never do this themselves.

@@ -25,22 +25,7 @@ pub enum Origin {
     Recipe,
 }
 
-/// A message already in the user's terms, with its exit code (see [`crate::usage::exit_code`]).
-#[derive(Debug)]
-pub struct Phrased {
-    /// The text; lines after the first are indented by the printer.
-    pub text: String,
-    /// The process exit code.
-    pub code: u8,
-}
-
-impl std::fmt::Display for Phrased {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.text)
-    }
-}
-
-impl std::error::Error for Phrased {}
+pub use crate::usage::Phrased;
 
 /// Rephrases `e` for a job from `origin` built as `recipe`; unknown errors are returned
 /// unchanged.

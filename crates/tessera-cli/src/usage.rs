@@ -14,28 +14,46 @@ impl std::fmt::Display for UsageError {
 impl std::error::Error for UsageError {}
 
 /// `usage!("--size {s}: bad width")`: an [`anyhow::Error`] holding a [`UsageError`].
-#[macro_export]
 macro_rules! usage {
     ($($t:tt)*) => {
         anyhow::Error::new($crate::usage::UsageError(format!($($t)*)))
     };
 }
+pub(crate) use usage;
 
 /// `ensure_usage!(cond, "...")`: returns a usage error unless `cond`.
-#[macro_export]
 macro_rules! ensure_usage {
     ($cond:expr, $($t:tt)*) => {
         if !$cond {
-            return Err($crate::usage!($($t)*));
+            return Err($crate::usage::usage!($($t)*));
         }
     };
 }
+pub(crate) use ensure_usage;
+
+/// A message already in the user's terms, with its exit code (see [`exit_code`]); made by
+/// `terms::rephrase`.
+#[derive(Debug)]
+pub struct Phrased {
+    /// The text; lines after the first are indented by the printer.
+    pub text: String,
+    /// The process exit code.
+    pub code: u8,
+}
+
+impl std::fmt::Display for Phrased {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+impl std::error::Error for Phrased {}
 
 /// The exit code for an error: 2 for usage errors (a bad value, a bad recipe, a cutting set
 /// that cannot be read), 1 for everything else. Decided on the typed errors in the chain.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
-        if let Some(p) = cause.downcast_ref::<crate::terms::Phrased>() {
+        if let Some(p) = cause.downcast_ref::<Phrased>() {
             return p.code;
         }
         if cause.downcast_ref::<UsageError>().is_some() {

@@ -19,6 +19,7 @@ pub mod demo;
 pub mod inside;
 pub mod memory;
 pub mod mesh;
+pub mod quantize;
 pub mod topology;
 pub mod vec3;
 pub mod weld;

@@ -42,17 +42,21 @@
 //! # Ok::<(), tessera_render::RenderError>(())
 //! ```
 
+pub mod draw;
 pub mod font;
 pub mod image;
 pub mod labels;
+pub mod options;
 pub mod raster;
 pub mod scene;
 pub mod shade;
 pub mod view;
 
+pub use draw::{render, render_with_labels};
 pub use image::Image;
 pub use labels::PlacedLabel;
-pub use scene::{render, render_with_labels, RenderOptions, SceneObject, MAX_SAMPLES, MAX_SIDE};
+pub use options::{RenderOptions, MAX_SAMPLES, MAX_SIDE};
+pub use scene::SceneObject;
 pub use view::{parse_view, View};
 
 /// Errors of the render crate.

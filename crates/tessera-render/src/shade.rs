@@ -29,8 +29,9 @@
 use rayon::prelude::*;
 
 use crate::image::Image;
+use crate::options::RenderOptions;
 use crate::raster::{Buffers, TriInfo, NO_TRIANGLE};
-use crate::scene::{RenderOptions, SceneObject};
+use crate::scene::SceneObject;
 
 /// Ambient light.
 pub const AMBIENT: f32 = 0.34;

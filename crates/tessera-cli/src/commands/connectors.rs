@@ -1,6 +1,6 @@
 //! `tessera connectors coupon`: the calibration coupon of a connector.
 
-use crate::commands::cut::DesignFlags;
+use crate::commands::design::DesignFlags;
 use crate::progress::TermProgress;
 use anyhow::Result;
 use clap::{Args, Subcommand};
@@ -43,7 +43,7 @@ pub struct CouponArgs {
 pub fn run(cmd: &ConnectorsCommand, quiet: bool) -> Result<()> {
     let ConnectorsCommand::Coupon(args) = cmd;
     let spec = tessera_connect::ConnectorSpec::parse(&args.connector)
-        .map_err(|e| crate::usage!("--connector: {e}"))?;
+        .map_err(|e| crate::usage::usage!("--connector: {e}"))?;
     let mut recipe = Recipe::new("demo:coupon");
     recipe.layout.mode = LayoutMode::Plates;
     recipe.output.path = args.output.display().to_string();
@@ -55,7 +55,7 @@ pub fn run(cmd: &ConnectorsCommand, quiet: bool) -> Result<()> {
     let prod =
         tessera_pipeline::coupon_product(&recipe, &spec, &args.clearances, &ctx).map_err(|e| {
             match e.kind() {
-                tessera_pipeline::ErrorKind::Usage => crate::usage!("{e}"),
+                tessera_pipeline::ErrorKind::Usage => crate::usage::usage!("{e}"),
                 _ => anyhow::Error::new(e),
             }
         })?;

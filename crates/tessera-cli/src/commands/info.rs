@@ -6,6 +6,8 @@ use serde_json::{json, Value};
 use std::io::Write;
 use tessera_mesh::topology::TopologyReport;
 
+use super::report::report_json;
+
 /// Arguments of `tessera info`.
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -20,48 +22,10 @@ pub struct InfoArgs {
     pub weld_tolerance: Option<f64>,
 }
 
-/// The JSON object for one file (the keys documented in README).
-pub fn report_json(
-    file: &str,
-    format: &str,
-    input_triangles: usize,
-    r: &TopologyReport,
-    notes: &[String],
-) -> Value {
-    json!({
-        "file": file,
-        "format": format,
-        "triangles": input_triangles,
-        "vertices": r.vertices - r.unreferenced_vertices,
-        "vertex_positions": r.vertices,
-        "unreferenced_vertices": r.unreferenced_vertices,
-        "shells": r.shells,
-        // every edge on exactly two triangles, whatever their orientation (a mis-oriented
-        // upload is closed and not oriented, not "open")
-        "closed": r.paired,
-        "oriented": r.oriented,
-        "solid": r.solid,
-        "boundary_edges": r.boundary_edges,
-        "boundary_loops": r.boundary_loops,
-        "nonmanifold_edges": r.nonmanifold_edges,
-        "nonmanifold_vertices": r.nonmanifold_vertices,
-        "extra_fans": r.extra_fans,
-        "inconsistent_edges": r.inconsistent_edges,
-        "degenerate_triangles": r.degenerate_triangles,
-        "zero_area_triangles": r.zero_area_triangles,
-        "duplicate_triangles": r.duplicate_triangles,
-        "inside_out_shells": r.inside_out_shells,
-        "volume": r.volume,
-        "area": r.area,
-        "bbox": { "min": r.bbox.min, "max": r.bbox.max },
-        "notes": notes,
-    })
-}
-
 /// Runs `tessera info`.
 pub fn run(args: &InfoArgs, _quiet: bool) -> Result<()> {
     if let Some(t) = args.weld_tolerance {
-        crate::ensure_usage!(
+        crate::usage::ensure_usage!(
             t.is_finite() && t >= 0.0,
             "--weld-tolerance {t}: expected a distance in mm, 0 or more"
         );

@@ -41,7 +41,7 @@ pub fn with_parts(file: &str, tol: Option<f64>, mut v: Value) -> Result<Value> {
         let mut mesh = p.mesh;
         tessera_mesh::weld::weld(&mut mesh, tol);
         let r = TopologyReport::of(&mesh);
-        let mut pj = super::info::report_json(&p.name, "3mf part", triangles, &r, &[]);
+        let mut pj = super::report::report_json(&p.name, "3mf part", triangles, &r, &[]);
         pj["part"] = json!(i + 1);
         pj["name"] = json!(p.name);
         pj["extruder"] = json!(p.extruder);

@@ -35,15 +35,15 @@ pub struct RenderArgs {
 fn parse_size(s: &str) -> Result<(u32, u32)> {
     let (w, h) = s
         .split_once(['x', 'X'])
-        .ok_or_else(|| crate::usage!("--size {s}: expected WIDTHxHEIGHT, e.g. 1024x768"))?;
+        .ok_or_else(|| crate::usage::usage!("--size {s}: expected WIDTHxHEIGHT, e.g. 1024x768"))?;
     let w: u32 = w
         .trim()
         .parse()
-        .map_err(|_| crate::usage!("--size {s}: bad width"))?;
+        .map_err(|_| crate::usage::usage!("--size {s}: bad width"))?;
     let h: u32 = h
         .trim()
         .parse()
-        .map_err(|_| crate::usage!("--size {s}: bad height"))?;
+        .map_err(|_| crate::usage::usage!("--size {s}: bad height"))?;
     Ok((w, h))
 }
 
@@ -53,7 +53,7 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
         .output
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase());
-    crate::ensure_usage!(
+    crate::usage::ensure_usage!(
         ext.as_deref() == Some("png"),
         "-o {}: tessera render writes PNG images only; use a name ending in .png",
         args.output.display()

@@ -81,7 +81,7 @@ impl RepairFlags {
     /// [`RepairFlags::options`] with `default` when `--union` is not given.
     pub fn options_union_default(&self, default: UnionMode) -> Result<RepairOptions> {
         if let Some(t) = self.weld_tolerance {
-            crate::ensure_usage!(
+            crate::usage::ensure_usage!(
                 (0.0..1e3).contains(&t),
                 "--weld-tolerance {t}: expected a distance in mm from 0 to 1000"
             );

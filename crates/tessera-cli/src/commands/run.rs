@@ -1,6 +1,6 @@
 //! `tessera run RECIPE`: run a recipe file end to end.
 
-use crate::commands::cut::DesignFlags;
+use crate::commands::design::DesignFlags;
 use crate::progress::TermProgress;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -40,7 +40,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<()> {
     if args.strict {
         recipe.repair.get_or_insert_with(Default::default).strict = true;
     }
-    crate::commands::cut::warn_ineffective(&args.design, &recipe, quiet);
+    crate::commands::design::warn_ineffective(&args.design, &recipe, quiet);
     let summary = run_recipe(&recipe, true, "output.slicer =", quiet)
         .map_err(|e| crate::terms::rephrase(e, &recipe, crate::terms::Origin::Recipe))
         .with_context(|| format!("recipe {}", args.recipe.display()))?;

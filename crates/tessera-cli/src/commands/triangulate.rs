@@ -71,7 +71,7 @@ fn cap_points(mesh: &str, plane: Option<&str>) -> Result<CapPoints> {
         }
     };
     let set = tessera_cut::CutSet::parse("plane", &text)
-        .map_err(|e| crate::usage!("--cap-plane {text}: {e}"))?;
+        .map_err(|e| crate::usage::usage!("--cap-plane {text}: {e}"))?;
     let r = tessera_cut::cut(&m, &[set], &tessera_cut::CutOptions::default())
         .with_context(|| format!("cannot cut {mesh} by --cap-plane {text}"))?;
     let cap = r
@@ -99,7 +99,7 @@ fn cap_points(mesh: &str, plane: Option<&str>) -> Result<CapPoints> {
             .collect();
         loops.push(l);
     }
-    crate::ensure_usage!(
+    crate::usage::ensure_usage!(
         points.len() <= tessera_triangulate::points_io::MAX_RANDOM_POINTS,
         "--cap {mesh}: the cap has {} boundary vertices, more than the figures' limit of {}",
         points.len(),
@@ -163,14 +163,14 @@ fn load(src: &PointsSource) -> Result<Vec<[f64; 2]>> {
         let (w, h) = match b.as_slice() {
             [w] => (*w, *w),
             [w, h] => (*w, *h),
-            _ => return Err(crate::usage!("--box expects W or W,H")),
+            _ => return Err(crate::usage::usage!("--box expects W or W,H")),
         };
         if !(w > 0.0 && h > 0.0) {
-            return Err(crate::usage!("--box sizes must be positive"));
+            return Err(crate::usage::usage!("--box sizes must be positive"));
         }
         let limit = tessera_triangulate::points_io::MAX_RANDOM_POINTS;
         if n > limit {
-            return Err(crate::usage!(
+            return Err(crate::usage::usage!(
                 "--random {n}: more than the limit of {limit} points (the triangulation would \
                  exhaust memory); use fewer points"
             ));
@@ -178,7 +178,7 @@ fn load(src: &PointsSource) -> Result<Vec<[f64; 2]>> {
         return Ok(random_points(n, src.seed, w, h));
     }
     let Some(path) = &src.points else {
-        return Err(crate::usage!("give a POINTS file or --random N"));
+        return Err(crate::usage::usage!("give a POINTS file or --random N"));
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read points file {}", path.display()))?;
@@ -239,7 +239,7 @@ fn format_of(path: &Path) -> Result<Format> {
     {
         Some(e) if e == "json" => Ok(Format::Json),
         Some(e) if e == "svg" => Ok(Format::Svg),
-        _ => Err(crate::usage!(
+        _ => Err(crate::usage::usage!(
             "{}: output must end in .json or .svg",
             path.display()
         )),
@@ -286,7 +286,7 @@ pub fn run_voronoi(args: &VoronoiArgs, quiet: bool) -> Result<()> {
     let clip = match &args.clip {
         Some(s) => match numbers(s, "--clip")?.as_slice() {
             [x0, y0, x1, y1] => Clip::Rect([*x0, *y0, *x1, *y1]),
-            _ => return Err(crate::usage!("--clip expects x0,y0,x1,y1")),
+            _ => return Err(crate::usage::usage!("--clip expects x0,y0,x1,y1")),
         },
         None => Clip::around(&pts, 0.1),
     };

@@ -556,12 +556,10 @@ fn check(dir: &Path) -> (BTreeMap<ModPath, BTreeSet<ModPath>>, Vec<Vec<ModPath>>
     (g, c)
 }
 
-/// Crates that still have an import cycle, as this check first found them (a ratchet: a
-/// crate leaves the list when its cycle is gone, and the test fails until it does; no crate
-/// should join it). tessera-cli: `terms` ↔ `usage`, the binary's root ↔ its subcommands;
-/// tessera-mesh: `mesh` ↔ `topology` ↔ `weld`, `inside`;
-/// tessera-render: `raster` ↔ `scene` ↔ `shade`, `view`.
-const KNOWN_CYCLES: &[&str] = &["tessera-cli", "tessera-mesh", "tessera-render"];
+/// Crates that still have an import cycle (a ratchet: a crate leaves the list when its cycle
+/// is gone, and the test fails until it does; no crate may join it). Empty since the last
+/// three (tessera-cli, tessera-mesh, tessera-render) were untangled.
+const KNOWN_CYCLES: &[&str] = &[];
 
 #[test]
 fn no_crate_has_an_import_cycle() {
