@@ -550,6 +550,46 @@ impl TopologyReport {
     }
 }
 
+/// A mesh's size: signed volume, surface area and bounding box, computed the way
+/// [`TopologyReport`] computes them but without its edge table and shells (one parallel
+/// geometric pass). For a mesh of one shell the three values are bit-identical to the
+/// report's; with several shells the volume is the same sum taken in triangle order
+/// instead of shell by shell (equal up to rounding).
+///
+/// ```
+/// use tessera_mesh::{demo, topology::{Measures, TopologyReport}};
+/// let cube = demo::cube(10.0);
+/// let m = Measures::of(&cube);
+/// let r = TopologyReport::of(&cube);
+/// assert_eq!((m.volume, m.area, m.bbox), (r.volume, r.area, r.bbox));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measures {
+    /// Signed volume (mm³).
+    pub volume: f64,
+    /// Surface area (mm²).
+    pub area: f64,
+    /// Bounding box of all positions.
+    pub bbox: Aabb,
+}
+
+impl Measures {
+    /// Measures `mesh`. O(T) work in parallel chunks, deterministic on any number of cores.
+    pub fn of(mesh: &Mesh) -> Measures {
+        let bbox = mesh.bbox();
+        let c = bbox.center();
+        let c = if c.iter().all(|x| x.is_finite()) {
+            c
+        } else {
+            [0.0; 3]
+        };
+        let (vol_terms, area, _, _) = geometry_pass(mesh, c);
+        // in triangle order, as the report sums one shell
+        let volume = vol_terms.iter().fold(0.0, |acc, v| acc + v);
+        Measures { volume, area, bbox }
+    }
+}
+
 /// Per-triangle signed volume terms (about `c`), total area, zero-area and degenerate counts,
 /// in parallel chunks. One cross product per triangle serves area, volume and the quick
 /// collinearity reject; the exact test runs only on near-zero normals.
@@ -1143,6 +1183,27 @@ mod tests {
         open.triangles.pop();
         let r = TopologyReport::of(&open);
         assert_eq!((r.nonmanifold_vertices, r.extra_fans), (1, 1));
+    }
+
+    #[test]
+    fn measures_match_the_report() {
+        // one shell: bit-identical; a shell with a cavity: the same sum in another order
+        for spec in ["sphere?triangles=70000", "torus?segments=40", "vase"] {
+            let m = crate::demo::build(spec).unwrap();
+            let (a, r) = (Measures::of(&m), TopologyReport::of(&m));
+            assert_eq!(
+                (a.volume, a.area, a.bbox),
+                (r.volume, r.area, r.bbox),
+                "{spec}"
+            );
+        }
+        let mut outer = crate::demo::sphere(10.0, 24);
+        let mut inner = crate::demo::sphere(5.0, 24);
+        inner.flip();
+        outer.append(&inner);
+        let (a, r) = (Measures::of(&outer), TopologyReport::of(&outer));
+        assert_eq!((a.area, a.bbox), (r.area, r.bbox));
+        assert!((a.volume - r.volume).abs() <= 1e-12 * r.volume.abs() && r.volume > 0.0);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use tessera_design::recipe::{Flavor, InputSource, LayoutMode, OutputFormat};
 use tessera_design::summary::color_totals;
 use tessera_design::Recipe;
 use tessera_io::colored::ColoredPart;
-use tessera_mesh::topology::TopologyReport;
+use tessera_mesh::topology::{Measures, TopologyReport};
 use tessera_mesh::Mesh;
 
 /// How [`write`] names files.
@@ -345,11 +345,13 @@ fn summarize(
         .map_err(PipelineError::Design)?;
     let mut pieces = Vec::new();
     let mut total = 0.0;
-    let reports: Vec<TopologyReport> = prod
+    // Size only: closedness was decided on the written meshes above, so no second topology
+    // pass over the pieces (the same volume, area and box as their reports would give).
+    let reports: Vec<Measures> = prod
         .cut
         .pieces
         .par_iter()
-        .map(|p| TopologyReport::of(&p.mesh))
+        .map(|p| Measures::of(&p.mesh))
         .collect();
     for (i, (piece, r)) in prod.cut.pieces.iter().zip(reports).enumerate() {
         total += r.volume;
