@@ -20,7 +20,9 @@
 //!   (the face colour darkened).
 //!
 //! The test is local (no mesh adjacency), so it costs O(W·H·s) whatever the triangle count,
-//! and it draws exactly what is visible. Every output value depends only on the buffers, so the
+//! and it draws exactly what is visible. Each pair of samples is looked at once, from its
+//! upper-left end, and marks whichever of the two the rule above gives the line to (a unit
+//! test checks it against the per-sample definition). Every output value depends only on the buffers, so the
 //! result is deterministic.
 //!
 //! **Downsampling.** A box filter over s×s samples with premultiplied alpha (no fringes on
@@ -77,11 +79,23 @@ pub fn dark_lift(c: [u8; 3]) -> f32 {
     DARK_LIFT * (1.0 - luminance(c) / DARK_LUMINANCE).max(0.0)
 }
 
-#[derive(Clone, Copy, PartialEq)]
+/// The line a sample belongs to; the order is the strength (a sample takes the strongest
+/// line any of its neighbour pairs gives it).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
 enum Line {
-    None,
-    Crease,
-    Strong,
+    None = 0,
+    Crease = 1,
+    Strong = 2,
+}
+
+impl Line {
+    fn from_u8(v: u8) -> Line {
+        match v {
+            0 => Line::None,
+            1 => Line::Crease,
+            _ => Line::Strong,
+        }
+    }
 }
 
 /// Shades and outlines every sample. Returns width × height RGBA samples.
@@ -92,16 +106,17 @@ pub fn resolve(objects: &[SceneObject<'_>], buf: &Buffers, opts: &RenderOptions)
     let half = normalize([key[0], key[1], key[2] + 1.0]);
     let cos_crease = CREASE_DEG.to_radians().cos();
     let jump = DEPTH_JUMP * ss as f32;
+    let lines = if opts.outlines {
+        outlines(buf, ss, jump, cos_crease)
+    } else {
+        Vec::new()
+    };
     let mut out = vec![[0u8; 4]; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         for (x, px) in row.iter_mut().enumerate() {
             let i = y * w + x;
             let id = buf.id[i];
-            let line = if opts.outlines {
-                outline(buf, x as i32, y as i32, ss, jump, cos_crease)
-            } else {
-                Line::None
-            };
+            let line = lines.get(i).map_or(Line::None, |&l| Line::from_u8(l));
             if id == NO_TRIANGLE {
                 *px = match line {
                     Line::None => opts.background,
@@ -173,7 +188,115 @@ fn facing(t: &TriInfo) -> ([f32; 3], bool) {
     }
 }
 
-/// The strongest line sample (x, y) belongs to.
+/// Rows per band of the outline pass (the unit of parallel work; at least the largest
+/// supersampling, so a band's pairs only reach into the next band).
+const OUTLINE_BAND: usize = 16;
+
+/// The line of every sample (as `Line as u8`), each neighbour pair looked at once.
+///
+/// The same result as asking [`outline`] for every sample, which looks at each pair from both
+/// ends: for a pair `a`, `b = a + k·d` (`d` right or down, `k` in 1..=s), with `p`/`q` the
+/// sample and its neighbour in [`outline`]'s terms,
+/// - one background and one covered: the background sample gets a strong line;
+/// - surfaces that miss each other's plane: the farther one (strictly) gets a strong line
+///   (from `a`'s side forward, from `b`'s side as the backward occlusion test);
+/// - otherwise only `a` can get a line (forward only): strong between objects, crease
+///   between bent faces.
+///
+/// A sample's line is the strongest of its pairs' (the order of pairs does not matter).
+/// Bands of rows run in parallel; pairs reaching below a band go to a spill of `s` rows that
+/// is merged afterwards, so the result is the same on any number of threads.
+fn outlines(buf: &Buffers, ss: i32, jump: f32, cos_crease: f32) -> Vec<u8> {
+    let (w, h) = (buf.width as usize, buf.height as usize);
+    let s = ss.max(1) as usize;
+    let band_rows = OUTLINE_BAND.max(s);
+    let mut lines = vec![0u8; w * h];
+    if w == 0 || h == 0 {
+        return lines;
+    }
+    let spills: Vec<Vec<u8>> = lines
+        .par_chunks_mut(band_rows * w)
+        .enumerate()
+        .map(|(band, own)| {
+            let y0 = band * band_rows;
+            let rows = own.len() / w;
+            let mut spill = vec![0u8; s * w];
+            let mark = |own: &mut [u8], spill: &mut [u8], y: usize, x: usize, l: Line| {
+                let slot = if y < y0 + rows {
+                    &mut own[(y - y0) * w + x]
+                } else {
+                    &mut spill[(y - y0 - rows) * w + x]
+                };
+                *slot = (*slot).max(l as u8);
+            };
+            for y in y0..y0 + rows {
+                for x in 0..w {
+                    let i = y * w + x;
+                    let id_a = buf.id[i];
+                    for (dx, dy) in [(1usize, 0usize), (0, 1)] {
+                        for k in 1..=s {
+                            let (bx, by) = (x + dx * k, y + dy * k);
+                            if bx >= w || by >= h {
+                                break;
+                            }
+                            let j = by * w + bx;
+                            let id_b = buf.id[j];
+                            if id_a == id_b {
+                                continue;
+                            }
+                            if id_a == NO_TRIANGLE {
+                                mark(own, &mut spill, y, x, Line::Strong);
+                                continue;
+                            }
+                            if id_b == NO_TRIANGLE {
+                                mark(own, &mut spill, by, bx, Line::Strong);
+                                continue;
+                            }
+                            let (z_a, z_b) = (buf.depth[i], buf.depth[j]);
+                            let (ta, tb) = (&buf.info[id_a as usize], &buf.info[id_b as usize]);
+                            let (ddx, ddy) = ((dx * k) as f32, (dy * k) as f32);
+                            let step_a = ta.dzdx * ddx + ta.dzdy * ddy;
+                            let step_b = tb.dzdx * ddx + tb.dzdy * ddy;
+                            let miss_b = (z_b - (z_a + step_a)).abs();
+                            let miss_a = (z_a - (z_b - step_b)).abs();
+                            let tol = jump + SLOPE_TOLERANCE * (step_a.abs() + step_b.abs());
+                            if miss_b > tol && miss_a > tol {
+                                if z_a > z_b {
+                                    mark(own, &mut spill, y, x, Line::Strong);
+                                } else if z_b > z_a {
+                                    mark(own, &mut spill, by, bx, Line::Strong);
+                                }
+                                continue;
+                            }
+                            if ta.object != tb.object {
+                                mark(own, &mut spill, y, x, Line::Strong);
+                            } else if dot(facing(ta).0, facing(tb).0) < cos_crease {
+                                mark(own, &mut spill, y, x, Line::Crease);
+                            }
+                        }
+                    }
+                }
+            }
+            spill
+        })
+        .collect();
+    // Spills into the next band's first rows (in band order; max is order-free anyway).
+    for (band, spill) in spills.iter().enumerate() {
+        let start = (band + 1) * band_rows * w;
+        if start >= lines.len() {
+            continue;
+        }
+        let end = (start + spill.len()).min(lines.len());
+        for (l, &v) in lines[start..end].iter_mut().zip(spill) {
+            *l = (*l).max(v);
+        }
+    }
+    lines
+}
+
+/// The strongest line sample (x, y) belongs to: the reference definition of [`outlines`],
+/// one sample at a time (each pair is looked at from both ends).
+#[cfg(test)]
 fn outline(buf: &Buffers, x: i32, y: i32, ss: i32, jump: f32, cos_crease: f32) -> Line {
     const DIRS: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
     let (w, h) = (buf.width as i32, buf.height as i32);
@@ -326,6 +449,91 @@ mod tests {
             [255, 255, 255, 255],
         ];
         assert_eq!(downsample(&grey, 2, 2, 2).rgba, vec![128, 128, 128, 255]);
+    }
+
+    /// Buffers of a random scene: overlapping triangles of three objects, some background,
+    /// random depths and slopes, so every kind of pair shows up.
+    fn random_buffers(w: u32, h: u32, seed: u64) -> Buffers {
+        let mut state = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as u32
+        };
+        let tris = 40u32;
+        let info: Vec<TriInfo> = (0..tris)
+            .map(|_| {
+                let mut n = [
+                    next() as f32 / u32::MAX as f32 - 0.25,
+                    next() as f32 / u32::MAX as f32 - 0.25,
+                    next() as f32 / u32::MAX as f32 - 0.5,
+                ];
+                let l = dot(n, n).sqrt().max(1e-6);
+                n = [n[0] / l, n[1] / l, n[2] / l];
+                TriInfo {
+                    normal: n,
+                    dzdx: (next() % 9) as f32 - 4.0,
+                    dzdy: (next() % 9) as f32 - 4.0,
+                    object: next() % 3,
+                }
+            })
+            .collect();
+        // blocks of a few samples share a triangle and a smooth depth
+        let (mut id, mut depth) = (Vec::new(), Vec::new());
+        let cells: Vec<(u32, f32)> = (0..64)
+            .map(|_| {
+                let t = next() % (tris + 6);
+                let id = if t >= tris { NO_TRIANGLE } else { t };
+                (id, (next() % 40) as f32)
+            })
+            .collect();
+        for y in 0..h {
+            for x in 0..w {
+                let (t, z) = cells[(((x / 3) * 7 + (y / 2) * 13 + (x * y) % 5) % 64) as usize];
+                id.push(t);
+                depth.push(if t == NO_TRIANGLE {
+                    f32::INFINITY
+                } else {
+                    z + (x % 3) as f32 * 0.5
+                });
+            }
+        }
+        Buffers {
+            width: w,
+            height: h,
+            depth,
+            id,
+            info,
+        }
+    }
+
+    #[test]
+    fn pairs_once_equal_the_per_sample_reference() {
+        let cos_crease = CREASE_DEG.to_radians().cos();
+        for (seed, (w, h)) in [(1, (37, 41)), (2, (64, 50)), (3, (5, 70)), (4, (90, 3))] {
+            let buf = random_buffers(w, h, seed);
+            for ss in 1..=4 {
+                let jump = DEPTH_JUMP * ss as f32;
+                let fast = outlines(&buf, ss, jump, cos_crease);
+                let mut kinds = [0usize; 3];
+                for y in 0..h as i32 {
+                    for x in 0..w as i32 {
+                        let want = outline(&buf, x, y, ss, jump, cos_crease);
+                        let got = Line::from_u8(fast[(y * w as i32 + x) as usize]);
+                        assert_eq!(got, want, "seed {seed} ss {ss} at ({x}, {y})");
+                        kinds[want as usize] += 1;
+                    }
+                }
+                // the scene has every kind of line
+                assert!(
+                    kinds.iter().all(|&n| n > 0),
+                    "seed {seed} ss {ss}: {kinds:?}"
+                );
+            }
+        }
     }
 
     #[test]
