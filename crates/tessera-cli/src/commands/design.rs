@@ -75,7 +75,7 @@ pub struct DesignFlags {
         value_name = "SLICER",
         help_heading = "Paint and layout",
         ignore_case = true,
-        value_parser = ["prusa", "bambu", "orca", "cura", "generic"]
+        value_parser = clap::builder::PossibleValuesParser::new(tessera_design::Slicer::names())
     )]
     pub slicer: Option<String>,
     /// 3MF flavour [default: universal]: universal (PrusaSlicer, Bambu Studio, OrcaSlicer;
@@ -184,11 +184,9 @@ impl DesignFlags {
                 .map_err(|_| crate::usage::usage!("--flavor {f}: allowed: universal, standard"))?;
         }
         if let Some(x) = &self.slicer {
-            let s: tessera_design::Slicer = toml::Value::String(x.trim().to_ascii_lowercase())
-                .try_into()
-                .map_err(|_| {
-                    crate::usage::usage!("--slicer {x}: allowed: prusa, bambu, orca, cura, generic")
-                })?;
+            let s: tessera_design::Slicer = x
+                .parse()
+                .map_err(|e| crate::usage::usage!("--slicer {x}: {e}"))?;
             if self.flavor.is_some()
                 && r.output.flavor != tessera_design::recipe::Flavor::for_slicer(s)
             {

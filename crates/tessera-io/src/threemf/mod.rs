@@ -141,6 +141,11 @@ impl Slicer {
         }
     }
 
+    /// Every command-line spelling, in the order of [`Slicer::ALL`].
+    pub fn names() -> [&'static str; 5] {
+        Slicer::ALL.map(Slicer::name)
+    }
+
     /// The program's name for people.
     pub fn display(self) -> &'static str {
         match self {
@@ -177,7 +182,8 @@ impl std::str::FromStr for Slicer {
             "generic" => Slicer::Generic,
             _ => {
                 return Err(format!(
-                    "unknown slicer \"{t}\": allowed are prusa, bambu, orca, cura, generic"
+                    "unknown slicer \"{t}\": allowed are {}",
+                    Slicer::names().join(", ")
                 ))
             }
         })
