@@ -69,3 +69,23 @@ pub fn lerp(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
         a[2] + t * (b[2] - a[2]),
     ]
 }
+
+/// An orthonormal frame `(u, v)` of the plane with unit normal `n`, right-handed with it
+/// (`u × v = n`): `u` is perpendicular to `n` and to the x axis (the y axis when `n` is near
+/// x). For a zero normal, `u` is the x axis.
+///
+/// ```
+/// use tessera_mesh::vec3::{cross, dot, plane_frame};
+/// let (u, v) = plane_frame([0.0, 0.0, 1.0]);
+/// assert_eq!(dot(u, [0.0, 0.0, 1.0]), 0.0);
+/// assert_eq!(cross(u, v), [0.0, 0.0, 1.0]);
+/// ```
+pub fn plane_frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let a = if n[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let u = normalize(cross(a, n)).unwrap_or(a);
+    (u, cross(n, u))
+}

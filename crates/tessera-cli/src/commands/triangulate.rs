@@ -58,7 +58,7 @@ struct CapPoints {
 
 /// The largest cap of `mesh` cut by `plane` (see [`PointsSource::cap`]).
 fn cap_points(mesh: &str, plane: Option<&str>) -> Result<CapPoints> {
-    use tessera_mesh::vec3::{cross, dot, normalize};
+    use tessera_mesh::vec3::dot;
     let (inp, _) =
         tessera_pipeline::input::load_repaired(mesh, &tessera_repair::RepairOptions::default())
             .with_context(|| format!("--cap {mesh}"))?;
@@ -79,14 +79,7 @@ fn cap_points(mesh: &str, plane: Option<&str>) -> Result<CapPoints> {
         .iter()
         .max_by(|a, b| a.area.total_cmp(&b.area))
         .with_context(|| format!("the plane {text} makes no cap of {mesh}"))?;
-    let n = cap.normal;
-    let a = if n[0].abs() < 0.9 {
-        [1.0, 0.0, 0.0]
-    } else {
-        [0.0, 1.0, 0.0]
-    };
-    let u = normalize(cross(a, n)).unwrap_or(a);
-    let v = cross(n, u);
+    let (u, v) = tessera_mesh::vec3::plane_frame(cap.normal);
     let mut points = Vec::new();
     let mut loops = Vec::new();
     for lp in &cap.loops {
