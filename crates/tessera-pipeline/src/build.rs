@@ -75,10 +75,13 @@ pub fn input_spec(recipe: &Recipe) -> String {
 }
 
 /// The largest mesh (triangles) the self-union's `auto` mode checks for self-intersections.
-/// The intersection test costs several times the load on big meshes (docs/benchmarks.md:
-/// about 20x at 1M triangles), so above this `auto` skips it, says so, and leaves overlapping
-/// shells as they are; `always` runs it at any size.
-pub const AUTO_UNION_MAX_TRIANGLES: usize = 250_000;
+/// The intersection test is linear in the triangles and costs a few times the load
+/// (docs/benchmarks.md, "Self-union and repair": less than the default repair at 1M), so a
+/// clean mesh of any common size pays only that; the limit guards against the memory and time
+/// of huge inputs (the test's grid and pair buffers come on top of the mesh): above it `auto`
+/// skips the test, says so, and leaves overlapping shells as they are; `always` runs it at any
+/// size.
+pub const AUTO_UNION_MAX_TRIANGLES: usize = 4_000_000;
 
 /// Reads `spec` (a path or `demo:NAME`) and repairs it with `repair`, reporting each repair
 /// step as a message.

@@ -8,7 +8,9 @@
 //! ## Catalogue
 //! - [`union`]: the whole operation, with a [`UnionReport`]; [`inspect`]: the intersection
 //!   test alone (what `tessera info` shows) with an [`Inspection`].
-//! - `broad`: candidate pairs from a uniform grid over triangle boxes.
+//! - `broad`: candidate pairs from a uniform grid over triangle boxes, built in parallel.
+//! - `filter`: a semi-static filter on each triangle's plane and the exact early-outs that
+//!   reject neighbours (pairs sharing a vertex or an edge) without the full pair test.
 //! - `intersect`: exact triangle–triangle classification (orient3d) and the shared point keys.
 //! - `arrange`: intersected triangles (and coplanar clusters) re-triangulated with
 //!   tessera-triangulate's CDT, the intersection segments as constraints.
@@ -16,8 +18,13 @@
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
 //! ## Algorithm (choices)
-//! 1. **Broad phase**: a uniform grid (cell ≈ 2 × the mean triangle extent); pairs of
-//!    triangles whose boxes overlap.
+//! 1. **Broad phase**: a dense uniform grid over `f32` boxes rounded outward (cell ≈ the
+//!    mean triangle extent, at most two cells per triangle), walked in parallel with a sweep
+//!    per cell; pairs of triangles whose boxes overlap. Neighbours (a shared vertex or edge:
+//!    almost every candidate of a clean mesh) and separated pairs are rejected by exact signs
+//!    against each triangle's plane, a semi-static filter first (`filter`), before the full
+//!    pair test. A mesh with no crossing pair and one shell stops here (what a clean mesh
+//!    pays).
 //! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
@@ -51,6 +58,9 @@
 mod arrange;
 mod broad;
 mod error;
+#[cfg(test)]
+mod fast_path_tests;
+mod filter;
 mod intersect;
 mod predicates;
 mod winding;
@@ -62,7 +72,7 @@ use arrange::{arrange, three_planes, ClusterOut, Ctx, SegRef};
 use intersect::{collinear_edges, edge, intersect_pair, Edge, Key, PairOut};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
-use tessera_mesh::topology::UnionFind;
+use tessera_mesh::topology::{EdgeTable, UnionFind};
 use tessera_mesh::{Mesh, TopologyReport};
 
 /// Options of [`union`].
@@ -180,13 +190,18 @@ struct Found {
     pairs: Vec<(u32, u32)>,
 }
 
-fn narrow(mesh: &Mesh) -> Found {
+/// Every pair of triangles that crosses, overlaps or touches in one plane (the exact pair
+/// test on the broad phase's candidates, neighbours rejected by the plane filter first).
+fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    let outs: Vec<(u32, u32, PairOut)> =
-        broad::filter_pairs(pos, tris, |a, b| match intersect_pair(pos, tris, a, b) {
-            PairOut::None => None,
-            o => Some(o),
-        });
+    broad::filter_pairs(pos, tris, true, |a, b| match intersect_pair(pos, tris, a, b) {
+        PairOut::None => None,
+        o => Some(o),
+    })
+}
+
+fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
     let nt = tris.len();
     let mut cl = UnionFind::new(nt);
     let mut coplanar_overlaps = 0;
@@ -436,31 +451,58 @@ fn narrow(mesh: &Mesh) -> Found {
 
 /// Every edge used as often in each direction.
 fn is_pwn(mesh: &Mesh) -> bool {
-    let mut bal: FxHashMap<Edge, i32> = FxHashMap::default();
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if a == b {
-                continue;
-            }
-            *bal.entry(edge(a, b)).or_insert(0) += if a < b { 1 } else { -1 };
+    is_pwn_from(mesh, &EdgeTable::new(mesh))
+}
+
+/// [`is_pwn`] from the mesh's edge table (which leaves out triangles repeating a vertex: their
+/// edges cancel, `a b a` uses `a b` once each way).
+fn is_pwn_from(mesh: &Mesh, edges: &EdgeTable) -> bool {
+    let mut balanced = true;
+    edges.for_each_edge(|_, _, uses| {
+        let back = uses.iter().filter(|u| u.1 & 1 == 1).count();
+        balanced &= 2 * back == uses.len();
+    });
+    !mesh.triangles.is_empty() && balanced
+}
+
+/// Shells (edge-connected components) and whether the mesh is PWN, from one edge table.
+struct Shells {
+    label: Vec<u32>,
+    count: usize,
+    pwn: bool,
+}
+
+impl Shells {
+    fn of(mesh: &Mesh) -> Shells {
+        let edges = EdgeTable::new(mesh);
+        let (label, count) = tessera_mesh::topology::shell_labels(mesh, &edges);
+        Shells {
+            pwn: is_pwn_from(mesh, &edges),
+            label,
+            count,
         }
     }
-    !mesh.triangles.is_empty() && bal.values().all(|&v| v == 0)
+
+    /// Triangles per shell.
+    fn members(&self) -> Vec<Vec<u32>> {
+        let mut out = vec![Vec::new(); self.count];
+        for (t, &l) in self.label.iter().enumerate() {
+            out[l as usize].push(t as u32);
+        }
+        out
+    }
 }
 
 /// Shells (edge-connected) and, per shell, whether it crosses another or lies inside one
 /// (outward shell at winding ≥ 1 of the others, or an inward one at winding ≤ 0).
-fn shell_overlaps(mesh: &Mesh, found: &Found) -> (Vec<u32>, Vec<bool>) {
-    let comps = tessera_mesh::components::face_components(mesh);
-    let mut shell = vec![0u32; mesh.triangles.len()];
-    for (s, c) in comps.iter().enumerate() {
-        for &t in c {
-            shell[t as usize] = s as u32;
-        }
+fn shell_overlaps(mesh: &Mesh, pairs: &[(u32, u32)], shells: &Shells) -> (Vec<u32>, Vec<bool>) {
+    let shell = shells.label.clone();
+    let mut over = vec![false; shells.count];
+    if shells.count <= 1 {
+        return (shell, over); // one shell: nothing to cross or lie in
     }
-    let mut over = vec![false; comps.len()];
-    for &(a, b) in &found.pairs {
+    let comps = shells.members();
+    for &(a, b) in pairs {
         let (sa, sb) = (shell[a as usize], shell[b as usize]);
         if sa != sb {
             over[sa as usize] = true;
@@ -549,13 +591,25 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
-    let found = narrow(mesh);
-    let (_, over) = shell_overlaps(mesh, &found);
+    // the counts need the pairs only, not the shared points the union builds from them
+    let outs = pair_outs(mesh);
+    let (mut intersecting_pairs, mut coplanar_overlaps) = (0, 0);
+    let mut pairs = Vec::new();
+    for (a, b, o) in &outs {
+        match o {
+            PairOut::Segment { .. } => intersecting_pairs += 1,
+            PairOut::Coplanar(_) => coplanar_overlaps += 1,
+            _ => continue,
+        }
+        pairs.push((*a, *b));
+    }
+    let shells = Shells::of(mesh);
+    let (_, over) = shell_overlaps(mesh, &pairs, &shells);
     Inspection {
-        intersecting_pairs: found.intersecting_pairs,
-        coplanar_overlaps: found.coplanar_overlaps,
+        intersecting_pairs,
+        coplanar_overlaps,
         overlapping_shells: over.iter().filter(|&&o| o).count(),
-        pwn: is_pwn(mesh),
+        pwn: shells.pwn,
     }
 }
 
@@ -573,8 +627,24 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
-    let found = narrow(mesh);
-    let (mut shell, mut over) = shell_overlaps(mesh, &found);
+    let outs = pair_outs(mesh);
+    let shells = Shells::of(mesh);
+    if outs.is_empty() && shells.count <= 1 {
+        // nothing crosses and no shell can lie inside another: what a clean mesh pays
+        let n = mesh.triangles.len();
+        let report = UnionReport {
+            inspection: Inspection {
+                pwn: shells.pwn,
+                ..Default::default()
+            },
+            triangles_in: n,
+            triangles_out: n,
+            ..Default::default()
+        };
+        return Ok((mesh.clone(), report));
+    }
+    let found = narrow(mesh, outs);
+    let (mut shell, mut over) = shell_overlaps(mesh, &found.pairs, &shells);
     // A shell that crosses another cannot be a cavity (a cavity lies strictly inside its
     // solid): if it is inside-out (repair takes a shell whose first vertex is inside another
     // for a cavity), it is turned outward before the labels are read.
@@ -591,7 +661,8 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
         // the narrow phase's findings do not depend on orientation (point keys name edges
         // by their sorted vertices); only the shells' nesting is read again
-        (shell, over) = shell_overlaps(&m, &found);
+        // (shells are edge-connected components: turning one keeps the labels)
+        (shell, over) = shell_overlaps(&m, &found.pairs, &shells);
         turned = m;
         &turned
     };
@@ -599,7 +670,11 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         intersecting_pairs: found.intersecting_pairs,
         coplanar_overlaps: found.coplanar_overlaps,
         overlapping_shells: over.iter().filter(|&&o| o).count(),
-        pwn: is_pwn(mesh),
+        pwn: if flipped.is_empty() {
+            shells.pwn
+        } else {
+            is_pwn(mesh)
+        },
     };
     let mut report = UnionReport {
         inspection: inspection.clone(),
