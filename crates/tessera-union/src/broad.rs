@@ -80,12 +80,13 @@ impl Bx {
 
     #[inline]
     pub(crate) fn overlaps(&self, o: &Bx) -> bool {
-        self.min[0] <= o.max[0]
-            && o.min[0] <= self.max[0]
-            && self.min[1] <= o.max[1]
-            && o.min[1] <= self.max[1]
-            && self.min[2] <= o.max[2]
-            && o.min[2] <= self.max[2]
+        // `&` not `&&`: six comparisons without branches beat unpredictable short circuits
+        (self.min[0] <= o.max[0])
+            & (o.min[0] <= self.max[0])
+            & (self.min[1] <= o.max[1])
+            & (o.min[1] <= self.max[1])
+            & (self.min[2] <= o.max[2])
+            & (o.min[2] <= self.max[2])
     }
 }
 
@@ -363,5 +364,67 @@ mod tests {
         }
         assert!(!want.is_empty());
         assert_eq!(got, want);
+    }
+
+    /// Two huge triangles over a field of small ones (the grid grows its cells rather than
+    /// entering the huge ones in every cell), slivers and exactly touching boxes.
+    #[test]
+    fn huge_tiny_and_touching_boxes_match_brute_force() {
+        let mut pos = vec![
+            [-10.0, -10.0, 0.5],
+            [10.0, -10.0, 0.5],
+            [0.0, 10.0, 0.6],
+            [-10.0, 0.0, -1.0],
+            [10.0, 0.0, 2.0],
+            [0.0, 0.1, 0.5],
+        ];
+        let mut tris = vec![[0, 1, 2], [3, 4, 5]];
+        let mut s = 777u64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 1000) as f64 / 100.0 - 5.0
+        };
+        for i in 0..1500u32 {
+            let o = [r(), r(), r() / 5.0];
+            let k = pos.len() as u32;
+            // every third one a sliver, every fifth one touching the previous box exactly
+            let d = if i % 3 == 0 { 1e-12 } else { 0.05 };
+            pos.push(o);
+            pos.push([o[0] + 0.05, o[1], o[2]]);
+            pos.push([o[0], o[1] + d, o[2] + d]);
+            tris.push([k, k + 1, k + 2]);
+            if i % 5 == 0 {
+                let q = [o[0] + 0.05, o[1] + 0.05, o[2]];
+                pos.push(q);
+                pos.push([q[0] + 0.05, q[1], q[2]]);
+                pos.push([q[0], q[1] + 0.05, q[2] + 0.05]);
+                tris.push([k + 3, k + 4, k + 5]);
+            }
+        }
+        let got = candidate_pairs(&pos, &tris);
+        let boxes: Vec<Bx> = tris
+            .iter()
+            .map(|t| Bx::of(&[pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]]))
+            .collect();
+        let mut want = Vec::new();
+        for i in 0..tris.len() {
+            for j in i + 1..tris.len() {
+                if boxes[i].overlaps(&boxes[j]) {
+                    want.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert!(want.len() > 300, "{}", want.len());
+        assert!(want.iter().filter(|p| p.0 < 2).count() > 100);
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn f32_boxes_never_shrink() {
+        for x in [0.1, -0.1, 1e-40, -1e-40, 3.0e38, -3.0e38, 1e39, -1e39, 0.0, -0.0, 123.456] {
+            assert!((down(x) as f64) <= x && (up(x) as f64) >= x, "{x}");
+        }
     }
 }

@@ -55,12 +55,13 @@ fn coord() -> impl Strategy<Value = f64> {
 
 /// A vertex pool and triangles over it (shared vertices and edges are the rule), plus
 /// derived points: on a triangle's plane in floating point (rounded onto or just off it),
-/// on an edge's line (slivers), and a neighbour folded flat onto a triangle.
+/// on an edge's line (slivers), a neighbour folded flat onto a triangle, and a coplanar
+/// triangle beside one with a vertex on its edge.
 fn mesh() -> impl Strategy<Value = (Vec<[f64; 3]>, Vec<[u32; 3]>)> {
     (
         prop::collection::vec([coord(), coord(), coord()], 4..10),
         prop::collection::vec((0usize..64, 0usize..64, 0usize..64), 2..14),
-        prop::collection::vec((0usize..64, -1.5f64..2.5, -1.5f64..2.5, 0u8..3), 0..6),
+        prop::collection::vec((0usize..64, -1.5f64..2.5, -1.5f64..2.5, 0u8..4), 0..6),
     )
         .prop_map(|(mut pos, picks, derived)| {
             let mut tris: Vec<[u32; 3]> = Vec::new();
@@ -82,6 +83,13 @@ fn mesh() -> impl Strategy<Value = (Vec<[f64; 3]>, Vec<[u32; 3]>)> {
                 let at = |u: f64, v: f64| -> [f64; 3] {
                     std::array::from_fn(|k| c[0][k] + u * (c[1][k] - c[0][k]) + v * (c[2][k] - c[0][k]))
                 };
+                if how == 3 {
+                    // side by side in the plane, a vertex on the middle of edge 0-1: a touch
+                    let k = pos.len() as u32;
+                    pos.extend([at(0.5, 0.0), at(0.25, -0.5), at(0.75, -0.5)]);
+                    tris.push([k, k + 1, k + 2]);
+                    continue;
+                }
                 let q = match how {
                     0 => at(u, v),       // on the plane (as rounded)
                     1 => at(u, 0.0),     // on the line of an edge: a sliver with it
@@ -119,6 +127,32 @@ proptest! {
             .collect();
         prop_assert_eq!(fast(&pos, &tris), brute(&pos, &tris));
     }
+}
+
+/// The generator is not idle: over a fixed sample it makes crossing pairs, coplanar
+/// overlaps and coplanar touches, and pairs the filter must leave to the exact test (a
+/// proptest that only ever saw disjoint triangles would pass without testing anything).
+#[test]
+fn the_generator_provokes_every_outcome() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let mut seen = [0usize; 4];
+    let strategy = mesh();
+    for _ in 0..300 {
+        let (pos, tris) = strategy
+            .new_tree(&mut runner)
+            .map(|t| t.current())
+            .unwrap_or_default();
+        for (_, _, k) in brute(&pos, &tris) {
+            seen[k as usize] += 1;
+        }
+        // pairs the filter passes on that the exact test then rejects: near-plane cases
+        let passed = filter_pairs(&pos, &tris, true, |_, _| Some(())).len();
+        let kept = fast(&pos, &tris).len();
+        seen[0] += passed - kept;
+    }
+    assert!(seen.iter().all(|&n| n > 0), "outcomes seen: {seen:?}");
 }
 
 #[test]

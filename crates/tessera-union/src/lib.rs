@@ -591,8 +591,9 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
-    // the counts need the pairs only, not the shared points the union builds from them
-    let outs = pair_outs(mesh);
+    // the counts need the pairs only, not the shared points the union builds from them; the
+    // shells' edge table (serial) is built while the pairs are found
+    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(mesh));
     let (mut intersecting_pairs, mut coplanar_overlaps) = (0, 0);
     let mut pairs = Vec::new();
     for (a, b, o) in &outs {
@@ -603,7 +604,6 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
         }
         pairs.push((*a, *b));
     }
-    let shells = Shells::of(mesh);
     let (_, over) = shell_overlaps(mesh, &pairs, &shells);
     Inspection {
         intersecting_pairs,
@@ -627,8 +627,7 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
-    let outs = pair_outs(mesh);
-    let shells = Shells::of(mesh);
+    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(mesh));
     if outs.is_empty() && shells.count <= 1 {
         // nothing crosses and no shell can lie inside another: what a clean mesh pays
         let n = mesh.triangles.len();
