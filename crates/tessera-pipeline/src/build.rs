@@ -76,7 +76,7 @@ pub fn input_spec(recipe: &Recipe) -> String {
 
 /// The largest mesh (triangles) the self-union's `auto` mode checks for self-intersections.
 /// The intersection test is linear in the triangles and costs a few times the load
-/// (docs/benchmarks.md, "Self-union and repair": less than the default repair at 1M), so a
+/// (docs/benchmarks.md, "Self-union and repair": at 1M about what one plane cut costs), so a
 /// clean mesh of any common size pays only that; the limit guards against the memory and time
 /// of huge inputs (the test's grid and pair buffers come on top of the mesh): above it `auto`
 /// skips the test, says so, and leaves overlapping shells as they are; `always` runs it at any
