@@ -275,7 +275,10 @@ pub(crate) fn filter_pairs<T: Send>(
         buf.sort_unstable_by(|p, q| p.1.min[0].total_cmp(&q.1.min[0]));
         // everything the pair tests read, gathered once per entry (not once per pair)
         tri.clear();
-        tri.extend(buf.iter().map(|&(x, _)| Tri::of(positions, triangles, x >> 3)));
+        tri.extend(
+            buf.iter()
+                .map(|&(x, _)| Tri::of(positions, triangles, x >> 3)),
+        );
         for (i, &(ea, ba)) in buf.iter().enumerate() {
             let ra = &tri[i];
             for (j, &(eb, bb)) in buf.iter().enumerate().skip(i + 1) {
@@ -423,7 +426,9 @@ mod tests {
 
     #[test]
     fn f32_boxes_never_shrink() {
-        for x in [0.1, -0.1, 1e-40, -1e-40, 3.0e38, -3.0e38, 1e39, -1e39, 0.0, -0.0, 123.456] {
+        for x in [
+            0.1, -0.1, 1e-40, -1e-40, 3.0e38, -3.0e38, 1e39, -1e39, 0.0, -0.0, 123.456,
+        ] {
             assert!((down(x) as f64) <= x && (up(x) as f64) >= x, "{x}");
         }
     }

@@ -21,7 +21,9 @@ fn kind(o: &PairOut) -> Option<u8> {
 }
 
 fn fast(pos: &[[f64; 3]], tris: &[[u32; 3]]) -> Found {
-    filter_pairs(pos, tris, true, |a, b| kind(&intersect_pair(pos, tris, a, b)))
+    filter_pairs(pos, tris, true, |a, b| {
+        kind(&intersect_pair(pos, tris, a, b))
+    })
 }
 
 fn unfiltered(pos: &[[f64; 3]], tris: &[[u32; 3]]) -> Found {
@@ -81,7 +83,9 @@ fn mesh() -> impl Strategy<Value = (Vec<[f64; 3]>, Vec<[u32; 3]>)> {
                 let t = tris[i % tris.len()];
                 let c = t.map(|k| pos[k as usize]);
                 let at = |u: f64, v: f64| -> [f64; 3] {
-                    std::array::from_fn(|k| c[0][k] + u * (c[1][k] - c[0][k]) + v * (c[2][k] - c[0][k]))
+                    std::array::from_fn(|k| {
+                        c[0][k] + u * (c[1][k] - c[0][k]) + v * (c[2][k] - c[0][k])
+                    })
                 };
                 if how == 3 {
                     // side by side in the plane, a vertex on the middle of edge 0-1: a touch
@@ -91,8 +95,8 @@ fn mesh() -> impl Strategy<Value = (Vec<[f64; 3]>, Vec<[u32; 3]>)> {
                     continue;
                 }
                 let q = match how {
-                    0 => at(u, v),       // on the plane (as rounded)
-                    1 => at(u, 0.0),     // on the line of an edge: a sliver with it
+                    0 => at(u, v),        // on the plane (as rounded)
+                    1 => at(u, 0.0),      // on the line of an edge: a sliver with it
                     _ => at(u, -v.abs()), // beyond edge 0-1: folds flat over it
                 };
                 pos.push(q);
@@ -163,10 +167,10 @@ fn folded_shared_edge_and_touching_neighbours() {
         [0.0, 0.0, 0.0],
         [2.0, 0.0, 0.0],
         [1.0, 2.0, 0.0],
-        [1.0, 1.0, 0.0],   // inside triangle 0: [1, 0, 3] folds flat onto it
-        [1.0, -2.0, 0.0],  // flat neighbour across 0-1
-        [0.5, 0.5, -1.0],  // below
-        [0.5, 0.5, 1.0],   // above
+        [1.0, 1.0, 0.0],    // inside triangle 0: [1, 0, 3] folds flat onto it
+        [1.0, -2.0, 0.0],   // flat neighbour across 0-1
+        [0.5, 0.5, -1.0],   // below
+        [0.5, 0.5, 1.0],    // above
         [1.0, 1e-300, 0.0], // a sliver on edge 0-1
     ];
     let tris = vec![
@@ -178,8 +182,14 @@ fn folded_shared_edge_and_touching_neighbours() {
     ];
     let got = fast(&pos, &tris);
     assert_eq!(got, brute(&pos, &tris));
-    assert!(got.iter().any(|&(a, b, k)| (a, b, k) == (0, 1, 2)), "{got:?}");
-    assert!(got.iter().any(|&(a, b, k)| (a, b, k) == (0, 3, 1)), "{got:?}");
+    assert!(
+        got.iter().any(|&(a, b, k)| (a, b, k) == (0, 1, 2)),
+        "{got:?}"
+    );
+    assert!(
+        got.iter().any(|&(a, b, k)| (a, b, k) == (0, 3, 1)),
+        "{got:?}"
+    );
     assert!(!got.iter().any(|&(a, b, _)| (a, b) == (0, 2)), "{got:?}");
 }
 

@@ -60,7 +60,11 @@ impl Plane {
         let (xy, yx) = (b[0] * c[1], b[1] * c[0]);
         Plane {
             n: [yz - zy, zx - xz, xy - yx],
-            m: [yz.abs() + zy.abs(), zx.abs() + xz.abs(), xy.abs() + yx.abs()],
+            m: [
+                yz.abs() + zy.abs(),
+                zx.abs() + xz.abs(),
+                xy.abs() + yx.abs(),
+            ],
         }
     }
 

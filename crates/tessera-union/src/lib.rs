@@ -194,9 +194,11 @@ struct Found {
 /// test on the broad phase's candidates, neighbours rejected by the plane filter first).
 fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    broad::filter_pairs(pos, tris, true, |a, b| match intersect_pair(pos, tris, a, b) {
-        PairOut::None => None,
-        o => Some(o),
+    broad::filter_pairs(pos, tris, true, |a, b| {
+        match intersect_pair(pos, tris, a, b) {
+            PairOut::None => None,
+            o => Some(o),
+        }
     })
 }
 
