@@ -65,17 +65,10 @@ fn up(x: f64) -> f32 {
 impl Bx {
     #[inline]
     pub(crate) fn of(p: &[[f64; 3]; 3]) -> Bx {
-        let mut b = Bx {
-            min: [0.0; 3],
-            max: [0.0; 3],
-        };
-        for k in 0..3 {
-            let lo = p[0][k].min(p[1][k]).min(p[2][k]);
-            let hi = p[0][k].max(p[1][k]).max(p[2][k]);
-            b.min[k] = down(lo);
-            b.max[k] = up(hi);
+        Bx {
+            min: std::array::from_fn(|k| down(p[0][k].min(p[1][k]).min(p[2][k]))),
+            max: std::array::from_fn(|k| up(p[0][k].max(p[1][k]).max(p[2][k]))),
         }
-        b
     }
 
     #[inline]
