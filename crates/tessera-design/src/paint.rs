@@ -406,6 +406,43 @@ pub fn paint_detailed(
     })
 }
 
+/// The colour-budget warning for `assignments` as they will be written: the distinct
+/// colours they use against the budget of `spec` (none when within it, or without a budget).
+/// For callers that change assignments after [`paint_detailed`] (pins take the colour of the
+/// piece they go into, so the colours they were painted with are never written).
+///
+/// ```
+/// use tessera_design::paint::over_budget;
+/// use tessera_design::{Assignment, PaintWarning};
+/// let a = |name: &str, rgb: [u8; 3]| Assignment {
+///     piece: 1,
+///     color_name: name.into(),
+///     rgb,
+///     group: name.into(),
+///     slot: 1,
+/// };
+/// let spec = tessera_design::PaintSpec { max_colors: Some(1), ..Default::default() };
+/// assert_eq!(over_budget(&[a("red", [255, 0, 0]), a("red", [255, 0, 0])], &spec), None);
+/// assert_eq!(
+///     over_budget(&[a("red", [255, 0, 0]), a("blue", [0, 0, 255])], &spec),
+///     Some(PaintWarning::OverBudget { needed: 2, budget: 1 })
+/// );
+/// ```
+pub fn over_budget(assignments: &[Assignment], spec: &PaintSpec) -> Option<PaintWarning> {
+    let budget = spec.color_budget()?;
+    let mut distinct: Vec<(&str, [u8; 3])> = Vec::new();
+    for a in assignments {
+        let key = (a.color_name.as_str(), a.rgb);
+        if !distinct.contains(&key) {
+            distinct.push(key);
+        }
+    }
+    (distinct.len() > budget).then_some(PaintWarning::OverBudget {
+        needed: distinct.len(),
+        budget,
+    })
+}
+
 /// Gradient colours per piece (see the module docs).
 fn gradient_colors(
     pieces: &[PieceInfo],

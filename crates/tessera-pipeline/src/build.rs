@@ -8,8 +8,9 @@ use crate::input::{self, Input};
 use crate::{Context, PipelineError, Stage};
 use tessera_cut::CutResult;
 use tessera_design::layout::{apply, layout_cut};
-use tessera_design::paint::{paint_detailed, PieceInfo};
+use tessera_design::paint::{over_budget, paint_detailed, PieceInfo};
 use tessera_design::recipe::InputSource;
+use tessera_design::PaintWarning;
 use tessera_design::{Assignment, Layout, Recipe};
 use tessera_mesh::Mesh;
 use tessera_repair::{RepairOptions, RepairReport};
@@ -492,11 +493,18 @@ pub fn paint_and_place(
     let infos = PieceInfo::from_cut(cut);
     let painting =
         paint_detailed(&infos, &recipe.paint, &palette).map_err(PipelineError::Design)?;
+    // the colour budget counts the colours written: pins take their pieces' colours, so it
+    // is checked after they do (the colours they were painted with are never written)
     for w in &painting.warnings {
-        ctx.warn(&w.to_string());
+        if !matches!(w, PaintWarning::OverBudget { .. }) {
+            ctx.warn(&w.to_string());
+        }
     }
     let mut assignments = painting.assignments;
     pins_with_their_pieces(cut, &mut assignments);
+    if let Some(w) = over_budget(&assignments, &recipe.paint) {
+        ctx.warn(&w.to_string());
+    }
     ctx.enter(Stage::Layout)?;
     // Exploded is a picture: the print file is assembled unless the recipe asks for an
     // exploded print explicitly (then with a warning); previews stay exploded.

@@ -212,3 +212,52 @@ fn the_assembly_sheet_marks_connectors_and_shows_the_pins() {
     let b = tessera_pipeline::preview(&plain, &small(false)).unwrap();
     assert_eq!(a.rgba, b.rgba);
 }
+
+/// The colour budget counts the colours written: pins take the colour of the piece they go
+/// into, so a totem in three slabs with dowels (three colours, four pins) is within the
+/// default budget of four and gets no "needs N filaments" warning.
+#[test]
+fn pins_do_not_count_against_the_colour_budget() {
+    let dir = tempdir("budget");
+    let mut r = recipe("demo:totem", &dir.join("o"), "z:3");
+    r.connectors
+        .push(tessera_connect::ConnectorSpec::parse("dowel").unwrap());
+    let rec = Arc::new(Record::default());
+    let prod = build(&r, &Context::new(rec.clone())).unwrap();
+    let cut_pieces = prod.connectors.cut_pieces;
+    assert!(prod.cut.pieces.len() > cut_pieces + 1, "pins were made");
+    let distinct = |a: &[tessera_design::Assignment]| {
+        let mut v: Vec<[u8; 3]> = a.iter().map(|a| a.rgb).collect();
+        v.sort_unstable();
+        v.dedup();
+        v.len()
+    };
+    // every pin has a colour of a cut piece, so the job uses the cut pieces' colours only
+    assert_eq!(
+        distinct(&prod.assignments),
+        distinct(&prod.assignments[..cut_pieces])
+    );
+    assert!(distinct(&prod.assignments) <= r.paint.color_budget().unwrap());
+    let msgs = rec.messages.lock().unwrap();
+    assert!(
+        !msgs.iter().any(|(_, m)| m.contains("filaments")),
+        "{msgs:?}"
+    );
+    // a budget below the colours really written still warns, with the written count
+    let mut tight = r.clone();
+    tight.paint.max_colors = Some(2);
+    for (k, c) in [("1", "red"), ("2", "green"), ("3", "blue")] {
+        tight.paint.pieces.insert(k.into(), c.into());
+    }
+    let rec2 = Arc::new(Record::default());
+    let prod2 = build(&tight, &Context::new(rec2.clone())).unwrap();
+    assert_eq!(distinct(&prod2.assignments), 3);
+    let msgs2 = rec2.messages.lock().unwrap();
+    let budget: Vec<&String> = msgs2
+        .iter()
+        .filter(|(_, m)| m.contains("filaments"))
+        .map(|(_, m)| m)
+        .collect();
+    assert_eq!(budget.len(), 1, "{msgs2:?}");
+    assert!(budget[0].contains("needs 3 filaments"), "{budget:?}");
+}
