@@ -115,7 +115,7 @@ pub struct CapPatch {
 }
 
 /// Squared distance in the plane from `p` to the triangle `t` (0 inside).
-fn point_tri_distance2_2d(p: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
+pub(crate) fn point_tri_distance2_2d(p: [f64; 2], t: [[f64; 2]; 3]) -> f64 {
     let cross = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
         (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     };

@@ -2,8 +2,8 @@
 //!
 //! Connectors for pieces printed separately: dowels (a hole in each piece and a pin printed
 //! on its own), plugs (a peg on one piece, a hole in the other), keys (a square or hexagonal
-//! plug that also locks rotation) and magnet pockets — placed automatically on every planar
-//! cap of a cut and built into the pieces so that every piece stays closed. A step between
+//! plug that also locks rotation) and magnet pockets — placed automatically on every cap of
+//! a cut, planar or curved, and built into the pieces so that every piece stays closed. A step between
 //! *segment* and *paint* in Tessera's pipeline (**load → repair → segment → connect → paint →
 //! arrange → export**): it reads and rewrites a [`tessera_cut::CutResult`], and
 //! `tessera-design` (recipes) and `tessera-pipeline` call it.
@@ -16,6 +16,10 @@
 //!   inaccessibility, farthest-point spreading.
 //! - [`build`]: a cap re-triangulated around connector outlines (our CDT) with the connectors'
 //!   walls and ends sharing its vertices; pins as solids of their own.
+//! - [`drape`]: on a curved cap, a connector's outline draped onto the cap's own triangles
+//!   (the surface outside it unchanged), with the connector's wall and end.
+//! - `curved`: placement on curved caps (cylinders, spheres, waves): sampled centres, each
+//!   connector's axis along the surface normal, the same 3D wall check.
 //! - [`coupon`]: the calibration coupon (one connector at several clearances).
 //! - [`geom`]: frames on planes, segment–triangle distance.
 //! - [`connect`]: the whole step; [`ConnectReport`] lists every connector and every cap that
@@ -34,6 +38,11 @@
 //! cap is listed ([`ConnectReport::can_turn`]). Every hole is then checked in 3D ([`hole_clear`]): no
 //! face of its piece other than the cap it opens on comes closer than the wall to the hole's
 //! walls and floor. Caps where none fits are listed in [`ConnectReport::skipped`].
+//!
+//! On a curved cap the region is sampled instead (`curved`): candidate centres on the cap,
+//! ranked by distance to its edge, each with its axis along the surface normal, each hole
+//! under the same 3D wall check, and built by draping the outline onto the cap's triangles
+//! ([`drape`]), which leaves the surface outside the outline exactly as it was.
 //!
 //! ## Guarantees
 //! Every piece stays closed (checked after each cap is rebuilt; a cap whose rebuild would not
@@ -61,6 +70,8 @@
 pub mod build;
 pub mod caps;
 pub mod coupon;
+mod curved;
+pub mod drape;
 mod error;
 pub mod geom;
 mod place;
@@ -99,7 +110,8 @@ fn spec_for(specs: &[ConnectorSpec], set: usize, plane: u32) -> Option<&Connecto
         })
 }
 
-/// Adds connectors to every planar cap of `cut` that a spec applies to (see the crate docs),
+/// Adds connectors to every cap of `cut` (planar, then curved ones, see `curved`) that a spec
+/// applies to (see the crate docs),
 /// rewriting the pieces around them and appending the pins as pieces.
 ///
 /// Errors: an invalid spec; more than [`tessera_cut::origin::MAX_CONNECTORS`] connectors.
@@ -180,6 +192,7 @@ pub fn connect(
     //    whenever it does, as every candidate is checked in the same order)
     let mut holes: Vec<Vec<place::Hole>> = vec![Vec::new(); cut.pieces.len()];
     let mut chosen_plans: Vec<(Box<Plan>, Vec<[f64; 2]>)> = Vec::new();
+    let mut curved_plans: Vec<curved::CurvedPlan> = Vec::new();
     for (pair, planned) in pairs.iter().zip(plans) {
         let skip = |report: &mut ConnectReport, reason: SkipReason| {
             report.skipped.push(Skipped {
@@ -191,6 +204,31 @@ pub fn connect(
         };
         let (plan, first_try) = match planned {
             None => continue,
+            Some((Planned::Skip(SkipReason::Curved), _)) => {
+                // a curved cap: its connectors placed on the surface, along its normal
+                let Some(spec) = spec_for(specs, pair.set, pair.plane) else {
+                    continue;
+                };
+                match curved::choose_curved(cut_ref, *pair, spec, &holes) {
+                    Ok(cp) => {
+                        for s in &cp.sites {
+                            for (piece, hole) in curved::site_holes(*pair, &cp.parts, s) {
+                                holes[piece].push(hole);
+                            }
+                        }
+                        if cp.can_turn {
+                            report.can_turn.push(CapRef {
+                                set: pair.set,
+                                plane: pair.plane,
+                                pieces: [pair.a as u32, pair.b as u32],
+                            });
+                        }
+                        curved_plans.push(cp);
+                    }
+                    Err(reason) => skip(&mut report, reason),
+                }
+                continue;
+            }
             Some((Planned::Skip(reason), _)) => {
                 skip(&mut report, reason);
                 continue;
@@ -373,6 +411,101 @@ pub fn connect(
             piece.mesh = mesh;
             piece.origins = origins;
         });
+    // 6. curved caps, in cap order: each connector draped onto both sides' caps as they are
+    //    now (a cap whose construction fails on either side is left as it was and listed)
+    for cp in &curved_plans {
+        place_curved(cut, cp, &mut report, &mut pins)?;
+    }
     cut.pieces.extend(pins);
     Ok(report)
+}
+
+/// Builds the connectors of one curved cap into its two pieces (all or none), numbers them
+/// after those placed so far and makes their pins.
+fn place_curved(
+    cut: &mut CutResult,
+    cp: &curved::CurvedPlan,
+    report: &mut ConnectReport,
+    pins: &mut Vec<Piece>,
+) -> Result<(), ConnectError> {
+    let pair = cp.pair;
+    let (set16, plane) = (pair.set as u16, pair.plane);
+    let base = report.connectors.len() as u32;
+    if base as usize + cp.sites.len() > tessera_cut::origin::MAX_CONNECTORS {
+        return Err(ConnectError::TooMany {
+            count: base as usize + cp.sites.len(),
+            limit: tessera_cut::origin::MAX_CONNECTORS,
+        });
+    }
+    let mut a = cut.pieces[pair.a].clone();
+    let mut b = cut.pieces[pair.b].clone();
+    let mut volumes: Vec<[f64; 2]> = Vec::new();
+    for (k, site) in cp.sites.iter().enumerate() {
+        let [mut fa, mut fb] = curved::site_features(&cp.parts, site);
+        fa.index = base + k as u32;
+        fb.index = base + k as u32;
+        let mut vol = [0.0; 2];
+        for (piece, feat, side, slot) in [
+            (&mut a, &fa, Side::Negative, 0),
+            (&mut b, &fb, Side::Positive, 1),
+        ] {
+            let (frame, _) = site.on(side);
+            match drape::drape(piece, set16, plane, side, &frame, feat) {
+                Ok(d) => {
+                    let (mesh, origins) = build::apply_patches(piece, &[&d.patch]);
+                    piece.mesh = mesh;
+                    piece.origins = origins;
+                    vol[slot] = d.volume;
+                }
+                Err(message) => {
+                    report.skipped.push(Skipped {
+                        set: pair.set,
+                        plane: pair.plane,
+                        pieces: [pair.a as u32, pair.b as u32],
+                        reason: SkipReason::Build { message },
+                    });
+                    return Ok(());
+                }
+            }
+        }
+        volumes.push(vol);
+    }
+    cut.pieces[pair.a] = a;
+    cut.pieces[pair.b] = b;
+    let spec = &cp.spec;
+    for (k, (site, vol)) in cp.sites.iter().zip(&volumes).enumerate() {
+        let index = base + k as u32;
+        let pin = cp.parts.pin.as_ref().map(|prof| {
+            let mesh = pin_mesh(&site.frame, site.center, 0.0, prof, -spec.depth());
+            let id = (cut.pieces.len() + pins.len()) as u32;
+            let tris = mesh.triangles.len();
+            pins.push(Piece {
+                mesh,
+                origins: vec![OriginCode::pack(FaceOrigin::Connector { connector: index }); tris],
+                cell: cut.pieces[pair.a].cell.clone(),
+                neighbors: Vec::new(),
+            });
+            (id, prof.volume())
+        });
+        report.connectors.push(Connector {
+            index,
+            kind: spec.kind,
+            shape: spec.shape().key(),
+            set: pair.set,
+            plane: pair.plane,
+            pieces: [pair.a as u32, pair.b as u32],
+            position: site.frame.point(site.center, 0.0),
+            axis: site.frame.n,
+            size: spec.size(),
+            depth: spec.depth(),
+            clearance: spec.clearance,
+            taper: spec.taper,
+            wall: spec.wall,
+            hole_depth: [cp.parts.negative.depth(), cp.parts.positive.depth()],
+            removed: vol.map(|v| (-v).max(0.0)),
+            added: vol.map(|v| v.max(0.0)),
+            pin,
+        });
+    }
+    Ok(())
 }

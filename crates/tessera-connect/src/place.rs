@@ -61,7 +61,7 @@ pub(crate) enum Planned {
 }
 
 /// The hole's profile with its rings going into the piece (`t ≤ 0`).
-fn into_piece(part: &spec::Side) -> spec::Profile {
+pub(crate) fn into_piece(part: &spec::Side) -> spec::Profile {
     let mut prof = part.profile().clone();
     prof.rings.iter_mut().for_each(|r| r.0 = -r.0.abs());
     prof
@@ -152,7 +152,12 @@ pub(crate) struct Hole {
 type BoxedTriangle = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
 
 /// The hole of `profile` (rings into the piece) at `center` of `frame`.
-fn hole_at(frame: &Frame, center: [f64; 2], angle: f64, profile: &spec::Profile) -> Hole {
+pub(crate) fn hole_at(
+    frame: &Frame,
+    center: [f64; 2],
+    angle: f64,
+    profile: &spec::Profile,
+) -> Hole {
     let depth = profile.rings.iter().map(|r| -r.0).fold(0.0, f64::max);
     Hole {
         axis: [frame.point(center, 0.0), frame.point(center, -depth)],

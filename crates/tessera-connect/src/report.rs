@@ -55,7 +55,8 @@ pub enum SkipReason {
         /// Outer radius plus wall (mm).
         needed: f64,
     },
-    /// The cap is curved (connectors go on planar caps only for now).
+    /// The cap is curved: the planar placement hands it to the curved one (which reports
+    /// its own reasons), so a report does not hold this.
     Curved,
     /// The cap could not be rebuilt around the connectors (it is left as cut).
     Build {

@@ -41,6 +41,18 @@ fn run(mesh: &Mesh, sets: &[CutSet], specs: &[ConnectorSpec]) -> (CutResult, Con
 }
 
 fn check(r: &CutResult, report: &ConnectReport, before: &[f64], specs: &[ConnectorSpec]) {
+    check_from(r, report, before, specs, 0.0);
+}
+
+/// [`check`], sampling the wall from `start` mm below the cap's tangent plane (a curved cap
+/// falls away from it by up to its sagitta over the wall's radius).
+fn check_from(
+    r: &CutResult,
+    report: &ConnectReport,
+    before: &[f64],
+    specs: &[ConnectorSpec],
+    start: f64,
+) {
     assert_eq!(report.cut_pieces, before.len());
     let pins = report.connectors.iter().filter(|c| c.pin.is_some()).count();
     assert_eq!(r.pieces.len(), before.len() + pins);
@@ -67,7 +79,7 @@ fn check(r: &CutResult, report: &ConnectReport, before: &[f64], specs: &[Connect
         let spec = ConnectorSpec::parse(&format!("{},shape={}", spec.spelling(), c.shape))
             .expect("the connector's spec");
         check_clearance(r, c);
-        check_wall(r, c, &spec);
+        check_wall(r, c, &spec, start);
     }
 }
 
@@ -138,7 +150,7 @@ fn check_clearance(r: &CutResult, c: &tessera_connect::Connector) {
 }
 
 /// Samples points around and below each hole: material at the wall's distance, none inside.
-fn check_wall(r: &CutResult, c: &tessera_connect::Connector, spec: &ConnectorSpec) {
+fn check_wall(r: &CutResult, c: &tessera_connect::Connector, spec: &ConnectorSpec, start: f64) {
     let n = c.axis;
     let _ = r;
     let e1 = {
@@ -171,7 +183,7 @@ fn check_wall(r: &CutResult, c: &tessera_connect::Connector, spec: &ConnectorSpe
             p
         };
         let inner = spec.size() / 2.0 * 0.8;
-        for t in [0.05, depth / 2.0, depth - 0.05] {
+        for t in [start + 0.05, depth / 2.0, depth - 0.05] {
             for k in 0..24 {
                 let th = 0.1 + std::f64::consts::TAU * k as f64 / 24.0;
                 let q = at(t, outer + 0.97 * c.wall, th);
@@ -446,7 +458,7 @@ fn coupon_pairs_fit_by_geometry() {
             let mut sp = base.clone();
             sp.clearance = con.clearance;
             check_clearance(&c.cut, con);
-            check_wall(&c.cut, con, &sp);
+            check_wall(&c.cut, con, &sp, 0.0);
         }
     }
 }
@@ -464,4 +476,121 @@ fn a_cap_with_room_for_one_round_dowel_gets_a_square_one() {
     assert_eq!(rep.connectors.len(), 1, "{:?}", rep.skipped);
     assert_eq!(rep.connectors[0].shape, "cylinder");
     assert_eq!(rep.can_turn.len(), 1);
+}
+
+/// The sagitta of a sphere or cylinder of radius `big` over a disc of radius `r`.
+fn sagitta(big: f64, r: f64) -> f64 {
+    big - (big * big - r * r).sqrt()
+}
+
+/// Cuts a 50 mm cube (on z = 0) by a cylinder or sphere of radius 15 around its centre, adds
+/// the connectors and checks them (closed, volumes, clearance, wall), then that every one
+/// lies on the surface with its axis along the surface's normal, and that its built volume is
+/// its profile's up to the surface's sagitta under it.
+fn curved_run(set: CutSet, spec_text: &str, cylinder: bool) -> (CutResult, ConnectReport) {
+    let big = 15.0;
+    let cube = tessera_mesh::demo::cube(50.0);
+    let center = [0.0, 0.0, 25.0];
+    let specs = [spec(spec_text)];
+    let opts = CutOptions {
+        allow_miss: true,
+        ..Default::default()
+    };
+    let mut r = cut(&cube, &[set], &opts).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let rep = connect(&mut r, &specs).expect("connect");
+    let parts = specs[0].parts();
+    let outer = parts
+        .negative
+        .profile()
+        .outer_radius()
+        .max(parts.positive.profile().outer_radius());
+    check_from(
+        &r,
+        &rep,
+        &before,
+        &specs,
+        sagitta(big, outer + specs[0].wall),
+    );
+    assert!(!rep.connectors.is_empty(), "{spec_text}: {:?}", rep.skipped);
+    for c in &rep.connectors {
+        let mut radial = sub(c.position, center);
+        if cylinder {
+            radial[2] = 0.0;
+        }
+        let dist = dot(radial, radial).sqrt();
+        // on the cap (the cut's chord tolerance), the axis along the normal (within 1°)
+        assert!(
+            (dist - big).abs() < 0.05,
+            "connector {} at {dist} from the axis",
+            c.index
+        );
+        let cosine = dot(unit(radial), c.axis);
+        assert!(
+            cosine > 1f64.to_radians().cos(),
+            "connector {}: axis {cosine}",
+            c.index
+        );
+        // the built volume is the profile's, give or take the sagitta under the outline
+        for (s, part) in [&parts.negative, &parts.positive].into_iter().enumerate() {
+            let prof = part.profile();
+            let built = c.removed[s] + c.added[s];
+            let r0 = prof.outer_radius();
+            let slack = std::f64::consts::PI * r0 * r0 * sagitta(big, r0);
+            assert!(
+                (built - prof.volume()).abs() <= slack,
+                "connector {} side {s}: built {built}, profile {}, slack {slack}",
+                c.index,
+                prof.volume()
+            );
+            assert!(built > 0.0);
+        }
+    }
+    (r, rep)
+}
+
+#[test]
+fn cylinder_caps_get_dowels_and_plugs_along_the_normal() {
+    for s in [
+        "dowel:d=5,depth=6",
+        "plug:d=5,depth=5,clearance=0.2",
+        "magnet:d=6,h=3,chamfer=0",
+    ] {
+        let set = CutSet::parse("cylinder", "z:r=15").expect("cylinder");
+        let (_, rep) = curved_run(set, s, true);
+        // a 15 mm cylinder 50 mm tall has room for several, at least the spacing apart
+        assert!(rep.connectors.len() >= 2, "{s}: {}", rep.connectors.len());
+        assert!(rep.can_turn.is_empty(), "{s}");
+        for (i, a) in rep.connectors.iter().enumerate() {
+            for b in &rep.connectors[i + 1..] {
+                let d = sub(a.position, b.position);
+                assert!(dot(d, d).sqrt() >= 30.0 - 1e-9, "{s}: spacing");
+            }
+        }
+    }
+}
+
+#[test]
+fn sphere_caps_get_dowels_and_plugs_along_the_normal() {
+    for s in ["dowel:d=5,depth=6", "plug:d=5,depth=5,clearance=0.2"] {
+        let set = CutSet::parse("sphere", "r=15").expect("sphere");
+        let (_, rep) = curved_run(set, s, false);
+        assert!(rep.connectors.len() >= 2, "{s}: {}", rep.connectors.len());
+    }
+}
+
+#[test]
+fn a_cap_curving_more_than_the_chamfer_is_listed() {
+    // a 6 mm ball: a dowel's 3 mm-radius entry falls 0.8 mm, more than its 0.4 mm chamfer
+    let cube = tessera_mesh::demo::cube(50.0);
+    let set = CutSet::parse("sphere", "r=6").expect("sphere");
+    let mut r = cut(&cube, &[set], &CutOptions::default()).expect("cut");
+    let rep = connect(&mut r, &[spec("dowel:d=5,depth=3")]).expect("connect");
+    assert!(rep.connectors.is_empty());
+    assert_eq!(rep.skipped.len(), 1);
+    let tessera_connect::SkipReason::Build { message } = &rep.skipped[0].reason else {
+        panic!("{:?}", rep.skipped)
+    };
+    assert!(message.contains("curves"), "{message}");
+    assert!(r.pieces.iter().all(|p| WrittenCheck::of(&p.mesh).closed));
 }

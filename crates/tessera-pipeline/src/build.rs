@@ -306,7 +306,7 @@ fn add_connectors(
                     "no room where both pieces are deep enough".into()
                 }
             ),
-            tessera_connect::SkipReason::Curved => "curved (connectors go on flat caps)".into(),
+            tessera_connect::SkipReason::Curved => "curved".into(),
             tessera_connect::SkipReason::Build { message } => message.clone(),
         };
         ctx.warn(&format!(
