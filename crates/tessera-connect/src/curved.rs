@@ -9,8 +9,10 @@
 //! connector's outer radius (pointing from the negative-side piece into the positive-side
 //! one). A candidate is taken when
 //! 1. in that tangent plane, the cap's edge is at least the outer radius plus the wall away;
-//! 2. every hole passes the exact 3D wall check ([`crate::hole_clear`]) against its piece's
-//!    faces other than the cap, and keeps the wall from the piece's holes on other caps and
+//! 2. every hole's bounding prism (its rings all as wide as its entry) passes the exact 3D
+//!    wall check ([`crate::hole_clear`]) against its piece's faces other than the cap — so the
+//!    wall is kept at the outer radius plus the wall from the axis at every depth, as the eroded
+//!    cross-sections keep it on flat caps — and keeps the wall from the piece's holes on other caps and
 //!    from the connectors already taken on this cap;
 //! 3. the construction succeeds on both sides ([`crate::drape::drape`]: the cap under the
 //!    outline projects one-to-one onto the tangent plane, and curves less than the
@@ -234,10 +236,16 @@ pub(crate) fn choose_curved(
                 continue;
             }
             let (fr, c) = site.on(side);
+            // the hole's bounding prism (every ring at the widest, the entry's): the wall is
+            // kept at the outer radius plus the wall from the axis at every depth, as the
+            // eroded cross-sections keep it on flat caps
+            let mut profile = into_piece(part);
+            let widest = profile.rings.iter().map(|r| r.1).fold(0.0, f64::max);
+            profile.rings.iter_mut().for_each(|r| r.1 = widest);
             let hole = Feature {
                 center: c,
                 angle: 0.0,
-                profile: into_piece(part),
+                profile,
                 index: 0,
             };
             if !hole_clear(

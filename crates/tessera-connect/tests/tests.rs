@@ -594,3 +594,69 @@ fn a_cap_curving_more_than_the_chamfer_is_listed() {
     assert!(message.contains("curves"), "{message}");
     assert!(r.pieces.iter().all(|p| WrittenCheck::of(&p.mesh).closed));
 }
+
+#[test]
+fn wave_caps_get_connectors() {
+    // a gentle wave (2 mm high, 60 mm long) across a 50 mm cube: curved, every check held
+    let cube = tessera_mesh::demo::cube(50.0);
+    let set = CutSet::parse("wave", "z:amplitude=2,wavelength=60").expect("wave");
+    let specs = [spec("dowel:d=5,depth=6")];
+    let mut r = cut(&cube, &[set], &CutOptions::default()).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let rep = connect(&mut r, &specs).expect("connect");
+    // curvature 2·(2π/60)² ≈ 1/46 mm: a sagitta under 0.3 mm over the wall's radius
+    check_from(&r, &rep, &before, &specs, 0.3);
+    assert!(rep.connectors.len() >= 2, "{:?}", rep.skipped);
+    for c in &rep.connectors {
+        // mostly up the wave's axis, never along the flat plane's normal exactly
+        assert!(c.axis[2] > 0.9, "{:?}", c.axis);
+    }
+}
+
+#[test]
+fn thin_curved_walls_get_none_and_are_listed() {
+    // the vase's 2.4 mm wall cut by a sphere: its caps are thin bands, no dowel fits
+    let m = tessera_mesh::demo::vase(96);
+    let set = CutSet::parse("sphere", "r=40").expect("sphere");
+    let mut r = cut(&m, &[set], &CutOptions::default()).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let specs = [spec("dowel")];
+    let rep = connect(&mut r, &specs).expect("connect");
+    check(&r, &rep, &before, &specs);
+    assert!(rep.connectors.is_empty());
+    assert!(!rep.skipped.is_empty());
+    assert!(rep
+        .skipped
+        .iter()
+        .all(|s| matches!(s.reason, tessera_connect::SkipReason::TooSmall { .. })));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// Cylinders of random radius and axis point through a cube, random dowels and plugs:
+    /// closed pieces, volumes as built, exact clearances, walls kept, axes radial.
+    #[test]
+    fn random_cylinders_through_a_cube(
+        x in -4.0f64..4.0, y in -4.0f64..4.0, big in 13.0f64..19.0,
+        d in 3.0f64..6.0, depth in 3.0f64..7.0, c in 0.05f64..0.3, plug in any::<bool>(),
+    ) {
+        let cube = tessera_mesh::demo::cube(50.0);
+        let set = CutSet::parse("cylinder", &format!("{x},{y},25:z:r={big}")).unwrap();
+        let k = if plug { "plug" } else { "dowel" };
+        let specs = [spec(&format!("{k}:d={d},depth={depth},clearance={c}"))];
+        let mut r = cut(&cube, &[set], &CutOptions::default()).unwrap();
+        let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+        let rep = connect(&mut r, &specs).unwrap();
+        let outer = specs[0].parts().negative.profile().outer_radius()
+            .max(specs[0].parts().positive.profile().outer_radius());
+        check_from(&r, &rep, &before, &specs, sagitta(big, outer + specs[0].wall));
+        for con in &rep.connectors {
+            let radial = [con.position[0] - x, con.position[1] - y, 0.0];
+            prop_assert!((dot(radial, radial).sqrt() - big).abs() < 0.05);
+            prop_assert!(dot(unit(radial), con.axis) > 1f64.to_radians().cos());
+        }
+        // a cap that got none says why
+        prop_assert!(!rep.connectors.is_empty() || !rep.skipped.is_empty());
+    }
+}
