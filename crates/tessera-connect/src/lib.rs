@@ -88,6 +88,7 @@ pub use spec::{ConnectorSpec, Kind, Shape};
 use build::{patch_cap, pin_mesh};
 use place::{Pair, Plan, Planned};
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
 
 /// The spec for cap `(set, plane)`: the first naming both, else the first naming the set
@@ -173,13 +174,63 @@ pub fn connect(
             .map(|c| c.normal)
     };
     // 1. every cap planned in parallel, from the cut as it is, and its positions chosen
-    //    against its pieces as cut
+    //    against its pieces as cut: the caps prepared, each piece read once for all its caps
+    //    of one normal (a slab's two), then each cap planned and chosen
     let cut_ref: &CutResult = cut;
-    let plans: Vec<Option<(Planned, Option<place::Choice>)>> = pairs
+    let pres: Vec<Option<Result<place::Pre, SkipReason>>> = pairs
         .par_iter()
         .map(|p| {
             let spec = spec_for(specs, p.set, p.plane)?;
-            let planned = place::plan(cut_ref, *p, normal(p)?, spec);
+            Some(place::prepare(cut_ref, *p, normal(p)?, spec))
+        })
+        .collect();
+    type Key = (usize, [u64; 3]);
+    let mut groups: FxHashMap<Key, Vec<(usize, Side)>> = FxHashMap::default();
+    for (i, pre) in pres.iter().enumerate() {
+        if let Some(Ok(pre)) = pre {
+            let bits = pre.n.map(f64::to_bits);
+            groups
+                .entry((pre.pair.a, bits))
+                .or_default()
+                .push((i, Side::Negative));
+            groups
+                .entry((pre.pair.b, bits))
+                .or_default()
+                .push((i, Side::Positive));
+        }
+    }
+    let mut groups: Vec<(Key, Vec<(usize, Side)>)> = groups.into_iter().collect();
+    groups.sort_by(|x, y| x.0.cmp(&y.0));
+    let read: Vec<_> = groups
+        .par_iter()
+        .map(|((piece, bits), reqs)| {
+            let n = bits.map(f64::from_bits);
+            let rs: Vec<slice::Request> = reqs
+                .iter()
+                .filter_map(|&(i, side)| match &pres[i] {
+                    Some(Ok(pre)) => Some(place::request(pre, side)),
+                    _ => None,
+                })
+                .collect();
+            slice::slice_along(&cut_ref.pieces[*piece], n, &rs)
+        })
+        .collect();
+    type Read = (Vec<region::Shape2>, std::sync::Arc<slice::FaceGrid>);
+    let mut sides: Vec<[Option<Read>; 2]> = (0..pres.len()).map(|_| [None, None]).collect();
+    for ((_, reqs), (secs, grid)) in groups.iter().zip(read) {
+        for (&(i, side), sec) in reqs.iter().zip(secs) {
+            let k = usize::from(side == Side::Positive);
+            sides[i][k] = Some((sec, grid.clone()));
+        }
+    }
+    let plans: Vec<Option<(Planned, Option<place::Choice>)>> = pres
+        .into_par_iter()
+        .zip(sides.into_par_iter())
+        .map(|(pre, [a, b])| {
+            let planned = match pre? {
+                Ok(pre) => place::finish(pre, a?, b?),
+                Err(reason) => Planned::Skip(reason),
+            };
             let choice = match &planned {
                 Planned::Plan(plan) => place::choose(plan, cut_ref, &[]),
                 Planned::Skip(_) => None,

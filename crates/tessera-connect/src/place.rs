@@ -18,9 +18,10 @@ use crate::caps::{cap_shape, hole_clear, plane_fit};
 use crate::geom::{self, Frame};
 use crate::region::{candidates, pole, spread, Region};
 use crate::report::SkipReason;
-use crate::slice::{slice_piece, FaceGrid, Slice};
+use crate::slice::{slice_along, FaceGrid, Request};
 use crate::spec::{self, ConnectorSpec, Parts, Shape};
-use tessera_cut::{CutResult, FaceOrigin, OriginCode, Piece, Side};
+use std::sync::Arc;
+use tessera_cut::{CutResult, FaceOrigin, OriginCode, Side};
 
 /// One cap between two pieces: `a` on its negative side, `b` on its positive side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -48,8 +49,8 @@ pub(crate) struct Plan {
     /// Candidate centres with a lower bound of their clearance.
     pub cands: Vec<([f64; 2], f64)>,
     /// Each side's faces near the plane, by chart position (frame A's).
-    pub grid_a: FaceGrid,
-    pub grid_b: FaceGrid,
+    pub grid_a: Arc<FaceGrid>,
+    pub grid_b: Arc<FaceGrid>,
 }
 
 /// What [`plan`] found.
@@ -67,17 +68,44 @@ pub(crate) fn into_piece(part: &spec::Side) -> spec::Profile {
     prof
 }
 
-/// Plans the connectors of `spec` on the cap of `pair` (its normal `n`).
-pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpec) -> Planned {
+/// A cap's plan before its pieces are read near it: the frames, the parts and the caps'
+/// outlines ([`prepare`]); [`request`] says what to read of each piece, [`finish`] plans.
+pub(crate) struct Pre {
+    pub pair: Pair,
+    pub spec: ConnectorSpec,
+    pub n: [f64; 3],
+    pub frame_a: Frame,
+    pub frame_b: Frame,
+    pub parts: Parts,
+    pub outer: f64,
+    pub need: f64,
+    shapes: Vec<crate::region::Shape2>,
+}
+
+/// The cap of `pair` (its normal `n`) before its pieces are read: its faces' flatness (a
+/// curved cap is [`SkipReason::Curved`]), frames and outlines.
+pub(crate) fn prepare(
+    cut: &CutResult,
+    pair: Pair,
+    n: [f64; 3],
+    spec: &ConnectorSpec,
+) -> Result<Pre, SkipReason> {
     let (set16, plane) = (pair.set as u16, pair.plane);
     let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
     let fa = crate::build::cap_faces(pa, set16, plane, Side::Negative);
     let fb = crate::build::cap_faces(pb, set16, plane, Side::Positive);
     let (dev_a, d) = plane_fit(pa, &fa, n);
     let (dev_b, _) = plane_fit(pb, &fb, n);
-    let scale = pa.mesh.bbox().diagonal().max(1.0);
+    // rounding of n·p grows with the coordinates' size: the cap's, not the whole piece's
+    let scale = fa
+        .iter()
+        .flat_map(|&f| pa.mesh.triangles[f])
+        .map(|v| pa.mesh.positions[v as usize])
+        .fold(1.0f64, |m, p| {
+            m.max(p[0].abs()).max(p[1].abs()).max(p[2].abs())
+        });
     if dev_a.max(dev_b) > 1e-7 * scale || !d.is_finite() {
-        return Planned::Skip(SkipReason::Curved);
+        return Err(SkipReason::Curved);
     }
     let frame_a = Frame::new(n, d);
     let frame_b = frame_a.flipped();
@@ -88,41 +116,8 @@ pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpe
         .outer_radius()
         .max(parts.positive.profile().outer_radius());
     let need = outer + spec.wall;
-    // the region: both caps, and the cross-sections at the holes' depths; each piece read
-    // once near the plane (its faces there, for the 3D check)
-    let mut shapes = vec![cap_shape(pa, &fa, &frame_a), cap_shape(pb, &fb, &frame_a)];
-    let slice_of = |part: &spec::Side, piece: &Piece, side: Side| -> Slice {
-        let depth = part.depth();
-        let reach = depth + part.profile().outer_radius() + spec.wall + spec.wall;
-        let levels: &[f64] = if depth > 0.0 {
-            &[depth / 2.0, depth, depth + spec.wall]
-        } else {
-            &[]
-        };
-        let into = match side {
-            Side::Negative => geom::scale(n, -1.0),
-            Side::Positive => n,
-        };
-        // the cap itself is the one face set the hole may open on
-        let own = cap_code(set16, plane, side);
-        let cell = part.profile().outer_radius() + spec.wall;
-        slice_piece(&piece.mesh, &frame_a, into, reach, levels, cell, |f| {
-            piece.origins[f] == own
-        })
-    };
-    let (slice_a, slice_b) = rayon::join(
-        || slice_of(&parts.negative, pa, Side::Negative),
-        || slice_of(&parts.positive, pb, Side::Positive),
-    );
-    shapes.extend(slice_a.sections);
-    shapes.extend(slice_b.sections);
-    let region = Region { shapes };
-    let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
-    if room.is_nan() || room < need {
-        return Planned::Skip(SkipReason::TooSmall { room, needed: need });
-    }
-    let cands = candidates(&region, need, need / 2.0);
-    Planned::Plan(Box::new(Plan {
+    let shapes = vec![cap_shape(pa, &fa, &frame_a), cap_shape(pb, &fb, &frame_a)];
+    Ok(Pre {
         pair,
         spec: spec.clone(),
         n,
@@ -131,12 +126,90 @@ pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpe
         parts,
         outer,
         need,
+        shapes,
+    })
+}
+
+/// What to read of the piece on `side` of `pre`'s cap: the band of the piece within reach
+/// of the plane, the cross-sections at the hole's depths, the faces for the wall check.
+pub(crate) fn request(pre: &Pre, side: Side) -> Request {
+    let part = match side {
+        Side::Negative => &pre.parts.negative,
+        Side::Positive => &pre.parts.positive,
+    };
+    let spec = &pre.spec;
+    let depth = part.depth();
+    // no point farther below the plane than the hole's floor plus the wall can come within
+    // the wall of the hole: the band the wall check needs (a peg's side needs none)
+    let reach = if depth > 0.0 { depth + spec.wall } else { -1.0 };
+    let levels = if depth > 0.0 {
+        vec![depth / 2.0, depth, depth + spec.wall]
+    } else {
+        Vec::new()
+    };
+    Request {
+        frame: pre.frame_a,
+        sign: match side {
+            Side::Negative => -1.0,
+            Side::Positive => 1.0,
+        },
+        reach,
+        levels,
+        cell: part.profile().outer_radius() + spec.wall,
+        // the cap itself is the one face set the hole may open on
+        skip: cap_code(pre.pair.set as u16, pre.pair.plane, side),
+    }
+}
+
+/// The plan of `pre`'s cap from what was read of its two pieces ([`request`]).
+pub(crate) fn finish(
+    pre: Pre,
+    a: (Vec<crate::region::Shape2>, Arc<FaceGrid>),
+    b: (Vec<crate::region::Shape2>, Arc<FaceGrid>),
+) -> Planned {
+    let mut shapes = pre.shapes;
+    shapes.extend(a.0);
+    shapes.extend(b.0);
+    let need = pre.need;
+    let region = Region { shapes };
+    let (p0, room) = pole(&region, 0.05).unwrap_or(([0.0; 2], f64::NEG_INFINITY));
+    if room.is_nan() || room < need {
+        return Planned::Skip(SkipReason::TooSmall { room, needed: need });
+    }
+    let cands = candidates(&region, need, need / 2.0);
+    Planned::Plan(Box::new(Plan {
+        pair: pre.pair,
+        spec: pre.spec,
+        n: pre.n,
+        frame_a: pre.frame_a,
+        frame_b: pre.frame_b,
+        parts: pre.parts,
+        outer: pre.outer,
+        need,
         pole: p0,
         room,
         cands,
-        grid_a: slice_a.grid,
-        grid_b: slice_b.grid,
+        grid_a: a.1,
+        grid_b: b.1,
     }))
+}
+
+/// Plans the connectors of `spec` on the cap of `pair` (its normal `n`), reading its two
+/// pieces for this cap alone.
+pub(crate) fn plan(cut: &CutResult, pair: Pair, n: [f64; 3], spec: &ConnectorSpec) -> Planned {
+    let pre = match prepare(cut, pair, n, spec) {
+        Ok(p) => p,
+        Err(reason) => return Planned::Skip(reason),
+    };
+    let read = |side: Side, piece: usize| {
+        let (mut secs, grid) = slice_along(&cut.pieces[piece], pre.n, &[request(&pre, side)]);
+        (secs.pop().unwrap_or_default(), grid)
+    };
+    let (a, b) = rayon::join(
+        || read(Side::Negative, pair.a),
+        || read(Side::Positive, pair.b),
+    );
+    finish(pre, a, b)
 }
 
 /// A hole chosen in a piece: its axis (from the cap to the floor), the radius of a cylinder

@@ -14,12 +14,14 @@
 //! These are f64 placement aids: the sections bound where a connector is tried, the grid
 //! which faces the exact wall check ([`crate::hole_clear`]) measures.
 //!
-//! Complexity: O(V + F) for the piece's V vertices and F faces (a few multiplications each;
-//! each vertex's cell is found once, a face's cells from its corners'), O(n) to bucket the n
-//! near faces; a query is O(cells met + faces listed).
+//! Complexity: O(V + F) for the piece's V vertices and F faces (one dot product per vertex,
+//! three loads and compares per face); the n near faces' vertices alone are charted and
+//! bucketed, O(n); a query is O(cells met + faces listed).
 
 use crate::geom::{dot, Frame};
 use crate::region::Shape2;
+use std::sync::Arc;
+use tessera_cut::{OriginCode, Piece};
 use tessera_mesh::Mesh;
 
 /// What [`slice_piece`] finds.
@@ -49,7 +51,9 @@ pub fn slice_piece(
 ) -> Slice {
     let off = dot(frame.o, into);
     let depth: Vec<f64> = mesh.positions.iter().map(|p| dot(*p, into) - off).collect();
-    let chart: Vec<[f64; 2]> = mesh.positions.iter().map(|p| frame.chart(*p)).collect();
+    // chart points only for the near faces' vertices (most of a piece is far from the cap)
+    let mut local: Vec<u32> = vec![u32::MAX; mesh.positions.len()];
+    let mut chart: Vec<[f64; 2]> = Vec::new();
     let mut near = Vec::new();
     let mut segs: Vec<Vec<[[f64; 2]; 2]>> = vec![Vec::new(); levels.len()];
     for (f, t) in mesh.triangles.iter().enumerate() {
@@ -60,6 +64,14 @@ pub fn slice_piece(
             continue;
         }
         near.push(f as u32);
+        let t = t.map(|v| {
+            let l = &mut local[v as usize];
+            if *l == u32::MAX {
+                *l = chart.len() as u32;
+                chart.push(frame.chart(mesh.positions[v as usize]));
+            }
+            *l
+        });
         for (k, &level) in levels.iter().enumerate() {
             if !(lo <= level && hi > level) {
                 continue;
@@ -86,12 +98,130 @@ pub fn slice_piece(
             }
         }
     }
-    let grid = FaceGrid::from_charts(&mesh.triangles, &chart, &near, cell);
+    let grid = FaceGrid::from_charts(&mesh.triangles, |v| local[v as usize], &chart, &near, cell);
     Slice {
         near,
         sections: segs.into_iter().map(Shape2::new).collect(),
         grid,
     }
+}
+
+/// One cap's part of [`slice_along`]: the piece read below the cap's plane.
+#[derive(Clone, Debug)]
+pub struct Request {
+    /// The cap's plane; its chart is the one the sections are given in.
+    pub frame: Frame,
+    /// `−1`: the piece lies on the plane's negative side (depths along `−n`), `+1`: positive.
+    pub sign: f64,
+    /// Faces within `[0, reach]` below the plane are near.
+    pub reach: f64,
+    /// Depths (at most `reach`) where cross-sections are wanted.
+    pub levels: Vec<f64>,
+    /// About the radius the wall check's queries ask for (the grid's least cell size).
+    pub cell: f64,
+    /// The cap's own faces (neither near nor sliced).
+    pub skip: OriginCode,
+}
+
+/// [`slice_piece`] for several caps of one piece that share the normal `n` (the two caps of
+/// a slab), in one pass: every vertex's height along `n` read once, every face once, and one
+/// grid of the faces near any of the caps, shared by them (the wall check of a cap lists
+/// faces by their position on the plane and measures each exactly, so faces near the other
+/// cap in the same cells only cost a box test). Returns each request's sections (as
+/// [`slice_piece`] makes them, in its frame's chart) and the grid (in the first request's
+/// chart, which the caps' charts equal up to rounding: frames of one normal share their axes).
+///
+/// Complexity: O(V + F·r) for V vertices, F faces and r requests, plus O(n) for the n near
+/// faces' charts and grid.
+pub fn slice_along(
+    piece: &Piece,
+    n: [f64; 3],
+    reqs: &[Request],
+) -> (Vec<Vec<Shape2>>, Arc<FaceGrid>) {
+    let mesh = &piece.mesh;
+    let Some(first) = reqs.first() else {
+        return (Vec::new(), Arc::new(FaceGrid::default()));
+    };
+    let height: Vec<f64> = mesh.positions.iter().map(|p| dot(*p, n)).collect();
+    let offs: Vec<f64> = reqs.iter().map(|r| dot(r.frame.o, n)).collect();
+    // chart shifts from the first request's frame to each request's
+    let shift: Vec<[f64; 2]> = reqs
+        .iter()
+        .map(|r| {
+            let q = crate::geom::sub(first.frame.o, r.frame.o);
+            [dot(q, first.frame.e1), dot(q, first.frame.e2)]
+        })
+        .collect();
+    let mut local: Vec<u32> = vec![u32::MAX; mesh.positions.len()];
+    let mut chart: Vec<[f64; 2]> = Vec::new();
+    let mut near = Vec::new();
+    let mut segs: Vec<Vec<Vec<[[f64; 2]; 2]>>> = reqs
+        .iter()
+        .map(|r| vec![Vec::new(); r.levels.len()])
+        .collect();
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let hv = t.map(|v| height[v as usize]);
+        let mut lt: Option<[u32; 3]> = None;
+        for (ri, r) in reqs.iter().enumerate() {
+            // depths below this cap's plane, exactly as slice_piece reads them
+            let h = if r.sign < 0.0 {
+                hv.map(|x| -x - (-offs[ri]))
+            } else {
+                hv.map(|x| x - offs[ri])
+            };
+            let lo = h[0].min(h[1]).min(h[2]);
+            let hi = h[0].max(h[1]).max(h[2]);
+            if lo > r.reach || hi < 0.0 || piece.origins[f] == r.skip {
+                continue;
+            }
+            let t = *lt.get_or_insert_with(|| {
+                near.push(f as u32);
+                t.map(|v| {
+                    let l = &mut local[v as usize];
+                    if *l == u32::MAX {
+                        *l = chart.len() as u32;
+                        chart.push(first.frame.chart(mesh.positions[v as usize]));
+                    }
+                    *l
+                })
+            });
+            for (k, &level) in r.levels.iter().enumerate() {
+                if !(lo <= level && hi > level) {
+                    continue;
+                }
+                let c = t.map(|v| {
+                    let p = chart[v as usize];
+                    [p[0] + shift[ri][0], p[1] + shift[ri][1]]
+                });
+                let s = h.map(|x| x - level);
+                let up = s.map(|x| x > 0.0);
+                let mut pts = [[0.0; 2]; 2];
+                let mut m = 0;
+                for a in 0..3 {
+                    let b = (a + 1) % 3;
+                    if up[a] != up[b] && m < 2 {
+                        let u = s[a] / (s[a] - s[b]);
+                        pts[m] = [
+                            c[a][0] + u * (c[b][0] - c[a][0]),
+                            c[a][1] + u * (c[b][1] - c[a][1]),
+                        ];
+                        m += 1;
+                    }
+                }
+                if m == 2 {
+                    segs[ri][k].push(pts);
+                }
+            }
+        }
+    }
+    let cell = reqs.iter().map(|r| r.cell).fold(f64::INFINITY, f64::min);
+    let grid = FaceGrid::from_charts(&mesh.triangles, |v| local[v as usize], &chart, &near, cell);
+    (
+        segs.into_iter()
+            .map(|per| per.into_iter().map(Shape2::new).collect())
+            .collect(),
+        Arc::new(grid),
+    )
 }
 
 /// Faces bucketed by their chart bounding boxes (see the module docs).
@@ -118,12 +248,14 @@ impl FaceGrid {
     /// `cell` (mm; about the radius the queries will ask for).
     pub fn new(mesh: &Mesh, frame: &Frame, faces: &[u32], cell: f64) -> FaceGrid {
         let chart: Vec<[f64; 2]> = mesh.positions.iter().map(|p| frame.chart(*p)).collect();
-        FaceGrid::from_charts(&mesh.triangles, &chart, faces, cell)
+        FaceGrid::from_charts(&mesh.triangles, |v| v, &chart, faces, cell)
     }
 
-    /// [`FaceGrid::new`] with every vertex's chart point given.
+    /// [`FaceGrid::new`] with the chart points of the faces' vertices given: vertex `v`'s is
+    /// `chart[index(v)]` (and `chart` holds no other points: its bounds are the grid's).
     fn from_charts(
         triangles: &[[u32; 3]],
+        index: impl Fn(u32) -> u32,
         chart: &[[f64; 2]],
         faces: &[u32],
         cell: f64,
@@ -164,7 +296,7 @@ impl FaceGrid {
         let ranges: Vec<[u16; 4]> = faces
             .iter()
             .map(|&f| {
-                let t = triangles[f as usize].map(|v| cells[v as usize]);
+                let t = triangles[f as usize].map(|v| cells[index(v) as usize]);
                 [
                     t[0][0].min(t[1][0]).min(t[2][0]),
                     t[0][0].max(t[1][0]).max(t[2][0]),
