@@ -200,7 +200,7 @@ pub fn connect(
         }
     }
     let mut groups: Vec<(Key, Vec<(usize, Side)>)> = groups.into_iter().collect();
-    groups.sort_by(|x, y| x.0.cmp(&y.0));
+    groups.sort_by_key(|g| g.0);
     let read: Vec<_> = groups
         .par_iter()
         .map(|((piece, bits), reqs)| {
