@@ -141,15 +141,23 @@ export class Viewer {
     this.resize();
     // One frame on the GPU at a time: a frame is drawn only when the one before it has
     // finished (a fence), so a slow software rasterizer never builds a queue of stale frames
-    // (gizmo moves, camera turns) that the next cut's pieces would wait behind.
+    // (gizmo moves) that the next cut's pieces would wait behind (see pacing()).
     this.fencePending = false;
     this.pace = this.params.get('pace') !== '0';
     const loop = () => {
       if (this.continuous !== this.motion.has('fps')) this.setMotion('fps', this.continuous);
-      if ((this.dirty || this.continuous) && !(this.pace && this.fencePending)) this.draw();
+      if ((this.dirty || this.continuous) && !(this.pacing() && this.fencePending)) this.draw();
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  /**
+   * Whether frames wait for the one before: yes, except while the camera turns (nothing
+   * waits for those frames, and two in flight draw more of them per second); ?pace=0 never.
+   */
+  pacing() {
+    return this.pace && !this.motion.has('camera') && !this.motion.has('fps');
   }
 
   draw() {
@@ -158,7 +166,9 @@ export class Viewer {
     if (this.continuous) this.orbitStep();
     this.placeRadiusHandles();
     this.renderer.render(this.scene, this.camera);
-    this.fence();
+    // a fence only when something waits for this frame (pacing, a caller, a new cut's first
+    // frame): polling one costs the main thread a little every few ms
+    if (this.pacing() || this.drawWaiters.length || this.freshGeometry) this.fence();
   }
 
   requestRender() { this.dirty = true; }
@@ -191,7 +201,7 @@ export class Viewer {
       }
       if (fresh) this.setMotion('fresh', false, 0);
       // the next frame goes now rather than at the next animation frame
-      if (this.pace && this.dirty && !this.continuous) this.draw();
+      if (this.pacing() && this.dirty && !this.continuous) this.draw();
     };
     if (!gl.fenceSync) { finished({ issued, done: issued, res }); return; }
     this.fencePending = true;
@@ -201,7 +211,7 @@ export class Viewer {
       if (gl.isContextLost() || gl.getSyncParameter(sync, gl.SYNC_STATUS) === gl.SIGNALED) {
         gl.deleteSync(sync);
         finished({ issued, done: performance.now(), res });
-      } else setTimeout(poll, 1);
+      } else setTimeout(poll, 2);
     };
     setTimeout(poll, 0);
   }
