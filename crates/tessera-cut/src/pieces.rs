@@ -47,6 +47,18 @@ impl Piece {
         self.origins[f].unpack()
     }
 
+    /// The connector this piece is the pin of (every face made by that one connector), or
+    /// `None` for a piece of the model.
+    pub fn pin_of(&self) -> Option<u32> {
+        let mut it = self.origins.iter().map(|o| o.unpack());
+        match it.next() {
+            Some(FaceOrigin::Connector { connector }) => it
+                .all(|o| o == FaceOrigin::Connector { connector })
+                .then_some(connector),
+            _ => None,
+        }
+    }
+
     /// Number of cap faces.
     pub fn cap_faces(&self) -> usize {
         self.origins.iter().filter(|o| o.is_cap()).count()

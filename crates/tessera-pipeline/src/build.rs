@@ -370,15 +370,7 @@ pub fn coupon_product(
 /// into (the first piece with faces of the same connector), so plates put them beside it.
 fn pins_with_their_pieces(cut: &CutResult, assignments: &mut [tessera_design::Assignment]) {
     use tessera_cut::FaceOrigin;
-    let connector_of = |p: &tessera_cut::Piece| -> Option<u32> {
-        let mut it = p.origins.iter().map(|o| o.unpack());
-        match it.next() {
-            Some(FaceOrigin::Connector { connector }) => it
-                .all(|o| o == FaceOrigin::Connector { connector })
-                .then_some(connector),
-            _ => None,
-        }
-    };
+    let connector_of = tessera_cut::Piece::pin_of;
     let pins: Vec<(usize, u32)> = cut
         .pieces
         .iter()

@@ -3,23 +3,11 @@
 //! paper's figures), drawn as one SVG by our own triangulator.
 
 use tessera_cut::CapInfo;
-use tessera_mesh::vec3::{cross, dot, normalize};
+use tessera_mesh::vec3::{dot, plane_frame as frame};
 use tessera_triangulate::{triangulate_loops, voronoi, Clip};
 
 /// Most loop vertices drawn (bigger caps are thinned evenly for the figure).
 const MAX_POINTS: usize = 4000;
-
-/// An orthonormal frame (u, v) of the plane with normal `n`.
-fn frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let a = if n[0].abs() < 0.9 {
-        [1.0, 0.0, 0.0]
-    } else {
-        [0.0, 1.0, 0.0]
-    };
-    let u = normalize(cross(a, n)).unwrap_or(a);
-    let v = cross(n, u);
-    (u, v)
-}
 
 /// What the figure shows, for the page's caption.
 pub struct CapFigure {

@@ -324,18 +324,6 @@ impl Product {
     }
 }
 
-/// Whether piece `p` is a pin (made only of connector faces): the connector's number.
-pub fn pin_of(p: &tessera_cut::Piece) -> Option<u32> {
-    use tessera_cut::FaceOrigin;
-    let mut it = p.origins.iter().map(|o| o.unpack());
-    match it.next() {
-        Some(FaceOrigin::Connector { connector }) => it
-            .all(|o| o == FaceOrigin::Connector { connector })
-            .then_some(connector),
-        _ => None,
-    }
-}
-
 /// The pipeline's product for this one (a copy of the cut: exports are rare).
 fn pipeline_product(prod: &Product, input: &Input, name: &str) -> tessera_pipeline::Product {
     tessera_pipeline::Product {

@@ -102,7 +102,7 @@ pub fn summary(
                 "cell": p.cell,
                 "bbox": {"min": bb.min, "max": bb.max},
                 "plate": product.layout.placements[i].plate + 1,
-                "pin": engine::pin_of(p).is_some(),
+                "pin": p.pin_of().is_some(),
             })
         })
         .collect();
