@@ -14,7 +14,8 @@
 //!    line: their union is split at every point on it);
 //! 3. tessera-triangulate's constrained Delaunay triangulation of the points, then a flood
 //!    fill from the hull that toggles membership of member `m` at each sub-edge of m's
-//!    boundary: each triangle knows exactly which members cover it (no centroid test);
+//!    boundary: each triangle knows exactly which members cover it (a sorted list, no
+//!    centroid test);
 //! 4. output: covered triangles, oriented like the representative, with their cover (the
 //!    signed count of members over them, a member facing the other way counting −1).
 //!
@@ -35,8 +36,41 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use tessera_mesh::mesh::{cross, dot, sub};
 use tessera_triangulate::Cdt;
 
-/// The most triangles one coplanar cluster may hold (their coverage is a 64-bit set).
-pub const MAX_CLUSTER: usize = 64;
+/// The most triangles one coplanar cluster may hold: a named limit against runaway input
+/// (a cluster is one joint CDT, and its curve-crossing search is quadratic in the curve
+/// pieces inside it). Legitimate models reach a few hundred (the corpus teapot: a hole
+/// fill lying over 171 coplanar faces); the coverage of a face is a sorted list of the
+/// members over it, so the cost grows with the overlap depth, not with the cluster size.
+pub const MAX_CLUSTER: usize = 20_000;
+
+/// A set of cluster members (indices into the cluster's member list), sorted: the members
+/// covering a point of the plane. Usually one or two, so a short list beats a bit set.
+pub(crate) type Members = Vec<u32>;
+
+/// `a` toggled by every member of `b` (the symmetric difference of two sorted sets).
+fn toggled(a: &[u32], b: &[u32]) -> Members {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => {
+                out.push(a[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                out.push(b[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
+}
 
 /// One segment a face has with another face.
 #[derive(Clone, Copy, Debug)]
@@ -67,8 +101,8 @@ pub(crate) struct ClusterOut {
     pub faces: Vec<[u32; 3]>,
     /// Signed count of members covering each face.
     pub cover: Vec<i32>,
-    /// Bit set of the members (indices into `members`) covering each face.
-    pub covered_by: Vec<u64>,
+    /// The members (indices into `members`, sorted) covering each face.
+    pub covered_by: Vec<Members>,
     /// Edges (shared point ids) on intersection curves.
     pub curve: Vec<Edge>,
     /// Pairs of external cluster representatives whose curves cross inside this cluster.
@@ -110,7 +144,7 @@ pub(crate) fn arrange(
         for (i, &m) in members.iter().enumerate() {
             out.faces.push(ctx.tris[m as usize]);
             out.cover.push(1);
-            out.covered_by.push(1 << i);
+            out.covered_by.push(vec![i as u32]);
         }
         return Ok(out);
     }
@@ -123,7 +157,7 @@ pub(crate) fn arrange(
         })
     };
     let mut cons: FxHashSet<(u32, u32)> = FxHashSet::default();
-    let mut toggles: FxHashMap<(u32, u32), u64> = FxHashMap::default();
+    let mut toggles: FxHashMap<(u32, u32), Members> = FxHashMap::default();
     let mut member_sign = Vec::with_capacity(members.len());
     let mut edge_lists: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
     for (i, &m) in members.iter().enumerate() {
@@ -143,7 +177,8 @@ pub(crate) fn arrange(
                 let (a, b) = (local(w[0], &mut gids), local(w[1], &mut gids));
                 let key = (a.min(b), a.max(b));
                 cons.insert(key);
-                *toggles.entry(key).or_insert(0) ^= 1 << i;
+                let t = toggles.entry(key).or_default();
+                *t = toggled(t, &[i as u32]);
             }
         }
     }
@@ -315,8 +350,9 @@ pub(crate) fn arrange(
     }
     // flood the coverage from the hull
     let nt = tr.triangles.len();
-    let mut cov: Vec<Option<u64>> = vec![None; nt];
-    let tog = |a: u32, b: u32| toggles.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
+    let mut cov: Vec<Option<Members>> = vec![None; nt];
+    let none: Members = Vec::new();
+    let tog = |a: u32, b: u32| toggles.get(&(a.min(b), a.max(b))).unwrap_or(&none);
     let mut stack = Vec::new();
     for t in 0..nt {
         if cov[t].is_some() {
@@ -326,24 +362,24 @@ pub(crate) fn arrange(
         let Some(k) = (0..3).find(|&k| tr.neighbors[t][k] == u32::MAX) else {
             continue;
         };
-        cov[t] = Some(tog(v[(k + 1) % 3], v[(k + 2) % 3]));
+        cov[t] = Some(tog(v[(k + 1) % 3], v[(k + 2) % 3]).clone());
         stack.push(t);
         while let Some(t) = stack.pop() {
-            let c = cov[t].unwrap_or(0);
+            let c = cov[t].clone().unwrap_or_default();
             let v = tr.triangles[t];
             for k in 0..3 {
                 let n = tr.neighbors[t][k];
                 if n == u32::MAX || cov[n as usize].is_some() {
                     continue;
                 }
-                cov[n as usize] = Some(c ^ tog(v[(k + 1) % 3], v[(k + 2) % 3]));
+                cov[n as usize] = Some(toggled(&c, tog(v[(k + 1) % 3], v[(k + 2) % 3])));
                 stack.push(n as usize);
             }
         }
     }
-    for (t, c) in cov.iter().enumerate() {
-        let c = c.unwrap_or(0);
-        if c == 0 {
+    for (t, c) in cov.into_iter().enumerate() {
+        let c = c.unwrap_or_default();
+        if c.is_empty() {
             continue;
         }
         let v = tr.triangles[t];
@@ -355,10 +391,7 @@ pub(crate) fn arrange(
         if rep_turn < 0 {
             f.swap(1, 2);
         }
-        let cover: i32 = (0..members.len())
-            .filter(|&i| c & (1 << i) != 0)
-            .map(|i| member_sign[i])
-            .sum();
+        let cover: i32 = c.iter().map(|&i| member_sign[i as usize]).sum();
         out.faces.push(f);
         out.cover.push(cover);
         out.covered_by.push(c);

@@ -434,6 +434,23 @@ fn narrow(mesh: &Mesh) -> Found {
     }
 }
 
+/// The mesh with its vertices at one position merged, or `None` when every position is
+/// distinct. Repair splits sheets touching at a vertex or an edge into separate copies of
+/// the vertices there; for the union a position is one point (two ids at one place would
+/// be two points the arrangement cannot tell apart), and the winding number does not see
+/// the difference. The union's result may then have edges on four faces where solids
+/// touch ([`UnionReport::touching_edges`]), which the cut's written check separates.
+fn welded_exactly(mesh: &Mesh) -> Option<Mesh> {
+    let (_, kept) = tessera_mesh::weld::weld_map_exact(&mesh.positions);
+    if kept == mesh.positions.len() {
+        return None;
+    }
+    let mut m = mesh.clone();
+    tessera_mesh::weld::weld(&mut m, None);
+    debug_assert_eq!(m.positions.len(), kept);
+    Some(m)
+}
+
 /// Every edge used as often in each direction.
 fn is_pwn(mesh: &Mesh) -> bool {
     let mut bal: FxHashMap<Edge, i32> = FxHashMap::default();
@@ -549,6 +566,8 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
+    let welded = welded_exactly(mesh);
+    let mesh = welded.as_ref().unwrap_or(mesh);
     let found = narrow(mesh);
     let (_, over) = shell_overlaps(mesh, &found);
     Inspection {
@@ -573,6 +592,9 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
+    let original = mesh;
+    let welded = welded_exactly(mesh);
+    let mesh = welded.as_ref().unwrap_or(mesh);
     let found = narrow(mesh);
     let (mut shell, mut over) = shell_overlaps(mesh, &found);
     // A shell that crosses another cannot be a cavity (a cavity lies strictly inside its
@@ -608,7 +630,10 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         ..Default::default()
     };
     if !inspection.needs_union() {
-        report.triangles_out = mesh.triangles.len();
+        report.triangles_out = original.triangles.len();
+        if flipped.is_empty() {
+            return Ok((original.clone(), report));
+        }
         return Ok((mesh.clone(), report));
     }
     if found.intersecting_pairs > opts.max_pairs {
@@ -717,10 +742,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             });
         }
         for ((f, c), by) in o.faces.iter().zip(&o.cover).zip(&o.covered_by) {
-            let ms: Vec<u32> = (0..o.members.len())
-                .filter(|&i| by & (1 << i) != 0)
-                .map(|i| o.members[i])
-                .collect();
+            let ms: Vec<u32> = by.iter().map(|&i| o.members[i as usize]).collect();
             faces.push(*f);
             cover.push(*c);
             src.push(ms[0]);
