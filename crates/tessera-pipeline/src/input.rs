@@ -98,8 +98,10 @@ pub fn load_repaired(
 /// The self-union step (recipe key `repair.union`), run on a repaired mesh: resolves crossing
 /// triangles and overlapping shells into one solid by winding number (see tessera-union).
 ///
-/// `Never` does nothing; `Auto` runs only when repair left the mesh closed (and the union
-/// itself returns at once, unchanged, when nothing crosses and no shell lies inside another);
+/// `Never` does nothing; `Auto` runs only when repair left the mesh closed, or left only
+/// edges on more than two faces with every edge used as often each way (PWN: overlapping
+/// sheets repair cannot tell apart, which the winding number settles; corpus 49888), and the
+/// union itself returns at once, unchanged, when nothing crosses and no shell lies inside another;
 /// `Always` runs whatever repair left. When the mesh changes, `repair.remaining` is
 /// recomputed for it. Errors are the union's; the caller decides whether `Auto` goes on
 /// without it.
@@ -111,7 +113,9 @@ pub fn self_union(
     use tessera_repair::UnionMode;
     match mode {
         UnionMode::Never => return Ok(None),
-        UnionMode::Auto if !repair.remaining.is_empty() => return Ok(None),
+        UnionMode::Auto if !repair.remaining.is_empty() && !tessera_union::is_pwn(mesh) => {
+            return Ok(None)
+        }
         _ => {}
     }
     let (out, report) = tessera_union::union(mesh, &Default::default())?;
@@ -175,6 +179,49 @@ mod tests {
             .is_none());
         assert_eq!(m, rep);
         let mut open = rep.clone();
+        open.triangles.pop();
+        let mut r = RepairReport {
+            remaining: "1 hole".into(),
+            ..Default::default()
+        };
+        assert!(self_union(&mut open, &mut r, UnionMode::Auto)
+            .unwrap()
+            .is_none());
+    }
+
+    /// `auto` also runs on a mesh repair left with edges on more than two faces when it is
+    /// PWN (every edge used as often each way): two cubes sharing an edge, a third box
+    /// crossing that edge along its whole length, welded and not split. The union makes one
+    /// closed solid of them (inclusion–exclusion: 8 + 8 + 12 − 2 − 2), and `remaining` is
+    /// recomputed. An open mesh (not PWN) is still skipped.
+    #[test]
+    fn auto_unions_a_pwn_mesh_with_overlapping_sheets() {
+        use tessera_mesh::{demo, TopologyReport};
+        use tessera_repair::{RepairReport, UnionMode};
+        let boxm = |lo: [f64; 3], s: [f64; 3]| {
+            let mut c = demo::cube(1.0);
+            c.transform(
+                [[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]],
+                [lo[0] + s[0] / 2.0, lo[1] + s[1] / 2.0, lo[2]],
+            );
+            c
+        };
+        let mut m = boxm([0.0; 3], [2.0; 3]);
+        m.append(&boxm([2.0, 2.0, 0.0], [2.0; 3]));
+        m.append(&boxm([1.0, 1.0, -0.5], [2.0, 2.0, 3.0]));
+        tessera_mesh::weld::weld(&mut m, None);
+        let t = TopologyReport::of(&m);
+        assert!(!t.closed && t.nonmanifold_edges > 0 && t.boundary_edges == 0);
+        let mut r = RepairReport {
+            remaining: t.defects(),
+            ..Default::default()
+        };
+        let u = self_union(&mut m, &mut r, UnionMode::Auto)
+            .unwrap()
+            .expect("auto runs on a PWN mesh");
+        assert!(u.changed && r.remaining.is_empty(), "{}", r.remaining);
+        assert!((m.volume() - 24.0).abs() < 1e-9, "{}", m.volume());
+        let mut open = m.clone();
         open.triangles.pop();
         let mut r = RepairReport {
             remaining: "1 hole".into(),

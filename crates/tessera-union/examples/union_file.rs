@@ -16,7 +16,8 @@ fn main() {
         let r = tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         m.compact();
         let tr = t.elapsed().as_secs_f64();
-        if !r.remaining.is_empty() {
+        let topo = tessera_mesh::TopologyReport::of(&m);
+        if !r.remaining.is_empty() && (topo.boundary_edges > 0 || topo.inconsistent_edges > 0) {
             println!("{path}: repair leaves {:?} ({tr:.2}s)", r.remaining);
             continue;
         }

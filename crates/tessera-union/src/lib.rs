@@ -451,8 +451,25 @@ fn welded_exactly(mesh: &Mesh) -> Option<Mesh> {
     Some(m)
 }
 
-/// Every edge used as often in each direction.
-fn is_pwn(mesh: &Mesh) -> bool {
+/// The edge-connected components of the mesh (triangle indices).
+fn shells_of(mesh: &Mesh) -> Vec<Vec<u32>> {
+    tessera_mesh::components::face_components(mesh)
+}
+
+/// Every edge is used as often in one direction as in the other (by vertex index): the
+/// winding number is piecewise constant, so the union's solid (`w ≥ 1`) is well defined even
+/// where sheets overlap or touch along edges on more than two faces. A mesh with an open
+/// edge or two faces running one edge the same way is not.
+///
+/// ```
+/// use tessera_mesh::demo;
+/// let mut m = demo::cube(2.0);
+/// tessera_mesh::weld::weld(&mut m, None);
+/// assert!(tessera_union::is_pwn(&m));
+/// m.triangles.pop();
+/// assert!(!tessera_union::is_pwn(&m));
+/// ```
+pub fn is_pwn(mesh: &Mesh) -> bool {
     let mut bal: FxHashMap<Edge, i32> = FxHashMap::default();
     for t in &mesh.triangles {
         for k in 0..3 {
@@ -466,10 +483,10 @@ fn is_pwn(mesh: &Mesh) -> bool {
     !mesh.triangles.is_empty() && bal.values().all(|&v| v == 0)
 }
 
-/// Shells (edge-connected) and, per shell, whether it crosses another or lies inside one
-/// (outward shell at winding ≥ 1 of the others, or an inward one at winding ≤ 0).
-fn shell_overlaps(mesh: &Mesh, found: &Found) -> (Vec<u32>, Vec<bool>) {
-    let comps = tessera_mesh::components::face_components(mesh);
+/// Shells (the edge-connected components `comps`, triangle indices) and, per shell, whether
+/// it crosses another or lies inside one (outward shell at winding ≥ 1 of the others, or an
+/// inward one at winding ≤ 0).
+fn shell_overlaps(mesh: &Mesh, comps: &[Vec<u32>], found: &Found) -> (Vec<u32>, Vec<bool>) {
     let mut shell = vec![0u32; mesh.triangles.len()];
     for (s, c) in comps.iter().enumerate() {
         for &t in c {
@@ -566,10 +583,11 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
+    let original = mesh;
     let welded = welded_exactly(mesh);
     let mesh = welded.as_ref().unwrap_or(mesh);
     let found = narrow(mesh);
-    let (_, over) = shell_overlaps(mesh, &found);
+    let (_, over) = shell_overlaps(mesh, &shells_of(original), &found);
     Inspection {
         intersecting_pairs: found.intersecting_pairs,
         coplanar_overlaps: found.coplanar_overlaps,
@@ -596,7 +614,10 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let welded = welded_exactly(mesh);
     let mesh = welded.as_ref().unwrap_or(mesh);
     let found = narrow(mesh);
-    let (mut shell, mut over) = shell_overlaps(mesh, &found);
+    // shells as the input has them: sheets repair split apart stay apart (the weld joins
+    // them at their common edges, which would hide a shell nested against another's wall)
+    let comps = shells_of(original);
+    let (mut shell, mut over) = shell_overlaps(mesh, &comps, &found);
     // A shell that crosses another cannot be a cavity (a cavity lies strictly inside its
     // solid): if it is inside-out (repair takes a shell whose first vertex is inside another
     // for a cavity), it is turned outward before the labels are read.
@@ -613,7 +634,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
         // the narrow phase's findings do not depend on orientation (point keys name edges
         // by their sorted vertices); only the shells' nesting is read again
-        (shell, over) = shell_overlaps(&m, &found);
+        (shell, over) = shell_overlaps(&m, &comps, &found);
         turned = m;
         &turned
     };

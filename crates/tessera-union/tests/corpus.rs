@@ -1,16 +1,32 @@
-//! The corpus (`../shared/corpus` and `../shared/corpus/thingi-dev`): every mesh that is closed
-//! after the default repair and has crossing triangles or nested shells is unioned; the
-//! result must be closed and oriented as written, and cutting it by the issue's six kinds of
-//! cutting set must give pieces closed as written whose volumes sum to the union's (1e-9
-//! relative), or a typed refusal.
+//! The corpus (`../shared/corpus` and `../shared/corpus/thingi-dev`): every mesh that is PWN
+//! after the default repair and has crossing triangles, coplanar overlaps or nested shells is
+//! unioned — no refusal allowed; the result must be closed (or PWN with touching edges) and
+//! oriented, and cutting it by the issue's six kinds of cutting set must give pieces closed
+//! as written whose volumes sum to the union's (1e-9 relative), or a typed refusal. The
+//! meshes that stay open are named ([`NOT_PWN`]) and checked to be not PWN.
 
 use tessera_cut::{cut, CutOptions, CutSet};
 use tessera_mesh::{Mesh, TopologyReport, WrittenCheck};
 
 const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
 
+/// Corpus files that stay open after repair because they are not PWN (the test checks that
+/// they are not): no solid can be recovered from them without guessing, and the cut refuses
+/// them naming the defect.
+/// - `42722.stl` (thingi-dev, "holes"): coplanar faces overlapping in the plane z = 7.54 with
+///   walls hanging off their edges; after the weld, edges lie on three faces (run twice one
+///   way, once the other) and 4 loops of boundary edges remain: the winding number jumps
+///   across sheets that end in the open, so "inside" is not defined there.
+/// - `soup.stl`: nothing but degenerate triangles (no triangles left after repair).
+const NOT_PWN: &[&str] = &["42722.stl", "soup.stl"];
+
+/// The corpus after the default repair: the meshes repair closed, plus those it left with
+/// only edges on more than two faces but PWN (overlapping sheets, thingi-dev 49888: the union
+/// settles them, and the pipeline's `auto` runs it). Panics on an open mesh not in
+/// [`NOT_PWN`].
 fn meshes() -> Vec<(String, Mesh)> {
     let mut out = Vec::new();
+    let mut open = Vec::new();
     for dir in [CORPUS.to_string(), format!("{CORPUS}/thingi-dev")] {
         let rd = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{dir}: {e}"));
         let mut paths: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
@@ -28,11 +44,18 @@ fn meshes() -> Vec<(String, Mesh)> {
             let mut m = l.mesh;
             let r = tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
             m.compact();
-            if r.remaining.is_empty() {
-                out.push((p.file_name().unwrap().to_string_lossy().into_owned(), m));
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if r.remaining.is_empty() || tessera_union::is_pwn(&m) {
+                out.push((name, m));
+            } else {
+                open.push(name);
             }
         }
     }
+    open.sort();
+    let mut want: Vec<String> = NOT_PWN.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(open, want, "open after repair and not PWN");
     out
 }
 
@@ -61,24 +84,21 @@ fn sets(m: &Mesh) -> Vec<(&'static str, String)> {
 fn corpus_unions_are_closed_and_cut_closed() {
     let mut unioned = 0;
     let mut refused = Vec::new();
-    let mut union_refused = Vec::new();
     for (name, m) in meshes() {
         let i = tessera_union::inspect(&m);
+        let closed = TopologyReport::of(&m).closed;
         if !i.needs_union() {
+            assert!(
+                closed,
+                "{name}: open after repair and nothing for the union to do"
+            );
             continue;
         }
+        // every corpus mesh that is PWN after repair is unioned: no refusal is left (the
+        // coincident points, coplanar contacts and the large coplanar cluster of issue 12)
         let (u, rep) = match tessera_union::union(&m, &Default::default()) {
             Ok(x) => x,
-            // a named limit is a refusal with its reason (the pipeline's `auto` then cuts the
-            // mesh as it is, with a warning); anything else on a closed mesh is a bug
-            Err(
-                e @ (tessera_union::UnionError::ClusterTooLarge { .. }
-                | tessera_union::UnionError::Arrangement { .. }),
-            ) => {
-                union_refused.push(format!("{name}: union refused: {e}"));
-                continue;
-            }
-            Err(e) => panic!("{name}: the union failed on a closed (PWN) mesh: {e}"),
+            Err(e) => panic!("{name}: the union failed on a PWN mesh: {e}"),
         };
         unioned += 1;
         let t = TopologyReport::of(&u);
@@ -113,15 +133,9 @@ fn corpus_unions_are_closed_and_cut_closed() {
             }
         }
     }
-    for r in refused.iter().chain(&union_refused) {
+    for r in &refused {
         eprintln!("refused: {r}");
     }
-    // Known weakness (issue 12, open): on the meshes the finishing repair now hands it, the
-    // union refuses six by name and writes nothing wrong: teapot (a hole fill overlapping a
-    // face: 171 coplanar triangles, over the cluster limit) and five where two crossing
-    // points round onto one point of a face's plane (thingi10k-40921, 42293, 449816, 49883,
-    // 49889; the last three unioned with the repair before it). More is a regression.
-    assert!(union_refused.len() <= 6, "{union_refused:#?}");
     assert!(
         unioned >= 4,
         "only {unioned} corpus meshes needed the union"

@@ -432,3 +432,282 @@ fn a_small_sphere_poking_out() {
         );
     }
 }
+
+/// A prism: the convex polygon `yz` (counter-clockwise in the y-z plane) extruded along x
+/// from `x0` to `x1`; welded, outward.
+fn prism_x(x0: f64, x1: f64, yz: &[[f64; 2]]) -> Mesh {
+    let n = yz.len() as u32;
+    let mut positions = Vec::new();
+    for &x in &[x0, x1] {
+        for p in yz {
+            positions.push([x, p[0], p[1]]);
+        }
+    }
+    let mut triangles = Vec::new();
+    for i in 1..n - 1 {
+        triangles.push([0, i + 1, i]); // x0 end, facing -x
+        triangles.push([n, n + i, n + i + 1]); // x1 end, facing +x
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        triangles.push([i, j, n + j]);
+        triangles.push([i, n + j, n + i]);
+    }
+    let m = Mesh::new(positions, triangles);
+    assert!(m.volume() > 0.0);
+    m
+}
+
+/// A pyramid with its apex at `apex` and a square base of half-width `h` at height
+/// `apex[2] + height` (apex down); outward.
+fn pyramid_down(apex: [f64; 3], h: f64, height: f64) -> Mesh {
+    let z = apex[2] + height;
+    let (x, y) = (apex[0], apex[1]);
+    let positions = vec![
+        apex,
+        [x - h, y - h, z],
+        [x + h, y - h, z],
+        [x + h, y + h, z],
+        [x - h, y + h, z],
+    ];
+    let triangles = vec![
+        [0, 2, 1],
+        [0, 3, 2],
+        [0, 4, 3],
+        [0, 1, 4],
+        [1, 2, 3],
+        [1, 3, 4],
+    ];
+    let m = Mesh::new(positions, triangles);
+    assert!(m.volume() > 0.0, "{}", m.volume());
+    m
+}
+
+/// The degenerate contacts the corpus meets (issue 12): solids touching or crossing along
+/// an edge, at a vertex, an edge lying in a face, a vertex on a face, three solids meeting at
+/// one point, T-shaped face contacts. Each is unioned as welded and as repair leaves it
+/// (repair splits sheets touching at an edge or a vertex into copies of the vertices there:
+/// the union must see one point per position). Volumes by inclusion–exclusion.
+#[test]
+fn degenerate_contacts_union_exactly() {
+    let b = |lo: [f64; 3], hi: [f64; 3]| boxm(lo, hi);
+    // a diamond (a square turned 45°) in y-z with its lowest corner at (y, z), half-diagonal r
+    let diamond =
+        |y: f64, z: f64, r: f64| [[y, z], [y + r, z + r], [y, z + 2.0 * r], [y - r, z + r]];
+    let cases: Vec<(&str, Vec<Mesh>, f64, bool)> = vec![
+        (
+            "two cubes sharing an edge",
+            vec![b([0.0; 3], [1.0; 3]), b([1.0, 1.0, 0.0], [2.0, 2.0, 1.0])],
+            2.0,
+            true,
+        ),
+        (
+            "two cubes sharing a vertex",
+            vec![b([0.0; 3], [1.0; 3]), b([1.0; 3], [2.0; 3])],
+            2.0,
+            true,
+        ),
+        (
+            "a prism's edge lying in a box's face",
+            vec![
+                b([0.0; 3], [2.0; 3]),
+                prism_x(0.5, 1.5, &diamond(1.0, 2.0, 0.5)),
+            ],
+            8.0 + 0.5,
+            false,
+        ),
+        (
+            "a prism's edge lying in a box's face, crossing the box's edges",
+            vec![
+                b([0.0; 3], [2.0; 3]),
+                prism_x(-0.5, 2.5, &diamond(1.0, 2.0, 0.5)),
+            ],
+            8.0 + 1.5,
+            false,
+        ),
+        (
+            "a prism through a box's edge, its edges in the box's faces",
+            // the diamond's corners at y = 2 (the box's face) and z = 2 (the top)
+            vec![
+                b([0.0; 3], [2.0; 3]),
+                prism_x(0.5, 1.5, &diamond(2.0, 1.5, 0.5)),
+            ],
+            8.0 + 0.5 - 0.125,
+            false,
+        ),
+        (
+            "a pyramid's apex on a box's face",
+            vec![
+                b([0.0; 3], [2.0; 3]),
+                pyramid_down([1.0, 1.0, 2.0], 0.5, 1.0),
+            ],
+            8.0 + 1.0 / 3.0,
+            false,
+        ),
+        (
+            "a pyramid's apex on a box's edge",
+            vec![
+                b([0.0; 3], [2.0; 3]),
+                pyramid_down([2.0, 1.0, 2.0], 0.5, 1.0),
+            ],
+            8.0 + 1.0 / 3.0,
+            false,
+        ),
+        (
+            "a pyramid's apex at a box's corner",
+            vec![
+                b([0.0; 3], [2.0; 3]),
+                pyramid_down([2.0, 2.0, 2.0], 0.5, 1.0),
+            ],
+            8.0 + 1.0 / 3.0,
+            true,
+        ),
+        (
+            "three boxes meeting at one point",
+            vec![
+                b([0.0; 3], [1.0; 3]),
+                b([1.0; 3], [2.0; 3]),
+                b([0.0, 1.0, 1.0], [1.0, 2.0, 2.0]),
+            ],
+            3.0,
+            true,
+        ),
+        (
+            "two cubes sharing an edge, a third box crossing it",
+            vec![
+                b([0.0; 3], [1.0; 3]),
+                b([1.0, 1.0, 0.0], [2.0, 2.0, 1.0]),
+                b([0.5, 0.5, 0.25], [1.5, 1.5, 0.75]),
+            ],
+            2.0 + 0.5 - 2.0 * 0.125,
+            true,
+        ),
+        (
+            "T: a stem's end on a bar's side",
+            vec![
+                b([0.0; 3], [3.0, 1.0, 1.0]),
+                b([1.0, 1.0, 0.0], [2.0, 3.0, 1.0]),
+            ],
+            5.0,
+            false,
+        ),
+        (
+            "T: a bar lying across another, overhanging",
+            vec![
+                b([0.0; 3], [3.0, 1.0, 1.0]),
+                b([1.0, -1.0, 1.0], [2.0, 2.0, 2.0]),
+            ],
+            6.0,
+            false,
+        ),
+        (
+            "T: a stem sunk into a bar, its faces flush with the bar's",
+            vec![
+                b([0.0; 3], [3.0, 1.0, 1.0]),
+                b([1.0, 0.5, 0.0], [2.0, 3.0, 1.0]),
+            ],
+            3.0 + 2.5 - 0.5,
+            false,
+        ),
+    ];
+    let mut failed = Vec::new();
+    for (name, parts, want, touch) in cases {
+        let welded = join(&parts);
+        let mut repaired = welded.clone();
+        let rr = tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
+        assert!(
+            rr.remaining.is_empty() || tessera_union::is_pwn(&repaired),
+            "{name}: repair left {}",
+            rr.remaining
+        );
+        for (how, m) in [("welded", &welded), ("repaired", &repaired)] {
+            let (u, r) = match union(m, &UnionOptions::default()) {
+                Ok(x) => x,
+                Err(e) => {
+                    failed.push(format!("{name} ({how}): {e}"));
+                    continue;
+                }
+            };
+            let t = TopologyReport::of(&u);
+            assert!(
+                t.boundary_edges == 0 && t.inconsistent_edges == 0,
+                "{name} ({how}): {}",
+                t.defects()
+            );
+            if r.changed {
+                assert_eq!(r.touching_edges, t.nonmanifold_edges, "{name} ({how})");
+            }
+            assert!(
+                (u.volume() - want).abs() < 1e-9 * want,
+                "{name} ({how}): {} vs {want}",
+                u.volume()
+            );
+            // parts touching along an edge or at a vertex they share stay touching (the cut's
+            // written check separates them into pieces), and the written check says so;
+            // everything else is a closed 2-manifold as written (parts touching without a
+            // common vertex, an edge on a face, are separate closed shells)
+            let w = WrittenCheck::of(&u);
+            if touch {
+                assert!(
+                    !(w.closed && w.manifold),
+                    "{name} ({how}): touching parts unseen"
+                );
+            } else {
+                assert!(w.closed && w.manifold, "{name} ({how}): {}", w.defects());
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+/// More than 64 coplanar triangles overlapping in one place (the corpus teapot: a hole fill
+/// lying over 171 faces of the lid) are one cluster, arranged like a small one.
+#[test]
+fn a_large_coplanar_cluster() {
+    // two grid cubes with a common top plane, shifted: 2 × 2 × 8² triangles on z = 10 overlap
+    let a = welded(demo::cube_grid(10.0, 8));
+    let mut b = a.clone();
+    b.translate([3.25, 2.5, 0.0]);
+    let m = join(&[a, b]);
+    let (u, _) = union_ok(&m);
+    check_solid(&u);
+    let want = boxes_union_volume(&[
+        ([-5.0, -5.0, 0.0], [5.0, 5.0, 10.0]),
+        ([-1.75, -2.5, 0.0], [8.25, 7.5, 10.0]),
+    ]);
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
+
+    /// Random boxes on a coarse integer grid as repair leaves them: boxes touching along an
+    /// edge or at a vertex are split into sheets (copies of the vertices there) before the
+    /// union sees them. Exact volume, never open or inconsistent.
+    #[test]
+    fn random_boxes_after_repair(
+        raw in prop::collection::vec((0i32..4, 0i32..4, 0i32..4, 1i32..3, 1i32..3, 1i32..3), 2..5),
+    ) {
+        let boxes: Vec<([f64; 3], [f64; 3])> = raw
+            .iter()
+            .map(|&(x, y, z, a, b, c)| {
+                let lo = [x as f64, y as f64, z as f64];
+                (lo, [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64])
+            })
+            .collect();
+        let mut m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+        let rr = tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
+        // boxes crossing each other at a common edge: the sheets cannot be told apart by
+        // topology (repair leaves the edge on four faces), but the mesh is PWN
+        prop_assert!(rr.remaining.is_empty() || tessera_union::is_pwn(&m), "{}", rr.remaining);
+        let (u, _) = union(&m, &UnionOptions::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let want = boxes_union_volume(&boxes);
+        prop_assert!((u.volume() - want).abs() < 1e-9 * want.max(1.0), "{} vs {}", u.volume(), want);
+        let t = TopologyReport::of(&u);
+        prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
+    }
+}

@@ -160,6 +160,12 @@ pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
             eprintln!("  closed: yes");
         } else {
             eprintln!("  still not closed: {}", report.remaining);
+            if union.is_none() && tessera_union::is_pwn(&inp.mesh) {
+                eprintln!(
+                    "  (the mesh is PWN: its edges on more than two faces are overlapping \
+                     sheets, which --union resolves)"
+                );
+            }
         }
         eprintln!("wrote {}", args.output.display());
     }
