@@ -76,6 +76,15 @@ pub(crate) enum PairOut {
     Coplanar(Vec<PointRec>),
     /// Coplanar, interiors apart, but a vertex of one lies inside an edge of the other.
     Touch(Vec<PointRec>),
+    /// Edge `edge` of `face` lies in the plane of `plane`, which crosses `face`'s plane: the
+    /// two touch along (part of) the edge, `segment`. The surfaces cross there only when the
+    /// face on the edge's other side lies on the other side of `plane`.
+    EdgeInPlane {
+        segment: Box<PairOut>,
+        face: u32,
+        edge: Edge,
+        plane: u32,
+    },
     /// A segment of positive length.
     Segment {
         p: PointRec,
@@ -140,13 +149,22 @@ pub(crate) fn intersect_pair(pos: &[[f64; 3]], tris: &[[u32; 3]], fa: u32, fb: u
     if sb == [0, 0, 0] {
         return coplanar(pos, ta, tb, fa, fb);
     }
-    if !(sb.contains(&1) && sb.contains(&-1)) {
+    if !(straddles(&sb) || on_plane(&sb) == 2) {
         return PairOut::None;
     }
     let sa: [i8; 3] = std::array::from_fn(|i| side3(pb[0], pb[1], pb[2], pa[i]));
-    if !(sa.contains(&1) && sa.contains(&-1)) {
+    // an edge of one lying in the other's plane while the other crosses its plane: the two
+    // touch along that edge, and the surfaces cross there when the face across the edge lies
+    // on the plane's other side (decided by the caller, which knows the neighbours)
+    let lying = if straddles(&sa) && straddles(&sb) {
+        None
+    } else if on_plane(&sa) == 2 && straddles(&sb) {
+        Some((fa, edge_on(ta, &sa), fb))
+    } else if on_plane(&sb) == 2 && straddles(&sa) {
+        Some((fb, edge_on(tb, &sb), fa))
+    } else {
         return PairOut::None;
-    }
+    };
     let mut found: Vec<PointRec> = Vec::with_capacity(4);
     side_points(pos, ta, tb, fa, fb, &sa, false, &mut found);
     side_points(pos, tb, ta, fb, fa, &sb, true, &mut found);
@@ -186,12 +204,37 @@ pub(crate) fn intersect_pair(pos: &[[f64; 3]], tris: &[[u32; 3]], fa: u32, fb: u
     let p = pts.pop().unwrap_or_else(unreachable_point);
     let along_a = p.in_a.iter().find(|e| q.in_a.contains(e)).copied();
     let along_b = p.in_b.iter().find(|e| q.in_b.contains(e)).copied();
-    PairOut::Segment {
+    let segment = PairOut::Segment {
         p,
         q,
         along_a,
         along_b,
+    };
+    match lying {
+        None => segment,
+        Some((face, edge, plane)) => PairOut::EdgeInPlane {
+            segment: Box::new(segment),
+            face,
+            edge,
+            plane,
+        },
     }
+}
+
+/// Vertices strictly on both sides of a plane.
+fn straddles(s: &[i8; 3]) -> bool {
+    s.contains(&1) && s.contains(&-1)
+}
+
+/// Vertices exactly on a plane.
+fn on_plane(s: &[i8; 3]) -> usize {
+    s.iter().filter(|&&x| x == 0).count()
+}
+
+/// The edge of `t` whose two vertices have sign 0 (the caller knows there are two).
+fn edge_on(t: [u32; 3], s: &[i8; 3]) -> Edge {
+    let k = (0..3).find(|&k| s[k] != 0).unwrap_or(0);
+    edge(t[(k + 1) % 3], t[(k + 2) % 3])
 }
 
 fn unreachable_point() -> PointRec {

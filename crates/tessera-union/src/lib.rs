@@ -187,6 +187,7 @@ fn narrow(mesh: &Mesh) -> Found {
             PairOut::None => None,
             o => Some(o),
         });
+    let outs = edges_crossing_planes(pos, tris, outs);
     let nt = tris.len();
     let mut cl = UnionFind::new(nt);
     let mut coplanar_overlaps = 0;
@@ -322,7 +323,8 @@ fn narrow(mesh: &Mesh) -> Found {
     for (a, b, o) in outs {
         let overlap = matches!(o, PairOut::Coplanar(_));
         match o {
-            PairOut::None => {}
+            // settled by edges_crossing_planes
+            PairOut::None | PairOut::EdgeInPlane { .. } => {}
             PairOut::Touch(pts) | PairOut::Coplanar(pts) => {
                 if overlap {
                     pairs.push((a, b));
@@ -449,6 +451,65 @@ fn welded_exactly(mesh: &Mesh) -> Option<Mesh> {
     tessera_mesh::weld::weld(&mut m, None);
     debug_assert_eq!(m.positions.len(), kept);
     Some(m)
+}
+
+/// Settles the pairs where an edge of one face lies in the other's plane
+/// ([`PairOut::EdgeInPlane`]): the surface crosses that plane along the edge when a face on
+/// the edge's other side (a manifold edge) has its third vertex strictly on the plane's other side (a ridge
+/// poking through a face exactly along its edge, which no single pair sees as a crossing);
+/// such a pair becomes its segment (the plane's face is split along the edge), any other is
+/// a touch from one side and is dropped. One pass over the faces, only when such pairs exist.
+fn edges_crossing_planes(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    outs: Vec<(u32, u32, PairOut)>,
+) -> Vec<(u32, u32, PairOut)> {
+    let mut around: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    for (_, _, o) in &outs {
+        if let PairOut::EdgeInPlane { edge, .. } = o {
+            around.entry(*edge).or_default();
+        }
+    }
+    if around.is_empty() {
+        return outs;
+    }
+    for (f, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            if let Some(v) = around.get_mut(&edge(t[k], t[(k + 1) % 3])) {
+                v.push(f as u32);
+            }
+        }
+    }
+    let third = |f: u32, e: Edge| {
+        let t = tris[f as usize];
+        t.into_iter()
+            .find(|&v| v != e.0 && v != e.1)
+            .unwrap_or(t[0])
+    };
+    outs.into_iter()
+        .filter_map(|(a, b, o)| match o {
+            PairOut::EdgeInPlane {
+                segment,
+                face,
+                edge: e,
+                plane,
+            } => {
+                let t = tris[plane as usize];
+                let c = |v: u32| pos[v as usize];
+                let side = |v: u32| predicates::side3(c(t[0]), c(t[1]), c(t[2]), c(v));
+                let mine = side(third(face, e));
+                // only across a manifold edge: on an edge with more faces (sheets touching)
+                // the face continuing this one's sheet is not known
+                let faces = &around[&e];
+                let crosses = faces.len() == 2
+                    && faces
+                        .iter()
+                        .any(|&g| g != face && side(third(g, e)) * mine < 0);
+                crosses.then_some((a, b, *segment))
+            }
+            o => Some((a, b, o)),
+        })
+        .collect()
 }
 
 /// The edge-connected components of the mesh (triangle indices).

@@ -711,3 +711,40 @@ proptest! {
         prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
     }
 }
+
+/// Integer-grid boxes the repaired-boxes property test failed on, as welded and as repair
+/// leaves them.
+#[test]
+fn repaired_box_regressions() {
+    let cases: [&[RawBox]; 1] = [&[(2, 1, 2, 2, 2, 1), (1, 2, 2, 2, 1, 2), (2, 3, 2, 1, 1, 2)]];
+    for raw in cases {
+        let boxes: Vec<([f64; 3], [f64; 3])> = raw
+            .iter()
+            .map(|&(x, y, z, a, b, c)| {
+                let lo = [x as f64, y as f64, z as f64];
+                (lo, [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64])
+            })
+            .collect();
+        let welded = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+        let mut repaired = welded.clone();
+        tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
+        let want = boxes_union_volume(&boxes);
+        for (how, m) in [("welded", &welded), ("repaired", &repaired)] {
+            let (u, _) = match union(m, &UnionOptions::default()) {
+                Ok(x) => x,
+                Err(e) => panic!("{raw:?} ({how}): {e}"),
+            };
+            let t = TopologyReport::of(&u);
+            assert!(
+                t.boundary_edges == 0 && t.inconsistent_edges == 0,
+                "{raw:?} ({how}): {}",
+                t.defects()
+            );
+            assert!(
+                (u.volume() - want).abs() < 1e-9 * want,
+                "{raw:?} ({how}): {} vs {want}",
+                u.volume()
+            );
+        }
+    }
+}
