@@ -15,8 +15,15 @@
 //!    in the projection.
 //! 2. **Minimal area** (loops of at most [`MAX_DP_LOOP`] edges): the triangulation of the
 //!    loop's vertices with the least total area (O(n³) dynamic programme).
-//! 3. **Advancing front** (longer loops): repeatedly cut the ear with the smallest angle
-//!    about the loop's normal (O(n²)).
+//! 3. **Advancing front** (longer loops, or when the minimal-area fill crosses itself):
+//!    repeatedly cut the ear with the smallest angle about the loop's normal (O(n²)).
+//!
+//! The fallbacks (2, 3) are **checked**: a fill that crosses itself ([`crate::fold`], exact)
+//! gives way to the next fallback; when both cross, the first is kept and counted
+//! ([`HoleFill::crossing_fills`]): the mesh is closed and the self-union resolves the
+//! crossing. With refinement on they are **refined** too, without moving their surface:
+//! interior edges longer than the loop's mean edge are split at their midpoints (longest
+//! first), so fill triangles match their neighbours' size as the CDT fills do.
 //!
 //! A fill is only accepted when none of its new edges between loop vertices already exists
 //! in the mesh (that would make an edge non-manifold; methods 2 and 3 avoid such chords) and
@@ -25,8 +32,9 @@
 //! instead and counted: triangle soup comes out empty and is refused, not closed into
 //! zero-volume shells.
 //! Guarantee: accepted fills make every loop edge used twice in opposite directions and add
-//! no other boundary edge; methods 2 and 3 add no vertex. A loop no method can fill is left
-//! open and counted. Fills may intersect other parts of the mesh: detecting and resolving
+//! no other boundary edge; methods 2 and 3 add vertices only inside the fill's own triangles
+//! (refinement), and a fill reported as not crossing itself does not. A loop no method can
+//! fill is left open and counted. Fills may intersect other parts of the mesh: detecting and resolving
 //! self-intersections is the self-union's job, not this module's.
 //! Complexity: per loop of n edges, O(n²) for the simplicity test plus the triangulation
 //! (O(n log n) CDT and O(m log m) refinement with m new points, or O(n³) / O(n²)).
@@ -61,6 +69,10 @@ pub struct HoleFill {
     /// Loose triangles (every edge a boundary edge) removed: closing one would only glue a
     /// copy onto it, a zero-thickness shell.
     pub loose_removed: usize,
+    /// Fallback fills (minimal area or advancing front) that cross themselves whichever
+    /// fallback is used ([`crate::fold`]): the mesh is closed, and the self-union
+    /// (tessera-union) resolves the crossing.
+    pub crossing_fills: usize,
 }
 
 /// Fills the boundary loops of at most `max_edges` edges (`None`: every loop); `refine`
@@ -145,7 +157,7 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
             })
         };
         let filled = fill_loop(&mesh.positions, &lp, &existing, refine);
-        let Some(((tris, new_points), method)) = filled else {
+        let Some(((tris, new_points), method, crossing)) = filled else {
             out.left_open += 1;
             continue;
         };
@@ -175,6 +187,7 @@ pub fn fill_holes(mesh: &mut Mesh, max_edges: Option<usize>, refine: bool) -> Ho
             Method::Front => out.by_front += 1,
         }
         out.filled += 1;
+        out.crossing_fills += usize::from(crossing);
         out.longest_loop = out.longest_loop.max(lp.len());
         out.triangles += tris.len();
         out.vertices += new_points.len();
@@ -217,20 +230,22 @@ const FRESH: u32 = 1 << 31;
 /// new points.
 type Fill = (Vec<[u32; 3]>, Vec<[f64; 3]>);
 
+#[derive(Clone, Copy)]
 enum Method {
     Cdt,
     MinArea,
     Front,
 }
 
-/// Triangles (loop vertices as mesh indices, new points as `FRESH + i`), the new points and
-/// the method used; `None` when no method gives an admissible fill.
+/// Triangles (loop vertices as mesh indices, new points as `FRESH + i`), the new points, the
+/// method used and whether the fill crosses itself; `None` when no method gives an
+/// admissible fill.
 fn fill_loop(
     pos: &[[f64; 3]],
     lp: &[u32],
     existing: &FxHashSet<(u32, u32)>,
     refine: bool,
-) -> Option<(Fill, Method)> {
+) -> Option<(Fill, Method, bool)> {
     let admissible = |tris: &[[u32; 3]]| {
         let n = lp.len();
         let on_loop: FxHashSet<(u32, u32)> = (0..n)
@@ -254,19 +269,128 @@ fn fill_loop(
     };
     if lp.len() == 3 {
         let t = vec![[lp[0], lp[1], lp[2]]];
-        return Some(((t, Vec::new()), Method::MinArea));
+        return Some(((t, Vec::new()), Method::MinArea, false));
     }
     if let Some((tris, pts)) = cdt_fill(pos, lp, refine) {
         if admissible(&tris) {
-            return Some(((tris, pts), Method::Cdt));
+            // a triangulation of a simple projection lifted to a height field: never folds
+            return Some(((tris, pts), Method::Cdt, false));
         }
     }
-    if lp.len() <= MAX_DP_LOOP {
-        if let Some(tris) = min_area_fill(pos, lp, existing) {
-            return Some(((tris, Vec::new()), Method::MinArea));
+    // the fallbacks: the first that does not cross itself, else the first (closed; the
+    // self-union resolves the crossing)
+    let mut first: Option<(Vec<[u32; 3]>, Method, bool)> = None;
+    for method in [Method::MinArea, Method::Front] {
+        let tris = match method {
+            Method::MinArea if lp.len() <= MAX_DP_LOOP => min_area_fill(pos, lp, existing),
+            Method::Front => front_fill(pos, lp, existing),
+            _ => None,
+        };
+        let Some(tris) = tris else {
+            continue;
+        };
+        let crossing = crate::fold::crosses_itself(pos, &tris);
+        if first.is_none() || !crossing {
+            first = Some((tris, method, crossing));
+        }
+        if !crossing {
+            break;
         }
     }
-    front_fill(pos, lp, existing).map(|t| ((t, Vec::new()), Method::Front))
+    let (tris, method, crossing) = first?;
+    let fill = if refine {
+        refine_fill(pos, tris, mean_edge(pos, lp), 50 * lp.len() + 1000)
+    } else {
+        (tris, Vec::new())
+    };
+    Some((fill, method, crossing))
+}
+
+/// The mean length of the loop's edges.
+fn mean_edge(pos: &[[f64; 3]], lp: &[u32]) -> f64 {
+    (0..lp.len())
+        .map(|i| {
+            let d = sub(pos[lp[i] as usize], pos[lp[(i + 1) % lp.len()] as usize]);
+            dot(d, d).sqrt()
+        })
+        .sum::<f64>()
+        / lp.len() as f64
+}
+
+/// Refines a fallback fill to its neighbours' size without moving its surface: every interior
+/// edge (one used by two fill triangles) longer than `target` is split at its midpoint, with
+/// the two triangles on it, longest first, until none is left or `max_points` points were
+/// added. The loop's edges are never split (the mesh shares them), and the fill's shape is
+/// unchanged, so a fill that does not cross itself still does not. New points are numbered
+/// from `FRESH`. O(m log m) per pass for m fill edges; each pass at least halves the longest.
+fn refine_fill(pos: &[[f64; 3]], mut tris: Vec<[u32; 3]>, target: f64, max_points: usize) -> Fill {
+    let mut points: Vec<[f64; 3]> = Vec::new();
+    if !(target > 0.0 && target.is_finite()) {
+        return (tris, points);
+    }
+    let at = |i: u32, points: &[[f64; 3]]| {
+        if i >= FRESH {
+            points[(i - FRESH) as usize]
+        } else {
+            pos[i as usize]
+        }
+    };
+    loop {
+        let mut by_edge: FxHashMap<(u32, u32), Vec<usize>> = FxHashMap::default();
+        for (t, tri) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                by_edge.entry((a.min(b), a.max(b))).or_default().push(t);
+            }
+        }
+        let mut long: Vec<(f64, (u32, u32))> = by_edge
+            .iter()
+            .filter(|(_, ts)| ts.len() == 2)
+            .map(|(&(a, b), _)| {
+                let d = sub(at(a, &points), at(b, &points));
+                (dot(d, d).sqrt(), (a, b))
+            })
+            .filter(|&(l, _)| l > target)
+            .collect();
+        if long.is_empty() || points.len() >= max_points {
+            break;
+        }
+        long.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        let mut touched = vec![false; tris.len()];
+        for (_, (a, b)) in long {
+            if points.len() >= max_points {
+                break;
+            }
+            let ts = &by_edge[&(a, b)];
+            let (t0, t1) = (ts[0], ts[1]);
+            if touched[t0] || touched[t1] {
+                continue;
+            }
+            let (pa, pb) = (at(a, &points), at(b, &points));
+            let m = FRESH + points.len() as u32;
+            points.push([
+                0.5 * (pa[0] + pb[0]),
+                0.5 * (pa[1] + pb[1]),
+                0.5 * (pa[2] + pb[2]),
+            ]);
+            for t in [t0, t1] {
+                touched[t] = true;
+                let tri = tris[t];
+                // rotate so the edge runs tri[0] -> tri[1]
+                let k = (0..3)
+                    .find(|&k| {
+                        let (x, y) = (tri[k], tri[(k + 1) % 3]);
+                        (x, y) == (a, b) || (x, y) == (b, a)
+                    })
+                    .unwrap_or(0);
+                let (x, y, z) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                tris[t] = [x, m, z];
+                tris.push([m, y, z]);
+                touched.push(true);
+            }
+        }
+    }
+    (tris, points)
 }
 
 /// The Newell normal of a loop (its length is twice the projected area).
@@ -687,6 +811,60 @@ mod tests {
         assert_eq!(t.len(), k - 2);
         let f = front_fill(&pos, &lp, &Default::default()).unwrap();
         assert_eq!(f.len(), k - 2);
+    }
+
+    /// A knotted loop (a trefoil) bounds no embedded disk: every fill crosses itself, so the
+    /// fallback is kept, flagged for the self-union, and the check agrees with the flag. An
+    /// unknotted loop with the same kind of fallback (no simple projection) does not cross.
+    #[test]
+    fn a_knotted_loop_gives_a_crossing_fill_and_says_so() {
+        let k = 36usize;
+        let knot: Vec<[f64; 3]> = (0..k)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / k as f64;
+                [
+                    t.sin() + 2.0 * (2.0 * t).sin(),
+                    t.cos() - 2.0 * (2.0 * t).cos(),
+                    -(3.0 * t).sin(),
+                ]
+            })
+            .collect();
+        let lp: Vec<u32> = (0..k as u32).collect();
+        let ((tris, pts), method, crossing) =
+            fill_loop(&knot, &lp, &Default::default(), false).unwrap();
+        assert!(!matches!(method, Method::Cdt));
+        assert!(pts.is_empty());
+        assert!(crossing);
+        assert!(crate::fold::crosses_itself(&knot, &tris));
+        // refined, the surface is the same: still crossing, and still flagged
+        let ((tris, pts), _, crossing) = fill_loop(&knot, &lp, &Default::default(), true).unwrap();
+        assert!(crossing && !pts.is_empty());
+        let mut all = knot.clone();
+        all.extend(&pts);
+        let tris: Vec<[u32; 3]> = tris
+            .iter()
+            .map(|t| {
+                t.map(|i| {
+                    if i >= FRESH {
+                        k as u32 + (i - FRESH)
+                    } else {
+                        i
+                    }
+                })
+            })
+            .collect();
+        assert!(crate::fold::crosses_itself(&all, &tris));
+        // the crown of the test above: a fallback, not crossing
+        let c = 7usize;
+        let crown: Vec<[f64; 3]> = (0..c)
+            .map(|i| {
+                let a = 2.0 * std::f64::consts::TAU * i as f64 / c as f64;
+                [a.cos(), a.sin(), (i % 2) as f64]
+            })
+            .collect();
+        let lp: Vec<u32> = (0..c as u32).collect();
+        let ((tris, _), _, crossing) = fill_loop(&crown, &lp, &Default::default(), false).unwrap();
+        assert_eq!(crossing, crate::fold::crosses_itself(&crown, &tris));
     }
 
     #[test]

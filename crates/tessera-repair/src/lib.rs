@@ -13,7 +13,8 @@
 //! 4. split **non-manifold** edges and vertices into manifold sheets, re-stitched where
 //!    orientation allows ([`sheets`]);
 //! 5. fill **holes** of any size: CDT of a simple projection, refined to the neighbours'
-//!    edge length; minimal-area or advancing-front fills otherwise ([`holes`]);
+//!    edge length; minimal-area or advancing-front fills otherwise, checked not to cross
+//!    themselves ([`fold`]) and refined without moving their surface ([`holes`]);
 //! 6. **orient** each shell consistently and outward by winding number ([`orient`]);
 //! 7. remove **zero-area** triangles by edge flips ([`clean`]); drop unreferenced vertices.
 //!
@@ -32,6 +33,7 @@
 
 pub mod clean;
 pub mod crack;
+pub mod fold;
 pub mod holes;
 pub mod orient;
 pub mod sheets;
@@ -176,6 +178,9 @@ pub struct RepairReport {
     pub fill_vertices: usize,
     /// Holes left open (above the `fill_holes` limit, or no fill method could close them).
     pub holes_left: usize,
+    /// Holes whose fill (a fallback: minimal area or advancing front) crosses itself
+    /// whichever fallback is used: closed, and left for the self-union to resolve.
+    pub fills_crossing: usize,
     /// Loose triangles (all three edges open) removed instead of being closed onto
     /// themselves.
     pub loose_triangles_removed: usize,
@@ -253,6 +258,10 @@ impl RepairReport {
             }
         };
         add(self.holes_left, "holes left open");
+        add(
+            self.fills_crossing,
+            "hole fills cross themselves (closed; the self-union resolves them)",
+        );
         add(self.loose_triangles_removed, "loose triangles removed");
         add(self.unreferenced_removed, "unreferenced vertices removed");
         if self.strict {
@@ -411,6 +420,7 @@ pub fn repair(mesh: &mut Mesh, opts: &RepairOptions) -> RepairReport {
         r.fill_triangles = f.triangles;
         r.fill_vertices = f.vertices;
         r.holes_left = f.left_open;
+        r.fills_crossing = f.crossing_fills;
         r.loose_triangles_removed = f.loose_removed;
         changed |= f.filled > 0 || f.loose_removed > 0;
         fresh = false;

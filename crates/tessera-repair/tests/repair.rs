@@ -222,3 +222,80 @@ fn triangle_soup_is_not_closed_into_zero_thickness_shells() {
     assert_eq!((r.loose_triangles_removed, r.holes_filled), (10, 0));
     assert!(r.remaining.contains("no triangles"), "{}", r.remaining);
 }
+
+/// A hole whose loop has no simple projection (a strip around 270° of a sphere's equator):
+/// the CDT cannot fill it, so a fallback does. The fallback fill is checked not to cross
+/// itself and refined to its neighbours' size without moving its surface: the refined and
+/// the unrefined fills enclose the same volume, and no interior edge of the refined one is
+/// longer than the loop's mean edge.
+#[test]
+fn a_fallback_fill_is_checked_and_refined() {
+    let s = demo::sphere(10.0, 48);
+    let keep: Vec<usize> = (0..s.triangles.len())
+        .filter(|&t| {
+            let c = s.corners(t);
+            let g = [0, 1, 2].map(|i| (c[0][i] + c[1][i] + c[2][i]) / 3.0);
+            !((g[2] - 10.0).abs() < 2.0 && g[1].atan2(g[0]).abs() < 0.75 * std::f64::consts::PI)
+        })
+        .collect();
+    let holed = s.submesh(&keep);
+    let mut coarse = holed.clone();
+    let plain = tessera_repair::holes::fill_holes(&mut coarse, None, false);
+    let mut fine = holed.clone();
+    let f = tessera_repair::holes::fill_holes(&mut fine, None, true);
+    assert_eq!((f.filled, f.by_cdt, f.left_open), (1, 0, 0), "{f:?}");
+    assert_eq!(f.by_min_area + f.by_front, 1);
+    assert_eq!(f.crossing_fills, 0, "{f:?}");
+    assert!(
+        f.vertices > 0 && f.triangles > plain.triangles,
+        "{f:?} vs {plain:?}"
+    );
+    for m in [&coarse, &fine] {
+        let t = TopologyReport::of(m);
+        assert!(t.closed && t.oriented, "{}", t.defects());
+    }
+    assert!(
+        (fine.volume() - coarse.volume()).abs() < 1e-9 * coarse.volume(),
+        "{} vs {}",
+        fine.volume(),
+        coarse.volume()
+    );
+    // the fill's own triangles (appended) do not cross each other
+    let fill: Vec<[u32; 3]> = fine.triangles[holed.triangles.len()..].to_vec();
+    assert!(!tessera_repair::fold::crosses_itself(
+        &fine.positions,
+        &fill
+    ));
+    // interior edges of the fill no longer than the loop's mean edge (the loop's own
+    // edges are the ones used once by the fill)
+    let mut uses: std::collections::HashMap<(u32, u32), usize> = Default::default();
+    for t in &fill {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let len = |e: &(u32, u32)| {
+        let (p, q) = (fine.positions[e.0 as usize], fine.positions[e.1 as usize]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    };
+    let boundary: Vec<f64> = uses
+        .iter()
+        .filter(|(_, &n)| n == 1)
+        .map(|(e, _)| len(e))
+        .collect();
+    let mean = boundary.iter().sum::<f64>() / boundary.len() as f64;
+    let longest = uses
+        .iter()
+        .filter(|(_, &n)| n == 2)
+        .map(|(e, _)| len(e))
+        .fold(0.0, f64::max);
+    assert!(longest <= mean * (1.0 + 1e-12), "{longest} vs {mean}");
+    // repair reports it: a fallback fill, refined, not crossing
+    let mut r = holed.clone();
+    let rep = repair(&mut r, &RepairOptions::default());
+    assert!(rep.remaining.is_empty(), "{}", rep.remaining);
+    assert_eq!(rep.fills_crossing, 0);
+    assert!(rep.fill_vertices > 0);
+    solid(&r);
+}
