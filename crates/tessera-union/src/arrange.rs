@@ -23,8 +23,11 @@
 //! neighbour across the edge splits it at the same vertex: the arrangement is conforming.
 //!
 //! Failure: constraints that still cross after the triple points are added, or two distinct
-//! points rounding to one 2D position, are reported as [`crate::UnionError::Arrangement`];
-//! clusters with more than [`MAX_CLUSTER`] coplanar overlapping triangles are refused.
+//! points rounding to one 2D position, are reported as [`crate::UnionError::Arrangement`]
+//! (coincident input vertices cannot cause it: the driver welds them first); clusters with
+//! more than [`MAX_CLUSTER`] coplanar overlapping triangles are refused (a limit only
+//! runaway input reaches: the coverage is a sorted member list per face, so its cost follows
+//! the overlap depth, not the cluster size).
 //!
 //! Complexity: per cluster with k points and c curve constraints, O(k log k) for the CDT plus
 //! O(c²) for the curve crossing search (clusters are small: a few segments each).

@@ -18,7 +18,11 @@
 //! that lie in the other one are the intersection segment's endpoints; an endpoint on the
 //! other's boundary gets the key both sides agree on (`EE` or `V`). Pairs touching on one side
 //! only (a vertex or an edge lying on the other face, with nothing crossing) are not split:
-//! the surfaces meet without crossing and every face stays as it is.
+//! the surfaces meet without crossing and every face stays as it is — except that an edge of
+//! one lying in the plane of the other, which crosses the first one's plane, is reported
+//! (`EdgeInPlane`, with its segment) for the caller to decide with the edge's neighbour: the
+//! surface crosses the other face along that edge when the neighbour lies on the plane's
+//! other side.
 //!
 //! Coplanar pairs: their interiors overlap unless an edge line of one separates them (exact
 //! `orient2d` in the shared plane); overlapping pairs join a *coplanar cluster* that

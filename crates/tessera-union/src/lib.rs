@@ -16,13 +16,21 @@
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
 //! ## Algorithm (choices)
+//! 0. **One point per position**: vertices with bit-identical positions are welded first
+//!    (repair splits sheets touching at an edge or a vertex into copies of the vertices
+//!    there; two ids at one place would be two points the arrangement cannot tell apart).
+//!    Shells are still read from the input's own topology, so sheets repair separated stay
+//!    separate shells for the nesting test. A mesh with nothing to do is returned as given.
 //! 1. **Broad phase**: a uniform grid (cell ≈ 2 × the mean triangle extent); pairs of
 //!    triangles whose boxes overlap.
 //! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
 //!    f64 is the same vertex for every triangle using it. Pairs that touch without crossing
-//!    are left alone.
+//!    are left alone, except an edge lying in another face's plane (that face crossing the
+//!    edge's plane): the surface crosses the face along the edge when the edge's other face
+//!    (a manifold edge) lies on the plane's other side, which no single pair shows, so the
+//!    neighbours decide and the face is split along the edge.
 //! 3. **Arrangement**: each intersected triangle, or each cluster of coplanar triangles with
 //!    overlapping interiors, is re-triangulated in its plane by constrained Delaunay with its
 //!    split edges and the intersection segments as constraints; where two intersection curves
