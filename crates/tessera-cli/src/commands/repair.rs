@@ -160,7 +160,13 @@ pub fn run(args: &RepairArgs, quiet: bool) -> Result<()> {
             eprintln!("  closed: yes");
         } else {
             eprintln!("  still not closed: {}", report.remaining);
-            if union.is_none() && tessera_union::is_pwn(&inp.mesh) {
+            if !tessera_union::is_pwn(&inp.mesh) {
+                eprintln!(
+                    "  (not PWN: some edges are open or used more often one way than the \
+                     other, so the inside is not defined there and no solid can be \
+                     recovered without guessing; fix those parts in a modelling tool)"
+                );
+            } else if union.is_none() {
                 eprintln!(
                     "  (the mesh is PWN: its edges on more than two faces are overlapping \
                      sheets, which --union resolves)"

@@ -66,3 +66,36 @@ fn info_repair_and_cut_resolve_overlapping_shells() {
     ]);
     assert!(!o.status.success(), "cut without the union: {}", stderr(&o));
 }
+
+/// The two thingi-dev uploads repair alone leaves open: 49888 is PWN (two coplanar faces
+/// overlapping at a wall's edge: four faces on the edge, topology cannot pair them) — `repair`
+/// says so and `repair --union` closes it; 42722 is not PWN (edges on three faces, open loops)
+/// and `repair` names that as the reason it stays open.
+#[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo (see tools/probe)"
+)]
+fn repair_finishes_or_names_why_not() {
+    let dir = tempdir("union-open");
+    let out = dir.join("out.stl").display().to_string();
+    let pwn = corpus().join("thingi-dev/49888.stl").display().to_string();
+    let o = tessera(&["repair", &pwn, "-o", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("still not closed"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--union resolves"), "{}", stderr(&o));
+    let o = tessera(&["repair", "--union", &pwn, "-o", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("closed: yes"), "{}", stderr(&o));
+    let mut m = tessera_io::read_path(std::path::Path::new(&out))
+        .unwrap()
+        .mesh;
+    tessera_mesh::weld::weld(&mut m, None);
+    let t = TopologyReport::of(&m);
+    assert!(t.closed && t.oriented, "{}", t.defects());
+
+    let open = corpus().join("thingi-dev/42722.stl").display().to_string();
+    let o = tessera(&["repair", &open, "-o", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not PWN"), "{}", stderr(&o));
+}
