@@ -3,7 +3,7 @@
 //! of a simple projection — can fold over themselves on a twisted loop.
 //!
 //! Two triangles of one fill *cross* when they have a point in common beyond the vertices and
-//! the edge they share by index: triangles sharing an edge cross only when they fold onto
+//! the edge they share (by index or by position: repair's sheet copies share positions): triangles sharing an edge cross only when they fold onto
 //! each other (coplanar, on one side of the edge); triangles sharing a vertex `v` cross when
 //! the opposite edge of one meets the other (closed: touching counts) — along any line
 //! through `v` that both contain, the shorter of their two chords ends on an opposite edge
@@ -65,13 +65,19 @@ fn pair_crosses(pos: &[[f64; 3]], s: [u32; 3], t: [u32; 3]) -> bool {
     let c = |v: u32| pos[v as usize];
     let ps = s.map(c);
     let pt = t.map(c);
-    let common: Vec<u32> = s.iter().copied().filter(|v| t.contains(v)).collect();
+    // shared by position, not only by index: repair's sheet copies share positions, and a
+    // fill meeting itself at such a point touches there without crossing
+    let common: Vec<u32> = s
+        .iter()
+        .copied()
+        .filter(|&v| t.iter().any(|&w| w == v || c(w) == c(v)))
+        .collect();
     match common.len() {
         3 => true, // the same triangle twice
         2 => {
             let (u, w) = (c(common[0]), c(common[1]));
             let x = s.iter().copied().find(|v| !common.contains(v)).map(c);
-            let y = t.iter().copied().find(|v| !common.contains(v)).map(c);
+            let y = t.map(c).into_iter().find(|&p| p != u && p != w);
             let (Some(x), Some(y)) = (x, y) else {
                 return false;
             };
@@ -86,9 +92,9 @@ fn pair_crosses(pos: &[[f64; 3]], s: [u32; 3], t: [u32; 3]) -> bool {
             orient2d(u2, w2, x2).as_i8() * orient2d(u2, w2, y2).as_i8() > 0
         }
         1 => {
-            let v = common[0];
+            let v = c(common[0]);
             let opp = |tri: [u32; 3]| {
-                let k = tri.iter().position(|&x| x == v).unwrap_or(0);
+                let k = tri.iter().position(|&x| c(x) == v).unwrap_or(0);
                 (c(tri[(k + 1) % 3]), c(tri[(k + 2) % 3]))
             };
             let (s1, s2) = opp(s);

@@ -298,7 +298,9 @@ fn fill_loop(
         }
     }
     let (tris, method, crossing) = first?;
-    let fill = if refine {
+    // a crossing fill is left as it is for the self-union (refining it would only multiply
+    // the triangles the union has to split)
+    let fill = if refine && !crossing {
         refine_fill(pos, tris, mean_edge(pos, lp), 50 * lp.len() + 1000)
     } else {
         (tris, Vec::new())

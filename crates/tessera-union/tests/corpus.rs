@@ -96,10 +96,18 @@ fn corpus_unions_are_closed_and_cut_closed() {
         }
         // every corpus mesh that is PWN after repair is unioned: no refusal is left (the
         // coincident points, coplanar contacts and the large coplanar cluster of issue 12)
-        let (u, rep) = match tessera_union::union(&m, &Default::default()) {
+        let (mut u, rep) = match tessera_union::union(&m, &Default::default()) {
             Ok(x) => x,
             Err(e) => panic!("{name}: the union failed on a PWN mesh: {e}"),
         };
+        if rep.touching_edges > 0 {
+            // parts of the solid touching along edges become separate sheets again, as repair
+            // leaves touching input (what the pipeline does before cutting)
+            tessera_repair::sheets::split_sheets(&mut u);
+            let t = TopologyReport::of(&u);
+            assert!(t.closed, "{name}: sheets after the union: {}", t.defects());
+            eprintln!("{name}: {} touching edges split into sheets", rep.touching_edges);
+        }
         unioned += 1;
         let t = TopologyReport::of(&u);
         assert!(
