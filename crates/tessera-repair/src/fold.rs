@@ -8,6 +8,7 @@
 //! the opposite edge of one meets the other (closed: touching counts) — along any line
 //! through `v` that both contain, the shorter of their two chords ends on an opposite edge
 //! inside the other; triangles sharing nothing cross when an edge of one meets the other.
+//! A triangle with two corners at one position is a segment and crosses nothing.
 //! Every decision is a sign of the exact predicates (`orient3d`; `orient2d` in the dominant
 //! coordinate plane for coplanar contacts), so the answer is exact for the `f64` input.
 //!
@@ -46,8 +47,23 @@ pub fn crosses_itself(pos: &[[f64; 3]], tris: &[[u32; 3]]) -> bool {
             (lo, hi)
         })
         .collect();
+    // a triangle with two corners at one position (a loop passing twice through a point
+    // repair split) is a segment: it has no interior to cross with
+    let flat: Vec<bool> = tris
+        .iter()
+        .map(|t| {
+            let p = t.map(|v| pos[v as usize]);
+            p[0] == p[1] || p[1] == p[2] || p[2] == p[0]
+        })
+        .collect();
     for i in 0..tris.len() {
+        if flat[i] {
+            continue;
+        }
         for j in i + 1..tris.len() {
+            if flat[j] {
+                continue;
+            }
             let (a, b) = (boxes[i], boxes[j]);
             if (0..3).any(|k| a.1[k] < b.0[k] || b.1[k] < a.0[k]) {
                 continue;

@@ -23,7 +23,9 @@
 //! ([`HoleFill::crossing_fills`]): the mesh is closed and the self-union resolves the
 //! crossing. With refinement on they are **refined** too, without moving their surface:
 //! interior edges longer than the loop's mean edge are split at their midpoints (longest
-//! first), so fill triangles match their neighbours' size as the CDT fills do.
+//! first), so fill triangles match their neighbours' size as the CDT fills do; at most twice
+//! as many points as triangles of that size would cover the fill (a slit, a fill of no area,
+//! gets none). A crossing fill is not refined.
 //!
 //! A fill is only accepted when none of its new edges between loop vertices already exists
 //! in the mesh (that would make an edge non-manifold; methods 2 and 3 avoid such chords) and
@@ -301,7 +303,22 @@ fn fill_loop(
     // a crossing fill is left as it is for the self-union (refining it would only multiply
     // the triangles the union has to split)
     let fill = if refine && !crossing {
-        refine_fill(pos, tris, mean_edge(pos, lp), 50 * lp.len() + 1000)
+        // as many points as triangles of the target size cover the fill (twice that), never
+        // more than a CDT fill may add: a slit-shaped loop (its fill of no area) gets none
+        let target = mean_edge(pos, lp);
+        let area: f64 = tris
+            .iter()
+            .map(|t| tri_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]))
+            .sum();
+        let per_point = 0.25 * 3f64.sqrt() * target * target;
+        let budget = if per_point > 0.0 {
+            (2.0 * area / per_point)
+                .ceil()
+                .min((50 * lp.len() + 1000) as f64) as usize
+        } else {
+            0
+        };
+        refine_fill(pos, tris, target, budget)
     } else {
         (tris, Vec::new())
     };
@@ -816,7 +833,8 @@ mod tests {
     }
 
     /// A knotted loop (a trefoil) bounds no embedded disk: every fill crosses itself, so the
-    /// fallback is kept, flagged for the self-union, and the check agrees with the flag. An
+    /// fallback is kept, flagged for the self-union and not refined, and the check agrees
+    /// with the flag. An
     /// unknotted loop with the same kind of fallback (no simple projection) does not cross.
     #[test]
     fn a_knotted_loop_gives_a_crossing_fill_and_says_so() {
@@ -838,24 +856,10 @@ mod tests {
         assert!(pts.is_empty());
         assert!(crossing);
         assert!(crate::fold::crosses_itself(&knot, &tris));
-        // refined, the surface is the same: still crossing, and still flagged
-        let ((tris, pts), _, crossing) = fill_loop(&knot, &lp, &Default::default(), true).unwrap();
-        assert!(crossing && !pts.is_empty());
-        let mut all = knot.clone();
-        all.extend(&pts);
-        let tris: Vec<[u32; 3]> = tris
-            .iter()
-            .map(|t| {
-                t.map(|i| {
-                    if i >= FRESH {
-                        k as u32 + (i - FRESH)
-                    } else {
-                        i
-                    }
-                })
-            })
-            .collect();
-        assert!(crate::fold::crosses_itself(&all, &tris));
+        // a crossing fill is not refined (the self-union splits it): the same fill
+        let ((refined, pts), _, crossing) =
+            fill_loop(&knot, &lp, &Default::default(), true).unwrap();
+        assert!(crossing && pts.is_empty() && refined == tris);
         // the crown of the test above: a fallback, not crossing
         let c = 7usize;
         let crown: Vec<[f64; 3]> = (0..c)

@@ -106,7 +106,10 @@ fn corpus_unions_are_closed_and_cut_closed() {
             tessera_repair::sheets::split_sheets(&mut u);
             let t = TopologyReport::of(&u);
             assert!(t.closed, "{name}: sheets after the union: {}", t.defects());
-            eprintln!("{name}: {} touching edges split into sheets", rep.touching_edges);
+            eprintln!(
+                "{name}: {} touching edges split into sheets",
+                rep.touching_edges
+            );
         }
         unioned += 1;
         let t = TopologyReport::of(&u);
