@@ -8,8 +8,9 @@ use crate::input::{self, Input};
 use crate::{Context, PipelineError, Stage};
 use tessera_cut::CutResult;
 use tessera_design::layout::{apply, layout_cut};
-use tessera_design::paint::{paint_detailed, PieceInfo};
+use tessera_design::paint::{over_budget, paint_detailed, PieceInfo};
 use tessera_design::recipe::InputSource;
+use tessera_design::PaintWarning;
 use tessera_design::{Assignment, Layout, Recipe};
 use tessera_mesh::Mesh;
 use tessera_repair::{RepairOptions, RepairReport};
@@ -75,10 +76,13 @@ pub fn input_spec(recipe: &Recipe) -> String {
 }
 
 /// The largest mesh (triangles) the self-union's `auto` mode checks for self-intersections.
-/// The intersection test costs several times the load on big meshes (docs/benchmarks.md:
-/// about 20x at 1M triangles), so above this `auto` skips it, says so, and leaves overlapping
-/// shells as they are; `always` runs it at any size.
-pub const AUTO_UNION_MAX_TRIANGLES: usize = 250_000;
+/// The intersection test is linear in the triangles and costs a few times the load
+/// (docs/benchmarks.md, "Self-union and repair": at 1M about what one plane cut costs), so a
+/// clean mesh of any common size pays only that; the limit guards against the memory and time
+/// of huge inputs (the test's grid and pair buffers come on top of the mesh): above it `auto`
+/// skips the test, says so, and leaves overlapping shells as they are; `always` runs it at any
+/// size.
+pub const AUTO_UNION_MAX_TRIANGLES: usize = 4_000_000;
 
 /// Reads `spec` (a path or `demo:NAME`) and repairs it with `repair`, reporting each repair
 /// step as a message.
@@ -305,7 +309,7 @@ fn add_connectors(
                     "no room where both pieces are deep enough".into()
                 }
             ),
-            tessera_connect::SkipReason::Curved => "curved (connectors go on flat caps)".into(),
+            tessera_connect::SkipReason::Curved => "curved".into(),
             tessera_connect::SkipReason::Build { message } => message.clone(),
         };
         ctx.warn(&format!(
@@ -366,15 +370,7 @@ pub fn coupon_product(
 /// into (the first piece with faces of the same connector), so plates put them beside it.
 fn pins_with_their_pieces(cut: &CutResult, assignments: &mut [tessera_design::Assignment]) {
     use tessera_cut::FaceOrigin;
-    let connector_of = |p: &tessera_cut::Piece| -> Option<u32> {
-        let mut it = p.origins.iter().map(|o| o.unpack());
-        match it.next() {
-            Some(FaceOrigin::Connector { connector }) => it
-                .all(|o| o == FaceOrigin::Connector { connector })
-                .then_some(connector),
-            _ => None,
-        }
-    };
+    let connector_of = tessera_cut::Piece::pin_of;
     let pins: Vec<(usize, u32)> = cut
         .pieces
         .iter()
@@ -492,11 +488,18 @@ pub fn paint_and_place(
     let infos = PieceInfo::from_cut(cut);
     let painting =
         paint_detailed(&infos, &recipe.paint, &palette).map_err(PipelineError::Design)?;
+    // the colour budget counts the colours written: pins take their pieces' colours, so it
+    // is checked after they do (the colours they were painted with are never written)
     for w in &painting.warnings {
-        ctx.warn(&w.to_string());
+        if !matches!(w, PaintWarning::OverBudget { .. }) {
+            ctx.warn(&w.to_string());
+        }
     }
     let mut assignments = painting.assignments;
     pins_with_their_pieces(cut, &mut assignments);
+    if let Some(w) = over_budget(&assignments, &recipe.paint) {
+        ctx.warn(&w.to_string());
+    }
     ctx.enter(Stage::Layout)?;
     // Exploded is a picture: the print file is assembled unless the recipe asks for an
     // exploded print explicitly (then with a warning); previews stay exploded.
