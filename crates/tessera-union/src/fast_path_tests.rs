@@ -8,7 +8,8 @@ use crate::broad::filter_pairs;
 use crate::intersect::{intersect_pair, PairOut};
 use proptest::prelude::*;
 
-/// `(a, b, kind)`: 1 segment, 2 coplanar overlap, 3 coplanar touch.
+/// `(a, b, kind)`: 1 segment, 2 coplanar overlap, 3 coplanar touch, 4 an edge lying in the
+/// other's plane.
 type Found = Vec<(u32, u32, u8)>;
 
 fn kind(o: &PairOut) -> Option<u8> {
@@ -17,6 +18,7 @@ fn kind(o: &PairOut) -> Option<u8> {
         PairOut::Segment { .. } => Some(1),
         PairOut::Coplanar(_) => Some(2),
         PairOut::Touch(_) => Some(3),
+        PairOut::EdgeInPlane { .. } => Some(4),
     }
 }
 
@@ -141,7 +143,7 @@ fn the_generator_provokes_every_outcome() {
     use proptest::strategy::ValueTree;
     use proptest::test_runner::TestRunner;
     let mut runner = TestRunner::deterministic();
-    let mut seen = [0usize; 4];
+    let mut seen = [0usize; 5];
     let strategy = mesh();
     for _ in 0..300 {
         let (pos, tris) = strategy
