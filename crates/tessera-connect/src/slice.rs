@@ -161,16 +161,17 @@ pub fn slice_along(
         .collect();
     for (f, t) in mesh.triangles.iter().enumerate() {
         let hv = t.map(|v| height[v as usize]);
+        let (hlo, hhi) = (hv[0].min(hv[1]).min(hv[2]), hv[0].max(hv[1]).max(hv[2]));
         let mut lt: Option<[u32; 3]> = None;
         for (ri, r) in reqs.iter().enumerate() {
-            // depths below this cap's plane, exactly as slice_piece reads them
-            let h = if r.sign < 0.0 {
-                hv.map(|x| -x - (-offs[ri]))
+            // the face's depth span below this cap's plane, bit for bit what slice_piece
+            // reads (−x − (−d) is −(x − d) exactly, so the negative side's span is the
+            // heights' span negated)
+            let (lo, hi) = if r.sign < 0.0 {
+                (-(hhi - offs[ri]), -(hlo - offs[ri]))
             } else {
-                hv.map(|x| x - offs[ri])
+                (hlo - offs[ri], hhi - offs[ri])
             };
-            let lo = h[0].min(h[1]).min(h[2]);
-            let hi = h[0].max(h[1]).max(h[2]);
             if lo > r.reach || hi < 0.0 || piece.origins[f] == r.skip {
                 continue;
             }
@@ -193,6 +194,11 @@ pub fn slice_along(
                     let p = chart[v as usize];
                     [p[0] + shift[ri][0], p[1] + shift[ri][1]]
                 });
+                let h = if r.sign < 0.0 {
+                    hv.map(|x| -x - (-offs[ri]))
+                } else {
+                    hv.map(|x| x - offs[ri])
+                };
                 let s = h.map(|x| x - level);
                 let up = s.map(|x| x > 0.0);
                 let mut pts = [[0.0; 2]; 2];
