@@ -63,6 +63,10 @@ pub struct ServeOptions {
     pub session_idle: Duration,
     /// Where the server's temporary folder is made (default: the system's temp folder).
     pub temp_parent: Option<PathBuf>,
+    /// How long stopping waits for open connections to finish (default 3 s); connections
+    /// still open then (a browser's or a proxy's idle keep-alive) are dropped, so Ctrl-C or
+    /// SIGTERM always ends the server.
+    pub shutdown_grace: Duration,
 }
 
 impl Default for ServeOptions {
@@ -75,6 +79,7 @@ impl Default for ServeOptions {
             max_sessions: 64,
             session_idle: Duration::from_secs(2 * 3600),
             temp_parent: None,
+            shutdown_grace: Duration::from_secs(3),
         }
     }
 }
@@ -297,6 +302,8 @@ pub struct Server {
     pub addr: SocketAddr,
     shutdown: Option<tokio::sync::oneshot::Sender<()>>,
     join: tokio::task::JoinHandle<()>,
+    reaper: tokio::task::JoinHandle<()>,
+    state: Arc<AppState>,
     root: Arc<TempRoot>,
 }
 
@@ -309,12 +316,27 @@ impl Server {
     pub fn temp_dir(&self) -> &Path {
         &self.root.0
     }
-    /// Stops accepting, finishes open requests, removes the temporary folder.
+    /// Stops accepting, lets open requests finish for at most
+    /// [`ServeOptions::shutdown_grace`] (then drops the connections still open), cancels the
+    /// sessions' jobs and removes the temporary folder.
     pub async fn stop(mut self) {
         if let Some(tx) = self.shutdown.take() {
             let _ = tx.send(());
         }
-        let _ = (&mut self.join).await;
+        let grace = self.state.opts.shutdown_grace;
+        if tokio::time::timeout(grace, &mut self.join).await.is_err() {
+            self.join.abort();
+            let _ = (&mut self.join).await;
+        }
+        self.reaper.abort();
+        let sessions: Vec<_> = self.state.sessions.lock().unwrap().drain().collect();
+        for (_, s) in sessions {
+            s.cancel.lock().unwrap().cancel();
+            let _ = std::fs::remove_dir_all(&s.dir);
+        }
+        // A request cut off by the grace still holds the state (and so the folder) until
+        // the runtime ends: remove the folder now.
+        let _ = std::fs::remove_dir_all(&self.root.0);
     }
 }
 
@@ -368,17 +390,13 @@ pub async fn start(opts: ServeOptions) -> Result<Server, WebError> {
                 let _ = rx.await;
             })
             .await;
-        reaper.abort();
-        let sessions: Vec<_> = state.sessions.lock().unwrap().drain().collect();
-        for (_, s) in sessions {
-            s.cancel.lock().unwrap().cancel();
-            let _ = std::fs::remove_dir_all(&s.dir);
-        }
     });
     Ok(Server {
         addr,
         shutdown: Some(tx),
         join,
+        reaper,
+        state,
         root,
     })
 }

@@ -873,3 +873,49 @@ fn a_cut_asked_for_a_stand_in_carries_one() {
     assert!(parse_standin(&rep.body).is_none());
     srv.stop();
 }
+
+#[test]
+fn stopping_does_not_wait_for_a_connection_left_open() {
+    // The bug: `tessera serve` did not exit on SIGTERM while a proxy held a keep-alive
+    // connection open (graceful shutdown waited for it forever).
+    let srv = Running::new(ServeOptions {
+        port: 0,
+        shutdown_grace: Duration::from_millis(200),
+        ..Default::default()
+    });
+    let id = session(srv.addr);
+    let mut idle = TcpStream::connect(srv.addr).unwrap();
+    write!(
+        idle,
+        "GET /api/health HTTP/1.1\r\nHost: x\r\nConnection: keep-alive\r\n\r\n"
+    )
+    .unwrap();
+    let mut first = [0u8; 12];
+    idle.read_exact(&mut first).unwrap();
+    assert_eq!(&first, b"HTTP/1.1 200");
+    // an upload whose body never comes: its handler waits, so the connection is busy
+    write!(
+        idle,
+        "POST /api/sessions/{id}/upload?name=a.stl HTTP/1.1\r\nHost: x\r\n\
+         Content-Type: application/octet-stream\r\nContent-Length: 1000000\r\n\r\nsolid"
+    )
+    .unwrap();
+    idle.flush().unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    let session_dir = srv.temp.join(&id);
+    let Running {
+        rt,
+        mut server,
+        temp,
+        ..
+    } = srv;
+    let stop = server.take().unwrap().stop();
+    // a hang guard, not a timing: stopping must end while the connection stays open
+    let ended = rt.block_on(async { tokio::time::timeout(Duration::from_secs(60), stop).await });
+    assert!(ended.is_ok(), "stop() waited for a connection left open");
+    assert!(
+        !session_dir.exists() && !temp.exists(),
+        "temp files removed"
+    );
+    drop(idle);
+}
