@@ -175,7 +175,7 @@ pub(crate) fn rejects(a: &Tri, b: &Tri) -> bool {
     // crossing, or an edge of one in the other's plane while the other crosses its plane
     // (intersect_pair's `EdgeInPlane`, settled with the edge's neighbour)
     let (xa, xb) = (straddles(&sa), straddles(&sb));
-    !((xa && xb) || (edge_on(&sa) && xb) || (edge_on(&sb) && xa))
+    !((xb && (xa || edge_on(&sa))) || (xa && edge_on(&sb)))
 }
 
 #[cfg(test)]
