@@ -168,9 +168,14 @@ fn cut(c: &CutError, recipe: &Recipe, origin: Origin) -> Option<String> {
             defect,
         } => Some(format!(
             "a piece cannot be written as a closed solid (cell {} of the cutting sets, box {lo} \
-             to {hi})\n{defect}\nrepair the input where it touches itself (`tessera info` shows \
-             it after a weld), or move the cut",
-            tessera_cut::fmt_cell(cell)
+             to {hi})\n{defect}\n{}",
+            tessera_cut::fmt_cell(cell),
+            if defect.kind == tessera_cut::written::PieceDefectKind::Collapsed {
+                "move the cut a little (it passes a hair away from the model's surface)"
+            } else {
+                "repair the input where it touches itself (`tessera info` shows it after a \
+                 weld), or move the cut"
+            }
         )),
         CutError::BadOption(m) if origin == Origin::Cli => Some(format!(
             "{m} (--chord-tolerance {})",

@@ -47,6 +47,9 @@ pub enum PieceDefectKind {
     /// Edges of the written piece have one triangle or two in the same direction (a hole or
     /// a fold the cut could not close once rounded to `f32`).
     Open,
+    /// Every triangle of a part collapses once rounded to `f32` (a sliver thinner than the
+    /// file's precision): nothing of it would be written.
+    Collapsed,
 }
 
 impl std::fmt::Display for PieceDefect {
@@ -59,6 +62,14 @@ impl std::fmt::Display for PieceDefect {
             PieceDefectKind::Open => {
                 "edges on one triangle or used twice in the same direction once rounded to f32"
             }
+            PieceDefectKind::Collapsed => {
+                return write!(
+                    f,
+                    "a part of it is thinner than a file's f32 precision: all its triangles \
+                     collapse once rounded, near {}",
+                    tessera_mesh::fmt_point(self.at[0])
+                )
+            }
         };
         write!(
             f,
@@ -70,7 +81,15 @@ impl std::fmt::Display for PieceDefect {
     }
 }
 
-fn defect_of(w: &WrittenCheck) -> PieceDefect {
+fn defect_of(w: &WrittenCheck, mesh: &Mesh) -> PieceDefect {
+    if w.triangles == 0 {
+        let at = mesh.positions.first().copied().unwrap_or([0.0; 3]);
+        return PieceDefect {
+            kind: PieceDefectKind::Collapsed,
+            edges: 0,
+            at: [at, at],
+        };
+    }
     let kind = if w.nonmanifold_edges > 0 {
         PieceDefectKind::SelfContact
     } else {
@@ -153,7 +172,7 @@ pub fn split_for_writing(
         return if check.closed {
             Ok(vec![(mesh, origins)])
         } else {
-            Err(defect_of(&check))
+            Err(defect_of(&check, &mesh))
         };
     }
     // Sheet of every triangle of the piece: kept ones by their written triangle, the ones
@@ -224,7 +243,7 @@ pub fn split_for_writing(
         m.compact();
         let w = WrittenCheck::of(&m);
         if !w.closed {
-            return Err(defect_of(&w));
+            return Err(defect_of(&w, &m));
         }
         let o = fs.iter().map(|&f| origins[f]).collect();
         out.push((m, o));

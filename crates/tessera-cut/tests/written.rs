@@ -450,3 +450,31 @@ proptest! {
         if std::env::var("TESSERA_WRITTEN_STATS").is_ok() { eprintln!("STAT {name} kind={kind} ok={ok}"); }
     }
 }
+
+#[test]
+fn a_part_thinner_than_f32_is_named_not_shown_as_nan() {
+    // A tetrahedron a billionth of a millimetre across, far from the origin: every one of
+    // its triangles collapses once rounded to f32. The refusal says so and where, instead of
+    // "e.g. (NaN, NaN, NaN)".
+    let o = [1000.0, 1000.0, 1000.0];
+    let d = 1e-9;
+    let m = Mesh::new(
+        vec![
+            o,
+            [o[0] + d, o[1], o[2]],
+            [o[0], o[1] + d, o[2]],
+            [o[0], o[1], o[2] + d],
+        ],
+        vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    );
+    let origins =
+        vec![tessera_cut::OriginCode::pack(tessera_cut::FaceOrigin::Surface { source_face: 0 }); 4];
+    let e = tessera_cut::written::split_for_writing(m, origins).unwrap_err();
+    assert_eq!(e.kind, tessera_cut::written::PieceDefectKind::Collapsed);
+    let msg = e.to_string();
+    assert!(
+        msg.contains("f32 precision") && msg.contains("1000"),
+        "{msg}"
+    );
+    assert!(!msg.contains("NaN"), "{msg}");
+}
