@@ -2,8 +2,9 @@
 //! its axis along the surface normal at its centre.
 //!
 //! A curved cap has no plane to draw a 2D region in, so the region is sampled: the candidate
-//! centres are points of the cap (its faces' centroids, at most [`MAX_CANDIDATES`], evenly
-//! taken), ranked by their distance to the cap's edge (the boundary of both sides' caps, in
+//! centres are points of the cap (its faces' centroids on the side with fewer cap faces —
+//! the pair's interface where a later cut split the other side —, at most
+//! [`MAX_CANDIDATES`], evenly taken), ranked by their distance to the cap's edge (the boundary of both sides' caps, in
 //! 3D) — the best is the sampled pole of inaccessibility. At a candidate the connector's frame
 //! is the tangent plane: its normal is the area-weighted normal of the cap faces within the
 //! connector's outer radius (pointing from the negative-side piece into the positive-side
@@ -155,12 +156,19 @@ pub(crate) fn choose_curved(
         );
     }
     let ma = &pa.mesh;
-    let stride = fa.len().div_ceil(MAX_CANDIDATES).max(1);
-    let mut cands: Vec<([f64; 3], f64)> = fa
+    // candidates on the smaller side's cap: where a later cut split the other side, this
+    // cap is part of it (the pair's interface), not the other way round
+    let (cm, cf) = if fb.len() < fa.len() {
+        (&pb.mesh, &fb)
+    } else {
+        (ma, &fa)
+    };
+    let stride = cf.len().div_ceil(MAX_CANDIDATES).max(1);
+    let mut cands: Vec<([f64; 3], f64)> = cf
         .iter()
         .step_by(stride)
         .map(|&f| {
-            let t = ma.triangles[f].map(|v| ma.positions[v as usize]);
+            let t = cm.triangles[f].map(|v| cm.positions[v as usize]);
             let c = [0, 1, 2].map(|k| (t[0][k] + t[1][k] + t[2][k]) / 3.0);
             let d = edge
                 .iter()
@@ -277,7 +285,11 @@ pub(crate) fn choose_curved(
         .ok_or_else(|| match last_error.take() {
             // room enough, but the construction failed (e.g. the cap curves too much)
             Some(message) => SkipReason::Build { message },
-            None => SkipReason::TooSmall { room, needed: need },
+            // room enough from the edge, but no place keeps the wall
+            None => SkipReason::NoWall {
+                tried: cands.len().min(MAX_TRIES),
+                wall: spec.wall,
+            },
         })?;
     let mut sites = vec![first];
     let apart_min = 2.0 * outer + spec.wall;

@@ -55,6 +55,14 @@ pub enum SkipReason {
         /// Outer radius plus wall (mm).
         needed: f64,
     },
+    /// A curved cap with room enough from its edge, where every place tried leaves less than
+    /// the wall around a hole (the pieces are too thin there for the hole's depth).
+    NoWall {
+        /// Places tried.
+        tried: usize,
+        /// The wall asked for (mm).
+        wall: f64,
+    },
     /// The cap is curved: the planar placement hands it to the curved one (which reports
     /// its own reasons), so a report does not hold this.
     Curved,

@@ -625,10 +625,11 @@ fn thin_curved_walls_get_none_and_are_listed() {
     check(&r, &rep, &before, &specs);
     assert!(rep.connectors.is_empty());
     assert!(!rep.skipped.is_empty());
-    assert!(rep
-        .skipped
-        .iter()
-        .all(|s| matches!(s.reason, tessera_connect::SkipReason::TooSmall { .. })));
+    // too narrow from the edge, or no place keeping the wall for the hole's depth
+    assert!(rep.skipped.iter().all(|s| matches!(
+        s.reason,
+        tessera_connect::SkipReason::TooSmall { .. } | tessera_connect::SkipReason::NoWall { .. }
+    )));
 }
 
 proptest! {
@@ -659,4 +660,33 @@ proptest! {
         // a cap that got none says why
         prop_assert!(!rep.connectors.is_empty() || !rep.skipped.is_empty());
     }
+}
+
+#[test]
+fn a_curved_cap_split_on_one_side_places_on_the_shared_part() {
+    // the totem cut by a 14 mm cylinder: the outside falls into two pieces, so the inside's
+    // cap meets each on a part of it only; the places tried lie on that part (before, they
+    // were taken from the whole inside cap and failed with "no cap faces under the connector")
+    let m = tessera_mesh::demo::build("totem").expect("totem");
+    let set = CutSet::parse("cylinder", "z:r=14").expect("cylinder");
+    let mut r = cut(&m, &[set], &CutOptions::default()).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let specs = [spec("dowel")];
+    let rep = connect(&mut r, &specs).expect("connect");
+    let outer = specs[0].parts().negative.profile().outer_radius();
+    check_from(
+        &r,
+        &rep,
+        &before,
+        &specs,
+        sagitta(14.0, outer + specs[0].wall),
+    );
+    for s in &rep.skipped {
+        assert!(
+            !matches!(&s.reason, tessera_connect::SkipReason::Build { message } if message.contains("no cap faces")),
+            "{s:?}"
+        );
+    }
+    // the totem's shell outside 14 mm is thinner than a 6 mm hole and its wall: listed as such
+    assert!(rep.connectors.len() + rep.skipped.len() >= 2);
 }

@@ -309,6 +309,10 @@ fn add_connectors(
                     "no room where both pieces are deep enough".into()
                 }
             ),
+            tessera_connect::SkipReason::NoWall { tried, wall } => format!(
+                "the pieces are too thin there: none of the {tried} places tried keeps a \
+                 {wall:.2} mm wall around the hole (a shorter or thinner connector may fit)"
+            ),
             tessera_connect::SkipReason::Curved => "curved".into(),
             tessera_connect::SkipReason::Build { message } => message.clone(),
         };
