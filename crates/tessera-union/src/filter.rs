@@ -13,6 +13,9 @@
 //!   but `u` strictly on that side, so A ∩ B = {u}: no crossing.
 //! - **no shared vertex**: all of B strictly on one side of plane(A), or all of A strictly on
 //!   one side of plane(B), separates them.
+//! - except: an edge of one lying in the other's plane (two signs 0, the third not) while
+//!   the other straddles the first one's plane is kept — the surface may cross along that
+//!   edge, which `intersect_pair` reports as `EdgeInPlane` for its neighbour to settle.
 //!
 //! [`rejects`] applies exactly these rules in the order `intersect_pair` does, so it
 //! rejects a pair only when `intersect_pair` would return `PairOut::None`; every other pair
@@ -158,7 +161,9 @@ pub(crate) fn rejects(a: &Tri, b: &Tri) -> bool {
     if sb == [0, 0, 0] {
         return false; // coplanar: the exact test
     }
-    if !(sb.contains(&1) && sb.contains(&-1)) {
+    let straddles = |s: &[i8; 3]| s.contains(&1) && s.contains(&-1);
+    let edge_on = |s: &[i8; 3]| s.iter().filter(|&&x| x == 0).count() == 2;
+    if !(straddles(&sb) || edge_on(&sb)) {
         return true;
     }
     let mut sa = [0i8; 3];
@@ -167,7 +172,11 @@ pub(crate) fn rejects(a: &Tri, b: &Tri) -> bool {
             sa[i] = b.side(a.p[i]);
         }
     }
-    !(sa.contains(&1) && sa.contains(&-1))
+    // crossing, or an edge of one in the other's plane while the other crosses its plane
+    // (intersect_pair's `EdgeInPlane`, settled with the edge's neighbour)
+    let (xa, xb) = (straddles(&sa), straddles(&sb));
+    let crossing = (xb && (xa || edge_on(&sa))) || (xa && edge_on(&sb));
+    !crossing
 }
 
 #[cfg(test)]

@@ -18,6 +18,11 @@
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
 //! ## Algorithm (choices)
+//! 0. **One point per position**: vertices with bit-identical positions are welded first
+//!    (repair splits sheets touching at an edge or a vertex into copies of the vertices
+//!    there; two ids at one place would be two points the arrangement cannot tell apart).
+//!    Shells are still read from the input's own topology, so sheets repair separated stay
+//!    separate shells for the nesting test. A mesh with nothing to do is returned as given.
 //! 1. **Broad phase**: a dense uniform grid over `f32` boxes rounded outward (cell ≈ the
 //!    mean triangle extent, at most two cells per triangle), walked in parallel with a sweep
 //!    per cell; pairs of triangles whose boxes overlap. Neighbours (a shared vertex or edge:
@@ -29,7 +34,10 @@
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
 //!    f64 is the same vertex for every triangle using it. Pairs that touch without crossing
-//!    are left alone.
+//!    are left alone, except an edge lying in another face's plane (that face crossing the
+//!    edge's plane): the surface crosses the face along the edge when the edge's other face
+//!    (a manifold edge) lies on the plane's other side, which no single pair shows, so the
+//!    neighbours decide and the face is split along the edge.
 //! 3. **Arrangement**: each intersected triangle, or each cluster of coplanar triangles with
 //!    overlapping interiors, is re-triangulated in its plane by constrained Delaunay with its
 //!    split edges and the intersection segments as constraints; where two intersection curves
@@ -194,12 +202,13 @@ struct Found {
 /// test on the broad phase's candidates, neighbours rejected by the plane filter first).
 fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    broad::filter_pairs(pos, tris, true, |a, b| {
+    let outs = broad::filter_pairs(pos, tris, true, |a, b| {
         match intersect_pair(pos, tris, a, b) {
             PairOut::None => None,
             o => Some(o),
         }
-    })
+    });
+    edges_crossing_planes(pos, tris, outs)
 }
 
 fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
@@ -339,7 +348,8 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     for (a, b, o) in outs {
         let overlap = matches!(o, PairOut::Coplanar(_));
         match o {
-            PairOut::None => {}
+            // settled by edges_crossing_planes
+            PairOut::None | PairOut::EdgeInPlane { .. } => {}
             PairOut::Touch(pts) | PairOut::Coplanar(pts) => {
                 if overlap {
                     pairs.push((a, b));
@@ -451,8 +461,104 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     }
 }
 
-/// Every edge used as often in each direction.
-fn is_pwn(mesh: &Mesh) -> bool {
+/// The mesh with its vertices at one position merged, or `None` when every position is
+/// distinct. Repair splits sheets touching at a vertex or an edge into separate copies of
+/// the vertices there; for the union a position is one point (two ids at one place would
+/// be two points the arrangement cannot tell apart), and the winding number does not see
+/// the difference. The union's result may then have edges on four faces where solids
+/// touch ([`UnionReport::touching_edges`]), which the cut's written check separates.
+fn welded_exactly(mesh: &Mesh) -> Option<Mesh> {
+    let (_, kept) = tessera_mesh::weld::weld_map_exact(&mesh.positions);
+    if kept == mesh.positions.len() {
+        return None;
+    }
+    let mut m = mesh.clone();
+    tessera_mesh::weld::weld(&mut m, None);
+    debug_assert_eq!(m.positions.len(), kept);
+    Some(m)
+}
+
+/// Settles the pairs where an edge of one face lies in the other's plane
+/// ([`PairOut::EdgeInPlane`]): the surface crosses that plane along the edge when a face on
+/// the edge's other side (a manifold edge) has its third vertex strictly on the plane's other side (a ridge
+/// poking through a face exactly along its edge, which no single pair sees as a crossing);
+/// such a pair becomes its segment (the plane's face is split along the edge), any other is
+/// a touch from one side and is dropped. One pass over the faces, only when such pairs exist.
+fn edges_crossing_planes(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    outs: Vec<(u32, u32, PairOut)>,
+) -> Vec<(u32, u32, PairOut)> {
+    let mut around: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    for (_, _, o) in &outs {
+        if let PairOut::EdgeInPlane { edge, .. } = o {
+            around.entry(*edge).or_default();
+        }
+    }
+    if around.is_empty() {
+        return outs;
+    }
+    for (f, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            if let Some(v) = around.get_mut(&edge(t[k], t[(k + 1) % 3])) {
+                v.push(f as u32);
+            }
+        }
+    }
+    let third = |f: u32, e: Edge| {
+        let t = tris[f as usize];
+        t.into_iter()
+            .find(|&v| v != e.0 && v != e.1)
+            .unwrap_or(t[0])
+    };
+    outs.into_iter()
+        .filter_map(|(a, b, o)| match o {
+            PairOut::EdgeInPlane {
+                segment,
+                face,
+                edge: e,
+                plane,
+            } => {
+                let t = tris[plane as usize];
+                let c = |v: u32| pos[v as usize];
+                let side = |v: u32| predicates::side3(c(t[0]), c(t[1]), c(t[2]), c(v));
+                let mine = side(third(face, e));
+                // only across a manifold edge: on an edge with more faces (sheets touching)
+                // the face continuing this one's sheet is not known
+                let faces = &around[&e];
+                let crosses = faces.len() == 2
+                    && faces
+                        .iter()
+                        .any(|&g| g != face && side(third(g, e)) * mine < 0);
+                // a segment along an edge of the plane's face too is an edge-to-edge contact
+                // at that face's boundary, not a crossing of its interior
+                let inside = match &*segment {
+                    PairOut::Segment {
+                        along_a, along_b, ..
+                    } => (if plane == a { along_a } else { along_b }).is_none(),
+                    _ => false,
+                };
+                (crosses && inside).then_some((a, b, *segment))
+            }
+            o => Some((a, b, o)),
+        })
+        .collect()
+}
+
+/// Every edge is used as often in one direction as in the other (by vertex index): the
+/// winding number is piecewise constant, so the union's solid (`w ≥ 1`) is well defined even
+/// where sheets overlap or touch along edges on more than two faces. A mesh with an open
+/// edge or two faces running one edge the same way is not.
+///
+/// ```
+/// use tessera_mesh::demo;
+/// let mut m = demo::cube(2.0);
+/// tessera_mesh::weld::weld(&mut m, None);
+/// assert!(tessera_union::is_pwn(&m));
+/// m.triangles.pop();
+/// assert!(!tessera_union::is_pwn(&m));
+/// ```
+pub fn is_pwn(mesh: &Mesh) -> bool {
     is_pwn_from(mesh, &EdgeTable::new(mesh))
 }
 
@@ -593,9 +699,14 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
+    let original = mesh;
+    let welded = welded_exactly(mesh);
+    let mesh = welded.as_ref().unwrap_or(mesh);
     // the counts need the pairs only, not the shared points the union builds from them; the
-    // shells' edge table (serial) is built while the pairs are found
-    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(mesh));
+    // shells' edge table (serial) is built while the pairs are found. Shells as the input
+    // has them: sheets repair split apart stay apart (the weld joins them at their common
+    // edges, which would hide a shell nested against another's wall)
+    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(original));
     let (mut intersecting_pairs, mut coplanar_overlaps) = (0, 0);
     let mut pairs = Vec::new();
     for (a, b, o) in &outs {
@@ -629,7 +740,11 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// assert!(report.changed && tessera_mesh::TopologyReport::of(&u).closed);
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
-    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(mesh));
+    let original = mesh;
+    let welded = welded_exactly(mesh);
+    let mesh = welded.as_ref().unwrap_or(mesh);
+    // shells as the input has them (see inspect)
+    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(original));
     if outs.is_empty() && shells.count <= 1 {
         // nothing crosses and no shell can lie inside another: what a clean mesh pays
         let n = mesh.triangles.len();
@@ -642,7 +757,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             triangles_out: n,
             ..Default::default()
         };
-        return Ok((mesh.clone(), report));
+        return Ok((original.clone(), report));
     }
     let found = narrow(mesh, outs);
     let (mut shell, mut over) = shell_overlaps(mesh, &found.pairs, &shells);
@@ -684,7 +799,10 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         ..Default::default()
     };
     if !inspection.needs_union() {
-        report.triangles_out = mesh.triangles.len();
+        report.triangles_out = original.triangles.len();
+        if flipped.is_empty() {
+            return Ok((original.clone(), report));
+        }
         return Ok((mesh.clone(), report));
     }
     if found.intersecting_pairs > opts.max_pairs {
@@ -793,10 +911,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             });
         }
         for ((f, c), by) in o.faces.iter().zip(&o.cover).zip(&o.covered_by) {
-            let ms: Vec<u32> = (0..o.members.len())
-                .filter(|&i| by & (1 << i) != 0)
-                .map(|i| o.members[i])
-                .collect();
+            let ms: Vec<u32> = by.iter().map(|&i| o.members[i as usize]).collect();
             faces.push(*f);
             cover.push(*c);
             src.push(ms[0]);
