@@ -42,7 +42,7 @@ use tessera_triangulate::Cdt;
 
 /// A connector draped on a curved cap: the change to its piece and the connector's own volume.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Draped {
+pub(crate) struct Draped {
     /// The change ([`crate::build::apply_patches`] applies it).
     pub patch: CapPatch,
     /// The piece's volume after minus before (negative for a hole, positive for a peg): the
@@ -111,7 +111,7 @@ pub(crate) fn patch_faces(
 
 /// Drapes `feat` (its centre in `frame`'s chart, `frame` the tangent plane with its normal
 /// out of the piece) onto cap `(set, plane, side)` of `piece` (see the module docs).
-pub fn drape(
+pub(crate) fn drape(
     piece: &Piece,
     set: u16,
     plane: u32,

@@ -16,7 +16,7 @@
 //!   inaccessibility, farthest-point spreading.
 //! - [`build`]: a cap re-triangulated around connector outlines (our CDT) with the connectors'
 //!   walls and ends sharing its vertices; pins as solids of their own.
-//! - [`drape`]: on a curved cap, a connector's outline draped onto the cap's own triangles
+//! - `drape`: on a curved cap, a connector's outline draped onto the cap's own triangles
 //!   (the surface outside it unchanged), with the connector's wall and end.
 //! - `curved`: placement on curved caps (cylinders, spheres, waves): sampled centres, each
 //!   connector's axis along the surface normal, the same 3D wall check.
@@ -42,7 +42,7 @@
 //! On a curved cap the region is sampled instead (`curved`): candidate centres on the cap,
 //! ranked by distance to its edge, each with its axis along the surface normal, each hole
 //! under the same 3D wall check, and built by draping the outline onto the cap's triangles
-//! ([`drape`]), which leaves the surface outside the outline exactly as it was.
+//! (`drape`), which leaves the surface outside the outline exactly as it was.
 //!
 //! ## Guarantees
 //! Every piece stays closed (checked after each cap is rebuilt; a cap whose rebuild would not
@@ -71,7 +71,7 @@ pub mod build;
 pub mod caps;
 pub mod coupon;
 mod curved;
-pub mod drape;
+mod drape;
 mod error;
 pub mod geom;
 mod place;
