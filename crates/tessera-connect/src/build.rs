@@ -190,6 +190,36 @@ pub fn patch_cap(
     patch_faces(piece, &faces, set, plane, side, frame, feats)
 }
 
+/// Closed, checked locally: the piece was closed, so it stays closed exactly when the new
+/// faces use no directed edge twice and their unmatched edges are the removed faces'
+/// boundary (`old_boundary`), in the same directions (the faces kept match those).
+/// O(new faces + boundary) expected.
+pub(crate) fn check_patch_closes(
+    triangles: &[[u32; 3]],
+    old_boundary: Vec<(u32, u32)>,
+) -> Result<(), String> {
+    let mut open: FxHashSet<(u32, u32)> = FxHashSet::default();
+    let mut seen: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for t in triangles {
+        for k in 0..3 {
+            let e = (t[k], t[(k + 1) % 3]);
+            if !seen.insert(e) {
+                return Err(
+                    "the piece would not be closed: an edge is used twice the same way".into(),
+                );
+            }
+            if !open.remove(&(e.1, e.0)) {
+                open.insert(e);
+            }
+        }
+    }
+    let old: FxHashSet<(u32, u32)> = old_boundary.into_iter().collect();
+    if open != old {
+        return Err("the piece would not be closed: the new cap does not meet the rest".into());
+    }
+    Ok(())
+}
+
 /// [`patch_cap`] on the given faces of the cap (their union must hold every outline).
 fn patch_faces(
     piece: &Piece,
@@ -291,28 +321,7 @@ fn patch_faces(
             origins.push(code);
         }
     }
-    // Closed, checked locally: the piece was closed, so it stays closed exactly when the new
-    // faces use no directed edge twice and their unmatched edges are the removed faces'
-    // boundary, in the same directions (the faces kept match those).
-    let mut open: FxHashSet<(u32, u32)> = FxHashSet::default();
-    let mut seen: FxHashSet<(u32, u32)> = FxHashSet::default();
-    for t in &triangles {
-        for k in 0..3 {
-            let e = (t[k], t[(k + 1) % 3]);
-            if !seen.insert(e) {
-                return Err(
-                    "the piece would not be closed: an edge is used twice the same way".into(),
-                );
-            }
-            if !open.remove(&(e.1, e.0)) {
-                open.insert(e);
-            }
-        }
-    }
-    let old: FxHashSet<(u32, u32)> = old_boundary.into_iter().collect();
-    if open != old {
-        return Err("the piece would not be closed: the new cap does not meet the rest".into());
-    }
+    check_patch_closes(&triangles, old_boundary)?;
     let mut removed: Vec<u32> = faces.iter().map(|&f| f as u32).collect();
     removed.sort_unstable();
     Ok(CapPatch {

@@ -33,7 +33,7 @@
 //! outline sides and e patch edges, the patch's triangulation (twice: once to keep the cap
 //! outside the outline, once to read the surface inside it for the volume).
 
-use crate::build::{boundary_edges, cap_faces, CapPatch, Feature};
+use crate::build::{boundary_edges, cap_faces, check_patch_closes, CapPatch, Feature};
 use crate::geom::{self, Frame};
 use rustc_hash::{FxHashMap, FxHashSet};
 use tessera_cut::{cap::chain_loops, FaceOrigin, OriginCode, Piece, Side};
@@ -405,26 +405,7 @@ pub(crate) fn drape(
     let mut origins = vec![cap_code; triangles.len()];
     origins.extend(std::iter::repeat(code).take(wall.len()));
     triangles.extend(wall);
-    // closed, checked locally (see crate::build)
-    let mut open: FxHashSet<(u32, u32)> = FxHashSet::default();
-    let mut seen: FxHashSet<(u32, u32)> = FxHashSet::default();
-    for t in &triangles {
-        for k in 0..3 {
-            let e = (t[k], t[(k + 1) % 3]);
-            if !seen.insert(e) {
-                return Err(
-                    "the piece would not be closed: an edge is used twice the same way".into(),
-                );
-            }
-            if !open.remove(&(e.1, e.0)) {
-                open.insert(e);
-            }
-        }
-    }
-    let old: FxHashSet<(u32, u32)> = old_boundary.into_iter().collect();
-    if open != old {
-        return Err("the piece would not be closed: the new cap does not meet the rest".into());
-    }
+    check_patch_closes(&triangles, old_boundary)?;
     let mut removed: Vec<u32> = near.iter().map(|&f| f as u32).collect();
     removed.sort_unstable();
     Ok(Draped {
