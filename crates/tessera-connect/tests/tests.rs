@@ -483,6 +483,14 @@ fn sagitta(big: f64, r: f64) -> f64 {
     big - (big * big - r * r).sqrt()
 }
 
+/// Where the wall samples of a curved cap start below its tangent plane: the surface's
+/// sagitta over the wall's radius, plus the chord tolerance the cut's facets may lie inside
+/// the true surface (a sample nearer than that can be outside the piece without any breach:
+/// proptest found one 0.02 mm inside a cylinder of radius 17.96).
+fn entry(big: f64, r: f64) -> f64 {
+    sagitta(big, r) + tessera_cut::DEFAULT_CHORD_TOLERANCE
+}
+
 /// Cuts a 50 mm cube (on z = 0) by a cylinder or sphere of radius 15 around its centre, adds
 /// the connectors and checks them (closed, volumes, clearance, wall), then that every one
 /// lies on the surface with its axis along the surface's normal, and that its built volume is
@@ -505,13 +513,7 @@ fn curved_run(set: CutSet, spec_text: &str, cylinder: bool) -> (CutResult, Conne
         .profile()
         .outer_radius()
         .max(parts.positive.profile().outer_radius());
-    check_from(
-        &r,
-        &rep,
-        &before,
-        &specs,
-        sagitta(big, outer + specs[0].wall),
-    );
+    check_from(&r, &rep, &before, &specs, entry(big, outer + specs[0].wall));
     assert!(!rep.connectors.is_empty(), "{spec_text}: {:?}", rep.skipped);
     for c in &rep.connectors {
         let mut radial = sub(c.position, center);
@@ -651,7 +653,7 @@ proptest! {
         let rep = connect(&mut r, &specs).unwrap();
         let outer = specs[0].parts().negative.profile().outer_radius()
             .max(specs[0].parts().positive.profile().outer_radius());
-        check_from(&r, &rep, &before, &specs, sagitta(big, outer + specs[0].wall));
+        check_from(&r, &rep, &before, &specs, entry(big, outer + specs[0].wall));
         for con in &rep.connectors {
             let radial = [con.position[0] - x, con.position[1] - y, 0.0];
             prop_assert!((dot(radial, radial).sqrt() - big).abs() < 0.05);
@@ -679,7 +681,7 @@ fn a_curved_cap_split_on_one_side_places_on_the_shared_part() {
         &rep,
         &before,
         &specs,
-        sagitta(14.0, outer + specs[0].wall),
+        entry(14.0, outer + specs[0].wall),
     );
     for s in &rep.skipped {
         assert!(
