@@ -417,38 +417,17 @@ pub fn connect(
             let index = base + k as u32;
             let pin = plan.parts.pin.as_ref().map(|prof| {
                 let mesh = pin_mesh(&plan.frame_a, *c, 0.0, prof, -spec.depth());
-                let id = (cut.pieces.len() + pins.len()) as u32;
-                let tris = mesh.triangles.len();
-                pins.push(Piece {
-                    mesh,
-                    origins: vec![
-                        OriginCode::pack(FaceOrigin::Connector { connector: index });
-                        tris
-                    ],
-                    cell: cut.pieces[pair.a].cell.clone(),
-                    neighbors: Vec::new(),
-                });
-                (id, prof.volume())
+                push_pin(cut, &mut pins, pair.a, mesh, index, prof.volume())
             });
-            report.connectors.push(Connector {
+            report.connectors.push(record(
+                spec,
+                pair,
                 index,
-                kind: spec.kind,
-                shape: spec.shape().key(),
-                set: pair.set,
-                plane: pair.plane,
-                pieces: [pair.a as u32, pair.b as u32],
-                position: plan.frame_a.point(*c, 0.0),
-                axis: plan.n,
-                size: spec.size(),
-                depth: spec.depth(),
-                clearance: spec.clearance,
-                taper: spec.taper,
-                wall: spec.wall,
-                hole_depth: [plan.parts.negative.depth(), plan.parts.positive.depth()],
-                removed: [ra, rb],
-                added: [aa, ab],
+                (plan.frame_a.point(*c, 0.0), plan.n),
+                [plan.parts.negative.depth(), plan.parts.positive.depth()],
+                ([ra, rb], [aa, ab]),
                 pin,
-            });
+            ));
         }
     }
     // 5. every piece with patches rebuilt once, in parallel
@@ -469,6 +448,59 @@ pub fn connect(
     }
     cut.pieces.extend(pins);
     Ok(report)
+}
+
+/// Adds connector `index`'s pin (its faces all the connector's, in piece `a`'s cell) to
+/// `pins`: its piece id (after the cut's pieces and the earlier pins) and its volume.
+fn push_pin(
+    cut: &CutResult,
+    pins: &mut Vec<Piece>,
+    a: usize,
+    mesh: tessera_mesh::Mesh,
+    index: u32,
+    volume: f64,
+) -> (u32, f64) {
+    let id = (cut.pieces.len() + pins.len()) as u32;
+    let tris = mesh.triangles.len();
+    pins.push(Piece {
+        mesh,
+        origins: vec![OriginCode::pack(FaceOrigin::Connector { connector: index }); tris],
+        cell: cut.pieces[a].cell.clone(),
+        neighbors: Vec::new(),
+    });
+    (id, volume)
+}
+
+/// The report's record of connector `index` on `pair`'s cap: `at` is its position and axis,
+/// `volumes` the (removed, added) volume per side.
+fn record(
+    spec: &ConnectorSpec,
+    pair: Pair,
+    index: u32,
+    at: ([f64; 3], [f64; 3]),
+    hole_depth: [f64; 2],
+    volumes: ([f64; 2], [f64; 2]),
+    pin: Option<(u32, f64)>,
+) -> Connector {
+    Connector {
+        index,
+        kind: spec.kind,
+        shape: spec.shape().key(),
+        set: pair.set,
+        plane: pair.plane,
+        pieces: [pair.a as u32, pair.b as u32],
+        position: at.0,
+        axis: at.1,
+        size: spec.size(),
+        depth: spec.depth(),
+        clearance: spec.clearance,
+        taper: spec.taper,
+        wall: spec.wall,
+        hole_depth,
+        removed: volumes.0,
+        added: volumes.1,
+        pin,
+    }
 }
 
 /// Builds the connectors of one curved cap into its two pieces (all or none), numbers them
@@ -528,35 +560,17 @@ fn place_curved(
         let index = base + k as u32;
         let pin = cp.parts.pin.as_ref().map(|prof| {
             let mesh = pin_mesh(&site.frame, site.center, 0.0, prof, -spec.depth());
-            let id = (cut.pieces.len() + pins.len()) as u32;
-            let tris = mesh.triangles.len();
-            pins.push(Piece {
-                mesh,
-                origins: vec![OriginCode::pack(FaceOrigin::Connector { connector: index }); tris],
-                cell: cut.pieces[pair.a].cell.clone(),
-                neighbors: Vec::new(),
-            });
-            (id, prof.volume())
+            push_pin(cut, pins, pair.a, mesh, index, prof.volume())
         });
-        report.connectors.push(Connector {
+        report.connectors.push(record(
+            spec,
+            pair,
             index,
-            kind: spec.kind,
-            shape: spec.shape().key(),
-            set: pair.set,
-            plane: pair.plane,
-            pieces: [pair.a as u32, pair.b as u32],
-            position: site.frame.point(site.center, 0.0),
-            axis: site.frame.n,
-            size: spec.size(),
-            depth: spec.depth(),
-            clearance: spec.clearance,
-            taper: spec.taper,
-            wall: spec.wall,
-            hole_depth: [cp.parts.negative.depth(), cp.parts.positive.depth()],
-            removed: vol.map(|v| (-v).max(0.0)),
-            added: vol.map(|v| v.max(0.0)),
+            (site.frame.point(site.center, 0.0), site.frame.n),
+            [cp.parts.negative.depth(), cp.parts.positive.depth()],
+            (vol.map(|v| (-v).max(0.0)), vol.map(|v| v.max(0.0))),
             pin,
-        });
+        ));
     }
     Ok(())
 }

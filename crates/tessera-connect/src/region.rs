@@ -189,9 +189,22 @@ impl Shape2 {
     /// Squared distance to the nearest segment, found by branch and bound; stops early (with
     /// some value below `stop²`) once a segment nearer than `stop` is found.
     fn nearest2(&self, p: [f64; 2], stop: f64) -> f64 {
-        let t = &self.tree;
         let stop2 = if stop > 0.0 { stop * stop } else { 0.0 };
-        let mut best = f64::INFINITY;
+        self.branch_and_bound(p, f64::INFINITY, stop2)
+    }
+
+    /// The smaller of `bound2` and the squared distance to the nearest segment: the search
+    /// prunes every box at least `bound2` away.
+    fn nearest2_below(&self, p: [f64; 2], bound2: f64) -> f64 {
+        self.branch_and_bound(p, bound2, 0.0)
+    }
+
+    /// The nearest-segment search both of the above run: starts from `bound2` (boxes at
+    /// least that far are pruned), nearer child first, and returns as soon as a leaf brings
+    /// the best below `stop2`.
+    fn branch_and_bound(&self, p: [f64; 2], bound2: f64, stop2: f64) -> f64 {
+        let t = &self.tree;
+        let mut best = bound2;
         let mut stack = [(0u32, 0.0f64); 64];
         let mut top = 1;
         while top > 0 {
@@ -214,41 +227,6 @@ impl Shape2 {
             let (a, b) = (&t.nodes[l as usize], &t.nodes[n.right as usize]);
             let (da, db) = (box_dist2(p, a.lo, a.hi), box_dist2(p, b.lo, b.hi));
             // the nearer child on top, searched first
-            let (first, second) = if da <= db {
-                ((l, da), (n.right, db))
-            } else {
-                ((n.right, db), (l, da))
-            };
-            stack[top] = second;
-            stack[top + 1] = first;
-            top += 2;
-        }
-        best
-    }
-
-    /// The smaller of `bound2` and the squared distance to the nearest segment: the search
-    /// prunes every box at least `bound2` away.
-    fn nearest2_below(&self, p: [f64; 2], bound2: f64) -> f64 {
-        let t = &self.tree;
-        let mut best = bound2;
-        let mut stack = [(0u32, 0.0f64); 64];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let (id, d2) = stack[top];
-            if d2 >= best {
-                continue;
-            }
-            let n = &t.nodes[id as usize];
-            if n.right == 0 || top + 2 > stack.len() {
-                for &i in &t.order[n.start as usize..(n.start + n.count) as usize] {
-                    best = best.min(seg_dist2(p, &self.segs[i as usize]));
-                }
-                continue;
-            }
-            let l = id + 1;
-            let (a, b) = (&t.nodes[l as usize], &t.nodes[n.right as usize]);
-            let (da, db) = (box_dist2(p, a.lo, a.hi), box_dist2(p, b.lo, b.hi));
             let (first, second) = if da <= db {
                 ((l, da), (n.right, db))
             } else {

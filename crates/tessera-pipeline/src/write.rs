@@ -340,19 +340,20 @@ fn summarize(
 ) -> Result<Summary, PipelineError> {
     let format = recipe.output_format();
     let out = recipe.output_path();
-    let volumes: Vec<f64> = prod.cut.pieces.iter().map(|p| p.mesh.volume()).collect();
-    let totals = color_totals(&volumes, &prod.assignments, recipe.output.density)
-        .map_err(PipelineError::Design)?;
-    let mut pieces = Vec::new();
-    let mut total = 0.0;
     // Size only: closedness was decided on the written meshes above, so no second topology
-    // pass over the pieces (the same volume, area and box as their reports would give).
+    // pass over the pieces (the same volume, area and box as their reports would give). The
+    // colour totals sum the same piece volumes the summary lists.
     let reports: Vec<Measures> = prod
         .cut
         .pieces
         .par_iter()
         .map(|p| Measures::of(&p.mesh))
         .collect();
+    let volumes: Vec<f64> = reports.iter().map(|r| r.volume).collect();
+    let totals = color_totals(&volumes, &prod.assignments, recipe.output.density)
+        .map_err(PipelineError::Design)?;
+    let mut pieces = Vec::new();
+    let mut total = 0.0;
     for (i, (piece, r)) in prod.cut.pieces.iter().zip(reports).enumerate() {
         total += r.volume;
         let a = &prod.assignments[i];

@@ -346,6 +346,13 @@ mod tests {
             tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
         }
         let got = candidate_pairs(&pos, &tris);
+        let want = brute_force_pairs(&pos, &tris);
+        assert!(!want.is_empty());
+        assert_eq!(got, want);
+    }
+
+    /// Every pair whose boxes overlap, by trying all pairs.
+    fn brute_force_pairs(pos: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<(u32, u32)> {
         let boxes: Vec<Bx> = tris
             .iter()
             .map(|t| Bx::of(&[pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]]))
@@ -358,8 +365,7 @@ mod tests {
                 }
             }
         }
-        assert!(!want.is_empty());
-        assert_eq!(got, want);
+        want
     }
 
     /// Two huge triangles over a field of small ones (the grid grows its cells rather than
@@ -400,18 +406,7 @@ mod tests {
             }
         }
         let got = candidate_pairs(&pos, &tris);
-        let boxes: Vec<Bx> = tris
-            .iter()
-            .map(|t| Bx::of(&[pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]]))
-            .collect();
-        let mut want = Vec::new();
-        for i in 0..tris.len() {
-            for j in i + 1..tris.len() {
-                if boxes[i].overlaps(&boxes[j]) {
-                    want.push((i as u32, j as u32));
-                }
-            }
-        }
+        let want = brute_force_pairs(&pos, &tris);
         assert!(want.len() > 300, "{}", want.len());
         assert!(want.iter().filter(|p| p.0 < 2).count() > 100);
         assert_eq!(got, want);

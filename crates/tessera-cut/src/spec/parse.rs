@@ -27,6 +27,22 @@ fn parse_num(kind: &str, text: &str, s: &str, what: &str) -> Result<f64, CutErro
         .ok_or_else(|| spec_err(kind, text, format!("'{s}' is not a number ({what})")))
 }
 
+/// `STEP` or `STEP@OFFSET` (`offset_what` names the offset in messages): a positive step
+/// and the offset (0 when absent).
+fn parse_step(kind: &str, text: &str, s: &str, offset_what: &str) -> Result<(f64, f64), CutError> {
+    let (step, offset) = match s.split_once('@') {
+        Some((a, b)) => (
+            parse_num(kind, text, a, "the step")?,
+            parse_num(kind, text, b, offset_what)?,
+        ),
+        None => (parse_num(kind, text, s, "the step")?, 0.0),
+    };
+    if step <= 0.0 {
+        return Err(spec_err(kind, text, "the step must be positive"));
+    }
+    Ok((step, offset))
+}
+
 fn parse_count(kind: &str, text: &str, s: &str) -> Result<u32, CutError> {
     s.trim()
         .parse::<u32>()
@@ -137,16 +153,7 @@ impl CutSet {
             "spacing" => {
                 let (d, rest) = split_dir(kind, text, "DIR:STEP or DIR:STEP@OFFSET (z:5@2.5)")?;
                 let direction = parse_dir(kind, text, d)?;
-                let (step, offset) = match rest.split_once('@') {
-                    Some((s, o)) => (
-                        parse_num(kind, text, s, "the step")?,
-                        parse_num(kind, text, o, "the offset")?,
-                    ),
-                    None => (parse_num(kind, text, rest, "the step")?, 0.0),
-                };
-                if step <= 0.0 {
-                    return Err(spec_err(kind, text, "the step must be positive"));
-                }
+                let (step, offset) = parse_step(kind, text, rest, "the offset")?;
                 Ok(CutSet::Parallel {
                     direction,
                     offsets: Offsets::Spacing { step, offset },
@@ -384,16 +391,7 @@ fn parse_radii(kind: &str, text: &str, s: &str, form: &str) -> Result<Radii, Cut
             Ok(Radii::Count(n))
         }
         "step" => {
-            let (st, off) = match v.split_once('@') {
-                Some((a, b)) => (
-                    parse_num(kind, text, a, "the step")?,
-                    parse_num(kind, text, b, "the radius offset")?,
-                ),
-                None => (parse_num(kind, text, v, "the step")?, 0.0),
-            };
-            if st <= 0.0 {
-                return Err(spec_err(kind, text, "the step must be positive"));
-            }
+            let (st, off) = parse_step(kind, text, v, "the radius offset")?;
             Ok(Radii::Spacing {
                 step: st,
                 offset: off,
