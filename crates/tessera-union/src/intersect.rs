@@ -170,8 +170,8 @@ pub(crate) fn intersect_pair(pos: &[[f64; 3]], tris: &[[u32; 3]], fa: u32, fb: u
         return PairOut::None;
     };
     let mut found: Vec<PointRec> = Vec::with_capacity(4);
-    side_points(pos, ta, tb, fa, fb, &sa, false, &mut found);
-    side_points(pos, tb, ta, fb, fa, &sb, true, &mut found);
+    side_points(pos, ta, tb, fa, fb, &sa, &sb, false, &mut found);
+    side_points(pos, tb, ta, fb, fa, &sb, &sa, true, &mut found);
     // merge by key
     let mut pts: Vec<PointRec> = Vec::with_capacity(2);
     for r in found {
@@ -253,7 +253,13 @@ fn unreachable_point() -> PointRec {
 }
 
 /// The points of triangle `tx` on the plane of `ty` that lie in `ty` (closed); `sx` are the
-/// signs of tx's vertices against ty's plane. `swapped`: tx is the pair's second triangle.
+/// signs of tx's vertices against ty's plane, `sy` those of ty's vertices against tx's plane.
+/// `swapped`: tx is the pair's second triangle.
+///
+/// A point records `(edge, face)` in [`PointRec::plane`] only where the edge *strictly*
+/// crosses the face's plane: the driver merges points recorded with one such line–plane
+/// pair (a line meets a plane it crosses at one point), which would merge distinct points
+/// of an edge lying in the plane (a seam edge of one solid in another's face plane).
 #[allow(clippy::too_many_arguments)]
 fn side_points(
     pos: &[[f64; 3]],
@@ -262,6 +268,7 @@ fn side_points(
     fx: u32,
     fy: u32,
     sx: &[i8; 3],
+    sy: &[i8; 3],
     swapped: bool,
     out: &mut Vec<PointRec>,
 ) {
@@ -340,12 +347,18 @@ fn side_points(
                     let k = zeros[0];
                     let g = edge(ty[k], ty[(k + 1) % 3]);
                     let key = if e < g { Key::EE(e, g) } else { Key::EE(g, e) };
+                    // g crosses tx's plane here unless it lies in it (then g's line meets
+                    // that plane everywhere: no line–plane identity to record)
+                    let mut plane = vec![(e, fy)];
+                    if sy[k] * sy[(k + 1) % 3] < 0 {
+                        plane.push((g, fx));
+                    }
                     push(
                         out,
                         key,
                         x,
                         vec![e, g],
-                        vec![(e, fy), (g, fx)],
+                        plane,
                         vec![e],
                         vec![g],
                     );
@@ -593,6 +606,37 @@ mod tests {
                 }
             }
             o => panic!("expected a segment, got {o:?}"),
+        }
+    }
+
+    #[test]
+    fn an_edge_lying_in_the_other_plane_records_no_crossing_of_it() {
+        // A's edge 1-2 lies in B's plane z = 3; two edges of B cross A's plane on that edge.
+        // Both points are on the line of 1-2, which lies in B's plane: neither may say "edge
+        // 1-2 crosses B's plane here" (the driver would merge them as one crossing).
+        let pos = vec![
+            [1.0, 3.0, 2.0],
+            [1.0, 3.0, 3.0],
+            [1.0, 5.0, 3.0],
+            [0.0, 3.0, 3.0],
+            [2.0, 4.0, 3.0],
+            [0.0, 4.0, 3.0],
+        ];
+        let tris = vec![[0, 1, 2], [3, 4, 5]];
+        let PairOut::EdgeInPlane { segment, .. } = intersect_pair(&pos, &tris, 0, 1) else {
+            panic!("expected an edge lying in the other's plane");
+        };
+        let PairOut::Segment { p, q, .. } = *segment else {
+            panic!("expected a segment");
+        };
+        let mut ys = [p.pos[1], q.pos[1]];
+        ys.sort_by(f64::total_cmp);
+        assert_eq!(ys, [3.5, 4.0]);
+        for r in [&p, &q] {
+            assert!(matches!(r.key, Key::EE(..)), "{:?}", r.key);
+            assert!(!r.plane.contains(&((1, 2), 1)), "{:?}", r.plane);
+            // B's edge does cross A's plane there
+            assert_eq!(r.plane.len(), 1, "{:?}", r.plane);
         }
     }
 

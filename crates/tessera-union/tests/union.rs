@@ -689,7 +689,6 @@ proptest! {
     /// edge or at a vertex are split into sheets (copies of the vertices there) before the
     /// union sees them. Exact volume, never open or inconsistent.
     #[test]
-    #[ignore = "finds known_wrong_volume_after_repair's kind now and then (issue 12, open)"]
     fn random_boxes_after_repair(
         raw in prop::collection::vec((0i32..4, 0i32..4, 0i32..4, 1i32..3, 1i32..3, 1i32..3), 2..5),
     ) {
@@ -724,14 +723,15 @@ fn repaired_box_regressions() {
     ]]);
 }
 
-/// Known wrong result (issue 12, open): two stacked boxes whose common face repair removes
-/// (one box with a seam at z = 3 on its walls) and a third box flush with two of its walls
-/// and its top at the seam's height. As welded the union is exact; as repaired it comes out
-/// 1/24 mm³ short (a small face labelled on the wrong side). Without the edge-in-plane
-/// crossing the union refuses it instead (edges on four faces).
+/// Once a wrong result (issue 12): two stacked boxes whose common face repair removes (one
+/// box with a seam at z = 3 on its walls) and a third box flush with two of its walls and its
+/// top at the seam's height. As repaired it came out 1/24 mm³ short: the third box's top
+/// diagonal and its top edge both meet the seam edge, which lies in the top's plane; both
+/// points were recorded as "the seam edge crossing the top's plane" and merged as one
+/// line–plane crossing, so a curve lost its corner (1, 4, 3) and a triangle of the wall
+/// inside the third box was kept. A line lying in a plane no longer records a crossing.
 #[test]
-#[ignore = "known wrong union volume after repair (issue 12, open)"]
-fn known_wrong_volume_after_repair() {
+fn seam_edge_in_a_face_plane_keeps_its_points() {
     check_boxes_welded_and_repaired(&[&[
         (1, 3, 3, 1, 2, 1),
         (1, 3, 2, 1, 2, 1),
