@@ -65,6 +65,7 @@
 
 mod arrange;
 mod broad;
+mod coincide;
 mod error;
 #[cfg(test)]
 mod fast_path_tests;
@@ -298,6 +299,25 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     let mut plane_alias: FxHashMap<(Edge, u32), u32> = FxHashMap::default();
     let mut intersecting_pairs = 0;
     let mut pairs = Vec::new();
+    // what crosses each edge at each constructed point on it (see coincide)
+    let mut defs: Vec<(Edge, u32, coincide::Definer)> = Vec::new();
+    let corner = |v: u32| pos[v as usize];
+    let define = |key: Key, id: u32, on: &[Edge], defs: &mut Vec<(Edge, u32, coincide::Definer)>| {
+        for &e in on {
+            let d = match key {
+                Key::EF(_, f) => {
+                    let t = tris[f as usize];
+                    coincide::Definer::Plane([corner(t[0]), corner(t[1]), corner(t[2])])
+                }
+                Key::EE(a, b) => {
+                    let g = if a == e { b } else { a };
+                    coincide::Definer::Line(corner(g.0), corner(g.1))
+                }
+                Key::V(_) => continue,
+            };
+            defs.push((e, id, d));
+        }
+    };
     // faces around the edges of coplanar crossings: where another line crosses such an edge
     // it crosses those faces' planes too (the same point as an edge-face crossing)
     let mut around: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
@@ -373,6 +393,7 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
                         }
                         id = alias(id, &planes, &mut alias_uf);
                     }
+                    define(p.key, id, &p.on_edges, &mut defs);
                     for e in p.on_edges {
                         edge_pts.entry(e).or_default().push(id);
                     }
@@ -390,6 +411,7 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
                 for (slot, r) in [p, q].into_iter().enumerate() {
                     let id = id_of(r.key, r.pos, &mut points, &mut alias_uf);
                     let id = alias(id, &r.plane, &mut alias_uf);
+                    define(r.key, id, &r.on_edges, &mut defs);
                     for e in r.on_edges {
                         edge_pts.entry(e).or_default().push(id);
                     }
@@ -429,6 +451,29 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
             }
             None => {
                 at.insert(b, id);
+            }
+        }
+    }
+    // constructed points on one edge that are exactly one point (three edges concurrent, two
+    // planes meeting the edge at one point): one vertex
+    if !defs.is_empty() {
+        let mut by_edge: FxHashMap<Edge, Vec<(u32, coincide::Definer)>> = FxHashMap::default();
+        for (e, id, d) in defs {
+            by_edge.entry(e).or_default().push((root(&alias_uf, nv, id), d));
+        }
+        let mut edges: Vec<Edge> = by_edge.keys().copied().collect();
+        edges.sort_unstable();
+        for e in edges {
+            let list = &by_edge[&e];
+            if list.len() < 2 {
+                continue;
+            }
+            for (a, b) in coincide::coincident_on_edge(&points, e, list) {
+                let (x, y) = (root(&alias_uf, nv, a), root(&alias_uf, nv, b));
+                let (keep, drop) = if x < y { (x, y) } else { (y, x) };
+                if drop >= nv && keep != drop {
+                    alias_uf[(drop - nv) as usize] = keep;
+                }
             }
         }
     }

@@ -348,16 +348,20 @@ type RawBox = (i32, i32, i32, i32, i32, i32);
 
 /// Integer-grid boxes the property test once failed on (each fixed a class of coincidence:
 /// a T-junction inside a coplanar cluster, a curve along part of a member edge, collinear
-/// edges crossed at one point, an edge crossing a plane on an edge lying in it).
+/// edges crossed at one point, an edge crossing a plane on an edge lying in it, three edges
+/// concurrent at a point that is not a double).
 #[test]
 fn grid_box_regressions() {
-    let cases: [&[RawBox]; 6] = [
+    let cases: [&[RawBox]; 7] = [
         &[(0, 2, 0, 1, 3, 3), (0, 2, 1, 2, 3, 2), (1, 1, 3, 1, 1, 1)],
         &[(0, 2, 0, 3, 3, 3), (0, 5, 3, 2, 1, 1), (0, 4, 2, 3, 2, 1)],
         &[(1, 3, 2, 3, 2, 3), (3, 5, 2, 1, 1, 1), (2, 3, 2, 1, 3, 2)],
         &[(1, 3, 2, 3, 2, 3), (3, 5, 2, 2, 1, 1), (3, 3, 2, 1, 3, 1)],
         &[(1, 3, 3, 3, 2, 3), (3, 5, 5, 2, 1, 1), (3, 3, 2, 1, 3, 3)],
         &[(0, 2, 0, 3, 2, 3), (2, 1, 0, 1, 2, 1)],
+        // three face diagonals and a box edge in the plane x = 1 concurrent at (1, 2/3, 3): three
+        // keys, one exact point its f64 constructions round apart (coincide.rs)
+        &[(0, 0, 3, 1, 1, 1), (0, 0, 2, 1, 2, 3), (0, 0, 1, 1, 1, 3)],
     ];
     for raw in cases {
         let boxes: Vec<([f64; 3], [f64; 3])> = raw
