@@ -32,7 +32,7 @@
 //! Complexity: per cluster with k points and c curve constraints, O(k log k) for the CDT plus
 //! O(c²) for the curve crossing search (clusters are small: a few segments each).
 
-use crate::error::UnionError;
+use crate::error::{Closeness, UnionError};
 use crate::intersect::{edge, Edge};
 use crate::predicates::{orient2, project, projection};
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -340,15 +340,27 @@ pub(crate) fn arrange(
     for &(a, b) in &cl {
         cdt.add_constraint(a, b);
     }
-    let tri = cdt.build().map_err(|e| UnionError::Arrangement {
-        point: where_,
-        reason: e.to_string(),
+    let tri = cdt.build().map_err(|e| {
+        use tessera_triangulate::TriangulateError as T;
+        let close = |what| UnionError::TooClose {
+            point: where_,
+            what,
+        };
+        match e {
+            T::ConstraintThroughPoint { .. } => close(Closeness::ConstraintThroughPoint),
+            T::ConstraintsCross { .. } => close(Closeness::ConstraintsCross),
+            T::DuplicatePoint { .. } => close(Closeness::OnePosition),
+            e => UnionError::Arrangement {
+                point: where_,
+                reason: e.to_string(),
+            },
+        }
     })?;
     let tr = &tri.triangulation;
     if tr.merged.iter().enumerate().any(|(i, &m)| m as usize != i) {
-        return Err(UnionError::Arrangement {
+        return Err(UnionError::TooClose {
             point: where_,
-            reason: "two intersection points fall on one point of the face's plane".into(),
+            what: Closeness::OnePosition,
         });
     }
     // flood the coverage from the hull
@@ -400,9 +412,15 @@ pub(crate) fn arrange(
         out.covered_by.push(c);
     }
     if members.len() > 1 {
-        for f in &out.faces {
+        // where the coverage changes (a member's boundary): faces on both sides of any other
+        // edge are covered by the same members and join one patch (one label for a region,
+        // read at its largest face, not at each sliver)
+        for f in &tri.triangulation.triangles {
             for k in 0..3 {
-                out.curve.push(edge(f[k], f[(k + 1) % 3]));
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                if !tog(a, b).is_empty() {
+                    out.curve.push(edge(gids[a as usize], gids[b as usize]));
+                }
             }
         }
     }

@@ -15,6 +15,20 @@ pub enum UnionError {
         /// What the triangulator reported.
         reason: String,
     },
+    /// Intersection points, curves or faces of the arrangement near `point` lie closer together
+    /// than their 64-bit positions can separate (points a rounding apart, a curve passing
+    /// within a rounding of a point, a face too thin for its winding number to be read).
+    /// The exact tests decided the topology; the `f64` positions of the points they
+    /// construct could not carry it, so the union refuses rather than guess. How to fix:
+    /// move one of the touching parts by a visible amount (a micrometre is plenty) in a
+    /// modelling tool, or cut with `repair.union = "never"` if the overlap does not matter.
+    #[error("could not resolve the self-intersections near {}: {what} (closer than 64-bit coordinates can separate)", tessera_mesh::fmt_point(*point))]
+    TooClose {
+        /// Where (mm): a corner of the face concerned.
+        point: [f64; 3],
+        /// What was too close.
+        what: Closeness,
+    },
     /// The union's solid has edges where two of its parts touch (four faces on one edge):
     /// closed and PWN, but a cut through them cannot be capped. The pipeline's `auto` mode
     /// then keeps the mesh as repair left it ([`UnionReport::touching_edges`](crate::UnionReport::touching_edges)).
@@ -49,4 +63,33 @@ pub enum UnionError {
         /// Edges used more than twice.
         nonmanifold_edges: usize,
     },
+}
+
+/// What [`UnionError::TooClose`] found too close.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Closeness {
+    /// A curve or edge piece passes through a point it was not split at (the point's rounded
+    /// position fell onto it).
+    ConstraintThroughPoint,
+    /// Two curve or edge pieces cross (their rounded ends moved them across each other).
+    ConstraintsCross,
+    /// Two distinct points round to one position in the face's plane.
+    OnePosition,
+    /// Intersection curves still cross after their common points were added.
+    CurvesCross,
+    /// A face's winding number came out fractional on closed input: it is too thin (or too
+    /// near other faces) for the solid-angle sum to tell its sides.
+    UnsettledWinding,
+}
+
+impl std::fmt::Display for Closeness {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Closeness::ConstraintThroughPoint => "an intersection curve passes through a point",
+            Closeness::ConstraintsCross => "two intersection curves cross",
+            Closeness::OnePosition => "two intersection points fall on one position",
+            Closeness::CurvesCross => "intersection curves still cross after adding their common points",
+            Closeness::UnsettledWinding => "a face too thin to tell inside from outside",
+        })
+    }
 }

@@ -75,7 +75,7 @@ mod predicates;
 mod winding;
 
 pub use arrange::MAX_CLUSTER;
-pub use error::UnionError;
+pub use error::{Closeness, UnionError};
 
 use arrange::{arrange, three_planes, ClusterOut, Ctx, SegRef};
 use intersect::{collinear_edges, edge, intersect_pair, Edge, Key, PairOut};
@@ -950,9 +950,9 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     for o in outs {
         let o = o?;
         if !o.crossings.is_empty() {
-            return Err(UnionError::Arrangement {
+            return Err(UnionError::TooClose {
                 point: pos[tris[o.members[0] as usize][0] as usize],
-                reason: "intersection curves still cross after adding their common points".into(),
+                what: Closeness::CurvesCross,
             });
         }
         for ((f, c), by) in o.faces.iter().zip(&o.cover).zip(&o.covered_by) {
@@ -960,7 +960,14 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             faces.push(*f);
             cover.push(*c);
             src.push(ms[0]);
-            skip.push(ms);
+            // the winding is read without the whole cluster: members not covering the face
+            // add exactly 0 at a point of their plane outside them, but a point of a sliver
+            // rounded into a neighbour member would add half a turn (o.members is sorted)
+            skip.push(if o.members.len() > 1 {
+                o.members.clone()
+            } else {
+                ms
+            });
         }
         curve.extend(o.curve);
     }
@@ -1039,6 +1046,14 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
                 out_src.push(src[i]);
             }
             Label::Drop => report.faces_dropped += 1,
+            Label::Flap if inspection.pwn => {
+                // closed, consistent input winds an integer number of times everywhere off
+                // its surface: a fractional label is a face too thin to read, not a flap
+                return Err(UnionError::TooClose {
+                    point: points[f[0] as usize],
+                    what: Closeness::UnsettledWinding,
+                });
+            }
             Label::Flap => report.flap_faces_trimmed += 1,
         }
     }

@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use tessera_mesh::{demo, Mesh, TopologyReport, WrittenCheck};
-use tessera_union::{inspect, union, UnionOptions};
+use tessera_union::{inspect, union, UnionError, UnionOptions};
 
 /// An axis-aligned box, 8 welded vertices, 12 outward triangles.
 fn boxm(lo: [f64; 3], hi: [f64; 3]) -> Mesh {
@@ -722,10 +722,41 @@ proptest! {
             }
             return Ok(());
         }
-        let (u, _) = union(&m, &UnionOptions::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        // repair's hole fills add vertices rounded off the boxes' planes (a fill vertex an ulp
+        // above a box edge): the union is exact there or refuses them as too close
+        let (u, _) = match union(&m, &UnionOptions::default()) {
+            Ok(x) => x,
+            Err(UnionError::TooClose { .. }) if rr.fill_vertices > 0 => return Ok(()),
+            Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        };
         prop_assert!((u.volume() - want).abs() < 1e-9 * want.max(1.0), "{} vs {}", u.volume(), want);
         let t = TopologyReport::of(&u);
         prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
+    }
+}
+
+/// Found by random_boxes_after_repair: three nested boxes sharing faces; repair fills a hole
+/// in the y = 4 wall with a vertex at z = 2 + 2^-52·2 (its refinement rounds), an ulp above
+/// the inner boxes' top edge lying in that wall. The slivers between that vertex and the edge
+/// are too thin for the winding number to label (before: an open result refused as "not
+/// closed"; now a typed refusal). As welded the union is exact.
+#[test]
+fn repair_fill_vertex_an_ulp_off_a_box_edge() {
+    let raw: &[RawBox] = &[(2, 2, 1, 1, 2, 2), (2, 3, 1, 1, 1, 2), (2, 3, 1, 1, 1, 1)];
+    let boxes = raw_boxes(raw);
+    let want = boxes_union_volume(&boxes);
+    let welded = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+    let (u, _) = union_ok(&welded);
+    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+    let mut repaired = welded.clone();
+    tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
+    match union(&repaired, &UnionOptions::default()) {
+        Ok((u, _)) => {
+            check_solid(&u);
+            assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+        }
+        Err(UnionError::TooClose { .. }) => {}
+        Err(e) => panic!("refused for another reason: {e}"),
     }
 }
 
@@ -760,7 +791,7 @@ fn repair_leaving_shared_faces_open() {
         check_boxes_welded_and_repaired(&[raw]);
     } else {
         match union(&repaired, &UnionOptions::default()) {
-            Err(tessera_union::UnionError::NotClosed { .. }) => {}
+            Err(UnionError::NotClosed { .. }) => {}
             Err(e) => panic!("refused for another reason: {e}"),
             Ok((u, _)) => {
                 let t = TopologyReport::of(&u);
