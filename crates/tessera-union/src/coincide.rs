@@ -43,14 +43,14 @@ fn diff(a: f64, b: f64) -> Expansion {
 }
 
 /// `orient2d(a, b, c)`'s exact value: `(b − a) × (c − a)`.
-fn orient2_value(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Expansion {
+pub(crate) fn orient2_value(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Expansion {
     let mut x = diff(b[0], a[0]).mul(&diff(c[1], a[1]));
     x.sub(&diff(b[1], a[1]).mul(&diff(c[0], a[0])));
     x
 }
 
 /// The exact value of `det[b − a, c − a, d − a]`.
-fn orient3_value(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Expansion {
+pub(crate) fn orient3_value(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Expansion {
     let u: [Expansion; 3] = std::array::from_fn(|k| diff(b[k], a[k]));
     let v: [Expansion; 3] = std::array::from_fn(|k| diff(c[k], a[k]));
     let w: [Expansion; 3] = std::array::from_fn(|k| diff(d[k], a[k]));
@@ -154,11 +154,21 @@ mod tests {
     fn two_planes_through_one_point_of_an_edge() {
         // the edge along x; the planes 3x + z = 1 and 3x + y = 1 both cross it at x = 1/3
         // (not a double), 3x + y = 1 + 2^-40 just beside it
-        let points = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0 / 3.0, 0.0, 0.0], [1.0 / 3.0, 0.0, 0.0], [1.0 / 3.0, 0.0, 0.0]];
+        let points = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0 / 3.0, 0.0, 0.0],
+            [1.0 / 3.0, 0.0, 0.0],
+            [1.0 / 3.0, 0.0, 0.0],
+        ];
         let a = Definer::Plane([[0.0, 0.0, 1.0], [0.0, 1.0, 1.0], [1.0, 0.0, -2.0]]);
         let b = Definer::Plane([[0.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.0, -2.0, 0.0]]);
         let eps = 2f64.powi(-40);
-        let c = Definer::Plane([[0.0, 1.0 + eps, 0.0], [0.0, 1.0 + eps, 1.0], [1.0, -2.0 + eps, 0.0]]);
+        let c = Definer::Plane([
+            [0.0, 1.0 + eps, 0.0],
+            [0.0, 1.0 + eps, 1.0],
+            [1.0, -2.0 + eps, 0.0],
+        ]);
         let got = coincident_on_edge(&points, (0, 1), &[(2, a), (3, b), (4, c)]);
         assert_eq!(got, vec![(2, 3)]);
     }

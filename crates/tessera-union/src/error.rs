@@ -55,7 +55,8 @@ pub enum UnionError {
         /// The limit.
         limit: usize,
     },
-    /// The result is not closed (the input was not PWN, or the arrangement lost an edge).
+    /// The result is not closed and the input was not PWN (open or overlapping flaps). On PWN
+    /// input the same finding is [`UnionError::TooClose`] with [`Closeness::FacesDisagree`].
     #[error("the union is not closed: {boundary_edges} open edges and {nonmanifold_edges} edges on more than two faces (the input has open or overlapping flaps the winding number cannot settle)")]
     NotClosed {
         /// Edges used once.
@@ -80,6 +81,11 @@ pub enum Closeness {
     /// A face's winding number came out fractional on closed input: it is too thin (or too
     /// near other faces) for the solid-angle sum to tell its sides.
     UnsettledWinding,
+    /// The arranged faces of closed, consistent (PWN) input do not close up: faces on two
+    /// sides of an edge placed its points differently (nearly coplanar faces whose crossing
+    /// points' rounded positions disagree). The union's last check: such a result is never
+    /// returned.
+    FacesDisagree,
 }
 
 impl std::fmt::Display for Closeness {
@@ -88,8 +94,11 @@ impl std::fmt::Display for Closeness {
             Closeness::ConstraintThroughPoint => "an intersection curve passes through a point",
             Closeness::ConstraintsCross => "two intersection curves cross",
             Closeness::OnePosition => "two intersection points fall on one position",
-            Closeness::CurvesCross => "intersection curves still cross after adding their common points",
+            Closeness::CurvesCross => {
+                "intersection curves still cross after adding their common points"
+            }
             Closeness::UnsettledWinding => "a face too thin to tell inside from outside",
+            Closeness::FacesDisagree => "the arranged faces do not close up",
         })
     }
 }

@@ -30,8 +30,9 @@
 //!
 //! Complexity: O(1) per pair (at most 9 edge–triangle tests, each three `orient3d`).
 
+use crate::coincide::{orient2_value, orient3_value};
 use crate::predicates::{orient2, project, projection, side3};
-use tessera_mesh::mesh::{cross, dot, sub};
+use tessera_mesh::mesh::{cross, sub};
 
 /// An undirected input edge: its two vertex indices, smaller first.
 pub(crate) type Edge = (u32, u32);
@@ -353,15 +354,7 @@ fn side_points(
                     if sy[k] * sy[(k + 1) % 3] < 0 {
                         plane.push((g, fx));
                     }
-                    push(
-                        out,
-                        key,
-                        x,
-                        vec![e, g],
-                        plane,
-                        vec![e],
-                        vec![g],
-                    );
+                    push(out, key, x, vec![e, g], plane, vec![e], vec![g]);
                 }
                 _ => {
                     // through a vertex of ty: the vertex shared by the two zero edges
@@ -388,12 +381,20 @@ fn side_points(
     }
 }
 
-/// Where the segment `p q` crosses the plane of `t` (f64; the caller knows it does).
+/// Where the segment `p q` crosses the plane of `t` (the caller knows it does). The signed
+/// distances of `p` and `q` are exact determinants rounded once, so the parameter is
+/// accurate even when the segment is almost parallel to the plane (a plain `f64` evaluation
+/// of two tiny distances can put the point anywhere along the segment).
 pub(crate) fn crossing(p: [f64; 3], q: [f64; 3], t: [[f64; 3]; 3]) -> [f64; 3] {
-    let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
-    let dp = dot(n, sub(p, t[0]));
-    let dq = dot(n, sub(q, t[0]));
-    let s = dp / (dp - dq);
+    let dp = orient3_value(t[0], t[1], t[2], p);
+    let mut den = dp.clone();
+    den.sub(&orient3_value(t[0], t[1], t[2], q));
+    let s = dp.approx() / den.approx();
+    lerp(p, q, s)
+}
+
+/// `p + s (q − p)`, `s` clamped to `[0, 1]` (the midpoint when it is not finite).
+fn lerp(p: [f64; 3], q: [f64; 3], s: f64) -> [f64; 3] {
     let s = if s.is_finite() {
         s.clamp(0.0, 1.0)
     } else {
@@ -442,18 +443,16 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
             let o3 = orient2(q0, q1, p0);
             let o4 = orient2(q0, q1, p1);
             if o1 * o2 < 0 && o3 * o4 < 0 {
-                // proper crossing
-                let d = [p1[0] - p0[0], p1[1] - p0[1]];
-                let e = [q1[0] - q0[0], q1[1] - q0[1]];
-                let w = [q0[0] - p0[0], q0[1] - p0[1]];
-                let den = d[0] * e[1] - d[1] * e[0];
-                let s = ((w[0] * e[1] - w[1] * e[0]) / den).clamp(0.0, 1.0);
-                let (x0, x1) = (pos[a0 as usize], pos[a1 as usize]);
-                let x = [
-                    x0[0] + s * (x1[0] - x0[0]),
-                    x0[1] + s * (x1[1] - x0[1]),
-                    x0[2] + s * (x1[2] - x0[2]),
-                ];
+                // proper crossing: the parameter along a from exact orientations of a's ends
+                // against b's line, rounded once
+                let o0 = orient2_value(q0, q1, p0);
+                let mut den = o0.clone();
+                den.sub(&orient2_value(q0, q1, p1));
+                let x = lerp(
+                    pos[a0 as usize],
+                    pos[a1 as usize],
+                    o0.approx() / den.approx(),
+                );
                 let key = if ea < eb {
                     Key::EE(ea, eb)
                 } else {

@@ -302,22 +302,23 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     // what crosses each edge at each constructed point on it (see coincide)
     let mut defs: Vec<(Edge, u32, coincide::Definer)> = Vec::new();
     let corner = |v: u32| pos[v as usize];
-    let define = |key: Key, id: u32, on: &[Edge], defs: &mut Vec<(Edge, u32, coincide::Definer)>| {
-        for &e in on {
-            let d = match key {
-                Key::EF(_, f) => {
-                    let t = tris[f as usize];
-                    coincide::Definer::Plane([corner(t[0]), corner(t[1]), corner(t[2])])
-                }
-                Key::EE(a, b) => {
-                    let g = if a == e { b } else { a };
-                    coincide::Definer::Line(corner(g.0), corner(g.1))
-                }
-                Key::V(_) => continue,
-            };
-            defs.push((e, id, d));
-        }
-    };
+    let define =
+        |key: Key, id: u32, on: &[Edge], defs: &mut Vec<(Edge, u32, coincide::Definer)>| {
+            for &e in on {
+                let d = match key {
+                    Key::EF(_, f) => {
+                        let t = tris[f as usize];
+                        coincide::Definer::Plane([corner(t[0]), corner(t[1]), corner(t[2])])
+                    }
+                    Key::EE(a, b) => {
+                        let g = if a == e { b } else { a };
+                        coincide::Definer::Line(corner(g.0), corner(g.1))
+                    }
+                    Key::V(_) => continue,
+                };
+                defs.push((e, id, d));
+            }
+        };
     // faces around the edges of coplanar crossings: where another line crosses such an edge
     // it crosses those faces' planes too (the same point as an edge-face crossing)
     let mut around: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
@@ -459,7 +460,10 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     if !defs.is_empty() {
         let mut by_edge: FxHashMap<Edge, Vec<(u32, coincide::Definer)>> = FxHashMap::default();
         for (e, id, d) in defs {
-            by_edge.entry(e).or_default().push((root(&alias_uf, nv, id), d));
+            by_edge
+                .entry(e)
+                .or_default()
+                .push((root(&alias_uf, nv, id), d));
         }
         let mut edges: Vec<Edge> = by_edge.keys().copied().collect();
         edges.sort_unstable();
@@ -1073,6 +1077,17 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let topo = TopologyReport::of(&out);
     report.touching_edges = topo.nonmanifold_edges;
     if !(topo.closed || (topo.boundary_edges == 0 && is_pwn(&out))) {
+        if inspection.pwn {
+            let at = topo
+                .sample_boundary_edges
+                .first()
+                .or(topo.sample_nonmanifold_edges.first())
+                .map_or(out.positions.first().copied().unwrap_or_default(), |e| e[0]);
+            return Err(UnionError::TooClose {
+                point: at,
+                what: Closeness::FacesDisagree,
+            });
+        }
         return Err(UnionError::NotClosed {
             boundary_edges: topo.boundary_edges,
             nonmanifold_edges: topo.nonmanifold_edges,

@@ -747,13 +747,21 @@ fn repair_fill_vertex_an_ulp_off_a_box_edge() {
     let want = boxes_union_volume(&boxes);
     let welded = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
     let (u, _) = union_ok(&welded);
-    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
     let mut repaired = welded.clone();
     tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
     match union(&repaired, &UnionOptions::default()) {
         Ok((u, _)) => {
             check_solid(&u);
-            assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+            assert!(
+                (u.volume() - want).abs() < 1e-9 * want,
+                "{} vs {want}",
+                u.volume()
+            );
         }
         Err(UnionError::TooClose { .. }) => {}
         Err(e) => panic!("refused for another reason: {e}"),
@@ -781,9 +789,17 @@ fn repair_leaving_shared_faces_open() {
     let welded = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
     let (u, _) = union_ok(&welded);
     let t = TopologyReport::of(&u);
-    assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
+    assert!(
+        t.boundary_edges == 0 && t.inconsistent_edges == 0,
+        "{}",
+        t.defects()
+    );
     let want = boxes_union_volume(&boxes);
-    assert!((u.volume() - want).abs() < 1e-9 * want, "{} vs {want}", u.volume());
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
     let mut repaired = welded.clone();
     let rr = tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
     if rr.remaining.is_empty() || tessera_union::is_pwn(&repaired) {
@@ -870,4 +886,126 @@ fn check_boxes_welded_and_repaired(cases: &[&[RawBox]]) {
             );
         }
     }
+}
+
+/// `x` moved by `k` units in the last place.
+fn ulps(x: f64, k: i64) -> f64 {
+    assert!(x > 0.0);
+    f64::from_bits((x.to_bits() as i64 + k) as u64)
+}
+
+/// The rotation about z by `a` then about x by `b` (radians).
+fn rotation(a: f64, b: f64) -> [[f64; 3]; 3] {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    let rz = [[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]];
+    let rx = [[1.0, 0.0, 0.0], [0.0, cb, -sb], [0.0, sb, cb]];
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| rx[i][k] * rz[k][j]).sum()))
+}
+
+/// What a near-coincident input gave: the union (checked) or a refusal as too close.
+#[derive(Debug, PartialEq)]
+enum Near {
+    Exact,
+    Refused(tessera_union::Closeness),
+}
+
+/// Unions `m`, whose solid has volume `want` up to the rounding of its coordinates: exact and
+/// closed, or refused as too close; never open, inconsistent, wrong, or another refusal.
+fn near_coincident_union(m: &Mesh, want: f64) -> Result<Near, String> {
+    match union(m, &UnionOptions::default()) {
+        Ok((u, _)) => {
+            let t = TopologyReport::of(&u);
+            if t.boundary_edges != 0 || t.inconsistent_edges != 0 {
+                return Err(format!("open or inconsistent result: {}", t.defects()));
+            }
+            if (u.volume() - want).abs() > 1e-9 * want {
+                return Err(format!("wrong volume {} vs {want}", u.volume()));
+            }
+            Ok(Near::Exact)
+        }
+        Err(UnionError::TooClose { what, .. }) => Ok(Near::Refused(what)),
+        Err(e) => Err(format!("refused for another reason: {e}")),
+    }
+}
+
+/// Integer-grid boxes (shifted to positive coordinates) with every coordinate moved by up to
+/// `spread` ulps (`k`: one offset per box coordinate, cycled), optionally rotated: shared
+/// faces, edges and vertices that almost coincide in f64.
+fn near_boxes(raw: &[RawBox], k: &[i64], rot: Option<(f64, f64)>) -> (Mesh, f64) {
+    let mut i = 0;
+    let mut next = || {
+        i += 1;
+        k[(i - 1) % k.len()]
+    };
+    let boxes: Vec<([f64; 3], [f64; 3])> = raw
+        .iter()
+        .map(|&(x, y, z, a, b, c)| {
+            let lo = [x as f64 + 1.0, y as f64 + 1.0, z as f64 + 1.0];
+            let hi = [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64];
+            (lo.map(|v| ulps(v, next())), hi.map(|v| ulps(v, next())))
+        })
+        .collect();
+    let want = boxes_union_volume(&boxes);
+    let mut m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+    if let Some((a, b)) = rot {
+        m.transform(rotation(a, b), [0.0; 3]);
+    }
+    (m, want)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(256), .. ProptestConfig::default() })]
+
+    /// Near-coincident f64 input (issue 12, item 2): integer boxes whose coordinates are moved
+    /// by a few ulps (faces a rounding apart, edges passing within ulps of vertices), and the
+    /// same rotated (faces shared exactly before rotation only almost coplanar after it). The
+    /// union is exact and closed, or refuses with `UnionError::TooClose`; never an open or
+    /// wrong result, never an untyped refusal.
+    #[test]
+    fn near_coincident_boxes(
+        raw in prop::collection::vec((0i32..3, 0i32..3, 0i32..3, 1i32..3, 1i32..3, 1i32..3), 2..4),
+        k in prop::collection::vec(prop_oneof![3 => Just(0i64), 1 => -3i64..=3], 1..12),
+        rot in prop::option::of((0.0f64..1.5, 0.0f64..1.5)),
+    ) {
+        let (m, want) = near_boxes(&raw, &k, rot);
+        near_coincident_union(&m, want).map_err(TestCaseError::fail)?;
+    }
+}
+
+/// A census of near-coincident boxes (the property above on a fixed set): how many the union
+/// resolves and which it refuses, printed for the docs; every case must be exact or a typed
+/// refusal.
+#[test]
+fn near_coincident_census() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = |n: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % n
+    };
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut bad = Vec::new();
+    for case in 0..400 {
+        let nb = 2 + rnd(2) as usize;
+        let raw: Vec<RawBox> = (0..nb)
+            .map(|_| {
+                let mut v = |n| rnd(n) as i32;
+                (v(3), v(3), v(3), 1 + v(2), 1 + v(2), 1 + v(2))
+            })
+            .collect();
+        let k: Vec<i64> = (0..6)
+            .map(|_| if rnd(4) == 0 { rnd(7) as i64 - 3 } else { 0 })
+            .collect();
+        let rot = (case % 2 == 1).then(|| (rnd(1000) as f64 * 1.5e-3, rnd(1000) as f64 * 1.5e-3));
+        let (m, want) = near_boxes(&raw, &k, rot);
+        let kind = if rot.is_some() { "rotated" } else { "ulps" };
+        match near_coincident_union(&m, want) {
+            Ok(n) => *counts.entry(format!("{kind}: {n:?}")).or_default() += 1,
+            Err(e) => bad.push(format!("{raw:?} {k:?} {rot:?}: {e}")),
+        }
+    }
+    println!("near-coincident census: {counts:#?}");
+    assert!(bad.is_empty(), "{bad:#?}");
 }
