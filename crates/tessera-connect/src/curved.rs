@@ -21,10 +21,10 @@
 //!
 //! Further connectors are spread by farthest-point sampling at least `spacing` apart (3D),
 //! up to `count`; a cap with one round connector gets a second wherever two fit (two outer
-//! radii plus the wall apart), else it is
-//! reported as able to turn (on a cylinder one radial connector already stops turning about
-//! the cylinder's axis, but not sliding along it; on a sphere it stops nothing but the turn
-//! about itself, so the rule is kept).
+//! radii plus the wall apart), else it is reported as able to turn (on a cylinder one radial
+//! connector already stops turning about the cylinder's axis, but not sliding along it; on a
+//! sphere it stops nothing but the turn about itself, so the rule is kept) and the caller
+//! tries a square key of the same size instead (`connect`).
 //!
 //! Guarantee: every site returned has passed checks 1–3 on the pieces as given.
 //!

@@ -262,6 +262,18 @@ pub fn connect(
                 };
                 match curved::choose_curved(cut_ref, *pair, spec, &holes) {
                     Ok(cp) => {
+                        // room for one round connector only: a square of the same size locks
+                        // rotation, as on flat caps (kept as the round one where none fits)
+                        let cp = if cp.can_turn {
+                            let mut key = spec.clone();
+                            key.shape = Some(Shape::Prism { sides: 4 });
+                            match curved::choose_curved(cut_ref, *pair, &key, &holes) {
+                                Ok(kp) if !kp.sites.is_empty() => kp,
+                                _ => cp,
+                            }
+                        } else {
+                            cp
+                        };
                         for s in &cp.sites {
                             for (piece, hole) in curved::site_holes(*pair, &cp.parts, s) {
                                 holes[piece].push(hole);

@@ -507,12 +507,23 @@ fn curved_run(set: CutSet, spec_text: &str, cylinder: bool) -> (CutResult, Conne
     let mut r = cut(&cube, &[set], &opts).expect("cut");
     let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
     let rep = connect(&mut r, &specs).expect("connect");
-    let parts = specs[0].parts();
-    let outer = parts
-        .negative
-        .profile()
-        .outer_radius()
-        .max(parts.positive.profile().outer_radius());
+    // the widest outline placed (a round connector may have become a square key)
+    let parts_of = |c: &tessera_connect::Connector| {
+        ConnectorSpec::parse(&format!("{},shape={}", specs[0].spelling(), c.shape))
+            .expect("the connector's own shape")
+            .parts()
+    };
+    let outer = rep
+        .connectors
+        .iter()
+        .map(|c| {
+            let p = parts_of(c);
+            p.negative
+                .profile()
+                .outer_radius()
+                .max(p.positive.profile().outer_radius())
+        })
+        .fold(0.0, f64::max);
     check_from(&r, &rep, &before, &specs, entry(big, outer + specs[0].wall));
     assert!(!rep.connectors.is_empty(), "{spec_text}: {:?}", rep.skipped);
     for c in &rep.connectors {
@@ -534,6 +545,7 @@ fn curved_run(set: CutSet, spec_text: &str, cylinder: bool) -> (CutResult, Conne
             c.index
         );
         // the built volume is the profile's, give or take the sagitta under the outline
+        let parts = parts_of(c);
         for (s, part) in [&parts.negative, &parts.positive].into_iter().enumerate() {
             let prof = part.profile();
             let built = c.removed[s] + c.added[s];
@@ -569,6 +581,21 @@ fn cylinder_caps_get_dowels_and_plugs_along_the_normal() {
                 assert!(dot(d, d).sqrt() >= 30.0 - 1e-9, "{s}: spacing");
             }
         }
+    }
+}
+
+/// One round connector on a curved cap becomes a square key, as on a flat cap, so the pieces
+/// cannot turn about it; the key is checked like every connector (closed, clearance, wall).
+#[test]
+fn a_curved_cap_with_one_round_dowel_gets_a_square_one() {
+    for (set, cylinder) in [
+        (CutSet::parse("cylinder", "z:r=15").expect("cylinder"), true),
+        (CutSet::parse("sphere", "r=15").expect("sphere"), false),
+    ] {
+        let (_, rep) = curved_run(set, "dowel:d=3,depth=4,count=1", cylinder);
+        assert_eq!(rep.connectors.len(), 1, "{:?}", rep.skipped);
+        assert_eq!(rep.connectors[0].shape, "square");
+        assert!(rep.can_turn.is_empty(), "{:?}", rep.can_turn);
     }
 }
 
