@@ -7,8 +7,10 @@
 #   2. the cut alone against cut + connect in one process (the `bench_connect` example:
 #      the library calls only, no reading or writing).
 #
-#   scripts/bench_connectors.sh [MODEL] [PAIRS]
+#   scripts/bench_connectors.sh [MODEL] [PAIRS] [SET...]
 #
+# SET: the cutting set's options (default `--slabs z:10`), e.g. `--shells cylinder:z:3` for
+# curved caps (the library part runs the same set).
 # MODEL: a mesh file or a demo spelling (default 'demo:sphere?triangles=1000000&scale=2', a
 # 100 mm sphere of about 1M triangles); PAIRS default 5. Outputs go to a temporary folder that
 # is removed afterwards. Needs GNU time (/usr/bin/time) for the CPU times.
@@ -16,6 +18,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 model="${1:-demo:sphere?triangles=1000000&scale=2}"
 pairs="${2:-5}"
+shift $(($# < 2 ? $# : 2))
+if [ $# -gt 0 ]; then set_args=("$@"); else set_args=(--slabs z:10); fi
 cargo build -q --release -p tessera-cli
 cargo build -q --release -p tessera-connect --example bench_connect
 bin=target/release/tessera
@@ -27,11 +31,11 @@ run() {
     local out="$tmp/out-$1"
     shift
     rm -rf "$out"
-    /usr/bin/time -f "%e %U %S" -o "$tmp/time" "$bin" cut "$model" --slabs z:10 --no-preview -q -o "$out" "$@"
+    /usr/bin/time -f "%e %U %S" -o "$tmp/time" "$bin" cut "$model" "${set_args[@]}" --no-preview -q -o "$out" "$@"
     awk '{ printf "%s %.2f\n", $1, $2 + $3 }' "$tmp/time"
 }
 
-echo "model $model, slabs z:10, $pairs interleaved pairs (without / with --connectors dowel)"
+echo "model $model, ${set_args[*]}, $pairs interleaved pairs (without / with --connectors dowel)"
 printf '%-5s %-22s %-22s\n' pair "without: wall cpu (s)" "with: wall cpu (s)"
 : >"$tmp/plain"
 : >"$tmp/dowel"
@@ -55,7 +59,8 @@ echo
 echo "library only (cut, then cut + connect, in one process):"
 demo="${model#demo:}"
 if [ "$demo" != "$model" ]; then
-    target/release/examples/bench_connect "$demo" "$pairs"
+    lib_set="${set_args[0]#--}:${set_args[1]:-}"
+    target/release/examples/bench_connect "$demo" "$pairs" "$lib_set"
 else
     echo "  (bench_connect takes demo models only; skipped for a file)"
 fi

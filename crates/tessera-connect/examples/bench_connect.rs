@@ -1,8 +1,9 @@
 //! Times a cut into ten slabs of a ~1M-triangle model with and without automatic dowels, side
 //! by side in one run (`scripts/bench_connectors.sh` builds it in release and runs it).
 //!
-//! Usage: `bench_connect [MODEL] [RUNS]` (MODEL a demo spelling, default
-//! `totem?triangles=1000000`; RUNS default 3). Prints the medians and the ratio.
+//! Usage: `bench_connect [MODEL] [RUNS] [SET]` (MODEL a demo spelling, default
+//! `totem?triangles=1000000`; RUNS default 3; SET a cutting set as `kind:text`, default
+//! `slabs:z:10`, e.g. `shells:cylinder:z:3` for curved caps). Prints the medians and the ratio.
 
 use std::time::Instant;
 use tessera_connect::{connect, ConnectorSpec};
@@ -39,7 +40,18 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let sets = [CutSet::parse("slabs", "z:10").expect("slabs z:10")];
+    let set_text = args.get(3).map_or("slabs:z:10", |s| s.as_str());
+    let Some((kind, text)) = set_text.split_once(':') else {
+        eprintln!("{set_text}: a cutting set is `kind:text`, e.g. slabs:z:10");
+        std::process::exit(2);
+    };
+    let sets = match CutSet::parse(kind, text) {
+        Ok(s) => [s],
+        Err(e) => {
+            eprintln!("{set_text}: {e}");
+            std::process::exit(2);
+        }
+    };
     let spec = ConnectorSpec::parse("dowel:d=5,depth=6,clearance=0.15").expect("spec");
     let opts = CutOptions::default();
     let (mut plain, mut with, mut conn_only) = (Vec::new(), Vec::new(), Vec::new());
@@ -64,7 +76,7 @@ fn main() {
     let (a, b, c) = (median(plain), median(with), median(conn_only));
     let (ca, cb, cc) = (median(cpu_plain), median(cpu_with), median(cpu_conn));
     println!(
-        "model demo:{model} ({} triangles), slabs z:10, {runs} runs, medians:",
+        "model demo:{model} ({} triangles), {kind} {text}, {runs} runs, medians:",
         mesh.triangles.len()
     );
     println!("  cut                 {a:.3} s");

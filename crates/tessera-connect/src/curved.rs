@@ -28,14 +28,16 @@
 //!
 //! Guarantee: every site returned has passed checks 1–3 on the pieces as given.
 //!
-//! Complexity: O(k·e) for k candidates and e cap edges, then per site tried O(c) for the
-//! normal over the c cap faces and O(F) for the wall check over the piece's F faces (a box
-//! test each).
+//! Complexity: O(e log e) to build the tree of the e cap edges and O(k log e) to rank k
+//! candidates ([`crate::near3::SegTree`]); per site tried O(c) for the normal over the c cap
+//! faces, and the wall check over the faces of the pieces' grids
+//! ([`crate::near3::FaceBoxes`], built once per piece) whose boxes meet the hole's reach.
 
 use crate::build::{boundary_edges, cap_faces, Feature};
 use crate::caps::hole_clear;
 use crate::drape::drape;
 use crate::geom::{self, Frame};
+use crate::near3::{seg_distance, FaceBoxes, SegTree};
 use crate::place::{apart, cap_code, features, hole_at, into_piece, Hole, Pair};
 use crate::report::SkipReason;
 use crate::spec::{ConnectorSpec, Parts, Shape};
@@ -76,17 +78,6 @@ pub(crate) struct CurvedPlan {
     pub can_turn: bool,
 }
 
-fn seg_distance(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
-    let d = geom::sub(b, a);
-    let l2 = geom::dot(d, d);
-    let t = if l2 > 0.0 {
-        (geom::dot(geom::sub(p, a), d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    geom::norm(geom::sub(p, geom::add(a, geom::scale(d, t))))
-}
-
 fn seg_distance2(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let d = [b[0] - a[0], b[1] - a[1]];
     let l2 = d[0] * d[0] + d[1] * d[1];
@@ -121,13 +112,27 @@ pub(crate) fn site_holes(plan_pair: Pair, parts: &Parts, site: &Site) -> Vec<(us
     v
 }
 
+/// How far from a connector's axis `spec`'s wall checks reach: its outer radius plus the wall
+/// (the cell size of the pieces' [`FaceBoxes`]).
+pub(crate) fn reach(spec: &ConnectorSpec) -> f64 {
+    let parts = spec.parts();
+    parts
+        .negative
+        .profile()
+        .outer_radius()
+        .max(parts.positive.profile().outer_radius())
+        + spec.wall
+}
+
 /// Chooses the connectors of `spec` on the curved cap of `pair` (see the module docs).
-/// `holes`: the holes already chosen in each piece on other caps.
+/// `holes`: the holes already chosen in each piece on other caps; `grids`: the faces of
+/// pieces A and B by their boxes.
 pub(crate) fn choose_curved(
     cut: &CutResult,
     pair: Pair,
     spec: &ConnectorSpec,
     holes: &[Vec<Hole>],
+    grids: [&FaceBoxes; 2],
 ) -> Result<CurvedPlan, SkipReason> {
     let (set16, plane) = (pair.set as u16, pair.plane);
     let (pa, pb) = (&cut.pieces[pair.a], &cut.pieces[pair.b]);
@@ -155,6 +160,7 @@ pub(crate) fn choose_curved(
                 .map(|(u, v)| [pos[u as usize], pos[v as usize]]),
         );
     }
+    let edges = SegTree::new(edge);
     let ma = &pa.mesh;
     // candidates on the smaller side's cap: where a later cut split the other side, this
     // cap is part of it (the pair's interface), not the other way round
@@ -170,11 +176,7 @@ pub(crate) fn choose_curved(
         .map(|&f| {
             let t = cm.triangles[f].map(|v| cm.positions[v as usize]);
             let c = [0, 1, 2].map(|k| (t[0][k] + t[1][k] + t[2][k]) / 3.0);
-            let d = edge
-                .iter()
-                .map(|e| seg_distance(c, e[0], e[1]))
-                .fold(f64::INFINITY, f64::min);
-            (c, d)
+            (c, edges.nearest(c))
         })
         .collect();
     let room = cands.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
@@ -210,8 +212,8 @@ pub(crate) fn choose_curved(
             center: frame.chart(p),
         };
         // 1. the cap's edge, in the tangent plane
-        let clear = edge.iter().all(|e| {
-            seg_distance(p, e[0], e[1]) > 3.0 * need
+        let clear = edges.within(p, 3.0 * need).iter().all(|e| {
+            seg_distance(p, e) > 3.0 * need
                 || seg_distance2(site.center, frame.chart(e[0]), frame.chart(e[1])) >= need
         });
         if !clear {
@@ -236,9 +238,9 @@ pub(crate) fn choose_curved(
                 return None;
             }
         }
-        for (part, side, piece) in [
-            (&parts.negative, Side::Negative, pa),
-            (&parts.positive, Side::Positive, pb),
+        for (part, side, piece, grid) in [
+            (&parts.negative, Side::Negative, pa, grids[0]),
+            (&parts.positive, Side::Positive, pb, grids[1]),
         ] {
             if part.depth() <= 0.0 {
                 continue;
@@ -256,9 +258,15 @@ pub(crate) fn choose_curved(
                 profile,
                 index: 0,
             };
+            let reach = hole.profile.outer_radius() + spec.wall;
+            let depth = hole.profile.rings.iter().map(|r| -r.0).fold(0.0, f64::max);
+            let (a, b) = (fr.point(c, 0.0), fr.point(c, -depth));
+            let lo = [0, 1, 2].map(|k| a[k].min(b[k]) - reach);
+            let hi = [0, 1, 2].map(|k| a[k].max(b[k]) + reach);
+            let near = grid.meeting(lo, hi);
             if !hole_clear(
                 piece,
-                None,
+                Some(&near),
                 cap_code(set16, plane, side),
                 &fr,
                 &hole,

@@ -74,6 +74,7 @@ mod curved;
 mod drape;
 mod error;
 pub mod geom;
+mod near3;
 mod place;
 pub mod region;
 mod report;
@@ -241,6 +242,24 @@ pub fn connect(
     // 2. in cap order, a piece's holes on one cap must keep the wall from its holes on the
     //    caps before: a choice that does not is made again with them (the same choice
     //    whenever it does, as every candidate is checked in the same order)
+    // the pieces of curved caps: their faces bucketed once, in parallel, for the wall checks
+    // of every curved cap they bound (cells about the largest reach asked of them)
+    let mut reach = vec![0.0f64; cut.pieces.len()];
+    for (pair, planned) in pairs.iter().zip(&plans) {
+        if let Some((Planned::Skip(SkipReason::Curved), _)) = planned {
+            if let Some(spec) = spec_for(specs, pair.set, pair.plane) {
+                let r = curved::reach(spec);
+                reach[pair.a] = reach[pair.a].max(r);
+                reach[pair.b] = reach[pair.b].max(r);
+            }
+        }
+    }
+    let grids: Vec<Option<near3::FaceBoxes>> = cut_ref
+        .pieces
+        .par_iter()
+        .zip(reach.par_iter())
+        .map(|(p, &r)| (r > 0.0).then(|| near3::FaceBoxes::new(&p.mesh, r)))
+        .collect();
     let mut holes: Vec<Vec<place::Hole>> = vec![Vec::new(); cut.pieces.len()];
     let mut chosen_plans: Vec<(Box<Plan>, Vec<[f64; 2]>)> = Vec::new();
     let mut curved_plans: Vec<curved::CurvedPlan> = Vec::new();
@@ -260,14 +279,17 @@ pub fn connect(
                 let Some(spec) = spec_for(specs, pair.set, pair.plane) else {
                     continue;
                 };
-                match curved::choose_curved(cut_ref, *pair, spec, &holes) {
+                let (Some(ga), Some(gb)) = (&grids[pair.a], &grids[pair.b]) else {
+                    continue;
+                };
+                match curved::choose_curved(cut_ref, *pair, spec, &holes, [ga, gb]) {
                     Ok(cp) => {
                         // room for one round connector only: a square of the same size locks
                         // rotation, as on flat caps (kept as the round one where none fits)
                         let cp = if cp.can_turn {
                             let mut key = spec.clone();
                             key.shape = Some(Shape::Prism { sides: 4 });
-                            match curved::choose_curved(cut_ref, *pair, &key, &holes) {
+                            match curved::choose_curved(cut_ref, *pair, &key, &holes, [ga, gb]) {
                                 Ok(kp) if !kp.sites.is_empty() => kp,
                                 _ => cp,
                             }
