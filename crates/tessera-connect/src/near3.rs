@@ -333,7 +333,7 @@ mod tests {
     #[test]
     fn nearest_and_within_agree_with_a_scan() {
         let mut s = 7u64;
-        let mut p3 = |s: &mut u64| [lcg(s) * 50.0, lcg(s) * 20.0, lcg(s) * 5.0];
+        let p3 = |s: &mut u64| [lcg(s) * 50.0, lcg(s) * 20.0, lcg(s) * 5.0];
         let segs: Vec<[[f64; 3]; 2]> = (0..500)
             .map(|_| {
                 let a = p3(&mut s);
