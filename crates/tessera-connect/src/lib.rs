@@ -475,10 +475,96 @@ pub fn connect(
             piece.mesh = mesh;
             piece.origins = origins;
         });
-    // 6. curved caps, in cap order: each connector draped onto both sides' caps as they are
-    //    now (a cap whose construction fails on either side is left as it was and listed)
-    for cp in &curved_plans {
-        place_curved(cut, cp, &mut report, &mut pins)?;
+    // 6. curved caps: each connector draped onto both sides' caps as they are now (a cap
+    //    whose construction fails on either side is left as it was and listed); caps that
+    //    share no piece are built in parallel, in waves that keep cap order on every piece
+    //    (so each cap sees its pieces as the serial order would), then numbered in cap order
+    let flat = report.connectors.len() as u32;
+    let mut wave_of_piece: FxHashMap<usize, usize> = FxHashMap::default();
+    let mut waves: Vec<Vec<usize>> = Vec::new();
+    let mut first_index = Vec::with_capacity(curved_plans.len());
+    let mut provisional = flat;
+    for (k, cp) in curved_plans.iter().enumerate() {
+        let (a, b) = (cp.pair.a, cp.pair.b);
+        let w = [a, b]
+            .iter()
+            .filter_map(|p| wave_of_piece.get(p).map(|w| w + 1))
+            .max()
+            .unwrap_or(0);
+        wave_of_piece.insert(a, w);
+        wave_of_piece.insert(b, w);
+        if waves.len() <= w {
+            waves.resize(w + 1, Vec::new());
+        }
+        waves[w].push(k);
+        first_index.push(provisional);
+        provisional = provisional.saturating_add(cp.sites.len() as u32);
+    }
+    let mut built: Vec<Option<Result<Vec<[f64; 2]>, String>>> =
+        (0..curved_plans.len()).map(|_| None).collect();
+    for wave in &waves {
+        let cut_ref: &CutResult = cut;
+        let out: Vec<Result<CurvedBuilt, String>> = wave
+            .par_iter()
+            .map(|&k| build_curved(cut_ref, &curved_plans[k], first_index[k]))
+            .collect();
+        for (&k, r) in wave.iter().zip(out) {
+            built[k] = Some(r.map(|b| {
+                let pair = curved_plans[k].pair;
+                cut.pieces[pair.a] = b.a;
+                cut.pieces[pair.b] = b.b;
+                b.volumes
+            }));
+        }
+    }
+    // in cap order: the final numbers (failed caps take none), records and pins
+    let mut renumber: Vec<u32> = Vec::new();
+    let mut touched: Vec<usize> = Vec::new();
+    for (k, (cp, b)) in curved_plans.iter().zip(built).enumerate() {
+        let pair = cp.pair;
+        match b {
+            Some(Ok(volumes)) => {
+                let base = report.connectors.len() as u32;
+                if base as usize + cp.sites.len() > tessera_cut::origin::MAX_CONNECTORS {
+                    return Err(ConnectError::TooMany {
+                        count: base as usize + cp.sites.len(),
+                        limit: tessera_cut::origin::MAX_CONNECTORS,
+                    });
+                }
+                let from = (first_index[k] - flat) as usize;
+                if renumber.len() < from + cp.sites.len() {
+                    renumber.resize(from + cp.sites.len(), u32::MAX);
+                }
+                for j in 0..cp.sites.len() {
+                    renumber[from + j] = base + j as u32;
+                }
+                touched.extend([pair.a, pair.b]);
+                record_curved(cut, cp, &volumes, &mut report, &mut pins);
+            }
+            Some(Err(message)) => report.skipped.push(Skipped {
+                set: pair.set,
+                plane: pair.plane,
+                pieces: [pair.a as u32, pair.b as u32],
+                reason: SkipReason::Build { message },
+            }),
+            None => {}
+        }
+    }
+    touched.sort_unstable();
+    touched.dedup();
+    for &p in &touched {
+        for o in cut.pieces[p].origins.iter_mut() {
+            if let FaceOrigin::Connector { connector } = o.unpack() {
+                if connector >= flat {
+                    let to = renumber
+                        .get((connector - flat) as usize)
+                        .copied()
+                        .unwrap_or(u32::MAX);
+                    debug_assert!(to != u32::MAX, "a curved connector's number not assigned");
+                    *o = OriginCode::pack(FaceOrigin::Connector { connector: to });
+                }
+            }
+        }
     }
     cut.pieces.extend(pins);
     Ok(report)
@@ -537,60 +623,59 @@ fn record(
     }
 }
 
-/// Builds the connectors of one curved cap into its two pieces (all or none), numbers them
-/// after those placed so far and makes their pins.
-fn place_curved(
-    cut: &mut CutResult,
+/// One curved cap's two pieces with its connectors built in, and each connector's built
+/// volume per side (negative: removed).
+struct CurvedBuilt {
+    a: Piece,
+    b: Piece,
+    volumes: Vec<[f64; 2]>,
+}
+
+/// Builds the connectors of one curved cap into copies of its two pieces (all or none; the
+/// error says why one could not be built), numbering them from `first`.
+fn build_curved(
+    cut: &CutResult,
     cp: &curved::CurvedPlan,
-    report: &mut ConnectReport,
-    pins: &mut Vec<Piece>,
-) -> Result<(), ConnectError> {
+    first: u32,
+) -> Result<CurvedBuilt, String> {
     let pair = cp.pair;
     let (set16, plane) = (pair.set as u16, pair.plane);
-    let base = report.connectors.len() as u32;
-    if base as usize + cp.sites.len() > tessera_cut::origin::MAX_CONNECTORS {
-        return Err(ConnectError::TooMany {
-            count: base as usize + cp.sites.len(),
-            limit: tessera_cut::origin::MAX_CONNECTORS,
-        });
-    }
     let mut a = cut.pieces[pair.a].clone();
     let mut b = cut.pieces[pair.b].clone();
     let mut volumes: Vec<[f64; 2]> = Vec::new();
     for (k, site) in cp.sites.iter().enumerate() {
         let [mut fa, mut fb] = curved::site_features(&cp.parts, site);
-        fa.index = base + k as u32;
-        fb.index = base + k as u32;
+        fa.index = first + k as u32;
+        fb.index = first + k as u32;
         let mut vol = [0.0; 2];
         for (piece, feat, side, slot) in [
             (&mut a, &fa, Side::Negative, 0),
             (&mut b, &fb, Side::Positive, 1),
         ] {
             let (frame, _) = site.on(side);
-            match drape::drape(piece, set16, plane, side, &frame, feat) {
-                Ok(d) => {
-                    let (mesh, origins) = build::apply_patches(piece, &[&d.patch]);
-                    piece.mesh = mesh;
-                    piece.origins = origins;
-                    vol[slot] = d.volume;
-                }
-                Err(message) => {
-                    report.skipped.push(Skipped {
-                        set: pair.set,
-                        plane: pair.plane,
-                        pieces: [pair.a as u32, pair.b as u32],
-                        reason: SkipReason::Build { message },
-                    });
-                    return Ok(());
-                }
-            }
+            let d = drape::drape(piece, set16, plane, side, &frame, feat)?;
+            let (mesh, origins) = build::apply_patches(piece, &[&d.patch]);
+            piece.mesh = mesh;
+            piece.origins = origins;
+            vol[slot] = d.volume;
         }
         volumes.push(vol);
     }
-    cut.pieces[pair.a] = a;
-    cut.pieces[pair.b] = b;
+    Ok(CurvedBuilt { a, b, volumes })
+}
+
+/// The report's records and the pins of a built curved cap, numbered after those so far.
+fn record_curved(
+    cut: &CutResult,
+    cp: &curved::CurvedPlan,
+    volumes: &[[f64; 2]],
+    report: &mut ConnectReport,
+    pins: &mut Vec<Piece>,
+) {
+    let pair = cp.pair;
+    let base = report.connectors.len() as u32;
     let spec = &cp.spec;
-    for (k, (site, vol)) in cp.sites.iter().zip(&volumes).enumerate() {
+    for (k, (site, vol)) in cp.sites.iter().zip(volumes).enumerate() {
         let index = base + k as u32;
         let pin = cp.parts.pin.as_ref().map(|prof| {
             let mesh = pin_mesh(&site.frame, site.center, 0.0, prof, -spec.depth());
@@ -606,5 +691,4 @@ fn place_curved(
             pin,
         ));
     }
-    Ok(())
 }

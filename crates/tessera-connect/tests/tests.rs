@@ -599,6 +599,44 @@ fn a_curved_cap_with_one_round_dowel_gets_a_square_one() {
     }
 }
 
+/// Flat and curved caps in one cut: a slab plane splits a cylinder cut in two, so two curved
+/// caps (built side by side, sharing no piece) follow the flat caps. Every connector is
+/// checked through its own number on its faces (clearance, wall), and the numbers run
+/// 0..n in cap order.
+#[test]
+fn flat_and_curved_caps_numbered_in_cap_order() {
+    let cube = tessera_mesh::demo::cube(50.0);
+    let sets = [
+        CutSet::parse("cylinder", "z:r=15").expect("cylinder"),
+        slabs("z:2"),
+    ];
+    let specs = [spec("dowel:d=4,depth=4")];
+    let opts = CutOptions {
+        allow_miss: true,
+        ..Default::default()
+    };
+    let mut r = cut(&cube, &sets, &opts).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let rep = connect(&mut r, &specs).expect("connect");
+    check_from(
+        &r,
+        &rep,
+        &before,
+        &specs,
+        entry(15.0, 2.5 * 2f64.sqrt() + 2.0),
+    );
+    let curved = rep
+        .connectors
+        .iter()
+        .filter(|c| c.axis[2].abs() < 0.5)
+        .count();
+    assert!(curved >= 2, "{curved} curved of {}", rep.connectors.len());
+    assert!(rep.connectors.len() > curved, "no flat ones");
+    for (k, c) in rep.connectors.iter().enumerate() {
+        assert_eq!(c.index as usize, k);
+    }
+}
+
 #[test]
 fn sphere_caps_get_dowels_and_plugs_along_the_normal() {
     for s in ["dowel:d=5,depth=6", "plug:d=5,depth=5,clearance=0.2"] {
