@@ -94,6 +94,12 @@ pub struct UnionOptions {
 /// The default limit of intersecting pairs.
 pub const MAX_PAIRS: usize = 2_000_000;
 
+/// The most faces a patch is labelled at (in different planes): they must agree.
+const LABEL_CHECKS: usize = 4;
+/// Patches with more faces than this are labelled at their largest face only (large smooth
+/// patches, far from the intersection curves; the checks cost one winding query each).
+const LABEL_CHECK_FACES: usize = 256;
+
 impl Default for UnionOptions {
     fn default() -> Self {
         UnionOptions {
@@ -995,46 +1001,75 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     let mut patch_of = vec![0u32; nf];
-    let mut patch_rep: FxHashMap<u32, (u32, f64)> = FxHashMap::default();
-    let area = |f: &[u32; 3]| {
+    let normal = |f: &[u32; 3]| {
         let (a, b, c) = (
             points[f[0] as usize],
             points[f[1] as usize],
             points[f[2] as usize],
         );
-        tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(
-            tessera_mesh::mesh::sub(b, a),
-            tessera_mesh::mesh::sub(c, a),
-        ))
+        tessera_mesh::mesh::cross(tessera_mesh::mesh::sub(b, a), tessera_mesh::mesh::sub(c, a))
     };
-    for (i, f) in faces.iter().enumerate() {
+    let mut members: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+    for i in 0..nf {
         let r = uf.find(i as u32);
         patch_of[i] = r;
-        let a = area(f);
-        let e = patch_rep.entry(r).or_insert((i as u32, a));
-        if a > e.1 {
-            *e = (i as u32, a);
-        }
+        members.entry(r).or_default().push(i as u32);
     }
-    let reps: Vec<(u32, u32)> = patch_rep.iter().map(|(&r, &(f, _))| (r, f)).collect();
+    // the faces each patch is labelled at: its largest, and for small patches (the pieces
+    // between intersection curves) up to LABEL_CHECKS - 1 more in other planes, which must
+    // agree (a patch running through a place where two surfaces nearly coincide, whose
+    // crossing no pair test saw, gets two labels there and is refused instead of guessed)
+    let reps: Vec<(u32, Vec<u32>)> = members
+        .into_iter()
+        .map(|(r, mut fs)| {
+            let nrm = |i: u32| normal(&faces[i as usize]);
+            let ar = |i: u32| tessera_mesh::mesh::norm(nrm(i));
+            fs.sort_by(|&x, &y| ar(y).total_cmp(&ar(x)).then(x.cmp(&y)));
+            let mut at: Vec<u32> = vec![fs[0]];
+            if fs.len() <= LABEL_CHECK_FACES {
+                for &f in &fs[1..] {
+                    if at.len() >= LABEL_CHECKS {
+                        break;
+                    }
+                    let n = nrm(f);
+                    let new_plane = at.iter().all(|&g| {
+                        let m = nrm(g);
+                        let c = tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(n, m));
+                        c > 1e-6 * tessera_mesh::mesh::norm(n) * tessera_mesh::mesh::norm(m)
+                    });
+                    if new_plane {
+                        at.push(f);
+                    }
+                }
+            }
+            (r, at)
+        })
+        .collect();
     report.patches = reps.len();
+    let label_at = |f: u32| {
+        let fc = faces[f as usize];
+        let (a, b, c) = (
+            points[fc[0] as usize],
+            points[fc[1] as usize],
+            points[fc[2] as usize],
+        );
+        let p = [
+            (a[0] + b[0] + c[0]) / 3.0,
+            (a[1] + b[1] + c[1]) / 3.0,
+            (a[2] + b[2] + c[2]) / 3.0,
+        ];
+        let w = winding::winding_number(pos, tris, p, &skip[f as usize]);
+        let half = cover[f as usize] as f64 / 2.0;
+        Label::of(w - half, w + half)
+    };
     let labels: FxHashMap<u32, Label> = reps
         .par_iter()
-        .map(|&(r, f)| {
-            let fc = faces[f as usize];
-            let (a, b, c) = (
-                points[fc[0] as usize],
-                points[fc[1] as usize],
-                points[fc[2] as usize],
-            );
-            let p = [
-                (a[0] + b[0] + c[0]) / 3.0,
-                (a[1] + b[1] + c[1]) / 3.0,
-                (a[2] + b[2] + c[2]) / 3.0,
-            ];
-            let w = winding::winding_number(pos, tris, p, &skip[f as usize]);
-            let half = cover[f as usize] as f64 / 2.0;
-            (r, Label::of(w - half, w + half))
+        .map(|(r, at)| {
+            let first = label_at(at[0]);
+            if at[1..].iter().any(|&f| label_at(f) != first) {
+                return (*r, Label::Flap);
+            }
+            (*r, first)
         })
         .collect();
     let mut out_tris = Vec::with_capacity(nf);
