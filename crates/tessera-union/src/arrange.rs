@@ -95,6 +95,42 @@ pub(crate) struct Ctx<'a> {
     pub segs: &'a FxHashMap<u32, Vec<SegRef>>,
     /// Coplanar cluster representative of each face.
     pub rep: &'a [u32],
+    /// Points forced onto a curve: `(cluster rep, group rep)` → points the curve of that
+    /// external cluster inside this cluster passes through (a rounding put them on it).
+    pub on_curve: &'a FxHashMap<(u32, u32), Vec<u32>>,
+}
+
+/// A repair the driver can make when a cluster's triangulation finds a point its rounded
+/// position put onto a constraint, or two points at one position: the change is made for
+/// every cluster at once, so the arrangement stays conforming.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Fix {
+    /// Split input edge `e` at the point (every face on the edge splits it there).
+    SplitEdge(Edge, u32),
+    /// The curve of group `group` inside cluster `cluster` (and the same curve inside
+    /// `group`'s cluster) passes through the point.
+    SplitCurve {
+        cluster: u32,
+        group: u32,
+        point: u32,
+    },
+    /// Two points at one position in a face's plane: one point.
+    Merge(u32, u32),
+}
+
+/// Why a cluster was not arranged.
+#[derive(Clone, Debug)]
+pub(crate) enum Failure {
+    /// A fix the driver can apply, and the refusal if it cannot.
+    Fix(Fix, UnionError),
+    /// A refusal.
+    Error(UnionError),
+}
+
+impl From<UnionError> for Failure {
+    fn from(e: UnionError) -> Failure {
+        Failure::Error(e)
+    }
 }
 
 /// A cluster's output.
@@ -123,16 +159,16 @@ pub(crate) fn arrange(
     ctx: &Ctx,
     members: &[u32],
     extra: &[(u32, u32, u32)],
-) -> Result<ClusterOut, UnionError> {
+) -> Result<ClusterOut, Failure> {
     let rep = members[0];
     let rep_t = ctx.tris[rep as usize];
     let where_ = ctx.pos[rep_t[0] as usize];
     if members.len() > MAX_CLUSTER {
-        return Err(UnionError::ClusterTooLarge {
+        return Err(Failure::Error(UnionError::ClusterTooLarge {
             triangles: members.len(),
             limit: MAX_CLUSTER,
             point: where_,
-        });
+        }));
     }
     let pr = projection(plane_normal(ctx.pos, rep_t));
     let p2 = |id: u32| project(ctx.points[id as usize], pr);
@@ -248,6 +284,9 @@ pub(crate) fn arrange(
         if let Some(x) = extra_on.get(&g) {
             ids.extend(x);
         }
+        if let Some(x) = ctx.on_curve.get(&(ctx.rep[rep as usize], g)) {
+            ids.extend(x);
+        }
         ids.sort_unstable();
         ids.dedup();
         let t = |id: u32| dot(sub(ctx.points[id as usize], o), d);
@@ -340,28 +379,63 @@ pub(crate) fn arrange(
     for &(a, b) in &cl {
         cdt.add_constraint(a, b);
     }
-    let tri = cdt.build().map_err(|e| {
-        use tessera_triangulate::TriangulateError as T;
-        let close = |what| UnionError::TooClose {
-            point: where_,
-            what,
-        };
-        match e {
-            T::ConstraintThroughPoint { .. } => close(Closeness::ConstraintThroughPoint),
-            T::ConstraintsCross { .. } => close(Closeness::ConstraintsCross),
-            T::DuplicatePoint { .. } => close(Closeness::OnePosition),
-            e => UnionError::Arrangement {
-                point: where_,
-                reason: e.to_string(),
-            },
+    let close = |what| UnionError::TooClose {
+        point: where_,
+        what,
+    };
+    let tri = match cdt.build() {
+        Ok(t) => t,
+        Err(e) => {
+            use tessera_triangulate::TriangulateError as T;
+            return Err(match e {
+                T::ConstraintThroughPoint { seg: (a, b), point } => {
+                    let err = close(Closeness::ConstraintThroughPoint);
+                    let c = gids[point as usize];
+                    let on = |x: u32, y: u32| (x == a && y == b) || (x == b && y == a);
+                    if let Some(&(_, _, g)) = curve_cons.iter().find(|k| on(k.0, k.1)) {
+                        Failure::Fix(
+                            Fix::SplitCurve {
+                                cluster: ctx.rep[rep as usize],
+                                group: g,
+                                point: c,
+                            },
+                            err,
+                        )
+                    } else {
+                        let (ga, gb) = (gids[a as usize], gids[b as usize]);
+                        let e = edge_lists.iter().find(|(_, l)| {
+                            l.windows(2)
+                                .any(|w| (w[0] == ga && w[1] == gb) || (w[0] == gb && w[1] == ga))
+                        });
+                        match e {
+                            Some((e, _)) => Failure::Fix(Fix::SplitEdge(*e, c), err),
+                            None => Failure::Error(err),
+                        }
+                    }
+                }
+                T::ConstraintsCross { .. } => Failure::Error(close(Closeness::ConstraintsCross)),
+                T::DuplicatePoint { a, b } => Failure::Fix(
+                    Fix::Merge(gids[a as usize], gids[b as usize]),
+                    close(Closeness::OnePosition),
+                ),
+                e => Failure::Error(UnionError::Arrangement {
+                    point: where_,
+                    reason: e.to_string(),
+                }),
+            });
         }
-    })?;
+    };
     let tr = &tri.triangulation;
-    if tr.merged.iter().enumerate().any(|(i, &m)| m as usize != i) {
-        return Err(UnionError::TooClose {
-            point: where_,
-            what: Closeness::OnePosition,
-        });
+    if let Some((i, &m)) = tr
+        .merged
+        .iter()
+        .enumerate()
+        .find(|(i, &m)| m as usize != *i)
+    {
+        return Err(Failure::Fix(
+            Fix::Merge(gids[m as usize], gids[i]),
+            close(Closeness::OnePosition),
+        ));
     }
     // flood the coverage from the hull
     let nt = tr.triangles.len();

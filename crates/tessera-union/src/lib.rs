@@ -77,7 +77,7 @@ mod winding;
 pub use arrange::MAX_CLUSTER;
 pub use error::{Closeness, UnionError};
 
-use arrange::{arrange, three_planes, ClusterOut, Ctx, SegRef};
+use arrange::{arrange, three_planes, ClusterOut, Ctx, Failure, Fix, SegRef};
 use intersect::{collinear_edges, edge, intersect_pair, Edge, Key, PairOut};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -93,6 +93,9 @@ pub struct UnionOptions {
 
 /// The default limit of intersecting pairs.
 pub const MAX_PAIRS: usize = 2_000_000;
+
+/// The most rounds of arrangement fixes (see [`UnionReport::arrangement_fixes`]).
+const MAX_FIX_ROUNDS: usize = 8;
 
 /// The most faces a patch is labelled at (in different planes): they must agree.
 const LABEL_CHECKS: usize = 4;
@@ -153,6 +156,10 @@ pub struct UnionReport {
     pub shells_turned_outward: usize,
     /// Input shells contributing no face to the result (inside another).
     pub shells_swallowed: usize,
+    /// Rounds of the arrangement repeated because a point's rounded position fell onto an
+    /// edge or curve piece (that piece split there everywhere) or two points fell on one
+    /// position (merged): near-coincident input resolved by a rounding-sized snap.
+    pub arrangement_fixes: usize,
     /// Triangles in / out.
     pub triangles_in: usize,
     /// Triangles written.
@@ -867,82 +874,107 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         });
     }
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    let nt = tris.len();
-    // affected faces, grouped by cluster representative
-    let mut affected = vec![false; nt];
-    for &(a, b) in &found.pairs {
-        affected[a as usize] = true;
-        affected[b as usize] = true;
-    }
-    for (t, tri) in tris.iter().enumerate() {
-        if !affected[t]
-            && (0..3).any(|k| found.edge_pts.contains_key(&edge(tri[k], tri[(k + 1) % 3])))
-        {
-            affected[t] = true;
+    // The arrangement, repeated while clusters report a point their rounded position put on
+    // a constraint (or two points at one position): the fix is made for every cluster at
+    // once (the edge or curve split at that point everywhere, the points merged), so the
+    // arrangement stays conforming; a rounding-sized move of a curve, never of the topology
+    // the exact tests found elsewhere.
+    let mut edge_pts = found.edge_pts.clone();
+    let mut segs = found.segs.clone();
+    let mut on_curve: FxHashMap<(u32, u32), Vec<u32>> = FxHashMap::default();
+    let mut round = 0;
+    let (affected, outs, points) = loop {
+        let (affected, cl_list, outs, points, n_triples) =
+            arrange_all(pos, tris, &found, &edge_pts, &segs, &on_curve);
+        report.triangles_split = cl_list.iter().map(|c| c.len()).sum();
+        report.triple_points = n_triples;
+        let fixes: Vec<Fix> = outs
+            .iter()
+            .filter_map(|o| match o {
+                Err(Failure::Fix(f, _)) => Some(*f),
+                _ => None,
+            })
+            .collect();
+        if fixes.is_empty() || round == MAX_FIX_ROUNDS {
+            break (affected, outs, points);
         }
-    }
-    let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
-    for (t, _) in affected.iter().enumerate().filter(|(_, &a)| a) {
-        clusters.entry(found.rep[t]).or_default().push(t as u32);
-    }
-    let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
-    for c in &mut cl_list {
-        c.sort_unstable();
-    }
-    cl_list.sort_unstable();
-    report.triangles_split = cl_list.iter().map(|c| c.len()).sum();
-    let mut points = found.points.clone();
-    let ctx = Ctx {
-        pos,
-        tris,
-        points: &points,
-        edge_pts: &found.edge_pts,
-        segs: &found.segs,
-        rep: &found.rep,
-    };
-    let mut outs: Vec<Result<ClusterOut, UnionError>> =
-        cl_list.par_iter().map(|c| arrange(&ctx, c, &[])).collect();
-    // triple points where curves cross
-    let mut triples: Vec<[u32; 3]> = Vec::new();
-    for (c, o) in cl_list.iter().zip(&outs) {
-        if let Ok(o) = o {
-            for &(g, h) in &o.crossings {
-                let mut k = [c[0], g, h];
-                k.sort_unstable();
-                triples.push(k);
+        round += 1;
+        let mut changed = false;
+        let mut merge: FxHashMap<u32, u32> = FxHashMap::default();
+        // triple points are numbered afresh each round: fixes naming them are not kept
+        let lasting = |x: u32| (x as usize) < found.points.len();
+        for f in fixes {
+            let ok = match f {
+                Fix::SplitEdge(_, c) => lasting(c),
+                Fix::SplitCurve { point, .. } => lasting(point),
+                Fix::Merge(a, b) => lasting(a) && lasting(b),
+            };
+            if !ok {
+                continue;
+            }
+            match f {
+                Fix::SplitEdge(e, c) => {
+                    let l = edge_pts.entry(e).or_default();
+                    if c != e.0 && c != e.1 && !l.contains(&c) {
+                        l.push(c);
+                        changed = true;
+                    }
+                }
+                Fix::SplitCurve {
+                    cluster,
+                    group,
+                    point,
+                } => {
+                    for k in [(cluster, group), (group, cluster)] {
+                        let l = on_curve.entry(k).or_default();
+                        if !l.contains(&point) {
+                            l.push(point);
+                            changed = true;
+                        }
+                    }
+                }
+                Fix::Merge(a, b) if a != b => {
+                    let (keep, drop) = (a.min(b), a.max(b));
+                    if drop >= mesh.positions.len() as u32 {
+                        merge.insert(drop, keep);
+                        changed = true;
+                    }
+                }
+                Fix::Merge(..) => {}
             }
         }
-    }
-    triples.sort_unstable();
-    triples.dedup();
-    if !triples.is_empty() {
-        report.triple_points = triples.len();
-        let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
-        for k in &triples {
-            let p = three_planes(pos, tris, *k);
-            points.push(p);
-            let id = (points.len() - 1) as u32;
-            by_rep.entry(k[0]).or_default().push((k[1], k[2], id));
-            by_rep.entry(k[1]).or_default().push((k[0], k[2], id));
-            by_rep.entry(k[2]).or_default().push((k[0], k[1], id));
+        if !merge.is_empty() {
+            let canon = |mut x: u32| {
+                while let Some(&y) = merge.get(&x) {
+                    x = y;
+                }
+                x
+            };
+            for l in edge_pts.values_mut() {
+                for x in l.iter_mut() {
+                    *x = canon(*x);
+                }
+                l.sort_unstable();
+                l.dedup();
+            }
+            for l in segs.values_mut() {
+                for sg in l.iter_mut() {
+                    sg.p = canon(sg.p);
+                    sg.q = canon(sg.q);
+                }
+                l.retain(|sg| sg.p != sg.q);
+            }
+            for l in on_curve.values_mut() {
+                for x in l.iter_mut() {
+                    *x = canon(*x);
+                }
+            }
         }
-        let ctx = Ctx {
-            pos,
-            tris,
-            points: &points,
-            edge_pts: &found.edge_pts,
-            segs: &found.segs,
-            rep: &found.rep,
-        };
-        let redo: Vec<(usize, Result<ClusterOut, UnionError>)> = cl_list
-            .par_iter()
-            .enumerate()
-            .filter_map(|(i, c)| by_rep.get(&c[0]).map(|extra| (i, arrange(&ctx, c, extra))))
-            .collect();
-        for (i, o) in redo {
-            outs[i] = o;
+        if !changed {
+            break (affected, outs, points);
         }
-    }
+    };
+    report.arrangement_fixes = round;
     // assemble the arranged faces
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut cover: Vec<i32> = Vec::new();
@@ -958,7 +990,9 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     for o in outs {
-        let o = o?;
+        let o = o.map_err(|f| match f {
+            Failure::Fix(_, e) | Failure::Error(e) => e,
+        })?;
         if !o.crossings.is_empty() {
             return Err(UnionError::TooClose {
                 point: pos[tris[o.members[0] as usize][0] as usize],
@@ -1129,6 +1163,100 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         });
     }
     Ok((out, report))
+}
+
+/// The arranged clusters (one round): affected faces, the clusters (sorted member lists),
+/// their outputs, the points (with the triple points added) and the number of triple points.
+#[allow(clippy::type_complexity)]
+fn arrange_all(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    found: &Found,
+    edge_pts: &FxHashMap<Edge, Vec<u32>>,
+    segs: &FxHashMap<u32, Vec<SegRef>>,
+    on_curve: &FxHashMap<(u32, u32), Vec<u32>>,
+) -> (
+    Vec<bool>,
+    Vec<Vec<u32>>,
+    Vec<Result<ClusterOut, Failure>>,
+    Vec<[f64; 3]>,
+    usize,
+) {
+    let nt = tris.len();
+    // affected faces, grouped by cluster representative
+    let mut affected = vec![false; nt];
+    for &(a, b) in &found.pairs {
+        affected[a as usize] = true;
+        affected[b as usize] = true;
+    }
+    for (t, tri) in tris.iter().enumerate() {
+        if !affected[t] && (0..3).any(|k| edge_pts.contains_key(&edge(tri[k], tri[(k + 1) % 3]))) {
+            affected[t] = true;
+        }
+    }
+    let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+    for (t, _) in affected.iter().enumerate().filter(|(_, &a)| a) {
+        clusters.entry(found.rep[t]).or_default().push(t as u32);
+    }
+    let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
+    for c in &mut cl_list {
+        c.sort_unstable();
+    }
+    cl_list.sort_unstable();
+    let mut points = found.points.clone();
+    let ctx = Ctx {
+        pos,
+        tris,
+        points: &points,
+        edge_pts,
+        segs,
+        rep: &found.rep,
+        on_curve,
+    };
+    let mut outs: Vec<Result<ClusterOut, Failure>> =
+        cl_list.par_iter().map(|c| arrange(&ctx, c, &[])).collect();
+    // triple points where curves cross
+    let mut triples: Vec<[u32; 3]> = Vec::new();
+    for (c, o) in cl_list.iter().zip(&outs) {
+        if let Ok(o) = o {
+            for &(g, h) in &o.crossings {
+                let mut k = [c[0], g, h];
+                k.sort_unstable();
+                triples.push(k);
+            }
+        }
+    }
+    triples.sort_unstable();
+    triples.dedup();
+    if !triples.is_empty() {
+        let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
+        for k in &triples {
+            let p = three_planes(pos, tris, *k);
+            points.push(p);
+            let id = (points.len() - 1) as u32;
+            by_rep.entry(k[0]).or_default().push((k[1], k[2], id));
+            by_rep.entry(k[1]).or_default().push((k[0], k[2], id));
+            by_rep.entry(k[2]).or_default().push((k[0], k[1], id));
+        }
+        let ctx = Ctx {
+            pos,
+            tris,
+            points: &points,
+            edge_pts,
+            segs,
+            rep: &found.rep,
+            on_curve,
+        };
+        let redo: Vec<(usize, Result<ClusterOut, Failure>)> = cl_list
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, c)| by_rep.get(&c[0]).map(|extra| (i, arrange(&ctx, c, extra))))
+            .collect();
+        for (i, o) in redo {
+            outs[i] = o;
+        }
+    }
+    (affected, cl_list, outs, points, triples.len())
 }
 
 /// What to do with a patch, from the winding numbers in front of and behind it.
