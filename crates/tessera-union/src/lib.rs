@@ -14,6 +14,7 @@
 //! - `intersect`: exact triangle–triangle classification (orient3d) and the shared point keys.
 //! - `arrange`: intersected triangles (and coplanar clusters) re-triangulated with
 //!   tessera-triangulate's CDT, the intersection segments as constraints.
+//! - `coincide`: symbolic identity of constructed points on one edge (exact expansions).
 //! - `winding`: generalized winding numbers (solid angles).
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
@@ -33,7 +34,12 @@
 //! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
-//!    f64 is the same vertex for every triangle using it. Pairs that touch without crossing
+//!    f64 is the same vertex for every triangle using it. A point records "edge `e` crosses the
+//!    plane of face `f`" only where `e` strictly crosses it (a seam edge lying in the plane
+//!    would otherwise merge its distinct points as one line–plane crossing), and crossing
+//!    points are placed from exact orientations rounded once. Points on one edge with
+//!    different keys that are exactly one point (three edges concurrent, two planes through
+//!    one point of the edge) are merged by an exact test (`coincide`). Pairs that touch without crossing
 //!    are left alone, except an edge lying in another face's plane (that face crossing the
 //!    edge's plane): the surface crosses the face along the edge when the edge's other face
 //!    (a manifold edge) lies on the plane's other side, which no single pair shows, so the
@@ -41,23 +47,38 @@
 //! 3. **Arrangement**: each intersected triangle, or each cluster of coplanar triangles with
 //!    overlapping interiors, is re-triangulated in its plane by constrained Delaunay with its
 //!    split edges and the intersection segments as constraints; where two intersection curves
-//!    cross inside a face the three faces' common point is added (a second pass).
+//!    cross inside a face the three faces' common point is added (a second pass). Where the
+//!    triangulator finds a point whose rounded position lies on an edge or curve piece, that
+//!    piece is split at the point in every face using it (or two points at one position are
+//!    merged) and the arrangement is repeated (at most `MAX_FIX_ROUNDS`): near-coincident
+//!    input resolved by a rounding-sized snap that keeps the faces conforming.
 //! 4. **Labels**: faces are grouped into *patches* (joined across edges that are not on an
 //!    intersection curve); one generalized winding number query per patch, at a point of its
 //!    largest face with the sheet through it left out, gives the winding on both sides
 //!    (`w ± cover / 2`). A face is kept when one side has `w ≥ 1` and the other `w ≤ 0`,
 //!    turned so that it faces the `w ≤ 0` side; coplanar copies facing the same way become
 //!    one face (their cover is 2 and only one triangle exists per region), opposite copies
-//!    cancel. Patches whose winding is not an integer (within 0.2) lie on *flaps* of input that
-//!    is not closed: they are dropped and counted.
+//!    cancel. A face of a coplanar cluster is read without the whole cluster (members not
+//!    over it add exactly nothing), and cluster faces with the same cover join one patch.
+//!    Patches of at most `LABEL_CHECK_FACES` faces are read at up to `LABEL_CHECKS` faces in
+//!    different planes, which must agree. Patches whose winding is not an integer (within 0.2)
+//!    lie on *flaps* of input that is not closed: they are dropped and counted; on PWN input
+//!    (where that cannot happen exactly) such a patch, or disagreeing checks, is refused as
+//!    [`UnionError::TooClose`].
 //! 5. **Weld and check**: faces share point ids, so the result is welded by construction; it
 //!    is checked closed (every edge on two faces, opposite directions) or refused.
 //!
 //! Guarantees: on closed, consistently oriented (PWN) input whose intersections the
 //! arrangement resolves, the result is closed and consistently oriented, encloses exactly the
 //! region `w ≥ 1` (up to the f64 positions of new points), and faces keep their source face's
-//! tag. Otherwise a typed [`UnionError`] says where it failed. A mesh with no crossing pairs and
-//! no shell inside another is returned unchanged.
+//! tag. Otherwise a typed [`UnionError`] says where it failed; near-coincidences that `f64`
+//! positions cannot carry are [`UnionError::TooClose`] with a [`Closeness`]. The result is
+//! never returned open or inconsistent (the last check). A mesh with no crossing pairs and
+//! no shell inside another is returned unchanged. What is not guaranteed: the labels are
+//! solid-angle sums in `f64`, and a patch that no curve separates although it runs within a
+//! rounding of another surface can be labelled at a point on the wrong side; the checks at
+//! several faces catch that when the checked faces straddle it (property tests on rotated,
+//! ulp-perturbed boxes have found no wrong volume since), but it is a check, not a proof.
 //!
 //! Complexity: O(n) expected for the broad phase (n triangles), O(k) for k candidate pairs,
 //! O(Σ c log c) for the arrangement of the intersected triangles, and O(P · n) for the winding

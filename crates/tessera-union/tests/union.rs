@@ -736,7 +736,7 @@ proptest! {
 }
 
 /// Found by random_boxes_after_repair: three nested boxes sharing faces; repair fills a hole
-/// in the y = 4 wall with a vertex at z = 2 + 2^-52·2 (its refinement rounds), an ulp above
+/// in the y = 4 wall with a vertex at z = 2.000000000000001 (its refinement rounds), two ulps above
 /// the inner boxes' top edge lying in that wall. The slivers between that vertex and the edge
 /// are too thin for the winding number to label (before: an open result refused as "not
 /// closed"; now a typed refusal). As welded the union is exact.
@@ -973,9 +973,32 @@ proptest! {
     }
 }
 
+/// Cases the near-coincident property found (both rotated, no ulp offsets): the first gave
+/// 8 mm³ for 10 (a box's face within a rounding of another's, its whole shell labelled at one
+/// point on the wrong side; now its labels disagree and it is refused, or resolved exactly).
+#[test]
+fn near_coincident_regressions() {
+    let cases: [(&[RawBox], (f64, f64)); 2] = [
+        (
+            &[(0, 0, 0, 2, 2, 1), (0, 2, 1, 2, 1, 2), (0, 1, 1, 2, 1, 1)],
+            (1.184955301628264, 0.6915060489564363),
+        ),
+        (
+            &[(0, 0, 2, 1, 2, 2), (1, 1, 2, 1, 1, 1)],
+            (0.20057727195182679, 0.8590382451368087),
+        ),
+    ];
+    for (raw, rot) in cases {
+        let (m, want) = near_boxes(raw, &[0], Some(rot));
+        if let Err(e) = near_coincident_union(&m, want) {
+            panic!("{raw:?} {rot:?}: {e}");
+        }
+    }
+}
+
 /// A census of near-coincident boxes (the property above on a fixed set): how many the union
-/// resolves and which it refuses, printed for the docs; every case must be exact or a typed
-/// refusal.
+/// resolves and which it refuses, printed for the docs (`--nocapture`; `CENSUS_SHOW=1` lists
+/// the refused cases); every case must be exact or a typed refusal.
 #[test]
 fn near_coincident_census() {
     let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -1002,7 +1025,12 @@ fn near_coincident_census() {
         let (m, want) = near_boxes(&raw, &k, rot);
         let kind = if rot.is_some() { "rotated" } else { "ulps" };
         match near_coincident_union(&m, want) {
-            Ok(n) => *counts.entry(format!("{kind}: {n:?}")).or_default() += 1,
+            Ok(n) => {
+                if std::env::var("CENSUS_SHOW").is_ok() && n != Near::Exact {
+                    println!("{kind} {n:?}: {raw:?} {k:?} {rot:?}");
+                }
+                *counts.entry(format!("{kind}: {n:?}")).or_default() += 1
+            }
             Err(e) => bad.push(format!("{raw:?} {k:?} {rot:?}: {e}")),
         }
     }
