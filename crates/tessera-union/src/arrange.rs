@@ -98,6 +98,8 @@ pub(crate) struct Ctx<'a> {
     /// Points forced onto a curve: `(cluster rep, group rep)` → points the curve of that
     /// external cluster inside this cluster passes through (a rounding put them on it).
     pub on_curve: &'a FxHashMap<(u32, u32), Vec<u32>>,
+    /// The input faces on each input edge of an affected face.
+    pub edge_faces: &'a FxHashMap<Edge, Vec<u32>>,
 }
 
 /// A repair the driver can make when a cluster's triangulation finds a point its rounded
@@ -196,6 +198,9 @@ pub(crate) fn arrange(
         })
     };
     let mut cons: FxHashSet<(u32, u32)> = FxHashSet::default();
+    // member edge pieces inside one sheet lying in the plane: the input edge has exactly two
+    // faces, both members facing the same way (no surface leaves the plane there)
+    let mut interior: FxHashMap<(u32, u32), bool> = FxHashMap::default();
     let mut toggles: FxHashMap<(u32, u32), Members> = FxHashMap::default();
     let mut member_sign = Vec::with_capacity(members.len());
     let mut edge_lists: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
@@ -208,6 +213,14 @@ pub(crate) fn arrange(
         }
         for k in 0..3 {
             let e = edge(t[k], t[(k + 1) % 3]);
+            let inner = ctx.edge_faces.get(&e).is_some_and(|fs| {
+                fs.len() == 2
+                    && fs.iter().all(|&f| {
+                        members
+                            .binary_search(&f)
+                            .is_ok_and(|_| turn(ctx.tris[f as usize]) == turn(t))
+                    })
+            });
             let list = edge_lists
                 .entry(e)
                 .or_insert_with(|| sorted_on_edge(ctx, e))
@@ -216,6 +229,10 @@ pub(crate) fn arrange(
                 let (a, b) = (local(w[0], &mut gids), local(w[1], &mut gids));
                 let key = (a.min(b), a.max(b));
                 cons.insert(key);
+                interior
+                    .entry(key)
+                    .and_modify(|x| *x &= inner)
+                    .or_insert(inner);
                 let t = toggles.entry(key).or_default();
                 *t = toggled(t, &[i as u32]);
             }
@@ -486,13 +503,18 @@ pub(crate) fn arrange(
         out.covered_by.push(c);
     }
     if members.len() > 1 {
-        // where the coverage changes (a member's boundary): faces on both sides of any other
-        // edge are covered by the same members and join one patch (one label for a region,
-        // read at its largest face, not at each sliver)
+        // where the coverage changes (a member's boundary, unless two faces of one sheet
+        // meet there in the plane): faces on both sides of any other edge have the same
+        // winding and join one patch (one label for a region, read at its largest face, not
+        // at each sliver a rounding wide)
         for f in &tri.triangulation.triangles {
             for k in 0..3 {
                 let (a, b) = (f[k], f[(k + 1) % 3]);
-                if !tog(a, b).is_empty() {
+                let inner = interior
+                    .get(&(a.min(b), a.max(b)))
+                    .copied()
+                    .unwrap_or(false);
+                if !tog(a, b).is_empty() && !inner {
                     out.curve.push(edge(gids[a as usize], gids[b as usize]));
                 }
             }

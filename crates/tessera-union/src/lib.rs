@@ -1077,6 +1077,12 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let reps: Vec<(u32, Vec<u32>)> = members
         .into_iter()
         .map(|(r, mut fs)| {
+            // faces under members cancelling each other (signed cover 0) have the same
+            // winding on both sides: never kept, whatever a query near them reads
+            fs.retain(|&f| cover[f as usize] != 0);
+            if fs.is_empty() {
+                return (r, Vec::new());
+            }
             let nrm = |i: u32| normal(&faces[i as usize]);
             let ar = |i: u32| tessera_mesh::mesh::norm(nrm(i));
             fs.sort_by(|&x, &y| ar(y).total_cmp(&ar(x)).then(x.cmp(&y)));
@@ -1120,7 +1126,10 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let labels: FxHashMap<u32, Label> = reps
         .par_iter()
         .map(|(r, at)| {
-            let first = label_at(at[0]);
+            let Some(&a0) = at.first() else {
+                return (*r, Label::Drop);
+            };
+            let first = label_at(a0);
             if at[1..].iter().any(|&f| label_at(f) != first) {
                 return (*r, Label::Flap);
             }
@@ -1130,7 +1139,12 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let mut out_tris = Vec::with_capacity(nf);
     let mut out_src = Vec::with_capacity(nf);
     for (i, f) in faces.iter().enumerate() {
-        match labels[&patch_of[i]] {
+        let label = if cover[i] == 0 {
+            Label::Drop
+        } else {
+            labels[&patch_of[i]]
+        };
+        match label {
             Label::Keep => {
                 out_tris.push(*f);
                 out_src.push(src[i]);
@@ -1224,6 +1238,24 @@ fn arrange_all(
         c.sort_unstable();
     }
     cl_list.sort_unstable();
+    // the input faces on each edge of an affected face
+    let mut edge_faces: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    for (t, tri) in tris.iter().enumerate() {
+        if affected[t] {
+            for k in 0..3 {
+                edge_faces
+                    .entry(edge(tri[k], tri[(k + 1) % 3]))
+                    .or_default();
+            }
+        }
+    }
+    for (t, tri) in tris.iter().enumerate() {
+        for k in 0..3 {
+            if let Some(v) = edge_faces.get_mut(&edge(tri[k], tri[(k + 1) % 3])) {
+                v.push(t as u32);
+            }
+        }
+    }
     let mut points = found.points.clone();
     let ctx = Ctx {
         pos,
@@ -1233,6 +1265,7 @@ fn arrange_all(
         segs,
         rep: &found.rep,
         on_curve,
+        edge_faces: &edge_faces,
     };
     let mut outs: Vec<Result<ClusterOut, Failure>> =
         cl_list.par_iter().map(|c| arrange(&ctx, c, &[])).collect();
@@ -1267,6 +1300,7 @@ fn arrange_all(
             segs,
             rep: &found.rep,
             on_curve,
+            edge_faces: &edge_faces,
         };
         let redo: Vec<(usize, Result<ClusterOut, Failure>)> = cl_list
             .par_iter()
