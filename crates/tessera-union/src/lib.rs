@@ -118,6 +118,10 @@ pub const MAX_PAIRS: usize = 2_000_000;
 /// The most rounds of arrangement fixes (see [`UnionReport::arrangement_fixes`]).
 const MAX_FIX_ROUNDS: usize = 8;
 
+/// Faces narrower than this fraction of the model's diagonal whose winding reads fractional
+/// are decided by closure (see [`UnionReport::sliver_faces_settled`]).
+const THIN: f64 = 1e-9;
+
 /// The most faces a patch is labelled at (in different planes): they must agree.
 const LABEL_CHECKS: usize = 4;
 /// Patches with more faces than this are labelled at their largest face only (large smooth
@@ -181,6 +185,10 @@ pub struct UnionReport {
     /// edge or curve piece (that piece split there everywhere) or two points fell on one
     /// position (merged): near-coincident input resolved by a rounding-sized snap.
     pub arrangement_fixes: usize,
+    /// Faces a rounding thin (slivers between near-coincident pieces) whose winding number
+    /// could not be read, decided by closure: all dropped or all kept, whichever closes the
+    /// result (the volume at stake is below a rounding).
+    pub sliver_faces_settled: usize,
     /// Triangles in / out.
     pub triangles_in: usize,
     /// Triangles written.
@@ -1136,15 +1144,111 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             (*r, first)
         })
         .collect();
+    // Faces whose winding reads fractional on PWN input: when every one of them is thin (a
+    // sliver between near-coincident pieces, narrower than THIN of the model), they are
+    // decided by closure — all dropped, or all kept (facing as their cover says) — whichever
+    // closes the result; their area, hence the volume at stake, is below a rounding. Any
+    // other fractional face is refused.
+    let diag = {
+        let b = mesh.bbox();
+        tessera_mesh::mesh::norm(tessera_mesh::mesh::sub(b.max, b.min))
+    };
+    let thin = |f: &[u32; 3]| {
+        let p: [[f64; 3]; 3] = std::array::from_fn(|k| points[f[k] as usize]);
+        let long = (0..3)
+            .map(|k| tessera_mesh::mesh::norm(tessera_mesh::mesh::sub(p[(k + 1) % 3], p[k])))
+            .fold(0.0, f64::max);
+        let a2 = tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(
+            tessera_mesh::mesh::sub(p[1], p[0]),
+            tessera_mesh::mesh::sub(p[2], p[0]),
+        ));
+        long == 0.0 || a2 / long < THIN * diag
+    };
+    let mut face_label: Vec<Label> = (0..nf)
+        .map(|i| {
+            if cover[i] == 0 {
+                Label::Drop
+            } else {
+                labels[&patch_of[i]]
+            }
+        })
+        .collect();
+    let unsettled: Vec<usize> = if inspection.pwn {
+        (0..nf).filter(|&i| face_label[i] == Label::Flap).collect()
+    } else {
+        Vec::new()
+    };
+    if let Some(&i) = unsettled.iter().find(|&&i| !thin(&faces[i])) {
+        // closed, consistent input winds an integer number of times everywhere off its
+        // surface: a fractional label is a face too thin (or too near another) to read
+        return Err(UnionError::TooClose {
+            point: points[faces[i][0] as usize],
+            what: Closeness::UnsettledWinding,
+        });
+    }
+    let tries: &[bool] = if unsettled.is_empty() {
+        &[false]
+    } else {
+        &[false, true]
+    };
+    let mut last = None;
+    for &keep_thin in tries {
+        for &i in &unsettled {
+            face_label[i] = match (keep_thin, cover[i] > 0) {
+                (false, _) => Label::Drop,
+                (true, true) => Label::Keep,
+                (true, false) => Label::Flip,
+            };
+        }
+        match assemble(
+            mesh,
+            &faces,
+            &src,
+            &face_label,
+            &points,
+            &shell,
+            over.len(),
+            inspection.pwn,
+        ) {
+            Ok((out, counts)) => {
+                report.faces_dropped = counts.0;
+                report.flap_faces_trimmed = counts.1;
+                report.shells_swallowed = counts.2;
+                report.sliver_faces_settled = unsettled.len();
+                report.triangles_out = out.triangles.len();
+                report.changed = true;
+                report.touching_edges = counts.3;
+                return Ok((out, report));
+            }
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(last.unwrap_or(UnionError::TooClose {
+        point: [0.0; 3],
+        what: Closeness::FacesDisagree,
+    }))
+}
+
+/// The result from the faces' labels: faces kept or turned, the mesh compacted and checked
+/// closed. Returns it with the counts (faces dropped, flap faces trimmed, shells swallowed,
+/// edges on more than two faces).
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    mesh: &Mesh,
+    faces: &[[u32; 3]],
+    src: &[u32],
+    face_label: &[Label],
+    points: &[[f64; 3]],
+    shell: &[u32],
+    shells: usize,
+    pwn: bool,
+) -> Result<(Mesh, (usize, usize, usize, usize)), UnionError> {
+    let nf = faces.len();
     let mut out_tris = Vec::with_capacity(nf);
     let mut out_src = Vec::with_capacity(nf);
+    let (mut dropped, mut flaps) = (0, 0);
     for (i, f) in faces.iter().enumerate() {
-        let label = if cover[i] == 0 {
-            Label::Drop
-        } else {
-            labels[&patch_of[i]]
-        };
-        match label {
+        match face_label[i] {
             Label::Keep => {
                 out_tris.push(*f);
                 out_src.push(src[i]);
@@ -1153,35 +1257,24 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
                 out_tris.push([f[0], f[2], f[1]]);
                 out_src.push(src[i]);
             }
-            Label::Drop => report.faces_dropped += 1,
-            Label::Flap if inspection.pwn => {
-                // closed, consistent input winds an integer number of times everywhere off
-                // its surface: a fractional label is a face too thin to read, not a flap
-                return Err(UnionError::TooClose {
-                    point: points[f[0] as usize],
-                    what: Closeness::UnsettledWinding,
-                });
-            }
-            Label::Flap => report.flap_faces_trimmed += 1,
+            Label::Drop => dropped += 1,
+            Label::Flap => flaps += 1,
         }
     }
     // shells swallowed: input shells none of whose faces survive
-    let mut survives = vec![false; over.len()];
+    let mut survives = vec![false; shells];
     for &s in &out_src {
         survives[shell[s as usize] as usize] = true;
     }
-    report.shells_swallowed = survives.iter().filter(|&&s| !s).count();
-    let mut out = Mesh::new(points, out_tris);
+    let swallowed = survives.iter().filter(|&&s| !s).count();
+    let mut out = Mesh::new(points.to_vec(), out_tris);
     if let Some(tags) = &mesh.face_tags {
         out.face_tags = Some(out_src.iter().map(|&s| tags[s as usize]).collect());
     }
     out.compact();
-    report.triangles_out = out.triangles.len();
-    report.changed = true;
     let topo = TopologyReport::of(&out);
-    report.touching_edges = topo.nonmanifold_edges;
     if !(topo.closed || (topo.boundary_edges == 0 && is_pwn(&out))) {
-        if inspection.pwn {
+        if pwn {
             let at = topo
                 .sample_boundary_edges
                 .first()
@@ -1197,7 +1290,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             nonmanifold_edges: topo.nonmanifold_edges,
         });
     }
-    Ok((out, report))
+    Ok((out, (dropped, flaps, swallowed, topo.nonmanifold_edges)))
 }
 
 /// The arranged clusters (one round): affected faces, the clusters (sorted member lists),
