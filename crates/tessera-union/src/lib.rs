@@ -59,12 +59,14 @@
 //!    turned so that it faces the `w ≤ 0` side; coplanar copies facing the same way become
 //!    one face (their cover is 2 and only one triangle exists per region), opposite copies
 //!    cancel. A face of a coplanar cluster is read without the whole cluster (members not
-//!    over it add exactly nothing), and cluster faces with the same cover join one patch.
+//!    over it add exactly nothing), and cluster faces with the same cover, or of one sheet
+//!    meeting in the plane, join one patch; faces with cover 0 are dropped unread.
 //!    Patches of at most `LABEL_CHECK_FACES` faces are read at up to `LABEL_CHECKS` faces in
 //!    different planes, which must agree. Patches whose winding is not an integer (within 0.2)
 //!    lie on *flaps* of input that is not closed: they are dropped and counted; on PWN input
 //!    (where that cannot happen exactly) such a patch, or disagreeing checks, is refused as
-//!    [`UnionError::TooClose`].
+//!    [`UnionError::TooClose`] — unless all such faces are slivers narrower than `THIN` of
+//!    the model, which are settled by closure (all dropped or all kept, whichever closes).
 //! 5. **Weld and check**: faces share point ids, so the result is welded by construction; it
 //!    is checked closed (every edge on two faces, opposite directions) or refused.
 //!
