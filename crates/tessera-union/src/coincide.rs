@@ -55,11 +55,11 @@ pub(crate) fn orient3_value(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) 
     let v: [Expansion; 3] = std::array::from_fn(|k| diff(c[k], a[k]));
     let w: [Expansion; 3] = std::array::from_fn(|k| diff(d[k], a[k]));
     let mut out = Expansion::default();
-    for k in 0..3 {
+    for (k, uk) in u.iter().enumerate() {
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
         let mut m = v[i].mul(&w[j]);
         m.sub(&v[j].mul(&w[i]));
-        out.add(&u[k].mul(&m));
+        out.add(&uk.mul(&m));
     }
     out
 }

@@ -1075,9 +1075,9 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         tessera_mesh::mesh::cross(tessera_mesh::mesh::sub(b, a), tessera_mesh::mesh::sub(c, a))
     };
     let mut members: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
-    for i in 0..nf {
+    for (i, p) in patch_of.iter_mut().enumerate() {
         let r = uf.find(i as u32);
-        patch_of[i] = r;
+        *p = r;
         members.entry(r).or_default().push(i as u32);
     }
     // the faces each patch is labelled at: its largest, and for small patches (the pieces
@@ -1231,6 +1231,10 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     }))
 }
 
+/// What [`assemble`] counted: faces dropped, flap faces trimmed, shells swallowed, edges on
+/// more than two faces.
+type Counts = (usize, usize, usize, usize);
+
 /// The result from the faces' labels: faces kept or turned, the mesh compacted and checked
 /// closed. Returns it with the counts (faces dropped, flap faces trimmed, shells swallowed,
 /// edges on more than two faces).
@@ -1244,7 +1248,7 @@ fn assemble(
     shell: &[u32],
     shells: usize,
     pwn: bool,
-) -> Result<(Mesh, (usize, usize, usize, usize)), UnionError> {
+) -> Result<(Mesh, Counts), UnionError> {
     let nf = faces.len();
     let mut out_tris = Vec::with_capacity(nf);
     let mut out_src = Vec::with_capacity(nf);
