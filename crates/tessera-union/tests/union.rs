@@ -973,25 +973,33 @@ proptest! {
     }
 }
 
-/// Cases the near-coincident property found (both rotated, no ulp offsets): the first gave
+/// Cases the near-coincident property found (two rotated, one ulp-moved): the first gave
 /// 8 mm³ for 10 (a box's face within a rounding of another's, its whole shell labelled at one
 /// point on the wrong side; now its labels disagree and it is refused, or resolved exactly).
 #[test]
 fn near_coincident_regressions() {
-    let cases: [(&[RawBox], (f64, f64)); 2] = [
+    let cases: [(&[RawBox], &[i64], Option<(f64, f64)>); 3] = [
         (
             &[(0, 0, 0, 2, 2, 1), (0, 2, 1, 2, 1, 2), (0, 1, 1, 2, 1, 1)],
-            (1.184955301628264, 0.6915060489564363),
+            &[0],
+            Some((1.184955301628264, 0.6915060489564363)),
         ),
         (
             &[(0, 0, 2, 1, 2, 2), (1, 1, 2, 1, 1, 1)],
-            (0.20057727195182679, 0.8590382451368087),
+            &[0],
+            Some((0.20057727195182679, 0.8590382451368087)),
+        ),
+        // three boxes sharing their bottom, tops and sides a few ulps apart
+        (
+            &[(0, 0, 1, 2, 2, 1), (0, 0, 1, 2, 2, 2), (0, 0, 1, 1, 2, 2)],
+            &[0, -3, 0, 0, 0, -1, 0, 0],
+            None,
         ),
     ];
-    for (raw, rot) in cases {
-        let (m, want) = near_boxes(raw, &[0], Some(rot));
+    for (raw, k, rot) in cases {
+        let (m, want) = near_boxes(raw, k, rot);
         if let Err(e) = near_coincident_union(&m, want) {
-            panic!("{raw:?} {rot:?}: {e}");
+            panic!("{raw:?} {k:?} {rot:?}: {e}");
         }
     }
 }
