@@ -978,7 +978,8 @@ proptest! {
 /// point on the wrong side; now its labels disagree and it is refused, or resolved exactly).
 #[test]
 fn near_coincident_regressions() {
-    let cases: [(&[RawBox], &[i64], Option<(f64, f64)>); 3] = [
+    type Case<'a> = (&'a [RawBox], &'a [i64], Option<(f64, f64)>);
+    let cases: [Case; 3] = [
         (
             &[(0, 0, 0, 2, 2, 1), (0, 2, 1, 2, 1, 2), (0, 1, 1, 2, 1, 1)],
             &[0],
