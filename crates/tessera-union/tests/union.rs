@@ -906,7 +906,8 @@ fn rotation(a: f64, b: f64) -> [[f64; 3]; 3] {
 /// What a near-coincident input gave: the union (checked) or a refusal as too close.
 #[derive(Debug, PartialEq)]
 enum Near {
-    Exact,
+    /// Exact and closed, with the report's `(arrangement_fixes, sliver_faces_settled)`.
+    Exact(usize, usize),
     Refused(tessera_union::Closeness),
 }
 
@@ -914,7 +915,7 @@ enum Near {
 /// closed, or refused as too close; never open, inconsistent, wrong, or another refusal.
 fn near_coincident_union(m: &Mesh, want: f64) -> Result<Near, String> {
     match union(m, &UnionOptions::default()) {
-        Ok((u, _)) => {
+        Ok((u, r)) => {
             let t = TopologyReport::of(&u);
             if t.boundary_edges != 0 || t.inconsistent_edges != 0 {
                 return Err(format!("open or inconsistent result: {}", t.defects()));
@@ -922,7 +923,7 @@ fn near_coincident_union(m: &Mesh, want: f64) -> Result<Near, String> {
             if (u.volume() - want).abs() > 1e-9 * want {
                 return Err(format!("wrong volume {} vs {want}", u.volume()));
             }
-            Ok(Near::Exact)
+            Ok(Near::Exact(r.arrangement_fixes, r.sliver_faces_settled))
         }
         Err(UnionError::TooClose { what, .. }) => Ok(Near::Refused(what)),
         Err(e) => Err(format!("refused for another reason: {e}")),
@@ -1019,6 +1020,7 @@ fn near_coincident_census() {
     };
     let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
     let mut bad = Vec::new();
+    let (mut fixed, mut settled) = (0, 0);
     for case in 0..400 {
         let nb = 2 + rnd(2) as usize;
         let raw: Vec<RawBox> = (0..nb)
@@ -1035,14 +1037,27 @@ fn near_coincident_census() {
         let kind = if rot.is_some() { "rotated" } else { "ulps" };
         match near_coincident_union(&m, want) {
             Ok(n) => {
-                if std::env::var("CENSUS_SHOW").is_ok() && n != Near::Exact {
-                    println!("{kind} {n:?}: {raw:?} {k:?} {rot:?}");
-                }
-                *counts.entry(format!("{kind}: {n:?}")).or_default() += 1
+                let name = match n {
+                    Near::Exact(fixes, slivers) => {
+                        fixed += usize::from(fixes > 0);
+                        settled += usize::from(slivers > 0);
+                        "Exact".to_string()
+                    }
+                    Near::Refused(what) => {
+                        if std::env::var("CENSUS_SHOW").is_ok() {
+                            println!("{kind} {what:?}: {raw:?} {k:?} {rot:?}");
+                        }
+                        format!("Refused({what:?})")
+                    }
+                };
+                *counts.entry(format!("{kind}: {name}")).or_default() += 1
             }
             Err(e) => bad.push(format!("{raw:?} {k:?} {rot:?}: {e}")),
         }
     }
     println!("near-coincident census: {counts:#?}");
+    println!("exact after arrangement fixes: {fixed}, with slivers settled by closure: {settled}");
     assert!(bad.is_empty(), "{bad:#?}");
+    // both resolutions take part (each resolves some case of the set)
+    assert!(fixed > 0 && settled > 0, "fixes {fixed}, slivers {settled}");
 }
