@@ -124,6 +124,9 @@ const MAX_FIX_ROUNDS: usize = 8;
 /// are decided by closure (see [`UnionReport::sliver_faces_settled`]).
 const THIN: f64 = 1e-9;
 
+/// The most vertices of a shell the nesting test reads the other shells' winding at.
+const NEST_TRIES: usize = 16;
+
 /// The most faces a patch is labelled at (in different planes): they must agree.
 const LABEL_CHECKS: usize = 4;
 /// Patches with more faces than this are labelled at their largest face only (large smooth
@@ -729,20 +732,45 @@ fn shell_overlaps(mesh: &Mesh, pairs: &[(u32, u32)], shells: &Shells) -> (Vec<u3
                 if over[s] {
                     return true;
                 }
-                let t0 = mesh.triangles[comps[s][0] as usize];
-                let q = mesh.positions[t0[0] as usize];
-                let mut w = 0.0;
-                for (o, c) in comps.iter().enumerate() {
-                    if o == s || !inside_box(&boxes[o], q) {
-                        continue;
+                // the others' winding at a vertex of this shell; a vertex lying on another
+                // shell (a shared corner, a face within a rounding of another's) reads a
+                // fraction, so the next vertex is tried; a shell none of whose first
+                // NEST_TRIES vertices reads clearly is unioned in full (the labels decide)
+                let winding_at = |q: [f64; 3]| {
+                    let mut w = 0.0;
+                    for (o, c) in comps.iter().enumerate() {
+                        if o == s || !inside_box(&boxes[o], q) {
+                            continue;
+                        }
+                        let tris: Vec<[u32; 3]> =
+                            c.iter().map(|&t| mesh.triangles[t as usize]).collect();
+                        w += winding::winding_number(&mesh.positions, &tris, q, &[]);
                     }
-                    let tris: Vec<[u32; 3]> =
-                        c.iter().map(|&t| mesh.triangles[t as usize]).collect();
-                    w += winding::winding_number(&mesh.positions, &tris, q, &[]);
+                    w
+                };
+                let mut tried: Vec<u32> = Vec::new();
+                let mut clear = None;
+                'find: for &t in &comps[s] {
+                    for v in mesh.triangles[t as usize] {
+                        if tried.contains(&v) {
+                            continue;
+                        }
+                        if tried.len() == NEST_TRIES {
+                            break 'find;
+                        }
+                        tried.push(v);
+                        let w = winding_at(mesh.positions[v as usize]);
+                        if (w - w.round()).abs() < 0.1 {
+                            clear = Some(w.round());
+                            break 'find;
+                        }
+                    }
                 }
+                let Some(w) = clear else {
+                    return true;
+                };
                 let own: Vec<usize> = comps[s].iter().map(|&t| t as usize).collect();
                 let vol = mesh.submesh(&own).volume();
-                let w = w.round();
                 (vol > 0.0 && w >= 1.0) || (vol < 0.0 && w <= 0.0 && w != 0.0)
             })
             .collect();

@@ -974,13 +974,13 @@ proptest! {
     }
 }
 
-/// Cases the near-coincident property found (two rotated, one ulp-moved): the first gave
+/// Cases the near-coincident property found (three rotated, one ulp-moved): the first gave
 /// 8 mm³ for 10 (a box's face within a rounding of another's, its whole shell labelled at one
 /// point on the wrong side; now its labels disagree and it is refused, or resolved exactly).
 #[test]
 fn near_coincident_regressions() {
     type Case<'a> = (&'a [RawBox], &'a [i64], Option<(f64, f64)>);
-    let cases: [Case; 3] = [
+    let cases: [Case; 4] = [
         (
             &[(0, 0, 0, 2, 2, 1), (0, 2, 1, 2, 1, 2), (0, 1, 1, 2, 1, 1)],
             &[0],
@@ -990,6 +990,14 @@ fn near_coincident_regressions() {
             &[(0, 0, 2, 1, 2, 2), (1, 1, 2, 1, 1, 1)],
             &[0],
             Some((0.20057727195182679, 0.8590382451368087)),
+        ),
+        // a box inside another sharing a corner and three faces, rotated: no pair crosses
+        // and the nesting test read the winding at the shared corner (1/8: "not inside"), so
+        // the inner box was kept (9 mm³ for 8); now the next vertex is read
+        (
+            &[(2, 1, 0, 1, 1, 1), (2, 1, 0, 2, 2, 2)],
+            &[0],
+            Some((0.7458486835935628, 1.409296003615997)),
         ),
         // three boxes sharing their bottom, tops and sides a few ulps apart
         (
