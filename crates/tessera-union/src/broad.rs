@@ -29,6 +29,7 @@
 //! candidate pairs; a cell crowded with m triangles costs O(m log m + its box overlaps). No
 //! allocation per pair (scratch buffers per thread).
 
+use crate::embed::{candidates, Patches, NONE};
 use crate::filter::{rejects, Tri};
 use rayon::prelude::*;
 
@@ -217,10 +218,24 @@ impl Grid {
 /// it keeps, sorted. With `cheap_reject`, pairs the exact plane filter proves apart are
 /// dropped first (see the module docs). Fusing the test into the grid walk saves
 /// materialising the candidates.
+#[cfg(test)]
 pub(crate) fn filter_pairs<T: Send>(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     cheap_reject: bool,
+    test: impl Fn(u32, u32) -> Option<T> + Sync,
+) -> Vec<(u32, u32, T)> {
+    filter_pairs_in(positions, triangles, cheap_reject, None, test)
+}
+
+/// [`filter_pairs`], skipping every pair inside one certified patch of `patches` (such a
+/// pair meets only in its shared vertices and edges: [`crate::embed`]); only the triangles
+/// [`crate::embed::candidates`] selects enter the grid.
+pub(crate) fn filter_pairs_in<T: Send>(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cheap_reject: bool,
+    patches: Option<&Patches>,
     test: impl Fn(u32, u32) -> Option<T> + Sync,
 ) -> Vec<(u32, u32, T)> {
     let n = triangles.len();
@@ -234,7 +249,32 @@ pub(crate) fn filter_pairs<T: Send>(
             positions[t[2] as usize],
         ]
     };
-    let boxes: Vec<Bx> = triangles.par_iter().map(|t| Bx::of(&corners(t))).collect();
+    let all: Vec<Bx> = triangles.par_iter().map(|t| Bx::of(&corners(t))).collect();
+    // the grid's entries: local indices into `members` (all triangles without patches)
+    let (members, boxes): (Option<Vec<u32>>, Vec<Bx>) = match patches {
+        Some(p) => {
+            let m = candidates(p, &all);
+            if m.len() == n {
+                (None, all)
+            } else {
+                let b = m.par_iter().map(|&t| all[t as usize]).collect();
+                (Some(m), b)
+            }
+        }
+        None => (None, all),
+    };
+    if boxes.len() < 2 {
+        return Vec::new();
+    }
+    let global = |x: u32| match &members {
+        Some(m) => m[x as usize],
+        None => x,
+    };
+    let label = patches.map(|p| p.label.as_slice());
+    let same_patch = |a: u32, b: u32| match label {
+        Some(l) => l[a as usize] != NONE && l[a as usize] == l[b as usize],
+        None => false,
+    };
     let grid = Grid::over(&boxes);
     let ncell = grid.cells();
     // counting sort of (cell, triangle): counts, prefix sums, cursors
@@ -270,7 +310,7 @@ pub(crate) fn filter_pairs<T: Send>(
         tri.clear();
         tri.extend(
             buf.iter()
-                .map(|&(x, _)| Tri::of(positions, triangles, x >> 3)),
+                .map(|&(x, _)| Tri::of(positions, triangles, global(x >> 3))),
         );
         for (i, &(ea, ba)) in buf.iter().enumerate() {
             let ra = &tri[i];
@@ -282,7 +322,10 @@ pub(crate) fn filter_pairs<T: Send>(
                 if ea & eb & 7 != 0 || !ba.overlaps(&bb) {
                     continue;
                 }
-                let (a, b) = (ea >> 3, eb >> 3);
+                let (a, b) = (global(ea >> 3), global(eb >> 3));
+                if same_patch(a, b) {
+                    continue;
+                }
                 let (x, y) = (a.min(b), a.max(b));
                 let (rx, ry) = if a < b { (ra, rb) } else { (rb, ra) };
                 if cheap_reject && rejects(rx, ry) {

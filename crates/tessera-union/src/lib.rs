@@ -65,6 +65,9 @@
 
 mod arrange;
 mod broad;
+mod embed;
+#[cfg(test)]
+mod embed_tests;
 mod error;
 #[cfg(test)]
 mod fast_path_tests;
@@ -200,7 +203,27 @@ struct Found {
 
 /// Every pair of triangles that crosses, overlaps or touches in one plane (the exact pair
 /// test on the broad phase's candidates, neighbours rejected by the plane filter first).
-fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
+/// Pairs inside one certified embedded patch (`embed`, from the mesh's edge table `edges`)
+/// are skipped: they meet only in shared vertices and edges, so the pair test would report
+/// nothing for them.
+fn pair_outs(mesh: &Mesh, edges: &EdgeTable) -> Vec<(u32, u32, PairOut)> {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let nb = embed::neighbours(tris.len(), edges);
+    let patches = embed::certify(pos, tris, &nb);
+    drop(nb);
+    let outs = broad::filter_pairs_in(pos, tris, true, Some(&patches), |a, b| {
+        match intersect_pair(pos, tris, a, b) {
+            PairOut::None => None,
+            o => Some(o),
+        }
+    });
+    edges_crossing_planes(pos, tris, outs)
+}
+
+/// [`pair_outs`] without the patches: every box-overlapping pair goes through the filter and
+/// the exact test (the reference the patches are tested against).
+#[cfg(test)]
+fn pair_outs_unpatched(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
     let outs = broad::filter_pairs(pos, tris, true, |a, b| {
         match intersect_pair(pos, tris, a, b) {
@@ -209,6 +232,17 @@ fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
         }
     });
     edges_crossing_planes(pos, tris, outs)
+}
+
+/// The pairs and the shells, from one edge table when the weld changed nothing (shells are
+/// read from the input as given: see [`inspect`]).
+fn pairs_and_shells(original: &Mesh, mesh: &Mesh, welded: bool) -> (Vec<(u32, u32, PairOut)>, Shells) {
+    let edges = EdgeTable::new(mesh);
+    if welded {
+        rayon::join(|| pair_outs(mesh, &edges), || Shells::of(original))
+    } else {
+        rayon::join(|| pair_outs(mesh, &edges), || Shells::from(mesh, &edges))
+    }
 }
 
 fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
@@ -582,10 +616,13 @@ struct Shells {
 
 impl Shells {
     fn of(mesh: &Mesh) -> Shells {
-        let edges = EdgeTable::new(mesh);
-        let (label, count) = tessera_mesh::topology::shell_labels(mesh, &edges);
+        Shells::from(mesh, &EdgeTable::new(mesh))
+    }
+
+    fn from(mesh: &Mesh, edges: &EdgeTable) -> Shells {
+        let (label, count) = tessera_mesh::topology::shell_labels(mesh, edges);
         Shells {
-            pwn: is_pwn_from(mesh, &edges),
+            pwn: is_pwn_from(mesh, edges),
             label,
             count,
         }
@@ -706,7 +743,7 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
     // shells' edge table (serial) is built while the pairs are found. Shells as the input
     // has them: sheets repair split apart stay apart (the weld joins them at their common
     // edges, which would hide a shell nested against another's wall)
-    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(original));
+    let (outs, shells) = pairs_and_shells(original, mesh, welded.is_some());
     let (mut intersecting_pairs, mut coplanar_overlaps) = (0, 0);
     let mut pairs = Vec::new();
     for (a, b, o) in &outs {
@@ -744,7 +781,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
     let welded = welded_exactly(mesh);
     let mesh = welded.as_ref().unwrap_or(mesh);
     // shells as the input has them (see inspect)
-    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(original));
+    let (outs, shells) = pairs_and_shells(original, mesh, welded.is_some());
     if outs.is_empty() && shells.count <= 1 {
         // nothing crosses and no shell can lie inside another: what a clean mesh pays
         let n = mesh.triangles.len();
