@@ -29,7 +29,7 @@
 //! candidate pairs; a cell crowded with m triangles costs O(m log m + its box overlaps). No
 //! allocation per pair (scratch buffers per thread).
 
-use crate::embed::{candidates, Patches, NONE};
+use crate::embed::NONE;
 use crate::filter::{rejects, Tri};
 use rayon::prelude::*;
 
@@ -225,43 +225,41 @@ pub(crate) fn filter_pairs<T: Send>(
     cheap_reject: bool,
     test: impl Fn(u32, u32) -> Option<T> + Sync,
 ) -> Vec<(u32, u32, T)> {
-    filter_pairs_in(positions, triangles, cheap_reject, None, test)
+    let boxes = boxes_of(positions, triangles);
+    filter_pairs_in(positions, triangles, cheap_reject, boxes, None, None, test)
 }
 
-/// [`filter_pairs`], skipping every pair inside one certified patch of `patches` (such a
-/// pair meets only in its shared vertices and edges: [`crate::embed`]); only the triangles
-/// [`crate::embed::candidates`] selects enter the grid.
+/// The triangles' boxes (in parallel).
+pub(crate) fn boxes_of(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Bx> {
+    triangles
+        .par_iter()
+        .map(|t| {
+            Bx::of(&[
+                positions[t[0] as usize],
+                positions[t[1] as usize],
+                positions[t[2] as usize],
+            ])
+        })
+        .collect()
+}
+
+/// [`filter_pairs`] over the triangles `members` only (all when `None`; `all` holds every
+/// triangle's box), skipping every pair inside one patch of `label` (a label other than
+/// [`NONE`] shared by both: a certified patch, whose triangles meet only in shared vertices
+/// and edges, see [`crate::embed`]).
 pub(crate) fn filter_pairs_in<T: Send>(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     cheap_reject: bool,
-    patches: Option<&Patches>,
+    all: Vec<Bx>,
+    members: Option<Vec<u32>>,
+    label: Option<&[u32]>,
     test: impl Fn(u32, u32) -> Option<T> + Sync,
 ) -> Vec<(u32, u32, T)> {
-    let n = triangles.len();
-    if n < 2 {
-        return Vec::new();
-    }
-    let corners = |t: &[u32; 3]| {
-        [
-            positions[t[0] as usize],
-            positions[t[1] as usize],
-            positions[t[2] as usize],
-        ]
-    };
-    let all: Vec<Bx> = triangles.par_iter().map(|t| Bx::of(&corners(t))).collect();
-    // the grid's entries: local indices into `members` (all triangles without patches)
-    let (members, boxes): (Option<Vec<u32>>, Vec<Bx>) = match patches {
-        Some(p) => {
-            let m = candidates(p, &all);
-            if m.len() == n {
-                (None, all)
-            } else {
-                let b = m.par_iter().map(|&t| all[t as usize]).collect();
-                (Some(m), b)
-            }
-        }
-        None => (None, all),
+    // the grid's entries: local indices into `members`
+    let boxes: Vec<Bx> = match &members {
+        Some(m) => m.par_iter().map(|&t| all[t as usize]).collect(),
+        None => all,
     };
     if boxes.len() < 2 {
         return Vec::new();
@@ -270,7 +268,6 @@ pub(crate) fn filter_pairs_in<T: Send>(
         Some(m) => m[x as usize],
         None => x,
     };
-    let label = patches.map(|p| p.label.as_slice());
     let same_patch = |a: u32, b: u32| match label {
         Some(l) => l[a as usize] != NONE && l[a as usize] == l[b as usize],
         None => false,

@@ -69,23 +69,110 @@ pub(crate) const MIN_PATCH: usize = 8;
 /// A patch overlapping the boxes of more regions than this enters the grid whole.
 pub(crate) const MAX_OTHERS: usize = 32;
 
-/// Per triangle and edge `k` (`t[k] → t[k+1]`): the triangle across it when the edge is on
-/// exactly two triangles using it in opposite directions, else [`NONE`].
-pub(crate) fn neighbours(n: usize, edges: &EdgeTable) -> Vec<[u32; 3]> {
-    let mut nb = vec![[NONE; 3]; n];
-    edges.for_each_edge(|_, _, uses| {
-        if let [(_, a), (_, b)] = uses {
-            if (a ^ b) & 1 == 1 {
+/// What one pass over the edge table gives: the neighbours across manifold edges, whether
+/// the mesh is PWN, and the pairs of triangles joined by the other edges (for the shells).
+pub(crate) struct Adjacency {
+    /// Per triangle and edge `k` (`t[k] → t[k+1]`): the triangle across it when the edge is
+    /// on exactly two triangles using it in opposite directions, else [`NONE`].
+    pub nb: Vec<[u32; 3]>,
+    /// Every edge is used as often in one direction as in the other (see [`crate::is_pwn`];
+    /// the caller adds "and the mesh has a triangle").
+    pub balanced: bool,
+    /// Consecutive uses of every edge that is not a manifold edge (as in
+    /// `tessera_mesh::topology::shell_labels`, which joins consecutive uses).
+    pub joins: Vec<(u32, u32)>,
+}
+
+impl Adjacency {
+    pub(crate) fn of(n: usize, edges: &EdgeTable) -> Adjacency {
+        let mut nb = vec![[NONE; 3]; n];
+        let mut balanced = true;
+        let mut joins = Vec::new();
+        edges.for_each_edge(|_, _, uses| {
+            let back = uses.iter().filter(|u| u.1 & 1 == 1).count();
+            balanced &= 2 * back == uses.len();
+            if let [(_, a), (_, b)] = uses {
                 let (ta, ka) = ((a >> 3) as usize, ((a >> 1) & 3) as usize);
                 let (tb, kb) = ((b >> 3) as usize, ((b >> 1) & 3) as usize);
-                if ta != tb {
+                if (a ^ b) & 1 == 1 && ta != tb {
                     nb[ta][ka] = tb as u32;
                     nb[tb][kb] = ta as u32;
+                    return;
+                }
+            }
+            for w in uses.windows(2) {
+                joins.push((w[0].1 >> 3, w[1].1 >> 3));
+            }
+        });
+        Adjacency {
+            nb,
+            balanced,
+            joins,
+        }
+    }
+}
+
+/// Shell labels (edge-connected components, numbered by first triangle) from the patches
+/// and the adjacency: each certified patch is connected, so only edges between different
+/// patches (or uncertified triangles) are joined — the same components as
+/// `tessera_mesh::topology::shell_labels` for a mesh without degenerate triangles (with
+/// them, the caller uses that).
+pub(crate) fn shell_labels(adj: &Adjacency, patches: &Patches) -> (Vec<u32>, usize) {
+    let n = adj.nb.len();
+    let np = patches.count;
+    let node = |t: usize| match patches.label[t] {
+        NONE => (np + t) as u32,
+        l => l,
+    };
+    let mut uf = tessera_mesh::topology::UnionFind::new(np + n);
+    for (t, nb) in adj.nb.iter().enumerate() {
+        for &g in nb {
+            if g != NONE && (g as usize) > t {
+                let (a, b) = (node(t), node(g as usize));
+                if a != b {
+                    uf.union(a, b);
                 }
             }
         }
-    });
-    nb
+    }
+    for &(a, b) in &adj.joins {
+        uf.union(node(a as usize), node(b as usize));
+    }
+    let mut root_label = vec![NONE; np + n];
+    let mut next = 0u32;
+    let label = (0..n)
+        .map(|t| {
+            let r = uf.find(node(t)) as usize;
+            if root_label[r] == NONE {
+                root_label[r] = next;
+                next += 1;
+            }
+            root_label[r]
+        })
+        .collect();
+    (label, next as usize)
+}
+
+/// Whether two distinct vertices of the triangles `members` (all when `None`) share a
+/// position (as the exact weld compares them: `-0.0` is `0.0`). With `members` the
+/// candidates of [`candidates`], that is whether any two vertices of the mesh's triangles
+/// do: a vertex of a triangle left out lies in no other region's box (so in no other
+/// region's triangle), and inside its own certified patch the projection is injective.
+pub(crate) fn duplicate_positions(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    members: Option<&[u32]>,
+) -> bool {
+    let mut vs: Vec<u32> = match members {
+        Some(m) => m.iter().flat_map(|&t| tris[t as usize]).collect(),
+        None => tris.iter().flatten().copied().collect(),
+    };
+    vs.par_sort_unstable();
+    vs.dedup();
+    let key = |v: u32| pos[v as usize].map(|x| (x + 0.0).to_bits());
+    let mut keys: Vec<[u64; 3]> = vs.par_iter().map(|&v| key(v)).collect();
+    keys.par_sort_unstable();
+    keys.windows(2).any(|w| w[0] == w[1])
 }
 
 /// The certified patches of a mesh.
@@ -116,8 +203,29 @@ fn proj(p: [f64; 3], k: usize) -> [f64; 2] {
     [p[(k + 1) % 3], p[(k + 2) % 3]]
 }
 
-/// Grows and certifies patches over the whole mesh (see the module docs).
-pub(crate) fn certify(pos: &[[f64; 3]], tris: &[[u32; 3]], nb: &[[u32; 3]]) -> Patches {
+/// Per triangle, its exact projected orientation on each coordinate plane (zero for a
+/// triangle repeating a vertex or with a coordinate that is not finite: never certified).
+pub(crate) fn orientations_of(pos: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<[i8; 3]> {
+    tris.par_iter()
+        .map(|t| {
+            let p = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
+            if tessera_mesh::topology::is_degenerate(t) || !p.iter().flatten().all(|x| x.is_finite()) {
+                [0; 3]
+            } else {
+                orientations(&p)
+            }
+        })
+        .collect()
+}
+
+/// Grows and certifies patches over the whole mesh (see the module docs); `orient` from
+/// [`orientations_of`].
+pub(crate) fn certify(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    nb: &[[u32; 3]],
+    orient: &[[i8; 3]],
+) -> Patches {
     let n = tris.len();
     let corners = |t: &[u32; 3]| {
         [
@@ -126,16 +234,6 @@ pub(crate) fn certify(pos: &[[f64; 3]], tris: &[[u32; 3]], nb: &[[u32; 3]]) -> P
             pos[t[2] as usize],
         ]
     };
-    let orient: Vec<[i8; 3]> = tris
-        .par_iter()
-        .map(|t| {
-            if tessera_mesh::topology::is_degenerate(t) {
-                [0; 3]
-            } else {
-                orientations(&corners(t))
-            }
-        })
-        .collect();
     // UNSEEN: not yet in any patch; a patch under test is marked with its would-be id
     const UNSEEN: u32 = NONE - 1;
     let mut label = vec![UNSEEN; n];
@@ -440,8 +538,9 @@ mod tests {
     use super::*;
 
     fn patches_of(m: &tessera_mesh::Mesh) -> Patches {
-        let nb = neighbours(m.triangles.len(), &EdgeTable::new(m));
-        certify(&m.positions, &m.triangles, &nb)
+        let adj = Adjacency::of(m.triangles.len(), &EdgeTable::new(m));
+        let o = orientations_of(&m.positions, &m.triangles);
+        certify(&m.positions, &m.triangles, &adj.nb, &o)
     }
 
     #[test]

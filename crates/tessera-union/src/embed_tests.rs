@@ -10,7 +10,7 @@
 //!   unpatched one (grid, filter, exact test on every box-overlapping pair), and `inspect`
 //!   gives the same verdict.
 
-use crate::embed::{certify, neighbours, NONE};
+use crate::embed::{certify, orientations_of, Adjacency, Patches, NONE};
 use crate::intersect::{intersect_pair, PairOut};
 use proptest::prelude::*;
 use tessera_mesh::topology::EdgeTable;
@@ -31,7 +31,32 @@ fn kinds(outs: &[(u32, u32, PairOut)]) -> Vec<(u32, u32, u8)> {
 }
 
 fn patched(m: &Mesh) -> Vec<(u32, u32, u8)> {
-    kinds(&crate::pair_outs(m, &EdgeTable::new(m)))
+    kinds(&crate::pair_outs(m))
+}
+
+fn patches_of(m: &Mesh) -> Patches {
+    let adj = Adjacency::of(m.triangles.len(), &EdgeTable::new(m));
+    certify(&m.positions, &m.triangles, &adj.nb, &orientations_of(&m.positions, &m.triangles))
+}
+
+/// Looking for repeated positions among the grid's triangles' vertices only finds one
+/// exactly when there is one among all the triangles' vertices.
+fn same_duplicates(m: &Mesh) -> Result<(), TestCaseError> {
+    let p = patches_of(m);
+    let boxes = crate::broad::boxes_of(&m.positions, &m.triangles);
+    let members = crate::embed::candidates(&p, &boxes);
+    let dup = |s: Option<&[u32]>| crate::embed::duplicate_positions(&m.positions, &m.triangles, s);
+    prop_assert_eq!(dup(Some(&members)), dup(None));
+    Ok(())
+}
+
+/// The scan's shells are the input's, as `Shells::of` reads them.
+fn same_shells(m: &Mesh) -> Result<(), TestCaseError> {
+    let (got, want) = (crate::scan(m).shells, crate::Shells::of(m));
+    prop_assert_eq!(got.label, want.label);
+    prop_assert_eq!(got.count, want.count);
+    prop_assert_eq!(got.pwn, want.pwn);
+    Ok(())
 }
 
 fn unpatched(m: &Mesh) -> Vec<(u32, u32, u8)> {
@@ -65,8 +90,7 @@ fn inspect_unpatched(mesh: &Mesh) -> crate::Inspection {
 /// Every pair inside one certified patch: the exact test reports nothing. Returns how many
 /// triangles were certified.
 fn check_certificate(m: &Mesh) -> Result<usize, TestCaseError> {
-    let nb = neighbours(m.triangles.len(), &EdgeTable::new(m));
-    let p = certify(&m.positions, &m.triangles, &nb);
+    let p = patches_of(m);
     let n = m.triangles.len();
     for a in 0..n {
         if p.label[a] == NONE {
@@ -232,6 +256,8 @@ proptest! {
         check_certificate(&m)?;
         prop_assert_eq!(patched(&m), unpatched(&m));
         prop_assert_eq!(crate::inspect(&m), inspect_unpatched(&m));
+        same_shells(&m)?;
+        same_duplicates(&m)?;
     }
 }
 
@@ -250,8 +276,7 @@ fn the_generator_provokes_crossings_and_refusals() {
             continue;
         };
         let m = tree.current();
-        let nb = neighbours(m.triangles.len(), &EdgeTable::new(&m));
-        let p = certify(&m.positions, &m.triangles, &nb);
+        let p = patches_of(&m);
         certified += p.certified;
         total += m.triangles.len();
         uncertified += usize::from(p.certified < m.triangles.len());
@@ -278,6 +303,8 @@ fn fixed_adversarial_cases_agree() {
     let mut found = 0;
     for m in &cases {
         check_certificate(m).map_err(|e| e.to_string()).unwrap();
+        same_shells(m).map_err(|e| e.to_string()).unwrap();
+        same_duplicates(m).map_err(|e| e.to_string()).unwrap();
         let p = patched(m);
         assert_eq!(p, unpatched(m));
         assert_eq!(crate::inspect(m), inspect_unpatched(m));
@@ -286,9 +313,32 @@ fn fixed_adversarial_cases_agree() {
     assert!(found > 0);
     // the clean helicoid and one sphere: every triangle certified
     for m in [helicoid(2.0, 16, 2, 0.2), demo::sphere(1.0, 16)] {
-        let nb = neighbours(m.triangles.len(), &EdgeTable::new(&m));
-        assert_eq!(certify(&m.positions, &m.triangles, &nb).certified, m.triangles.len());
+        assert_eq!(patches_of(&m).certified, m.triangles.len());
     }
+}
+
+/// Two spheres of 20k triangles touching at vertices of their equators: repeated positions
+/// found among the grid's few triangles, and the verdict is the unpatched one.
+#[test]
+fn touching_spheres_repeat_positions_among_few_candidates() {
+    // the second sphere mirrored through x = 1: the equator vertex at (1, 0, 1) repeats
+    let mut m = demo::sphere(1.0, 100);
+    let mut b = m.clone();
+    for q in &mut b.positions {
+        q[0] = 2.0 - q[0];
+    }
+    for t in &mut b.triangles {
+        t.swap(1, 2);
+    }
+    m.append(&b);
+    assert!(crate::embed::duplicate_positions(&m.positions, &m.triangles, None));
+    let p = patches_of(&m);
+    let boxes = crate::broad::boxes_of(&m.positions, &m.triangles);
+    let members = crate::embed::candidates(&p, &boxes);
+    assert!(members.len() * 4 < m.triangles.len(), "{}", members.len());
+    assert!(crate::embed::duplicate_positions(&m.positions, &m.triangles, Some(&members)));
+    assert_eq!(crate::inspect(&m), inspect_unpatched(&m));
+    assert!(crate::scan(&m).welded.is_some());
 }
 
 /// A clean sphere of 20k triangles: a handful of patches, and only the triangles near their
@@ -296,8 +346,7 @@ fn fixed_adversarial_cases_agree() {
 #[test]
 fn a_clean_sphere_enters_few_triangles() {
     let m = demo::sphere(50.0, 140);
-    let nb = neighbours(m.triangles.len(), &EdgeTable::new(&m));
-    let p = certify(&m.positions, &m.triangles, &nb);
+    let p = patches_of(&m);
     assert_eq!(p.certified, m.triangles.len());
     let boxes: Vec<crate::broad::Bx> = m
         .triangles

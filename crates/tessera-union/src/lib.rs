@@ -203,21 +203,106 @@ struct Found {
 
 /// Every pair of triangles that crosses, overlaps or touches in one plane (the exact pair
 /// test on the broad phase's candidates, neighbours rejected by the plane filter first).
-/// Pairs inside one certified embedded patch (`embed`, from the mesh's edge table `edges`)
-/// are skipped: they meet only in shared vertices and edges, so the pair test would report
-/// nothing for them.
-fn pair_outs(mesh: &Mesh, edges: &EdgeTable) -> Vec<(u32, u32, PairOut)> {
+/// What the intersection test found: the pairs (as [`pair_outs`] gives them, on `welded`
+/// when that is `Some`, else on the mesh itself) and the input's shells.
+struct Scan {
+    welded: Option<Mesh>,
+    outs: Vec<(u32, u32, PairOut)>,
+    shells: Shells,
+}
+
+/// The intersection test. Pairs inside one certified embedded patch (`embed`) are skipped:
+/// they meet only in shared vertices and edges, so the pair test would report nothing for
+/// them; only the triangles near other patches enter the grid. One edge table gives the
+/// patches' neighbours, the PWN test and the shells (shells as the input has them: sheets
+/// repair split apart stay apart). Two vertex ids at one position (the patches tell where
+/// they can be: among the grid's triangles) send the pairs to the exactly welded mesh, as
+/// before the patches; the shells stay the input's.
+fn scan(mesh: &Mesh) -> Scan {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    let nb = embed::neighbours(tris.len(), edges);
-    let patches = embed::certify(pos, tris, &nb);
-    drop(nb);
-    let outs = broad::filter_pairs_in(pos, tris, true, Some(&patches), |a, b| {
-        match intersect_pair(pos, tris, a, b) {
+    let (edges, (boxes, orient)) = rayon::join(
+        || EdgeTable::new(mesh),
+        || {
+            rayon::join(
+                || broad::boxes_of(pos, tris),
+                || embed::orientations_of(pos, tris),
+            )
+        },
+    );
+    let adj = embed::Adjacency::of(tris.len(), &edges);
+    let patches = embed::certify(pos, tris, &adj.nb, &orient);
+    drop(orient);
+    let members = embed::candidates(&patches, &boxes);
+    let members = (members.len() < tris.len()).then_some(members);
+    if embed::duplicate_positions(pos, tris, members.as_deref()) {
+        if let Some(w) = welded_exactly(mesh) {
+            let shells = Shells::from(mesh, &edges);
+            drop((edges, adj, patches, boxes, members));
+            let outs = pair_outs(&w);
+            return Scan {
+                welded: Some(w),
+                outs,
+                shells,
+            };
+        }
+    }
+    let shells = if tris.iter().any(tessera_mesh::topology::is_degenerate) {
+        Shells::from(mesh, &edges)
+    } else {
+        let (label, count) = embed::shell_labels(&adj, &patches);
+        Shells {
+            label,
+            count,
+            pwn: adj.balanced && !tris.is_empty(),
+        }
+    };
+    drop((edges, adj));
+    let outs = search(mesh, boxes, members, &patches);
+    Scan {
+        welded: None,
+        outs,
+        shells,
+    }
+}
+
+/// The pair search over `members` (all when `None`), pairs inside one certified patch
+/// skipped, `EdgeInPlane` pairs settled.
+fn search(
+    mesh: &Mesh,
+    boxes: Vec<broad::Bx>,
+    members: Option<Vec<u32>>,
+    patches: &embed::Patches,
+) -> Vec<(u32, u32, PairOut)> {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let outs = broad::filter_pairs_in(
+        pos,
+        tris,
+        true,
+        boxes,
+        members,
+        Some(&patches.label),
+        |a, b| match intersect_pair(pos, tris, a, b) {
             PairOut::None => None,
             o => Some(o),
-        }
-    });
+        },
+    );
     edges_crossing_planes(pos, tris, outs)
+}
+
+/// Every pair of triangles that crosses, overlaps or touches in one plane (the exact pair
+/// test on the broad phase's candidates, neighbours rejected by the plane filter first,
+/// pairs inside one certified patch skipped).
+fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let edges = EdgeTable::new(mesh);
+    let adj = embed::Adjacency::of(tris.len(), &edges);
+    drop(edges);
+    let patches = embed::certify(pos, tris, &adj.nb, &embed::orientations_of(pos, tris));
+    drop(adj);
+    let boxes = broad::boxes_of(pos, tris);
+    let members = embed::candidates(&patches, &boxes);
+    let members = (members.len() < tris.len()).then_some(members);
+    search(mesh, boxes, members, &patches)
 }
 
 /// [`pair_outs`] without the patches: every box-overlapping pair goes through the filter and
@@ -232,17 +317,6 @@ fn pair_outs_unpatched(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
         }
     });
     edges_crossing_planes(pos, tris, outs)
-}
-
-/// The pairs and the shells, from one edge table when the weld changed nothing (shells are
-/// read from the input as given: see [`inspect`]).
-fn pairs_and_shells(original: &Mesh, mesh: &Mesh, welded: bool) -> (Vec<(u32, u32, PairOut)>, Shells) {
-    let edges = EdgeTable::new(mesh);
-    if welded {
-        rayon::join(|| pair_outs(mesh, &edges), || Shells::of(original))
-    } else {
-        rayon::join(|| pair_outs(mesh, &edges), || Shells::from(mesh, &edges))
-    }
 }
 
 fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
@@ -615,6 +689,7 @@ struct Shells {
 }
 
 impl Shells {
+    #[cfg(test)]
     fn of(mesh: &Mesh) -> Shells {
         Shells::from(mesh, &EdgeTable::new(mesh))
     }
@@ -736,14 +811,15 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
-    let original = mesh;
-    let welded = welded_exactly(mesh);
+    // the counts need the pairs only, not the shared points the union builds from them.
+    // Shells as the input has them: sheets repair split apart stay apart (the weld joins
+    // them at their common edges, which would hide a shell nested against another's wall)
+    let Scan {
+        welded,
+        outs,
+        shells,
+    } = scan(mesh);
     let mesh = welded.as_ref().unwrap_or(mesh);
-    // the counts need the pairs only, not the shared points the union builds from them; the
-    // shells' edge table (serial) is built while the pairs are found. Shells as the input
-    // has them: sheets repair split apart stay apart (the weld joins them at their common
-    // edges, which would hide a shell nested against another's wall)
-    let (outs, shells) = pairs_and_shells(original, mesh, welded.is_some());
     let (mut intersecting_pairs, mut coplanar_overlaps) = (0, 0);
     let mut pairs = Vec::new();
     for (a, b, o) in &outs {
@@ -778,10 +854,22 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
     let original = mesh;
-    let welded = welded_exactly(mesh);
-    let mesh = welded.as_ref().unwrap_or(mesh);
     // shells as the input has them (see inspect)
-    let (outs, shells) = pairs_and_shells(original, mesh, welded.is_some());
+    let Scan {
+        mut welded,
+        mut outs,
+        shells,
+    } = scan(mesh);
+    if !(outs.is_empty() && shells.count <= 1) && welded.is_none() {
+        // positions repeated only by vertices no triangle uses: the scan's pairs are those
+        // of the welded mesh up to the vertex numbering, but the union is built on the
+        // welded mesh's numbering, as before (a rare case: search again)
+        if let Some(w) = welded_exactly(mesh) {
+            outs = pair_outs(&w);
+            welded = Some(w);
+        }
+    }
+    let mesh = welded.as_ref().unwrap_or(mesh);
     if outs.is_empty() && shells.count <= 1 {
         // nothing crosses and no shell can lie inside another: what a clean mesh pays
         let n = mesh.triangles.len();
