@@ -183,18 +183,8 @@ pub(crate) struct Patches {
     pub certified: usize,
     /// Number of certified patches.
     pub count: usize,
-}
-
-/// The exact projected orientation of triangle `p` on the plane dropping each axis.
-fn orientations(p: &[[f64; 3]; 3]) -> [i8; 3] {
-    std::array::from_fn(|k| {
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        orient2(
-            [p[0][i], p[0][j]],
-            [p[1][i], p[1][j]],
-            [p[2][i], p[2][j]],
-        )
-    })
+    /// Their boxes.
+    pub boxes: Vec<Bx>,
 }
 
 /// The projection of a point onto the plane dropping axis `k`.
@@ -203,41 +193,41 @@ fn proj(p: [f64; 3], k: usize) -> [f64; 2] {
     [p[(k + 1) % 3], p[(k + 2) % 3]]
 }
 
-/// Per triangle, its exact projected orientation on each coordinate plane (zero for a
-/// triangle repeating a vertex or with a coordinate that is not finite: never certified).
-pub(crate) fn orientations_of(pos: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<[i8; 3]> {
-    tris.par_iter()
-        .map(|t| {
-            let p = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
-            if tessera_mesh::topology::is_degenerate(t) || !p.iter().flatten().all(|x| x.is_finite()) {
-                [0; 3]
-            } else {
-                orientations(&p)
-            }
-        })
-        .collect()
+/// The exact projected orientation of triangle `t` on the plane dropping axis `k` (zero for
+/// a triangle repeating a vertex or with a coordinate that is not finite: never certified).
+fn orientation(pos: &[[f64; 3]], t: &[u32; 3], k: usize) -> i8 {
+    if tessera_mesh::topology::is_degenerate(t) {
+        return 0;
+    }
+    let p = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
+    if !p.iter().flatten().all(|x| x.is_finite()) {
+        return 0;
+    }
+    orient2(proj(p[0], k), proj(p[1], k), proj(p[2], k))
 }
 
-/// Grows and certifies patches over the whole mesh (see the module docs); `orient` from
-/// [`orientations_of`].
+/// Grows and certifies patches over the whole mesh (see the module docs); `boxes` are the
+/// triangles' boxes (the patches' boxes are gathered from them).
 pub(crate) fn certify(
     pos: &[[f64; 3]],
     tris: &[[u32; 3]],
     nb: &[[u32; 3]],
-    orient: &[[i8; 3]],
+    boxes: &[Bx],
 ) -> Patches {
     let n = tris.len();
-    let corners = |t: &[u32; 3]| {
-        [
-            pos[t[0] as usize],
-            pos[t[1] as usize],
-            pos[t[2] as usize],
-        ]
+    // orientations, computed when first needed (2: not yet)
+    let mut orient = vec![[2i8; 3]; n];
+    let mut ori = |t: usize, k: usize| {
+        let o = &mut orient[t][k];
+        if *o == 2 {
+            *o = orientation(pos, &tris[t], k);
+        }
+        *o
     };
     // UNSEEN: not yet in any patch; a patch under test is marked with its would-be id
     const UNSEEN: u32 = NONE - 1;
     let mut label = vec![UNSEEN; n];
-    let mut count = 0u32;
+    let mut pboxes: Vec<Bx> = Vec::new();
     let mut certified = 0usize;
     let mut limit = n;
     let mut queue: Vec<u32> = Vec::new();
@@ -246,11 +236,11 @@ pub(crate) fn certify(
         if label[seed] != UNSEEN {
             continue;
         }
-        let o = orient[seed];
-        let p = corners(&tris[seed]);
+        let o: [i8; 3] = std::array::from_fn(|k| ori(seed, k));
+        let t = tris[seed];
         let nrm = tessera_mesh::mesh::cross(
-            tessera_mesh::mesh::sub(p[1], p[0]),
-            tessera_mesh::mesh::sub(p[2], p[0]),
+            tessera_mesh::mesh::sub(pos[t[1] as usize], pos[t[0] as usize]),
+            tessera_mesh::mesh::sub(pos[t[2] as usize], pos[t[0] as usize]),
         );
         let Some(axis) = (0..3)
             .filter(|&k| o[k] != 0)
@@ -260,29 +250,47 @@ pub(crate) fn certify(
             continue;
         };
         let dir = o[axis];
+        let id = pboxes.len() as u32;
         loop {
-            // breadth-first growth up to `limit` triangles
+            // breadth-first growth up to `limit` triangles; every member's edges are looked
+            // at once, and an edge is on the boundary unless its neighbour is (or now joins)
+            // the patch: a neighbour refused now is never added later (it is taken, turned
+            // the other way, or the limit is reached)
             queue.clear();
             queue.push(seed as u32);
-            label[seed] = count;
+            label[seed] = id;
+            scratch.bnd.clear();
+            let mut bx = boxes[seed];
             let mut head = 0;
-            while head < queue.len() && queue.len() < limit {
+            while head < queue.len() {
                 let f = queue[head] as usize;
                 head += 1;
-                for &g in &nb[f] {
-                    if g != NONE
-                        && label[g as usize] == UNSEEN
-                        && orient[g as usize][axis] == dir
-                        && queue.len() < limit
-                    {
-                        label[g as usize] = count;
-                        queue.push(g);
+                let t = tris[f];
+                for k in 0..3 {
+                    let g = nb[f][k];
+                    let inside = g != NONE
+                        && (label[g as usize] == id
+                            || (label[g as usize] == UNSEEN
+                                && queue.len() < limit
+                                && ori(g as usize, axis) == dir
+                                && {
+                                    label[g as usize] = id;
+                                    queue.push(g);
+                                    let b = &boxes[g as usize];
+                                    for i in 0..3 {
+                                        bx.min[i] = bx.min[i].min(b.min[i]);
+                                        bx.max[i] = bx.max[i].max(b.max[i]);
+                                    }
+                                    true
+                                }));
+                    if !inside {
+                        scratch.bnd.push((t[k], t[(k + 1) % 3]));
                     }
                 }
             }
-            if scratch.certifies(pos, tris, nb, &label, count, &queue, axis) {
+            if scratch.certifies(pos, axis) {
                 certified += queue.len();
-                count += 1;
+                pboxes.push(bx);
                 // a success lets the limit grow back (amortised against the failures)
                 limit = (2 * limit).min(n);
                 break;
@@ -305,7 +313,8 @@ pub(crate) fn certify(
     Patches {
         label,
         certified,
-        count: count as usize,
+        count: pboxes.len(),
+        boxes: pboxes,
     }
 }
 
@@ -321,29 +330,9 @@ struct Scratch {
 }
 
 impl Scratch {
-    /// True when the patch `id` (its triangles `members`) has a boundary that is one loop
-    /// projecting to a simple polygon on the plane dropping `axis`.
-    #[allow(clippy::too_many_arguments)]
-    fn certifies(
-        &mut self,
-        pos: &[[f64; 3]],
-        tris: &[[u32; 3]],
-        nb: &[[u32; 3]],
-        label: &[u32],
-        id: u32,
-        members: &[u32],
-        axis: usize,
-    ) -> bool {
-        self.bnd.clear();
-        for &f in members {
-            let t = tris[f as usize];
-            for k in 0..3 {
-                let g = nb[f as usize][k];
-                if g == NONE || label[g as usize] != id {
-                    self.bnd.push((t[k], t[(k + 1) % 3]));
-                }
-            }
-        }
+    /// True when the boundary edges in `bnd` form one loop projecting to a simple polygon
+    /// on the plane dropping `axis`.
+    fn certifies(&mut self, pos: &[[f64; 3]], axis: usize) -> bool {
         let m = self.bnd.len();
         if m < 3 {
             return false;
@@ -471,27 +460,15 @@ pub(crate) fn candidates(patches: &Patches, boxes: &[Bx]) -> Vec<u32> {
         return (0..n as u32).collect();
     }
     // regions: the certified patches, then one per uncertified triangle
-    let mut rbox: Vec<Bx> = vec![
-        Bx {
-            min: [f32::INFINITY; 3],
-            max: [f32::NEG_INFINITY; 3],
-        };
-        np
-    ];
-    let mut region = vec![0u32; n];
-    for (t, (&l, b)) in patches.label.iter().zip(boxes).enumerate() {
-        if l == NONE {
-            region[t] = rbox.len() as u32;
-            rbox.push(*b);
-        } else {
-            region[t] = l;
-            let r = &mut rbox[l as usize];
-            for k in 0..3 {
-                r.min[k] = r.min[k].min(b.min[k]);
-                r.max[k] = r.max[k].max(b.max[k]);
-            }
-        }
-    }
+    let mut rbox = patches.boxes.clone();
+    rbox.extend(
+        patches
+            .label
+            .iter()
+            .zip(boxes)
+            .filter(|(&l, _)| l == NONE)
+            .map(|(_, b)| *b),
+    );
     // the regions each certified patch's box overlaps (at most MAX_OTHERS + 1 kept: more
     // means "whole")
     let mut others: Vec<Vec<u32>> = vec![Vec::new(); np];
@@ -522,6 +499,7 @@ pub(crate) fn candidates(patches: &Patches, boxes: &[Bx]) -> Vec<u32> {
     }
     (0..n as u32)
         .into_par_iter()
+        .with_min_len(4096)
         .filter(|&t| {
             let l = patches.label[t as usize];
             if l == NONE {
@@ -539,8 +517,8 @@ mod tests {
 
     fn patches_of(m: &tessera_mesh::Mesh) -> Patches {
         let adj = Adjacency::of(m.triangles.len(), &EdgeTable::new(m));
-        let o = orientations_of(&m.positions, &m.triangles);
-        certify(&m.positions, &m.triangles, &adj.nb, &o)
+        let b = crate::broad::boxes_of(&m.positions, &m.triangles);
+        certify(&m.positions, &m.triangles, &adj.nb, &b)
     }
 
     #[test]

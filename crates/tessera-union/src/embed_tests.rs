@@ -10,7 +10,7 @@
 //!   unpatched one (grid, filter, exact test on every box-overlapping pair), and `inspect`
 //!   gives the same verdict.
 
-use crate::embed::{certify, orientations_of, Adjacency, Patches, NONE};
+use crate::embed::{certify, Adjacency, Patches, NONE};
 use crate::intersect::{intersect_pair, PairOut};
 use proptest::prelude::*;
 use tessera_mesh::topology::EdgeTable;
@@ -36,7 +36,8 @@ fn patched(m: &Mesh) -> Vec<(u32, u32, u8)> {
 
 fn patches_of(m: &Mesh) -> Patches {
     let adj = Adjacency::of(m.triangles.len(), &EdgeTable::new(m));
-    certify(&m.positions, &m.triangles, &adj.nb, &orientations_of(&m.positions, &m.triangles))
+    let boxes = crate::broad::boxes_of(&m.positions, &m.triangles);
+    certify(&m.positions, &m.triangles, &adj.nb, &boxes)
 }
 
 /// Looking for repeated positions among the grid's triangles' vertices only finds one

@@ -220,18 +220,9 @@ struct Scan {
 /// before the patches; the shells stay the input's.
 fn scan(mesh: &Mesh) -> Scan {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    let (edges, (boxes, orient)) = rayon::join(
-        || EdgeTable::new(mesh),
-        || {
-            rayon::join(
-                || broad::boxes_of(pos, tris),
-                || embed::orientations_of(pos, tris),
-            )
-        },
-    );
+    let (edges, boxes) = rayon::join(|| EdgeTable::new(mesh), || broad::boxes_of(pos, tris));
     let adj = embed::Adjacency::of(tris.len(), &edges);
-    let patches = embed::certify(pos, tris, &adj.nb, &orient);
-    drop(orient);
+    let patches = embed::certify(pos, tris, &adj.nb, &boxes);
     let members = embed::candidates(&patches, &boxes);
     let members = (members.len() < tris.len()).then_some(members);
     if embed::duplicate_positions(pos, tris, members.as_deref()) {
@@ -297,9 +288,9 @@ fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
     let edges = EdgeTable::new(mesh);
     let adj = embed::Adjacency::of(tris.len(), &edges);
     drop(edges);
-    let patches = embed::certify(pos, tris, &adj.nb, &embed::orientations_of(pos, tris));
-    drop(adj);
     let boxes = broad::boxes_of(pos, tris);
+    let patches = embed::certify(pos, tris, &adj.nb, &boxes);
+    drop(adj);
     let members = embed::candidates(&patches, &boxes);
     let members = (members.len() < tris.len()).then_some(members);
     search(mesh, boxes, members, &patches)
