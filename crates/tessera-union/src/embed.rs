@@ -215,6 +215,7 @@ pub(crate) fn certify(
     boxes: &[Bx],
 ) -> Patches {
     let n = tris.len();
+    let mut scratch = Scratch::default();
     // orientations, computed when first needed (2: not yet)
     let mut orient = vec![[2i8; 3]; n];
     let mut ori = |t: usize, k: usize| {
@@ -229,9 +230,103 @@ pub(crate) fn certify(
     let mut label = vec![UNSEEN; n];
     let mut pboxes: Vec<Bx> = Vec::new();
     let mut certified = 0usize;
+    // first, in index order (streaming through the arrays, where a breadth-first wavefront
+    // would miss the cache on every step): the components of triangles of one *class*, the
+    // first plane (z, x, y) on which their orientation is not zero and its sign
+    let class: Vec<u8> = (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|t| {
+            for k in [2, 0, 1] {
+                let o = orientation(pos, &tris[t], k);
+                if o != 0 {
+                    return (2 * k + usize::from(o > 0)) as u8;
+                }
+            }
+            u8::MAX
+        })
+        .collect();
+    let mut uf = tessera_mesh::topology::UnionFind::new(n);
+    for (t, g3) in nb.iter().enumerate() {
+        let c = class[t];
+        if c == u8::MAX {
+            continue;
+        }
+        for &g in g3 {
+            if g != NONE && (g as usize) > t && class[g as usize] == c {
+                uf.union(t as u32, g);
+            }
+        }
+    }
+    // the components' ids (by first triangle), sizes and boxes, and their boundary edges
+    let mut comp = vec![NONE; n];
+    let mut first: Vec<u32> = Vec::new();
+    let mut cbox: Vec<Bx> = Vec::new();
+    for t in 0..n {
+        if class[t] == u8::MAX {
+            continue;
+        }
+        let r = uf.find(t as u32) as usize;
+        if comp[r] == NONE {
+            comp[r] = first.len() as u32;
+            first.push(t as u32);
+            cbox.push(boxes[t]);
+        }
+        let c = comp[r];
+        comp[t] = c;
+        let (b, x) = (&mut cbox[c as usize], &boxes[t]);
+        for i in 0..3 {
+            b.min[i] = b.min[i].min(x.min[i]);
+            b.max[i] = b.max[i].max(x.max[i]);
+        }
+    }
+    drop(uf);
+    let mut bnd: Vec<(u32, u32, u32)> = Vec::new();
+    for (t, g3) in nb.iter().enumerate() {
+        let c = comp[t];
+        if c == NONE {
+            continue;
+        }
+        let tr = tris[t];
+        for (k, &g) in g3.iter().enumerate() {
+            if g == NONE || comp[g as usize] != c {
+                bnd.push((c, tr[k], tr[(k + 1) % 3]));
+            }
+        }
+    }
+    bnd.par_sort_unstable();
+    let mut ok = vec![false; first.len()];
+    let mut i = 0;
+    while i < bnd.len() {
+        let c = bnd[i].0;
+        let mut j = i;
+        scratch.bnd.clear();
+        while j < bnd.len() && bnd[j].0 == c {
+            scratch.bnd.push((bnd[j].1, bnd[j].2));
+            j += 1;
+        }
+        ok[c as usize] = scratch.certifies(pos, (class[first[c as usize] as usize] / 2) as usize);
+        i = j;
+    }
+    drop(bnd);
+    // certified components are patches (numbered in order); the rest is grown below
+    let mut id_of = vec![NONE; first.len()];
+    for (c, &good) in ok.iter().enumerate() {
+        if good {
+            id_of[c] = pboxes.len() as u32;
+            pboxes.push(cbox[c]);
+        }
+    }
+    for t in 0..n {
+        let c = comp[t];
+        if c != NONE && ok[c as usize] {
+            label[t] = id_of[c as usize];
+            certified += 1;
+        }
+    }
+    drop((comp, class));
     let mut limit = n;
     let mut queue: Vec<u32> = Vec::new();
-    let mut scratch = Scratch::default();
     for seed in 0..n {
         if label[seed] != UNSEEN {
             continue;
