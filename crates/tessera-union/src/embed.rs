@@ -217,8 +217,12 @@ pub(crate) fn certify(
     let n = tris.len();
     let mut scratch = Scratch::default();
     // orientations, computed when first needed (2: not yet)
-    let mut orient = vec![[2i8; 3]; n];
+    // (allocated only when a component fails: a clean mesh never needs it)
+    let mut orient: Vec<[i8; 3]> = Vec::new();
     let mut ori = |t: usize, k: usize| {
+        if orient.is_empty() {
+            orient = vec![[2i8; 3]; n];
+        }
         let o = &mut orient[t][k];
         if *o == 2 {
             *o = orientation(pos, &tris[t], k);
