@@ -20,8 +20,13 @@
 //! test would reject before it runs: nearly every candidate of a clean mesh is a neighbour
 //! sharing a vertex or an edge.
 //!
+//! With certified patches ([`crate::embed`]), only the triangles near another patch enter
+//! the grid, and pairs inside one patch are skipped (they meet only in shared vertices and
+//! edges).
+//!
 //! Guarantee: `test` runs exactly once on every pair `(i, j)`, `i < j`, whose boxes overlap
-//! (and that the filter does not reject), whatever the order the threads take; the result is
+//! (and that the filter does not reject, and that is not inside one certified patch; both
+//! triangles among the members), whatever the order the threads take; the result is
 //! sorted, so it does not depend on the threads either. Triangle indices must be below
 //! `tessera_mesh::mesh::MAX_TRIANGLES` (2^29: an entry packs the index with three bits).
 //!
@@ -299,6 +304,13 @@ pub(crate) fn filter_pairs_in<T: Send>(
     type Buf = (Vec<(u32, Bx)>, Vec<Tri>);
     let walk = |(buf, tri): &mut Buf, out: &mut Vec<(u32, u32, T)>, c: usize| {
         let (s, e) = (start[c] as usize, start[c + 1] as usize);
+        if let Some(l) = label {
+            // a cell holding one certified patch only has no pair to test
+            let first = l[global(entries[s] >> 3) as usize];
+            if first != NONE && entries[s + 1..e].iter().all(|&x| l[global(x >> 3) as usize] == first) {
+                return;
+            }
+        }
         buf.clear();
         buf.extend(entries[s..e].iter().map(|&x| (x, boxes[(x >> 3) as usize])));
         // sweep along x: a crowded cell (a fan of slivers at a pole) costs O(m log m + k)

@@ -2,11 +2,16 @@
 //! meet each other only in the vertices and edges they share, so the intersection test can
 //! skip every pair inside one patch (on a clean mesh: almost all box-overlapping pairs).
 //!
-//! **Growth.** A patch starts at a seed triangle and a projection onto a coordinate plane
-//! (drop axis `k`, the seed normal's largest component among those whose exact projected
-//! orientation is not zero; `dir` that orientation's sign). It grows breadth-first across
-//! *manifold* edges (exactly two faces, used in opposite directions) to triangles whose exact
-//! projected orientation on that plane is `dir` too (never zero), up to a size limit.
+//! **Candidates for patches.** Every triangle gets a *class*: the first coordinate plane
+//! (dropping z, then x, then y) on which its exact projected orientation is not zero, and
+//! that orientation's sign. The first candidates are the connected components of triangles
+//! of one class, joined across *manifold* edges (exactly two faces, used in opposite
+//! directions): a union–find in index order, which streams through the arrays (a clean
+//! sphere gives two hemispheres). A component that fails the certificate below is handed
+//! to a *growth*: breadth-first from a seed triangle on the plane of the seed normal's
+//! largest component (among those whose projected orientation is not zero), across
+//! manifold edges to triangles of the same projected orientation on that plane, up to a
+//! size limit.
 //!
 //! **Certificate.** The patch's *boundary* B is every directed edge `(t[i], t[i+1])` of a patch
 //! triangle whose neighbour across it (as above) is not in the patch. The patch is certified
@@ -39,10 +44,11 @@
 //! answer. Pairs between patches, and every pair with an uncertified triangle, go through the
 //! full exact path. No tolerance is involved anywhere: only exact signs.
 //!
-//! **Refusals.** A patch that fails is regrown from its seed with half the size limit (the
-//! limit then stays lower for the seeds that follow, so a region that cannot be certified
-//! costs O(n log n), not O(n²)); at [`MIN_PATCH`] triangles or fewer the seed is left
-//! uncertified.
+//! **Refusals.** A grown patch that fails is regrown from its seed with half the size limit
+//! (the limit then stays lower for the seeds that follow, doubling back after a success, so
+//! a region that cannot be certified costs O(n log n), not O(n²)); at [`MIN_PATCH`]
+//! triangles or fewer the seed is left uncertified. Triangles with a coordinate that is not
+//! finite, or repeating a vertex, are never certified.
 //!
 //! **Candidates.** Each patch gets the box of its triangles; uncertified triangles are
 //! regions of their own. A triangle of a certified patch `p` can only box-overlap a triangle
@@ -50,10 +56,11 @@
 //! p's: only such triangles (and every uncertified one) enter the broad phase's grid (a patch
 //! with more than [`MAX_OTHERS`] overlapping regions enters whole).
 //!
-//! Complexity: O(n log n) worst case for n triangles (O(n) when patches certify at the first
-//! try: one breadth-first pass, three `orient2d` per triangle, and a sweep over each patch's
-//! boundary, O(b log b + overlaps) for b boundary edges, bounded by a budget that refuses the
-//! patch when exceeded); the region sweep is O(R log R + overlaps) for R regions.
+//! Complexity: O(n α(n)) for n triangles when the components certify (one to three
+//! `orient2d` per triangle, a union–find pass, and a sweep over each patch's boundary,
+//! O(b log b + overlaps) for b boundary edges, bounded by a budget that refuses the patch
+//! when exceeded); O(n log n) worst case with the growth; the region sweep is
+//! O(R log R + overlaps) for R regions, bounded likewise (then every triangle enters).
 
 use crate::broad::Bx;
 use crate::predicates::orient2;

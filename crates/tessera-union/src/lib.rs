@@ -8,6 +8,8 @@
 //! ## Catalogue
 //! - [`union`]: the whole operation, with a [`UnionReport`]; [`inspect`]: the intersection
 //!   test alone (what `tessera info` shows) with an [`Inspection`].
+//! - `embed`: certified embedded patches (exact `orient2d`, a simple projected boundary):
+//!   pairs inside one never cross, so only pairs across patches are tested.
 //! - `broad`: candidate pairs from a uniform grid over triangle boxes, built in parallel.
 //! - `filter`: a semi-static filter on each triangle's plane and the exact early-outs that
 //!   reject neighbours (pairs sharing a vertex or an edge) without the full pair test.
@@ -18,18 +20,28 @@
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
 //! ## Algorithm (choices)
-//! 0. **One point per position**: vertices with bit-identical positions are welded first
-//!    (repair splits sheets touching at an edge or a vertex into copies of the vertices
+//! 0. **One point per position**: vertices with bit-identical positions are welded (looked
+//!    for where the patches of step 1 leave room for them; repair splits sheets touching at an edge or a vertex into copies of the vertices
 //!    there; two ids at one place would be two points the arrangement cannot tell apart).
 //!    Shells are still read from the input's own topology, so sheets repair separated stay
 //!    separate shells for the nesting test. A mesh with nothing to do is returned as given.
-//! 1. **Broad phase**: a dense uniform grid over `f32` boxes rounded outward (cell ≈ the
+//! 1. **Patches**: the surface is covered by patches certified embedded (`embed`: every
+//!    triangle's exact projected orientation on one coordinate plane has one sign and the
+//!    patch's boundary projects to one simple polygon, so its projection covers each point
+//!    at most once and no two of its triangles meet except in shared vertices and edges).
+//!    Pairs inside a patch are skipped; only triangles whose box overlaps another patch's box
+//!    (and every uncertified one) enter the broad phase. A clean sphere is two hemispheres
+//!    and its grid holds the triangles along the equator.
+//!    **Broad phase**: a dense uniform grid over `f32` boxes rounded outward (cell ≈ the
 //!    mean triangle extent, at most two cells per triangle), walked in parallel with a sweep
 //!    per cell; pairs of triangles whose boxes overlap. Neighbours (a shared vertex or edge:
 //!    almost every candidate of a clean mesh) and separated pairs are rejected by exact signs
 //!    against each triangle's plane, a semi-static filter first (`filter`), before the full
 //!    pair test. A mesh with no crossing pair and one shell stops here (what a clean mesh
-//!    pays).
+//!    pays: one edge table for the patches, the shells and PWN, the patches, the boxes).
+//!    Repeated positions are looked for among the grid's triangles only (elsewhere the
+//!    patches prove there are none); when there are some, the pairs are searched again on the
+//!    exactly welded mesh (step 0).
 //! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
@@ -59,7 +71,8 @@
 //! tag. Otherwise a typed [`UnionError`] says where it failed. A mesh with no crossing pairs and
 //! no shell inside another is returned unchanged.
 //!
-//! Complexity: O(n) expected for the broad phase (n triangles), O(k) for k candidate pairs,
+//! Complexity: O(n α(n)) for the patches when they certify (O(n log n) worst case), O(m)
+//! expected for the broad phase (m triangles entering it), O(k) for k candidate pairs,
 //! O(Σ c log c) for the arrangement of the intersected triangles, and O(P · n) for the winding
 //! queries of P patches (P is small: about the number of shells and curve-bounded regions).
 
