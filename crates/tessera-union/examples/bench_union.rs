@@ -23,7 +23,11 @@ fn cpu_s() -> f64 {
     let ns: u64 = rd
         .filter_map(|e| e.ok())
         .filter_map(|e| std::fs::read_to_string(e.path().join("schedstat")).ok())
-        .filter_map(|s| s.split_whitespace().next().and_then(|t| t.parse::<u64>().ok()))
+        .filter_map(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|t| t.parse::<u64>().ok())
+        })
         .sum();
     ns as f64 * 1e-9
 }

@@ -307,7 +307,11 @@ pub(crate) fn filter_pairs_in<T: Send>(
         if let Some(l) = label {
             // a cell holding one certified patch only has no pair to test
             let first = l[global(entries[s] >> 3) as usize];
-            if first != NONE && entries[s + 1..e].iter().all(|&x| l[global(x >> 3) as usize] == first) {
+            if first != NONE
+                && entries[s + 1..e]
+                    .iter()
+                    .all(|&x| l[global(x >> 3) as usize] == first)
+            {
                 return;
             }
         }

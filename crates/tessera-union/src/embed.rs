@@ -612,7 +612,9 @@ pub(crate) fn candidates(patches: &Patches, boxes: &[Bx]) -> Vec<u32> {
                 return true;
             }
             let o = &others[l as usize];
-            o.len() > MAX_OTHERS || o.iter().any(|&r| boxes[t as usize].overlaps(&rbox[r as usize]))
+            o.len() > MAX_OTHERS
+                || o.iter()
+                    .any(|&r| boxes[t as usize].overlaps(&rbox[r as usize]))
         })
         .collect()
 }
@@ -675,7 +677,12 @@ mod tests {
         let mut tris = Vec::new();
         for i in 0..(turns * steps) as u32 {
             for r in 0..rings as u32 {
-                let (a, b, c, d) = (i * w + r, i * w + r + 1, (i + 1) * w + r, (i + 1) * w + r + 1);
+                let (a, b, c, d) = (
+                    i * w + r,
+                    i * w + r + 1,
+                    (i + 1) * w + r,
+                    (i + 1) * w + r + 1,
+                );
                 tris.push([a, b, d]);
                 tris.push([a, d, c]);
             }
@@ -690,7 +697,12 @@ mod tests {
             for b in a + 1..nt {
                 if p.label[a] != NONE && p.label[a] == p.label[b] {
                     assert!(matches!(
-                        crate::intersect::intersect_pair(&m.positions, &m.triangles, a as u32, b as u32),
+                        crate::intersect::intersect_pair(
+                            &m.positions,
+                            &m.triangles,
+                            a as u32,
+                            b as u32
+                        ),
                         crate::intersect::PairOut::None
                     ));
                 }

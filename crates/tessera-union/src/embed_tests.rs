@@ -124,7 +124,10 @@ fn folded_sheet(w: usize, h: usize, at: f64, fold: f64, lift: f64, bump: f64) ->
                 (u, 0.0)
             } else {
                 let back = (u - at) * fold;
-                (at - back + (u - at) * (1.0 - fold), lift * (u - at).min(1.0))
+                (
+                    at - back + (u - at) * (1.0 - fold),
+                    lift * (u - at).min(1.0),
+                )
             };
             let c = (w as f64 / 2.0, h as f64 / 2.0);
             let d2 = (u - c.0).powi(2) + (j as f64 - c.1).powi(2);
@@ -135,7 +138,12 @@ fn folded_sheet(w: usize, h: usize, at: f64, fold: f64, lift: f64, bump: f64) ->
     let r = w as u32 + 1;
     for j in 0..h as u32 {
         for i in 0..w as u32 {
-            let (a, b, c, d) = (j * r + i, j * r + i + 1, (j + 1) * r + i, (j + 1) * r + i + 1);
+            let (a, b, c, d) = (
+                j * r + i,
+                j * r + i + 1,
+                (j + 1) * r + i,
+                (j + 1) * r + i + 1,
+            );
             tris.push([a, b, d]);
             tris.push([a, d, c]);
         }
@@ -152,14 +160,23 @@ fn helicoid(turns: f64, steps: usize, rings: usize, pitch: f64) -> Mesh {
         let a = i as f64 / steps as f64 * std::f64::consts::TAU;
         for r in 0..=rings {
             let rad = 1.0 + r as f64;
-            pos.push([rad * a.cos(), rad * a.sin(), pitch * i as f64 / steps as f64]);
+            pos.push([
+                rad * a.cos(),
+                rad * a.sin(),
+                pitch * i as f64 / steps as f64,
+            ]);
         }
     }
     let w = rings as u32 + 1;
     let mut tris = Vec::new();
     for i in 0..total as u32 {
         for r in 0..rings as u32 {
-            let (a, b, c, d) = (i * w + r, i * w + r + 1, (i + 1) * w + r, (i + 1) * w + r + 1);
+            let (a, b, c, d) = (
+                i * w + r,
+                i * w + r + 1,
+                (i + 1) * w + r,
+                (i + 1) * w + r + 1,
+            );
             tris.push([a, b, d]);
             tris.push([a, d, c]);
         }
@@ -219,9 +236,28 @@ fn rotate(m: &mut Mesh, a: f64, b: f64) {
 
 fn base() -> impl Strategy<Value = Mesh> {
     prop_oneof![
-        (3usize..9, 2usize..6, 1.0f64..5.0, 0.0f64..2.0, prop_oneof![Just(0.0), -0.5f64..0.5], prop_oneof![Just(0.0), -1.0f64..1.0])
-            .prop_map(|(w, h, at, fold, lift, bump)| folded_sheet(w, h, at.min(w as f64), fold, lift, bump)),
-        (0.5f64..2.5, 6usize..20, 1usize..3, prop_oneof![Just(0.0), -0.3f64..0.3])
+        (
+            3usize..9,
+            2usize..6,
+            1.0f64..5.0,
+            0.0f64..2.0,
+            prop_oneof![Just(0.0), -0.5f64..0.5],
+            prop_oneof![Just(0.0), -1.0f64..1.0]
+        )
+            .prop_map(|(w, h, at, fold, lift, bump)| folded_sheet(
+                w,
+                h,
+                at.min(w as f64),
+                fold,
+                lift,
+                bump
+            )),
+        (
+            0.5f64..2.5,
+            6usize..20,
+            1usize..3,
+            prop_oneof![Just(0.0), -0.3f64..0.3]
+        )
             .prop_map(|(t, s, r, p)| helicoid(t, s, r, p)),
         (6usize..12, prop_oneof![Just(2.0), Just(1.0), 0.5f64..2.5])
             .prop_map(|(s, g)| two_spheres(s, g)),
@@ -233,7 +269,12 @@ fn adversarial() -> impl Strategy<Value = Mesh> {
     (
         base(),
         prop::collection::vec(
-            (0u8..4, 0usize..1000, 0usize..1000, [-1.5f64..1.5, -1.5f64..1.5, -1.5f64..1.5]),
+            (
+                0u8..4,
+                0usize..1000,
+                0usize..1000,
+                [-1.5f64..1.5, -1.5f64..1.5, -1.5f64..1.5],
+            ),
             0..4,
         ),
         prop_oneof![Just((0.0, 0.0)), (0.0f64..6.3, 0.0f64..6.3)],
@@ -293,13 +334,13 @@ fn the_generator_provokes_crossings_and_refusals() {
 #[test]
 fn fixed_adversarial_cases_agree() {
     let cases = [
-        folded_sheet(8, 4, 4.0, 1.0, 0.0, 0.0),  // a flat fold: coplanar overlaps
+        folded_sheet(8, 4, 4.0, 1.0, 0.0, 0.0), // a flat fold: coplanar overlaps
         folded_sheet(8, 4, 4.0, 1.0, 0.3, -1.0), // folded, the bump poking through
-        helicoid(2.0, 16, 2, 0.0),               // two turns lying flat on one another
-        helicoid(2.0, 16, 2, 0.2),               // a clean helicoid
-        two_spheres(10, 2.0),                    // touching at the equator
-        two_spheres(10, 1.2),                    // crossing
-        dented_sphere(12, 1.0, 2.5),             // the dent out through the bottom
+        helicoid(2.0, 16, 2, 0.0),              // two turns lying flat on one another
+        helicoid(2.0, 16, 2, 0.2),              // a clean helicoid
+        two_spheres(10, 2.0),                   // touching at the equator
+        two_spheres(10, 1.2),                   // crossing
+        dented_sphere(12, 1.0, 2.5),            // the dent out through the bottom
     ];
     let mut found = 0;
     for m in &cases {
@@ -332,12 +373,20 @@ fn touching_spheres_repeat_positions_among_few_candidates() {
         t.swap(1, 2);
     }
     m.append(&b);
-    assert!(crate::embed::duplicate_positions(&m.positions, &m.triangles, None));
+    assert!(crate::embed::duplicate_positions(
+        &m.positions,
+        &m.triangles,
+        None
+    ));
     let p = patches_of(&m);
     let boxes = crate::broad::boxes_of(&m.positions, &m.triangles);
     let members = crate::embed::candidates(&p, &boxes);
     assert!(members.len() * 4 < m.triangles.len(), "{}", members.len());
-    assert!(crate::embed::duplicate_positions(&m.positions, &m.triangles, Some(&members)));
+    assert!(crate::embed::duplicate_positions(
+        &m.positions,
+        &m.triangles,
+        Some(&members)
+    ));
     assert_eq!(crate::inspect(&m), inspect_unpatched(&m));
     assert!(crate::scan(&m).welded.is_some());
 }
@@ -355,6 +404,60 @@ fn a_clean_sphere_enters_few_triangles() {
         .map(|t| crate::broad::Bx::of(&t.map(|v| m.positions[v as usize])))
         .collect();
     let c = crate::embed::candidates(&p, &boxes);
-    assert!(c.len() * 10 < m.triangles.len(), "{} of {}", c.len(), m.triangles.len());
+    assert!(
+        c.len() * 10 < m.triangles.len(),
+        "{} of {}",
+        c.len(),
+        m.triangles.len()
+    );
     assert!(patched(&m).is_empty());
+}
+
+/// Every corpus mesh (as read, and after the default repair): the patched search gives the
+/// unpatched pairs, `inspect` the unpatched verdict, and the scan the input's shells.
+#[test]
+#[cfg_attr(
+    tessera_missing_corpus,
+    ignore = "needs ../shared/corpus beside the repo"
+)]
+fn corpus_patched_equals_unpatched() {
+    const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
+    let (mut checked, mut certified, mut total, mut verdicts) = (0, 0, 0, 0);
+    for dir in [CORPUS.to_string(), format!("{CORPUS}/thingi-dev")] {
+        let rd = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{dir}: {e}"));
+        let mut paths: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+        paths.sort();
+        for p in paths {
+            if p.is_dir() || p.extension().is_some_and(|e| e == "tsv" || e == "md") {
+                continue;
+            }
+            let Ok(l) = tessera_io::read_path(&p) else {
+                continue;
+            };
+            if l.mesh.triangles.len() > 400_000 {
+                continue;
+            }
+            let mut m = l.mesh;
+            for round in 0..2 {
+                if round == 1 {
+                    tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
+                }
+                assert_eq!(patched(&m), unpatched(&m), "{}", p.display());
+                same_shells(&m).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                // the verdict too, where the nesting test (unchanged, quadratic in the shells)
+                // is affordable: not on a triangle soup as read
+                if crate::Shells::of(&m).count <= 1000 {
+                    assert_eq!(crate::inspect(&m), inspect_unpatched(&m), "{}", p.display());
+                    verdicts += 1;
+                }
+                certified += patches_of(&m).certified;
+                total += m.triangles.len();
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 40, "only {checked} corpus meshes read");
+    assert!(verdicts >= 40, "only {verdicts} verdicts compared");
+    // the patches do cover real meshes (most of their triangles)
+    assert!(certified * 2 > total, "{certified} of {total} certified");
 }
