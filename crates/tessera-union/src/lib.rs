@@ -8,6 +8,8 @@
 //! ## Catalogue
 //! - [`union`]: the whole operation, with a [`UnionReport`]; [`inspect`]: the intersection
 //!   test alone (what `tessera info` shows) with an [`Inspection`].
+//! - `embed`: certified embedded patches (exact `orient2d`, a simple projected boundary):
+//!   pairs inside one never cross, so only pairs across patches are tested.
 //! - `broad`: candidate pairs from a uniform grid over triangle boxes, built in parallel.
 //! - `filter`: a semi-static filter on each triangle's plane and the exact early-outs that
 //!   reject neighbours (pairs sharing a vertex or an edge) without the full pair test.
@@ -19,18 +21,28 @@
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
 //! ## Algorithm (choices)
-//! 0. **One point per position**: vertices with bit-identical positions are welded first
-//!    (repair splits sheets touching at an edge or a vertex into copies of the vertices
+//! 0. **One point per position**: vertices with bit-identical positions are welded (looked
+//!    for where the patches of step 1 leave room for them; repair splits sheets touching at an edge or a vertex into copies of the vertices
 //!    there; two ids at one place would be two points the arrangement cannot tell apart).
 //!    Shells are still read from the input's own topology, so sheets repair separated stay
 //!    separate shells for the nesting test. A mesh with nothing to do is returned as given.
-//! 1. **Broad phase**: a dense uniform grid over `f32` boxes rounded outward (cell ≈ the
+//! 1. **Patches**: the surface is covered by patches certified embedded (`embed`: every
+//!    triangle's exact projected orientation on one coordinate plane has one sign and the
+//!    patch's boundary projects to one simple polygon, so its projection covers each point
+//!    at most once and no two of its triangles meet except in shared vertices and edges).
+//!    Pairs inside a patch are skipped; only triangles whose box overlaps another patch's box
+//!    (and every uncertified one) enter the broad phase. A clean sphere is two hemispheres
+//!    and its grid holds the triangles along the equator.
+//!    **Broad phase**: a dense uniform grid over `f32` boxes rounded outward (cell ≈ the
 //!    mean triangle extent, at most two cells per triangle), walked in parallel with a sweep
 //!    per cell; pairs of triangles whose boxes overlap. Neighbours (a shared vertex or edge:
 //!    almost every candidate of a clean mesh) and separated pairs are rejected by exact signs
 //!    against each triangle's plane, a semi-static filter first (`filter`), before the full
 //!    pair test. A mesh with no crossing pair and one shell stops here (what a clean mesh
-//!    pays).
+//!    pays: one edge table for the patches, the shells and PWN, the patches, the boxes).
+//!    Repeated positions are looked for among the grid's triangles only (elsewhere the
+//!    patches prove there are none); when there are some, the pairs are searched again on the
+//!    exactly welded mesh (step 0).
 //! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
@@ -82,13 +94,17 @@
 //! several faces catch that when the checked faces straddle it (property tests on rotated,
 //! ulp-perturbed boxes have found no wrong volume since), but it is a check, not a proof.
 //!
-//! Complexity: O(n) expected for the broad phase (n triangles), O(k) for k candidate pairs,
+//! Complexity: O(n α(n)) for the patches when they certify (O(n log n) worst case), O(m)
+//! expected for the broad phase (m triangles entering it), O(k) for k candidate pairs,
 //! O(Σ c log c) for the arrangement of the intersected triangles, and O(P · n) for the winding
 //! queries of P patches (P is small: about the number of shells and curve-bounded regions).
 
 mod arrange;
 mod broad;
 mod coincide;
+mod embed;
+#[cfg(test)]
+mod embed_tests;
 mod error;
 #[cfg(test)]
 mod fast_path_tests;
@@ -245,7 +261,103 @@ struct Found {
 
 /// Every pair of triangles that crosses, overlaps or touches in one plane (the exact pair
 /// test on the broad phase's candidates, neighbours rejected by the plane filter first).
+/// What the intersection test found: the pairs (as [`pair_outs`] gives them, on `welded`
+/// when that is `Some`, else on the mesh itself) and the input's shells.
+struct Scan {
+    welded: Option<Mesh>,
+    outs: Vec<(u32, u32, PairOut)>,
+    shells: Shells,
+}
+
+/// The intersection test. Pairs inside one certified embedded patch (`embed`) are skipped:
+/// they meet only in shared vertices and edges, so the pair test would report nothing for
+/// them; only the triangles near other patches enter the grid. One edge table gives the
+/// patches' neighbours, the PWN test and the shells (shells as the input has them: sheets
+/// repair split apart stay apart). Two vertex ids at one position (the patches tell where
+/// they can be: among the grid's triangles) send the pairs to the exactly welded mesh, as
+/// before the patches; the shells stay the input's.
+fn scan(mesh: &Mesh) -> Scan {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let (edges, boxes) = rayon::join(|| EdgeTable::new(mesh), || broad::boxes_of(pos, tris));
+    let adj = embed::Adjacency::of(tris.len(), &edges);
+    let patches = embed::certify(pos, tris, &adj.nb, &boxes);
+    let members = embed::candidates(&patches, &boxes);
+    let members = (members.len() < tris.len()).then_some(members);
+    if embed::duplicate_positions(pos, tris, members.as_deref()) {
+        if let Some(w) = welded_exactly(mesh) {
+            let shells = Shells::from(mesh, &edges);
+            drop((edges, adj, patches, boxes, members));
+            let outs = pair_outs(&w);
+            return Scan {
+                welded: Some(w),
+                outs,
+                shells,
+            };
+        }
+    }
+    let shells = if tris.iter().any(tessera_mesh::topology::is_degenerate) {
+        Shells::from(mesh, &edges)
+    } else {
+        let (label, count) = embed::shell_labels(&adj, &patches);
+        Shells {
+            label,
+            count,
+            pwn: adj.balanced && !tris.is_empty(),
+        }
+    };
+    drop((edges, adj));
+    let outs = search(mesh, boxes, members, &patches);
+    Scan {
+        welded: None,
+        outs,
+        shells,
+    }
+}
+
+/// The pair search over `members` (all when `None`), pairs inside one certified patch
+/// skipped, `EdgeInPlane` pairs settled.
+fn search(
+    mesh: &Mesh,
+    boxes: Vec<broad::Bx>,
+    members: Option<Vec<u32>>,
+    patches: &embed::Patches,
+) -> Vec<(u32, u32, PairOut)> {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let outs = broad::filter_pairs_in(
+        pos,
+        tris,
+        true,
+        boxes,
+        members,
+        Some(&patches.label),
+        |a, b| match intersect_pair(pos, tris, a, b) {
+            PairOut::None => None,
+            o => Some(o),
+        },
+    );
+    edges_crossing_planes(pos, tris, outs)
+}
+
+/// Every pair of triangles that crosses, overlaps or touches in one plane (the exact pair
+/// test on the broad phase's candidates, neighbours rejected by the plane filter first,
+/// pairs inside one certified patch skipped).
 fn pair_outs(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
+    let (pos, tris) = (&mesh.positions, &mesh.triangles);
+    let edges = EdgeTable::new(mesh);
+    let adj = embed::Adjacency::of(tris.len(), &edges);
+    drop(edges);
+    let boxes = broad::boxes_of(pos, tris);
+    let patches = embed::certify(pos, tris, &adj.nb, &boxes);
+    drop(adj);
+    let members = embed::candidates(&patches, &boxes);
+    let members = (members.len() < tris.len()).then_some(members);
+    search(mesh, boxes, members, &patches)
+}
+
+/// [`pair_outs`] without the patches: every box-overlapping pair goes through the filter and
+/// the exact test (the reference the patches are tested against).
+#[cfg(test)]
+fn pair_outs_unpatched(mesh: &Mesh) -> Vec<(u32, u32, PairOut)> {
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
     let outs = broad::filter_pairs(pos, tris, true, |a, b| {
         match intersect_pair(pos, tris, a, b) {
@@ -674,11 +786,15 @@ struct Shells {
 }
 
 impl Shells {
+    #[cfg(test)]
     fn of(mesh: &Mesh) -> Shells {
-        let edges = EdgeTable::new(mesh);
-        let (label, count) = tessera_mesh::topology::shell_labels(mesh, &edges);
+        Shells::from(mesh, &EdgeTable::new(mesh))
+    }
+
+    fn from(mesh: &Mesh, edges: &EdgeTable) -> Shells {
+        let (label, count) = tessera_mesh::topology::shell_labels(mesh, edges);
         Shells {
-            pwn: is_pwn_from(mesh, &edges),
+            pwn: is_pwn_from(mesh, edges),
             label,
             count,
         }
@@ -792,14 +908,15 @@ fn inside_box(b: &tessera_mesh::Aabb, q: [f64; 3]) -> bool {
 /// assert!(i.intersecting_pairs > 0 && i.overlapping_shells == 2 && i.pwn);
 /// ```
 pub fn inspect(mesh: &Mesh) -> Inspection {
-    let original = mesh;
-    let welded = welded_exactly(mesh);
+    // the counts need the pairs only, not the shared points the union builds from them.
+    // Shells as the input has them: sheets repair split apart stay apart (the weld joins
+    // them at their common edges, which would hide a shell nested against another's wall)
+    let Scan {
+        welded,
+        outs,
+        shells,
+    } = scan(mesh);
     let mesh = welded.as_ref().unwrap_or(mesh);
-    // the counts need the pairs only, not the shared points the union builds from them; the
-    // shells' edge table (serial) is built while the pairs are found. Shells as the input
-    // has them: sheets repair split apart stay apart (the weld joins them at their common
-    // edges, which would hide a shell nested against another's wall)
-    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(original));
     let (mut intersecting_pairs, mut coplanar_overlaps) = (0, 0);
     let mut pairs = Vec::new();
     for (a, b, o) in &outs {
@@ -834,10 +951,22 @@ pub fn inspect(mesh: &Mesh) -> Inspection {
 /// ```
 pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), UnionError> {
     let original = mesh;
-    let welded = welded_exactly(mesh);
-    let mesh = welded.as_ref().unwrap_or(mesh);
     // shells as the input has them (see inspect)
-    let (outs, shells) = rayon::join(|| pair_outs(mesh), || Shells::of(original));
+    let Scan {
+        mut welded,
+        mut outs,
+        shells,
+    } = scan(mesh);
+    if !(outs.is_empty() && shells.count <= 1) && welded.is_none() {
+        // positions repeated only by vertices no triangle uses: the scan's pairs are those
+        // of the welded mesh up to the vertex numbering, but the union is built on the
+        // welded mesh's numbering, as before (a rare case: search again)
+        if let Some(w) = welded_exactly(mesh) {
+            outs = pair_outs(&w);
+            welded = Some(w);
+        }
+    }
+    let mesh = welded.as_ref().unwrap_or(mesh);
     if outs.is_empty() && shells.count <= 1 {
         // nothing crosses and no shell can lie inside another: what a clean mesh pays
         let n = mesh.triangles.len();
