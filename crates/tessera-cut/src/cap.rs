@@ -16,6 +16,7 @@
 use crate::curved::Curved;
 use crate::geometry::tri_area;
 use crate::surface::Surface;
+pub use crate::touch::EdgeSplit;
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// Loops read off a set of boundary half-edges.
@@ -152,6 +153,33 @@ pub fn triangulate_cap_folds(
     pos: impl Fn(u32) -> [f64; 3],
     foldable: impl Fn(u32) -> bool,
 ) -> Result<Vec<[u32; 3]>, String> {
+    planar_cap(surface, loops, pos, foldable, false).map(|c| c.0)
+}
+
+/// [`triangulate_cap_folds`], also triangulating loops that touch: where a loop vertex lies
+/// exactly on a loop edge (in the chart) and no fold explains it — the model touches itself
+/// on the surface — the vertex is inserted into that edge ([`crate::touch::split_touching`])
+/// and the cap triangulated with the touching boundary. Returns the cap and the loop edges
+/// split (vertex ids; the caller must split the mesh faces along them on both sides,
+/// [`crate::touch::split_faces`], or the cap would not conform).
+pub fn triangulate_cap_touching(
+    surface: &dyn Surface,
+    loops: &[Vec<u32>],
+    pos: impl Fn(u32) -> [f64; 3],
+    foldable: impl Fn(u32) -> bool,
+) -> Result<(Vec<[u32; 3]>, Vec<EdgeSplit>), String> {
+    planar_cap(surface, loops, pos, foldable, true)
+}
+
+/// The planar cap: folds closed, and (with `touch`) touching loops split.
+fn planar_cap(
+    surface: &dyn Surface,
+    loops: &[Vec<u32>],
+    pos: impl Fn(u32) -> [f64; 3],
+    foldable: impl Fn(u32) -> bool,
+    touch: bool,
+) -> Result<(Vec<[u32; 3]>, Vec<EdgeSplit>), String> {
+    let mut splits: Vec<EdgeSplit> = Vec::new();
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut ids: Vec<u32> = Vec::new();
     let mut pts: Vec<[f64; 2]> = Vec::new();
@@ -179,7 +207,7 @@ pub fn triangulate_cap_folds(
                     out.push([l[0], l[i + 1], l[i]]);
                 }
             }
-            return Ok(out);
+            return Ok((out, splits));
         }
         // A loop vertex lies exactly on a loop edge, or two loop edges cross: close the folds,
         // if that is what it is.
@@ -190,10 +218,33 @@ pub fn triangulate_cap_folds(
             let flip = !surface.chart_ccw_is_positive();
             match fold_cap(&pts, &llocal, flip, |b| foldable(ids[b as usize])) {
                 Some(t) => {
-                    return Ok(t
-                        .into_iter()
-                        .map(|t| [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]])
-                        .collect())
+                    return Ok((
+                        t.into_iter()
+                            .map(|t| [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]])
+                            .collect(),
+                        splits,
+                    ))
+                }
+                // No fold: loops touching (a vertex on another loop's edge, the model
+                // touching itself on the surface) are triangulated with the vertex inserted.
+                None if touch
+                    && matches!(
+                        e,
+                        tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }
+                    ) =>
+                {
+                    let mut split_loops = llocal.clone();
+                    let s = crate::touch::split_touching(&pts, &mut split_loops);
+                    if s.is_empty() {
+                        Err(e)
+                    } else {
+                        let g = |i: u32| ids[i as usize];
+                        splits = s
+                            .into_iter()
+                            .map(|(a, b, ps)| (g(a), g(b), ps.into_iter().map(g).collect()))
+                            .collect();
+                        tessera_triangulate::triangulate_loops(&pts, &split_loops)
+                    }
                 }
                 None => Err(e),
             }
@@ -232,17 +283,19 @@ pub fn triangulate_cap_folds(
         }
     })?;
     let flip = !surface.chart_ccw_is_positive();
-    Ok(tris
-        .into_iter()
-        .map(|t| {
-            let g = [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]];
-            if flip {
-                [g[0], g[2], g[1]]
-            } else {
-                g
-            }
-        })
-        .collect())
+    Ok((
+        tris.into_iter()
+            .map(|t| {
+                let g = [ids[t[0] as usize], ids[t[1] as usize], ids[t[2] as usize]];
+                if flip {
+                    [g[0], g[2], g[1]]
+                } else {
+                    g
+                }
+            })
+            .collect(),
+        splits,
+    ))
 }
 
 /// Loops with vertex copies replaced ([`alias_loop_copies`]), and the replacement.
@@ -369,6 +422,8 @@ pub struct CurvedCap {
     pub tris: Vec<[u32; 3]>,
     /// New interior points, on the surface.
     pub points: Vec<[f64; 3]>,
+    /// Loop edges split where loops touch (vertex ids; see [`triangulate_cap_touching`]).
+    pub splits: Vec<EdgeSplit>,
 }
 
 /// Why a cap could not be triangulated. The cut decides what to do next on `kind` (a finer
@@ -619,7 +674,23 @@ pub fn triangulate_curved_cap(
         let orient = |t: [u32; 3]| if flip { [t[0], t[2], t[1]] } else { t };
         let mut prof = crate::profile::Prof::new();
         // 1. orientation check on the plain CDT (cheap)
-        let plain = match tessera_triangulate::triangulate_loops(&pts, &llocal) {
+        // Loops touching in the chart (a vertex exactly on another loop's edge): the vertex
+        // is inserted into the edge, as for planar caps.
+        let mut cur = llocal.clone();
+        let mut splits: Vec<EdgeSplit> = Vec::new();
+        let plain = match tessera_triangulate::triangulate_loops(&pts, &cur) {
+            Err(e @ tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }) => {
+                let s = crate::touch::split_touching(&pts, &mut cur);
+                if s.is_empty() {
+                    return Err(name(e));
+                }
+                let g = |i: u32| ids[i as usize];
+                splits = s
+                    .into_iter()
+                    .map(|(a, b, ps)| (g(a), g(b), ps.into_iter().map(g).collect()))
+                    .collect();
+                tessera_triangulate::triangulate_loops(&pts, &cur).map_err(name)?
+            }
             Err(tessera_triangulate::TriangulateError::Degenerate { .. }) => {
                 let mut out = Vec::new();
                 for l in loops {
@@ -630,11 +701,16 @@ pub fn triangulate_curved_cap(
                 return Ok(CurvedCap {
                     tris: out,
                     points: Vec::new(),
+                    splits: Vec::new(),
                 });
             }
             r => r.map_err(name)?,
         };
-        let (fa, fb) = (local[&first_edge.0], local[&first_edge.1]);
+        // (the first loop's first edge, after any split)
+        let (fa, fb) = match cur.iter().find(|l| l.len() >= 2) {
+            Some(l) if !splits.is_empty() => (l[0], l[1]),
+            _ => (local[&first_edge.0], local[&first_edge.1]),
+        };
         let has = |a: u32, b: u32| {
             plain.iter().any(|t| {
                 let t = orient(*t);
@@ -729,7 +805,7 @@ pub fn triangulate_curved_cap(
             steiner,
         };
         let (all, tris) =
-            triangulate_loops_refined_by(&pts, &llocal, &opts, &split).map_err(name)?;
+            triangulate_loops_refined_by(&pts, &cur, &opts, &split).map_err(name)?;
         prof.lap("    cap: refined CDT");
         let n0 = ids.len();
         let points: Vec<[f64; 3]> = all[n0..].iter().map(|w| chart.inv(*w)).collect();
@@ -787,7 +863,11 @@ pub fn triangulate_curved_cap(
             .into_iter()
             .map(|t| orient([g(t[0]), g(t[1]), g(t[2])]))
             .collect();
-        return Ok(CurvedCap { tris, points });
+        return Ok(CurvedCap {
+            tris,
+            points,
+            splits,
+        });
     }
     Err(format!(
         "no projection pole outside the cap of the sphere near {} was found",

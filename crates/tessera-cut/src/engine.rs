@@ -32,9 +32,10 @@
 pub const SNAP: f64 = 1e-12;
 
 use crate::cap::{
-    alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_folds,
-    triangulate_curved_cap, CapFailure, CapFailureKind,
+    alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_touching,
+    triangulate_curved_cap, CapFailure, CapFailureKind, EdgeSplit,
 };
+use crate::touch::{add_splits, split_faces, SplitMap};
 use crate::family::Family;
 pub(crate) use crate::geometry::tri_area;
 use crate::origin::{FaceOrigin, OriginCode};
@@ -190,7 +191,7 @@ pub(crate) fn cut_family(
     prof.lap("spanning");
     let caps = c.caps(&mut spanned, edges)?;
     prof.lap("caps");
-    let slabs = c.assemble(levels, &by_cell, &counts, spanned, &caps.tris);
+    let slabs = c.assemble(levels, &by_cell, &counts, spanned, &caps.tris, &caps.splits)?;
     prof.lap("assemble");
     Ok(FamilyCut {
         slabs,
@@ -235,6 +236,8 @@ struct Spanned {
 /// made and the chains that did not close.
 struct Caps {
     tris: Vec<Vec<[u32; 3]>>,
+    /// Loop edges split where loops touch: the faces along them are split in every cell.
+    splits: SplitMap,
     infos: Vec<CapInfo>,
     open: Vec<(usize, [f64; 3], usize)>,
 }
@@ -244,6 +247,7 @@ struct Caps {
 struct SurfaceCap {
     tris: Vec<[u32; 3]>,
     points: Vec<[f64; 3]>,
+    splits: Vec<EdgeSplit>,
     info: Option<CapInfo>,
     open: Option<(usize, [f64; 3], usize)>,
 }
@@ -252,6 +256,7 @@ impl SurfaceCap {
     const NONE: SurfaceCap = SurfaceCap {
         tris: Vec::new(),
         points: Vec::new(),
+        splits: Vec::new(),
         info: None,
         open: None,
     };
@@ -771,13 +776,16 @@ impl<'a> Cutter<'a> {
         let mut tris: Vec<Vec<[u32; 3]>> = Vec::with_capacity(np);
         let mut infos = Vec::new();
         let mut open = Vec::new();
+        let mut splits = SplitMap::default();
         for c in caps {
             let SurfaceCap {
                 tris: mut t,
                 points: extra,
+                splits: s,
                 info: i,
                 open: o,
             } = c?;
+            add_splits(&mut splits, &s);
             if !extra.is_empty() {
                 let shift = (nv + new_pos.len()) as u32 - base;
                 if (nv + new_pos.len() + extra.len()) as u64 >= u32::MAX as u64 {
@@ -796,7 +804,12 @@ impl<'a> Cutter<'a> {
             infos.extend(i);
             open.extend(o);
         }
-        Ok(Caps { tris, infos, open })
+        Ok(Caps {
+            tris,
+            splits,
+            infos,
+            open,
+        })
     }
 
     /// The cap of surface `k` from its negative side's directed edges `neg` (the positive
@@ -848,17 +861,20 @@ impl<'a> Cutter<'a> {
         // loop's copy back.
         let aliased = alias_loop_copies(&loops.closed, at);
         let tri_loops = aliased.as_ref().map_or(&loops.closed, |a| &a.0);
-        let (mut tris, extra) = if let Some(cv) = self.fam.curved(k) {
+        // Loops touching (a vertex on another loop's edge: the model touches itself on the
+        // surface) come back with the edges they split; the faces along them are split in
+        // both cells at assembly.
+        let (mut tris, extra, splits) = if let Some(cv) = self.fam.curved(k) {
             let c =
                 triangulate_curved_cap(cv, tri_loops, at, base, names.chord, names.max_triangles)
                     .map_err(|m| self.cap_err(k, m))?;
-            (c.tris, c.points)
+            (c.tris, c.points, c.splits)
         } else {
             // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
             let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
-            let t = triangulate_cap_folds(surf, tri_loops, at, foldable)
+            let (t, s) = triangulate_cap_touching(surf, tri_loops, at, foldable)
                 .map_err(|m| self.cap_err(k, m.into()))?;
-            (t, Vec::new())
+            (t, Vec::new(), s)
         };
         if let Some((_, alias)) = &aliased {
             restore_loop_copies(&mut tris, &loops.closed, alias).map_err(|(u, v)| {
@@ -914,6 +930,7 @@ impl<'a> Cutter<'a> {
         Ok(SurfaceCap {
             tris,
             points: extra,
+            splits,
             info: Some(info),
             open,
         })
@@ -954,6 +971,7 @@ impl<'a> Cutter<'a> {
                 Ok(SurfaceCap {
                     tris,
                     points: wp,
+                    splits: Vec::new(),
                     info: Some(info),
                     open: None,
                 })
@@ -981,7 +999,8 @@ impl<'a> Cutter<'a> {
         counts: &[usize],
         spanned: Spanned,
         cap_tris: &[Vec<[u32; 3]>],
-    ) -> Vec<Option<Work>> {
+        splits: &SplitMap,
+    ) -> Result<Vec<Option<Work>>, CutError> {
         let (pos, tris, np, names) = (self.pos, self.tris, self.np, self.names);
         let Spanned { new_pos, split, .. } = spanned;
         let at = |v: u32| point(pos, &new_pos, v);
@@ -1045,10 +1064,29 @@ impl<'a> Cutter<'a> {
                         ft.extend(std::iter::repeat(CAP_TAG).take(cap_tris[s - 1].len()));
                     }
                 }
+                if !splits.is_empty() {
+                    let fits = split_faces(&mut faces, splits, at, |f| {
+                        orig.push(orig[f]);
+                        if let Some(ft) = ftags.as_mut() {
+                            ft.push(ft[f]);
+                        }
+                    });
+                    if !fits {
+                        return Some(Err(CutError::Cap {
+                            set: names.set as usize,
+                            plane: names.plane_ids[s.min(np - 1)],
+                            kind: CapFailureKind::Other,
+                            message: "the model touches itself on the surface, and a face \
+                                      along the contact could not be split to meet the cap; \
+                                      shift the surface slightly"
+                                .into(),
+                        }));
+                    }
+                }
                 let positions = compact_cell(&mut faces, &local, at);
                 let mut c = self.cells.to_vec();
                 c.push(s as u32);
-                Some(Work {
+                Some(Ok(Work {
                     mesh: Mesh {
                         positions,
                         triangles: faces,
@@ -1056,8 +1094,9 @@ impl<'a> Cutter<'a> {
                     },
                     origins: orig,
                     cells: c,
-                })
+                }))
             })
+            .map(Option::transpose)
             .collect()
     }
 }

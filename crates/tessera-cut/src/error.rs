@@ -57,8 +57,9 @@ pub enum CutError {
         /// The repair options that may help.
         hint: String,
     },
-    /// A cutting set does not meet the model (no cross-section at all, or everything stays on
-    /// one side). How to fix: move the plane inside the model's extent, or pass `allow_miss`.
+    /// A cutting set does not meet the model: none of its surfaces has a cross-section (a set
+    /// some of whose surfaces cut is no miss: the others are a [`crate::CutWarning::Miss`]).
+    /// How to fix: move the plane inside the model's extent, or pass `allow_miss`.
     #[error("cutting set {} misses the model: {message}", .set + 1)]
     Miss {
         /// Index of the set (0-based; messages number sets from 1).

@@ -28,6 +28,9 @@
 //!   Voronoi faces shared by both cells.
 //! - [`cap`]: loops from boundary half-edges, triangulated by
 //!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
+//! - [`touch`]: loops that touch (the model touching itself on a cutting surface): the
+//!   touching vertex inserted into the edge it lies on, and the faces along that edge split
+//!   alike on both sides.
 //! - [`origin`]: per-face provenance ([`FaceOrigin`], packed as [`OriginCode`]).
 //! - [`check`]: the fast closed/manifold input check.
 //! - [`geometry`]: triangle area and chord length, the small measures the modules share.
@@ -155,6 +158,7 @@ pub mod spec;
 mod step;
 pub mod subdivide;
 pub mod surface;
+pub mod touch;
 pub mod voronoi;
 mod warning;
 pub mod written;
@@ -180,7 +184,8 @@ use tessera_mesh::Mesh;
 /// Cuts `mesh` by the cutting sets in order (a later set cuts the pieces of the earlier ones).
 ///
 /// Errors: invalid mesh; open or non-manifold input (unless `allow_open`); a set that cannot
-/// be resolved; a plane that meets no cross-section (unless `allow_miss`); a cap whose loops
+/// be resolved; a set none of whose surfaces meets a cross-section (unless `allow_miss`; a
+/// set some of whose surfaces cut is a cut, the others named by [`CutWarning::Miss`]); a cap whose loops
 /// cannot be triangulated (crossing loops from self-intersecting input).
 pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
     cut_observed(mesh, sets, opts, &Unobserved)
@@ -324,7 +329,11 @@ fn cut_unchecked(
                 if !opts.allow_miss {
                     return Err(CutError::Miss { set, message });
                 }
-                warnings.push(CutWarning::Miss { set, message });
+                warnings.push(CutWarning::Miss {
+                    set,
+                    surfaces: Vec::new(),
+                    message,
+                });
             }
         }
         planes_per_set.push(base);
@@ -427,29 +436,34 @@ fn cut_unchecked(
             }
         }
         // Numbered from 1, as the user counts them.
-        let missing: Vec<String> = (0..np as usize)
-            .filter(|&i| !hit[i])
-            .map(|i| (i + 1).to_string())
-            .collect();
-        if !missing.is_empty() {
+        let missed: Vec<u32> = (0..np).filter(|&i| !hit[i as usize]).collect();
+        if !missed.is_empty() {
             let what = if curved_set { "surface" } else { "plane" };
-            let message = if missing.len() == 1 {
-                format!(
-                    "{what} {} of {np} meets no cross-section (outside the model, tangent to \
-                     it, or lying on a flat face)",
-                    missing[0]
-                )
+            let numbers: Vec<String> = missed.iter().map(|i| (i + 1).to_string()).collect();
+            let why = "(outside the model, tangent to it, or lying on a flat face)";
+            let mut message = if missed.len() == 1 {
+                format!("{what} {} of {np} meets no cross-section {why}", numbers[0])
             } else {
-                format!(
-                    "{what}s {} of {np} meet no cross-section (outside the model, tangent to \
-                     it, or lying on a flat face)",
-                    missing.join(", ")
-                )
+                format!("{what}s {} of {np} meet no cross-section {why}", numbers.join(", "))
             };
-            if !opts.allow_miss {
+            // A set that misses entirely did not cut the model: refused unless allow_miss. A
+            // set of several surfaces of which some cut is still a cut; the surfaces that
+            // missed leave the cells on both sides as one (nothing crosses them), and the
+            // warning names them.
+            let partial = (missed.len() as u32) < np;
+            if partial {
+                message.push_str(
+                    "; the other surfaces cut, and the cells on both sides of each missing \
+                     one stay whole",
+                );
+            } else if !opts.allow_miss {
                 return Err(CutError::Miss { set, message });
             }
-            warnings.push(CutWarning::Miss { set, message });
+            warnings.push(CutWarning::Miss {
+                set,
+                surfaces: missed,
+                message,
+            });
         }
     }
 

@@ -13,7 +13,8 @@ pub struct CutOptions {
     /// Cut an open or non-manifold mesh anyway: loops that do not close are reported (not
     /// capped) and the pieces may be open.
     pub allow_open: bool,
-    /// A set (or a plane of it) that meets no cross-section is a warning instead of an error.
+    /// A set none of whose surfaces meets a cross-section is a warning instead of an error
+    /// (surfaces that miss while others of their set cut are always only a warning).
     pub allow_miss: bool,
     /// Check that the input is closed and manifold first (O(n); on by default).
     pub check_input: bool,

@@ -8,11 +8,16 @@ use serde::Serialize;
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum CutWarning {
-    /// Planes of a set met no cross-section (with `allow_miss`).
+    /// Surfaces of a set met no cross-section: some of a multi-surface set while others cut
+    /// (the cells on both sides of a missing surface hold what they would hold without it), or
+    /// the whole set with `allow_miss`.
     Miss {
         /// Set index.
         set: usize,
-        /// Which planes.
+        /// The surfaces that missed (0-based, in the set's order; empty when the set had no
+        /// surface inside the model's extent at all).
+        surfaces: Vec<u32>,
+        /// Which surfaces, for the user (numbered from 1).
         message: String,
     },
     /// The input is open or non-manifold (with `allow_open`).
@@ -61,7 +66,7 @@ impl std::fmt::Display for CutWarning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             // Numbered from 1, as the user counts sets and planes.
-            CutWarning::Miss { set, message } => {
+            CutWarning::Miss { set, message, .. } => {
                 write!(f, "cutting set {}: {message}", set + 1)
             }
             CutWarning::OpenInput { message } => write!(f, "open input: {message}"),

@@ -15,5 +15,6 @@ mod provenance;
 mod regressions;
 mod sets;
 mod sweep;
+mod touch;
 mod voronoi;
 mod written;

@@ -153,7 +153,8 @@ pub struct CutArgs {
     /// Cut an open or non-manifold mesh anyway (holes are left, and reported).
     #[arg(long)]
     pub allow_open: bool,
-    /// A cutting set that misses the model is a warning instead of an error.
+    /// A cutting set that misses the model entirely is a warning instead of an error (surfaces
+    /// of a set that miss while others cut are always only a warning).
     #[arg(long)]
     pub allow_miss: bool,
     #[command(flatten)]
