@@ -153,7 +153,9 @@ pub fn triangulate_cap_folds(
     pos: impl Fn(u32) -> [f64; 3],
     foldable: impl Fn(u32) -> bool,
 ) -> Result<Vec<[u32; 3]>, String> {
-    planar_cap(surface, loops, pos, foldable, false).map(|c| c.0)
+    planar_cap(surface, loops, pos, foldable, false)
+        .map(|c| c.0)
+        .map_err(|f| f.message)
 }
 
 /// [`triangulate_cap_folds`], also triangulating loops that touch: where a loop vertex lies
@@ -167,7 +169,7 @@ pub fn triangulate_cap_touching(
     loops: &[Vec<u32>],
     pos: impl Fn(u32) -> [f64; 3],
     foldable: impl Fn(u32) -> bool,
-) -> Result<(Vec<[u32; 3]>, Vec<EdgeSplit>), String> {
+) -> Result<(Vec<[u32; 3]>, Vec<EdgeSplit>), CapFailure> {
     planar_cap(surface, loops, pos, foldable, true)
 }
 
@@ -178,7 +180,7 @@ fn planar_cap(
     pos: impl Fn(u32) -> [f64; 3],
     foldable: impl Fn(u32) -> bool,
     touch: bool,
-) -> Result<(Vec<[u32; 3]>, Vec<EdgeSplit>), String> {
+) -> Result<(Vec<[u32; 3]>, Vec<EdgeSplit>), CapFailure> {
     let mut splits: Vec<EdgeSplit> = Vec::new();
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut ids: Vec<u32> = Vec::new();
@@ -196,6 +198,8 @@ fn planar_cap(
         }
         llocal.push(ll);
     }
+    // the loops of the last triangulation tried (with touching vertices inserted)
+    let mut cur_loops = llocal.clone();
     let tris = match tessera_triangulate::triangulate_loops(&pts, &llocal) {
         // Every loop is exactly collinear (a zero-area cross-section, from zero-area input
         // triangles): close each loop with a fan of zero-area triangles, which keeps the
@@ -233,8 +237,7 @@ fn planar_cap(
                         tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }
                     ) =>
                 {
-                    let mut split_loops = llocal.clone();
-                    let s = crate::touch::split_touching(&pts, &mut split_loops);
+                    let s = crate::touch::split_touching(&pts, &mut cur_loops);
                     if s.is_empty() {
                         Err(e)
                     } else {
@@ -243,7 +246,7 @@ fn planar_cap(
                             .into_iter()
                             .map(|(a, b, ps)| (g(a), g(b), ps.into_iter().map(g).collect()))
                             .collect();
-                        tessera_triangulate::triangulate_loops(&pts, &split_loops)
+                        tessera_triangulate::triangulate_loops(&pts, &cur_loops)
                     }
                 }
                 None => Err(e),
@@ -257,29 +260,63 @@ fn planar_cap(
             ids.get(i as usize)
                 .map_or_else(|| "?".to_string(), |&v| tessera_mesh::fmt_point(pos(v)))
         };
+        let at = |is: &[u32]| -> Vec<[f64; 3]> {
+            is.iter()
+                .filter_map(|&i| ids.get(i as usize).map(|&v| pos(v)))
+                .collect()
+        };
+        if let Some(q) = runs_back(&pts, &cur_loops, &e) {
+            return CapFailure {
+                kind: CapFailureKind::FaceContact,
+                message: format!(
+                    "the cross-section runs back along itself near {}: two faces of the model \
+                     lie on each other there, facing opposite ways (parts resting on each \
+                     other along a flat face, or a crack of zero width); a piece cut there \
+                     cannot be closed as written - join the touching parts (self-union) or \
+                     move the surface off the contact",
+                    p(q)
+                ),
+                at: at(&[q]),
+            };
+        }
         match e {
-            tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => format!(
-                "two cut vertices coincide in the cap's chart at {} and {}",
-                p(a),
-                p(b)
-            ),
-            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => format!(
-                "cross-section loops cross (self-intersecting input?) near {} - {} and {} - {}",
-                p(seg_a.0),
-                p(seg_a.1),
-                p(seg_b.0),
-                p(seg_b.1)
-            ),
-            tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
-                format!(
-                    "a cross-section vertex {} lies on the loop edge {} - {}: the model \
-                     touches itself there (self-contact); shift the plane slightly",
-                    p(point),
-                    p(seg.0),
-                    p(seg.1)
-                )
+            tessera_triangulate::TriangulateError::DuplicatePoint { a, b } => CapFailure {
+                kind: CapFailureKind::Other,
+                message: format!(
+                    "two cut vertices coincide in the cap's chart at {} and {}",
+                    p(a),
+                    p(b)
+                ),
+                at: at(&[a, b]),
+            },
+            tessera_triangulate::TriangulateError::ConstraintsCross { seg_a, seg_b } => {
+                CapFailure {
+                    kind: CapFailureKind::LoopsCross,
+                    message: format!(
+                        "cross-section loops cross (self-intersecting input?) near {} - {} and \
+                         {} - {}",
+                        p(seg_a.0),
+                        p(seg_a.1),
+                        p(seg_b.0),
+                        p(seg_b.1)
+                    ),
+                    at: at(&[seg_a.0, seg_a.1, seg_b.0, seg_b.1]),
+                }
             }
-            other => other.to_string(),
+            tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
+                CapFailure {
+                    kind: CapFailureKind::Other,
+                    message: format!(
+                        "a cross-section vertex {} lies on the loop edge {} - {}: the model \
+                         touches itself there (self-contact); shift the plane slightly",
+                        p(point),
+                        p(seg.0),
+                        p(seg.1)
+                    ),
+                    at: at(&[point, seg.0, seg.1]),
+                }
+            }
+            other => other.to_string().into(),
         }
     })?;
     let flip = !surface.chart_ccw_is_positive();
@@ -296,6 +333,56 @@ fn planar_cap(
             .collect(),
         splits,
     ))
+}
+
+/// Where the triangulator's complaint `e` is a loop running back along itself — a loop vertex
+/// on the edge one vertex before or after it in its own loop (what is left once touching
+/// vertices are inserted, [`crate::touch::split_touching`]), or two antiparallel loop edges
+/// crossing at a point closer to both lines than their rounding (1e-9 of their length) —
+/// the loop vertex where it does. Two faces of the model lying on each other make exactly
+/// this: the section's boundary goes in along one face and back along the other.
+fn runs_back(
+    pts: &[[f64; 2]],
+    loops: &[Vec<u32>],
+    e: &tessera_triangulate::TriangulateError,
+) -> Option<u32> {
+    use tessera_triangulate::TriangulateError as E;
+    let next_to = |u: u32, v: u32, w: u32| -> bool {
+        // w next to the loop edge u -> v (or v -> u), in the same loop
+        loops.iter().any(|l| {
+            let n = l.len();
+            (0..n).any(|i| {
+                let (a, b) = (l[i], l[(i + 1) % n]);
+                ((a, b) == (u, v) || (a, b) == (v, u))
+                    && (l[(i + n - 1) % n] == w || l[(i + 2) % n] == w)
+            })
+        })
+    };
+    match *e {
+        E::ConstraintThroughPoint { seg, point } if next_to(seg.0, seg.1, point) => Some(point),
+        E::ConstraintsCross { seg_a, seg_b } => {
+            let p = |i: u32| pts[i as usize];
+            let d = |a: [f64; 2], b: [f64; 2]| [b[0] - a[0], b[1] - a[1]];
+            let (u, v) = (d(p(seg_a.0), p(seg_a.1)), d(p(seg_b.0), p(seg_b.1)));
+            let len = |w: [f64; 2]| w[0].hypot(w[1]);
+            let (lu, lv) = (len(u), len(v));
+            if lu == 0.0 || lv == 0.0 || u[0] * v[0] + u[1] * v[1] >= 0.0 {
+                return None;
+            }
+            // distance of each endpoint to the other edge's line
+            let off = |o: [f64; 2], w: [f64; 2], lw: f64, q: [f64; 2]| {
+                let r = d(o, q);
+                (w[0] * r[1] - w[1] * r[0]).abs() / lw
+            };
+            let tol = 1e-9 * lu.max(lv);
+            let flat = off(p(seg_a.0), u, lu, p(seg_b.0)) <= tol
+                && off(p(seg_a.0), u, lu, p(seg_b.1)) <= tol
+                && off(p(seg_b.0), v, lv, p(seg_a.0)) <= tol
+                && off(p(seg_b.0), v, lv, p(seg_a.1)) <= tol;
+            flat.then_some(seg_b.0)
+        }
+        _ => None,
+    }
 }
 
 /// Loops with vertex copies replaced ([`alias_loop_copies`]), and the replacement.
@@ -435,6 +522,9 @@ pub struct CapFailure {
     pub kind: CapFailureKind,
     /// For the user, with positions as numbers.
     pub message: String,
+    /// Where, when known: the endpoints of the loop edges involved (the curved cut refines
+    /// the model near them before trying again).
+    pub at: Vec<[f64; 3]>,
 }
 
 /// The kinds of [`CapFailure`] (and of [`crate::CutError::Cap`]).
@@ -452,6 +542,11 @@ pub enum CapFailureKind {
         /// The estimate.
         triangles: usize,
     },
+    /// The cross-section runs back along itself: two faces of the model lie on each other
+    /// where the surface crosses them, facing opposite ways (parts resting on each other
+    /// along a flat face, a crack of zero width). No closed piece has that shape as written;
+    /// not retried.
+    FaceContact,
     /// Anything else: coincident cut vertices, self-contact, inconsistent orientation, open
     /// chains.
     Other,
@@ -462,6 +557,7 @@ impl From<String> for CapFailure {
         CapFailure {
             kind: CapFailureKind::Other,
             message,
+            at: Vec::new(),
         }
     }
 }
@@ -585,6 +681,9 @@ const LIMIT: f64 = 0.8;
 /// so that the Delaunay triangles of the (slightly jittered) lattice pass without refinement.
 const LATTICE: f64 = 0.6;
 
+/// Most crossings of a curved cap's loops reported for the local refinement around them.
+const MAX_CROSSINGS: usize = 4096;
+
 /// Most Steiner points one curved cap may receive (a guard, far above useful tolerances).
 pub const MAX_CAP_POINTS: usize = 2_000_000;
 
@@ -627,7 +726,10 @@ pub fn triangulate_curved_cap(
         .find(|l| l.len() >= 2)
         .map(|l| (l[0], l[1]))
         .ok_or("a cap loop with fewer than two vertices")?;
-    let name = |e: tessera_triangulate::TriangulateError| -> CapFailure {
+    let name = |e: tessera_triangulate::TriangulateError,
+                pts: &[[f64; 2]],
+                cur: &[Vec<u32>]|
+     -> CapFailure {
         let p = |i: u32| {
             p3.get(i as usize)
                 .map_or_else(|| "?".to_string(), |&q| tessera_mesh::fmt_point(q))
@@ -644,13 +746,26 @@ pub fn triangulate_curved_cap(
                     kind: CapFailureKind::LoopsCross,
                     message: format!(
                         "{CROSSING} on the curved surface near {} - {} and {} - {} \
-                         (the surface nearly touches a wall of the model there, or the input \
+                         (two walls of the model touch or lie on each other there, closer \
+                         than the cut's chords could be refined to tell apart, or the input \
                          intersects itself: move or resize the surface slightly)",
                         p(seg_a.0),
                         p(seg_a.1),
                         p(seg_b.0),
                         p(seg_b.1)
                     ),
+                    // every crossing, not just the one the triangulator met first: the
+                    // cut refines the model around all of them at once
+                    at: {
+                        let mut all = crate::touch::crossings(&pts, &cur, MAX_CROSSINGS);
+                        if all.is_empty() {
+                            all.push([seg_a.0, seg_a.1, seg_b.0, seg_b.1]);
+                        }
+                        all.iter()
+                            .flatten()
+                            .filter_map(|&i| p3.get(i as usize).copied())
+                            .collect()
+                    },
                 }
             }
             tessera_triangulate::TriangulateError::ConstraintThroughPoint { seg, point } => {
@@ -682,14 +797,15 @@ pub fn triangulate_curved_cap(
             Err(e @ tessera_triangulate::TriangulateError::ConstraintThroughPoint { .. }) => {
                 let s = crate::touch::split_touching(&pts, &mut cur);
                 if s.is_empty() {
-                    return Err(name(e));
+                    return Err(name(e, &pts, &cur));
                 }
                 let g = |i: u32| ids[i as usize];
                 splits = s
                     .into_iter()
                     .map(|(a, b, ps)| (g(a), g(b), ps.into_iter().map(g).collect()))
                     .collect();
-                tessera_triangulate::triangulate_loops(&pts, &cur).map_err(name)?
+                tessera_triangulate::triangulate_loops(&pts, &cur)
+                    .map_err(|e| name(e, &pts, &cur))?
             }
             Err(tessera_triangulate::TriangulateError::Degenerate { .. }) => {
                 let mut out = Vec::new();
@@ -704,7 +820,7 @@ pub fn triangulate_curved_cap(
                     splits: Vec::new(),
                 });
             }
-            r => r.map_err(name)?,
+            r => r.map_err(|e| name(e, &pts, &cur))?,
         };
         // (the first loop's first edge, after any split)
         let (fa, fb) = match cur.iter().find(|l| l.len() >= 2) {
@@ -750,6 +866,7 @@ pub fn triangulate_curved_cap(
                         triangles: estimate.min(usize::MAX as f64 / 2.0) as usize,
                     },
                     message: String::new(),
+                    at: Vec::new(),
                 });
             }
         }
@@ -805,7 +922,8 @@ pub fn triangulate_curved_cap(
             steiner,
         };
         let (all, tris) =
-            triangulate_loops_refined_by(&pts, &cur, &opts, &split).map_err(name)?;
+            triangulate_loops_refined_by(&pts, &cur, &opts, &split)
+                .map_err(|e| name(e, &pts, &cur))?;
         prof.lap("    cap: refined CDT");
         let n0 = ids.len();
         let points: Vec<[f64; 3]> = all[n0..].iter().map(|w| chart.inv(*w)).collect();
@@ -839,6 +957,7 @@ pub fn triangulate_curved_cap(
                     triangles: 2 * tris.len(),
                 },
                 message: String::new(),
+                at: Vec::new(),
             });
         }
         if worst > tol {
@@ -850,6 +969,7 @@ pub fn triangulate_curved_cap(
                      tolerance)",
                     tessera_mesh::fmt_point(p3[0])
                 ),
+                at: Vec::new(),
             });
         }
         let g = |i: u32| -> u32 {

@@ -736,6 +736,7 @@ impl<'a> Cutter<'a> {
                 plane: names.plane_ids[k],
                 kind,
                 message: f.message,
+                at: f.at,
             },
         }
     }
@@ -873,7 +874,7 @@ impl<'a> Cutter<'a> {
             // A fold may turn only at the cut vertex of one crossed edge (see cap.rs).
             let foldable = |v: u32| v as usize >= nv && !merged.contains(&v);
             let (t, s) = triangulate_cap_touching(surf, tri_loops, at, foldable)
-                .map_err(|m| self.cap_err(k, m.into()))?;
+                .map_err(|m| self.cap_err(k, m))?;
             (t, Vec::new(), s)
         };
         if let Some((_, alias)) = &aliased {
@@ -1080,6 +1081,7 @@ impl<'a> Cutter<'a> {
                                       along the contact could not be split to meet the cap; \
                                       shift the surface slightly"
                                 .into(),
+                            at: Vec::new(),
                         }));
                     }
                 }

@@ -80,6 +80,8 @@ pub enum CutError {
         kind: crate::cap::CapFailureKind,
         /// The triangulator's message.
         message: String,
+        /// Where, when known: the endpoints of the loop edges involved.
+        at: Vec<[f64; 3]>,
     },
     /// A piece would not be closed as written (after `f32` rounding and welding by
     /// position), and no split into pieces makes it so: one connected sheet of it touches

@@ -140,6 +140,7 @@ fn join_odd_wedge(
                         "the two halves of wedge {m} (an odd wedge count) do not join into a \
                          closed piece ({e}); use an even count or another start angle"
                     ),
+                    at: Vec::new(),
                 });
             }
         }

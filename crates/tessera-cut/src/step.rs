@@ -1,10 +1,11 @@
 //! One step of the driver: one family of one cutting set applied to one cell. Parallel
 //! planes are one family cut; curved families first refine the model near the surfaces
-//! ([`crate::subdivide`]) and retry finer when a cap's loops cross or cannot be refined;
+//! ([`crate::subdivide`]) and retry finer when a cap's loops cross or cannot be refined
+//! (twice everywhere, then up to three times only around the crossings);
 //! radial sets go to [`crate::radial`], Voronoi sets to [`crate::voronoi`].
 //!
 //! Complexity: that of the family cut (see [`crate::engine`]), times the retries (at most
-//! two) of a curved family.
+//! five) of a curved family.
 
 use crate::cap;
 use crate::engine::{cut_family, CapNames, Work};
@@ -19,6 +20,10 @@ use crate::subdivide;
 use crate::voronoi;
 use crate::warning::CutWarning;
 use tessera_mesh::Mesh;
+
+/// Local refinements around crossing loops tried after the two global ones (each 4 times
+/// finer around every crossing seen so far).
+const LOCAL_RETRIES: u32 = 3;
 
 /// The outcome of one step on one cell: new cells, caps, warnings.
 pub(crate) type StepOut = (Vec<Work>, Vec<CapInfo>, Vec<CutWarning>);
@@ -82,8 +87,15 @@ pub(crate) fn cut_step(
             let mut max_edge = f.max_edge(chord);
             let mut attempt = 0;
             let mut retried_for: Option<CutError> = None;
+            // Loops still crossing after the two global retries: two walls of the model closer
+            // to each other than the chords' sagitta (or touching, or the input crossing
+            // itself). The model is refined around the crossings only, 4 times finer each
+            // time (the sagitta 16 times smaller), up to LOCAL_RETRIES times.
+            let mut focus = subdivide::Focus::default();
+            let mut last_crossings = 0usize;
             let r = loop {
-                let refined = subdivide::refine_near(mesh, origins, f, max_edge, limit);
+                let refined =
+                    subdivide::refine_near_focused(mesh, origins, f, max_edge, &focus, limit);
                 if matches!(refined, Err(CutError::RefinementLimit { .. })) {
                     if let Some(first) = retried_for.take() {
                         return Err(first);
@@ -116,6 +128,29 @@ pub(crate) fn cut_step(
                         attempt += 1;
                         max_edge /= 3.0;
                         retried_for.get_or_insert(e);
+                    }
+                    // (a finer retry that crosses at no fewer places than the one before is
+                    // not telling the loops apart: they touch, and the error stands)
+                    Err(CutError::Cap {
+                        kind: cap::CapFailureKind::LoopsCross,
+                        at,
+                        ..
+                    }) if attempt < 2 + LOCAL_RETRIES
+                        && !at.is_empty()
+                        && (last_crossings == 0 || at.len() < last_crossings) =>
+                    {
+                        attempt += 1;
+                        last_crossings = at.len();
+                        let edge = if focus.points.is_empty() {
+                            max_edge
+                        } else {
+                            focus.max_edge
+                        };
+                        // the model's triangles near the surface are at most `max_edge` long
+                        // there: those whose box, grown by twice that, holds a crossing's end
+                        focus.radius = 2.0 * max_edge;
+                        focus.max_edge = edge / 4.0;
+                        focus.points.extend(at);
                     }
                     other => break other?,
                 }

@@ -13,6 +13,9 @@
 //! triangles at the same midpoint. Midpoints lie on the original triangles, so the surface,
 //! its volume and its closedness are unchanged; faces keep their provenance and tags.
 //!
+//! A [`Focus`] refines finer around given points (where two cross-section loops crossed in
+//! the cap's chart: walls closer to each other than the chords' sagitta).
+//!
 //! Complexity: O(n) per pass (parallel test), a pass per halving of the longest near edge;
 //! output size bounded by `max_triangles` (an error beyond, naming the tolerance).
 
@@ -31,6 +34,7 @@ pub use crate::geometry::chord_length;
 
 /// Refines `mesh` near the surfaces of `fam` so no near edge exceeds `max_edge`.
 /// Returns `None` when nothing needed splitting.
+#[cfg(test)]
 pub(crate) fn refine_near(
     mesh: &Mesh,
     origins: Option<&[OriginCode]>,
@@ -38,10 +42,51 @@ pub(crate) fn refine_near(
     max_edge: f64,
     max_triangles: usize,
 ) -> Result<Option<(Mesh, Vec<OriginCode>)>, CutError> {
+    refine_near_focused(mesh, origins, fam, max_edge, &Focus::default(), max_triangles)
+}
+
+/// Places where the refinement goes finer: triangles near the surface whose bounding box,
+/// grown by `radius`, holds one of `points` are refined to `max_edge` (where two cross-section
+/// loops came closer than their chords could tell apart).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Focus {
+    pub points: Vec<[f64; 3]>,
+    pub radius: f64,
+    pub max_edge: f64,
+}
+
+/// [`refine_near`], finer at the `focus` points. O(n·f) extra for f focus points.
+pub(crate) fn refine_near_focused(
+    mesh: &Mesh,
+    origins: Option<&[OriginCode]>,
+    fam: &CurvedFamily,
+    max_edge: f64,
+    focus: &Focus,
+    max_triangles: usize,
+) -> Result<Option<(Mesh, Vec<OriginCode>)>, CutError> {
     if !(max_edge.is_finite() && max_edge > 0.0) {
         return Ok(None);
     }
     let me2 = max_edge * max_edge;
+    let focused = !focus.points.is_empty() && focus.max_edge > 0.0 && focus.max_edge < max_edge;
+    let fe2 = focus.max_edge * focus.max_edge;
+    // a triangle is in focus when its bounding box, grown by the radius, holds a focus point
+    // (a big face passing by a focus point is refined where it passes, corners far or not)
+    let limit2 = |c: &[[f64; 3]; 3]| -> f64 {
+        let r = focus.radius;
+        let inside = |q: &[f64; 3]| {
+            (0..3).all(|k| {
+                let lo = c[0][k].min(c[1][k]).min(c[2][k]) - r;
+                let hi = c[0][k].max(c[1][k]).max(c[2][k]) + r;
+                q[k] >= lo && q[k] <= hi
+            })
+        };
+        if focused && focus.points.iter().any(inside) {
+            fe2
+        } else {
+            me2
+        }
+    };
     let mut cur: Option<(Mesh, Vec<OriginCode>)> = None;
     loop {
         let (pos, tris) = match &cur {
@@ -60,7 +105,7 @@ pub(crate) fn refine_near(
                 let c = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
                 let l = [d2(c[0], c[1]), d2(c[1], c[2]), d2(c[2], c[0])];
                 let k = (0..3).max_by(|&i, &j| l[i].total_cmp(&l[j])).unwrap_or(0);
-                if l[k] <= me2 {
+                if l[k] <= fe2.min(me2) || l[k] <= limit2(&c) {
                     return None;
                 }
                 let d = near[t[0] as usize]

@@ -12,6 +12,9 @@
 //! endpoints) on the chart image of the edge it splits; a face is replaced by triangles that
 //! cover the same polygon (the face with its edge points), with the same orientation, and
 //! every directed edge of the old face is the union of directed edges of the new ones.
+//! [`crossings`] lists every pair of loop edges that cross (for the curved cut's local
+//! refinement where two loops come closer than their chords can tell apart).
+//!
 //! Complexity: O(n + k) expected for n loop vertices (a uniform grid of the loops' edges;
 //! an edge spanning many cells is tested against every vertex) and k incidences; splitting
 //! faces is one hash lookup per face edge of a cell, done only when some edge was split.
@@ -149,6 +152,94 @@ pub fn split_touching(pts: &[[f64; 2]], loops: &mut [Vec<u32>]) -> Vec<EdgeSplit
     }
     splits.sort_unstable();
     splits
+}
+
+/// Every pair of loop edges that cross properly in the chart `pts` (exact orientation: each
+/// edge's endpoints strictly on both sides of the other), as pairs of (first, second vertex)
+/// of each edge; at most `limit` pairs. The triangulator reports one crossing; a curved cut
+/// refines the model around all of them at once. O(n + k) expected (the grid of
+/// [`split_touching`]).
+pub fn crossings(pts: &[[f64; 2]], loops: &[Vec<u32>], limit: usize) -> Vec<[u32; 4]> {
+    let segs: Vec<(u32, u32)> = loops
+        .iter()
+        .flat_map(|l| (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()])))
+        .collect();
+    if segs.is_empty() {
+        return Vec::new();
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for &(a, _) in &segs {
+        let p = pts[a as usize];
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let side = ((hi[0] - lo[0]).max(hi[1] - lo[1]) / (segs.len() as f64).sqrt()).max(1e-300);
+    let cell = |p: [f64; 2]| -> (i64, i64) {
+        (
+            ((p[0] - lo[0]) / side).floor() as i64,
+            ((p[1] - lo[1]) / side).floor() as i64,
+        )
+    };
+    let mut grid: FxHashMap<(i64, i64), Vec<u32>> = FxHashMap::default();
+    let mut long: Vec<u32> = Vec::new();
+    for (i, &(a, b)) in segs.iter().enumerate() {
+        let (ca, cb) = (cell(pts[a as usize]), cell(pts[b as usize]));
+        let (x0, x1) = (ca.0.min(cb.0), ca.0.max(cb.0));
+        let (y0, y1) = (ca.1.min(cb.1), ca.1.max(cb.1));
+        if x1 - x0 > LONG || y1 - y0 > LONG {
+            long.push(i as u32);
+            continue;
+        }
+        for x in x0..=x1 {
+            for y in y0..=y1 {
+                grid.entry((x, y)).or_default().push(i as u32);
+            }
+        }
+    }
+    let cross = |i: u32, j: u32| -> bool {
+        let ((a, b), (c, d)) = (segs[i as usize], segs[j as usize]);
+        if a == c || a == d || b == c || b == d {
+            return false;
+        }
+        let p = |v: u32| pts[v as usize];
+        let s = |x: u32, y: u32, z: u32| orient2d(p(x), p(y), p(z));
+        let (s1, s2) = (s(a, b, c), s(a, b, d));
+        let (s3, s4) = (s(c, d, a), s(c, d, b));
+        s1 != Sign::Zero && s2 != Sign::Zero && s1 != s2 && s3 != Sign::Zero && s4 != Sign::Zero && s3 != s4
+    };
+    let mut found: Vec<(u32, u32)> = Vec::new();
+    let check = |i: u32, j: u32, found: &mut Vec<(u32, u32)>| {
+        if i != j && cross(i, j) {
+            found.push((i.min(j), i.max(j)));
+        }
+    };
+    for es in grid.values() {
+        for (x, &i) in es.iter().enumerate() {
+            for &j in &es[x + 1..] {
+                check(i, j, &mut found);
+            }
+        }
+        if found.len() > 4 * limit {
+            break;
+        }
+    }
+    for &i in &long {
+        for j in 0..segs.len() as u32 {
+            check(i, j, &mut found);
+        }
+    }
+    found.sort_unstable();
+    found.dedup();
+    found.truncate(limit);
+    found
+        .into_iter()
+        .map(|(i, j)| {
+            let ((a, b), (c, d)) = (segs[i as usize], segs[j as usize]);
+            [a, b, c, d]
+        })
+        .collect()
 }
 
 /// The points to insert per undirected edge (`min`, `max` id), ordered from `min` to `max`.

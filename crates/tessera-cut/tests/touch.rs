@@ -2,7 +2,10 @@
 //! an edge (or face) of another part, and the surface passes through that point, so the
 //! cross-section loops touch there (issue 12). The cut inserts the touching vertex into the
 //! other loop's edge on both sides and caps the touching region: every piece closed as
-//! written, volumes adding up. `TESSERA_PROPTEST_CASES=N` sets the case count (default 24).
+//! written, volumes adding up. And walls a hair apart cut by curved surfaces: their loops
+//! come closer than the chords' sagitta, cross in the cap's chart, and are told apart by
+//! refining the model around the crossings. `TESSERA_PROPTEST_CASES=N` sets the case count
+//! (default 24).
 
 use crate::util::check_pieces;
 use proptest::prelude::*;
@@ -168,6 +171,29 @@ fn vertex_touching_a_face_cut_through_the_vertex() {
     assert!(n >= 4, "{n}");
 }
 
+/// A cut by a curved set: every piece closed as written, volumes adding up.
+fn curved_closed(name: &str, m: &Mesh, kind: &str, text: String) -> usize {
+    cut_closed(&format!("{name} {kind} {text}"), m, &[set(kind, text)])
+}
+
+/// Two boxes one above the other with a gap far thinner than the chords' sagitta (the
+/// 449816 upload: two walls 8e-5 mm apart), cut by a sphere and a cylinder crossing the gap:
+/// the two loops on the facing faces are closer than the chords can tell apart, so they
+/// cross in the cap's chart until the model is refined around the crossings.
+#[test]
+fn walls_closer_than_the_chords_are_told_apart() {
+    let g = 8e-5;
+    let m = join(&[
+        boxm([0.0, 0.0, 0.0], [20.0, 20.0, 10.0]),
+        boxm([0.0, 0.0, 10.0 + g], [20.0, 20.0, 20.0]),
+    ]);
+    assert_eq!(curved_closed("gap", &m, "sphere", "10,10,10:r=7".into()), 4);
+    assert_eq!(
+        curved_closed("gap", &m, "cylinder", "10,10,10:x:r=6".into()),
+        4
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: std::env::var("TESSERA_PROPTEST_CASES")
@@ -202,5 +228,26 @@ proptest! {
             octahedron([10.0 + r, y, z], [r, r, r]),
         ]);
         prop_assert_eq!(cut_closed("plane", &m, &[set("plane", format!("z={z}"))]), 4);
+    }
+
+    /// The gap of [`walls_closer_than_the_chords_are_told_apart`] at any width from 1e-6 to
+    /// 1e-3 mm, cut by a sphere or a cylinder of any radius crossing it.
+    #[test]
+    fn walls_a_hair_apart_cut_by_curved_surfaces(
+        e in 3u32..7,
+        r in 3u32..9,
+        cyl in any::<bool>(),
+    ) {
+        let g = 10f64.powi(-(e as i32));
+        let m = join(&[
+            boxm([0.0, 0.0, 0.0], [20.0, 20.0, 10.0]),
+            boxm([0.0, 0.0, 10.0 + g], [20.0, 20.0, 20.0]),
+        ]);
+        let (kind, text) = if cyl {
+            ("cylinder", format!("10,10,10:x:r={}", r as f64 + 0.25))
+        } else {
+            ("sphere", format!("10,10,10:r={}", r as f64 + 0.25))
+        };
+        prop_assert_eq!(curved_closed("gap", &m, kind, text), 4);
     }
 }
