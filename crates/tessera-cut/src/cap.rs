@@ -756,15 +756,23 @@ pub fn triangulate_curved_cap(
                     ),
                     // every crossing, not just the one the triangulator met first: the
                     // cut refines the model around all of them at once
+                    // and every place where two loops come closer than the chords' sagitta
+                    // (in another chart they would cross there)
                     at: {
-                        let mut all = crate::touch::crossings(&pts, &cur, MAX_CROSSINGS);
-                        if all.is_empty() {
-                            all.push([seg_a.0, seg_a.1, seg_b.0, seg_b.1]);
-                        }
-                        all.iter()
+                        let mut all = crate::touch::crossings(pts, cur, MAX_CROSSINGS);
+                        all.push([seg_a.0, seg_a.1, seg_b.0, seg_b.1]);
+                        let mut at: Vec<[f64; 3]> = all
+                            .iter()
                             .flatten()
                             .filter_map(|&i| p3.get(i as usize).copied())
-                            .collect()
+                            .collect();
+                        at.extend(crate::touch::close_pairs(
+                            &p3,
+                            cur,
+                            cv.curvature(),
+                            MAX_CROSSINGS,
+                        ));
+                        at
                     },
                 }
             }
@@ -921,9 +929,8 @@ pub fn triangulate_curved_cap(
             max_points,
             steiner,
         };
-        let (all, tris) =
-            triangulate_loops_refined_by(&pts, &cur, &opts, &split)
-                .map_err(|e| name(e, &pts, &cur))?;
+        let (all, tris) = triangulate_loops_refined_by(&pts, &cur, &opts, &split)
+            .map_err(|e| name(e, &pts, &cur))?;
         prof.lap("    cap: refined CDT");
         let n0 = ids.len();
         let points: Vec<[f64; 3]> = all[n0..].iter().map(|w| chart.inv(*w)).collect();
@@ -1212,7 +1219,8 @@ mod tests {
         let lp = vec![vec![0, 1, 2, 3, 4, 5, 6]];
         let pl = Plane::through([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
         let err = triangulate_cap(&pl, &lp, |v| pts[v as usize]).unwrap_err();
-        assert!(err.contains("lies on the loop edge"), "{err}");
+        // (not foldable: the loop running back along itself is named as such)
+        assert!(err.contains("runs back along itself"), "{err}");
         // Only the turning points may be folded away.
         let t = triangulate_cap_folds(&pl, &lp, |v| pts[v as usize], |v| v == 4 || v == 5).unwrap();
         // Loop edges plus cap edges: every edge twice, in opposite directions.

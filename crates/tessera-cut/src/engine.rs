@@ -35,12 +35,12 @@ use crate::cap::{
     alias_loop_copies, chain_loops, restore_loop_copies, triangulate_cap_touching,
     triangulate_curved_cap, CapFailure, CapFailureKind, EdgeSplit,
 };
-use crate::touch::{add_splits, split_faces, SplitMap};
 use crate::family::Family;
 pub(crate) use crate::geometry::tri_area;
 use crate::origin::{FaceOrigin, OriginCode};
 pub(crate) use crate::profile::Prof;
 use crate::surface::Side;
+use crate::touch::{add_splits, split_faces, SplitMap};
 use crate::{CapInfo, CutError};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};

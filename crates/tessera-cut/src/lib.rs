@@ -89,8 +89,19 @@
 //!   the rounding of a crossing computed near a vertex), and cut vertices of one surface with
 //!   identical chart coordinates are one vertex (a zero-length edge collapse; the degenerate
 //!   sliver faces vanish). After promotion every side decision is again an exact sign.
+//! - Loops that touch: where the model touches itself exactly on a surface, a vertex of one
+//!   loop lies on an edge of another (or of its own loop, not next to it). The vertex is
+//!   inserted into that edge, the faces along the edge are split at it alike in both cells
+//!   ([`touch`]), and the touching region is capped; the parts meeting only there become
+//!   separate pieces (components, then the written check).
+//! - Curved caps whose loops cross in the chart (two walls closer than the chords' sagitta):
+//!   the model is refined finer, twice everywhere, then up to three times only around every
+//!   crossing and every place where two loops come closer than the chords' sagitta (four
+//!   times finer each time), until the loops are told apart.
 //! - Degenerate input is refused, never silently mis-capped: crossing loops (self-intersecting
-//!   input), a vertex lying on another loop's edge, or a plane running along an edge where the
+//!   input, or walls touching on a curved surface), a cross-section running back along itself
+//!   (two faces of the model lying on each other, facing opposite ways:
+//!   [`cap::CapFailureKind::FaceContact`]), or a plane running along an edge where the
 //!   solid touches itself (the inner corner of an L or U cut diagonally through the corner)
 //!   give [`CutError::Cap`] naming the place. Zero-area cross-sections (from zero-area input
 //!   triangles) are closed with zero-area triangles; pieces made only of zero-area triangles
@@ -102,8 +113,8 @@
 //!   zero-area cap triangle `(a, c, b)` ([`cap::triangulate_cap_folds`]). A fold on a face
 //!   that is not axis-aligned rounds to points off the line, and loop edges `a → b` and
 //!   `c → d` cross instead; the foldable one of `b`, `c` is cut off the same way (a cap
-//!   triangle of the fold's own size). A vertex on a loop edge or a crossing anywhere else
-//!   (self-contact, self-intersecting input) is still refused.
+//!   triangle of the fold's own size). A vertex on a loop edge is then a contact (above); a
+//!   crossing anywhere else (self-intersecting input) is still refused.
 //! - Pieces are connected through shared vertices, except that a vertex on a cut with more
 //!   than one fan is split first: parts touching only at a cut vertex are separate pieces.
 //!   A component with negative volume (a cavity, e.g. left by a sphere inside the model)
@@ -444,7 +455,10 @@ fn cut_unchecked(
             let mut message = if missed.len() == 1 {
                 format!("{what} {} of {np} meets no cross-section {why}", numbers[0])
             } else {
-                format!("{what}s {} of {np} meet no cross-section {why}", numbers.join(", "))
+                format!(
+                    "{what}s {} of {np} meet no cross-section {why}",
+                    numbers.join(", ")
+                )
             };
             // A set that misses entirely did not cut the model: refused unless allow_miss. A
             // set of several surfaces of which some cut is still a cut; the surfaces that

@@ -1,7 +1,8 @@
 //! One step of the driver: one family of one cutting set applied to one cell. Parallel
 //! planes are one family cut; curved families first refine the model near the surfaces
 //! ([`crate::subdivide`]) and retry finer when a cap's loops cross or cannot be refined
-//! (twice everywhere, then up to three times only around the crossings);
+//! (twice everywhere, then up to three times only around the crossings and where loops come
+//! closer than the chords' sagitta);
 //! radial sets go to [`crate::radial`], Voronoi sets to [`crate::voronoi`].
 //!
 //! Complexity: that of the family cut (see [`crate::engine`]), times the retries (at most
@@ -92,7 +93,6 @@ pub(crate) fn cut_step(
             // itself). The model is refined around the crossings only, 4 times finer each
             // time (the sagitta 16 times smaller), up to LOCAL_RETRIES times.
             let mut focus = subdivide::Focus::default();
-            let mut last_crossings = 0usize;
             let r = loop {
                 let refined =
                     subdivide::refine_near_focused(mesh, origins, f, max_edge, &focus, limit);
@@ -129,18 +129,12 @@ pub(crate) fn cut_step(
                         max_edge /= 3.0;
                         retried_for.get_or_insert(e);
                     }
-                    // (a finer retry that crosses at no fewer places than the one before is
-                    // not telling the loops apart: they touch, and the error stands)
                     Err(CutError::Cap {
                         kind: cap::CapFailureKind::LoopsCross,
                         at,
                         ..
-                    }) if attempt < 2 + LOCAL_RETRIES
-                        && !at.is_empty()
-                        && (last_crossings == 0 || at.len() < last_crossings) =>
-                    {
+                    }) if attempt < 2 + LOCAL_RETRIES && !at.is_empty() => {
                         attempt += 1;
-                        last_crossings = at.len();
                         let edge = if focus.points.is_empty() {
                             max_edge
                         } else {

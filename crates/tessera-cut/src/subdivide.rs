@@ -42,7 +42,14 @@ pub(crate) fn refine_near(
     max_edge: f64,
     max_triangles: usize,
 ) -> Result<Option<(Mesh, Vec<OriginCode>)>, CutError> {
-    refine_near_focused(mesh, origins, fam, max_edge, &Focus::default(), max_triangles)
+    refine_near_focused(
+        mesh,
+        origins,
+        fam,
+        max_edge,
+        &Focus::default(),
+        max_triangles,
+    )
 }
 
 /// Places where the refinement goes finer: triangles near the surface whose bounding box,
@@ -55,7 +62,8 @@ pub(crate) struct Focus {
     pub max_edge: f64,
 }
 
-/// [`refine_near`], finer at the `focus` points. O(n·f) extra for f focus points.
+/// [`refine_near`], finer at the `focus` points. O(n) expected extra per pass (the focus
+/// points hashed by cells of the radius).
 pub(crate) fn refine_near_focused(
     mesh: &Mesh,
     origins: Option<&[OriginCode]>,
@@ -72,16 +80,42 @@ pub(crate) fn refine_near_focused(
     let fe2 = focus.max_edge * focus.max_edge;
     // a triangle is in focus when its bounding box, grown by the radius, holds a focus point
     // (a big face passing by a focus point is refined where it passes, corners far or not)
+    // focus points hashed by cells of the radius (a triangle's grown box is looked up cell
+    // by cell; a box over many cells, rare, tests every point)
+    let r = focus.radius.max(1e-300);
+    let key = |x: f64| (x / r).floor() as i64;
+    let mut cells: FxHashMap<(i64, i64, i64), Vec<u32>> = FxHashMap::default();
+    if focused {
+        for (i, q) in focus.points.iter().enumerate() {
+            cells
+                .entry((key(q[0]), key(q[1]), key(q[2])))
+                .or_default()
+                .push(i as u32);
+        }
+    }
     let limit2 = |c: &[[f64; 3]; 3]| -> f64 {
-        let r = focus.radius;
-        let inside = |q: &[f64; 3]| {
-            (0..3).all(|k| {
-                let lo = c[0][k].min(c[1][k]).min(c[2][k]) - r;
-                let hi = c[0][k].max(c[1][k]).max(c[2][k]) + r;
-                q[k] >= lo && q[k] <= hi
+        if !focused {
+            return me2;
+        }
+        let lo: [f64; 3] = std::array::from_fn(|k| c[0][k].min(c[1][k]).min(c[2][k]) - r);
+        let hi: [f64; 3] = std::array::from_fn(|k| c[0][k].max(c[1][k]).max(c[2][k]) + r);
+        let inside = |q: &[f64; 3]| (0..3).all(|k| q[k] >= lo[k] && q[k] <= hi[k]);
+        let (k0, k1) = (lo.map(key), hi.map(key));
+        let n = (k1[0] - k0[0] + 1) * (k1[1] - k0[1] + 1) * (k1[2] - k0[2] + 1);
+        let hit = if n > 512 {
+            focus.points.iter().any(inside)
+        } else {
+            (k0[0]..=k1[0]).any(|x| {
+                (k0[1]..=k1[1]).any(|y| {
+                    (k0[2]..=k1[2]).any(|z| {
+                        cells
+                            .get(&(x, y, z))
+                            .is_some_and(|is| is.iter().any(|&i| inside(&focus.points[i as usize])))
+                    })
+                })
             })
         };
-        if focused && focus.points.iter().any(inside) {
+        if hit {
             fe2
         } else {
             me2

@@ -12,7 +12,8 @@
 //! endpoints) on the chart image of the edge it splits; a face is replaced by triangles that
 //! cover the same polygon (the face with its edge points), with the same orientation, and
 //! every directed edge of the old face is the union of directed edges of the new ones.
-//! [`crossings`] lists every pair of loop edges that cross (for the curved cut's local
+//! [`crossings`] lists every pair of loop edges that cross in a chart, [`close_pairs`] every
+//! pair that comes closer in 3D than the chords' sagitta (for the curved cut's local
 //! refinement where two loops come closer than their chords can tell apart).
 //!
 //! Complexity: O(n + k) expected for n loop vertices (a uniform grid of the loops' edges;
@@ -207,7 +208,12 @@ pub fn crossings(pts: &[[f64; 2]], loops: &[Vec<u32>], limit: usize) -> Vec<[u32
         let s = |x: u32, y: u32, z: u32| orient2d(p(x), p(y), p(z));
         let (s1, s2) = (s(a, b, c), s(a, b, d));
         let (s3, s4) = (s(c, d, a), s(c, d, b));
-        s1 != Sign::Zero && s2 != Sign::Zero && s1 != s2 && s3 != Sign::Zero && s4 != Sign::Zero && s3 != s4
+        s1 != Sign::Zero
+            && s2 != Sign::Zero
+            && s1 != s2
+            && s3 != Sign::Zero
+            && s4 != Sign::Zero
+            && s3 != s4
     };
     let mut found: Vec<(u32, u32)> = Vec::new();
     let check = |i: u32, j: u32, found: &mut Vec<(u32, u32)>| {
@@ -240,6 +246,110 @@ pub fn crossings(pts: &[[f64; 2]], loops: &[Vec<u32>], limit: usize) -> Vec<[u32
             [a, b, c, d]
         })
         .collect()
+}
+
+/// The endpoints of every pair of loop edges (not sharing a vertex) that come closer in 3D
+/// than their chords' sagitta on a surface of curvature `kappa` could tell apart (twice
+/// `κ(ℓa² + ℓb²)/8`): where two loops' chords may cross in a cap's chart although the walls
+/// they follow do not meet. At most `limit` pairs. O(n + k) expected (a hash grid of the
+/// edges' boxes, grown by that distance; cells of the mean edge length).
+pub fn close_pairs(p3: &[[f64; 3]], loops: &[Vec<u32>], kappa: f64, limit: usize) -> Vec<[f64; 3]> {
+    let segs: Vec<(u32, u32)> = loops
+        .iter()
+        .flat_map(|l| (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()])))
+        .filter(|(a, b)| a != b)
+        .collect();
+    if segs.is_empty() || !(kappa.is_finite() && kappa > 0.0) {
+        return Vec::new();
+    }
+    let p = |v: u32| p3[v as usize];
+    let len2 = |&(a, b): &(u32, u32)| {
+        let (x, y) = (p(a), p(b));
+        (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)
+    };
+    let sag = |i: usize| kappa * len2(&segs[i]) / 8.0;
+    let mean = segs.iter().map(|s| len2(s).sqrt()).sum::<f64>() / segs.len() as f64;
+    let cell = mean.max(1e-300);
+    let key = |x: f64| (x / cell).floor() as i64;
+    let mut grid: FxHashMap<(i64, i64, i64), Vec<u32>> = FxHashMap::default();
+    for (i, &(a, b)) in segs.iter().enumerate() {
+        let g = 2.0 * sag(i);
+        let (x, y) = (p(a), p(b));
+        let lo = [x[0].min(y[0]) - g, x[1].min(y[1]) - g, x[2].min(y[2]) - g];
+        let hi = [x[0].max(y[0]) + g, x[1].max(y[1]) + g, x[2].max(y[2]) + g];
+        let (k0, k1) = (lo.map(key), hi.map(key));
+        if (k1[0] - k0[0] + 1) * (k1[1] - k0[1] + 1) * (k1[2] - k0[2] + 1) > 4096 {
+            continue; // a very long chord: its sagitta is not what makes loops cross
+        }
+        for u in k0[0]..=k1[0] {
+            for v in k0[1]..=k1[1] {
+                for w in k0[2]..=k1[2] {
+                    grid.entry((u, v, w)).or_default().push(i as u32);
+                }
+            }
+        }
+    }
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for es in grid.values() {
+        for (x, &i) in es.iter().enumerate() {
+            for &j in &es[x + 1..] {
+                let ((a, b), (c, d)) = (segs[i as usize], segs[j as usize]);
+                if a == c || a == d || b == c || b == d {
+                    continue;
+                }
+                let g = 2.0 * (sag(i as usize) + sag(j as usize));
+                if seg_dist2(p(a), p(b), p(c), p(d)) <= g * g {
+                    pairs.push((i.min(j), i.max(j)));
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs.truncate(limit);
+    pairs
+        .into_iter()
+        .flat_map(|(i, j)| {
+            let ((a, b), (c, d)) = (segs[i as usize], segs[j as usize]);
+            [p(a), p(b), p(c), p(d)]
+        })
+        .collect()
+}
+
+/// Squared distance between the segments `a b` and `c d` (closest points, clamped).
+fn seg_dist2(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    let sub = |x: [f64; 3], y: [f64; 3]| [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
+    let dot = |x: [f64; 3], y: [f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    let (u, v, w) = (sub(b, a), sub(d, c), sub(a, c));
+    let (aa, bb, cc, dd, ee) = (dot(u, u), dot(u, v), dot(v, v), dot(u, w), dot(v, w));
+    let den = aa * cc - bb * bb;
+    let mut s = if den > 1e-300 {
+        ((bb * ee - cc * dd) / den).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut t = if cc > 1e-300 { (bb * s + ee) / cc } else { 0.0 };
+    if t < 0.0 {
+        t = 0.0;
+        s = if aa > 1e-300 {
+            (-dd / aa).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+    } else if t > 1.0 {
+        t = 1.0;
+        s = if aa > 1e-300 {
+            ((bb - dd) / aa).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+    }
+    let q = [
+        w[0] + s * u[0] - t * v[0],
+        w[1] + s * u[1] - t * v[1],
+        w[2] + s * u[2] - t * v[2],
+    ];
+    dot(q, q)
 }
 
 /// The points to insert per undirected edge (`min`, `max` id), ordered from `min` to `max`.
@@ -429,7 +539,12 @@ mod tests {
         let mut map = SplitMap::default();
         add_splits(&mut map, &[(1, 0, vec![2])]);
         let mut copies = Vec::new();
-        assert!(split_faces(&mut faces, &map, |v| pos[v as usize], |f| copies.push(f)));
+        assert!(split_faces(
+            &mut faces,
+            &map,
+            |v| pos[v as usize],
+            |f| copies.push(f)
+        ));
         assert_eq!(faces.len(), 4);
         assert_eq!(copies, vec![0, 1]);
         // every directed edge has its twin
@@ -460,7 +575,10 @@ mod tests {
         ];
         let mut faces = vec![[0, 1, 2]];
         let mut map = SplitMap::default();
-        add_splits(&mut map, &[(0, 1, vec![3]), (1, 2, vec![4]), (2, 0, vec![5])]);
+        add_splits(
+            &mut map,
+            &[(0, 1, vec![3]), (1, 2, vec![4]), (2, 0, vec![5])],
+        );
         assert!(split_faces(&mut faces, &map, |v| pos[v as usize], |_| {}));
         assert_eq!(faces.len(), 4);
         let area: f64 = faces

@@ -372,3 +372,57 @@ fn runaway_sets_are_refused_by_named_limits() {
     );
     assert!(!radial.to_string().contains("Some("), "{radial}");
 }
+
+/// A set some of whose surfaces miss while others cut is a cut (issue 12): the surfaces that
+/// missed are named by a warning, the cells on both sides of each stay whole. A set missing
+/// entirely is still refused (or, with `allow_miss`, a warning naming all its surfaces).
+#[test]
+fn a_set_that_partly_misses_cuts_and_names_the_misses() {
+    let m = demo::cube(20.0);
+    let misses = |r: &tessera_cut::CutResult| -> Vec<(usize, Vec<u32>)> {
+        r.warnings
+            .iter()
+            .filter_map(|w| match w {
+                tessera_cut::CutWarning::Miss { set, surfaces, .. } => {
+                    Some((*set, surfaces.clone()))
+                }
+                _ => None,
+            })
+            .collect()
+    };
+    // offsets: the second plane lies above the cube
+    let r = cut(&m, &one("offsets", "z:5,25"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+    assert_eq!(misses(&r), vec![(0, vec![1])]);
+    let text = r.warnings[0].to_string();
+    assert!(text.contains("plane 2 of 2"), "{text}");
+    // radial about an axis beside the cube: only the half-plane toward the cube cuts it
+    let r = cut(&m, &one("radial", "30,0,0:z:4"), &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 2);
+    let w = misses(&r);
+    // the half-planes at 0°, 90° and 270° point away from the cube; the start plane (0° and
+    // 180°) is one plane through the axis and cuts the cube on the 180° side
+    assert_eq!(w, vec![(0, vec![1, 3])], "{:?}", r.warnings);
+    // a later set that partly misses still cuts every cell of the earlier one
+    let sets = [
+        CutSet::parse("plane", "x=0").unwrap(),
+        CutSet::parse("slabs", "z:2").unwrap(),
+        CutSet::parse("offsets", "y:-5,15").unwrap(),
+    ];
+    let r = cut(&m, &sets, &CutOptions::default()).unwrap();
+    check_cut(&m, &r);
+    assert_eq!(r.pieces.len(), 8);
+    assert_eq!(misses(&r), vec![(2, vec![1])]);
+    // a set that misses entirely
+    let e = cut(&m, &one("offsets", "z:30,40"), &CutOptions::default()).unwrap_err();
+    assert!(matches!(e, CutError::Miss { set: 0, .. }), "{e}");
+    let opts = CutOptions {
+        allow_miss: true,
+        ..Default::default()
+    };
+    let r = cut(&m, &one("offsets", "z:30,40"), &opts).unwrap();
+    assert_eq!(r.pieces.len(), 1);
+    assert_eq!(misses(&r), vec![(0, vec![0, 1])]);
+}

@@ -2,8 +2,11 @@
 //! after default repair, cut by every kind of cutting set (an oblique plane through the centre,
 //! `slabs z:4`, `radial z:4`, `shells cylinder:z:2`, a sphere, a wave). Each cut either gives
 //! pieces that are closed as written ([`tessera_mesh::WrittenCheck`]) with volumes adding up
-//! to the input's (1e-9 relative), or is refused with a typed error. The counts (closed /
-//! refused by reason) are printed (`-- --nocapture`). Without the corpus the test is ignored
+//! to the input's (1e-9 relative), or is refused with a typed error. A cap is refused only
+//! on inputs that cross themselves or whose shells overlap (they need the self-union the
+//! pipeline runs first), and a set is refused as a miss only when it misses entirely (the
+//! one such cut is named). The counts (closed / refused by reason) are printed
+//! (`-- --nocapture`). Without the corpus the test is ignored
 //! (see `build.rs`), never passed.
 
 use tessera_cut::{cut, CutError, CutOptions, CutSet};
@@ -59,6 +62,8 @@ fn thingi_dev_sweep() {
     let mut refused: std::collections::BTreeMap<String, usize> = Default::default();
     let mut by_kind: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
     let mut failures = Vec::new();
+    // (file, kind) of every refusal in the cap or for a miss
+    let mut cap_or_miss: Vec<(String, &str, String)> = Vec::new();
     for path in &paths {
         let name = path.file_name().unwrap_or_default().to_string_lossy();
         let l = tessera_io::read_path(path).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -66,6 +71,7 @@ fn thingi_dev_sweep() {
         tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         m.compact();
         let vin = m.volume();
+        let needs_union = tessera_union::inspect(&m).needs_union();
         for (kind, set) in cut_kinds(m.bbox().center()) {
             let entry = by_kind.entry(kind).or_default();
             match cut(&m, std::slice::from_ref(&set), &CutOptions::default()) {
@@ -100,6 +106,19 @@ fn thingi_dev_sweep() {
                     if !matches!(e, CutError::NotClosed { .. }) {
                         eprintln!("  {name} {kind}: {}", &s[..s.len().min(240)]);
                     }
+                    match &e {
+                        // a set some of whose surfaces cut is no miss (issue 12)
+                        CutError::Miss { .. } => {
+                            cap_or_miss.push((name.to_string(), kind, reason(&e)))
+                        }
+                        // crossing loops, self-contact, loops running back along themselves:
+                        // only where the input crosses itself or its shells overlap (the
+                        // pipeline unions those first; the union corpus test cuts them after)
+                        CutError::Cap { .. } if !needs_union => {
+                            cap_or_miss.push((name.to_string(), kind, reason(&e)))
+                        }
+                        _ => {}
+                    }
                     *refused.entry(reason(&e)).or_default() += 1;
                     entry.1 += 1;
                 }
@@ -120,6 +139,18 @@ fn thingi_dev_sweep() {
         eprintln!("  refused: {r}: {n}");
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // The one miss left is a whole set: 85770's parts lie apart from the planes x = 0 and
+    // y = 0 through its box centre (no triangle crosses either), so radial z:4 about the
+    // centre meets nothing at all. Partial misses (42293's radial z:4: plane 2 of 4) cut.
+    let named = [("85770.stl", "radial z:4", "miss")];
+    let got: Vec<(&str, &str, &str)> = cap_or_miss
+        .iter()
+        .map(|(n, k, r)| (n.as_str(), *k, r.as_str()))
+        .collect();
+    assert_eq!(
+        got, named,
+        "cap refusals on inputs that need no union, or misses, beyond the named ones"
+    );
     // Default repair closes every thingi-dev upload but two (42722: non-manifold edges whose
     // sheets cannot be oriented, 49888: a fin whose sheets share both ends), 6 cuts each;
     // before repair finished the job (issue 12) it was 17 uploads, 102 cuts.

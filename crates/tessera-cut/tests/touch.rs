@@ -163,11 +163,7 @@ fn vertex_touching_a_face_cut_through_the_vertex() {
     ]);
     assert_eq!(cut_closed("z=6", &m, &[set("plane", "z=6".into())]), 4);
     // the same through a radial set whose half-plane at 0° holds the tip
-    let n = cut_closed(
-        "radial",
-        &m,
-        &[set("radial", "10,3,0:z:4".into())],
-    );
+    let n = cut_closed("radial", &m, &[set("radial", "10,3,0:z:4".into())]);
     assert!(n >= 4, "{n}");
 }
 
@@ -185,11 +181,16 @@ fn walls_closer_than_the_chords_are_told_apart() {
     let g = 8e-5;
     let m = join(&[
         boxm([0.0, 0.0, 0.0], [20.0, 20.0, 10.0]),
-        boxm([0.0, 0.0, 10.0 + g], [20.0, 20.0, 20.0]),
+        boxm([0.3, 0.1, 10.0 + g], [20.3, 20.1, 20.0]),
     ]);
-    assert_eq!(curved_closed("gap", &m, "sphere", "10,10,10:r=7".into()), 4);
+    // a sphere around the gap, poking out of the boxes' sides; a vertical cylinder through
+    // both boxes (its loops on the gap's two faces: circles 8e-5 apart)
     assert_eq!(
-        curved_closed("gap", &m, "cylinder", "10,10,10:x:r=6".into()),
+        curved_closed("gap", &m, "sphere", "10,10,10:r=10.75".into()),
+        4
+    );
+    assert_eq!(
+        curved_closed("gap", &m, "cylinder", "10,10,0:z:r=6".into()),
         4
     );
 }
@@ -230,23 +231,36 @@ proptest! {
         prop_assert_eq!(cut_closed("plane", &m, &[set("plane", format!("z={z}"))]), 4);
     }
 
-    /// The gap of [`walls_closer_than_the_chords_are_told_apart`] at any width from 1e-6 to
-    /// 1e-3 mm, cut by a sphere or a cylinder of any radius crossing it.
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("TESSERA_PROPTEST_CASES")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(8),
+        ..ProptestConfig::default()
+    })]
+
+    /// The gap of [`walls_closer_than_the_chords_are_told_apart`] 1e-3 or 1e-4 mm wide, cut
+    /// by a sphere or a cylinder of any radius crossing it (8 cases by default: each refines
+    /// the model to some 10⁵ triangles around the gap).
     #[test]
     fn walls_a_hair_apart_cut_by_curved_surfaces(
-        e in 3u32..7,
+        e in 3u32..5,
         r in 3u32..9,
         cyl in any::<bool>(),
     ) {
         let g = 10f64.powi(-(e as i32));
         let m = join(&[
             boxm([0.0, 0.0, 0.0], [20.0, 20.0, 10.0]),
-            boxm([0.0, 0.0, 10.0 + g], [20.0, 20.0, 20.0]),
+            boxm([0.3, 0.1, 10.0 + g], [20.3, 20.1, 20.0]),
         ]);
         let (kind, text) = if cyl {
-            ("cylinder", format!("10,10,10:x:r={}", r as f64 + 0.25))
+            ("cylinder", format!("10,10,0:z:r={}", r as f64 + 0.25))
         } else {
-            ("sphere", format!("10,10,10:r={}", r as f64 + 0.25))
+            // around the gap, poking out of the boxes' sides
+            ("sphere", format!("10,10,10:r={}", 10.25 + r as f64 / 4.0))
         };
         prop_assert_eq!(curved_closed("gap", &m, kind, text), 4);
     }

@@ -2,10 +2,12 @@
 //! after the default repair and has crossing triangles, coplanar overlaps or nested shells is
 //! unioned — no refusal allowed; the result must be closed (or PWN with touching edges) and
 //! oriented, and cutting it by the six kinds of cutting set must give pieces closed
-//! as written whose volumes sum to the union's (1e-9 relative), or a typed refusal. The
+//! as written whose volumes sum to the union's (1e-9 relative), or a typed refusal — never a
+//! miss, and in the cap only the named ones ([`CAP_REFUSED`]). The
 //! meshes that stay open are named ([`NOT_PWN`]) and checked to be not PWN.
 
-use tessera_cut::{cut, CutOptions, CutSet};
+use tessera_cut::cap::CapFailureKind;
+use tessera_cut::{cut, CutError, CutOptions, CutSet};
 use tessera_mesh::{Mesh, TopologyReport, WrittenCheck};
 
 const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
@@ -59,6 +61,26 @@ fn meshes() -> Vec<(String, Mesh)> {
     out
 }
 
+/// The cuts of a union refused in the cap, and why: the teapot's lid rests on its body, and
+/// the union keeps both faces of that contact — 52 mm² of the lid's underside lying on the
+/// body's rim at z = 23.0002, facing opposite ways (a crack of zero width). A surface through
+/// it meets a cross-section that runs back along itself (the plane of `radial z:4`: refused
+/// as a face contact), or loops on one circle of the cylinder that cross however finely the
+/// model is refined there (`shells cylinder:z:2`). No piece cut there can be closed as
+/// written while the union keeps those faces. Every other cap on a union is made: loops
+/// touching at a point (a vertex on another loop's edge) are capped, and walls closer than
+/// the chords' sagitta (449816's wall 8e-5 mm above another, `shells sphere:1`) are told
+/// apart by refining the model around the crossings.
+const CAP_REFUSED: &[(&str, &str, &str, CapFailureKind)] = &[
+    ("teapot.stl", "radial", "z:4", CapFailureKind::FaceContact),
+    (
+        "teapot.stl",
+        "shells",
+        "cylinder:z:2",
+        CapFailureKind::LoopsCross,
+    ),
+];
+
 fn sets(m: &Mesh) -> Vec<(&'static str, String)> {
     let b = m.bbox();
     let c = b.center();
@@ -84,6 +106,7 @@ fn sets(m: &Mesh) -> Vec<(&'static str, String)> {
 fn corpus_unions_are_closed_and_cut_closed() {
     let mut unioned = 0;
     let mut refused = Vec::new();
+    let mut cap_refused: Vec<(String, &str, String, CapFailureKind)> = Vec::new();
     for (name, m) in meshes() {
         let i = tessera_union::inspect(&m);
         let closed = TopologyReport::of(&m).closed;
@@ -140,13 +163,29 @@ fn corpus_unions_are_closed_and_cut_closed() {
                         "{name} {kind} {text}: volumes {sum} vs {vol}"
                     );
                 }
-                Err(e) => refused.push(format!("{name} {kind} {text}: {e}")),
+                Err(e) => {
+                    match &e {
+                        CutError::Miss { .. } => {
+                            panic!("{name} {kind} {text}: a set of the union misses: {e}")
+                        }
+                        CutError::Cap { kind: k, .. } => {
+                            cap_refused.push((name.clone(), kind, text.clone(), *k))
+                        }
+                        _ => {}
+                    }
+                    refused.push(format!("{name} {kind} {text}: {e}"))
+                }
             }
         }
     }
     for r in &refused {
         eprintln!("refused: {r}");
     }
+    let want: Vec<(String, &str, String, CapFailureKind)> = CAP_REFUSED
+        .iter()
+        .map(|&(n, k, t, f)| (n.to_string(), k, t.to_string(), f))
+        .collect();
+    assert_eq!(cap_refused, want, "cap refusals beyond the named ones");
     assert!(
         unioned >= 4,
         "only {unioned} corpus meshes needed the union"
