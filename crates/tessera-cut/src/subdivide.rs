@@ -13,6 +13,9 @@
 //! triangles at the same midpoint. Midpoints lie on the original triangles, so the surface,
 //! its volume and its closedness are unchanged; faces keep their provenance and tags.
 //!
+//! A [`Focus`] refines finer around given points (where two cross-section loops crossed in
+//! the cap's chart: walls closer to each other than the chords' sagitta).
+//!
 //! Complexity: O(n) per pass (parallel test), a pass per halving of the longest near edge;
 //! output size bounded by `max_triangles` (an error beyond, naming the tolerance).
 
@@ -31,6 +34,7 @@ pub use crate::geometry::chord_length;
 
 /// Refines `mesh` near the surfaces of `fam` so no near edge exceeds `max_edge`.
 /// Returns `None` when nothing needed splitting.
+#[cfg(test)]
 pub(crate) fn refine_near(
     mesh: &Mesh,
     origins: Option<&[OriginCode]>,
@@ -38,10 +42,85 @@ pub(crate) fn refine_near(
     max_edge: f64,
     max_triangles: usize,
 ) -> Result<Option<(Mesh, Vec<OriginCode>)>, CutError> {
+    refine_near_focused(
+        mesh,
+        origins,
+        fam,
+        max_edge,
+        &Focus::default(),
+        max_triangles,
+    )
+}
+
+/// Places where the refinement goes finer: triangles near the surface whose bounding box,
+/// grown by `radius`, holds one of `points` are refined to `max_edge` (where two cross-section
+/// loops came closer than their chords could tell apart).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Focus {
+    pub points: Vec<[f64; 3]>,
+    pub radius: f64,
+    pub max_edge: f64,
+}
+
+/// [`refine_near`], finer at the `focus` points. O(n) expected extra per pass (the focus
+/// points hashed by cells of the radius).
+pub(crate) fn refine_near_focused(
+    mesh: &Mesh,
+    origins: Option<&[OriginCode]>,
+    fam: &CurvedFamily,
+    max_edge: f64,
+    focus: &Focus,
+    max_triangles: usize,
+) -> Result<Option<(Mesh, Vec<OriginCode>)>, CutError> {
     if !(max_edge.is_finite() && max_edge > 0.0) {
         return Ok(None);
     }
     let me2 = max_edge * max_edge;
+    let focused = !focus.points.is_empty() && focus.max_edge > 0.0 && focus.max_edge < max_edge;
+    let fe2 = focus.max_edge * focus.max_edge;
+    // a triangle is in focus when its bounding box, grown by the radius, holds a focus point
+    // (a big face passing by a focus point is refined where it passes, corners far or not)
+    // focus points hashed by cells of the radius (a triangle's grown box is looked up cell
+    // by cell; a box over many cells, rare, tests every point)
+    let r = focus.radius.max(1e-300);
+    let key = |x: f64| (x / r).floor() as i64;
+    let mut cells: FxHashMap<(i64, i64, i64), Vec<u32>> = FxHashMap::default();
+    if focused {
+        for (i, q) in focus.points.iter().enumerate() {
+            cells
+                .entry((key(q[0]), key(q[1]), key(q[2])))
+                .or_default()
+                .push(i as u32);
+        }
+    }
+    let limit2 = |c: &[[f64; 3]; 3]| -> f64 {
+        if !focused {
+            return me2;
+        }
+        let lo: [f64; 3] = std::array::from_fn(|k| c[0][k].min(c[1][k]).min(c[2][k]) - r);
+        let hi: [f64; 3] = std::array::from_fn(|k| c[0][k].max(c[1][k]).max(c[2][k]) + r);
+        let inside = |q: &[f64; 3]| (0..3).all(|k| q[k] >= lo[k] && q[k] <= hi[k]);
+        let (k0, k1) = (lo.map(key), hi.map(key));
+        let n = (k1[0] - k0[0] + 1) * (k1[1] - k0[1] + 1) * (k1[2] - k0[2] + 1);
+        let hit = if n > 512 {
+            focus.points.iter().any(inside)
+        } else {
+            (k0[0]..=k1[0]).any(|x| {
+                (k0[1]..=k1[1]).any(|y| {
+                    (k0[2]..=k1[2]).any(|z| {
+                        cells
+                            .get(&(x, y, z))
+                            .is_some_and(|is| is.iter().any(|&i| inside(&focus.points[i as usize])))
+                    })
+                })
+            })
+        };
+        if hit {
+            fe2
+        } else {
+            me2
+        }
+    };
     let mut cur: Option<(Mesh, Vec<OriginCode>)> = None;
     loop {
         let (pos, tris) = match &cur {
@@ -60,7 +139,7 @@ pub(crate) fn refine_near(
                 let c = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
                 let l = [d2(c[0], c[1]), d2(c[1], c[2]), d2(c[2], c[0])];
                 let k = (0..3).max_by(|&i, &j| l[i].total_cmp(&l[j])).unwrap_or(0);
-                if l[k] <= me2 {
+                if l[k] <= fe2.min(me2) || l[k] <= limit2(&c) {
                     return None;
                 }
                 let d = near[t[0] as usize]
