@@ -306,6 +306,8 @@ fn scan(mesh: &Mesh) -> Scan {
             label,
             count,
             pwn: adj.balanced && !tris.is_empty(),
+            // no edge used by more than a manifold pair (the joins are those edges' uses)
+            manifold: adj.joins.is_empty(),
         }
     };
     drop((edges, adj));
@@ -781,11 +783,20 @@ fn is_pwn_from(mesh: &Mesh, edges: &EdgeTable) -> bool {
     !mesh.triangles.is_empty() && balanced
 }
 
+/// Every edge on exactly two faces.
+fn is_manifold_from(edges: &EdgeTable) -> bool {
+    let mut two = true;
+    edges.for_each_edge(|_, _, uses| two &= uses.len() == 2);
+    two
+}
+
 /// Shells (edge-connected components) and whether the mesh is PWN, from one edge table.
 struct Shells {
     label: Vec<u32>,
     count: usize,
     pwn: bool,
+    /// Every edge on exactly two faces (then one shell cannot hold a sheet nested in another).
+    manifold: bool,
 }
 
 impl Shells {
@@ -798,6 +809,7 @@ impl Shells {
         let (label, count) = tessera_mesh::topology::shell_labels(mesh, edges);
         Shells {
             pwn: is_pwn_from(mesh, edges),
+            manifold: is_manifold_from(edges),
             label,
             count,
         }
@@ -995,7 +1007,14 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     let mesh = welded.as_ref().unwrap_or(mesh);
-    if outs.is_empty() && shells.count <= 1 {
+    // One edge-connected shell with an edge on more than two faces can hold a sheet inside
+    // another (a box nested in a box, joined at a common edge) with no pair crossing: its
+    // sheets are labelled like shells. (The weld may join sheets repair split.)
+    let manifold = match &welded {
+        Some(w) => is_manifold_from(&EdgeTable::new(w)),
+        None => shells.manifold,
+    };
+    if outs.is_empty() && shells.count <= 1 && manifold {
         // nothing crosses and no shell can lie inside another: what a clean mesh pays
         let n = mesh.triangles.len();
         let report = UnionReport {
@@ -1048,7 +1067,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         triangles_in: mesh.triangles.len(),
         ..Default::default()
     };
-    if !inspection.needs_union() {
+    if !inspection.needs_union() && manifold {
         report.triangles_out = original.triangles.len();
         if flipped.is_empty() {
             return Ok((original.clone(), report));
@@ -1358,6 +1377,14 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
                 (true, true) => Label::Keep,
                 (true, false) => Label::Flip,
             };
+        }
+        let untouched = report.triangles_split == 0
+            && report.shells_turned_outward == 0
+            && face_label.iter().all(|&l| l == Label::Keep);
+        if untouched {
+            // only the sheets of a non-manifold shell were labelled, and every face stays
+            report.triangles_out = original.triangles.len();
+            return Ok((original.clone(), report));
         }
         match assemble(
             mesh,

@@ -974,13 +974,13 @@ proptest! {
     }
 }
 
-/// Cases the near-coincident property found (three rotated, one ulp-moved): the first gave
+/// Cases the near-coincident property found (four rotated, one ulp-moved): the first gave
 /// 8 mm³ for 10 (a box's face within a rounding of another's, its whole shell labelled at one
 /// point on the wrong side; now its labels disagree and it is refused, or resolved exactly).
 #[test]
 fn near_coincident_regressions() {
     type Case<'a> = (&'a [RawBox], &'a [i64], Option<(f64, f64)>);
-    let cases: [Case; 4] = [
+    let cases: [Case; 5] = [
         (
             &[(0, 0, 0, 2, 2, 1), (0, 2, 1, 2, 1, 2), (0, 1, 1, 2, 1, 1)],
             &[0],
@@ -998,6 +998,14 @@ fn near_coincident_regressions() {
             &[(2, 1, 0, 1, 1, 1), (2, 1, 0, 2, 2, 2)],
             &[0],
             Some((0.7458486835935628, 1.409296003615997)),
+        ),
+        // a box inside another joined to it at a common edge (one edge-connected shell, the
+        // edge on four faces), rotated: no pair crosses, and the one-shell fast path returned
+        // the input (10 mm³ for 8); a non-manifold shell's sheets are now labelled
+        (
+            &[(2, 1, 1, 2, 1, 1), (2, 0, 1, 2, 2, 2)],
+            &[0],
+            Some((0.9782346331087591, 1.3894640003588972)),
         ),
         // three boxes sharing their bottom, tops and sides a few ulps apart
         (
