@@ -14,6 +14,7 @@ use crate::pieces::Piece;
 use crate::profile;
 use crate::written;
 use rayon::prelude::*;
+use tessera_mesh::pinch::Separation;
 use tessera_mesh::Mesh;
 
 /// Splits cells into connected pieces, combines cell indices per set, orders the pieces and
@@ -21,15 +22,16 @@ use tessera_mesh::Mesh;
 ///
 /// Unless `allow_open`, every piece is then made closed as written
 /// ([`written::split_for_writing`]: sheets touching along an edge or at a vertex become
-/// separate pieces), or the cut fails with [`CutError::PieceNotClosed`].
+/// separate pieces, or one sheet touching itself has its copies moved apart), or the cut
+/// fails with [`CutError::PieceNotClosed`]. Returns the pieces and what the moves did.
 pub(crate) fn finalize(
     works: Vec<Work>,
     steps: &[(usize, u32)],
     nsets: usize,
     allow_open: bool,
-) -> Result<Vec<Piece>, CutError> {
+) -> Result<(Vec<Piece>, Separation), CutError> {
     let mut prof = profile::Prof::new();
-    let per_cell: Vec<Result<Vec<Piece>, CutError>> = works
+    let per_cell: Vec<Result<(Vec<Piece>, Separation), CutError>> = works
         .into_par_iter()
         .map(|w| {
             // mixed radix, first family of a set varying fastest
@@ -40,19 +42,20 @@ pub(crate) fn finalize(
                 mult[s] = mult[s].saturating_mul(cells);
             }
             let mut out = Vec::new();
+            let mut note = Separation::default();
             for (mesh, origins) in split_components(w) {
                 let parts = if allow_open {
                     vec![(mesh, origins)]
                 } else {
                     let b = mesh.bbox();
-                    written::split_for_writing(mesh, origins).map_err(|defect| {
-                        CutError::PieceNotClosed {
+                    written::split_for_writing_noting(mesh, origins, &mut note).map_err(
+                        |defect| CutError::PieceNotClosed {
                             cell: per_set.clone(),
                             lo: tessera_mesh::fmt_point(b.min),
                             hi: tessera_mesh::fmt_point(b.max),
                             defect: Box::new(defect),
-                        }
-                    })?
+                        },
+                    )?
                 };
                 out.extend(parts.into_iter().map(|(mesh, origins)| Piece {
                     mesh,
@@ -61,12 +64,15 @@ pub(crate) fn finalize(
                     neighbors: Vec::new(),
                 }));
             }
-            Ok(out)
+            Ok((out, note))
         })
         .collect();
     let mut pieces: Vec<Piece> = Vec::new();
+    let mut separation = Separation::default();
     for r in per_cell {
-        pieces.extend(r?);
+        let (p, note) = r?;
+        pieces.extend(p);
+        separation.absorb(&note);
     }
     prof.lap("  components");
     let keyed: Vec<([f64; 3], [f64; 3])> = pieces
@@ -157,7 +163,7 @@ pub(crate) fn finalize(
         p.neighbors.dedup();
     }
     prof.lap("  neighbours");
-    Ok(pieces)
+    Ok((pieces, separation))
 }
 
 /// True when every triangle is exactly collinear or has coincident corners.

@@ -467,7 +467,10 @@ fn cut_unchecked(
         .collect();
     prof.lap("steps");
     watch.check()?;
-    let mut pieces = finalize(works, &step_cells, sets.len(), opts.allow_open)?;
+    let (mut pieces, separation) = finalize(works, &step_cells, sets.len(), opts.allow_open)?;
+    if separation.points > 0 {
+        warnings.push(CutWarning::TouchingMoved(separation));
+    }
     prof.lap("finalize");
     // Pieces made only of zero-area triangles (cut off zero-area input slivers) are dropped.
     let before = pieces.len();

@@ -1,6 +1,6 @@
 //! What a cut tells the user without stopping: [`CutWarning`] (missed planes, open input and
 //! chains, dropped flat pieces, fit-to-bed sets that needed no cut, Voronoi grout and moved
-//! seeds), with its message numbered as the user counts sets and planes (from 1).
+//! seeds, touching sheets moved apart for writing), with its message numbered as the user counts sets and planes (from 1).
 
 use serde::Serialize;
 
@@ -48,6 +48,10 @@ pub enum CutWarning {
         /// Volume removed (mm³).
         volume: f64,
     },
+    /// Sheets of pieces touching along an edge or at a vertex once rounded to `f32` were
+    /// moved apart, each copy a few `f32` steps into its own side, so that every piece is a
+    /// 2-manifold as written ([`tessera_mesh::pinch::separate_touching`]).
+    TouchingMoved(tessera_mesh::pinch::Separation),
     /// A Voronoi set's seeds were in special position for this cell and were moved slightly.
     SeedsMoved {
         /// Set index.
@@ -94,6 +98,14 @@ impl std::fmt::Display for CutWarning {
             CutWarning::Grout { set, volume } => write!(
                 f,
                 "cutting set {set}: the grout between the Voronoi cells removed {volume:.3} mm³"
+            ),
+            CutWarning::TouchingMoved(s) => write!(
+                f,
+                "{} point(s) where a piece touched itself once rounded to f32 were moved apart \
+                 by {} mm into each sheet's own side ({} mm³ of volume moved)",
+                s.points,
+                tessera_mesh::fmt_num(s.shift),
+                tessera_mesh::fmt_num(s.volume_moved)
             ),
             CutWarning::SeedsMoved { set, by } => write!(
                 f,

@@ -12,18 +12,29 @@
 //! share that edge in memory too — and makes each sheet a piece of its own (a sheet of
 //! negative volume, a cavity, stays with the smallest sheet around it).
 //!
+//! A part that is still not a 2-manifold as written — one connected sheet touching itself
+//! along an edge or at a vertex (3DBenchy's hull and deck once cut), or two cut vertices a
+//! hair apart that round to one `f32` point — has its touching copies moved apart
+//! ([`tessera_mesh::pinch::separate_touching`]: each copy a few `f32` steps into its own
+//! side, the triangles around it refined so that only a corner or a thin strip moves; the
+//! new triangles keep their source's origin).
+//!
 //! Invariant: every piece returned is closed as written (each written edge on exactly two
-//! triangles, used in opposite directions), and the pieces hold exactly the input piece's
-//! triangles, so volumes are conserved. A sheet still not closed on its own (one connected
-//! sheet touching itself along an edge, or a hole) is a [`PieceDefect`] naming the edge. Two
-//! sheets touching at a vertex become separate pieces; a single sheet pinched at a vertex of
-//! its own stays one piece (closed, every edge sound) — it has no other split.
+//! triangles, used in opposite directions), and the pieces hold the input piece's triangles
+//! (split where copies moved apart), so volumes are conserved up to what the separation moves
+//! (about `δ · r · ℓ` per touching edge of length `ℓ`, `δ` and `r` a few and a few dozen `f32`
+//! steps: far below 1e-9 of a piece). Two sheets touching at a vertex or an edge become
+//! separate pieces; a single sheet touching itself is separated in place, and when that is
+//! impossible a piece that is not closed is a [`PieceDefect`] naming the edge and why
+//! (`unresolved`), while a single sheet pinched only at a vertex of its own stays as it is
+//! (closed, every edge sound).
 //!
 //! Complexity: O(n) expected for a piece of n triangles (a copy, a hash weld and an edge
 //! table); the split adds O(n) plus one point-in-solid test per cavity sheet and candidate
-//! host.
+//! host; a separation O(n log t) per attempt (t triangles touched, a few attempts).
 
 use crate::origin::OriginCode;
+use tessera_mesh::pinch::Separation;
 use tessera_mesh::topology::{is_degenerate, EdgeTable, UnionFind, WrittenCheck};
 use tessera_mesh::Mesh;
 
@@ -36,6 +47,9 @@ pub struct PieceDefect {
     pub edges: usize,
     /// One of them (endpoints as written).
     pub at: [[f64; 3]; 2],
+    /// Why moving the touching sheets apart ([`tessera_mesh::pinch::separate_touching`])
+    /// did not help, when it was tried.
+    pub unresolved: Option<tessera_mesh::pinch::TouchingKind>,
 }
 
 /// The kinds of [`PieceDefect`].
@@ -77,7 +91,11 @@ impl std::fmt::Display for PieceDefect {
             self.edges,
             tessera_mesh::fmt_point(self.at[0]),
             tessera_mesh::fmt_point(self.at[1])
-        )
+        )?;
+        if let Some(k) = self.unresolved {
+            write!(f, "; the touching sheets were not moved apart: {k}")?;
+        }
+        Ok(())
     }
 }
 
@@ -88,6 +106,7 @@ fn defect_of(w: &WrittenCheck, mesh: &Mesh) -> PieceDefect {
             kind: PieceDefectKind::Collapsed,
             edges: 0,
             at: [at, at],
+            unresolved: None,
         };
     }
     let kind = if w.nonmanifold_edges > 0 {
@@ -99,6 +118,35 @@ fn defect_of(w: &WrittenCheck, mesh: &Mesh) -> PieceDefect {
         kind,
         edges: w.bad_edges.max(1),
         at: w.sample_bad_edge.unwrap_or([[f64::NAN; 3]; 2]),
+        unresolved: None,
+    }
+}
+
+/// A part that is not a 2-manifold as written, with its touching sheets moved apart
+/// ([`tessera_mesh::pinch::separate_touching`]: each copy of a touching edge or vertex a few
+/// `f32` steps into its own side); the new triangles keep their source's origin. A part that
+/// is closed as written but pinched at a vertex of its own stays as it is when that fails;
+/// one that is not closed is a defect naming why.
+fn separated(
+    mesh: Mesh,
+    origins: Vec<OriginCode>,
+    check: &WrittenCheck,
+    note: &mut Separation,
+) -> Result<(Mesh, Vec<OriginCode>), PieceDefect> {
+    match tessera_mesh::pinch::separate_touching(&mesh) {
+        Ok(s) => {
+            let o = s.source.iter().map(|&f| origins[f as usize]).collect();
+            note.absorb(&s.report);
+            Ok((s.mesh, o))
+        }
+        Err(_) if check.closed => Ok((mesh, origins)),
+        Err(e) => {
+            let mut d = defect_of(check, &mesh);
+            if let tessera_mesh::MeshError::Touching { kind, .. } = e {
+                d.unresolved = Some(kind);
+            }
+            Err(d)
+        }
     }
 }
 
@@ -107,6 +155,15 @@ fn defect_of(w: &WrittenCheck, mesh: &Mesh) -> PieceDefect {
 pub fn split_for_writing(
     mesh: Mesh,
     origins: Vec<OriginCode>,
+) -> Result<Vec<(Mesh, Vec<OriginCode>)>, PieceDefect> {
+    split_for_writing_noting(mesh, origins, &mut Separation::default())
+}
+
+/// [`split_for_writing`], adding what the separation of touching sheets did to `note`.
+pub fn split_for_writing_noting(
+    mesh: Mesh,
+    origins: Vec<OriginCode>,
+    note: &mut Separation,
 ) -> Result<Vec<(Mesh, Vec<OriginCode>)>, PieceDefect> {
     if !tessera_mesh::topology::rounding_welds(&mesh) {
         // the file's topology is the piece's own: check it without building the file's mesh
@@ -169,11 +226,8 @@ pub fn split_for_writing(
         *l = root_label[r];
     }
     if nsheets <= 1 {
-        return if check.closed {
-            Ok(vec![(mesh, origins)])
-        } else {
-            Err(defect_of(&check, &mesh))
-        };
+        // one sheet touching itself: its copies moved apart, or the reason
+        return Ok(vec![separated(mesh, origins, &check, note)?]);
     }
     // Sheet of every triangle of the piece: kept ones by their written triangle, the ones
     // rounding dropped by a vertex they share with a kept one (they are not written anyway).
@@ -242,11 +296,12 @@ pub fn split_for_writing(
         let mut m = mesh.submesh(&fs);
         m.compact();
         let w = WrittenCheck::of(&m);
-        if !w.closed {
-            return Err(defect_of(&w, &m));
-        }
         let o = fs.iter().map(|&f| origins[f]).collect();
-        out.push((m, o));
+        if w.manifold {
+            out.push((m, o));
+        } else {
+            out.push(separated(m, o, &w, note)?);
+        }
     }
     Ok(out)
 }

@@ -15,10 +15,12 @@
 //! - [`demo`]: procedurally generated closed demo models (`demo:vase?segments=512`).
 
 pub mod components;
+pub mod crossing;
 pub mod demo;
 pub mod inside;
 pub mod memory;
 pub mod mesh;
+pub mod pinch;
 pub mod quantize;
 pub mod topology;
 pub mod vec3;
@@ -114,6 +116,16 @@ pub enum MeshError {
     /// More triangles than [`mesh::MAX_TRIANGLES`].
     #[error("mesh too large: {0} triangles exceed the limit of 2^29")]
     TooManyTriangles(usize),
+    /// Sheets of a solid touch once rounded to `f32` and [`pinch::separate_touching`] could
+    /// not move them apart. How to fix: the kind says what stops it; moving the cut (or the
+    /// part) a little usually clears a contact the cut made.
+    #[error("sheets touching near {} cannot be moved apart: {kind}", fmt_point(*at))]
+    Touching {
+        /// What stops the separation.
+        kind: pinch::TouchingKind,
+        /// Where (mm).
+        at: [f64; 3],
+    },
     /// A demo model name or parameter is wrong.
     #[error("{0}")]
     Demo(String),

@@ -118,13 +118,27 @@ pub fn self_union(
         }
         _ => {}
     }
-    let (out, report) = tessera_union::union(mesh, &Default::default())?;
-    // `auto` must not make a cuttable mesh uncuttable: a union whose parts touch along edges
-    // (3DBenchy's hull and deck) is refused and the repaired mesh kept, with the reason
-    if mode == UnionMode::Auto && report.changed && report.touching_edges > 0 {
-        return Err(tessera_union::UnionError::TouchingEdges {
-            edges: report.touching_edges,
-        });
+    let (mut out, mut report) = tessera_union::union(mesh, &Default::default())?;
+    if report.changed && report.touching_edges > 0 {
+        // parts of the solid touching along edges (3DBenchy's hull and deck): split into
+        // sheets (one copy of each touching vertex per sheet), then each copy moved a few
+        // f32 steps into its own side, so the solid is a 2-manifold as written too
+        tessera_repair::sheets::split_sheets(&mut out);
+        match tessera_mesh::pinch::separate_touching(&out) {
+            Ok(s) => {
+                out = s.mesh;
+                report.touching_separated = Some(s.report);
+            }
+            // `auto` must not make a cuttable mesh uncuttable: the repaired mesh is kept,
+            // with the reason; `always` keeps the sheets for the cut's written check
+            Err(tessera_mesh::MeshError::Touching { kind, .. }) if mode == UnionMode::Auto => {
+                return Err(tessera_union::UnionError::TouchingEdges {
+                    edges: report.touching_edges,
+                    kind,
+                });
+            }
+            Err(_) => {}
+        }
     }
     if report.changed {
         *mesh = out;

@@ -15,13 +15,17 @@ pub enum UnionError {
         /// What the triangulator reported.
         reason: String,
     },
-    /// The union's solid has edges where two of its parts touch (four faces on one edge):
-    /// closed and PWN, but a cut through them cannot be capped. The pipeline's `auto` mode
-    /// then keeps the mesh as repair left it ([`UnionReport::touching_edges`](crate::UnionReport::touching_edges)).
-    #[error("the union leaves {edges} edge(s) where two parts of the solid touch, which a cut cannot cap; the mesh is cut as repair left it")]
+    /// The union's solid has edges where two of its parts touch (four faces on one edge),
+    /// and moving the touching sheets apart for writing
+    /// ([`tessera_mesh::pinch::separate_touching`], run by the pipeline after the union)
+    /// failed for the reason `kind`. The pipeline's `auto` mode then keeps the mesh as repair
+    /// left it ([`UnionReport::touching_edges`](crate::UnionReport::touching_edges)).
+    #[error("the union leaves {edges} edge(s) where two parts of the solid touch, and they could not be moved apart ({kind}); the mesh is cut as repair left it")]
     TouchingEdges {
         /// Edges on four faces.
         edges: usize,
+        /// Why they were not moved apart.
+        kind: tessera_mesh::pinch::TouchingKind,
     },
     /// More than [`MAX_CLUSTER`](crate::MAX_CLUSTER) coplanar triangles overlap in one place.
     #[error("{triangles} coplanar triangles overlap near {} (the limit is {limit})", tessera_mesh::fmt_point(*point))]

@@ -139,8 +139,13 @@ pub struct UnionReport {
     /// Faces dropped because their winding number is not an integer (flaps of non-PWN input).
     pub flap_faces_trimmed: usize,
     /// Edges of the result on four (or more) faces: parts of the solid touching along an
-    /// edge (the result is still PWN; the cut's written check separates such sheets).
+    /// edge (the result is still PWN; the pipeline splits them into sheets and moves the
+    /// copies apart, [`touching_separated`](Self::touching_separated)).
     pub touching_edges: usize,
+    /// How the touching edges and vertices were moved apart so that the solid is a
+    /// 2-manifold as written ([`tessera_mesh::pinch::separate_touching`]; filled by the step
+    /// that runs it after the union, the pipeline's `self_union`).
+    pub touching_separated: Option<tessera_mesh::pinch::Separation>,
     /// Inside-out shells crossing another shell, turned outward first (a shell crossing
     /// another cannot be a cavity).
     pub shells_turned_outward: usize,
@@ -180,6 +185,15 @@ impl UnionReport {
             l.push(format!(
                 "self-union: {} edges where parts of the solid touch (four faces on one edge)",
                 self.touching_edges
+            ));
+        }
+        if let Some(s) = &self.touching_separated {
+            l.push(format!(
+                "self-union: {} touching points moved apart by {} mm into their own side                  ({} triangles added, {} mm3 of volume moved)",
+                s.points,
+                tessera_mesh::fmt_num(s.shift),
+                s.triangles_added,
+                tessera_mesh::fmt_num(s.volume_moved)
             ));
         }
         l
