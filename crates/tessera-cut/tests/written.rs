@@ -159,20 +159,31 @@ fn solids() -> Vec<Solid> {
     ]
 }
 
-/// A cut either gives pieces closed as written with the volume conserved, or a typed refusal.
+/// A cut either gives pieces closed as written (2-manifolds) with the volume conserved, or a
+/// typed refusal of the cap or a miss — never a piece refused as not closed.
 fn check_or_refused(name: &str, m: &Mesh, sets: &[CutSet]) -> bool {
     match cut(m, sets, &CutOptions::default()) {
         Ok(r) => {
             check_pieces(m, &r);
             for (i, p) in r.pieces.iter().enumerate() {
                 let w = WrittenCheck::of(&p.mesh);
-                assert!(w.closed, "{name}: piece {i}: {}", w.defects());
+                assert!(w.manifold, "{name}: piece {i}: {}", w.defects());
             }
             true
         }
-        Err(
-            e @ (CutError::PieceNotClosed { .. } | CutError::Cap { .. } | CutError::Miss { .. }),
-        ) => {
+        // touching sheets are separated, never refused (issue 12), except where edges there
+        // are shorter than the file's precision (two f64 points a hair apart rounding to one
+        // f32 point: the collapse itself pinches the piece; named, counted by the caller);
+        // the cap's own refusals (loops that cross) and misses are another matter
+        Err(CutError::PieceNotClosed { defect, .. })
+            if defect.unresolved == Some(tessera_mesh::pinch::TouchingKind::StillJoined) =>
+        {
+            if std::env::var("TESSERA_WRITTEN_STATS").is_ok() {
+                eprintln!("REFUSED {name}: {defect}");
+            }
+            false
+        }
+        Err(e @ (CutError::Cap { .. } | CutError::Miss { .. })) => {
             let s = e.to_string();
             if std::env::var("TESSERA_WRITTEN_STATS").is_ok() {
                 eprintln!("REFUSED {name}: {}", &s[..s.len().min(150)]);
@@ -205,7 +216,7 @@ fn the_generator_touches_itself_only_as_written() {
     }
 }
 
-/// Separate sheets come apart; one sheet touching itself is refused, naming the piece.
+/// Separate sheets come apart; one sheet touching itself has its copies moved apart.
 #[test]
 fn touching_sheets_are_separate_pieces_or_refused() {
     let s = 2.5;
@@ -260,26 +271,41 @@ fn touching_sheets_are_separate_pieces_or_refused() {
     for p in &r.pieces {
         assert!(WrittenCheck::of(&p.mesh).manifold);
     }
-    // the folded L cut below its bridge: the upper piece still touches itself
+    // the folded L cut below its bridge: the upper piece touches itself along the edge (one
+    // connected sheet): its copies are moved apart, a few f32 steps each into its own side,
+    // and the cut says so
     let m = &by_name["folded L"];
-    let e = cut(
+    let r = cut(
         m,
         &[spelled("plane", format!("z={}", o[2] + 0.5 * s))],
         &CutOptions::default(),
     )
-    .unwrap_err();
-    match &e {
-        CutError::PieceNotClosed { defect, .. } => {
-            assert_eq!(
-                defect.kind,
-                tessera_cut::written::PieceDefectKind::SelfContact
-            )
-        }
-        other => panic!("{other}"),
+    .unwrap();
+    check_pieces(m, &r);
+    for p in &r.pieces {
+        let w = WrittenCheck::of(&p.mesh);
+        assert!(w.manifold, "{}", w.defects());
     }
-    let msg = e.to_string();
+    let moved = r
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            tessera_cut::CutWarning::TouchingMoved(s) => Some(s.clone()),
+            _ => None,
+        })
+        .expect("the touching edge is reported");
     assert!(
-        msg.contains("touches itself") && !msg.contains("Some("),
+        moved.points >= 1 && moved.shift > 0.0 && moved.shift < 1e-4,
+        "{moved:?}"
+    );
+    let msg = r
+        .warnings
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>()
+        .join("; ");
+    assert!(
+        msg.contains("moved apart") && !msg.contains("Some("),
         "{msg}"
     );
     // ... and cut through the bridge above the contact, both parts are fine
@@ -411,8 +437,12 @@ proptest! {
     #[test]
     fn self_touching_solids_cut_through_the_contact(
         which in 0usize..4,
-        s in prop::sample::select(vec![1.0, 2.5, 3.0, 0.1]),
-        o in prop::array::uniform3(prop::sample::select(vec![0.0, -1.25, 7.5, 0.3])),
+        s in prop::sample::select(vec![1.0, 2.5, 3.0, 0.1, 1.0 + f32::EPSILON as f64 / 3.0]),
+        // offsets at and a hair below powers of two (where the f32 step doubles) and a third
+        // of an f32 step off a representable value (two f64 points rounding to one)
+        o in prop::array::uniform3(prop::sample::select(vec![
+            0.0, -1.25, 7.5, 0.3, 16.0 - 1e-6, 1024.0 - 3e-5, 64.0 + 2.5e-6, -(32.0 - 7e-7),
+        ])),
         kind in 0usize..6,
         normal in prop::array::uniform3(-2i32..=2),
         jitter in prop::sample::select(vec![0.0, 0.0, 0.25, -0.5]),

@@ -22,6 +22,7 @@ pub mod memory;
 pub mod mesh;
 pub mod pinch;
 pub mod quantize;
+pub mod sheets;
 pub mod topology;
 pub mod vec3;
 pub mod weld;

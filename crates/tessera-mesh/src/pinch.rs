@@ -10,8 +10,9 @@
 //! [`separate_touching`] gives every copy **its own position, a few `f32` steps into its own
 //! side of the solid**:
 //!
-//! 1. Vertices whose triangles form several fans are split into one copy per fan (nothing
-//!    moves yet).
+//! 1. The mesh is split into 2-manifold sheets by its own indices ([`crate::sheets`]: an
+//!    edge on four triangles paired by solid wedges, a vertex with several fans given one
+//!    copy per fan; nothing moves yet).
 //! 2. The vertices are grouped by their `f32` point. A group whose members fall into several
 //!    *clusters* (members joined by an edge of the mesh are one cluster: that edge is shorter
 //!    than the file's precision and collapses as it would anyway) is a touching point; each
@@ -58,8 +59,10 @@ use rustc_hash::FxHashMap;
 /// 2, 4, … up to this).
 pub const MAX_SHIFT_STEPS: u32 = 128;
 
-/// How far the refinement points are from a moving vertex, in shifts.
-const REACH: f64 = 32.0;
+/// How far the refinement points are from a moving vertex, in shifts (tried in turn: the
+/// corner triangles tilt by one over this, which must stay below the angle of a thin crack
+/// between the touching sheets).
+const REACH: [f64; 3] = [32.0, 1024.0, 32768.0];
 
 /// What stops [`separate_touching`] (see [`MeshError::Touching`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -113,7 +116,8 @@ pub struct Separation {
     pub shift: f64,
     /// The volume change, |after − before| (mm³).
     pub volume_moved: f64,
-    /// The surface area change, |after − before| (mm²).
+    /// The surface area changed: the sum over the input's triangles of |area of what became
+    /// of it − its area| (mm²), a bound on the change of any subset of faces (surface, caps).
     pub area_moved: f64,
 }
 
@@ -337,73 +341,176 @@ pub fn separate_touching(mesh: &Mesh) -> Result<Separated, MeshError> {
         .flat_map(|p| p.iter())
         .fold(0.0f64, |a, &c| a.max(c.abs()));
     let step = f32_step(big);
-    let (before, area_before) = (m.volume(), m.area());
-    let mut last = TouchingKind::StillJoined;
+    let before = m.volume();
+    let mut last;
     let mut last_at = at[0];
-    // per shift: every touching point starts with the first rule; a point whose moved
-    // triangles cross another triangle switches to the second; a shift where that does not
-    // settle it (or the result is not a 2-manifold as written) gives way to the next
+    // Every touching point walks its own list of (option, shift, reach) — each shift and
+    // reach with all clusters moving by the first rule, by the second, then only one of them
+    // moving — and moves on when the result is not a 2-manifold as written there or the
+    // triangles moved for it cross another triangle.
     let ng = points as usize;
-    let mut k = 2u32;
-    while k <= MAX_SHIFT_STEPS {
-        let delta = k as f64 * step;
-        k *= 2;
-        let mut rule = vec![0usize; ng];
-        loop {
-            let dir: Vec<[f64; 3]> = (0..=nc)
-                .map(|c| {
-                    if c == nc {
-                        [0.0; 3]
-                    } else {
-                        rules[rule[group_of[c] as usize]][c]
-                    }
-                })
-                .collect();
-            let (out, source, owner) = refine_and_move(&m, &moved, &dir, delta, REACH * delta);
-            let w = WrittenCheck::of(&out);
-            if !w.manifold {
-                last = TouchingKind::StillJoined;
-                if let Some(p) = w.sample_pinched_vertex.or(w.sample_bad_edge.map(|e| e[0])) {
-                    last_at = p;
-                }
-                break;
+    // The two ends of a touching edge (touching points joined by an edge of moving vertices)
+    // share one state, and a cluster's place is that of its side (clusters joined by such
+    // edges are one sheet moving together).
+    let mut sides = UnionFind::new(nc);
+    let mut joined = UnionFind::new(ng);
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (ca, cb) = (moved[t[k] as usize], moved[t[(k + 1) % 3] as usize]);
+            if (ca as usize) < nc && (cb as usize) < nc {
+                sides.union(ca, cb);
+                joined.union(group_of[ca as usize], group_of[cb as usize]);
             }
-            let (hit, p) = crossings(&out, &owner, &m, &source);
-            if let Some(p) = p {
-                last = TouchingKind::WouldCross;
-                last_at = p;
-                let mut changed = false;
-                for c in hit {
-                    if (c as usize) < nc {
-                        let g = group_of[c as usize] as usize;
-                        if rule[g] == 0 {
-                            rule[g] = 1;
-                            changed = true;
-                        }
-                    }
-                }
-                if changed {
-                    continue;
-                }
-                break;
+        }
+    }
+    let mut order: FxHashMap<u32, Vec<u32>> = FxHashMap::default(); // sides per joined group
+    let mut rank = vec![0usize; nc];
+    for c in 0..nc as u32 {
+        let side = sides.find(c);
+        let list = order.entry(joined.find(group_of[c as usize])).or_default();
+        rank[c as usize] = match list.iter().position(|&x| x == side) {
+            Some(i) => i,
+            None => {
+                list.push(side);
+                list.len() - 1
             }
+        };
+    }
+    let group_of: Vec<u32> = group_of.iter().map(|&g| joined.find(g)).collect();
+    let states: Vec<(usize, f64, f64)> = (0..=MAX_SHIFT_STEPS.trailing_zeros())
+        .flat_map(|e| {
+            REACH
+                .iter()
+                .flat_map(move |&r| (0..4).map(move |o| (o, (1u32 << e) as f64, r)))
+        })
+        .collect();
+    let mut state = vec![0usize; ng];
+    loop {
+        let mut shift = vec![[0.0f64; 3]; nc + 1];
+        let mut reach = vec![REACH[0] * step; nc + 1];
+        for c in 0..nc {
+            let (option, k, r) = states[state[group_of[c] as usize]];
+            // options: every cluster by the first rule, every cluster by the second, only
+            // the group's first cluster, only its second (the others stay: a fan folded onto
+            // itself cannot move without crossing itself, its partner can)
+            let d = match option {
+                0 | 1 => rules[option][c],
+                o if rank[c] == o - 2 => rules[0][c],
+                _ => [0.0; 3],
+            };
+            shift[c] = scale(d, k * step);
+            reach[c] = r * k * step;
+        }
+        let (out, source, owner) = refine_and_move(&m, &moved, &shift, &reach);
+        let w = WrittenCheck::of(&out);
+        let (stuck, p) = if !w.manifold {
+            last = TouchingKind::StillJoined;
+            let p = w
+                .sample_pinched_vertex
+                .or(w.sample_bad_edge.map(|e| e[0]))
+                .unwrap_or(last_at);
+            (written_bad_clusters(&out, &owner), Some(p))
+        } else {
+            last = TouchingKind::WouldCross;
+            crossings(&out, &owner, &m, &source)
+        };
+        let Some(p) = p else {
             let report = Separation {
                 points: ng,
                 vertices_moved,
                 copies_added,
                 triangles_added: out.triangles.len() - nt,
-                shift: delta,
+                shift: (0..nc).map(|c| norm(shift[c])).fold(0.0, f64::max),
                 volume_moved: (out.volume() - before).abs(),
-                area_moved: (out.area() - area_before).abs(),
+                area_moved: area_moved(&m, &out, &source),
             };
             return Ok(Separated {
                 mesh: out,
                 source,
                 report,
             });
+        };
+        last_at = p;
+        let mut groups: Vec<usize> = stuck
+            .iter()
+            .filter(|&&c| (c as usize) < nc)
+            .map(|&c| group_of[c as usize] as usize)
+            .collect();
+        if groups.is_empty() {
+            // nothing moved is at fault: no move helps
+            break;
+        }
+        groups.sort_unstable();
+        groups.dedup();
+        for g in groups {
+            state[g] += 1;
+            if state[g] == states.len() {
+                return Err(fail(last, last_at));
+            }
         }
     }
     Err(fail(last, last_at))
+}
+
+/// The owners (clusters) of the vertices at the written points where `m` is not a
+/// 2-manifold as written: endpoints of written edges not used once each way, and pinched
+/// written vertices.
+fn written_bad_clusters(m: &Mesh, owner: &[u32]) -> Vec<u32> {
+    let rounded: Vec<[f64; 3]> = m
+        .positions
+        .iter()
+        .map(|p| p.map(|c| c as f32 as f64))
+        .collect();
+    let (wmap, nw) = weld_map_exact(&rounded);
+    let w = Mesh::new(
+        vec![[0.0; 3]; nw],
+        m.triangles
+            .iter()
+            .map(|t| t.map(|v| wmap[v as usize]))
+            .filter(|t| !is_degenerate(t))
+            .collect(),
+    );
+    let nt = w.triangles.len();
+    let edges = EdgeTable::new(&w);
+    let mut bad = vec![false; nw];
+    let mut fans = UnionFind::new(3 * nt);
+    edges.for_each_edge(|lo, hi, uses| {
+        if uses.len() != 2 || (uses[0].1 & 1) == (uses[1].1 & 1) {
+            bad[lo as usize] = true;
+            bad[hi as usize] = true;
+        }
+        for u in uses.windows(2) {
+            fans.union(corner(u[0].1, true), corner(u[1].1, true));
+            fans.union(corner(u[0].1, false), corner(u[1].1, false));
+        }
+    });
+    let mut first = vec![u32::MAX; nw];
+    for (t, tri) in w.triangles.iter().enumerate() {
+        for (k, &v) in tri.iter().enumerate() {
+            let r = fans.find((3 * t + k) as u32);
+            if first[v as usize] == u32::MAX {
+                first[v as usize] = r;
+            } else if first[v as usize] != r {
+                bad[v as usize] = true;
+            }
+        }
+    }
+    let mut out: Vec<u32> = (0..m.positions.len())
+        .filter(|&v| bad[wmap[v] as usize] && owner[v] != u32::MAX)
+        .map(|v| owner[v])
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The corner of an edge-table entry at the edge's lower (`at_lo`) or higher vertex.
+fn corner(e: u32, at_lo: bool) -> u32 {
+    let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
+    // edge k runs from corner k to corner k + 1; `rev` when it runs hi -> lo
+    let lo_slot = if rev == 0 { k } else { (k + 1) % 3 };
+    let hi_slot = if rev == 0 { (k + 1) % 3 } else { k };
+    3 * t + if at_lo { lo_slot } else { hi_slot }
 }
 
 /// Of minus the mean normal `start` and minus the bisector of every pair of the faces' unit
@@ -429,60 +536,44 @@ fn deepest(normals: &[[f64; 3]], start: [f64; 3]) -> [f64; 3] {
     best.1
 }
 
+/// Σ over the triangles of `m` of |area of the triangles of `out` made from it − its area|.
+fn area_moved(m: &Mesh, out: &Mesh, source: &[u32]) -> f64 {
+    let mut got = vec![0.0f64; m.triangles.len()];
+    for (t, &s) in source.iter().enumerate() {
+        got[s as usize] += out.triangle_area(t);
+    }
+    got.iter()
+        .enumerate()
+        .map(|(s, a)| (a - m.triangle_area(s)).abs())
+        .sum()
+}
+
 /// Sets cluster `c`'s direction under the two rules.
 fn rules_set(rules: &mut [Vec<[f64; 3]>], c: usize, by_normal: [f64; 3], by_place: [f64; 3]) {
     rules[0][c] = by_normal;
     rules[1][c] = by_place;
 }
 
-/// Splits every vertex whose triangles form several fans into one copy per fan. Returns the
-/// copies added, or a point of an edge not used exactly twice in opposite directions.
+/// Splits the mesh into 2-manifold sheets ([`crate::sheets::split_sheets`]: an edge on
+/// more than two triangles paired by solid wedges, a vertex with several fans given one copy
+/// per fan). Returns the vertex copies added, or a point of an edge still not used exactly
+/// twice in opposite directions (or of a triangle with a repeated vertex).
 fn split_fans(m: &mut Mesh) -> Result<usize, [f64; 3]> {
-    let nt = m.triangles.len();
     if let Some(t) = m.triangles.iter().find(|t| is_degenerate(t)) {
         return Err(m.positions[t[0] as usize]);
     }
+    let split = crate::sheets::split_sheets(m);
     let edges = EdgeTable::new(m);
-    let mut fans = UnionFind::new(3 * nt);
-    let corner = |e: u32, at_lo: bool| -> u32 {
-        let (t, k, rev) = (e >> 3, (e >> 1) & 3, e & 1);
-        let lo_slot = if rev == 0 { k } else { (k + 1) % 3 };
-        let hi_slot = if rev == 0 { (k + 1) % 3 } else { k };
-        3 * t + if at_lo { lo_slot } else { hi_slot }
-    };
     let mut bad = None;
     edges.for_each_edge(|lo, _, uses| {
         if uses.len() != 2 || (uses[0].1 & 1) == (uses[1].1 & 1) {
             bad.get_or_insert(lo);
-            return;
         }
-        fans.union(corner(uses[0].1, true), corner(uses[1].1, true));
-        fans.union(corner(uses[0].1, false), corner(uses[1].1, false));
     });
-    if let Some(v) = bad {
-        return Err(m.positions[v as usize]);
+    match bad {
+        Some(v) => Err(m.positions[v as usize]),
+        None => Ok(split.vertices_added),
     }
-    let mut first = vec![u32::MAX; m.positions.len()];
-    let mut copy: FxHashMap<u32, u32> = FxHashMap::default();
-    let mut added = 0;
-    for t in 0..nt {
-        for k in 0..3 {
-            let v = m.triangles[t][k];
-            let r = fans.find((3 * t + k) as u32);
-            let f = &mut first[v as usize];
-            if *f == u32::MAX {
-                *f = r;
-            } else if *f != r {
-                let idx = *copy.entry(r).or_insert_with(|| {
-                    m.positions.push(m.positions[v as usize]);
-                    added += 1;
-                    (m.positions.len() - 1) as u32
-                });
-                m.triangles[t][k] = idx;
-            }
-        }
-    }
-    Ok(added)
 }
 
 /// The refinement around the moving vertices and the move (module docs, step 4). Returns
@@ -490,9 +581,8 @@ fn split_fans(m: &mut Mesh) -> Result<usize, [f64; 3]> {
 fn refine_and_move(
     m: &Mesh,
     moved: &[u32],
-    dir: &[[f64; 3]],
-    delta: f64,
-    reach: f64,
+    shift: &[[f64; 3]],
+    reach: &[f64],
 ) -> (Mesh, Vec<u32>, Vec<u32>) {
     let mut pos = m.positions.clone();
     let mut owner: Vec<u32> = moved.to_vec();
@@ -504,7 +594,7 @@ fn refine_and_move(
         *cut.entry((v, w)).or_insert_with(|| {
             let (a, b) = (orig[v as usize], orig[w as usize]);
             let d = sub(b, a);
-            let t = (reach / norm(d)).min(0.25);
+            let t = (reach[moved[v as usize] as usize] / norm(d)).min(0.25);
             pos.push(add(a, scale(d, t)));
             owner.push(moved[v as usize]);
             (pos.len() - 1) as u32
@@ -538,7 +628,7 @@ fn refine_and_move(
     }
     for (v, &c) in moved.iter().enumerate() {
         if c != u32::MAX {
-            pos[v] = add(pos[v], scale(dir[c as usize], delta));
+            pos[v] = add(pos[v], shift[c as usize]);
         }
     }
     let face_tags = m
@@ -667,9 +757,20 @@ mod tests {
     }
 
     #[test]
-    fn a_welded_edge_on_four_triangles_is_not_closed_by_index() {
+    fn a_welded_edge_on_four_triangles_is_split_first() {
+        // welded: four triangles on the edge by index, split into sheets, then moved apart
         let mut m = two_cubes([10.0, 10.0, 0.0]);
         crate::weld::weld(&mut m, None);
+        let s = separate_touching(&m).unwrap();
+        assert!(WrittenCheck::of(&s.mesh).manifold);
+        assert!(s.report.copies_added >= 2, "{:?}", s.report);
+        assert!((s.mesh.volume() - 2000.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn an_open_mesh_is_not_closed_by_index() {
+        let mut m = two_cubes([10.0, 10.0, 0.0]);
+        m.triangles.pop();
         assert!(matches!(
             separate_touching(&m),
             Err(MeshError::Touching {

@@ -246,6 +246,42 @@ mod tests {
             .is_none());
     }
 
+    /// A union whose parts touch along an edge (two boxes sharing an edge, one of them
+    /// crossed by a third): `auto` keeps the union (no fallback to the overlapping shells),
+    /// its touching edge split into sheets and moved apart, so it is a 2-manifold as written
+    /// with the union's volume (8 + 8 + the 1 mm³ of the third box above the first).
+    #[test]
+    fn auto_separates_a_union_whose_parts_touch() {
+        use tessera_mesh::{demo, TopologyReport, WrittenCheck};
+        use tessera_repair::{RepairReport, UnionMode};
+        let boxm = |lo: [f64; 3], s: [f64; 3]| {
+            let mut c = demo::cube(1.0);
+            c.transform(
+                [[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]],
+                [lo[0] + s[0] / 2.0, lo[1] + s[1] / 2.0, lo[2]],
+            );
+            c
+        };
+        let mut m = boxm([0.0; 3], [2.0; 3]);
+        m.append(&boxm([2.0, 2.0, 0.0], [2.0; 3]));
+        m.append(&boxm([0.5, 0.5, 1.0], [1.0, 1.0, 2.0]));
+        let mut r = RepairReport::default();
+        let u = self_union(&mut m, &mut r, UnionMode::Auto)
+            .unwrap()
+            .expect("auto runs");
+        assert!(u.changed && u.touching_edges == 1, "{u:?}");
+        let s = u
+            .touching_separated
+            .as_ref()
+            .expect("the touching edge is moved apart");
+        assert!(s.points == 2 && s.shift > 0.0 && s.shift < 1e-5, "{s:?}");
+        assert!(TopologyReport::of(&m).closed && r.remaining.is_empty());
+        let w = WrittenCheck::of(&m);
+        assert!(w.manifold, "{}", w.defects());
+        assert!((m.volume() - 17.0).abs() < 1e-9, "{}", m.volume());
+        assert!(u.lines().iter().any(|l| l.contains("moved apart")));
+    }
+
     /// `load_repaired` (weld while parsing) gives the mesh and report of load-then-repair,
     /// for binary STL, ASCII STL with a quad facet (fan-triangulated: four corners, two
     /// triangles) and a format that is not welded while reading.

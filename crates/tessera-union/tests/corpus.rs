@@ -102,14 +102,23 @@ fn corpus_unions_are_closed_and_cut_closed() {
         };
         if rep.touching_edges > 0 {
             // parts of the solid touching along edges become separate sheets again, as repair
-            // leaves touching input (what the pipeline does before cutting)
+            // leaves touching input, and their copies are moved apart so that the solid is a
+            // 2-manifold as written (what the pipeline does before cutting)
             tessera_repair::sheets::split_sheets(&mut u);
             let t = TopologyReport::of(&u);
             assert!(t.closed, "{name}: sheets after the union: {}", t.defects());
+            let s = tessera_mesh::pinch::separate_touching(&u)
+                .unwrap_or_else(|e| panic!("{name}: touching sheets not moved apart: {e}"));
             eprintln!(
-                "{name}: {} touching edges split into sheets",
-                rep.touching_edges
+                "{name}: {} touching edges split into sheets and moved apart: {:?} \
+                 (volume moved {:e} of {:e})",
+                rep.touching_edges,
+                s.report,
+                s.report.volume_moved,
+                u.volume()
             );
+            assert!(s.report.volume_moved <= 1e-10 * u.volume(), "{name}");
+            u = s.mesh;
         }
         unioned += 1;
         let t = TopologyReport::of(&u);

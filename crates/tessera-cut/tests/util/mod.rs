@@ -40,6 +40,37 @@ pub fn check_cut(input: &Mesh, r: &CutResult) {
 /// neighbours are symmetric.
 pub fn check_pieces(input: &Mesh, r: &CutResult) {
     let vin = input.volume();
+    let scale = vin.abs().max(input.bbox().diagonal().powi(3) * 1e-6);
+    // Touching sheets moved apart for writing change volumes and areas by what the warning
+    // reports (a bound on any subset of faces), itself bounded by what the file's own f32
+    // rounding may move: one f32 step at the largest coordinate times the area (volume) or
+    // the edge lengths (area).
+    let moved = r
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            tessera_cut::CutWarning::TouchingMoved(s) => Some(s.clone()),
+            _ => None,
+        })
+        .unwrap_or_default();
+    let big = input
+        .positions
+        .iter()
+        .flat_map(|p| p.iter())
+        .fold(0.0f64, |a, &c| a.max(c.abs())) as f32;
+    let step = (f32::from_bits(big.to_bits() + 1) - big) as f64;
+    let edges: f64 = (0..input.triangles.len())
+        .map(|t| {
+            let [a, b, c] = input.corners(t);
+            tessera_mesh::vec3::norm(tessera_mesh::vec3::sub(b, a))
+                + tessera_mesh::vec3::norm(tessera_mesh::vec3::sub(c, b))
+                + tessera_mesh::vec3::norm(tessera_mesh::vec3::sub(a, c))
+        })
+        .sum();
+    assert!(
+        moved.area_moved <= step * edges && moved.volume_moved <= step * input.area(),
+        "touching sheets moved more than f32 rounding would: {moved:?}"
+    );
     let mut sum = 0.0;
     for (i, p) in r.pieces.iter().enumerate() {
         if let Err(e) = tessera_mesh::topology::check_closed(&p.mesh) {
@@ -52,9 +83,8 @@ pub fn check_pieces(input: &Mesh, r: &CutResult) {
         assert_eq!(p.origins.len(), p.mesh.triangles.len());
         sum += v;
     }
-    let scale = vin.abs().max(input.bbox().diagonal().powi(3) * 1e-6);
     assert!(
-        (sum - vin).abs() <= 1e-9 * scale,
+        (sum - vin).abs() <= 1e-9 * scale + moved.volume_moved,
         "volumes {sum} vs input {vin} (rel {})",
         (sum - vin) / vin
     );
@@ -70,7 +100,7 @@ pub fn check_pieces(input: &Mesh, r: &CutResult) {
     }
     let ain = input.area();
     assert!(
-        (surf - ain).abs() <= 1e-9 * ain,
+        (surf - ain).abs() <= 1e-9 * ain + moved.area_moved,
         "surface area {surf} vs {ain}"
     );
     // Each cap area appears once on each side.
@@ -85,7 +115,7 @@ pub fn check_pieces(input: &Mesh, r: &CutResult) {
     }
     // Later sets may cut earlier caps: the areas still add up.
     assert!(
-        (cap_faces - 2.0 * cap_total).abs() <= 1e-9 * cap_total.max(1.0),
+        (cap_faces - 2.0 * cap_total).abs() <= 1e-9 * cap_total.max(1.0) + moved.area_moved,
         "cap faces {cap_faces} vs 2 x {cap_total}"
     );
     // Neighbour relation is symmetric.
