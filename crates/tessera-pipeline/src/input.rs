@@ -102,8 +102,13 @@ pub fn load_repaired(
 /// edges on more than two faces with every edge used as often each way (PWN: overlapping
 /// sheets repair cannot tell apart, which the winding number settles; corpus 49888), and the
 /// union itself returns at once, unchanged, when nothing crosses and no shell lies inside another;
-/// `Always` runs whatever repair left. When the mesh changes, `repair.remaining` is
-/// recomputed for it. Errors are the union's; the caller decides whether `Auto` goes on
+/// `Always` runs whatever repair left. Where the union's parts touch along an edge, the edge
+/// is split into sheets and each copy moved a few f32 steps into its own side
+/// ([`tessera_mesh::pinch::separate_touching`], reported as `touching_separated`), so the
+/// result is a 2-manifold as written; when that is refused, `Auto` fails with
+/// [`tessera_union::UnionError::TouchingEdges`] (the caller keeps the repaired mesh) and
+/// `Always` keeps the sheets. When the mesh changes, `repair.remaining` is recomputed for it.
+/// Errors are the union's; the caller decides whether `Auto` goes on
 /// without it.
 pub fn self_union(
     mesh: &mut Mesh,

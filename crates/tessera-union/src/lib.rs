@@ -53,6 +53,11 @@
 //! 5. **Weld and check**: faces share point ids, so the result is welded by construction; it
 //!    is checked closed (every edge on two faces, opposite directions) or refused.
 //!
+//! 6. **Touching parts**: edges of the result on four faces (parts of the solid touching
+//!    along an edge) are counted ([`UnionReport::touching_edges`]); the caller (the pipeline's
+//!    `self_union`) splits them into sheets and moves the copies apart for writing with
+//!    `tessera_mesh::pinch` ([`UnionReport::touching_separated`]).
+//!
 //! Guarantees: on closed, consistently oriented (PWN) input whose intersections the
 //! arrangement resolves, the result is closed and consistently oriented, encloses exactly the
 //! region `w ≥ 1` (up to the f64 positions of new points), and faces keep their source face's

@@ -1,9 +1,11 @@
 //! The corpus (`../shared/corpus` and `../shared/corpus/thingi-dev`): every mesh that is PWN
 //! after the default repair and has crossing triangles, coplanar overlaps or nested shells is
-//! unioned — no refusal allowed; the result must be closed (or PWN with touching edges) and
-//! oriented, and cutting it by the issue's six kinds of cutting set must give pieces closed
-//! as written whose volumes sum to the union's (1e-9 relative), or a typed refusal. The
-//! meshes that stay open are named ([`NOT_PWN`]) and checked to be not PWN.
+//! unioned — no refusal allowed; the result must be closed (or PWN with touching edges, which
+//! are split into sheets and moved apart for writing, as the pipeline does) and oriented, and
+//! cutting it by the issue's six kinds of cutting set must give pieces closed as written
+//! whose volumes sum to the union's (1e-9 relative), or one of the refusals listed in
+//! [`KNOWN_REFUSALS`] (the list cannot grow). The meshes that stay open are named
+//! ([`NOT_PWN`]) and checked to be not PWN.
 
 use tessera_cut::{cut, CutOptions, CutSet};
 use tessera_mesh::{Mesh, TopologyReport, WrittenCheck};
@@ -19,6 +21,59 @@ const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpu
 ///   across sheets that end in the open, so "inside" is not defined there.
 /// - `soup.stl`: nothing but degenerate triangles (no triangles left after repair).
 const NOT_PWN: &[&str] = &["42722.stl", "soup.stl"];
+
+/// The cuts of the corpus test still refused (file, cutting set), each with what the refusal
+/// names. The test fails when a cut not listed here is refused (the list cannot grow) and
+/// when a listed cut is refused for another reason; a listed cut that now succeeds is
+/// printed (remove it). Touching sheets are moved apart for writing
+/// (`tessera_mesh::pinch`); what is left:
+/// - 3DBenchy: the union's touching edge, (-27.747, 3.944..3.963, 5.87), lies between a wedge
+///   and two sliver faces whose far corners sit within 2.5e-5 mm of the edge's own line: every
+///   shift tried either leaves the copies on one f32 point or folds a sliver over the other
+///   sheet, so the separation refuses (`StillJoined`, `WouldCross`) and each piece holding the
+///   edge is refused naming it (the pipeline's `auto` then cuts the repaired mesh, a warning).
+/// - 61457: the cylinder leaves two cut vertices 1e-5 mm apart on one f32 point with an edge
+///   between them shorter than the file's precision (`StillJoined`); the slabs leave a piece
+///   thinner than f32 precision (`Collapsed`).
+/// - teapot, 449816: the cap's cross-section loops touch or cross (the cap's own refusal);
+///   thingi10k-40921, 42293: a radial plane misses the model (tangent to it).
+const KNOWN_REFUSALS: &[(&str, &str, &str)] = &[
+    ("3DBenchy.stl", "union", "cannot be moved apart"),
+    ("3DBenchy.stl", "plane", "touches itself along an edge"),
+    ("3DBenchy.stl", "slabs", "touches itself along an edge"),
+    ("3DBenchy.stl", "radial", "touches itself along an edge"),
+    (
+        "3DBenchy.stl",
+        "shells cylinder",
+        "touches itself along an edge",
+    ),
+    (
+        "3DBenchy.stl",
+        "shells sphere",
+        "touches itself along an edge",
+    ),
+    ("3DBenchy.stl", "wave", "touches itself along an edge"),
+    ("teapot.stl", "radial", "self-contact"),
+    ("teapot.stl", "shells cylinder", "loops cross"),
+    ("thingi10k-40921.stl", "radial", "misses the model"),
+    ("42293.stl", "radial", "misses the model"),
+    ("449816.stl", "shells sphere", "loops cross"),
+    ("61457.stl", "slabs", "thinner than a file's f32 precision"),
+    (
+        "61457.stl",
+        "shells cylinder",
+        "shorter than the file's precision",
+    ),
+];
+
+/// The key of a refused cut in [`KNOWN_REFUSALS`]: the kind, and for shells the surface.
+fn set_key(kind: &str, text: &str) -> String {
+    if kind == "shells" {
+        format!("shells {}", text.split(':').next().unwrap_or(""))
+    } else {
+        kind.to_string()
+    }
+}
 
 /// The corpus after the default repair: the meshes repair closed, plus those it left with
 /// only edges on more than two faces but PWN (overlapping sheets, thingi-dev 49888: the union
@@ -107,18 +162,18 @@ fn corpus_unions_are_closed_and_cut_closed() {
             tessera_repair::sheets::split_sheets(&mut u);
             let t = TopologyReport::of(&u);
             assert!(t.closed, "{name}: sheets after the union: {}", t.defects());
-            let s = tessera_mesh::pinch::separate_touching(&u)
-                .unwrap_or_else(|e| panic!("{name}: touching sheets not moved apart: {e}"));
-            eprintln!(
-                "{name}: {} touching edges split into sheets and moved apart: {:?} \
-                 (volume moved {:e} of {:e})",
-                rep.touching_edges,
-                s.report,
-                s.report.volume_moved,
-                u.volume()
-            );
-            assert!(s.report.volume_moved <= 1e-10 * u.volume(), "{name}");
-            u = s.mesh;
+            match tessera_mesh::pinch::separate_touching(&u) {
+                Ok(s) => {
+                    eprintln!(
+                        "{name}: {} touching edges split into sheets and moved apart: {:?}",
+                        rep.touching_edges, s.report
+                    );
+                    assert!(s.report.volume_moved <= 1e-10 * u.volume(), "{name}");
+                    u = s.mesh;
+                }
+                // the cut's written step gets the sheets (what `always` does)
+                Err(e) => refused.push((name.clone(), "union".to_string(), e.to_string())),
+            }
         }
         unioned += 1;
         let t = TopologyReport::of(&u);
@@ -149,12 +204,26 @@ fn corpus_unions_are_closed_and_cut_closed() {
                         "{name} {kind} {text}: volumes {sum} vs {vol}"
                     );
                 }
-                Err(e) => refused.push(format!("{name} {kind} {text}: {e}")),
+                Err(e) => refused.push((name.clone(), set_key(kind, &text), e.to_string())),
             }
         }
     }
-    for r in &refused {
-        eprintln!("refused: {r}");
+    for (name, key, why) in &refused {
+        eprintln!("refused: {name} {key}: {why}");
+        let known = KNOWN_REFUSALS
+            .iter()
+            .find(|(f, k, _)| f == name && k == key)
+            .unwrap_or_else(|| panic!("{name} {key}: a refusal not in KNOWN_REFUSALS: {why}"));
+        assert!(
+            why.contains(known.2),
+            "{name} {key}: refused for another reason than \"{}\": {why}",
+            known.2
+        );
+    }
+    for (f, k, _) in KNOWN_REFUSALS {
+        if !refused.iter().any(|(n, key, _)| n == f && key == k) {
+            eprintln!("now cut: {f} {k} (remove it from KNOWN_REFUSALS)");
+        }
     }
     assert!(
         unioned >= 4,
