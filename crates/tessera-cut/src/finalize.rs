@@ -1,6 +1,7 @@
 //! From the last step's cells to the pieces: each cell split into its connected components
 //! ([`crate::components`]), each piece made closed as written ([`crate::written`]) or the cut
-//! refused, cell indices combined per set, the pieces ordered (by cell, then bounding-box
+//! refused (a piece thinner than f32 precision merged into its neighbour, [`crate::sliver`]),
+//! cell indices combined per set, the pieces ordered (by cell, then bounding-box
 //! minimum and maximum, then size) and their neighbours found (pieces holding the same cap
 //! triangle); pieces of zero-area triangles only are recognised ([`is_flat`]).
 //!
@@ -12,6 +13,7 @@ use crate::engine::Work;
 use crate::error::CutError;
 use crate::pieces::Piece;
 use crate::profile;
+use crate::sliver::{merge_collapsed, Collapsed};
 use crate::written;
 use rayon::prelude::*;
 use tessera_mesh::pinch::Separation;
@@ -31,7 +33,8 @@ pub(crate) fn finalize(
     allow_open: bool,
 ) -> Result<(Vec<Piece>, Separation), CutError> {
     let mut prof = profile::Prof::new();
-    let per_cell: Vec<Result<(Vec<Piece>, Separation), CutError>> = works
+    type CellOut = (Vec<Piece>, Separation, Vec<Collapsed>);
+    let per_cell: Vec<Result<CellOut, CutError>> = works
         .into_par_iter()
         .map(|w| {
             // mixed radix, first family of a set varying fastest
@@ -43,19 +46,38 @@ pub(crate) fn finalize(
             }
             let mut out = Vec::new();
             let mut note = Separation::default();
+            let mut slivers = Vec::new();
             for (mesh, origins) in split_components(w) {
                 let parts = if allow_open {
                     vec![(mesh, origins)]
                 } else {
                     let b = mesh.bbox();
-                    written::split_for_writing_noting(mesh, origins, &mut note).map_err(
-                        |defect| CutError::PieceNotClosed {
-                            cell: per_set.clone(),
-                            lo: tessera_mesh::fmt_point(b.min),
-                            hi: tessera_mesh::fmt_point(b.max),
-                            defect: Box::new(defect),
-                        },
-                    )?
+                    // a piece that may collapse once rounded is kept for a merge
+                    let kept = tessera_mesh::topology::rounding_welds(&mesh)
+                        .then(|| (mesh.clone(), origins.clone()));
+                    match written::split_for_writing_noting(mesh, origins, &mut note) {
+                        Ok(parts) => parts,
+                        Err(defect) => {
+                            let collapsed = defect.kind == written::PieceDefectKind::Collapsed;
+                            let error = CutError::PieceNotClosed {
+                                cell: per_set.clone(),
+                                lo: tessera_mesh::fmt_point(b.min),
+                                hi: tessera_mesh::fmt_point(b.max),
+                                defect: Box::new(defect),
+                            };
+                            match kept {
+                                Some((mesh, origins)) if collapsed => {
+                                    slivers.push(Collapsed {
+                                        mesh,
+                                        origins,
+                                        error,
+                                    });
+                                    continue;
+                                }
+                                _ => return Err(error),
+                            }
+                        }
+                    }
                 };
                 out.extend(parts.into_iter().map(|(mesh, origins)| Piece {
                     mesh,
@@ -64,16 +86,20 @@ pub(crate) fn finalize(
                     neighbors: Vec::new(),
                 }));
             }
-            Ok((out, note))
+            Ok((out, note, slivers))
         })
         .collect();
     let mut pieces: Vec<Piece> = Vec::new();
     let mut separation = Separation::default();
+    let mut slivers = Vec::new();
     for r in per_cell {
-        let (p, note) = r?;
+        let (p, note, s) = r?;
         pieces.extend(p);
         separation.absorb(&note);
+        slivers.extend(s);
     }
+    // pieces thinner than f32 precision join the neighbour they share their cap with
+    merge_collapsed(&mut pieces, slivers, &mut separation)?;
     prof.lap("  components");
     let keyed: Vec<([f64; 3], [f64; 3])> = pieces
         .par_iter()

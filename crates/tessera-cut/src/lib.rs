@@ -108,10 +108,13 @@
 //! - Closed as written: every piece is checked as an `f32` file will hold it
 //!   ([`tessera_mesh::WrittenCheck`]: rounded, welded by position). Sheets that touch along an
 //!   edge or at a vertex there (an input touching itself with separate vertex copies, or cut
-//!   vertices rounding together) become separate pieces ([`written`]); a piece that still is
-//!   not closed — one connected sheet touching itself along an edge — fails the cut with
-//!   [`CutError::PieceNotClosed`] naming its cell, box and edge, and is never returned (unless
-//!   `allow_open`). Cap loops touching through separate vertex copies at one position are
+//!   vertices rounding together) become separate pieces ([`written`]); one connected sheet
+//!   touching itself along an edge or at a vertex has its copies moved a few `f32` steps
+//!   apart, each into its own side ([`tessera_mesh::pinch`], [`CutWarning::TouchingMoved`]);
+//!   a piece thinner than `f32` precision (all its triangles collapse once rounded) is merged
+//!   into the neighbour it shares its cap with (`sliver`). A piece that still is not closed
+//!   fails the cut with [`CutError::PieceNotClosed`] naming its cell, box, edge and why, and
+//!   is never returned (unless `allow_open`). Cap loops touching through separate vertex copies at one position are
 //!   triangulated as touching at one vertex and get their copies back
 //!   ([`cap::alias_loop_copies`]).
 //!
@@ -151,6 +154,7 @@ mod pieces;
 pub use tessera_predicates as predicates;
 mod profile;
 mod radial;
+mod sliver;
 pub mod spec;
 mod step;
 pub mod subdivide;

@@ -173,10 +173,18 @@ fn check_or_refused(name: &str, m: &Mesh, sets: &[CutSet]) -> bool {
         }
         // touching sheets are separated, never refused (issue 12), except where edges there
         // are shorter than the file's precision (two f64 points a hair apart rounding to one
-        // f32 point: the collapse itself pinches the piece; named, counted by the caller);
+        // f32 point: the collapse itself pinches the piece) or the piece the cut made is not
+        // closed by its own indices there (at coordinates a third of an f32 step off a
+        // representable value); named, and printed with TESSERA_WRITTEN_STATS;
         // the cap's own refusals (loops that cross) and misses are another matter
         Err(CutError::PieceNotClosed { defect, .. })
-            if defect.unresolved == Some(tessera_mesh::pinch::TouchingKind::StillJoined) =>
+            if matches!(
+                defect.unresolved,
+                Some(
+                    tessera_mesh::pinch::TouchingKind::StillJoined
+                        | tessera_mesh::pinch::TouchingKind::NotClosed
+                )
+            ) =>
         {
             if std::env::var("TESSERA_WRITTEN_STATS").is_ok() {
                 eprintln!("REFUSED {name}: {defect}");
@@ -507,4 +515,43 @@ fn a_part_thinner_than_f32_is_named_not_shown_as_nan() {
         "{msg}"
     );
     assert!(!msg.contains("NaN"), "{msg}");
+}
+
+/// A plane a hair below the apex of a pyramid far from the origin cuts off a tip smaller
+/// than f32 precision there: every one of its triangles collapses once rounded. It is merged
+/// into the piece below (the cap they share dropped from both), which then holds the whole
+/// volume and is closed as written; the cut is not refused.
+#[test]
+fn a_sliver_thinner_than_f32_joins_its_neighbour() {
+    let o = [1000.0, 1000.0, 1000.0];
+    let m = Mesh::new(
+        vec![
+            o,
+            [o[0] + 10.0, o[1], o[2]],
+            [o[0] + 10.0, o[1] + 10.0, o[2]],
+            [o[0], o[1] + 10.0, o[2]],
+            [o[0] + 5.0, o[1] + 5.0, o[2] + 10.0],
+        ],
+        vec![
+            [0, 2, 1],
+            [0, 3, 2],
+            [0, 1, 4],
+            [1, 2, 4],
+            [2, 3, 4],
+            [3, 0, 4],
+        ],
+    );
+    assert!((m.volume() - 1000.0 / 3.0).abs() < 1e-9);
+    let top = o[2] + 10.0;
+    for gap in [1e-7, 3e-6] {
+        let r = cut(
+            &m,
+            &[spelled("plane", format!("z={}", top - gap))],
+            &CutOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("gap {gap}: {e}"));
+        assert_eq!(r.pieces.len(), 1, "gap {gap}");
+        check_pieces(&m, &r);
+        assert!(WrittenCheck::of(&r.pieces[0].mesh).manifold);
+    }
 }
