@@ -1,6 +1,7 @@
 //! From the last step's cells to the pieces: each cell split into its connected components
 //! ([`crate::components`]), each piece made closed as written ([`crate::written`]) or the cut
-//! refused, cell indices combined per set, the pieces ordered (by cell, then bounding-box
+//! refused (a piece thinner than f32 precision merged into its neighbour, [`crate::sliver`]),
+//! cell indices combined per set, the pieces ordered (by cell, then bounding-box
 //! minimum and maximum, then size) and their neighbours found (pieces holding the same cap
 //! triangle); pieces of zero-area triangles only are recognised ([`is_flat`]).
 //!
@@ -12,8 +13,10 @@ use crate::engine::Work;
 use crate::error::CutError;
 use crate::pieces::Piece;
 use crate::profile;
+use crate::sliver::{merge_collapsed, Collapsed};
 use crate::written;
 use rayon::prelude::*;
+use tessera_mesh::pinch::Separation;
 use tessera_mesh::Mesh;
 
 /// Splits cells into connected pieces, combines cell indices per set, orders the pieces and
@@ -21,15 +24,17 @@ use tessera_mesh::Mesh;
 ///
 /// Unless `allow_open`, every piece is then made closed as written
 /// ([`written::split_for_writing`]: sheets touching along an edge or at a vertex become
-/// separate pieces), or the cut fails with [`CutError::PieceNotClosed`].
+/// separate pieces, or one sheet touching itself has its copies moved apart), or the cut
+/// fails with [`CutError::PieceNotClosed`]. Returns the pieces and what the moves did.
 pub(crate) fn finalize(
     works: Vec<Work>,
     steps: &[(usize, u32)],
     nsets: usize,
     allow_open: bool,
-) -> Result<Vec<Piece>, CutError> {
+) -> Result<(Vec<Piece>, Separation), CutError> {
     let mut prof = profile::Prof::new();
-    let per_cell: Vec<Result<Vec<Piece>, CutError>> = works
+    type CellOut = (Vec<Piece>, Separation, Vec<Collapsed>);
+    let per_cell: Vec<Result<CellOut, CutError>> = works
         .into_par_iter()
         .map(|w| {
             // mixed radix, first family of a set varying fastest
@@ -40,19 +45,39 @@ pub(crate) fn finalize(
                 mult[s] = mult[s].saturating_mul(cells);
             }
             let mut out = Vec::new();
+            let mut note = Separation::default();
+            let mut slivers = Vec::new();
             for (mesh, origins) in split_components(w) {
                 let parts = if allow_open {
                     vec![(mesh, origins)]
                 } else {
                     let b = mesh.bbox();
-                    written::split_for_writing(mesh, origins).map_err(|defect| {
-                        CutError::PieceNotClosed {
-                            cell: per_set.clone(),
-                            lo: tessera_mesh::fmt_point(b.min),
-                            hi: tessera_mesh::fmt_point(b.max),
-                            defect: Box::new(defect),
+                    // a piece that may collapse once rounded is kept for a merge
+                    let kept = tessera_mesh::topology::rounding_welds(&mesh)
+                        .then(|| (mesh.clone(), origins.clone()));
+                    match written::split_for_writing_noting(mesh, origins, &mut note) {
+                        Ok(parts) => parts,
+                        Err(defect) => {
+                            let collapsed = defect.kind == written::PieceDefectKind::Collapsed;
+                            let error = CutError::PieceNotClosed {
+                                cell: per_set.clone(),
+                                lo: tessera_mesh::fmt_point(b.min),
+                                hi: tessera_mesh::fmt_point(b.max),
+                                defect: Box::new(defect),
+                            };
+                            match kept {
+                                Some((mesh, origins)) if collapsed => {
+                                    slivers.push(Collapsed {
+                                        mesh,
+                                        origins,
+                                        error,
+                                    });
+                                    continue;
+                                }
+                                _ => return Err(error),
+                            }
                         }
-                    })?
+                    }
                 };
                 out.extend(parts.into_iter().map(|(mesh, origins)| Piece {
                     mesh,
@@ -61,13 +86,20 @@ pub(crate) fn finalize(
                     neighbors: Vec::new(),
                 }));
             }
-            Ok(out)
+            Ok((out, note, slivers))
         })
         .collect();
     let mut pieces: Vec<Piece> = Vec::new();
+    let mut separation = Separation::default();
+    let mut slivers = Vec::new();
     for r in per_cell {
-        pieces.extend(r?);
+        let (p, note, s) = r?;
+        pieces.extend(p);
+        separation.absorb(&note);
+        slivers.extend(s);
     }
+    // pieces thinner than f32 precision join the neighbour they share their cap with
+    merge_collapsed(&mut pieces, slivers, &mut separation)?;
     prof.lap("  components");
     let keyed: Vec<([f64; 3], [f64; 3])> = pieces
         .par_iter()
@@ -157,7 +189,7 @@ pub(crate) fn finalize(
         p.neighbors.dedup();
     }
     prof.lap("  neighbours");
-    Ok(pieces)
+    Ok((pieces, separation))
 }
 
 /// True when every triangle is exactly collinear or has coincident corners.

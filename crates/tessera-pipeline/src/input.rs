@@ -102,8 +102,13 @@ pub fn load_repaired(
 /// edges on more than two faces with every edge used as often each way (PWN: overlapping
 /// sheets repair cannot tell apart, which the winding number settles; corpus 49888), and the
 /// union itself returns at once, unchanged, when nothing crosses and no shell lies inside another;
-/// `Always` runs whatever repair left. When the mesh changes, `repair.remaining` is
-/// recomputed for it. Errors are the union's; the caller decides whether `Auto` goes on
+/// `Always` runs whatever repair left. Where the union's parts touch along an edge, the edge
+/// is split into sheets and each copy moved a few f32 steps into its own side
+/// ([`tessera_mesh::pinch::separate_touching`], reported as `touching_separated`), so the
+/// result is a 2-manifold as written; when that is refused, `Auto` fails with
+/// [`tessera_union::UnionError::TouchingEdges`] (the caller keeps the repaired mesh) and
+/// `Always` keeps the sheets. When the mesh changes, `repair.remaining` is recomputed for it.
+/// Errors are the union's; the caller decides whether `Auto` goes on
 /// without it.
 pub fn self_union(
     mesh: &mut Mesh,
@@ -118,13 +123,27 @@ pub fn self_union(
         }
         _ => {}
     }
-    let (out, report) = tessera_union::union(mesh, &Default::default())?;
-    // `auto` must not make a cuttable mesh uncuttable: a union whose parts touch along edges
-    // (3DBenchy's hull and deck) is refused and the repaired mesh kept, with the reason
-    if mode == UnionMode::Auto && report.changed && report.touching_edges > 0 {
-        return Err(tessera_union::UnionError::TouchingEdges {
-            edges: report.touching_edges,
-        });
+    let (mut out, mut report) = tessera_union::union(mesh, &Default::default())?;
+    if report.changed && report.touching_edges > 0 {
+        // parts of the solid touching along edges (3DBenchy's hull and deck): split into
+        // sheets (one copy of each touching vertex per sheet), then each copy moved a few
+        // f32 steps into its own side, so the solid is a 2-manifold as written too
+        tessera_repair::sheets::split_sheets(&mut out);
+        match tessera_mesh::pinch::separate_touching(&out) {
+            Ok(s) => {
+                out = s.mesh;
+                report.touching_separated = Some(s.report);
+            }
+            // `auto` must not make a cuttable mesh uncuttable: the repaired mesh is kept,
+            // with the reason; `always` keeps the sheets for the cut's written check
+            Err(tessera_mesh::MeshError::Touching { kind, .. }) if mode == UnionMode::Auto => {
+                return Err(tessera_union::UnionError::TouchingEdges {
+                    edges: report.touching_edges,
+                    kind,
+                });
+            }
+            Err(_) => {}
+        }
     }
     if report.changed {
         *mesh = out;
@@ -230,6 +249,42 @@ mod tests {
         assert!(self_union(&mut open, &mut r, UnionMode::Auto)
             .unwrap()
             .is_none());
+    }
+
+    /// A union whose parts touch along an edge (two boxes sharing an edge, one of them
+    /// crossed by a third): `auto` keeps the union (no fallback to the overlapping shells),
+    /// its touching edge split into sheets and moved apart, so it is a 2-manifold as written
+    /// with the union's volume (8 + 8 + the 1 mm³ of the third box above the first).
+    #[test]
+    fn auto_separates_a_union_whose_parts_touch() {
+        use tessera_mesh::{demo, TopologyReport, WrittenCheck};
+        use tessera_repair::{RepairReport, UnionMode};
+        let boxm = |lo: [f64; 3], s: [f64; 3]| {
+            let mut c = demo::cube(1.0);
+            c.transform(
+                [[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]],
+                [lo[0] + s[0] / 2.0, lo[1] + s[1] / 2.0, lo[2]],
+            );
+            c
+        };
+        let mut m = boxm([0.0; 3], [2.0; 3]);
+        m.append(&boxm([2.0, 2.0, 0.0], [2.0; 3]));
+        m.append(&boxm([0.5, 0.5, 1.0], [1.0, 1.0, 2.0]));
+        let mut r = RepairReport::default();
+        let u = self_union(&mut m, &mut r, UnionMode::Auto)
+            .unwrap()
+            .expect("auto runs");
+        assert!(u.changed && u.touching_edges == 1, "{u:?}");
+        let s = u
+            .touching_separated
+            .as_ref()
+            .expect("the touching edge is moved apart");
+        assert!(s.points == 2 && s.shift > 0.0 && s.shift < 1e-5, "{s:?}");
+        assert!(TopologyReport::of(&m).closed && r.remaining.is_empty());
+        let w = WrittenCheck::of(&m);
+        assert!(w.manifold, "{}", w.defects());
+        assert!((m.volume() - 17.0).abs() < 1e-9, "{}", m.volume());
+        assert!(u.lines().iter().any(|l| l.contains("moved apart")));
     }
 
     /// `load_repaired` (weld while parsing) gives the mesh and report of load-then-repair,

@@ -1,12 +1,12 @@
 //! The corpus (`../shared/corpus` and `../shared/corpus/thingi-dev`): every mesh that is PWN
 //! after the default repair and has crossing triangles, coplanar overlaps or nested shells is
-//! unioned — no refusal allowed; the result must be closed (or PWN with touching edges) and
-//! oriented, and cutting it by the issue's six kinds of cutting set must give pieces closed
-//! as written whose volumes sum to the union's (1e-9 relative), or a typed refusal — never a
-//! miss, and in the cap only the named ones ([`CAP_REFUSED`]). The
-//! meshes that stay open are named ([`NOT_PWN`]) and checked to be not PWN.
+//! unioned — no refusal allowed; the result must be closed (or PWN with touching edges, which
+//! are split into sheets and moved apart for writing, as the pipeline does) and oriented, and
+//! cutting it by the issue's six kinds of cutting set must give pieces closed as written
+//! whose volumes sum to the union's (1e-9 relative), or one of the refusals listed in
+//! [`KNOWN_REFUSALS`] (the list cannot grow). The meshes that stay open are named
+//! ([`NOT_PWN`]) and checked to be not PWN.
 
-use tessera_cut::cap::CapFailureKind;
 use tessera_cut::{cut, CutError, CutOptions, CutSet};
 use tessera_mesh::{Mesh, TopologyReport, WrittenCheck};
 
@@ -21,6 +21,60 @@ const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpu
 ///   across sheets that end in the open, so "inside" is not defined there.
 /// - `soup.stl`: nothing but degenerate triangles (no triangles left after repair).
 const NOT_PWN: &[&str] = &["42722.stl", "soup.stl"];
+
+/// The cuts of the corpus test still refused (file, cutting set), each with what the refusal
+/// names. The test fails when a cut not listed here is refused (the list cannot grow) and
+/// when a listed cut is refused for another reason; a listed cut that now succeeds is
+/// printed (remove it). Touching sheets are moved apart for writing
+/// (`tessera_mesh::pinch`); what is left:
+/// - 3DBenchy: the union's touching edge, (-27.747, 3.944..3.963, 5.87), lies between a wedge
+///   and two sliver faces whose far corners sit within 2.5e-5 mm of the edge's own line: every
+///   shift tried either leaves the copies on one f32 point or folds a sliver over the other
+///   sheet, so the separation refuses (`StillJoined`, `WouldCross`) and each piece holding the
+///   edge is refused naming it (the pipeline's `auto` then cuts the repaired mesh, a warning).
+/// - 61457: the cylinder leaves two cut vertices 1e-5 mm apart on one f32 point with an edge
+///   between them shorter than the file's precision (`StillJoined`).
+/// - teapot: its lid rests on its body, and the union keeps both faces of that contact (52 mm²
+///   of the lid's underside on the body's rim at z = 23.0002, facing opposite ways: a crack
+///   of zero width). The plane of `radial z:4` meets a cross-section that runs back along
+///   itself there (refused as a face contact), and `shells cylinder:z:2` loops on one circle
+///   that cross however finely the model is refined (`LoopsCross`). Every other cap on a
+///   union is made (loops touching at a point are capped; walls closer than the chords'
+///   sagitta are told apart by refining), and a radial plane that misses while the others
+///   cut is a warning, not a refusal.
+const KNOWN_REFUSALS: &[(&str, &str, &str)] = &[
+    ("3DBenchy.stl", "union", "cannot be moved apart"),
+    ("3DBenchy.stl", "plane", "touches itself along an edge"),
+    ("3DBenchy.stl", "slabs", "touches itself along an edge"),
+    ("3DBenchy.stl", "radial", "touches itself along an edge"),
+    (
+        "3DBenchy.stl",
+        "shells cylinder",
+        "touches itself along an edge",
+    ),
+    (
+        "3DBenchy.stl",
+        "shells sphere",
+        "touches itself along an edge",
+    ),
+    ("3DBenchy.stl", "wave", "touches itself along an edge"),
+    ("teapot.stl", "radial", "runs back along itself"),
+    ("teapot.stl", "shells cylinder", "loops cross"),
+    (
+        "61457.stl",
+        "shells cylinder",
+        "shorter than the file's precision",
+    ),
+];
+
+/// The key of a refused cut in [`KNOWN_REFUSALS`]: the kind, and for shells the surface.
+fn set_key(kind: &str, text: &str) -> String {
+    if kind == "shells" {
+        format!("shells {}", text.split(':').next().unwrap_or(""))
+    } else {
+        kind.to_string()
+    }
+}
 
 /// The corpus after the default repair: the meshes repair closed, plus those it left with
 /// only edges on more than two faces but PWN (overlapping sheets, thingi-dev 49888: the union
@@ -61,26 +115,6 @@ fn meshes() -> Vec<(String, Mesh)> {
     out
 }
 
-/// The cuts of a union refused in the cap, and why: the teapot's lid rests on its body, and
-/// the union keeps both faces of that contact — 52 mm² of the lid's underside lying on the
-/// body's rim at z = 23.0002, facing opposite ways (a crack of zero width). A surface through
-/// it meets a cross-section that runs back along itself (the plane of `radial z:4`: refused
-/// as a face contact), or loops on one circle of the cylinder that cross however finely the
-/// model is refined there (`shells cylinder:z:2`). No piece cut there can be closed as
-/// written while the union keeps those faces. Every other cap on a union is made: loops
-/// touching at a point (a vertex on another loop's edge) are capped, and walls closer than
-/// the chords' sagitta (449816's wall 8e-5 mm above another, `shells sphere:1`) are told
-/// apart by refining the model around the crossings.
-const CAP_REFUSED: &[(&str, &str, &str, CapFailureKind)] = &[
-    ("teapot.stl", "radial", "z:4", CapFailureKind::FaceContact),
-    (
-        "teapot.stl",
-        "shells",
-        "cylinder:z:2",
-        CapFailureKind::LoopsCross,
-    ),
-];
-
 fn sets(m: &Mesh) -> Vec<(&'static str, String)> {
     let b = m.bbox();
     let c = b.center();
@@ -106,7 +140,6 @@ fn sets(m: &Mesh) -> Vec<(&'static str, String)> {
 fn corpus_unions_are_closed_and_cut_closed() {
     let mut unioned = 0;
     let mut refused = Vec::new();
-    let mut cap_refused: Vec<(String, &str, String, CapFailureKind)> = Vec::new();
     for (name, m) in meshes() {
         let i = tessera_union::inspect(&m);
         let closed = TopologyReport::of(&m).closed;
@@ -125,14 +158,23 @@ fn corpus_unions_are_closed_and_cut_closed() {
         };
         if rep.touching_edges > 0 {
             // parts of the solid touching along edges become separate sheets again, as repair
-            // leaves touching input (what the pipeline does before cutting)
+            // leaves touching input, and their copies are moved apart so that the solid is a
+            // 2-manifold as written (what the pipeline does before cutting)
             tessera_repair::sheets::split_sheets(&mut u);
             let t = TopologyReport::of(&u);
             assert!(t.closed, "{name}: sheets after the union: {}", t.defects());
-            eprintln!(
-                "{name}: {} touching edges split into sheets",
-                rep.touching_edges
-            );
+            match tessera_mesh::pinch::separate_touching(&u) {
+                Ok(s) => {
+                    eprintln!(
+                        "{name}: {} touching edges split into sheets and moved apart: {:?}",
+                        rep.touching_edges, s.report
+                    );
+                    assert!(s.report.volume_moved <= 1e-10 * u.volume(), "{name}");
+                    u = s.mesh;
+                }
+                // the cut's written step gets the sheets (what `always` does)
+                Err(e) => refused.push((name.clone(), "union".to_string(), e.to_string())),
+            }
         }
         unioned += 1;
         let t = TopologyReport::of(&u);
@@ -164,28 +206,33 @@ fn corpus_unions_are_closed_and_cut_closed() {
                     );
                 }
                 Err(e) => {
-                    match &e {
-                        CutError::Miss { .. } => {
-                            panic!("{name} {kind} {text}: a set of the union misses: {e}")
-                        }
-                        CutError::Cap { kind: k, .. } => {
-                            cap_refused.push((name.clone(), kind, text.clone(), *k))
-                        }
-                        _ => {}
+                    // a set of the union never misses (surfaces of a set that miss while
+                    // others cut are a warning)
+                    if matches!(e, CutError::Miss { .. }) {
+                        panic!("{name} {kind} {text}: a set of the union misses: {e}")
                     }
-                    refused.push(format!("{name} {kind} {text}: {e}"))
+                    refused.push((name.clone(), set_key(kind, &text), e.to_string()))
                 }
             }
         }
     }
-    for r in &refused {
-        eprintln!("refused: {r}");
+    for (name, key, why) in &refused {
+        eprintln!("refused: {name} {key}: {why}");
+        let known = KNOWN_REFUSALS
+            .iter()
+            .find(|(f, k, _)| f == name && k == key)
+            .unwrap_or_else(|| panic!("{name} {key}: a refusal not in KNOWN_REFUSALS: {why}"));
+        assert!(
+            why.contains(known.2),
+            "{name} {key}: refused for another reason than \"{}\": {why}",
+            known.2
+        );
     }
-    let want: Vec<(String, &str, String, CapFailureKind)> = CAP_REFUSED
-        .iter()
-        .map(|&(n, k, t, f)| (n.to_string(), k, t.to_string(), f))
-        .collect();
-    assert_eq!(cap_refused, want, "cap refusals beyond the named ones");
+    for (f, k, _) in KNOWN_REFUSALS {
+        if !refused.iter().any(|(n, key, _)| n == f && key == k) {
+            eprintln!("now cut: {f} {k} (remove it from KNOWN_REFUSALS)");
+        }
+    }
     assert!(
         unioned >= 4,
         "only {unioned} corpus meshes needed the union"
