@@ -261,3 +261,35 @@ fn pins_do_not_count_against_the_colour_budget() {
     assert_eq!(budget.len(), 1, "{msgs2:?}");
     assert!(budget[0].contains("needs 3 filaments"), "{budget:?}");
 }
+
+/// A set some of whose planes miss the model is a cut (issue 12): the run writes its pieces
+/// and `summary.json`'s warnings name the planes that missed.
+#[test]
+fn a_set_that_partly_misses_is_a_warning_in_the_summary() {
+    let dir = tempdir("partial-miss");
+    let mut r = Recipe::new("demo:cube");
+    r.cuts.push(CutEntry::new(CutKind::Offsets, "z:5,500"));
+    r.output.path = dir.join("cube.3mf").display().to_string();
+    let out = run(
+        &r,
+        &RunOptions::default(),
+        &Context::new(Arc::new(Record::default())),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(out.written.summary.pieces.len(), 2);
+    assert!(out.written.summary.pieces.iter().all(|p| p.closed));
+    let w = &out.written.summary.warnings;
+    assert!(
+        w.iter()
+            .any(|w| w.contains("plane 2 of 2 meets no cross-section")),
+        "{w:?}"
+    );
+    let json = std::fs::read_to_string(dir.join("cube.summary.json")).unwrap();
+    assert!(json.contains("plane 2 of 2"), "{json}");
+    // the same set entirely outside the model is still refused
+    let mut r = Recipe::new("demo:cube");
+    r.cuts.push(CutEntry::new(CutKind::Offsets, "z:400,500"));
+    r.output.path = dir.join("cube2.3mf").display().to_string();
+    let e = build(&r, &Context::new(Arc::new(Record::default()))).unwrap_err();
+    assert!(matches!(e, PipelineError::Cut { .. }), "{e}");
+}

@@ -239,7 +239,8 @@ impl<'de> Deserialize<'de> for CutEntry {
 pub struct CutOptionsSpec {
     /// Cut an open or non-manifold mesh anyway, leaving holes (default false).
     pub allow_open: bool,
-    /// A cutting set that misses the model is a warning instead of an error (default false).
+    /// A cutting set that misses the model entirely is a warning instead of an error (default
+    /// false); surfaces of a set that miss while others of it cut are always only a warning.
     pub allow_miss: bool,
     /// Curved cuts: largest distance (mm) of a cap from the true surface (default 0.05).
     pub chord_tolerance: f64,
