@@ -32,7 +32,7 @@
 //! Complexity: per cluster with k points and c curve constraints, O(k log k) for the CDT plus
 //! O(c²) for the curve crossing search (clusters are small: a few segments each).
 
-use crate::error::UnionError;
+use crate::error::{Closeness, UnionError};
 use crate::intersect::{edge, Edge};
 use crate::predicates::{orient2, project, projection};
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -95,6 +95,44 @@ pub(crate) struct Ctx<'a> {
     pub segs: &'a FxHashMap<u32, Vec<SegRef>>,
     /// Coplanar cluster representative of each face.
     pub rep: &'a [u32],
+    /// Points forced onto a curve: `(cluster rep, group rep)` → points the curve of that
+    /// external cluster inside this cluster passes through (a rounding put them on it).
+    pub on_curve: &'a FxHashMap<(u32, u32), Vec<u32>>,
+    /// The input faces on each input edge of an affected face.
+    pub edge_faces: &'a FxHashMap<Edge, Vec<u32>>,
+}
+
+/// A repair the driver can make when a cluster's triangulation finds a point its rounded
+/// position put onto a constraint, or two points at one position: the change is made for
+/// every cluster at once, so the arrangement stays conforming.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Fix {
+    /// Split input edge `e` at the point (every face on the edge splits it there).
+    SplitEdge(Edge, u32),
+    /// The curve of group `group` inside cluster `cluster` (and the same curve inside
+    /// `group`'s cluster) passes through the point.
+    SplitCurve {
+        cluster: u32,
+        group: u32,
+        point: u32,
+    },
+    /// Two points at one position in a face's plane: one point.
+    Merge(u32, u32),
+}
+
+/// Why a cluster was not arranged.
+#[derive(Clone, Debug)]
+pub(crate) enum Failure {
+    /// A fix the driver can apply, and the refusal if it cannot.
+    Fix(Fix, UnionError),
+    /// A refusal.
+    Error(UnionError),
+}
+
+impl From<UnionError> for Failure {
+    fn from(e: UnionError) -> Failure {
+        Failure::Error(e)
+    }
 }
 
 /// A cluster's output.
@@ -123,16 +161,16 @@ pub(crate) fn arrange(
     ctx: &Ctx,
     members: &[u32],
     extra: &[(u32, u32, u32)],
-) -> Result<ClusterOut, UnionError> {
+) -> Result<ClusterOut, Failure> {
     let rep = members[0];
     let rep_t = ctx.tris[rep as usize];
     let where_ = ctx.pos[rep_t[0] as usize];
     if members.len() > MAX_CLUSTER {
-        return Err(UnionError::ClusterTooLarge {
+        return Err(Failure::Error(UnionError::ClusterTooLarge {
             triangles: members.len(),
             limit: MAX_CLUSTER,
             point: where_,
-        });
+        }));
     }
     let pr = projection(plane_normal(ctx.pos, rep_t));
     let p2 = |id: u32| project(ctx.points[id as usize], pr);
@@ -160,6 +198,9 @@ pub(crate) fn arrange(
         })
     };
     let mut cons: FxHashSet<(u32, u32)> = FxHashSet::default();
+    // member edge pieces inside one sheet lying in the plane: the input edge has exactly two
+    // faces, both members facing the same way (no surface leaves the plane there)
+    let mut interior: FxHashMap<(u32, u32), bool> = FxHashMap::default();
     let mut toggles: FxHashMap<(u32, u32), Members> = FxHashMap::default();
     let mut member_sign = Vec::with_capacity(members.len());
     let mut edge_lists: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
@@ -172,6 +213,14 @@ pub(crate) fn arrange(
         }
         for k in 0..3 {
             let e = edge(t[k], t[(k + 1) % 3]);
+            let inner = ctx.edge_faces.get(&e).is_some_and(|fs| {
+                fs.len() == 2
+                    && fs.iter().all(|&f| {
+                        members
+                            .binary_search(&f)
+                            .is_ok_and(|_| turn(ctx.tris[f as usize]) == turn(t))
+                    })
+            });
             let list = edge_lists
                 .entry(e)
                 .or_insert_with(|| sorted_on_edge(ctx, e))
@@ -180,6 +229,10 @@ pub(crate) fn arrange(
                 let (a, b) = (local(w[0], &mut gids), local(w[1], &mut gids));
                 let key = (a.min(b), a.max(b));
                 cons.insert(key);
+                interior
+                    .entry(key)
+                    .and_modify(|x| *x &= inner)
+                    .or_insert(inner);
                 let t = toggles.entry(key).or_default();
                 *t = toggled(t, &[i as u32]);
             }
@@ -246,6 +299,9 @@ pub(crate) fn arrange(
         };
         let mut ids: Vec<u32> = segs.iter().flat_map(|&(p, q)| [p, q]).collect();
         if let Some(x) = extra_on.get(&g) {
+            ids.extend(x);
+        }
+        if let Some(x) = ctx.on_curve.get(&(ctx.rep[rep as usize], g)) {
             ids.extend(x);
         }
         ids.sort_unstable();
@@ -340,16 +396,63 @@ pub(crate) fn arrange(
     for &(a, b) in &cl {
         cdt.add_constraint(a, b);
     }
-    let tri = cdt.build().map_err(|e| UnionError::Arrangement {
+    let close = |what| UnionError::TooClose {
         point: where_,
-        reason: e.to_string(),
-    })?;
+        what,
+    };
+    let tri = match cdt.build() {
+        Ok(t) => t,
+        Err(e) => {
+            use tessera_triangulate::TriangulateError as T;
+            return Err(match e {
+                T::ConstraintThroughPoint { seg: (a, b), point } => {
+                    let err = close(Closeness::ConstraintThroughPoint);
+                    let c = gids[point as usize];
+                    let on = |x: u32, y: u32| (x == a && y == b) || (x == b && y == a);
+                    if let Some(&(_, _, g)) = curve_cons.iter().find(|k| on(k.0, k.1)) {
+                        Failure::Fix(
+                            Fix::SplitCurve {
+                                cluster: ctx.rep[rep as usize],
+                                group: g,
+                                point: c,
+                            },
+                            err,
+                        )
+                    } else {
+                        let (ga, gb) = (gids[a as usize], gids[b as usize]);
+                        let e = edge_lists.iter().find(|(_, l)| {
+                            l.windows(2)
+                                .any(|w| (w[0] == ga && w[1] == gb) || (w[0] == gb && w[1] == ga))
+                        });
+                        match e {
+                            Some((e, _)) => Failure::Fix(Fix::SplitEdge(*e, c), err),
+                            None => Failure::Error(err),
+                        }
+                    }
+                }
+                T::ConstraintsCross { .. } => Failure::Error(close(Closeness::ConstraintsCross)),
+                T::DuplicatePoint { a, b } => Failure::Fix(
+                    Fix::Merge(gids[a as usize], gids[b as usize]),
+                    close(Closeness::OnePosition),
+                ),
+                e => Failure::Error(UnionError::Arrangement {
+                    point: where_,
+                    reason: e.to_string(),
+                }),
+            });
+        }
+    };
     let tr = &tri.triangulation;
-    if tr.merged.iter().enumerate().any(|(i, &m)| m as usize != i) {
-        return Err(UnionError::Arrangement {
-            point: where_,
-            reason: "two intersection points fall on one point of the face's plane".into(),
-        });
+    if let Some((i, &m)) = tr
+        .merged
+        .iter()
+        .enumerate()
+        .find(|(i, &m)| m as usize != *i)
+    {
+        return Err(Failure::Fix(
+            Fix::Merge(gids[m as usize], gids[i]),
+            close(Closeness::OnePosition),
+        ));
     }
     // flood the coverage from the hull
     let nt = tr.triangles.len();
@@ -400,9 +503,20 @@ pub(crate) fn arrange(
         out.covered_by.push(c);
     }
     if members.len() > 1 {
-        for f in &out.faces {
+        // where the coverage changes (a member's boundary, unless two faces of one sheet
+        // meet there in the plane): faces on both sides of any other edge have the same
+        // winding and join one patch (one label for a region, read at its largest face, not
+        // at each sliver a rounding wide)
+        for f in &tri.triangulation.triangles {
             for k in 0..3 {
-                out.curve.push(edge(f[k], f[(k + 1) % 3]));
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                let inner = interior
+                    .get(&(a.min(b), a.max(b)))
+                    .copied()
+                    .unwrap_or(false);
+                if !tog(a, b).is_empty() && !inner {
+                    out.curve.push(edge(gids[a as usize], gids[b as usize]));
+                }
             }
         }
     }

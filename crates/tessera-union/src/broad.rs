@@ -20,8 +20,13 @@
 //! test would reject before it runs: nearly every candidate of a clean mesh is a neighbour
 //! sharing a vertex or an edge.
 //!
+//! With certified patches ([`crate::embed`]), only the triangles near another patch enter
+//! the grid, and pairs inside one patch are skipped (they meet only in shared vertices and
+//! edges).
+//!
 //! Guarantee: `test` runs exactly once on every pair `(i, j)`, `i < j`, whose boxes overlap
-//! (and that the filter does not reject), whatever the order the threads take; the result is
+//! (and that the filter does not reject, and that is not inside one certified patch; both
+//! triangles among the members), whatever the order the threads take; the result is
 //! sorted, so it does not depend on the threads either. Triangle indices must be below
 //! `tessera_mesh::mesh::MAX_TRIANGLES` (2^29: an entry packs the index with three bits).
 //!
@@ -29,6 +34,7 @@
 //! candidate pairs; a cell crowded with m triangles costs O(m log m + its box overlaps). No
 //! allocation per pair (scratch buffers per thread).
 
+use crate::embed::NONE;
 use crate::filter::{rejects, Tri};
 use rayon::prelude::*;
 
@@ -217,24 +223,60 @@ impl Grid {
 /// it keeps, sorted. With `cheap_reject`, pairs the exact plane filter proves apart are
 /// dropped first (see the module docs). Fusing the test into the grid walk saves
 /// materialising the candidates.
+#[cfg(test)]
 pub(crate) fn filter_pairs<T: Send>(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     cheap_reject: bool,
     test: impl Fn(u32, u32) -> Option<T> + Sync,
 ) -> Vec<(u32, u32, T)> {
-    let n = triangles.len();
-    if n < 2 {
+    let boxes = boxes_of(positions, triangles);
+    filter_pairs_in(positions, triangles, cheap_reject, boxes, None, None, test)
+}
+
+/// The triangles' boxes (in parallel).
+pub(crate) fn boxes_of(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Bx> {
+    triangles
+        .par_iter()
+        .map(|t| {
+            Bx::of(&[
+                positions[t[0] as usize],
+                positions[t[1] as usize],
+                positions[t[2] as usize],
+            ])
+        })
+        .collect()
+}
+
+/// [`filter_pairs`] over the triangles `members` only (all when `None`; `all` holds every
+/// triangle's box), skipping every pair inside one patch of `label` (a label other than
+/// [`NONE`] shared by both: a certified patch, whose triangles meet only in shared vertices
+/// and edges, see [`crate::embed`]).
+pub(crate) fn filter_pairs_in<T: Send>(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cheap_reject: bool,
+    all: Vec<Bx>,
+    members: Option<Vec<u32>>,
+    label: Option<&[u32]>,
+    test: impl Fn(u32, u32) -> Option<T> + Sync,
+) -> Vec<(u32, u32, T)> {
+    // the grid's entries: local indices into `members`
+    let boxes: Vec<Bx> = match &members {
+        Some(m) => m.par_iter().map(|&t| all[t as usize]).collect(),
+        None => all,
+    };
+    if boxes.len() < 2 {
         return Vec::new();
     }
-    let corners = |t: &[u32; 3]| {
-        [
-            positions[t[0] as usize],
-            positions[t[1] as usize],
-            positions[t[2] as usize],
-        ]
+    let global = |x: u32| match &members {
+        Some(m) => m[x as usize],
+        None => x,
     };
-    let boxes: Vec<Bx> = triangles.par_iter().map(|t| Bx::of(&corners(t))).collect();
+    let same_patch = |a: u32, b: u32| match label {
+        Some(l) => l[a as usize] != NONE && l[a as usize] == l[b as usize],
+        None => false,
+    };
     let grid = Grid::over(&boxes);
     let ncell = grid.cells();
     // counting sort of (cell, triangle): counts, prefix sums, cursors
@@ -262,6 +304,17 @@ pub(crate) fn filter_pairs<T: Send>(
     type Buf = (Vec<(u32, Bx)>, Vec<Tri>);
     let walk = |(buf, tri): &mut Buf, out: &mut Vec<(u32, u32, T)>, c: usize| {
         let (s, e) = (start[c] as usize, start[c + 1] as usize);
+        if let Some(l) = label {
+            // a cell holding one certified patch only has no pair to test
+            let first = l[global(entries[s] >> 3) as usize];
+            if first != NONE
+                && entries[s + 1..e]
+                    .iter()
+                    .all(|&x| l[global(x >> 3) as usize] == first)
+            {
+                return;
+            }
+        }
         buf.clear();
         buf.extend(entries[s..e].iter().map(|&x| (x, boxes[(x >> 3) as usize])));
         // sweep along x: a crowded cell (a fan of slivers at a pole) costs O(m log m + k)
@@ -270,7 +323,7 @@ pub(crate) fn filter_pairs<T: Send>(
         tri.clear();
         tri.extend(
             buf.iter()
-                .map(|&(x, _)| Tri::of(positions, triangles, x >> 3)),
+                .map(|&(x, _)| Tri::of(positions, triangles, global(x >> 3))),
         );
         for (i, &(ea, ba)) in buf.iter().enumerate() {
             let ra = &tri[i];
@@ -282,7 +335,10 @@ pub(crate) fn filter_pairs<T: Send>(
                 if ea & eb & 7 != 0 || !ba.overlaps(&bb) {
                     continue;
                 }
-                let (a, b) = (ea >> 3, eb >> 3);
+                let (a, b) = (global(ea >> 3), global(eb >> 3));
+                if same_patch(a, b) {
+                    continue;
+                }
                 let (x, y) = (a.min(b), a.max(b));
                 let (rx, ry) = if a < b { (ra, rb) } else { (rb, ra) };
                 if cheap_reject && rejects(rx, ry) {

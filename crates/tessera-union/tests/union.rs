@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use tessera_mesh::{demo, Mesh, TopologyReport, WrittenCheck};
-use tessera_union::{inspect, union, UnionOptions};
+use tessera_union::{inspect, union, UnionError, UnionOptions};
 
 /// An axis-aligned box, 8 welded vertices, 12 outward triangles.
 fn boxm(lo: [f64; 3], hi: [f64; 3]) -> Mesh {
@@ -277,7 +277,7 @@ fn three_boxes_meeting_make_triple_points() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(256), .. ProptestConfig::default() })]
 
     /// Random overlapping boxes on a coarse integer grid (many coplanar faces, shared edges
     /// and vertices lying on faces) or moved off it by irrational steps (general position):
@@ -348,16 +348,20 @@ type RawBox = (i32, i32, i32, i32, i32, i32);
 
 /// Integer-grid boxes the property test once failed on (each fixed a class of coincidence:
 /// a T-junction inside a coplanar cluster, a curve along part of a member edge, collinear
-/// edges crossed at one point, an edge crossing a plane on an edge lying in it).
+/// edges crossed at one point, an edge crossing a plane on an edge lying in it, three edges
+/// concurrent at a point that is not a double).
 #[test]
 fn grid_box_regressions() {
-    let cases: [&[RawBox]; 6] = [
+    let cases: [&[RawBox]; 7] = [
         &[(0, 2, 0, 1, 3, 3), (0, 2, 1, 2, 3, 2), (1, 1, 3, 1, 1, 1)],
         &[(0, 2, 0, 3, 3, 3), (0, 5, 3, 2, 1, 1), (0, 4, 2, 3, 2, 1)],
         &[(1, 3, 2, 3, 2, 3), (3, 5, 2, 1, 1, 1), (2, 3, 2, 1, 3, 2)],
         &[(1, 3, 2, 3, 2, 3), (3, 5, 2, 2, 1, 1), (3, 3, 2, 1, 3, 1)],
         &[(1, 3, 3, 3, 2, 3), (3, 5, 5, 2, 1, 1), (3, 3, 2, 1, 3, 3)],
         &[(0, 2, 0, 3, 2, 3), (2, 1, 0, 1, 2, 1)],
+        // three face diagonals and a box edge in the plane x = 1 concurrent at (1, 2/3, 3): three
+        // keys, one exact point its f64 constructions round apart (coincide.rs)
+        &[(0, 0, 3, 1, 1, 1), (0, 0, 2, 1, 2, 3), (0, 0, 1, 1, 1, 3)],
     ];
     for raw in cases {
         let boxes: Vec<([f64; 3], [f64; 3])> = raw
@@ -683,13 +687,12 @@ fn a_large_coplanar_cluster() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(128), .. ProptestConfig::default() })]
 
     /// Random boxes on a coarse integer grid as repair leaves them: boxes touching along an
     /// edge or at a vertex are split into sheets (copies of the vertices there) before the
     /// union sees them. Exact volume, never open or inconsistent.
     #[test]
-    #[ignore = "finds known_wrong_volume_after_repair's kind now and then (issue 12, open)"]
     fn random_boxes_after_repair(
         raw in prop::collection::vec((0i32..4, 0i32..4, 0i32..4, 1i32..3, 1i32..3, 1i32..3), 2..5),
     ) {
@@ -701,16 +704,127 @@ proptest! {
             })
             .collect();
         let mut m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+        let want = boxes_union_volume(&boxes);
+        // as welded first: exact
+        let (u, _) = union(&m, &UnionOptions::default()).map_err(|e| TestCaseError::fail(format!("welded: {e}")))?;
+        prop_assert!((u.volume() - want).abs() < 1e-9 * want.max(1.0), "welded: {} vs {}", u.volume(), want);
+        let t = TopologyReport::of(&u);
+        prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "welded: {}", t.defects());
         let rr = tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
         // boxes crossing each other at a common edge: the sheets cannot be told apart by
         // topology (repair leaves the edge on four faces), but the mesh is PWN
-        prop_assert!(rr.remaining.is_empty() || tessera_union::is_pwn(&m), "{}", rr.remaining);
-        let (u, _) = union(&m, &UnionOptions::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let want = boxes_union_volume(&boxes);
+        if !(rr.remaining.is_empty() || tessera_union::is_pwn(&m)) {
+            // repair itself left the mesh open (see repair_leaving_shared_faces_open): the
+            // union's solid is not defined; it must refuse or give a closed result
+            if let Ok((u, _)) = union(&m, &UnionOptions::default()) {
+                let t = TopologyReport::of(&u);
+                prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
+            }
+            return Ok(());
+        }
+        // repair's hole fills add vertices rounded off the boxes' planes (a fill vertex an ulp
+        // above a box edge): the union is exact there or refuses them as too close
+        let (u, _) = match union(&m, &UnionOptions::default()) {
+            Ok(x) => x,
+            Err(UnionError::TooClose { .. }) if rr.fill_vertices > 0 => return Ok(()),
+            Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        };
         prop_assert!((u.volume() - want).abs() < 1e-9 * want.max(1.0), "{} vs {}", u.volume(), want);
         let t = TopologyReport::of(&u);
         prop_assert!(t.boundary_edges == 0 && t.inconsistent_edges == 0, "{}", t.defects());
     }
+}
+
+/// Found by random_boxes_after_repair: three nested boxes sharing faces; repair fills a hole
+/// in the y = 4 wall with a vertex at z = 2.000000000000001 (its refinement rounds), two ulps above
+/// the inner boxes' top edge lying in that wall. The slivers between that vertex and the edge
+/// are too thin for the winding number to label (before: an open result refused as "not
+/// closed"; now a typed refusal). As welded the union is exact.
+#[test]
+fn repair_fill_vertex_an_ulp_off_a_box_edge() {
+    let raw: &[RawBox] = &[(2, 2, 1, 1, 2, 2), (2, 3, 1, 1, 1, 2), (2, 3, 1, 1, 1, 1)];
+    let boxes = raw_boxes(raw);
+    let want = boxes_union_volume(&boxes);
+    let welded = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+    let (u, _) = union_ok(&welded);
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
+    let mut repaired = welded.clone();
+    tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
+    match union(&repaired, &UnionOptions::default()) {
+        Ok((u, _)) => {
+            check_solid(&u);
+            assert!(
+                (u.volume() - want).abs() < 1e-9 * want,
+                "{} vs {want}",
+                u.volume()
+            );
+        }
+        Err(UnionError::TooClose { .. }) => {}
+        Err(e) => panic!("refused for another reason: {e}"),
+    }
+}
+
+/// The number of cases of a property test: `PROPTEST_CASES` when set (for long local runs),
+/// else `n`.
+fn cases(n: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(n)
+}
+
+/// Not the union's (found by random_boxes_after_repair): a box inside another sharing four
+/// of its faces, and a third touching the outer one along an edge. Repair drops the shared
+/// faces' same-facing duplicate triangles, which opens both boxes (3 open edges remain); the
+/// union of that mesh is undefined and it refuses rather than writing an open result. As
+/// welded (no repair) the union is exact.
+#[test]
+fn repair_leaving_shared_faces_open() {
+    let raw: &[RawBox] = &[(1, 0, 2, 2, 1, 1), (3, 0, 1, 1, 2, 1), (3, 0, 1, 1, 1, 1)];
+    let boxes = raw_boxes(raw);
+    let welded = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+    let (u, _) = union_ok(&welded);
+    let t = TopologyReport::of(&u);
+    assert!(
+        t.boundary_edges == 0 && t.inconsistent_edges == 0,
+        "{}",
+        t.defects()
+    );
+    let want = boxes_union_volume(&boxes);
+    assert!(
+        (u.volume() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        u.volume()
+    );
+    let mut repaired = welded.clone();
+    let rr = tessera_repair::repair(&mut repaired, &tessera_repair::RepairOptions::default());
+    if rr.remaining.is_empty() || tessera_union::is_pwn(&repaired) {
+        // repair fixed: the union must be exact on it too
+        check_boxes_welded_and_repaired(&[raw]);
+    } else {
+        match union(&repaired, &UnionOptions::default()) {
+            Err(UnionError::NotClosed { .. }) => {}
+            Err(e) => panic!("refused for another reason: {e}"),
+            Ok((u, _)) => {
+                let t = TopologyReport::of(&u);
+                assert!(t.boundary_edges == 0, "open union written: {}", t.defects());
+            }
+        }
+    }
+}
+
+/// Boxes from corners and sizes.
+fn raw_boxes(raw: &[RawBox]) -> Vec<([f64; 3], [f64; 3])> {
+    raw.iter()
+        .map(|&(x, y, z, a, b, c)| {
+            let lo = [x as f64, y as f64, z as f64];
+            (lo, [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64])
+        })
+        .collect()
 }
 
 /// Integer-grid boxes the repaired-boxes property test failed on, as welded and as repair
@@ -724,14 +838,15 @@ fn repaired_box_regressions() {
     ]]);
 }
 
-/// Known wrong result (issue 12, open): two stacked boxes whose common face repair removes
-/// (one box with a seam at z = 3 on its walls) and a third box flush with two of its walls
-/// and its top at the seam's height. As welded the union is exact; as repaired it comes out
-/// 1/24 mm³ short (a small face labelled on the wrong side). Without the edge-in-plane
-/// crossing the union refuses it instead (edges on four faces).
+/// Once a wrong result (issue 12): two stacked boxes whose common face repair removes (one
+/// box with a seam at z = 3 on its walls) and a third box flush with two of its walls and its
+/// top at the seam's height. As repaired it came out 1/24 mm³ short: the third box's top
+/// diagonal and its top edge both meet the seam edge, which lies in the top's plane; both
+/// points were recorded as "the seam edge crossing the top's plane" and merged as one
+/// line–plane crossing, so a curve lost its corner (1, 4, 3) and a triangle of the wall
+/// inside the third box was kept. A line lying in a plane no longer records a crossing.
 #[test]
-#[ignore = "known wrong union volume after repair (issue 12, open)"]
-fn known_wrong_volume_after_repair() {
+fn seam_edge_in_a_face_plane_keeps_its_points() {
     check_boxes_welded_and_repaired(&[&[
         (1, 3, 3, 1, 2, 1),
         (1, 3, 2, 1, 2, 1),
@@ -771,4 +886,154 @@ fn check_boxes_welded_and_repaired(cases: &[&[RawBox]]) {
             );
         }
     }
+}
+
+/// `x` moved by `k` units in the last place.
+fn ulps(x: f64, k: i64) -> f64 {
+    assert!(x > 0.0);
+    f64::from_bits((x.to_bits() as i64 + k) as u64)
+}
+
+/// The rotation about z by `a` then about x by `b` (radians).
+fn rotation(a: f64, b: f64) -> [[f64; 3]; 3] {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    let rz = [[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]];
+    let rx = [[1.0, 0.0, 0.0], [0.0, cb, -sb], [0.0, sb, cb]];
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| rx[i][k] * rz[k][j]).sum()))
+}
+
+/// What a near-coincident input gave: the union (checked) or a refusal as too close.
+#[derive(Debug, PartialEq)]
+enum Near {
+    Exact,
+    Refused(tessera_union::Closeness),
+}
+
+/// Unions `m`, whose solid has volume `want` up to the rounding of its coordinates: exact and
+/// closed, or refused as too close; never open, inconsistent, wrong, or another refusal.
+fn near_coincident_union(m: &Mesh, want: f64) -> Result<Near, String> {
+    match union(m, &UnionOptions::default()) {
+        Ok((u, _)) => {
+            let t = TopologyReport::of(&u);
+            if t.boundary_edges != 0 || t.inconsistent_edges != 0 {
+                return Err(format!("open or inconsistent result: {}", t.defects()));
+            }
+            if (u.volume() - want).abs() > 1e-9 * want {
+                return Err(format!("wrong volume {} vs {want}", u.volume()));
+            }
+            Ok(Near::Exact)
+        }
+        Err(UnionError::TooClose { what, .. }) => Ok(Near::Refused(what)),
+        Err(e) => Err(format!("refused for another reason: {e}")),
+    }
+}
+
+/// Integer-grid boxes (shifted to positive coordinates) with every coordinate moved by up to
+/// `spread` ulps (`k`: one offset per box coordinate, cycled), optionally rotated: shared
+/// faces, edges and vertices that almost coincide in f64.
+fn near_boxes(raw: &[RawBox], k: &[i64], rot: Option<(f64, f64)>) -> (Mesh, f64) {
+    let mut i = 0;
+    let mut next = || {
+        i += 1;
+        k[(i - 1) % k.len()]
+    };
+    let boxes: Vec<([f64; 3], [f64; 3])> = raw
+        .iter()
+        .map(|&(x, y, z, a, b, c)| {
+            let lo = [x as f64 + 1.0, y as f64 + 1.0, z as f64 + 1.0];
+            let hi = [lo[0] + a as f64, lo[1] + b as f64, lo[2] + c as f64];
+            (lo.map(|v| ulps(v, next())), hi.map(|v| ulps(v, next())))
+        })
+        .collect();
+    let want = boxes_union_volume(&boxes);
+    let mut m = join(&boxes.iter().map(|(l, h)| boxm(*l, *h)).collect::<Vec<_>>());
+    if let Some((a, b)) = rot {
+        m.transform(rotation(a, b), [0.0; 3]);
+    }
+    (m, want)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(256), .. ProptestConfig::default() })]
+
+    /// Near-coincident f64 input (issue 12, item 2): integer boxes whose coordinates are moved
+    /// by a few ulps (faces a rounding apart, edges passing within ulps of vertices), and the
+    /// same rotated (faces shared exactly before rotation only almost coplanar after it). The
+    /// union is exact and closed, or refuses with `UnionError::TooClose`; never an open or
+    /// wrong result, never an untyped refusal.
+    #[test]
+    fn near_coincident_boxes(
+        raw in prop::collection::vec((0i32..3, 0i32..3, 0i32..3, 1i32..3, 1i32..3, 1i32..3), 2..4),
+        k in prop::collection::vec(prop_oneof![3 => Just(0i64), 1 => -3i64..=3], 1..12),
+        rot in prop::option::of((0.0f64..1.5, 0.0f64..1.5)),
+    ) {
+        let (m, want) = near_boxes(&raw, &k, rot);
+        near_coincident_union(&m, want).map_err(TestCaseError::fail)?;
+    }
+}
+
+/// Cases the near-coincident property found (both rotated, no ulp offsets): the first gave
+/// 8 mm³ for 10 (a box's face within a rounding of another's, its whole shell labelled at one
+/// point on the wrong side; now its labels disagree and it is refused, or resolved exactly).
+#[test]
+fn near_coincident_regressions() {
+    let cases: [(&[RawBox], (f64, f64)); 2] = [
+        (
+            &[(0, 0, 0, 2, 2, 1), (0, 2, 1, 2, 1, 2), (0, 1, 1, 2, 1, 1)],
+            (1.184955301628264, 0.6915060489564363),
+        ),
+        (
+            &[(0, 0, 2, 1, 2, 2), (1, 1, 2, 1, 1, 1)],
+            (0.20057727195182679, 0.8590382451368087),
+        ),
+    ];
+    for (raw, rot) in cases {
+        let (m, want) = near_boxes(raw, &[0], Some(rot));
+        if let Err(e) = near_coincident_union(&m, want) {
+            panic!("{raw:?} {rot:?}: {e}");
+        }
+    }
+}
+
+/// A census of near-coincident boxes (the property above on a fixed set): how many the union
+/// resolves and which it refuses, printed for the docs (`--nocapture`; `CENSUS_SHOW=1` lists
+/// the refused cases); every case must be exact or a typed refusal.
+#[test]
+fn near_coincident_census() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = |n: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % n
+    };
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut bad = Vec::new();
+    for case in 0..400 {
+        let nb = 2 + rnd(2) as usize;
+        let raw: Vec<RawBox> = (0..nb)
+            .map(|_| {
+                let mut v = |n| rnd(n) as i32;
+                (v(3), v(3), v(3), 1 + v(2), 1 + v(2), 1 + v(2))
+            })
+            .collect();
+        let k: Vec<i64> = (0..6)
+            .map(|_| if rnd(4) == 0 { rnd(7) as i64 - 3 } else { 0 })
+            .collect();
+        let rot = (case % 2 == 1).then(|| (rnd(1000) as f64 * 1.5e-3, rnd(1000) as f64 * 1.5e-3));
+        let (m, want) = near_boxes(&raw, &k, rot);
+        let kind = if rot.is_some() { "rotated" } else { "ulps" };
+        match near_coincident_union(&m, want) {
+            Ok(n) => {
+                if std::env::var("CENSUS_SHOW").is_ok() && n != Near::Exact {
+                    println!("{kind} {n:?}: {raw:?} {k:?} {rot:?}");
+                }
+                *counts.entry(format!("{kind}: {n:?}")).or_default() += 1
+            }
+            Err(e) => bad.push(format!("{raw:?} {k:?} {rot:?}: {e}")),
+        }
+    }
+    println!("near-coincident census: {counts:#?}");
+    assert!(bad.is_empty(), "{bad:#?}");
 }
