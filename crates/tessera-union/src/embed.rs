@@ -54,7 +54,9 @@
 //! regions of their own. A triangle of a certified patch `p` can only box-overlap a triangle
 //! of another region if its box overlaps that region's box, and that region's box overlaps
 //! p's: only such triangles (and every uncertified one) enter the broad phase's grid (a patch
-//! with more than [`MAX_OTHERS`] overlapping regions enters whole).
+//! with more than [`MAX_OTHERS`] overlapping regions enters whole; every triangle enters when
+//! fewer than half are certified or the patches average fewer than eight triangles, as in a
+//! triangle soup). Inside the grid, pairs within one patch are skipped either way.
 //!
 //! Complexity: O(n α(n)) for n triangles when the components certify (one to three
 //! `orient2d` per triangle, a union–find pass, and a sweep over each patch's boundary,
@@ -562,7 +564,10 @@ fn simple_polygon(pos: &[[f64; 3]], ring: &[u32], axis: usize, order: &mut Vec<u
 pub(crate) fn candidates(patches: &Patches, boxes: &[Bx]) -> Vec<u32> {
     let n = boxes.len();
     let np = patches.count;
-    if np == 0 || patches.certified * 2 < n {
+    // few triangles certified, or patches too small to spare many pairs (a triangle soup
+    // is one patch per triangle): every triangle enters (pairs inside a patch are still
+    // skipped in the grid)
+    if np == 0 || patches.certified * 2 < n || patches.certified < 8 * np {
         return (0..n as u32).collect();
     }
     // regions: the certified patches, then one per uncertified triangle
