@@ -1,6 +1,6 @@
 //! What a cut tells the user without stopping: [`CutWarning`] (missed planes, open input and
 //! chains, dropped flat pieces, fit-to-bed sets that needed no cut, Voronoi grout and moved
-//! seeds), with its message numbered as the user counts sets and planes (from 1).
+//! seeds, touching sheets moved apart for writing), with its message numbered as the user counts sets and planes (from 1).
 
 use serde::Serialize;
 
@@ -8,11 +8,16 @@ use serde::Serialize;
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum CutWarning {
-    /// Planes of a set met no cross-section (with `allow_miss`).
+    /// Surfaces of a set met no cross-section: some of a multi-surface set while others cut
+    /// (the cells on both sides of a missing surface hold what they would hold without it), or
+    /// the whole set with `allow_miss`.
     Miss {
         /// Set index.
         set: usize,
-        /// Which planes.
+        /// The surfaces that missed (0-based, in the set's order; empty when the set had no
+        /// surface inside the model's extent at all).
+        surfaces: Vec<u32>,
+        /// Which surfaces, for the user (numbered from 1).
         message: String,
     },
     /// The input is open or non-manifold (with `allow_open`).
@@ -48,6 +53,10 @@ pub enum CutWarning {
         /// Volume removed (mm³).
         volume: f64,
     },
+    /// Sheets of pieces touching along an edge or at a vertex once rounded to `f32` were
+    /// moved apart, each copy a few `f32` steps into its own side, so that every piece is a
+    /// 2-manifold as written ([`tessera_mesh::pinch::separate_touching`]).
+    TouchingMoved(tessera_mesh::pinch::Separation),
     /// A Voronoi set's seeds were in special position for this cell and were moved slightly.
     SeedsMoved {
         /// Set index.
@@ -61,7 +70,7 @@ impl std::fmt::Display for CutWarning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             // Numbered from 1, as the user counts sets and planes.
-            CutWarning::Miss { set, message } => {
+            CutWarning::Miss { set, message, .. } => {
                 write!(f, "cutting set {}: {message}", set + 1)
             }
             CutWarning::OpenInput { message } => write!(f, "open input: {message}"),
@@ -94,6 +103,14 @@ impl std::fmt::Display for CutWarning {
             CutWarning::Grout { set, volume } => write!(
                 f,
                 "cutting set {set}: the grout between the Voronoi cells removed {volume:.3} mm³"
+            ),
+            CutWarning::TouchingMoved(s) => write!(
+                f,
+                "{} point(s) where a piece touched itself once rounded to f32 were moved apart \
+                 by {} mm into each sheet's own side ({} mm³ of volume moved)",
+                s.points,
+                tessera_mesh::fmt_num(s.shift),
+                tessera_mesh::fmt_num(s.volume_moved)
             ),
             CutWarning::SeedsMoved { set, by } => write!(
                 f,

@@ -30,8 +30,9 @@
 //!
 //! Complexity: O(1) per pair (at most 9 edge–triangle tests, each three `orient3d`).
 
+use crate::coincide::{orient2_value, orient3_value};
 use crate::predicates::{orient2, project, projection, side3};
-use tessera_mesh::mesh::{cross, dot, sub};
+use tessera_mesh::mesh::{cross, sub};
 
 /// An undirected input edge: its two vertex indices, smaller first.
 pub(crate) type Edge = (u32, u32);
@@ -170,8 +171,8 @@ pub(crate) fn intersect_pair(pos: &[[f64; 3]], tris: &[[u32; 3]], fa: u32, fb: u
         return PairOut::None;
     };
     let mut found: Vec<PointRec> = Vec::with_capacity(4);
-    side_points(pos, ta, tb, fa, fb, &sa, false, &mut found);
-    side_points(pos, tb, ta, fb, fa, &sb, true, &mut found);
+    side_points(pos, ta, tb, fa, fb, &sa, &sb, false, &mut found);
+    side_points(pos, tb, ta, fb, fa, &sb, &sa, true, &mut found);
     // merge by key
     let mut pts: Vec<PointRec> = Vec::with_capacity(2);
     for r in found {
@@ -253,7 +254,13 @@ fn unreachable_point() -> PointRec {
 }
 
 /// The points of triangle `tx` on the plane of `ty` that lie in `ty` (closed); `sx` are the
-/// signs of tx's vertices against ty's plane. `swapped`: tx is the pair's second triangle.
+/// signs of tx's vertices against ty's plane, `sy` those of ty's vertices against tx's plane.
+/// `swapped`: tx is the pair's second triangle.
+///
+/// A point records `(edge, face)` in [`PointRec::plane`] only where the edge *strictly*
+/// crosses the face's plane: the driver merges points recorded with one such line–plane
+/// pair (a line meets a plane it crosses at one point), which would merge distinct points
+/// of an edge lying in the plane (a seam edge of one solid in another's face plane).
 #[allow(clippy::too_many_arguments)]
 fn side_points(
     pos: &[[f64; 3]],
@@ -262,6 +269,7 @@ fn side_points(
     fx: u32,
     fy: u32,
     sx: &[i8; 3],
+    sy: &[i8; 3],
     swapped: bool,
     out: &mut Vec<PointRec>,
 ) {
@@ -340,15 +348,13 @@ fn side_points(
                     let k = zeros[0];
                     let g = edge(ty[k], ty[(k + 1) % 3]);
                     let key = if e < g { Key::EE(e, g) } else { Key::EE(g, e) };
-                    push(
-                        out,
-                        key,
-                        x,
-                        vec![e, g],
-                        vec![(e, fy), (g, fx)],
-                        vec![e],
-                        vec![g],
-                    );
+                    // g crosses tx's plane here unless it lies in it (then g's line meets
+                    // that plane everywhere: no line–plane identity to record)
+                    let mut plane = vec![(e, fy)];
+                    if sy[k] * sy[(k + 1) % 3] < 0 {
+                        plane.push((g, fx));
+                    }
+                    push(out, key, x, vec![e, g], plane, vec![e], vec![g]);
                 }
                 _ => {
                     // through a vertex of ty: the vertex shared by the two zero edges
@@ -375,12 +381,20 @@ fn side_points(
     }
 }
 
-/// Where the segment `p q` crosses the plane of `t` (f64; the caller knows it does).
+/// Where the segment `p q` crosses the plane of `t` (the caller knows it does). The signed
+/// distances of `p` and `q` are exact determinants rounded once, so the parameter is
+/// accurate even when the segment is almost parallel to the plane (a plain `f64` evaluation
+/// of two tiny distances can put the point anywhere along the segment).
 pub(crate) fn crossing(p: [f64; 3], q: [f64; 3], t: [[f64; 3]; 3]) -> [f64; 3] {
-    let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
-    let dp = dot(n, sub(p, t[0]));
-    let dq = dot(n, sub(q, t[0]));
-    let s = dp / (dp - dq);
+    let dp = orient3_value(t[0], t[1], t[2], p);
+    let mut den = dp.clone();
+    den.sub(&orient3_value(t[0], t[1], t[2], q));
+    let s = dp.approx() / den.approx();
+    lerp(p, q, s)
+}
+
+/// `p + s (q − p)`, `s` clamped to `[0, 1]` (the midpoint when it is not finite).
+fn lerp(p: [f64; 3], q: [f64; 3], s: f64) -> [f64; 3] {
     let s = if s.is_finite() {
         s.clamp(0.0, 1.0)
     } else {
@@ -429,18 +443,16 @@ fn coplanar(pos: &[[f64; 3]], ta: [u32; 3], tb: [u32; 3], fa: u32, fb: u32) -> P
             let o3 = orient2(q0, q1, p0);
             let o4 = orient2(q0, q1, p1);
             if o1 * o2 < 0 && o3 * o4 < 0 {
-                // proper crossing
-                let d = [p1[0] - p0[0], p1[1] - p0[1]];
-                let e = [q1[0] - q0[0], q1[1] - q0[1]];
-                let w = [q0[0] - p0[0], q0[1] - p0[1]];
-                let den = d[0] * e[1] - d[1] * e[0];
-                let s = ((w[0] * e[1] - w[1] * e[0]) / den).clamp(0.0, 1.0);
-                let (x0, x1) = (pos[a0 as usize], pos[a1 as usize]);
-                let x = [
-                    x0[0] + s * (x1[0] - x0[0]),
-                    x0[1] + s * (x1[1] - x0[1]),
-                    x0[2] + s * (x1[2] - x0[2]),
-                ];
+                // proper crossing: the parameter along a from exact orientations of a's ends
+                // against b's line, rounded once
+                let o0 = orient2_value(q0, q1, p0);
+                let mut den = o0.clone();
+                den.sub(&orient2_value(q0, q1, p1));
+                let x = lerp(
+                    pos[a0 as usize],
+                    pos[a1 as usize],
+                    o0.approx() / den.approx(),
+                );
                 let key = if ea < eb {
                     Key::EE(ea, eb)
                 } else {
@@ -593,6 +605,37 @@ mod tests {
                 }
             }
             o => panic!("expected a segment, got {o:?}"),
+        }
+    }
+
+    #[test]
+    fn an_edge_lying_in_the_other_plane_records_no_crossing_of_it() {
+        // A's edge 1-2 lies in B's plane z = 3; two edges of B cross A's plane on that edge.
+        // Both points are on the line of 1-2, which lies in B's plane: neither may say "edge
+        // 1-2 crosses B's plane here" (the driver would merge them as one crossing).
+        let pos = vec![
+            [1.0, 3.0, 2.0],
+            [1.0, 3.0, 3.0],
+            [1.0, 5.0, 3.0],
+            [0.0, 3.0, 3.0],
+            [2.0, 4.0, 3.0],
+            [0.0, 4.0, 3.0],
+        ];
+        let tris = vec![[0, 1, 2], [3, 4, 5]];
+        let PairOut::EdgeInPlane { segment, .. } = intersect_pair(&pos, &tris, 0, 1) else {
+            panic!("expected an edge lying in the other's plane");
+        };
+        let PairOut::Segment { p, q, .. } = *segment else {
+            panic!("expected a segment");
+        };
+        let mut ys = [p.pos[1], q.pos[1]];
+        ys.sort_by(f64::total_cmp);
+        assert_eq!(ys, [3.5, 4.0]);
+        for r in [&p, &q] {
+            assert!(matches!(r.key, Key::EE(..)), "{:?}", r.key);
+            assert!(!r.plane.contains(&((1, 2), 1)), "{:?}", r.plane);
+            // B's edge does cross A's plane there
+            assert_eq!(r.plane.len(), 1, "{:?}", r.plane);
         }
     }
 

@@ -16,6 +16,7 @@
 //! - `intersect`: exact triangle–triangle classification (orient3d) and the shared point keys.
 //! - `arrange`: intersected triangles (and coplanar clusters) re-triangulated with
 //!   tessera-triangulate's CDT, the intersection segments as constraints.
+//! - `coincide`: symbolic identity of constructed points on one edge (exact expansions).
 //! - `winding`: generalized winding numbers (solid angles).
 //! - `predicates`: the local wrapper over the exact predicates.
 //!
@@ -45,7 +46,12 @@
 //! 2. **Narrow phase**: per pair, exact signs (orient3d, orient2d in the shared plane for
 //!    coplanar pairs) decide whether and where they cross; the crossing's endpoints are named
 //!    by point keys (vertex, edge × face, edge × edge, three faces) so a point computed once in
-//!    f64 is the same vertex for every triangle using it. Pairs that touch without crossing
+//!    f64 is the same vertex for every triangle using it. A point records "edge `e` crosses the
+//!    plane of face `f`" only where `e` strictly crosses it (a seam edge lying in the plane
+//!    would otherwise merge its distinct points as one line–plane crossing), and crossing
+//!    points are placed from exact orientations rounded once. Points on one edge with
+//!    different keys that are exactly one point (three edges concurrent, two planes through
+//!    one point of the edge) are merged by an exact test (`coincide`). Pairs that touch without crossing
 //!    are left alone, except an edge lying in another face's plane (that face crossing the
 //!    edge's plane): the surface crosses the face along the edge when the edge's other face
 //!    (a manifold edge) lies on the plane's other side, which no single pair shows, so the
@@ -53,23 +59,45 @@
 //! 3. **Arrangement**: each intersected triangle, or each cluster of coplanar triangles with
 //!    overlapping interiors, is re-triangulated in its plane by constrained Delaunay with its
 //!    split edges and the intersection segments as constraints; where two intersection curves
-//!    cross inside a face the three faces' common point is added (a second pass).
+//!    cross inside a face the three faces' common point is added (a second pass). Where the
+//!    triangulator finds a point whose rounded position lies on an edge or curve piece, that
+//!    piece is split at the point in every face using it (or two points at one position are
+//!    merged) and the arrangement is repeated (at most `MAX_FIX_ROUNDS`): near-coincident
+//!    input resolved by a rounding-sized snap that keeps the faces conforming.
 //! 4. **Labels**: faces are grouped into *patches* (joined across edges that are not on an
 //!    intersection curve); one generalized winding number query per patch, at a point of its
 //!    largest face with the sheet through it left out, gives the winding on both sides
 //!    (`w ± cover / 2`). A face is kept when one side has `w ≥ 1` and the other `w ≤ 0`,
 //!    turned so that it faces the `w ≤ 0` side; coplanar copies facing the same way become
 //!    one face (their cover is 2 and only one triangle exists per region), opposite copies
-//!    cancel. Patches whose winding is not an integer (within 0.2) lie on *flaps* of input that
-//!    is not closed: they are dropped and counted.
+//!    cancel. A face of a coplanar cluster is read without the whole cluster (members not
+//!    over it add exactly nothing), and cluster faces with the same cover, or of one sheet
+//!    meeting in the plane, join one patch; faces with cover 0 are dropped unread.
+//!    Patches of at most `LABEL_CHECK_FACES` faces are read at up to `LABEL_CHECKS` faces in
+//!    different planes, which must agree. Patches whose winding is not an integer (within 0.2)
+//!    lie on *flaps* of input that is not closed: they are dropped and counted; on PWN input
+//!    (where that cannot happen exactly) such a patch, or disagreeing checks, is refused as
+//!    [`UnionError::TooClose`] — unless all such faces are slivers narrower than `THIN` of
+//!    the model, which are settled by closure (all dropped or all kept, whichever closes).
 //! 5. **Weld and check**: faces share point ids, so the result is welded by construction; it
 //!    is checked closed (every edge on two faces, opposite directions) or refused.
+//!
+//! 6. **Touching parts**: edges of the result on four faces (parts of the solid touching
+//!    along an edge) are counted ([`UnionReport::touching_edges`]); the caller (the pipeline's
+//!    `self_union`) splits them into sheets and moves the copies apart for writing with
+//!    `tessera_mesh::pinch` ([`UnionReport::touching_separated`]).
 //!
 //! Guarantees: on closed, consistently oriented (PWN) input whose intersections the
 //! arrangement resolves, the result is closed and consistently oriented, encloses exactly the
 //! region `w ≥ 1` (up to the f64 positions of new points), and faces keep their source face's
-//! tag. Otherwise a typed [`UnionError`] says where it failed. A mesh with no crossing pairs and
-//! no shell inside another is returned unchanged.
+//! tag. Otherwise a typed [`UnionError`] says where it failed; near-coincidences that `f64`
+//! positions cannot carry are [`UnionError::TooClose`] with a [`Closeness`]. The result is
+//! never returned open or inconsistent (the last check). A mesh with no crossing pairs and
+//! no shell inside another is returned unchanged. What is not guaranteed: the labels are
+//! solid-angle sums in `f64`, and a patch that no curve separates although it runs within a
+//! rounding of another surface can be labelled at a point on the wrong side; the checks at
+//! several faces catch that when the checked faces straddle it (property tests on rotated,
+//! ulp-perturbed boxes have found no wrong volume since), but it is a check, not a proof.
 //!
 //! Complexity: O(n α(n)) for the patches when they certify (O(n log n) worst case), O(m)
 //! expected for the broad phase (m triangles entering it), O(k) for k candidate pairs,
@@ -78,6 +106,7 @@
 
 mod arrange;
 mod broad;
+mod coincide;
 mod embed;
 #[cfg(test)]
 mod embed_tests;
@@ -90,9 +119,9 @@ mod predicates;
 mod winding;
 
 pub use arrange::MAX_CLUSTER;
-pub use error::UnionError;
+pub use error::{Closeness, UnionError};
 
-use arrange::{arrange, three_planes, ClusterOut, Ctx, SegRef};
+use arrange::{arrange, three_planes, ClusterOut, Ctx, Failure, Fix, SegRef};
 use intersect::{collinear_edges, edge, intersect_pair, Edge, Key, PairOut};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -108,6 +137,19 @@ pub struct UnionOptions {
 
 /// The default limit of intersecting pairs.
 pub const MAX_PAIRS: usize = 2_000_000;
+
+/// The most rounds of arrangement fixes (see [`UnionReport::arrangement_fixes`]).
+const MAX_FIX_ROUNDS: usize = 8;
+
+/// Faces narrower than this fraction of the model's diagonal whose winding reads fractional
+/// are decided by closure (see [`UnionReport::sliver_faces_settled`]).
+const THIN: f64 = 1e-9;
+
+/// The most faces a patch is labelled at (in different planes): they must agree.
+const LABEL_CHECKS: usize = 4;
+/// Patches with more faces than this are labelled at their largest face only (large smooth
+/// patches, far from the intersection curves; the checks cost one winding query each).
+const LABEL_CHECK_FACES: usize = 256;
 
 impl Default for UnionOptions {
     fn default() -> Self {
@@ -155,13 +197,26 @@ pub struct UnionReport {
     /// Faces dropped because their winding number is not an integer (flaps of non-PWN input).
     pub flap_faces_trimmed: usize,
     /// Edges of the result on four (or more) faces: parts of the solid touching along an
-    /// edge (the result is still PWN; the cut's written check separates such sheets).
+    /// edge (the result is still PWN; the pipeline splits them into sheets and moves the
+    /// copies apart, [`touching_separated`](Self::touching_separated)).
     pub touching_edges: usize,
+    /// How the touching edges and vertices were moved apart so that the solid is a
+    /// 2-manifold as written ([`tessera_mesh::pinch::separate_touching`]; filled by the step
+    /// that runs it after the union, the pipeline's `self_union`).
+    pub touching_separated: Option<tessera_mesh::pinch::Separation>,
     /// Inside-out shells crossing another shell, turned outward first (a shell crossing
     /// another cannot be a cavity).
     pub shells_turned_outward: usize,
     /// Input shells contributing no face to the result (inside another).
     pub shells_swallowed: usize,
+    /// Rounds of the arrangement repeated because a point's rounded position fell onto an
+    /// edge or curve piece (that piece split there everywhere) or two points fell on one
+    /// position (merged): near-coincident input resolved by a rounding-sized snap.
+    pub arrangement_fixes: usize,
+    /// Faces a rounding thin (slivers between near-coincident pieces) whose winding number
+    /// could not be read, decided by closure: all dropped or all kept, whichever closes the
+    /// result (the volume at stake is below a rounding).
+    pub sliver_faces_settled: usize,
     /// Triangles in / out.
     pub triangles_in: usize,
     /// Triangles written.
@@ -196,6 +251,15 @@ impl UnionReport {
             l.push(format!(
                 "self-union: {} edges where parts of the solid touch (four faces on one edge)",
                 self.touching_edges
+            ));
+        }
+        if let Some(s) = &self.touching_separated {
+            l.push(format!(
+                "self-union: {} touching points moved apart by {} mm into their own side                  ({} triangles added, {} mm3 of volume moved)",
+                s.points,
+                tessera_mesh::fmt_num(s.shift),
+                s.triangles_added,
+                tessera_mesh::fmt_num(s.volume_moved)
             ));
         }
         l
@@ -410,6 +474,26 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     let mut plane_alias: FxHashMap<(Edge, u32), u32> = FxHashMap::default();
     let mut intersecting_pairs = 0;
     let mut pairs = Vec::new();
+    // what crosses each edge at each constructed point on it (see coincide)
+    let mut defs: Vec<(Edge, u32, coincide::Definer)> = Vec::new();
+    let corner = |v: u32| pos[v as usize];
+    let define =
+        |key: Key, id: u32, on: &[Edge], defs: &mut Vec<(Edge, u32, coincide::Definer)>| {
+            for &e in on {
+                let d = match key {
+                    Key::EF(_, f) => {
+                        let t = tris[f as usize];
+                        coincide::Definer::Plane([corner(t[0]), corner(t[1]), corner(t[2])])
+                    }
+                    Key::EE(a, b) => {
+                        let g = if a == e { b } else { a };
+                        coincide::Definer::Line(corner(g.0), corner(g.1))
+                    }
+                    Key::V(_) => continue,
+                };
+                defs.push((e, id, d));
+            }
+        };
     // faces around the edges of coplanar crossings: where another line crosses such an edge
     // it crosses those faces' planes too (the same point as an edge-face crossing)
     let mut around: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
@@ -485,6 +569,7 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
                         }
                         id = alias(id, &planes, &mut alias_uf);
                     }
+                    define(p.key, id, &p.on_edges, &mut defs);
                     for e in p.on_edges {
                         edge_pts.entry(e).or_default().push(id);
                     }
@@ -502,6 +587,7 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
                 for (slot, r) in [p, q].into_iter().enumerate() {
                     let id = id_of(r.key, r.pos, &mut points, &mut alias_uf);
                     let id = alias(id, &r.plane, &mut alias_uf);
+                    define(r.key, id, &r.on_edges, &mut defs);
                     for e in r.on_edges {
                         edge_pts.entry(e).or_default().push(id);
                     }
@@ -541,6 +627,32 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
             }
             None => {
                 at.insert(b, id);
+            }
+        }
+    }
+    // constructed points on one edge that are exactly one point (three edges concurrent, two
+    // planes meeting the edge at one point): one vertex
+    if !defs.is_empty() {
+        let mut by_edge: FxHashMap<Edge, Vec<(u32, coincide::Definer)>> = FxHashMap::default();
+        for (e, id, d) in defs {
+            by_edge
+                .entry(e)
+                .or_default()
+                .push((root(&alias_uf, nv, id), d));
+        }
+        let mut edges: Vec<Edge> = by_edge.keys().copied().collect();
+        edges.sort_unstable();
+        for e in edges {
+            let list = &by_edge[&e];
+            if list.len() < 2 {
+                continue;
+            }
+            for (a, b) in coincide::coincident_on_edge(&points, e, list) {
+                let (x, y) = (root(&alias_uf, nv, a), root(&alias_uf, nv, b));
+                let (keep, drop) = if x < y { (x, y) } else { (y, x) };
+                if drop >= nv && keep != drop {
+                    alias_uf[(drop - nv) as usize] = keep;
+                }
             }
         }
     }
@@ -941,82 +1053,107 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         });
     }
     let (pos, tris) = (&mesh.positions, &mesh.triangles);
-    let nt = tris.len();
-    // affected faces, grouped by cluster representative
-    let mut affected = vec![false; nt];
-    for &(a, b) in &found.pairs {
-        affected[a as usize] = true;
-        affected[b as usize] = true;
-    }
-    for (t, tri) in tris.iter().enumerate() {
-        if !affected[t]
-            && (0..3).any(|k| found.edge_pts.contains_key(&edge(tri[k], tri[(k + 1) % 3])))
-        {
-            affected[t] = true;
+    // The arrangement, repeated while clusters report a point their rounded position put on
+    // a constraint (or two points at one position): the fix is made for every cluster at
+    // once (the edge or curve split at that point everywhere, the points merged), so the
+    // arrangement stays conforming; a rounding-sized move of a curve, never of the topology
+    // the exact tests found elsewhere.
+    let mut edge_pts = found.edge_pts.clone();
+    let mut segs = found.segs.clone();
+    let mut on_curve: FxHashMap<(u32, u32), Vec<u32>> = FxHashMap::default();
+    let mut round = 0;
+    let (affected, outs, points) = loop {
+        let (affected, cl_list, outs, points, n_triples) =
+            arrange_all(pos, tris, &found, &edge_pts, &segs, &on_curve);
+        report.triangles_split = cl_list.iter().map(|c| c.len()).sum();
+        report.triple_points = n_triples;
+        let fixes: Vec<Fix> = outs
+            .iter()
+            .filter_map(|o| match o {
+                Err(Failure::Fix(f, _)) => Some(*f),
+                _ => None,
+            })
+            .collect();
+        if fixes.is_empty() || round == MAX_FIX_ROUNDS {
+            break (affected, outs, points);
         }
-    }
-    let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
-    for (t, _) in affected.iter().enumerate().filter(|(_, &a)| a) {
-        clusters.entry(found.rep[t]).or_default().push(t as u32);
-    }
-    let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
-    for c in &mut cl_list {
-        c.sort_unstable();
-    }
-    cl_list.sort_unstable();
-    report.triangles_split = cl_list.iter().map(|c| c.len()).sum();
-    let mut points = found.points.clone();
-    let ctx = Ctx {
-        pos,
-        tris,
-        points: &points,
-        edge_pts: &found.edge_pts,
-        segs: &found.segs,
-        rep: &found.rep,
-    };
-    let mut outs: Vec<Result<ClusterOut, UnionError>> =
-        cl_list.par_iter().map(|c| arrange(&ctx, c, &[])).collect();
-    // triple points where curves cross
-    let mut triples: Vec<[u32; 3]> = Vec::new();
-    for (c, o) in cl_list.iter().zip(&outs) {
-        if let Ok(o) = o {
-            for &(g, h) in &o.crossings {
-                let mut k = [c[0], g, h];
-                k.sort_unstable();
-                triples.push(k);
+        round += 1;
+        let mut changed = false;
+        let mut merge: FxHashMap<u32, u32> = FxHashMap::default();
+        // triple points are numbered afresh each round: fixes naming them are not kept
+        let lasting = |x: u32| (x as usize) < found.points.len();
+        for f in fixes {
+            let ok = match f {
+                Fix::SplitEdge(_, c) => lasting(c),
+                Fix::SplitCurve { point, .. } => lasting(point),
+                Fix::Merge(a, b) => lasting(a) && lasting(b),
+            };
+            if !ok {
+                continue;
+            }
+            match f {
+                Fix::SplitEdge(e, c) => {
+                    let l = edge_pts.entry(e).or_default();
+                    if c != e.0 && c != e.1 && !l.contains(&c) {
+                        l.push(c);
+                        changed = true;
+                    }
+                }
+                Fix::SplitCurve {
+                    cluster,
+                    group,
+                    point,
+                } => {
+                    for k in [(cluster, group), (group, cluster)] {
+                        let l = on_curve.entry(k).or_default();
+                        if !l.contains(&point) {
+                            l.push(point);
+                            changed = true;
+                        }
+                    }
+                }
+                Fix::Merge(a, b) if a != b => {
+                    let (keep, drop) = (a.min(b), a.max(b));
+                    if drop >= mesh.positions.len() as u32 {
+                        merge.insert(drop, keep);
+                        changed = true;
+                    }
+                }
+                Fix::Merge(..) => {}
             }
         }
-    }
-    triples.sort_unstable();
-    triples.dedup();
-    if !triples.is_empty() {
-        report.triple_points = triples.len();
-        let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
-        for k in &triples {
-            let p = three_planes(pos, tris, *k);
-            points.push(p);
-            let id = (points.len() - 1) as u32;
-            by_rep.entry(k[0]).or_default().push((k[1], k[2], id));
-            by_rep.entry(k[1]).or_default().push((k[0], k[2], id));
-            by_rep.entry(k[2]).or_default().push((k[0], k[1], id));
+        if !merge.is_empty() {
+            let canon = |mut x: u32| {
+                while let Some(&y) = merge.get(&x) {
+                    x = y;
+                }
+                x
+            };
+            for l in edge_pts.values_mut() {
+                for x in l.iter_mut() {
+                    *x = canon(*x);
+                }
+                l.sort_unstable();
+                l.dedup();
+            }
+            for l in segs.values_mut() {
+                for sg in l.iter_mut() {
+                    sg.p = canon(sg.p);
+                    sg.q = canon(sg.q);
+                }
+                l.retain(|sg| sg.p != sg.q);
+            }
+            for l in on_curve.values_mut() {
+                for x in l.iter_mut() {
+                    *x = canon(*x);
+                }
+            }
         }
-        let ctx = Ctx {
-            pos,
-            tris,
-            points: &points,
-            edge_pts: &found.edge_pts,
-            segs: &found.segs,
-            rep: &found.rep,
-        };
-        let redo: Vec<(usize, Result<ClusterOut, UnionError>)> = cl_list
-            .par_iter()
-            .enumerate()
-            .filter_map(|(i, c)| by_rep.get(&c[0]).map(|extra| (i, arrange(&ctx, c, extra))))
-            .collect();
-        for (i, o) in redo {
-            outs[i] = o;
+        if !changed {
+            break (affected, outs, points);
         }
-    }
+    };
+    report.arrangement_fixes = round;
     // assemble the arranged faces
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut cover: Vec<i32> = Vec::new();
@@ -1032,11 +1169,13 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     for o in outs {
-        let o = o?;
+        let o = o.map_err(|f| match f {
+            Failure::Fix(_, e) | Failure::Error(e) => e,
+        })?;
         if !o.crossings.is_empty() {
-            return Err(UnionError::Arrangement {
+            return Err(UnionError::TooClose {
                 point: pos[tris[o.members[0] as usize][0] as usize],
-                reason: "intersection curves still cross after adding their common points".into(),
+                what: Closeness::CurvesCross,
             });
         }
         for ((f, c), by) in o.faces.iter().zip(&o.cover).zip(&o.covered_by) {
@@ -1044,7 +1183,14 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
             faces.push(*f);
             cover.push(*c);
             src.push(ms[0]);
-            skip.push(ms);
+            // the winding is read without the whole cluster: members not covering the face
+            // add exactly 0 at a point of their plane outside them, but a point of a sliver
+            // rounded into a neighbour member would add half a turn (o.members is sorted)
+            skip.push(if o.members.len() > 1 {
+                o.members.clone()
+            } else {
+                ms
+            });
         }
         curve.extend(o.curve);
     }
@@ -1068,52 +1214,191 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
         }
     }
     let mut patch_of = vec![0u32; nf];
-    let mut patch_rep: FxHashMap<u32, (u32, f64)> = FxHashMap::default();
-    let area = |f: &[u32; 3]| {
+    let normal = |f: &[u32; 3]| {
         let (a, b, c) = (
             points[f[0] as usize],
             points[f[1] as usize],
             points[f[2] as usize],
         );
-        tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(
-            tessera_mesh::mesh::sub(b, a),
-            tessera_mesh::mesh::sub(c, a),
-        ))
+        tessera_mesh::mesh::cross(tessera_mesh::mesh::sub(b, a), tessera_mesh::mesh::sub(c, a))
     };
-    for (i, f) in faces.iter().enumerate() {
+    let mut members: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+    for i in 0..nf {
         let r = uf.find(i as u32);
         patch_of[i] = r;
-        let a = area(f);
-        let e = patch_rep.entry(r).or_insert((i as u32, a));
-        if a > e.1 {
-            *e = (i as u32, a);
-        }
+        members.entry(r).or_default().push(i as u32);
     }
-    let reps: Vec<(u32, u32)> = patch_rep.iter().map(|(&r, &(f, _))| (r, f)).collect();
-    report.patches = reps.len();
-    let labels: FxHashMap<u32, Label> = reps
-        .par_iter()
-        .map(|&(r, f)| {
-            let fc = faces[f as usize];
-            let (a, b, c) = (
-                points[fc[0] as usize],
-                points[fc[1] as usize],
-                points[fc[2] as usize],
-            );
-            let p = [
-                (a[0] + b[0] + c[0]) / 3.0,
-                (a[1] + b[1] + c[1]) / 3.0,
-                (a[2] + b[2] + c[2]) / 3.0,
-            ];
-            let w = winding::winding_number(pos, tris, p, &skip[f as usize]);
-            let half = cover[f as usize] as f64 / 2.0;
-            (r, Label::of(w - half, w + half))
+    // the faces each patch is labelled at: its largest, and for small patches (the pieces
+    // between intersection curves) up to LABEL_CHECKS - 1 more in other planes, which must
+    // agree (a patch running through a place where two surfaces nearly coincide, whose
+    // crossing no pair test saw, gets two labels there and is refused instead of guessed)
+    let reps: Vec<(u32, Vec<u32>)> = members
+        .into_iter()
+        .map(|(r, mut fs)| {
+            // faces under members cancelling each other (signed cover 0) have the same
+            // winding on both sides: never kept, whatever a query near them reads
+            fs.retain(|&f| cover[f as usize] != 0);
+            if fs.is_empty() {
+                return (r, Vec::new());
+            }
+            let nrm = |i: u32| normal(&faces[i as usize]);
+            let ar = |i: u32| tessera_mesh::mesh::norm(nrm(i));
+            fs.sort_by(|&x, &y| ar(y).total_cmp(&ar(x)).then(x.cmp(&y)));
+            let mut at: Vec<u32> = vec![fs[0]];
+            if fs.len() <= LABEL_CHECK_FACES {
+                for &f in &fs[1..] {
+                    if at.len() >= LABEL_CHECKS {
+                        break;
+                    }
+                    let n = nrm(f);
+                    let new_plane = at.iter().all(|&g| {
+                        let m = nrm(g);
+                        let c = tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(n, m));
+                        c > 1e-6 * tessera_mesh::mesh::norm(n) * tessera_mesh::mesh::norm(m)
+                    });
+                    if new_plane {
+                        at.push(f);
+                    }
+                }
+            }
+            (r, at)
         })
         .collect();
+    report.patches = reps.len();
+    let label_at = |f: u32| {
+        let fc = faces[f as usize];
+        let (a, b, c) = (
+            points[fc[0] as usize],
+            points[fc[1] as usize],
+            points[fc[2] as usize],
+        );
+        let p = [
+            (a[0] + b[0] + c[0]) / 3.0,
+            (a[1] + b[1] + c[1]) / 3.0,
+            (a[2] + b[2] + c[2]) / 3.0,
+        ];
+        let w = winding::winding_number(pos, tris, p, &skip[f as usize]);
+        let half = cover[f as usize] as f64 / 2.0;
+        Label::of(w - half, w + half)
+    };
+    let labels: FxHashMap<u32, Label> = reps
+        .par_iter()
+        .map(|(r, at)| {
+            let Some(&a0) = at.first() else {
+                return (*r, Label::Drop);
+            };
+            let first = label_at(a0);
+            if at[1..].iter().any(|&f| label_at(f) != first) {
+                return (*r, Label::Flap);
+            }
+            (*r, first)
+        })
+        .collect();
+    // Faces whose winding reads fractional on PWN input: when every one of them is thin (a
+    // sliver between near-coincident pieces, narrower than THIN of the model), they are
+    // decided by closure — all dropped, or all kept (facing as their cover says) — whichever
+    // closes the result; their area, hence the volume at stake, is below a rounding. Any
+    // other fractional face is refused.
+    let diag = {
+        let b = mesh.bbox();
+        tessera_mesh::mesh::norm(tessera_mesh::mesh::sub(b.max, b.min))
+    };
+    let thin = |f: &[u32; 3]| {
+        let p: [[f64; 3]; 3] = std::array::from_fn(|k| points[f[k] as usize]);
+        let long = (0..3)
+            .map(|k| tessera_mesh::mesh::norm(tessera_mesh::mesh::sub(p[(k + 1) % 3], p[k])))
+            .fold(0.0, f64::max);
+        let a2 = tessera_mesh::mesh::norm(tessera_mesh::mesh::cross(
+            tessera_mesh::mesh::sub(p[1], p[0]),
+            tessera_mesh::mesh::sub(p[2], p[0]),
+        ));
+        long == 0.0 || a2 / long < THIN * diag
+    };
+    let mut face_label: Vec<Label> = (0..nf)
+        .map(|i| {
+            if cover[i] == 0 {
+                Label::Drop
+            } else {
+                labels[&patch_of[i]]
+            }
+        })
+        .collect();
+    let unsettled: Vec<usize> = if inspection.pwn {
+        (0..nf).filter(|&i| face_label[i] == Label::Flap).collect()
+    } else {
+        Vec::new()
+    };
+    if let Some(&i) = unsettled.iter().find(|&&i| !thin(&faces[i])) {
+        // closed, consistent input winds an integer number of times everywhere off its
+        // surface: a fractional label is a face too thin (or too near another) to read
+        return Err(UnionError::TooClose {
+            point: points[faces[i][0] as usize],
+            what: Closeness::UnsettledWinding,
+        });
+    }
+    let tries: &[bool] = if unsettled.is_empty() {
+        &[false]
+    } else {
+        &[false, true]
+    };
+    let mut last = None;
+    for &keep_thin in tries {
+        for &i in &unsettled {
+            face_label[i] = match (keep_thin, cover[i] > 0) {
+                (false, _) => Label::Drop,
+                (true, true) => Label::Keep,
+                (true, false) => Label::Flip,
+            };
+        }
+        match assemble(
+            mesh,
+            &faces,
+            &src,
+            &face_label,
+            &points,
+            &shell,
+            over.len(),
+            inspection.pwn,
+        ) {
+            Ok((out, counts)) => {
+                report.faces_dropped = counts.0;
+                report.flap_faces_trimmed = counts.1;
+                report.shells_swallowed = counts.2;
+                report.sliver_faces_settled = unsettled.len();
+                report.triangles_out = out.triangles.len();
+                report.changed = true;
+                report.touching_edges = counts.3;
+                return Ok((out, report));
+            }
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(last.unwrap_or(UnionError::TooClose {
+        point: [0.0; 3],
+        what: Closeness::FacesDisagree,
+    }))
+}
+
+/// The result from the faces' labels: faces kept or turned, the mesh compacted and checked
+/// closed. Returns it with the counts (faces dropped, flap faces trimmed, shells swallowed,
+/// edges on more than two faces).
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    mesh: &Mesh,
+    faces: &[[u32; 3]],
+    src: &[u32],
+    face_label: &[Label],
+    points: &[[f64; 3]],
+    shell: &[u32],
+    shells: usize,
+    pwn: bool,
+) -> Result<(Mesh, (usize, usize, usize, usize)), UnionError> {
+    let nf = faces.len();
     let mut out_tris = Vec::with_capacity(nf);
     let mut out_src = Vec::with_capacity(nf);
+    let (mut dropped, mut flaps) = (0, 0);
     for (i, f) in faces.iter().enumerate() {
-        match labels[&patch_of[i]] {
+        match face_label[i] {
             Label::Keep => {
                 out_tris.push(*f);
                 out_src.push(src[i]);
@@ -1122,32 +1407,154 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
                 out_tris.push([f[0], f[2], f[1]]);
                 out_src.push(src[i]);
             }
-            Label::Drop => report.faces_dropped += 1,
-            Label::Flap => report.flap_faces_trimmed += 1,
+            Label::Drop => dropped += 1,
+            Label::Flap => flaps += 1,
         }
     }
     // shells swallowed: input shells none of whose faces survive
-    let mut survives = vec![false; over.len()];
+    let mut survives = vec![false; shells];
     for &s in &out_src {
         survives[shell[s as usize] as usize] = true;
     }
-    report.shells_swallowed = survives.iter().filter(|&&s| !s).count();
-    let mut out = Mesh::new(points, out_tris);
+    let swallowed = survives.iter().filter(|&&s| !s).count();
+    let mut out = Mesh::new(points.to_vec(), out_tris);
     if let Some(tags) = &mesh.face_tags {
         out.face_tags = Some(out_src.iter().map(|&s| tags[s as usize]).collect());
     }
     out.compact();
-    report.triangles_out = out.triangles.len();
-    report.changed = true;
     let topo = TopologyReport::of(&out);
-    report.touching_edges = topo.nonmanifold_edges;
     if !(topo.closed || (topo.boundary_edges == 0 && is_pwn(&out))) {
+        if pwn {
+            let at = topo
+                .sample_boundary_edges
+                .first()
+                .or(topo.sample_nonmanifold_edges.first())
+                .map_or(out.positions.first().copied().unwrap_or_default(), |e| e[0]);
+            return Err(UnionError::TooClose {
+                point: at,
+                what: Closeness::FacesDisagree,
+            });
+        }
         return Err(UnionError::NotClosed {
             boundary_edges: topo.boundary_edges,
             nonmanifold_edges: topo.nonmanifold_edges,
         });
     }
-    Ok((out, report))
+    Ok((out, (dropped, flaps, swallowed, topo.nonmanifold_edges)))
+}
+
+/// The arranged clusters (one round): affected faces, the clusters (sorted member lists),
+/// their outputs, the points (with the triple points added) and the number of triple points.
+#[allow(clippy::type_complexity)]
+fn arrange_all(
+    pos: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    found: &Found,
+    edge_pts: &FxHashMap<Edge, Vec<u32>>,
+    segs: &FxHashMap<u32, Vec<SegRef>>,
+    on_curve: &FxHashMap<(u32, u32), Vec<u32>>,
+) -> (
+    Vec<bool>,
+    Vec<Vec<u32>>,
+    Vec<Result<ClusterOut, Failure>>,
+    Vec<[f64; 3]>,
+    usize,
+) {
+    let nt = tris.len();
+    // affected faces, grouped by cluster representative
+    let mut affected = vec![false; nt];
+    for &(a, b) in &found.pairs {
+        affected[a as usize] = true;
+        affected[b as usize] = true;
+    }
+    for (t, tri) in tris.iter().enumerate() {
+        if !affected[t] && (0..3).any(|k| edge_pts.contains_key(&edge(tri[k], tri[(k + 1) % 3]))) {
+            affected[t] = true;
+        }
+    }
+    let mut clusters: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+    for (t, _) in affected.iter().enumerate().filter(|(_, &a)| a) {
+        clusters.entry(found.rep[t]).or_default().push(t as u32);
+    }
+    let mut cl_list: Vec<Vec<u32>> = clusters.into_values().collect();
+    for c in &mut cl_list {
+        c.sort_unstable();
+    }
+    cl_list.sort_unstable();
+    // the input faces on each edge of an affected face
+    let mut edge_faces: FxHashMap<Edge, Vec<u32>> = FxHashMap::default();
+    for (t, tri) in tris.iter().enumerate() {
+        if affected[t] {
+            for k in 0..3 {
+                edge_faces
+                    .entry(edge(tri[k], tri[(k + 1) % 3]))
+                    .or_default();
+            }
+        }
+    }
+    for (t, tri) in tris.iter().enumerate() {
+        for k in 0..3 {
+            if let Some(v) = edge_faces.get_mut(&edge(tri[k], tri[(k + 1) % 3])) {
+                v.push(t as u32);
+            }
+        }
+    }
+    let mut points = found.points.clone();
+    let ctx = Ctx {
+        pos,
+        tris,
+        points: &points,
+        edge_pts,
+        segs,
+        rep: &found.rep,
+        on_curve,
+        edge_faces: &edge_faces,
+    };
+    let mut outs: Vec<Result<ClusterOut, Failure>> =
+        cl_list.par_iter().map(|c| arrange(&ctx, c, &[])).collect();
+    // triple points where curves cross
+    let mut triples: Vec<[u32; 3]> = Vec::new();
+    for (c, o) in cl_list.iter().zip(&outs) {
+        if let Ok(o) = o {
+            for &(g, h) in &o.crossings {
+                let mut k = [c[0], g, h];
+                k.sort_unstable();
+                triples.push(k);
+            }
+        }
+    }
+    triples.sort_unstable();
+    triples.dedup();
+    if !triples.is_empty() {
+        let mut by_rep: FxHashMap<u32, Vec<(u32, u32, u32)>> = FxHashMap::default();
+        for k in &triples {
+            let p = three_planes(pos, tris, *k);
+            points.push(p);
+            let id = (points.len() - 1) as u32;
+            by_rep.entry(k[0]).or_default().push((k[1], k[2], id));
+            by_rep.entry(k[1]).or_default().push((k[0], k[2], id));
+            by_rep.entry(k[2]).or_default().push((k[0], k[1], id));
+        }
+        let ctx = Ctx {
+            pos,
+            tris,
+            points: &points,
+            edge_pts,
+            segs,
+            rep: &found.rep,
+            on_curve,
+            edge_faces: &edge_faces,
+        };
+        let redo: Vec<(usize, Result<ClusterOut, Failure>)> = cl_list
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, c)| by_rep.get(&c[0]).map(|extra| (i, arrange(&ctx, c, extra))))
+            .collect();
+        for (i, o) in redo {
+            outs[i] = o;
+        }
+    }
+    (affected, cl_list, outs, points, triples.len())
 }
 
 /// What to do with a patch, from the winding numbers in front of and behind it.
