@@ -28,6 +28,9 @@
 //!   Voronoi faces shared by both cells.
 //! - [`cap`]: loops from boundary half-edges, triangulated by
 //!   [`tessera_triangulate::triangulate_loops`] on exactly the cut vertices.
+//! - [`touch`]: loops that touch (the model touching itself on a cutting surface): the
+//!   touching vertex inserted into the edge it lies on, and the faces along that edge split
+//!   alike on both sides.
 //! - [`origin`]: per-face provenance ([`FaceOrigin`], packed as [`OriginCode`]).
 //! - [`check`]: the fast closed/manifold input check.
 //! - [`geometry`]: triangle area and chord length, the small measures the modules share.
@@ -86,8 +89,19 @@
 //!   the rounding of a crossing computed near a vertex), and cut vertices of one surface with
 //!   identical chart coordinates are one vertex (a zero-length edge collapse; the degenerate
 //!   sliver faces vanish). After promotion every side decision is again an exact sign.
+//! - Loops that touch: where the model touches itself exactly on a surface, a vertex of one
+//!   loop lies on an edge of another (or of its own loop, not next to it). The vertex is
+//!   inserted into that edge, the faces along the edge are split at it alike in both cells
+//!   ([`touch`]), and the touching region is capped; the parts meeting only there become
+//!   separate pieces (components, then the written check).
+//! - Curved caps whose loops cross in the chart (two walls closer than the chords' sagitta):
+//!   the model is refined finer, twice everywhere, then up to three times only around every
+//!   crossing and every place where two loops come closer than the chords' sagitta (four
+//!   times finer each time), until the loops are told apart.
 //! - Degenerate input is refused, never silently mis-capped: crossing loops (self-intersecting
-//!   input), a vertex lying on another loop's edge, or a plane running along an edge where the
+//!   input, or walls touching on a curved surface), a cross-section running back along itself
+//!   (two faces of the model lying on each other, facing opposite ways:
+//!   [`cap::CapFailureKind::FaceContact`]), or a plane running along an edge where the
 //!   solid touches itself (the inner corner of an L or U cut diagonally through the corner)
 //!   give [`CutError::Cap`] naming the place. Zero-area cross-sections (from zero-area input
 //!   triangles) are closed with zero-area triangles; pieces made only of zero-area triangles
@@ -99,8 +113,8 @@
 //!   zero-area cap triangle `(a, c, b)` ([`cap::triangulate_cap_folds`]). A fold on a face
 //!   that is not axis-aligned rounds to points off the line, and loop edges `a → b` and
 //!   `c → d` cross instead; the foldable one of `b`, `c` is cut off the same way (a cap
-//!   triangle of the fold's own size). A vertex on a loop edge or a crossing anywhere else
-//!   (self-contact, self-intersecting input) is still refused.
+//!   triangle of the fold's own size). A vertex on a loop edge is then a contact (above); a
+//!   crossing anywhere else (self-intersecting input) is still refused.
 //! - Pieces are connected through shared vertices, except that a vertex on a cut with more
 //!   than one fan is split first: parts touching only at a cut vertex are separate pieces.
 //!   A component with negative volume (a cavity, e.g. left by a sphere inside the model)
@@ -159,6 +173,7 @@ pub mod spec;
 mod step;
 pub mod subdivide;
 pub mod surface;
+pub mod touch;
 pub mod voronoi;
 mod warning;
 pub mod written;
@@ -184,7 +199,8 @@ use tessera_mesh::Mesh;
 /// Cuts `mesh` by the cutting sets in order (a later set cuts the pieces of the earlier ones).
 ///
 /// Errors: invalid mesh; open or non-manifold input (unless `allow_open`); a set that cannot
-/// be resolved; a plane that meets no cross-section (unless `allow_miss`); a cap whose loops
+/// be resolved; a set none of whose surfaces meets a cross-section (unless `allow_miss`; a
+/// set some of whose surfaces cut is a cut, the others named by [`CutWarning::Miss`]); a cap whose loops
 /// cannot be triangulated (crossing loops from self-intersecting input).
 pub fn cut(mesh: &Mesh, sets: &[CutSet], opts: &CutOptions) -> Result<CutResult, CutError> {
     cut_observed(mesh, sets, opts, &Unobserved)
@@ -328,7 +344,11 @@ fn cut_unchecked(
                 if !opts.allow_miss {
                     return Err(CutError::Miss { set, message });
                 }
-                warnings.push(CutWarning::Miss { set, message });
+                warnings.push(CutWarning::Miss {
+                    set,
+                    surfaces: Vec::new(),
+                    message,
+                });
             }
         }
         planes_per_set.push(base);
@@ -431,29 +451,37 @@ fn cut_unchecked(
             }
         }
         // Numbered from 1, as the user counts them.
-        let missing: Vec<String> = (0..np as usize)
-            .filter(|&i| !hit[i])
-            .map(|i| (i + 1).to_string())
-            .collect();
-        if !missing.is_empty() {
+        let missed: Vec<u32> = (0..np).filter(|&i| !hit[i as usize]).collect();
+        if !missed.is_empty() {
             let what = if curved_set { "surface" } else { "plane" };
-            let message = if missing.len() == 1 {
-                format!(
-                    "{what} {} of {np} meets no cross-section (outside the model, tangent to \
-                     it, or lying on a flat face)",
-                    missing[0]
-                )
+            let numbers: Vec<String> = missed.iter().map(|i| (i + 1).to_string()).collect();
+            let why = "(outside the model, tangent to it, or lying on a flat face)";
+            let mut message = if missed.len() == 1 {
+                format!("{what} {} of {np} meets no cross-section {why}", numbers[0])
             } else {
                 format!(
-                    "{what}s {} of {np} meet no cross-section (outside the model, tangent to \
-                     it, or lying on a flat face)",
-                    missing.join(", ")
+                    "{what}s {} of {np} meet no cross-section {why}",
+                    numbers.join(", ")
                 )
             };
-            if !opts.allow_miss {
+            // A set that misses entirely did not cut the model: refused unless allow_miss. A
+            // set of several surfaces of which some cut is still a cut; the surfaces that
+            // missed leave the cells on both sides as one (nothing crosses them), and the
+            // warning names them.
+            let partial = (missed.len() as u32) < np;
+            if partial {
+                message.push_str(
+                    "; the other surfaces cut, and the cells on both sides of each missing \
+                     one stay whole",
+                );
+            } else if !opts.allow_miss {
                 return Err(CutError::Miss { set, message });
             }
-            warnings.push(CutWarning::Miss { set, message });
+            warnings.push(CutWarning::Miss {
+                set,
+                surfaces: missed,
+                message,
+            });
         }
     }
 
