@@ -34,13 +34,26 @@ fn check_curved(input: &Mesh, r: &CutResult, tol: f64, dist: &dyn Fn(u16, u32, [
         (sum - vin).abs() <= 1e-9 * vin.abs(),
         "volumes {sum} vs input {vin}"
     );
+    // vertices where a piece touched itself once rounded to f32 were moved that far apart
+    // (tessera_mesh::pinch): cap vertices lie on the surface within that shift
+    let shift = r
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            tessera_cut::CutWarning::TouchingMoved(s) => Some(s.shift),
+            _ => None,
+        })
+        .unwrap_or(0.0);
     for p in &r.pieces {
         for (f, o) in p.origins.iter().enumerate() {
             if let FaceOrigin::Cap { set, plane, .. } = o.unpack() {
                 let [a, b, c] = p.mesh.corners(f);
                 for q in [a, b, c] {
                     let d = dist(set, plane, q);
-                    assert!(d.abs() <= 1e-9, "cap vertex {q:?} off the surface by {d}");
+                    assert!(
+                        d.abs() <= 1e-9 + shift,
+                        "cap vertex {q:?} off the surface by {d}"
+                    );
                 }
                 let g = [
                     (a[0] + b[0] + c[0]) / 3.0,
@@ -48,7 +61,10 @@ fn check_curved(input: &Mesh, r: &CutResult, tol: f64, dist: &dyn Fn(u16, u32, [
                     (a[2] + b[2] + c[2]) / 3.0,
                 ];
                 let d = dist(set, plane, g);
-                assert!(d.abs() <= tol, "cap centroid {g:?} off the surface by {d}");
+                assert!(
+                    d.abs() <= tol + shift,
+                    "cap centroid {g:?} off the surface by {d}"
+                );
             }
         }
     }

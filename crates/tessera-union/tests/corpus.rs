@@ -25,9 +25,9 @@ const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpu
 const NOT_PWN: &[&str] = &["42722.stl", "soup.stl"];
 
 /// The cuts of the corpus test still refused (file, cutting set), each with what the refusal
-/// names. The test fails when a cut not listed here is refused (the list cannot grow) and
-/// when a listed cut is refused for another reason; a listed cut that now succeeds is
-/// printed (remove it). Touching sheets are moved apart for writing
+/// names. The test fails when a cut not listed here is refused (the list cannot grow), when a
+/// listed cut is refused for another reason, and when a listed cut now succeeds (remove it:
+/// the list only shrinks). Touching sheets are moved apart for writing
 /// (`tessera_mesh::pinch`); what is left:
 /// - 3DBenchy: the union's touching edge, (-27.747, 3.944..3.963, 5.87), lies between a wedge
 ///   and two sliver faces whose far corners sit within 2.5e-5 mm of the edge's own line: every
@@ -35,8 +35,8 @@ const NOT_PWN: &[&str] = &["42722.stl", "soup.stl"];
 ///   sheet, so the separation refuses (`StillJoined`, `WouldCross`) and each piece holding the
 ///   edge is refused naming it (the pipeline's `auto` then cuts the repaired mesh, a warning).
 /// - 61457: the cylinder leaves two cut vertices 1e-5 mm apart on one f32 point with an edge
-///   between them shorter than the file's precision (`StillJoined`); the slabs leave a piece
-///   thinner than f32 precision (`Collapsed`).
+///   between them shorter than the file's precision (`StillJoined`). (Its slabs leave a piece
+///   thinner than f32 precision, which is merged into its neighbour: cut.)
 /// The cap's own refusals are [`CAP_REFUSED`]; misses are not allowed.
 const KNOWN_REFUSALS: &[(&str, &str, &str)] = &[
     ("3DBenchy.stl", "union", "cannot be moved apart"),
@@ -54,7 +54,6 @@ const KNOWN_REFUSALS: &[(&str, &str, &str)] = &[
         "touches itself along an edge",
     ),
     ("3DBenchy.stl", "wave", "touches itself along an edge"),
-    ("61457.stl", "slabs", "thinner than a file's f32 precision"),
     (
         "61457.stl",
         "shells cylinder",
@@ -246,9 +245,10 @@ fn corpus_unions_are_closed_and_cut_closed() {
         );
     }
     for (f, k, _) in KNOWN_REFUSALS {
-        if !refused.iter().any(|(n, key, _)| n == f && key == k) {
-            eprintln!("now cut: {f} {k} (remove it from KNOWN_REFUSALS)");
-        }
+        assert!(
+            refused.iter().any(|(n, key, _)| n == f && key == k),
+            "{f} {k} is cut now: remove it from KNOWN_REFUSALS"
+        );
     }
     let want: Vec<(String, &str, String, CapFailureKind)> = CAP_REFUSED
         .iter()
