@@ -183,6 +183,7 @@ fn check_or_refused(name: &str, m: &Mesh, sets: &[CutSet]) -> bool {
                 Some(
                     tessera_mesh::pinch::TouchingKind::StillJoined
                         | tessera_mesh::pinch::TouchingKind::NotClosed
+                        | tessera_mesh::pinch::TouchingKind::VolumeMoved
                 )
             ) =>
         {

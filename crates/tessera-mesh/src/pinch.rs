@@ -38,7 +38,8 @@
 //! triangles are the input's (split as described, each with its source triangle), and only
 //! vertices at touching points moved, each by at most `MAX_SHIFT_STEPS · u` into its own side;
 //! the volume changes by about `δ · r · ℓ` per touching edge of length `ℓ` (`Separation::
-//! volume_moved` says exactly how much, a few 1e-12 of a model's volume on the corpus). A
+//! volume_moved` says exactly how much), never by more than [`MAX_VOLUME_MOVED`] of the
+//! mesh's volume (a separation that would is refused, `VolumeMoved`). A
 //! mesh that already is a 2-manifold as written is returned unchanged. Otherwise a typed
 //! [`MeshError::Touching`] names what stops it (not closed by its own indices, a flat
 //! surface with no side to move into, a move that would cross another sheet, or sheets
@@ -58,6 +59,9 @@ use rustc_hash::FxHashMap;
 /// The largest shift, in `f32` steps of the mesh's largest coordinate (the shifts tried are
 /// 2, 4, … up to this).
 pub const MAX_SHIFT_STEPS: u32 = 128;
+
+/// The largest volume change a separation may make, relative to the mesh's volume.
+pub const MAX_VOLUME_MOVED: f64 = 1e-10;
 
 /// How far the refinement points are from a moving vertex, in shifts (tried in turn: the
 /// corner triangles tilt by one over this, which must stay below the angle of a thin crack
@@ -79,6 +83,9 @@ pub enum TouchingKind {
     /// The sheets stay joined once rounded to `f32` even at the largest shift (edges there
     /// are shorter than the file's precision and their collapse pinches the surface).
     StillJoined,
+    /// The shift that separates the sheets would change the volume by more than
+    /// [`MAX_VOLUME_MOVED`] of the mesh's.
+    VolumeMoved,
 }
 
 impl std::fmt::Display for TouchingKind {
@@ -91,6 +98,9 @@ impl std::fmt::Display for TouchingKind {
             TouchingKind::WouldCross => {
                 "moving the touching sheets a few f32 steps apart would make the surface cross \
                  itself"
+            }
+            TouchingKind::VolumeMoved => {
+                "moving the touching sheets apart would change the volume by more than 1e-10 of it"
             }
             TouchingKind::StillJoined => {
                 "the touching sheets stay joined once rounded to f32 even moved apart (edges \
@@ -415,13 +425,18 @@ pub fn separate_touching(mesh: &Mesh) -> Result<Separated, MeshError> {
             crossings(&out, &owner, &m, &source)
         };
         let Some(p) = p else {
+            let volume_moved = (out.volume() - before).abs();
+            if volume_moved > MAX_VOLUME_MOVED * before.abs() {
+                // the first state that separates moves too much: the later ones move more
+                return Err(fail(TouchingKind::VolumeMoved, last_at));
+            }
             let report = Separation {
                 points: ng,
                 vertices_moved,
                 copies_added,
                 triangles_added: out.triangles.len() - nt,
                 shift: (0..nc).map(|c| norm(shift[c])).fold(0.0, f64::max),
-                volume_moved: (out.volume() - before).abs(),
+                volume_moved,
                 area_moved: area_moved(&m, &out, &source),
             };
             return Ok(Separated {

@@ -37,6 +37,7 @@ const NOT_PWN: &[&str] = &["42722.stl", "soup.stl"];
 /// - 61457: the cylinder leaves two cut vertices 1e-5 mm apart on one f32 point with an edge
 ///   between them shorter than the file's precision (`StillJoined`). (Its slabs leave a piece
 ///   thinner than f32 precision, which is merged into its neighbour: cut.)
+///
 /// The cap's own refusals are [`CAP_REFUSED`]; misses are not allowed.
 const KNOWN_REFUSALS: &[(&str, &str, &str)] = &[
     ("3DBenchy.stl", "union", "cannot be moved apart"),
