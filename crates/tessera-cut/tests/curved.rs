@@ -35,7 +35,9 @@ fn check_curved(input: &Mesh, r: &CutResult, tol: f64, dist: &dyn Fn(u16, u32, [
         "volumes {sum} vs input {vin}"
     );
     // vertices where a piece touched itself once rounded to f32 were moved that far apart
-    // (tessera_mesh::pinch): cap vertices lie on the surface within that shift
+    // (tessera_mesh::pinch), and the triangles around them refined at points on their chords:
+    // cap vertices lie on the surface within that shift, or within the chord tolerance too
+    // when something moved
     let shift = r
         .warnings
         .iter()
@@ -50,8 +52,9 @@ fn check_curved(input: &Mesh, r: &CutResult, tol: f64, dist: &dyn Fn(u16, u32, [
                 let [a, b, c] = p.mesh.corners(f);
                 for q in [a, b, c] {
                     let d = dist(set, plane, q);
+                    let slack = if shift > 0.0 { tol + shift } else { 0.0 };
                     assert!(
-                        d.abs() <= 1e-9 + shift,
+                        d.abs() <= 1e-9 + slack,
                         "cap vertex {q:?} off the surface by {d}"
                     );
                 }
