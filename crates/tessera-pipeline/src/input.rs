@@ -208,6 +208,16 @@ mod tests {
             .is_none());
     }
 
+    /// A box from corner `lo` with sides `s` (mm).
+    fn boxm(lo: [f64; 3], s: [f64; 3]) -> tessera_mesh::Mesh {
+        let mut c = tessera_mesh::demo::cube(1.0);
+        c.transform(
+            [[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]],
+            [lo[0] + s[0] / 2.0, lo[1] + s[1] / 2.0, lo[2]],
+        );
+        c
+    }
+
     /// `auto` also runs on a mesh repair left with edges on more than two faces when it is
     /// PWN (every edge used as often each way): two cubes sharing an edge, a third box
     /// crossing that edge along its whole length, welded and not split. The union makes one
@@ -215,16 +225,8 @@ mod tests {
     /// recomputed. An open mesh (not PWN) is still skipped.
     #[test]
     fn auto_unions_a_pwn_mesh_with_overlapping_sheets() {
-        use tessera_mesh::{demo, TopologyReport};
+        use tessera_mesh::TopologyReport;
         use tessera_repair::{RepairReport, UnionMode};
-        let boxm = |lo: [f64; 3], s: [f64; 3]| {
-            let mut c = demo::cube(1.0);
-            c.transform(
-                [[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]],
-                [lo[0] + s[0] / 2.0, lo[1] + s[1] / 2.0, lo[2]],
-            );
-            c
-        };
         let mut m = boxm([0.0; 3], [2.0; 3]);
         m.append(&boxm([2.0, 2.0, 0.0], [2.0; 3]));
         m.append(&boxm([1.0, 1.0, -0.5], [2.0, 2.0, 3.0]));
@@ -257,16 +259,8 @@ mod tests {
     /// with the union's volume (8 + 8 + the 1 mm³ of the third box above the first).
     #[test]
     fn auto_separates_a_union_whose_parts_touch() {
-        use tessera_mesh::{demo, TopologyReport, WrittenCheck};
+        use tessera_mesh::{TopologyReport, WrittenCheck};
         use tessera_repair::{RepairReport, UnionMode};
-        let boxm = |lo: [f64; 3], s: [f64; 3]| {
-            let mut c = demo::cube(1.0);
-            c.transform(
-                [[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]],
-                [lo[0] + s[0] / 2.0, lo[1] + s[1] / 2.0, lo[2]],
-            );
-            c
-        };
         let mut m = boxm([0.0; 3], [2.0; 3]);
         m.append(&boxm([2.0, 2.0, 0.0], [2.0; 3]));
         m.append(&boxm([0.5, 0.5, 1.0], [1.0, 1.0, 2.0]));

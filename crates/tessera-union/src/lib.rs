@@ -269,6 +269,30 @@ impl UnionReport {
     }
 }
 
+/// Renames the constructed points of the edge lists and segments by `canon` (merged points
+/// take one name): each edge's points sorted and deduplicated, segments that became one point
+/// dropped.
+fn rename_points(
+    edge_pts: &mut FxHashMap<Edge, Vec<u32>>,
+    segs: &mut FxHashMap<u32, Vec<SegRef>>,
+    canon: impl Fn(u32) -> u32,
+) {
+    for l in edge_pts.values_mut() {
+        for x in l.iter_mut() {
+            *x = canon(*x);
+        }
+        l.sort_unstable();
+        l.dedup();
+    }
+    for l in segs.values_mut() {
+        for sg in l.iter_mut() {
+            sg.p = canon(sg.p);
+            sg.q = canon(sg.q);
+        }
+        l.retain(|sg| sg.p != sg.q);
+    }
+}
+
 /// Everything the narrow phase found, merged into shared ids.
 struct Found {
     points: Vec<[f64; 3]>,
@@ -663,21 +687,7 @@ fn narrow(mesh: &Mesh, outs: Vec<(u32, u32, PairOut)>) -> Found {
     }
     // resolve aliases
     if !alias_uf.is_empty() {
-        let canon = |x: u32| root(&alias_uf, nv, x);
-        for v in edge_pts.values_mut() {
-            for x in v.iter_mut() {
-                *x = canon(*x);
-            }
-            v.sort_unstable();
-            v.dedup();
-        }
-        for v in segs.values_mut() {
-            for s in v.iter_mut() {
-                s.p = canon(s.p);
-                s.q = canon(s.q);
-            }
-            v.retain(|s| s.p != s.q);
-        }
+        rename_points(&mut edge_pts, &mut segs, |x| root(&alias_uf, nv, x));
     }
     Found {
         points,
@@ -1176,20 +1186,7 @@ pub fn union(mesh: &Mesh, opts: &UnionOptions) -> Result<(Mesh, UnionReport), Un
                 }
                 x
             };
-            for l in edge_pts.values_mut() {
-                for x in l.iter_mut() {
-                    *x = canon(*x);
-                }
-                l.sort_unstable();
-                l.dedup();
-            }
-            for l in segs.values_mut() {
-                for sg in l.iter_mut() {
-                    sg.p = canon(sg.p);
-                    sg.q = canon(sg.q);
-                }
-                l.retain(|sg| sg.p != sg.q);
-            }
+            rename_points(&mut edge_pts, &mut segs, canon);
             for l in on_curve.values_mut() {
                 for x in l.iter_mut() {
                     *x = canon(*x);
