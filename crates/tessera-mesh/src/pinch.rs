@@ -68,47 +68,7 @@ pub const MAX_VOLUME_MOVED: f64 = 1e-10;
 /// between the touching sheets).
 const REACH: [f64; 3] = [32.0, 1024.0, 32768.0];
 
-/// What stops [`separate_touching`] (see [`MeshError::Touching`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum TouchingKind {
-    /// An edge of the mesh is not used by exactly two triangles in opposite directions (by
-    /// vertex index): the sheets cannot be told apart.
-    NotClosed,
-    /// The surface at the touching point is flat (or folds back on itself): there is no side
-    /// to move into.
-    NoSide,
-    /// Moving the touching sheets apart would make the surface cross itself (features there
-    /// are thinner than a few `f32` steps).
-    WouldCross,
-    /// The sheets stay joined once rounded to `f32` even at the largest shift (edges there
-    /// are shorter than the file's precision and their collapse pinches the surface).
-    StillJoined,
-    /// The shift that separates the sheets would change the volume by more than
-    /// [`MAX_VOLUME_MOVED`] of the mesh's.
-    VolumeMoved,
-}
-
-impl std::fmt::Display for TouchingKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            TouchingKind::NotClosed => "the surface is not closed by its own vertex indices",
-            TouchingKind::NoSide => {
-                "the surface is flat where its sheets touch: there is no side to move them into"
-            }
-            TouchingKind::WouldCross => {
-                "moving the touching sheets a few f32 steps apart would make the surface cross \
-                 itself"
-            }
-            TouchingKind::VolumeMoved => {
-                "moving the touching sheets apart would change the volume by more than 1e-10 of it"
-            }
-            TouchingKind::StillJoined => {
-                "the touching sheets stay joined once rounded to f32 even moved apart (edges \
-                 there are shorter than the file's precision)"
-            }
-        })
-    }
-}
+pub use crate::TouchingKind;
 
 /// What [`separate_touching`] did.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]

@@ -34,9 +34,11 @@
 //! candidate pairs; a cell crowded with m triangles costs O(m log m + its box overlaps). No
 //! allocation per pair (scratch buffers per thread).
 
-use crate::embed::NONE;
 use crate::filter::{rejects, Tri};
 use rayon::prelude::*;
+
+/// No neighbour / no patch (the patches' label of an uncertified triangle, see `embed`).
+pub(crate) const NONE: u32 = u32::MAX;
 
 /// An axis-aligned box in `f32`, rounded outward from the `f64` corners.
 #[derive(Clone, Copy, Debug)]

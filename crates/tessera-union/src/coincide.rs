@@ -20,7 +20,7 @@
 //! its nearest [`WINDOW`] neighbours along the edge).
 
 use crate::intersect::Edge;
-use crate::predicates::projection;
+use crate::predicates::{orient2_value, orient3_value, projection};
 use tessera_mesh::mesh::{cross, dot, sub};
 use tessera_predicates::{Expansion, Sign};
 
@@ -36,32 +36,6 @@ pub(crate) enum Definer {
     Plane([[f64; 3]; 3]),
     /// The line through two points (another edge meeting this one).
     Line([f64; 3], [f64; 3]),
-}
-
-fn diff(a: f64, b: f64) -> Expansion {
-    Expansion::diff(a, b)
-}
-
-/// `orient2d(a, b, c)`'s exact value: `(b − a) × (c − a)`.
-pub(crate) fn orient2_value(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Expansion {
-    let mut x = diff(b[0], a[0]).mul(&diff(c[1], a[1]));
-    x.sub(&diff(b[1], a[1]).mul(&diff(c[0], a[0])));
-    x
-}
-
-/// The exact value of `det[b − a, c − a, d − a]`.
-pub(crate) fn orient3_value(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Expansion {
-    let u: [Expansion; 3] = std::array::from_fn(|k| diff(b[k], a[k]));
-    let v: [Expansion; 3] = std::array::from_fn(|k| diff(c[k], a[k]));
-    let w: [Expansion; 3] = std::array::from_fn(|k| diff(d[k], a[k]));
-    let mut out = Expansion::default();
-    for (k, uk) in u.iter().enumerate() {
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let mut m = v[i].mul(&w[j]);
-        m.sub(&v[j].mul(&w[i]));
-        out.add(&uk.mul(&m));
-    }
-    out
 }
 
 /// The definer's values at the edge's two ends, or `None` when it does not cross the edge's

@@ -69,8 +69,7 @@ use crate::predicates::orient2;
 use rayon::prelude::*;
 use tessera_mesh::topology::EdgeTable;
 
-/// No neighbour / no patch.
-pub(crate) const NONE: u32 = u32::MAX;
+pub(crate) use crate::broad::NONE;
 
 /// Seeds whose patch has shrunk to this size without certifying stay uncertified.
 pub(crate) const MIN_PATCH: usize = 8;

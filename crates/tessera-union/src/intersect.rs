@@ -30,8 +30,7 @@
 //!
 //! Complexity: O(1) per pair (at most 9 edge–triangle tests, each three `orient3d`).
 
-use crate::coincide::{orient2_value, orient3_value};
-use crate::predicates::{orient2, project, projection, side3};
+use crate::predicates::{orient2, orient2_value, orient3_value, project, projection, side3};
 use tessera_mesh::mesh::{cross, sub};
 
 /// An undirected input edge: its two vertex indices, smaller first.

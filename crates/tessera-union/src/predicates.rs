@@ -4,7 +4,7 @@
 //!
 //! Every function returns the exact sign for the given `f64` coordinates.
 
-use tessera_predicates::{orient2d, orient3d};
+use tessera_predicates::{orient2d, orient3d, Expansion};
 
 /// Side of `d` relative to the plane through `a, b, c`: `1` on the side the normal
 /// `(b - a) × (c - a)` points to, `-1` on the other, `0` exactly on the plane.
@@ -50,6 +50,28 @@ pub(crate) fn project(p: [f64; 3], (axis, swap): (usize, bool)) -> [f64; 2] {
     } else {
         [u, v]
     }
+}
+
+/// `orient2d(a, b, c)`'s exact value: `(b − a) × (c − a)`.
+pub(crate) fn orient2_value(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Expansion {
+    let mut x = Expansion::diff(b[0], a[0]).mul(&Expansion::diff(c[1], a[1]));
+    x.sub(&Expansion::diff(b[1], a[1]).mul(&Expansion::diff(c[0], a[0])));
+    x
+}
+
+/// The exact value of `det[b − a, c − a, d − a]`.
+pub(crate) fn orient3_value(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Expansion {
+    let u: [Expansion; 3] = std::array::from_fn(|k| Expansion::diff(b[k], a[k]));
+    let v: [Expansion; 3] = std::array::from_fn(|k| Expansion::diff(c[k], a[k]));
+    let w: [Expansion; 3] = std::array::from_fn(|k| Expansion::diff(d[k], a[k]));
+    let mut out = Expansion::default();
+    for (k, uk) in u.iter().enumerate() {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let mut m = v[i].mul(&w[j]);
+        m.sub(&v[j].mul(&w[i]));
+        out.add(&uk.mul(&m));
+    }
+    out
 }
 
 #[cfg(test)]
