@@ -421,41 +421,20 @@ fn a_clean_sphere_enters_few_triangles() {
     ignore = "needs ../shared/corpus beside the repo"
 )]
 fn corpus_patched_equals_unpatched() {
-    const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
     let (mut checked, mut certified, mut total, mut verdicts) = (0, 0, 0, 0);
-    for dir in [CORPUS.to_string(), format!("{CORPUS}/thingi-dev")] {
-        let rd = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{dir}: {e}"));
-        let mut paths: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
-        paths.sort();
-        for p in paths {
-            if p.is_dir() || p.extension().is_some_and(|e| e == "tsv" || e == "md") {
-                continue;
-            }
-            let Ok(l) = tessera_io::read_path(&p) else {
-                continue;
-            };
-            if l.mesh.triangles.len() > 400_000 {
-                continue;
-            }
-            let mut m = l.mesh;
-            for round in 0..2 {
-                if round == 1 {
-                    tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
-                }
-                assert_eq!(patched(&m), unpatched(&m), "{}", p.display());
-                same_shells(&m).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-                // the verdict too, where the nesting test (unchanged, quadratic in the shells)
-                // is affordable: not on a triangle soup as read
-                if crate::Shells::of(&m).count <= 1000 {
-                    assert_eq!(crate::inspect(&m), inspect_unpatched(&m), "{}", p.display());
-                    verdicts += 1;
-                }
-                certified += patches_of(&m).certified;
-                total += m.triangles.len();
-                checked += 1;
-            }
+    crate::test_corpus::read_and_repaired(400_000, |p, m| {
+        assert_eq!(patched(m), unpatched(m), "{}", p.display());
+        same_shells(m).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        // the verdict too, where the nesting test (unchanged, quadratic in the shells)
+        // is affordable: not on a triangle soup as read
+        if crate::Shells::of(m).count <= 1000 {
+            assert_eq!(crate::inspect(m), inspect_unpatched(m), "{}", p.display());
+            verdicts += 1;
         }
-    }
+        certified += patches_of(m).certified;
+        total += m.triangles.len();
+        checked += 1;
+    });
     assert!(checked >= 40, "only {checked} corpus meshes read");
     assert!(verdicts >= 40, "only {verdicts} verdicts compared");
     // the patches do cover real meshes (most of their triangles)

@@ -216,36 +216,15 @@ fn a_closed_sphere_has_no_pairs_and_two_have_some() {
     ignore = "needs ../shared/corpus beside the repo"
 )]
 fn corpus_fast_path_equals_references() {
-    const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/corpus");
     let mut checked = 0;
-    for dir in [CORPUS.to_string(), format!("{CORPUS}/thingi-dev")] {
-        let rd = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{dir}: {e}"));
-        let mut paths: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
-        paths.sort();
-        for p in paths {
-            if p.is_dir() || p.extension().is_some_and(|e| e == "tsv" || e == "md") {
-                continue;
-            }
-            let Ok(l) = tessera_io::read_path(&p) else {
-                continue;
-            };
-            if l.mesh.triangles.len() > 400_000 {
-                continue;
-            }
-            let mut m = l.mesh;
-            for round in 0..2 {
-                if round == 1 {
-                    tessera_repair::repair(&mut m, &tessera_repair::RepairOptions::default());
-                }
-                let (pos, tris) = (&m.positions, &m.triangles);
-                let got = fast(pos, tris);
-                assert_eq!(got, unfiltered(pos, tris), "{}", p.display());
-                if tris.len() <= 1500 {
-                    assert_eq!(got, brute(pos, tris), "{}", p.display());
-                }
-                checked += 1;
-            }
+    crate::test_corpus::read_and_repaired(400_000, |p, m| {
+        let (pos, tris) = (&m.positions, &m.triangles);
+        let got = fast(pos, tris);
+        assert_eq!(got, unfiltered(pos, tris), "{}", p.display());
+        if tris.len() <= 1500 {
+            assert_eq!(got, brute(pos, tris), "{}", p.display());
         }
-    }
+        checked += 1;
+    });
     assert!(checked >= 40, "only {checked} corpus meshes read");
 }

@@ -116,6 +116,8 @@ mod fast_path_tests;
 mod filter;
 mod intersect;
 mod predicates;
+#[cfg(test)]
+mod test_corpus;
 mod winding;
 
 pub use arrange::MAX_CLUSTER;
