@@ -626,12 +626,7 @@ pub(crate) fn candidates(patches: &Patches, boxes: &[Bx]) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn patches_of(m: &tessera_mesh::Mesh) -> Patches {
-        let adj = Adjacency::of(m.triangles.len(), &EdgeTable::new(m));
-        let b = crate::broad::boxes_of(&m.positions, &m.triangles);
-        certify(&m.positions, &m.triangles, &adj.nb, &b)
-    }
+    use crate::embed_tests::{helicoid, patches_of};
 
     #[test]
     fn a_sphere_is_covered_by_few_patches() {
@@ -669,29 +664,8 @@ mod tests {
     #[test]
     fn a_helicoid_is_split_into_singly_covered_patches() {
         let (turns, steps, rings) = (2usize, 48usize, 3usize);
-        let mut pos = Vec::new();
-        for i in 0..=turns * steps {
-            let a = i as f64 / steps as f64 * std::f64::consts::TAU;
-            for r in 0..=rings {
-                let rad = 1.0 + r as f64;
-                pos.push([rad * a.cos(), rad * a.sin(), 0.01 * i as f64]);
-            }
-        }
-        let w = rings as u32 + 1;
-        let mut tris = Vec::new();
-        for i in 0..(turns * steps) as u32 {
-            for r in 0..rings as u32 {
-                let (a, b, c, d) = (
-                    i * w + r,
-                    i * w + r + 1,
-                    (i + 1) * w + r,
-                    (i + 1) * w + r + 1,
-                );
-                tris.push([a, b, d]);
-                tris.push([a, d, c]);
-            }
-        }
-        let m = tessera_mesh::Mesh::new(pos, tris);
+        // rising 0.01 mm per step
+        let m = helicoid(turns as f64, steps, rings, 0.01 * steps as f64);
         let p = patches_of(&m);
         assert!(p.count >= 2, "{}", p.count);
         // within each patch, no two triangles' z-projections overlap: checked by brute force

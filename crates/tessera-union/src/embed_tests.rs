@@ -34,7 +34,7 @@ fn patched(m: &Mesh) -> Vec<(u32, u32, u8)> {
     kinds(&crate::pair_outs(m))
 }
 
-fn patches_of(m: &Mesh) -> Patches {
+pub(crate) fn patches_of(m: &Mesh) -> Patches {
     let adj = Adjacency::of(m.triangles.len(), &EdgeTable::new(m));
     let boxes = crate::broad::boxes_of(&m.positions, &m.triangles);
     certify(&m.positions, &m.triangles, &adj.nb, &boxes)
@@ -153,7 +153,7 @@ fn folded_sheet(w: usize, h: usize, at: f64, fold: f64, lift: f64, bump: f64) ->
 
 /// A helicoid (an annulus sweeping `turns` turns), rising `pitch` per turn (0: the turns lie
 /// flat on one another).
-fn helicoid(turns: f64, steps: usize, rings: usize, pitch: f64) -> Mesh {
+pub(crate) fn helicoid(turns: f64, steps: usize, rings: usize, pitch: f64) -> Mesh {
     let total = (turns * steps as f64).round().max(1.0) as usize;
     let mut pos = Vec::new();
     for i in 0..=total {
