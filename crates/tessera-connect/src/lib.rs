@@ -244,13 +244,14 @@ pub fn connect(
     //    whenever it does, as every candidate is checked in the same order)
     // the pieces of curved caps: their faces bucketed once, in parallel, for the wall checks
     // of every curved cap they bound (cells about the largest reach asked of them)
-    let mut reach = vec![0.0f64; cut.pieces.len()];
+    let mut reach: Vec<Option<f64>> = vec![None; cut.pieces.len()];
     for (pair, planned) in pairs.iter().zip(&plans) {
         if let Some((Planned::Skip(SkipReason::Curved), _)) = planned {
             if let Some(spec) = spec_for(specs, pair.set, pair.plane) {
                 let r = curved::reach(spec);
-                reach[pair.a] = reach[pair.a].max(r);
-                reach[pair.b] = reach[pair.b].max(r);
+                for p in [pair.a, pair.b] {
+                    reach[p] = Some(reach[p].map_or(r, |q| q.max(r)));
+                }
             }
         }
     }
@@ -258,7 +259,7 @@ pub fn connect(
         .pieces
         .par_iter()
         .zip(reach.par_iter())
-        .map(|(p, &r)| (r > 0.0).then(|| near3::FaceBoxes::new(&p.mesh, r)))
+        .map(|(p, r)| r.map(|r| near3::FaceBoxes::new(&p.mesh, r)))
         .collect();
     let mut holes: Vec<Vec<place::Hole>> = vec![Vec::new(); cut.pieces.len()];
     let mut chosen_plans: Vec<(Box<Plan>, Vec<[f64; 2]>)> = Vec::new();
@@ -279,6 +280,7 @@ pub fn connect(
                 let Some(spec) = spec_for(specs, pair.set, pair.plane) else {
                     continue;
                 };
+                // every piece of a curved cap with a spec has its grid (built above)
                 let (Some(ga), Some(gb)) = (&grids[pair.a], &grids[pair.b]) else {
                     continue;
                 };
