@@ -729,6 +729,34 @@ proptest! {
     }
 }
 
+/// Known bug (issue 16, open): a plug on a cylinder cap whose peg and hole walls differ by
+/// 1.5e-9 mm more than the clearance (gap 0.0499999985 for 0.05), over the 1e-9 the clearance
+/// check allows. Found by CI's run of `random_cylinders_through_a_cube` at the end of the
+/// session of 22 Dec; not yet traced (it is not the square key: it fails without it too).
+#[test]
+#[ignore = "known bug (issue 16, open): a curved plug's clearance off by 1.5e-9 mm"]
+fn known_curved_plug_clearance_off() {
+    let (x, big, d, c) = (
+        3.777419092434981,
+        17.795841570109864,
+        3.933344232572914,
+        0.05,
+    );
+    let cube = tessera_mesh::demo::cube(50.0);
+    let set = CutSet::parse("cylinder", &format!("{x},0,25:z:r={big}")).expect("cylinder");
+    let specs = [spec(&format!("plug:d={d},depth=3,clearance={c}"))];
+    let mut r = cut(&cube, &[set], &CutOptions::default()).expect("cut");
+    let before: Vec<f64> = r.pieces.iter().map(|p| p.mesh.volume()).collect();
+    let rep = connect(&mut r, &specs).expect("connect");
+    let outer = specs[0]
+        .parts()
+        .negative
+        .profile()
+        .outer_radius()
+        .max(specs[0].parts().positive.profile().outer_radius());
+    check_from(&r, &rep, &before, &specs, entry(big, outer + specs[0].wall));
+}
+
 #[test]
 fn a_curved_cap_split_on_one_side_places_on_the_shared_part() {
     // the totem cut by a 14 mm cylinder: the outside falls into two pieces, so the inside's
